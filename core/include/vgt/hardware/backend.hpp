@@ -1,0 +1,63 @@
+#pragma once
+// The boundary between the controller runtime and the hardware. Measured real joints L and
+// status come in; commanded real joints go out. The runtime calls these from its control
+// thread only, once per cycle, and never blocks on them: a backend that talks to a bus does
+// its I/O elsewhere and exchanges data through lock-free or briefly-locked buffers.
+//
+// Units are the core's: radians for revolute joints, inches for actuators.
+
+#include "vgt/types.hpp"
+
+#include <cstdint>
+#include <string>
+
+namespace vgt {
+
+enum class BackendState {
+  Disconnected,
+  Connecting,
+  Ready,      // feedback arrives; commands are accepted
+  Fault,      // see BackendStatus::fault
+};
+
+enum class BackendFault : std::uint8_t {
+  None,
+  HeartbeatTimeout,
+  Emergency,        // an EMCY message
+  DriveFault,       // a drive reports its fault state
+  FeedbackMissing,  // no new feedback for too many cycles
+  BusError,         // bus error or bus-off
+  FollowingError,   // an actuator does not follow its command
+  Other,
+};
+
+struct BackendStatus {
+  BackendState state = BackendState::Disconnected;
+  BackendFault fault = BackendFault::None;
+  int faultJoint = -1;       // real joint index, or -1
+  std::uint64_t feedbackSequence = 0;  // increases with every new feedback sample
+  // A short, operator-readable reason, e.g. "node 5 (L31): heartbeat lost for 120 ms".
+  std::string message;
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+
+  virtual std::string name() const = 0;
+  // Starts connecting; may return before the backend is Ready.
+  virtual bool connect(std::string* error) = 0;
+  virtual void disconnect() = 0;
+
+  // Latest measured real joints; returns false if there is no feedback yet.
+  virtual bool readMeasured(JointVector& measured, BackendStatus& status) = 0;
+  // The commanded real joints for this cycle. The caller guarantees they lie within the
+  // manipulator's limits; a backend still refuses (and faults) on values outside them.
+  virtual void writeCommand(const JointVector& commanded) = 0;
+  // Stop every axis where it is (quick stop) and hold.
+  virtual void quickStop() = 0;
+  // Clear a latched fault; the runtime re-syncs commands to the measured positions after.
+  virtual bool resetFault(std::string* error) = 0;
+};
+
+}  // namespace vgt

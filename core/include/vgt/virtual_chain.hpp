@@ -1,0 +1,49 @@
+#pragma once
+// The virtual serial manipulator: forward kinematics and the analytic geometric Jacobian of a
+// chain of elementary steps. Coupled columns (a joint that drives several steps, such as the
+// two r_i columns of a double-octahedral module, or the dependent twist) are summed by the
+// chain rule. Nothing here allocates once the chain is built.
+
+#include "vgt/chain_step.hpp"
+#include "vgt/types.hpp"
+
+#include <vector>
+
+namespace vgt {
+
+class VirtualChain {
+ public:
+  VirtualChain() = default;
+  // `tool` is the pose of {P} in the frame after the last step.
+  VirtualChain(std::vector<ChainStep> steps, Pose tool, int dof);
+
+  int dof() const { return dof_; }
+  int stepCount() const { return static_cast<int>(steps_.size()); }
+  const std::vector<ChainStep>& steps() const { return steps_; }
+  const Pose& tool() const { return tool_; }
+
+  // The value of step s's motion for virtual joints phi.
+  double stepValue(int s, const JointVector& phi) const;
+
+  // Pose of {P} in {B}.
+  Pose forward(const JointVector& phi) const;
+  // Pose of {P} in {B} and the geometric Jacobian in {B} with {P}'s origin as the reference
+  // point: rows (v, w), columns the virtual joints.
+  void evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobian) const;
+  // The frame after every step, frames[0..stepCount-1], in {B} (without the tool).
+  void stepFrames(const JointVector& phi, Pose* frames) const;
+
+ private:
+  void applyStep(int s, const JointVector& phi, Pose& frame) const;
+
+  std::vector<ChainStep> steps_;
+  std::vector<char> fixedIsIdentity_;
+  Pose tool_ = Pose::Identity();
+  int dof_ = 0;
+};
+
+// ^F J = diag(R, R) ^B J for a rotation R = ^F_B R (the paper's Eq. 4); also for twists.
+void rotateJacobian(const Eigen::Matrix3d& rotation, Jacobian& jacobian);
+Twist rotateTwist(const Eigen::Matrix3d& rotation, const Twist& twist);
+
+}  // namespace vgt
