@@ -11,6 +11,8 @@ add_custom_command(
 
 configure_file(version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/vgt/version.hpp" @ONLY)
 
+# Everything under src/ is Qt-free and belongs to vgt::core; the Qt-based CAN backend lives in
+# core/can/ as its own target.
 file(GLOB_RECURSE VGT_CORE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(vgt_core ${VGT_CORE_SOURCES} "${VGT_BUILTIN_CPP}")
 add_library(vgt::core ALIAS vgt_core)

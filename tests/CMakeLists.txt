@@ -1,9 +1,13 @@
+# Each suite lives in its own folder with its own CMakeLists.txt; a folder is picked up when
+# it exists, so suites can be added without touching this file.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-file(GLOB VGT_CORE_TEST_SOURCES CONFIGURE_DEPENDS unit/*.cpp)
-add_executable(vgt_core_tests ${VGT_CORE_TEST_SOURCES})
-target_link_libraries(vgt_core_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main)
-target_compile_definitions(vgt_core_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-vgt_set_warnings(vgt_core_tests)
-gtest_discover_tests(vgt_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core")
+foreach(suite unit controller runtime can gui consumer)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")
+    add_subdirectory(${suite})
+  endif()
+endforeach()
+if(VGT_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB VGT_SIM_SOURCES CONFIGURE_DEPENDS *.cpp)
+add_executable(vgt-sim ${VGT_SIM_SOURCES})
+target_link_libraries(vgt-sim PRIVATE vgt::core nlohmann_json::nlohmann_json)
+vgt_set_warnings(vgt-sim)
+install(TARGETS vgt-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
