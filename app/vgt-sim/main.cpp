@@ -1,1 +1,102 @@
-int main() { return 0; }
+// vgt-sim: the command-line tool for studying truss manipulators without the console.
+// Angles are degrees and lengths inches on the command line and in the JSON it prints.
+
+#include "cli.hpp"
+
+#include "vgt/config.hpp"
+#include "vgt/version.hpp"
+
+#if __has_include("jog.hpp")
+#include "jog.hpp"
+#define VGT_SIM_HAS_JOG 1
+#endif
+
+#include <iostream>
+
+namespace {
+
+constexpr const char* kUsage = R"(Usage: vgt-sim <command> [options]
+
+Commands:
+  real-to-virtual --real L,...      module forward kinematics: real joints -> virtual joints
+  virtual-to-real --virtual P,...   module inverse kinematics: virtual joints -> real joints
+  jog [options]                     run the resolved-rate controller headless (vgt-sim jog --help)
+  configs                           list the built-in manipulator descriptions
+
+Common options:
+  --config NAME|FILE   manipulator description (default sers-8dof); built-in: sers-8dof,
+                       sers-6dof, planar-12dof, hyper-30dof
+  --model exact|paper  virtual serial model for the pose (default exact)
+  --help               this text
+  --version            the program version
+
+Real joints are in the order of the description (SERS: theta1,theta2,L11,L21,L31,L12,L22,L32);
+virtual joints likewise (SERS: theta1,theta2,alpha1,beta1,r1,alpha2,beta2,r2).
+Angles in degrees, lengths in inches. Output: JSON on stdout.
+)";
+
+int convert(int argc, char** argv, bool fromReal) {
+  using namespace vgt;
+  const std::string input = fromReal ? "real" : "virtual";
+  const cli::Options opts(argc, argv, {input, "config", "model"}, {});
+  if (!opts.has(input)) throw cli::UsageError("missing option '--" + input + "'");
+  const auto m = loadManipulator(opts.get("config", "sers-8dof"));
+  const VirtualModel model = cli::parseModel(opts.get("model", "exact"));
+  JointVector phi, real;
+  int failed = -1;
+  KinematicsStatus st;
+  if (fromReal) {
+    real = cli::realFromDisplay(*m, opts.list(input), "--real");
+    st = m->realToVirtual(real, phi, nullptr, &failed);
+  } else {
+    phi = cli::virtualFromDisplay(*m, opts.list(input), "--virtual");
+    st = m->virtualToReal(phi, real, nullptr, &failed);
+  }
+  if (st != KinematicsStatus::Ok) {
+    std::cerr << "vgt-sim: --" << input << ": " << m->elements()[static_cast<std::size_t>(failed)]->name() << ": "
+              << toString(st) << "\n";
+    return 3;
+  }
+  std::cout << cli::describeConfiguration(*m, model, phi, real).dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << "vgt-sim: missing command (try vgt-sim --help)\n";
+    return 2;
+  }
+  const std::string command = argv[1];
+  try {
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    if (command == "--version") {
+      std::cout << "vgt-sim " << vgt::kVersion << "\n";
+      return 0;
+    }
+    if (command == "real-to-virtual") return convert(argc - 1, argv + 1, true);
+    if (command == "virtual-to-real") return convert(argc - 1, argv + 1, false);
+    if (command == "configs") {
+      for (const auto& n : vgt::builtinConfigNames()) std::cout << n << "\n";
+      return 0;
+    }
+#ifdef VGT_SIM_HAS_JOG
+    if (command == "jog") return vgt::cli::runJog(argc - 1, argv + 1);
+#endif
+    std::cerr << "vgt-sim: unknown command '" << command << "' (try vgt-sim --help)\n";
+    return 2;
+  } catch (const vgt::cli::UsageError& e) {
+    std::cerr << "vgt-sim: " << e.what() << "\n";
+    return 2;
+  } catch (const vgt::ConfigError& e) {
+    std::cerr << "vgt-sim: " << e.what() << "\n";
+    return 4;
+  } catch (const std::exception& e) {
+    std::cerr << "vgt-sim: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,7 @@
+# End-to-end tests of the vgt-sim command line: they run the built program.
+add_executable(vgt_cli_tests test_vgt_sim.cpp)
+target_link_libraries(vgt_cli_tests PRIVATE vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(vgt_cli_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt-sim>")
+add_dependencies(vgt_cli_tests vgt-sim)
+vgt_set_warnings(vgt_cli_tests)
+gtest_discover_tests(vgt_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cli")
