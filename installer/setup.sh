@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# Set-up for a fresh Debian 12 machine: installs the Debian packages the project needs, builds
+# it, and then runs the console (`run`) or the whole test suite (`test`).
+#
+#   bash installer/setup.sh deps    only install the packages
+#   bash installer/setup.sh run     packages, release build, then start the console on the simulated SERS
+#   bash installer/setup.sh test    packages, then the whole suite: release, ASan+UBSan, and TSan (runtime)
+#
+# Works as root or as a user with sudo. Every package comes from Debian 12.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+JOBS=${JOBS:-$(nproc)}
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; fi
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git file dpkg-dev
+  # libraries
+  libeigen3-dev nlohmann-json3-dev
+  qt6-base-dev qt6-3d-dev qt6-serialbus-dev libqt6serialbus6 qt6-charts-dev qt6-svg-dev qt6-qpa-plugins
+  # tests, benchmarks and their baselines
+  libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
+  # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
+  xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
+  # packaging checks
+  lintian
+)
+
+deps() {
+  if dpkg-query -W -f='${Status}\n' "${PACKAGES[@]}" 2>/dev/null | grep -qv 'install ok installed' ||
+     [ "$(dpkg-query -W -f='${Status}\n' "${PACKAGES[@]}" 2>/dev/null | wc -l)" -ne "${#PACKAGES[@]}" ]; then
+    $SUDO apt-get update
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${PACKAGES[@]}"
+  fi
+}
+
+build() {  # build PRESET [targets...]
+  local preset=$1; shift
+  cmake --preset "$preset" >/dev/null
+  if [ $# -gt 0 ]; then
+    cmake --build "build/$preset" -j "$JOBS" --target "$@"
+  else
+    cmake --build "build/$preset" -j "$JOBS"
+  fi
+}
+
+run() {
+  deps
+  build release
+  if [ -x build/release/app/vgt-console/vgt-console ]; then
+    exec build/release/app/vgt-console/vgt-console --config sers-8dof --backend sim "$@"
+  fi
+  # Until the console exists: the paper's Sec. 4.1 start, real joints to virtual joints.
+  exec build/release/app/vgt-sim/vgt-sim real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62
+}
+
+run_tests() {
+  deps
+  local status=0
+  echo "== release build (warnings are errors) =="
+  build ci
+  ctest --preset ci -j "$JOBS" || status=1
+  echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
+  build asan
+  ctest --preset asan -j "$JOBS" || status=1
+  if [ -f tests/runtime/CMakeLists.txt ]; then
+    echo "== ThreadSanitizer build (runtime tests) =="
+    build tsan vgt_runtime_tests
+    ctest --preset tsan -j "$JOBS" || status=1
+  fi
+  return $status
+}
+
+case "${1:-}" in
+  deps) deps ;;
+  run) shift; run "$@" ;;
+  test) run_tests ;;
+  *) echo "usage: bash installer/setup.sh deps|run|test" >&2; exit 2 ;;
+esac
