@@ -112,6 +112,20 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
   }
 }
 
+void selectTaskRows(const Jacobian& jacobian, TaskSelection task, TaskJacobian& rows) {
+  rows.resize(task.count(), jacobian.cols());
+  int r = 0;
+  for (int i = 0; i < 6; ++i)
+    if (task.controls(static_cast<TaskComponent>(i))) rows.row(r++) = jacobian.row(i);
+}
+
+void selectTaskRows(const Twist& twist, TaskSelection task, TaskVector& rows) {
+  rows.resize(task.count());
+  int r = 0;
+  for (int i = 0; i < 6; ++i)
+    if (task.controls(static_cast<TaskComponent>(i))) rows[r++] = twist[i];
+}
+
 void rotateJacobian(const Eigen::Matrix3d& rotation, Jacobian& jacobian) {
   jacobian.topRows<3>() = rotation * jacobian.topRows<3>();
   jacobian.bottomRows<3>() = rotation * jacobian.bottomRows<3>();

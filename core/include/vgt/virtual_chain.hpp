@@ -42,6 +42,11 @@ class VirtualChain {
   int dof_ = 0;
 };
 
+// The rows of a Jacobian (or the components of a twist) that the task controls, in Twist order:
+// for SERS, ^P J without its fourth row (Eq. 6).
+void selectTaskRows(const Jacobian& jacobian, TaskSelection task, TaskJacobian& rows);
+void selectTaskRows(const Twist& twist, TaskSelection task, TaskVector& rows);
+
 // ^F J = diag(R, R) ^B J for a rotation R = ^F_B R (the paper's Eq. 4); also for twists.
 void rotateJacobian(const Eigen::Matrix3d& rotation, Jacobian& jacobian);
 Twist rotateTwist(const Eigen::Matrix3d& rotation, const Twist& twist);
