@@ -66,7 +66,10 @@ TEST(VgtSim, VirtualToRealInvertsRealToVirtual) {
   ASSERT_EQ(a.exitCode, 0);
   const auto ja = nlohmann::json::parse(a.out);
   std::string virt;
-  for (const auto& x : ja.at("virtual")) virt += (virt.empty() ? "" : ",") + nlohmann::json(x.get<double>()).dump();
+  for (const auto& x : ja.at("virtual")) {
+    if (!virt.empty()) virt += ',';
+    virt += nlohmann::json(x.get<double>()).dump();
+  }
   const RunResult b = run("virtual-to-real --virtual " + virt);
   ASSERT_EQ(b.exitCode, 0);
   const auto jb = nlohmann::json::parse(b.out);
