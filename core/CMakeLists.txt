@@ -24,3 +24,15 @@ target_include_directories(vgt_core PUBLIC
 target_link_libraries(vgt_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 target_compile_features(vgt_core PUBLIC cxx_std_20)
 vgt_set_warnings(vgt_core)
+
+# Installation for integrators (component "dev": the -dev package). The CMake package files
+# (vgtConfig.cmake, the exported vgtTargets) are installed by installer/CMakeLists.txt.
+install(TARGETS vgt_core EXPORT vgtTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT dev
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/vgt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
+  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/vgt/version.hpp"
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vgt COMPONENT dev)

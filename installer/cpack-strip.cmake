@@ -1,0 +1,30 @@
+# CPACK_PRE_BUILD_SCRIPTS: strips the staged files the way Debian's dh_strip does, after
+# CPack has installed them and before it builds a package (and its md5sums) from them.
+#   ELF executables and shared objects: --strip-unneeded, without .comment and .note
+#   static libraries: --strip-debug, without .comment and .note, deterministic archives
+set(strip "${CPACK_VGT_STRIP}")
+if(NOT strip)
+  find_program(strip strip)
+endif()
+if(NOT strip)
+  message(FATAL_ERROR "cpack-strip: no strip program")
+endif()
+file(GLOB_RECURSE staged LIST_DIRECTORIES false "${CPACK_TEMPORARY_INSTALL_DIRECTORY}/*")
+foreach(f IN LISTS staged)
+  if(IS_SYMLINK "${f}")
+    continue()
+  endif()
+  file(READ "${f}" magic LIMIT 8 HEX)
+  if(magic MATCHES "^7f454c46")
+    set(args --remove-section=.comment --remove-section=.note --strip-unneeded)
+  elseif(magic STREQUAL "213c617263683e0a")
+    set(args --strip-debug --remove-section=.comment --remove-section=.note
+             --enable-deterministic-archives)
+  else()
+    continue()
+  endif()
+  execute_process(COMMAND "${strip}" ${args} "${f}" RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "cpack-strip: ${strip} failed on ${f}")
+  endif()
+endforeach()

@@ -1,0 +1,22 @@
+# Installs this build tree into a scratch prefix, builds the stand-alone project in
+# project/ against it with find_package(vgt) and runs it (issue 6, section 2).
+# The consumer is built with this build's compiler and flags, so that it links against a
+# sanitizer build of the static core too.
+set(VGT_CONSUMER_WORK "${CMAKE_CURRENT_BINARY_DIR}/work")
+add_test(NAME installer.consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DWORK_DIR=${VGT_CONSUMER_WORK}
+    -DPROJECT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+    "-DEXE_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+    -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run-consumer.cmake)
+set_tests_properties(installer.consumer PROPERTIES
+  LABELS "installer"
+  TIMEOUT 600
+  # cmake --install and cpack read the same build tree and write its install manifest.
+  RESOURCE_LOCK vgt_install_tree
+  FAIL_REGULAR_EXPRESSION "CONSUMER FAILED")
