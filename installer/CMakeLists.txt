@@ -205,20 +205,76 @@ set(CPACK_DEBIAN_COMPRESSION_TYPE xz)
 
 set(CPACK_DEBIAN_CONSOLE_PACKAGE_NAME ${VGT_DEB_RUNTIME_NAME})
 set(CPACK_DEBIAN_CONSOLE_PACKAGE_SECTION science)
-# The shared libraries the programs link come from dpkg-shlibdeps. Qt loads some of what the
-# programs need as plugins, which dpkg-shlibdeps cannot see, so those packages are named here
-# (Debian 12): the xcb and offscreen platforms are in libqt6gui6, the socketcan and virtualcan
-# bus plugins in libqt6serialbus6, the OpenGL and RHI renderers of Qt 3D in libqt63drender6.
+# The shared libraries the programs link come from dpkg-shlibdeps. Qt also loads plugins,
+# which dpkg-shlibdeps cannot see. In Debian 12 the ones the programs need ship inside the
+# library packages: the xcb and offscreen platforms in libqt6gui6, the socketcan and
+# virtualcan bus plugins in libqt6serialbus6, the OpenGL and RHI renderers of Qt 3D in
+# libqt63drender6 (there is no separate serialbus plugin package, and qt6-qpa-plugins holds
+# only the VNC platform). Each plugin package is named here unless a packaged program
+# already links its library, in which case dpkg-shlibdeps lists it.
 set(CPACK_DEBIAN_CONSOLE_PACKAGE_SHLIBDEPS ON)
+function(vgt_collect_links target out)  # every target a target links, transitively
+  set(seen ${${out}})
+  set(queue ${target})
+  while(queue)
+    list(POP_FRONT queue t)
+    string(REGEX REPLACE "^Qt::" "Qt6::" t "${t}")
+    if(t IN_LIST seen)
+      continue()
+    endif()
+    # Names are kept even when the target is not visible here (imported targets are local to
+    # the directory that found them), only their own links are then unknown.
+    list(APPEND seen ${t})
+    if(NOT TARGET ${t})
+      continue()
+    endif()
+    get_target_property(imported ${t} IMPORTED)
+    get_target_property(type ${t} TYPE)
+    set(links)
+    if(NOT imported AND NOT type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(links ${t} LINK_LIBRARIES)
+    endif()
+    get_target_property(ilinks ${t} INTERFACE_LINK_LIBRARIES)
+    foreach(l IN LISTS links ilinks)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" l "${l}")
+      if(TARGET ${l})
+        get_target_property(aliased ${l} ALIASED_TARGET)
+        if(aliased)
+          set(l ${aliased})
+        endif()
+        list(APPEND queue ${l})
+      elseif(l MATCHES "^[A-Za-z0-9_]+::[A-Za-z0-9_]+$")
+        list(APPEND queue ${l})
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+set(VGT_PACKAGED_LINKS)
+foreach(program vgt-console vgt-sim vgt-drive-sim)
+  if(TARGET ${program})
+    vgt_collect_links(${program} VGT_PACKAGED_LINKS)
+  endif()
+endforeach()
 set(VGT_DEB_QT_DEPENDS)
-if(TARGET vgt-console)
-  list(APPEND VGT_DEB_QT_DEPENDS "libqt6gui6 (>= 6.4)" "libqt63drender6 (>= 6.4)")
-endif()
-if(TARGET vgt-console OR TARGET vgt-drive-sim)
-  list(APPEND VGT_DEB_QT_DEPENDS "libqt6serialbus6 (>= 6.4)")
-endif()
-list(REMOVE_DUPLICATES VGT_DEB_QT_DEPENDS)
+macro(vgt_plugin_depends needed_by qt_target package)
+  set(_needed FALSE)
+  foreach(_p ${needed_by})
+    if(TARGET ${_p})
+      set(_needed TRUE)
+    endif()
+  endforeach()
+  if(_needed AND NOT ${qt_target} IN_LIST VGT_PACKAGED_LINKS)
+    list(APPEND VGT_DEB_QT_DEPENDS "${package} (>= 6.4)")
+  endif()
+endmacro()
+vgt_plugin_depends("vgt-console" Qt6::Gui libqt6gui6)                    # platforms
+vgt_plugin_depends("vgt-console" Qt6::3DRender libqt63drender6)          # Qt 3D renderers
+vgt_plugin_depends("vgt-console;vgt-drive-sim" Qt6::SerialBus libqt6serialbus6)  # CAN buses
 list(JOIN VGT_DEB_QT_DEPENDS ", " CPACK_DEBIAN_CONSOLE_PACKAGE_DEPENDS)
+if(VGT_DEB_QT_DEPENDS)
+  message(STATUS "vgt-console package: Depends from dpkg-shlibdeps, plus ${CPACK_DEBIAN_CONSOLE_PACKAGE_DEPENDS}")
+endif()
 if(TARGET vgt-console)
   # Not needed to run on X11 or Wayland, but the usual companions of a Qt 6 desktop program:
   # the VNC platform and the Qt 3D geometry loaders (for meshes from files), and the SVG

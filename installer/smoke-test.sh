@@ -97,9 +97,11 @@ if [[ -n "$console_deb" ]]; then
   dep_names=" $(tr ',|' '\n\n' <<< "$depends" | sed 's/(.*//;s/ //g' | tr '\n' ' ') "
   tmp_x=$WORK_DIR/console-x
   mkdir -p "$tmp_x" && dpkg -x "$console_deb" "$tmp_x"
+  multiarch=$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-linux-gnu)
   for exe in "$tmp_x"/usr/bin/*; do
     for lib in $(readelf -d "$exe" 2>/dev/null | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
-      owner=$(dpkg -S "*/$lib" 2>/dev/null | grep -E "^[^:]+(:[a-z0-9]+)?: (/usr)?/lib/$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || echo x86_64-linux-gnu)/$lib\$" | head -n1 | cut -d: -f1)
+      owner=$(dpkg -S "*/$lib" 2>/dev/null | awk -v l="$lib" -v ma="$multiarch" \
+        '$NF == "/lib/" ma "/" l || $NF == "/usr/lib/" ma "/" l { sub(/:.*/, "", $1); print $1; exit }')
       if [[ -z "$owner" ]]; then
         fail "$(basename "$exe") needs $lib, which no Debian package provides"
       elif [[ "$dep_names" == *" $owner "* ]]; then
@@ -141,7 +143,8 @@ if [[ -x "$ROOT/usr/bin/vgt-drive-sim" ]]; then
 else
   skip "man page of vgt-drive-sim: the program is not built yet"
 fi
-for page in "$ROOT"/usr/share/man/man1/*.1.gz; do
+command -v man > /dev/null || skip "man pages not checked: man (Debian package man-db) is not installed"
+command -v man > /dev/null && for page in "$ROOT"/usr/share/man/man1/*.1.gz; do
   warnings=$(LC_ALL=C.UTF-8 MANWIDTH=80 man --warnings -E UTF-8 -l -Tutf8 -Z "$page" 2>&1 > /dev/null)
   [[ -z "$warnings" ]] && pass "man page $(basename "$page") formats without warnings" \
     || fail "man page $(basename "$page"): $warnings"
@@ -200,9 +203,9 @@ if [[ -x "$BIN/vgt-sim" ]]; then
   else
     out=$("$BIN/vgt-sim" real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 2> "$WORK_DIR/vgt-sim.err")
     rc=$?
-    echo "$out" | head -c 600; echo
     # "virtual": [theta1, theta2, alpha1, beta1, r1, alpha2, beta2, r2]
     virtual=$(tr -d ' \n\t' <<< "$out" | grep -o '"virtual":\[[^]]*\]' | head -n1 | sed 's/.*\[//;s/\]//')
+    echo "virtual: [$virtual]"
     if [[ $rc -ne 0 ]]; then
       cat "$WORK_DIR/vgt-sim.err"
       fail "vgt-sim real-to-virtual exited $rc"

@@ -2,7 +2,6 @@
 //   vgt-svg2png input.svg output.png SIZE
 // with Qt SVG's QSvgRenderer, so the PNG icon sizes need nothing beyond the Qt the project
 // already builds with.
-#include <QGuiApplication>
 #include <QImage>
 #include <QPainter>
 #include <QSvgRenderer>
@@ -15,9 +14,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: vgt-svg2png input.svg output.png SIZE\n");
     return 2;
   }
-  // No display is needed (or wanted) at build time.
-  qputenv("QT_QPA_PLATFORM", "offscreen");
-  QGuiApplication app(argc, argv);
+  // Raster rendering into a QImage needs no QGuiApplication, hence no display and no
+  // platform plugin at build time (the icon has no text, so no font database either).
   const int size = std::atoi(argv[3]);
   if (size < 1 || size > 4096) {
     std::fprintf(stderr, "vgt-svg2png: bad size '%s'\n", argv[3]);
