@@ -59,6 +59,9 @@ finish() {
   exit $?
 }
 
+# Width x height of a PNG, from its IHDR (big-endian 32-bit numbers at bytes 16..23).
+png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{print $1*16777216+$2*65536+$3*256+$4 "x" $5*16777216+$6*65536+$7*256+$8}'; }
+
 # ---------------------------------------------------------------- 1. packages
 echo "== cpack (DEB and TGZ) into $PKG"
 if ! "$CPACK" --config "$BUILD_DIR/CPackConfig.cmake" -B "$PKG" > "$WORK_DIR/cpack.log" 2>&1; then
@@ -152,8 +155,7 @@ done
 for size in 16 22 24 32 48 64 128 256; do
   png=$ROOT/usr/share/icons/hicolor/${size}x${size}/apps/vgt-console.png
   if [[ -f "$png" ]]; then
-    # A PNG's IHDR holds the width and height as big-endian 32-bit numbers at bytes 16..23.
-    dims=$(od -An -tu1 -j16 -N8 "$png" | awk '{print $1*16777216+$2*65536+$3*256+$4 "x" $5*16777216+$6*65536+$7*256+$8}')
+    dims=$(png_size "$png")
     [[ "$dims" == "${size}x${size}" ]] && pass "icon ${size}x${size}" || fail "icon ${size}x${size} is $dims"
   else
     fail "no ${size}x${size} PNG icon"
@@ -239,7 +241,12 @@ if [[ -x "$BIN/vgt-console" ]]; then
     elif [[ ! -s "$shot" || $(head -c 8 "$shot" | od -An -tx1 | tr -d ' \n') != "89504e470d0a1a0a" ]]; then
       fail "vgt-console --self-test wrote no PNG to $shot"
     else
-      pass "vgt-console --self-test under Xvfb: $(stat -c %s "$shot") bytes of PNG"
+      dims=$(png_size "$shot")
+      if awk -F x '{ exit !($1 >= 320 && $2 >= 240) }' <<< "$dims"; then
+        pass "vgt-console --self-test under Xvfb: a $dims PNG of $(stat -c %s "$shot") bytes"
+      else
+        fail "vgt-console --self-test: the screenshot is only $dims"
+      fi
     fi
   else
     fail "xvfb-run is not installed (Debian package xvfb), vgt-console cannot be tested"
