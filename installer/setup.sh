@@ -25,7 +25,7 @@ PACKAGES=(
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks
-  lintian
+  lintian appstream desktop-file-utils
 )
 
 deps() {
