@@ -1,0 +1,243 @@
+// Manipulator description format (issue 2, section 2): every kind of bad file is reported with
+// the file, the JSON pointer of the offending field and a reason a person can act on; the
+// built-in descriptions and files on disk load.
+
+#include "vgt/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include <unistd.h>
+
+namespace {
+
+using namespace vgt;
+
+// A valid description written for these tests (the SERS of Sec. 4.1), so that each bad file
+// below differs from a file known to load by exactly one edit.
+const std::string kValid = R"({
+  "format": "vgt-manipulator",
+  "version": 1,
+  "name": "test-sers",
+  "units": {"length": "in", "angle": "deg"},
+  "chain": [
+    {"type": "revolute", "name": "theta1", "dh": {"alpha": 0, "a": 0, "d": 0}, "limits": {"min": -180, "max": 180}},
+    {"type": "revolute", "name": "theta2", "dh": {"alpha": 90, "a": 0, "d": 0}, "limits": {"min": 1, "max": 90}},
+    {"type": "static", "name": "H1", "xyz": [64.0, 0, 0]},
+    {"type": "double_octahedral", "name": "module1", "L0": 36.0, "S": 4.75, "L": 34.0, "L_MIN": 39.0, "L_MAX": 55.5},
+    {"type": "static", "name": "H2", "xyz": [60.0, 0, 0]},
+    {"type": "double_octahedral", "name": "module2", "L0": 27.7, "S": 3.70, "L": 26.3, "L_MIN": 29.5, "L_MAX": 39.3}
+  ],
+  "tool": {"xyz": [0, 0, 0], "rpy": [0, 0, 0], "controlled": ["vx", "vy", "vz", "wy", "wz"]},
+  "start": {"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62]}
+})";
+
+// A temporary file that removes itself; each test writes its own.
+class TempFile {
+ public:
+  explicit TempFile(const std::string& text) {
+    static int counter = 0;
+    path_ = (std::filesystem::temp_directory_path() /
+             ("vgt_test_config_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".json"))
+                .string();
+    std::ofstream(path_, std::ios::binary) << text;
+  }
+  ~TempFile() { std::filesystem::remove(path_); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// kValid with one substring replaced; fails the test if the substring is not there, so a
+// typo in a test cannot silently leave the file valid.
+std::string edited(const std::string& from, const std::string& to) {
+  std::string text = kValid;
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << "test bug: '" << from << "' not in the base description";
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  std::string h = haystack, n = needle;
+  std::transform(h.begin(), h.end(), h.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
+  return h.find(n) != std::string::npos;
+}
+
+struct Expected {
+  std::string path;
+  std::vector<std::string> reasonWords;  // each must appear in reason()
+};
+
+// Loads `text` from a file and checks the error's file, JSON pointer and reason.
+void expectConfigError(const std::string& text, const Expected& want) {
+  TempFile f(text);
+  try {
+    auto m = loadManipulator(f.path());
+    ADD_FAILURE() << "loaded without error; expected an error at " << want.path;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), f.path());
+    EXPECT_EQ(e.path(), want.path) << "reason: " << e.reason();
+    for (const auto& w : want.reasonWords) EXPECT_TRUE(contains(e.reason(), w)) << "'" << w << "' not in: " << e.reason();
+    // The message shown to a person carries all three.
+    const std::string what = e.what();
+    EXPECT_NE(what.find(f.path()), std::string::npos) << what;
+    EXPECT_NE(what.find(e.reason()), std::string::npos) << what;
+  }
+}
+
+TEST(ConfigErrors, BaseDescriptionIsValid) {
+  // Every error case below is one edit away from this file, so it must load.
+  TempFile f(kValid);
+  auto m = loadManipulator(f.path());
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->name(), "test-sers");
+  EXPECT_EQ(m->virtualDof(), 8);
+  EXPECT_EQ(m->realDof(), 8);
+}
+
+TEST(ConfigErrors, SyntaxErrorNamesLineAndColumn) {
+  // The stray '@' is on line 3 (the "version" line), column 14: two spaces, "version" in
+  // quotes (9), a colon and a space put it at 2 + 9 + 1 + 1 + 1 = 14.
+  const std::string text = edited("\"version\": 1,", "\"version\": @1,");
+  expectConfigError(text, {"", {"syntax", "line 3", "column 14"}});
+}
+
+TEST(ConfigErrors, SyntaxErrorOnALaterLine) {
+  // A missing comma between two elements: the parser meets '{' of the static link H1 at line
+  // 9, column 5, where it expects ',' or ']'.
+  const std::string text = edited("\"max\": 90}},\n", "\"max\": 90}}\n");
+  expectConfigError(text, {"", {"syntax", "line 9", "column 5"}});
+}
+
+TEST(ConfigErrors, TruncatedFile) {
+  const std::string text = kValid.substr(0, kValid.find("\"chain\""));
+  expectConfigError(text, {"", {"syntax"}});
+}
+
+TEST(ConfigErrors, MissingField) {
+  expectConfigError(edited("\"L0\": 36.0, ", ""), {"/chain/3/L0", {"missing"}});
+  expectConfigError(edited("\"name\": \"test-sers\",", ""), {"/name", {"missing"}});
+  expectConfigError(edited("\"limits\": {\"min\": 1, \"max\": 90}", "\"limits\": {\"min\": 1}"),
+                    {"/chain/1/limits/max", {"missing"}});
+}
+
+TEST(ConfigErrors, WrongType) {
+  expectConfigError(edited("\"L\": 34.0", "\"L\": \"34.0\""), {"/chain/3/L", {"number", "string"}});
+  expectConfigError(edited("\"units\": {\"length\": \"in\", \"angle\": \"deg\"}", "\"units\": \"in\""),
+                    {"/units", {"object", "string"}});
+  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, \"0\", 0]"), {"/chain/2/xyz/1", {"number"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": \"1\""), {"/version", {"integer"}});
+}
+
+TEST(ConfigErrors, NegativeLength) {
+  expectConfigError(edited("\"L0\": 36.0", "\"L0\": -36.0"), {"/chain/3/L0", {"positive", "-36"}});
+  expectConfigError(edited("\"S\": 3.70", "\"S\": -3.70"), {"/chain/5/S", {"negative", "-3.7"}});
+  expectConfigError(edited("\"L_MAX\": 39.3", "\"L_MAX\": -39.3"), {"/chain/5/L_MAX", {"positive"}});
+}
+
+TEST(ConfigErrors, UnassemblableGeometry) {
+  // Longerons of 17 cannot reach a mid node over a base side of 36 (they need more than 18).
+  expectConfigError(edited("\"L\": 34.0", "\"L\": 17.0"), {"/chain/3/L", {"cannot reach"}});
+  // Longerons of 25 reach at L_MIN = 39 but not at L_MAX = 55.5: with Rb = 36/sqrt(3) and
+  // Rm = 55.5/sqrt(3), Rb^2 + Rm^2 - Rb Rm = 792.75 > 25^2, so the straight module's height
+  // has no real value.
+  expectConfigError(edited("\"L\": 34.0", "\"L\": 25.0"), {"/chain/3/L_MAX", {"cannot be assembled"}});
+}
+
+TEST(ConfigErrors, InvertedLimits) {
+  expectConfigError(edited("\"L_MIN\": 39.0, \"L_MAX\": 55.5", "\"L_MIN\": 55.5, \"L_MAX\": 39.0"),
+                    {"/chain/3/L_MIN", {"inverted"}});
+  expectConfigError(edited("\"limits\": {\"min\": 1, \"max\": 90}", "\"limits\": {\"min\": 90, \"max\": 1}"),
+                    {"/chain/1/limits", {"inverted"}});
+}
+
+TEST(ConfigErrors, UnknownField) {
+  expectConfigError(edited("\"L_MAX\": 55.5}", "\"L_MAX\": 55.5, \"L_MAXX\": 60}"), {"/chain/3/L_MAXX", {"unknown field"}});
+  expectConfigError(edited("\"version\": 1,", "\"version\": 1, \"colour\": \"red\","), {"/colour", {"unknown field"}});
+  expectConfigError(edited("\"type\": \"static\", \"name\": \"H1\"", "\"type\": \"girder\", \"name\": \"H1\""),
+                    {"/chain/2/type", {"unknown element type"}});
+}
+
+TEST(ConfigErrors, WrongVersion) {
+  expectConfigError(edited("\"version\": 1", "\"version\": 2"), {"/version", {"unsupported version 2"}});
+  expectConfigError(edited("\"format\": \"vgt-manipulator\"", "\"format\": \"urdf\""), {"/format", {"vgt-manipulator"}});
+}
+
+TEST(ConfigErrors, StartOutsideLimits) {
+  // Batten L11 = 60 is beyond module 1's L_MAX = 55.5.
+  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 60, 45, 45,"), {"/start/real/2", {"outside", "L11"}});
+  // theta2 = 0 deg is below its 1 deg minimum (Sec. 3.3).
+  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 0, 45, 45, 45,"), {"/start/real/1", {"outside", "theta2"}});
+  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 45, 45,"), {"/start/real", {"expected 8"}});
+}
+
+TEST(ConfigErrors, MissingFileNamesTheFile) {
+  const std::string path = (std::filesystem::temp_directory_path() / "vgt_test_config_no_such_file.json").string();
+  try {
+    auto m = loadManipulator(path);
+    ADD_FAILURE() << "a missing file loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), path);
+    EXPECT_TRUE(contains(e.reason(), "cannot open")) << e.reason();
+  }
+}
+
+TEST(Config, AllBuiltInsLoad) {
+  // The four descriptions issue 2 asks for, with their joint counts: 2 serial joints + 2
+  // modules of 3; 2 modules; 4 planar modules; 10 modules.
+  struct Want {
+    const char* name;
+    int dof;
+  };
+  const Want want[] = {{"sers-8dof", 8}, {"sers-6dof", 6}, {"planar-12dof", 12}, {"hyper-30dof", 30}};
+  auto names = builtinConfigNames();
+  std::sort(names.begin(), names.end());
+  std::vector<std::string> expected;
+  for (const auto& w : want) expected.emplace_back(w.name);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(names, expected);
+  for (const auto& w : want) {
+    SCOPED_TRACE(w.name);
+    std::unique_ptr<Manipulator> m;
+    ASSERT_NO_THROW(m = loadManipulator(w.name));
+    EXPECT_EQ(m->name(), w.name);
+    EXPECT_EQ(m->virtualDof(), w.dof);
+    EXPECT_EQ(m->realDof(), w.dof);
+    ASSERT_TRUE(m->startReal.has_value());
+    JointVector phi;
+    EXPECT_EQ(m->realToVirtual(*m->startReal, phi), KinematicsStatus::Ok);
+  }
+}
+
+TEST(Config, SersTaskLeavesRotationAboutXpUncontrolled) {
+  // Eq. 6: (vx, vy, vz, wy, wz) in {P}.
+  auto m = loadManipulator("sers-8dof");
+  const TaskSelection t = m->task();
+  EXPECT_EQ(t.count(), 5);
+  EXPECT_FALSE(t.controls(TaskComponent::Wx));
+  for (auto c : {TaskComponent::Vx, TaskComponent::Vy, TaskComponent::Vz, TaskComponent::Wy, TaskComponent::Wz})
+    EXPECT_TRUE(t.controls(c));
+}
+
+TEST(Config, FilePathLoads) {
+  TempFile f(edited("\"name\": \"test-sers\"", "\"name\": \"from-a-file\""));
+  auto m = loadManipulator(f.path());
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->name(), "from-a-file");
+  // The start of Sec. 4.1, degrees in the file, radians inside.
+  ASSERT_TRUE(m->startReal.has_value());
+  EXPECT_NEAR((*m->startReal)[1], 1.0 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_DOUBLE_EQ((*m->startReal)[5], 34.62);
+}
+
+}  // namespace
