@@ -135,11 +135,20 @@ inline JointVector sampleReal(const Manipulator& m, std::mt19937& rng) {
   return real;
 }
 
-inline bool insideLimits(const Manipulator& m, const JointVector& real) {
+// `tolerance` admits the rounding of lengths computed for a configuration at its limits.
+inline bool insideLimits(const Manipulator& m, const JointVector& real, double tolerance = 0.0) {
   for (int i = 0; i < m.realDof(); ++i)
-    if (real[i] < m.realMin()[i] || real[i] > m.realMax()[i]) return false;
+    if (real[i] < m.realMin()[i] - tolerance || real[i] > m.realMax()[i] + tolerance) return false;
   return true;
 }
+
+// The box virtual samples of a double-octahedral module are drawn from: |alpha|, |beta| below
+// kVirtualBoxAngle, r from the straight r at L_MAX minus kVirtualBoxBelowR to the straight r at
+// L_MIN plus kVirtualBoxAboveR. It need not hold the whole workspace (the paper-model search
+// in test_exactness.cpp uses boxes that do); the round trips only need points inside it.
+inline constexpr double kVirtualBoxAngle = 0.6;
+inline constexpr double kVirtualBoxBelowR = 2.0;
+inline constexpr double kVirtualBoxAboveR = 0.5;
 
 // Virtual joints drawn directly in virtual space (not through the module FK), element by
 // element, each kept only when its real joints fall inside the limits: the virtual -> real ->
@@ -154,9 +163,9 @@ inline JointVector sampleVirtualInsideLimits(const Manipulator& m, std::mt19937&
       if (attempt > 10000) throw std::runtime_error("test bug: no virtual sample inside the limits of " + el.name());
       if (const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(&el)) {
         const auto& p = dm->params();
-        q[0] = uniform(rng, -0.6, 0.6);
-        q[1] = uniform(rng, -0.6, 0.6);
-        q[2] = uniform(rng, specStraightR(p, p.Lmax) - 2.0, specStraightR(p, p.Lmin) + 0.5);
+        q[0] = uniform(rng, -kVirtualBoxAngle, kVirtualBoxAngle);
+        q[1] = uniform(rng, -kVirtualBoxAngle, kVirtualBoxAngle);
+        q[2] = uniform(rng, specStraightR(p, p.Lmax) - kVirtualBoxBelowR, specStraightR(p, p.Lmin) + kVirtualBoxAboveR);
       } else if (const auto* pl = dynamic_cast<const PlanarTrussModule*>(&el)) {
         const auto& p = pl->params();
         q[0] = uniform(rng, p.Lmin, p.Lmax);

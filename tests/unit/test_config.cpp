@@ -181,6 +181,16 @@ TEST(ConfigErrors, StartOutsideLimits) {
   expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 45, 45,"), {"/start/real", {"expected 8"}});
 }
 
+TEST(ConfigErrors, StartThatCannotBeAssembled) {
+  // Inside the planar module's limits [8, 18] but not a truss: with |AB| = 10, L2 = 8 and the
+  // diagonal L3 = 18 make the triangle A-B-D flat.
+  const std::string text = R"({"format": "vgt-manipulator", "version": 1, "name": "flat",
+    "chain": [{"type": "planar_truss", "name": "module1", "L0": 10.0, "L_MIN": 8.0, "L_MAX": 18.0}],
+    "tool": {"controlled": ["vx", "vy", "wz"]},
+    "start": {"real": [12, 8, 18]}})";
+  expectConfigError(text, {"/start/real", {"module1", "cannot be assembled"}});
+}
+
 TEST(ConfigErrors, MissingFileNamesTheFile) {
   const std::string path = (std::filesystem::temp_directory_path() / "vgt_test_config_no_such_file.json").string();
   try {

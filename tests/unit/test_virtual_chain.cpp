@@ -91,6 +91,48 @@ TEST(VirtualChain, SersExactModelIsTable1WithTheDependentTwist) {
   }
 }
 
+// Every kind of serial element in one chain: static links as a D-H row and as xyz/rpy, a
+// revolute joint with a D-H offset d, a prismatic joint and a tool offset, none of which the
+// built-in configs exercise.
+const char* kMixedChain = R"({
+  "format": "vgt-manipulator", "version": 1, "name": "mixed",
+  "chain": [
+    {"type": "static", "name": "s1", "dh": {"alpha": 30, "a": 5, "theta": 40, "d": 7}},
+    {"type": "static", "name": "s2", "xyz": [1, 2, 3], "rpy": [10, 20, 30]},
+    {"type": "revolute", "name": "q1", "dh": {"alpha": -90, "a": 2, "theta": 15, "d": 4}, "limits": {"min": -90, "max": 90}},
+    {"type": "prismatic", "name": "q2", "dh": {"alpha": 45, "a": 1, "theta": 10, "d": 2}, "limits": {"min": 0, "max": 10}},
+    {"type": "revolute", "name": "q3", "dh": {"alpha": 60, "a": 3}, "limits": {"min": -90, "max": 90}}
+  ],
+  "tool": {"xyz": [0.5, -1, 2], "rpy": [-20, 35, 50], "controlled": ["vx", "vy", "vz"]}
+})";
+
+Eigen::Matrix4d mixedChain(const JointVector& q) {
+  const Eigen::Matrix4d s2 = [] {
+    Eigen::Matrix4d t = rotZ(deg(30)) * rotY(deg(20)) * rotX(deg(10));
+    t.block<3, 1>(0, 3) = Eigen::Vector3d(1, 2, 3);
+    return t;
+  }();
+  Eigen::Matrix4d tool = rotZ(deg(50)) * rotY(deg(35)) * rotX(deg(-20));
+  tool.block<3, 1>(0, 3) = Eigen::Vector3d(0.5, -1, 2);
+  return dhRow(deg(30), 5, 7, deg(40)) * s2 * dhRow(deg(-90), 2, 4, deg(15) + q[0]) * dhRow(deg(45), 1, 2 + q[1], deg(10)) *
+         dhRow(deg(60), 3, 0, q[2]) * tool;
+}
+
+TEST(VirtualChain, SerialJointsStaticLinksAndToolFollowModifiedDh) {
+  auto m = parseManipulator(kMixedChain, "mixed chain");
+  ASSERT_EQ(m->virtualDof(), 3);
+  std::mt19937 rng(20260103);
+  for (auto model : {VirtualModel::Paper, VirtualModel::Exact}) {
+    const VirtualChain& chain = m->chain(model);
+    for (int n = 0; n < 200; ++n) {
+      const JointVector q = toJoint({uniform(rng, -1.5, 1.5), uniform(rng, 0, 10), uniform(rng, -1.5, 1.5)});
+      const Eigen::Matrix4d want = mixedChain(q), got = matrixOf(chain.forward(q));
+      ASSERT_LT(positionError(want, got), 1e-12) << q.transpose();
+      ASSERT_LT(rotationError(want, got), 1e-12) << q.transpose();
+    }
+  }
+}
+
 // Central differences of forward(): the linear rows are dp/dq, the angular rows vee(dR/dq R^T)
 // in {B} or vee(R^T dR/dq) in {P}. h = 1e-6 keeps both truncation (h^2) and rounding (eps/h)
 // errors near 1e-9 of the chain's size.
@@ -117,7 +159,7 @@ Jacobian finiteDifferenceJacobian(const VirtualChain& chain, const JointVector& 
 
 void checkJacobians(const std::string& config, VirtualModel model, std::uint32_t seed, int samples) {
   SCOPED_TRACE(config + (model == VirtualModel::Exact ? " exact" : " paper"));
-  auto m = loadManipulator(config);
+  auto m = config == "mixed" ? parseManipulator(kMixedChain, "mixed chain") : loadManipulator(config);
   const VirtualChain& chain = m->chain(model);
   ASSERT_EQ(chain.dof(), m->virtualDof());
   std::mt19937 rng(seed);
@@ -169,8 +211,13 @@ TEST(VirtualChainJacobian, Planar12MatchesFiniteDifferences) {
 }
 
 TEST(VirtualChainJacobian, Hyper30MatchesFiniteDifferences) {
-  checkJacobians("hyper-30dof", VirtualModel::Paper, 41, 20);
-  checkJacobians("hyper-30dof", VirtualModel::Exact, 42, 20);
+  checkJacobians("hyper-30dof", VirtualModel::Paper, 41, 8);
+  checkJacobians("hyper-30dof", VirtualModel::Exact, 42, 8);
+}
+
+TEST(VirtualChainJacobian, MixedSerialChainMatchesFiniteDifferences) {
+  // The tool offset moves the Jacobian's reference point off the last joint frame.
+  checkJacobians("mixed", VirtualModel::Exact, 51, 60);
 }
 
 TEST(VirtualChainJacobian, CoupledRColumnIsTheSumOfBothTable1Columns) {

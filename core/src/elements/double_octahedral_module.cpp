@@ -158,6 +158,15 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
 KinematicsStatus DoubleOctahedralModule::forwardKinematics(const double* real, double* phi,
                                                            const double* guess) const {
   const Eigen::Vector3d target(real[0], real[1], real[2]);
+  // The battens join the three mid nodes in the mid-plane, so they must form a proper
+  // triangle. Checked up front: Newton's method would otherwise chase lengths that are not
+  // lengths (negative, infinite) until it gave up with NoConvergence.
+  for (int k = 0; k < 3; ++k) {
+    if (!std::isfinite(target[k]) || !(target[k] > 0.0)) return KinematicsStatus::Unassemblable;
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!(target[k] < target[(k + 1) % 3] + target[(k + 2) % 3])) return KinematicsStatus::Unassemblable;
+  }
   Eigen::Vector3d x;
   if (guess) {
     x = Eigen::Vector3d(guess[0], guess[1], guess[2]);

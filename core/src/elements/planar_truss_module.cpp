@@ -36,6 +36,8 @@ std::array<Eigen::Vector3d, 4> PlanarTrussModule::nodes(const double* phi) const
 
 KinematicsStatus PlanarTrussModule::inverseKinematics(const double* phi, double* real,
                                                       double* dRealdPhi) const {
+  // NaN fails every comparison below, so it would otherwise come back as Ok.
+  if (!std::isfinite(phi[0]) || !std::isfinite(phi[1]) || !std::isfinite(phi[2])) return KinematicsStatus::Unassemblable;
   const auto n = nodes(phi);
   const double h = params_.L0 / 2.0, s = std::sin(phi[2]), c = std::cos(phi[2]);
   const Eigen::Vector3d e[3] = {n[2] - n[0], n[3] - n[1], n[3] - n[0]};
@@ -60,6 +62,9 @@ KinematicsStatus PlanarTrussModule::forwardKinematics(const double* real, double
   const double L0 = params_.L0, h = L0 / 2.0;
   const double L1 = real[0], L2 = real[1], L3 = real[2];
   if (!(L1 > 0.0 && L2 > 0.0 && L3 > 0.0)) return KinematicsStatus::Unassemblable;
+  // An infinite length turns the triangle solutions below into NaN, which passes the
+  // "<= 0" checks and would come back as Ok.
+  if (!std::isfinite(L1) || !std::isfinite(L2) || !std::isfinite(L3)) return KinematicsStatus::Unassemblable;
   // D from A (distance L3) and B (distance L2), on the +x side.
   const double alongAB = (L3 * L3 - L2 * L2 + L0 * L0) / (2.0 * L0);
   const double dx2 = L3 * L3 - alongAB * alongAB;
