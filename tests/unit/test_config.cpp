@@ -168,6 +168,14 @@ TEST(ConfigErrors, UnknownField) {
                     {"/chain/2/type", {"unknown element type"}});
 }
 
+TEST(ConfigErrors, BadChainOrTask) {
+  expectConfigError(edited("\"name\": \"H2\"", "\"name\": \"H1\""), {"/chain/4/name", {"duplicate", "H1"}});
+  const std::string chain = kValid.substr(kValid.find("\"chain\": ["), kValid.find("\"tool\"") - kValid.find("\"chain\": ["));
+  expectConfigError(edited(chain, "\"chain\": [],\n  "), {"/chain", {"no elements"}});
+  expectConfigError(edited("\"wy\", \"wz\"]", "\"wy\", \"spin\"]"), {"/tool/controlled/4", {"unknown component", "spin"}});
+  expectConfigError(edited("\"wy\", \"wz\"]", "\"wy\", \"vx\"]"), {"/tool/controlled/4", {"twice"}});
+}
+
 TEST(ConfigErrors, WrongVersion) {
   expectConfigError(edited("\"version\": 1", "\"version\": 2"), {"/version", {"unsupported version 2"}});
   expectConfigError(edited("\"format\": \"vgt-manipulator\"", "\"format\": \"urdf\""), {"/format", {"vgt-manipulator"}});
@@ -248,6 +256,11 @@ TEST(Config, FilePathLoads) {
   ASSERT_TRUE(m->startReal.has_value());
   EXPECT_NEAR((*m->startReal)[1], 1.0 * 3.14159265358979323846 / 180.0, 1e-15);
   EXPECT_DOUBLE_EQ((*m->startReal)[5], 34.62);
+  // Revolute limits are degrees in the file, as the spec asks of anything a person types.
+  EXPECT_NEAR(m->realMin()[1], 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_NEAR(m->realMax()[1], 3.14159265358979323846 / 2.0, 1e-15);
+  EXPECT_DOUBLE_EQ(m->realMin()[2], 39.0);
+  EXPECT_DOUBLE_EQ(m->realMax()[7], 39.3);
 }
 
 }  // namespace

@@ -277,6 +277,41 @@ TEST(NodeGeometry, ManipulatorGeometryHasEveryMemberAtItsDesignLength) {
   }
 }
 
+TEST(NodeGeometry, PlanarGeometryHasEveryMemberAtItsLength) {
+  // Per planar module: base and moving members of L0 = 10, and three actuators at their real
+  // lengths; consecutive modules share no member, so there are 4 x 5 members.
+  auto m = loadManipulator("planar-12dof");
+  std::mt19937 rng(508);
+  for (int n = 0; n < 50; ++n) {
+    const JointVector real = sampleReal(*m, rng);
+    JointVector phi;
+    ASSERT_EQ(m->realToVirtual(real, phi), KinematicsStatus::Ok);
+    const TrussGeometry g = m->geometry(phi);
+    ASSERT_EQ(g.members.size(), 20u);
+    std::vector<int> seen(12, 0);
+    for (const auto& mb : g.members) {
+      const double len = (g.nodes[static_cast<std::size_t>(mb.a)] - g.nodes[static_cast<std::size_t>(mb.b)]).norm();
+      if (mb.kind == MemberKind::Actuator) {
+        ASSERT_GE(mb.realIndex, 0);
+        ASSERT_LT(mb.realIndex, 12);
+        ++seen[static_cast<std::size_t>(mb.realIndex)];
+        EXPECT_NEAR(len, real[mb.realIndex], 1e-9);
+      } else {
+        EXPECT_NEAR(len, 10.0, 1e-9);
+      }
+      // The whole truss stays in the plane z = 0 of {B}.
+      EXPECT_NEAR(g.nodes[static_cast<std::size_t>(mb.a)].z(), 0.0, 1e-12);
+    }
+    for (int s : seen) EXPECT_EQ(s, 1);
+    // The last moving member is centred on {P}.
+    const Eigen::Vector3d p = m->chain(VirtualModel::Exact).forward(phi).translation();
+    int atP = 0;
+    for (const auto& node : g.nodes)
+      if (std::abs((node - p).norm() - 5.0) < 1e-9) ++atP;
+    EXPECT_GE(atP, 2);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The paper model's error over the SERS workspace.
 
