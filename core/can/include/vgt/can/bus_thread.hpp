@@ -1,0 +1,34 @@
+#pragma once
+// A Qt thread with its own event loop, for the bus I/O of the CAN master and of the drive
+// emulator. Everything that touches a QCanBusDevice runs on it; other threads hand it work
+// with post() (fire and forget) or call() (wait for the result; never from the bus thread).
+
+#include <QObject>
+#include <QThread>
+
+#include <functional>
+#include <memory>
+
+namespace vgt::can {
+
+class BusThread {
+ public:
+  explicit BusThread(const char* name);
+  ~BusThread();  // runs the shutdown hooks on the thread, then ends it
+  BusThread(const BusThread&) = delete;
+  BusThread& operator=(const BusThread&) = delete;
+
+  // An object that lives on the thread: parent of the thread's QObjects, context of timers.
+  QObject* context() const { return context_; }
+  bool isCurrent() const { return QThread::currentThread() == thread_.get(); }
+
+  void post(std::function<void()> fn) const;
+  // Runs fn on the thread and waits for it; runs it directly if already on the thread.
+  void call(const std::function<void()>& fn) const;
+
+ private:
+  std::unique_ptr<QThread> thread_;
+  QObject* context_ = nullptr;
+};
+
+}  // namespace vgt::can

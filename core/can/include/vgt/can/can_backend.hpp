@@ -1,0 +1,73 @@
+#pragma once
+// vgt::Backend over a CANopen bus: one CiA 402 drive per real joint, cyclic synchronous
+// position (mode 8) driven by a SYNC at the control rate (docs/can-interface.md).
+//
+// The bus I/O runs on its own Qt thread and event loop. The control thread only copies data
+// in and out of a small buffer under a mutex that is never held across I/O.
+
+#include "vgt/can/can_config.hpp"
+#include "vgt/hardware/backend.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace vgt::can {
+
+class CanMaster;
+class BusThread;
+struct SharedIo;
+
+class CanBackend final : public Backend {
+ public:
+  explicit CanBackend(CanConfig config);
+  ~CanBackend() override;
+
+  std::string name() const override { return "can"; }
+  // Creates the device and starts connecting; configuration (SDO), NMT start and the CiA 402
+  // enable sequence follow on the bus thread. Ready once every drive is Operation enabled.
+  bool connect(std::string* error) override;
+  void disconnect() override;
+  bool readMeasured(JointVector& measured, BackendStatus& status) override;
+  // Refuses (and latches a fault) on a non-finite value or one outside the joint's limits:
+  // the refused command is never sent, the drives hold.
+  void writeCommand(const JointVector& commanded) override;
+  // Latches a quick stop (reported as a fault with the reason "quick stop requested"): every
+  // drive gets the CiA 402 quick stop command and holds until resetFault().
+  void quickStop() override;
+  // Fault reset of the drives, then the enable sequence again with every target set to the
+  // drive's actual position. Returns at once; the state is Connecting until Ready.
+  bool resetFault(std::string* error) override;
+
+  // --- Beyond vgt::Backend: tools, tests, diagnostics. Not for the control loop. ---
+  const CanConfig& config() const { return config_; }
+
+  struct SdoResult {
+    bool ok = false;
+    std::uint32_t value = 0;
+    std::uint32_t abortCode = 0;  // the server's abort code, or 0x05040000 on a timeout
+    std::string error;
+  };
+  // Expedited SDO from any thread but the bus thread; waits for the answer or the timeout.
+  SdoResult sdoUpload(int node, std::uint16_t index, std::uint8_t sub);
+  SdoResult sdoDownload(int node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size);
+
+  // Waits until Ready (true) or Fault/timeout (false, with the reason).
+  bool waitReady(int timeoutMs, std::string* error);
+  // When the latched fault was detected (steady clock), for measuring detection latency.
+  std::chrono::steady_clock::time_point faultTime() const;
+
+  struct Stats {
+    std::uint64_t syncs = 0, rpdos = 0, tpdos = 0, emcys = 0;
+  };
+  Stats stats() const;
+
+ private:
+  CanConfig config_;
+  std::unique_ptr<SharedIo> io_;
+  std::unique_ptr<BusThread> thread_;
+  CanMaster* master_ = nullptr;  // lives on thread_
+};
+
+}  // namespace vgt::can

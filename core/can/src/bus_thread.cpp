@@ -1,0 +1,37 @@
+#include "vgt/can/bus_thread.hpp"
+
+#include <QMetaObject>
+
+namespace vgt::can {
+
+BusThread::BusThread(const char* name) : thread_(std::make_unique<QThread>()) {
+  thread_->setObjectName(QString::fromUtf8(name));
+  context_ = new QObject;
+  context_->moveToThread(thread_.get());
+  thread_->start();
+}
+
+BusThread::~BusThread() {
+  // The context and its children (devices, timers) must die on their own thread.
+  // Children first, on the thread (deleting the receiver of the running call itself would not
+  // be safe); the bare context after the thread has ended.
+  QObject* ctx = context_;
+  call([ctx] { qDeleteAll(ctx->children()); });
+  thread_->quit();
+  thread_->wait();
+  delete ctx;
+}
+
+void BusThread::post(std::function<void()> fn) const {
+  QMetaObject::invokeMethod(context_, std::move(fn), Qt::QueuedConnection);
+}
+
+void BusThread::call(const std::function<void()>& fn) const {
+  if (isCurrent()) {
+    fn();
+    return;
+  }
+  QMetaObject::invokeMethod(context_, fn, Qt::BlockingQueuedConnection);
+}
+
+}  // namespace vgt::can

@@ -1,0 +1,242 @@
+#include "vgt/can/can_config.hpp"
+
+#include "vgt/config.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace vgt::can {
+
+std::int32_t AxisConfig::toCounts(double position) const {
+  const double c = std::round((position - offset) * countsPerUnit * direction);
+  // Callers check limits first; clamping only keeps a conversion from being undefined.
+  constexpr double lo = std::numeric_limits<std::int32_t>::min(), hi = std::numeric_limits<std::int32_t>::max();
+  return static_cast<std::int32_t>(std::clamp(c, lo, hi));
+}
+
+double AxisConfig::fromCounts(std::int32_t counts) const {
+  return offset + direction * static_cast<double>(counts) / countsPerUnit;
+}
+
+const AxisConfig* CanConfig::axisOfNode(int nodeId) const {
+  for (const auto& a : axes)
+    if (a.nodeId == nodeId) return &a;
+  return nullptr;
+}
+
+namespace {
+
+using nlohmann::json;
+
+std::string fmt(double d) {
+  std::ostringstream s;
+  s << d;
+  return s.str();
+}
+
+// The same error conventions as the core loader: file, JSON pointer, reason.
+struct Reader {
+  std::string source;
+
+  [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
+    throw ConfigError(source, path, reason);
+  }
+  const json& object(const json& v, const std::string& path) const {
+    if (!v.is_object()) fail(path, std::string("expected an object, found ") + v.type_name());
+    return v;
+  }
+  void onlyKeys(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+    std::set<std::string> allowed(keys.begin(), keys.end());
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      if (!allowed.count(it.key())) {
+        std::string list;
+        for (const auto& k : allowed) list += (list.empty() ? "" : ", ") + k;
+        fail(path + "/" + it.key(), "unknown field (expected one of: " + list + ")");
+      }
+    }
+  }
+  double number(const json& obj, const std::string& path, const char* key, double fallback) const {
+    if (!obj.contains(key)) return fallback;
+    const json& v = obj.at(key);
+    if (!v.is_number()) fail(path + "/" + key, std::string("expected a number, found ") + v.type_name());
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(path + "/" + key, "expected a finite number");
+    return d;
+  }
+  double positive(const json& obj, const std::string& path, const char* key, double fallback) const {
+    const double d = number(obj, path, key, fallback);
+    if (!(d > 0.0)) fail(path + "/" + key, "must be positive, found " + fmt(d));
+    return d;
+  }
+  int integer(const json& obj, const std::string& path, const char* key, int fallback, int lo, int hi) const {
+    if (!obj.contains(key)) return fallback;
+    const json& v = obj.at(key);
+    if (!v.is_number_integer()) fail(path + "/" + key, std::string("expected an integer, found ") + v.type_name());
+    const auto i = v.get<long long>();
+    if (i < lo || i > hi) {
+      fail(path + "/" + key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], found " + std::to_string(i));
+    }
+    return static_cast<int>(i);
+  }
+  std::string string(const json& obj, const std::string& path, const char* key, const std::string& fallback,
+                     bool required = false) const {
+    if (!obj.contains(key)) {
+      if (required) fail(path + "/" + key, "required field is missing");
+      return fallback;
+    }
+    const json& v = obj.at(key);
+    if (!v.is_string()) fail(path + "/" + key, std::string("expected a string, found ") + v.type_name());
+    return v.get<std::string>();
+  }
+};
+
+// Fill the limits and check that the joint's whole range fits the drive's 32-bit counts.
+void finishAxis(const Reader& r, const std::string& path, const Manipulator& m, AxisConfig& a) {
+  a.minPosition = m.realMin()[a.jointIndex];
+  a.maxPosition = m.realMax()[a.jointIndex];
+  for (double p : {a.minPosition, a.maxPosition}) {
+    const double c = std::abs((p - a.offset) * a.countsPerUnit);
+    if (c > 2.0e9) r.fail(path + "/counts_per_unit", "joint " + a.joint + " at its limit would need " + fmt(c) +
+                                                        " counts, beyond the drive's 32-bit position");
+  }
+}
+
+void checkTiming(const Reader& r, const std::string& path, const CanConfig& c) {
+  if (c.heartbeatTimeoutMs <= c.heartbeatProducerMs) {
+    r.fail(path + "/heartbeat_timeout_ms", "must exceed heartbeat_producer_ms (" + std::to_string(c.heartbeatProducerMs) +
+                                               "), or every heartbeat would be late");
+  }
+}
+
+}  // namespace
+
+CanConfig defaultCanConfig(const Manipulator& m) {
+  CanConfig c;
+  Reader r{"default CAN configuration"};
+  for (int k = 0; k < m.realDof(); ++k) {
+    AxisConfig a;
+    a.joint = m.realNames()[static_cast<std::size_t>(k)];
+    a.jointIndex = k;
+    a.nodeId = k + 1;
+    const bool angle = m.realIsAngle(k);
+    a.angle = angle;
+    a.countsPerUnit = angle ? 10000.0 * 180.0 / std::numbers::pi : 10000.0;
+    a.followingError = angle ? degToRad(2.0) : 0.25;
+    a.maxVelocity = angle ? degToRad(60.0) : 2.0;
+    finishAxis(r, "", m, a);
+    c.axes.push_back(a);
+  }
+  if (m.realDof() > 127) r.fail("", "more than 127 real joints do not fit one CANopen network");
+  return c;
+}
+
+CanConfig parseCanConfig(const std::string& text, const std::string& source, const Manipulator& m) {
+  Reader r{source};
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    r.fail("", std::string("JSON syntax error: ") + e.what());
+  }
+  r.object(doc, "");
+  if (!doc.contains("hardware")) r.fail("/hardware", "required field is missing (no hardware section)");
+  const json& hw = r.object(doc.at("hardware"), "/hardware");
+  if (!hw.contains("can")) r.fail("/hardware/can", "required field is missing (no CAN section)");
+  const std::string p = "/hardware/can";
+  const json& s = r.object(hw.at("can"), p);
+  r.onlyKeys(s, p, {"plugin", "interface", "bitrate", "set_bitrate", "control_rate_hz", "heartbeat_producer_ms",
+                    "heartbeat_timeout_ms", "sdo_timeout_ms", "feedback_missing_cycles", "following_error_cycles",
+                    "enable_timeout_ms", "nodes"});
+  CanConfig c;
+  c.plugin = r.string(s, p, "plugin", c.plugin);
+  c.interface = r.string(s, p, "interface", c.interface);
+  c.bitrate = r.integer(s, p, "bitrate", c.bitrate, 10000, 1000000);
+  if (s.contains("set_bitrate")) {
+    if (!s.at("set_bitrate").is_boolean()) r.fail(p + "/set_bitrate", std::string("expected a boolean, found ") + s.at("set_bitrate").type_name());
+    c.setBitrate = s.at("set_bitrate").get<bool>();
+  }
+  c.controlRateHz = r.positive(s, p, "control_rate_hz", c.controlRateHz);
+  // The SYNC timer has millisecond-class resolution; above 1 kHz it cannot keep the period.
+  if (c.controlRateHz > 1000.0) r.fail(p + "/control_rate_hz", "must not exceed 1000 Hz, found " + fmt(c.controlRateHz));
+  c.heartbeatProducerMs = r.integer(s, p, "heartbeat_producer_ms", c.heartbeatProducerMs, 1, 65535);
+  c.heartbeatTimeoutMs = r.integer(s, p, "heartbeat_timeout_ms", c.heartbeatTimeoutMs, 1, 65535);
+  c.sdoTimeoutMs = r.integer(s, p, "sdo_timeout_ms", c.sdoTimeoutMs, 1, 10000);
+  c.feedbackMissingCycles = r.integer(s, p, "feedback_missing_cycles", c.feedbackMissingCycles, 1, 1000);
+  c.followingErrorCycles = r.integer(s, p, "following_error_cycles", c.followingErrorCycles, 1, 1000);
+  c.enableTimeoutMs = r.integer(s, p, "enable_timeout_ms", c.enableTimeoutMs, 10, 60000);
+  checkTiming(r, p, c);
+
+  if (!s.contains("nodes")) r.fail(p + "/nodes", "required field is missing");
+  const json& nodes = s.at("nodes");
+  if (!nodes.is_array()) r.fail(p + "/nodes", std::string("expected an array, found ") + nodes.type_name());
+  std::vector<AxisConfig> byJoint(static_cast<std::size_t>(m.realDof()));
+  std::set<int> ids;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const std::string np = p + "/nodes/" + std::to_string(i);
+    const json& n = r.object(nodes[i], np);
+    r.onlyKeys(n, np, {"joint", "node_id", "counts_per_unit", "direction", "offset", "following_error",
+                       "max_velocity", "time_constant_ms"});
+    AxisConfig a;
+    a.joint = r.string(n, np, "joint", "", true);
+    a.jointIndex = m.realIndex(a.joint);
+    if (a.jointIndex < 0) {
+      std::string names;
+      for (const auto& nm : m.realNames()) names += (names.empty() ? "" : ", ") + nm;
+      r.fail(np + "/joint", "no real joint '" + a.joint + "' in " + m.name() + " (real joints: " + names + ")");
+    }
+    if (byJoint[static_cast<std::size_t>(a.jointIndex)].jointIndex >= 0) {
+      r.fail(np + "/joint", "joint " + a.joint + " already has a node");
+    }
+    if (!n.contains("node_id")) r.fail(np + "/node_id", "required field is missing");
+    a.nodeId = r.integer(n, np, "node_id", 0, 1, 127);
+    if (!ids.insert(a.nodeId).second) r.fail(np + "/node_id", "node id " + std::to_string(a.nodeId) + " is used twice");
+    const bool angle = m.realIsAngle(a.jointIndex);
+    a.angle = angle;
+    // The description is in inches and degrees; the core works in inches and radians.
+    const double toCore = angle ? degToRad(1.0) : 1.0;
+    a.countsPerUnit = r.positive(n, np, "counts_per_unit", angle ? 10000.0 : 10000.0) / toCore;
+    a.direction = r.integer(n, np, "direction", 1, -1, 1);
+    if (a.direction == 0) r.fail(np + "/direction", "must be 1 or -1, found 0");
+    a.offset = r.number(n, np, "offset", 0.0) * toCore;
+    a.followingError = r.positive(n, np, "following_error", angle ? 2.0 : 0.25) * toCore;
+    a.maxVelocity = r.positive(n, np, "max_velocity", angle ? 60.0 : 2.0) * toCore;
+    a.timeConstant = r.positive(n, np, "time_constant_ms", 20.0) / 1000.0;
+    finishAxis(r, np, m, a);
+    byJoint[static_cast<std::size_t>(a.jointIndex)] = a;
+  }
+  for (int k = 0; k < m.realDof(); ++k) {
+    if (byJoint[static_cast<std::size_t>(k)].jointIndex < 0) {
+      r.fail(p + "/nodes", "real joint " + m.realNames()[static_cast<std::size_t>(k)] + " has no node (every real joint needs one)");
+    }
+  }
+  c.axes = std::move(byJoint);
+  return c;
+}
+
+CanConfig loadCanConfig(const std::string& nameOrPath, const Manipulator& m) {
+  std::string text = builtinConfigText(nameOrPath);
+  std::string source = "built-in config '" + nameOrPath + "'";
+  if (text.empty()) {
+    std::ifstream in(nameOrPath, std::ios::binary);
+    if (!in) throw ConfigError(nameOrPath, "", "cannot open the file");
+    std::ostringstream s;
+    s << in.rdbuf();
+    text = s.str();
+    source = nameOrPath;
+  }
+  // A description without a CAN section runs on the documented defaults.
+  const json doc = json::parse(text, nullptr, false);
+  if (doc.is_object() && !(doc.contains("hardware") && doc.at("hardware").is_object() && doc.at("hardware").contains("can"))) {
+    return defaultCanConfig(m);
+  }
+  return parseCanConfig(text, source, m);
+}
+
+}  // namespace vgt::can
