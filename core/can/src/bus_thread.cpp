@@ -1,10 +1,27 @@
 #include "vgt/can/bus_thread.hpp"
 
+#include <QCoreApplication>
 #include <QMetaObject>
+
+#include <mutex>
 
 namespace vgt::can {
 
-BusThread::BusThread(const char* name) : thread_(std::make_unique<QThread>()) {
+void ensureQtApplication() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (QCoreApplication::instance()) return;
+    static int argc = 1;
+    static char name[] = "vgt";
+    static char* argv[] = {name, nullptr};
+    // Never destroyed: it must outlive every bus thread, which may end at exit.
+    new QCoreApplication(argc, argv);
+  });
+}
+
+BusThread::BusThread(const char* name) {
+  ensureQtApplication();
+  thread_ = std::make_unique<QThread>();
   thread_->setObjectName(QString::fromUtf8(name));
   context_ = new QObject;
   context_->moveToThread(thread_.get());

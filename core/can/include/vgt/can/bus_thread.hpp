@@ -11,6 +11,10 @@
 
 namespace vgt::can {
 
+// Qt event loops need a QCoreApplication. A program without one (vgt-sim, the tests) gets one
+// here, created on the calling thread on first use; a Qt program keeps its own.
+void ensureQtApplication();
+
 class BusThread {
  public:
   explicit BusThread(const char* name);

@@ -1,0 +1,14 @@
+# CANopen backend and drive emulator tests, over Qt's virtualcan. Each test process gets its
+# own virtualcan port (see can_test_support.cpp), so ctest can run them in parallel.
+file(GLOB VGT_CAN_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
+add_executable(vgt_can_tests ${VGT_CAN_TEST_SOURCES})
+target_link_libraries(vgt_can_tests PRIVATE vgt::can vgt::core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(vgt_can_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET vgt-drive-sim)
+  add_dependencies(vgt_can_tests vgt-drive-sim)
+  target_compile_definitions(vgt_can_tests PRIVATE VGT_DRIVE_SIM="$<TARGET_FILE:vgt-drive-sim>")
+endif()
+vgt_set_warnings(vgt_can_tests)
+gtest_discover_tests(vgt_can_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "can" TIMEOUT 120
+  ENVIRONMENT "QT_QPA_PLATFORM=offscreen;QT_LOGGING_RULES=qt.canbus.plugins.virtualcan.info=false")

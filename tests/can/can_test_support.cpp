@@ -1,0 +1,124 @@
+#include "can_test_support.hpp"
+
+#include "vgt/can/bus_thread.hpp"
+
+#include <gtest/gtest.h>
+
+#include <QCanBus>
+#include <QCanBusDevice>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <thread>
+
+namespace vgt::can::test {
+
+int freePort() {
+  // Bind port 0 and read back what the kernel chose; closed again at once, so another process
+  // could take it in between, but the window is microseconds.
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  int port = 0;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) {
+    socklen_t len = sizeof a;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    port = ntohs(a.sin_port);
+  }
+  ::close(fd);
+  return port;
+}
+
+namespace {
+struct Keeper {
+  int port = 0;
+  std::string interface;
+  BusThread thread{"vgt-test-virtualcan-server"};
+  Keeper() {
+    port = freePort();
+    interface = "tcp://127.0.0.1:" + std::to_string(port) + "/can0";
+    // The first device of the process starts the server, on this thread, which never ends
+    // before the process does. The device itself is closed once it has connected.
+    thread.call([this] {
+      QCanBusDevice* d = QCanBus::instance()->createDevice("virtualcan", QString::fromStdString(interface));
+      if (!d) return;
+      d->setParent(thread.context());
+      QObject::connect(d, &QCanBusDevice::stateChanged, thread.context(), [d](QCanBusDevice::CanBusDeviceState s) {
+        if (s == QCanBusDevice::ConnectedState) d->disconnectDevice();
+      });
+      d->connectDevice();
+    });
+  }
+};
+Keeper& keeper() {
+  static Keeper k;
+  return k;
+}
+}  // namespace
+
+const std::string& privateBus() { return keeper().interface; }
+int privateBusPort() { return keeper().port; }
+
+bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak, bool connect) {
+  rig.manipulator = loadManipulator("sers-6dof");
+  rig.config = defaultCanConfig(*rig.manipulator);
+  rig.config.plugin = "virtualcan";
+  rig.config.interface = privateBus();
+  if (tweak) tweak(rig.config);
+  rig.drives = std::make_unique<DriveEmulator>(rig.config, *rig.manipulator->startReal);
+  std::string err;
+  if (!rig.drives->start(&err)) {
+    ADD_FAILURE() << "drive emulator: " << err;
+    return false;
+  }
+  rig.backend = std::make_unique<CanBackend>(rig.config);
+  if (!connect) return true;
+  if (!rig.backend->connect(&err)) {
+    ADD_FAILURE() << "connect: " << err;
+    return false;
+  }
+  if (!rig.backend->waitReady(5000, &err)) {
+    ADD_FAILURE() << "not ready: " << err;
+    return false;
+  }
+  return true;
+}
+
+LoopResult runLoop(CanBackend& b, double seconds, double periodS,
+                   const std::function<JointVector(double, const JointVector&)>& command, bool stopAtFault) {
+  LoopResult r;
+  const auto t0 = Clock::now();
+  auto next = t0;
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(periodS));
+  JointVector measured;
+  while (Clock::now() - t0 < std::chrono::duration<double>(seconds)) {
+    BackendStatus s;
+    const bool have = b.readMeasured(measured, s);
+    r.status = s;
+    if (s.state == BackendState::Fault) {
+      if (!r.faulted) r.faultSeen = Clock::now();
+      r.faulted = true;
+      if (stopAtFault) break;
+    }
+    if (have) {
+      r.lastMeasured = measured;
+      if (s.state == BackendState::Ready) {
+        r.lastCommand = command(std::chrono::duration<double>(Clock::now() - t0).count(), measured);
+        b.writeCommand(r.lastCommand);
+      }
+    }
+    ++r.cycles;
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+  return r;
+}
+
+double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+}  // namespace vgt::can::test

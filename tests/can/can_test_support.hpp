@@ -1,0 +1,52 @@
+#pragma once
+// Shared helpers for the CAN tests: a private virtualcan bus per test process, a manipulator
+// with its CAN configuration, and a stand-in for the runtime's control loop.
+
+#include "vgt/can/can_backend.hpp"
+#include "vgt/can/can_config.hpp"
+#include "vgt/can/drive_emulator.hpp"
+#include "vgt/config.hpp"
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace vgt::can::test {
+
+// "tcp://127.0.0.1:PORT/can0" on a port that was free when this process first asked. The
+// virtualcan server (one per process, in the plugin) is started on a thread that lives as long
+// as the process, so that it survives the backends and emulators of each test.
+const std::string& privateBus();
+int privateBusPort();
+// A port that is free now (for a bus hosted by another process).
+int freePort();
+
+struct Rig {
+  std::unique_ptr<Manipulator> manipulator;
+  CanConfig config;
+  std::unique_ptr<DriveEmulator> drives;
+  std::unique_ptr<CanBackend> backend;
+};
+// sers-6dof on the default CAN configuration, on the private bus; `tweak` may change the
+// configuration before anything starts. Fails the current test (gtest) on error.
+bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak = {}, bool connect = true);
+
+using Clock = std::chrono::steady_clock;
+
+// Plays the runtime: reads, computes and writes a command once per period on this thread.
+struct LoopResult {
+  bool faulted = false;
+  BackendStatus status;         // at the end (or at the fault)
+  Clock::time_point faultSeen;  // when the loop first saw the fault
+  JointVector lastMeasured, lastCommand;
+  int cycles = 0;
+};
+// command(t, measured) returns the command; the loop stops at a fault if stopAtFault.
+LoopResult runLoop(CanBackend& b, double seconds, double periodS,
+                   const std::function<JointVector(double t, const JointVector& measured)>& command,
+                   bool stopAtFault = true);
+
+double ms(Clock::duration d);
+
+}  // namespace vgt::can::test
