@@ -10,5 +10,4 @@ if(TARGET vgt-drive-sim)
 endif()
 vgt_set_warnings(vgt_can_tests)
 gtest_discover_tests(vgt_can_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "can" TIMEOUT 120
-  ENVIRONMENT "QT_QPA_PLATFORM=offscreen;QT_LOGGING_RULES=qt.canbus.plugins.virtualcan.info=false")
+  PROPERTIES LABELS "can" TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

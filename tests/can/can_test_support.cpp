@@ -6,6 +6,7 @@
 
 #include <QCanBus>
 #include <QCanBusDevice>
+#include <QLoggingCategory>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -35,11 +36,19 @@ int freePort() {
 }
 
 namespace {
+// The tests measure reaction times of a few milliseconds on a shared 2-core machine; the bus
+// threads (server, master, drives) run SCHED_FIFO where allowed. They sleep most of the time.
+constexpr int kTestRealtimePriority = 10;
+
 struct Keeper {
   int port = 0;
   std::string interface;
   BusThread thread{"vgt-test-virtualcan-server"};
   Keeper() {
+    // The plugin reports every client at info level; the tests' output is about the tests.
+    QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
+    // Every frame passes through the server: on a loaded machine it must not wait for a core.
+    thread.setRealtimePriority(kTestRealtimePriority);
     port = freePort();
     interface = "tcp://127.0.0.1:" + std::to_string(port) + "/can0";
     // The first device of the process starts the server, on this thread, which never ends
@@ -69,6 +78,7 @@ bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak, bool connec
   rig.config = defaultCanConfig(*rig.manipulator);
   rig.config.plugin = "virtualcan";
   rig.config.interface = privateBus();
+  rig.config.realtimePriority = kTestRealtimePriority;
   if (tweak) tweak(rig.config);
   rig.drives = std::make_unique<DriveEmulator>(rig.config, *rig.manipulator->startReal);
   std::string err;

@@ -5,6 +5,9 @@
 
 #include <mutex>
 
+#include <pthread.h>
+#include <sched.h>
+
 namespace vgt::can {
 
 void ensureQtApplication() {
@@ -37,6 +40,16 @@ BusThread::~BusThread() {
   thread_->quit();
   thread_->wait();
   delete ctx;
+}
+
+bool BusThread::setRealtimePriority(int priority) const {
+  bool ok = false;
+  call([&] {
+    sched_param p{};
+    p.sched_priority = priority;
+    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+  });
+  return ok;
 }
 
 void BusThread::post(std::function<void()> fn) const {

@@ -159,7 +159,18 @@ class CanMaster {
   }
 
   std::atomic<bool> quickStopRequested{false};
-  std::atomic<bool> resetRequested{false};
+
+  // The operator's reset, on the bus thread: fault reset and the enable sequence again, or the
+  // whole configuration if it never finished.
+  void reset() {
+    if (phase_ != Phase::Fault || !connected_) return;
+    if (nodesConfigured_ < static_cast<int>(nodes_.size())) {
+      latched_ = false;
+      startConfiguration();
+      return;
+    }
+    beginEnable(Clock::now());
+  }
 
  private:
   enum class Phase { Idle, Configuring, Enabling, Running, Fault };
@@ -473,9 +484,10 @@ class CanMaster {
     const auto now = Clock::now();
     for (auto& n : nodes_) {
       send(kCobNmt, {static_cast<std::uint8_t>(NmtCommand::Start), static_cast<std::uint8_t>(n.id)});
-      // The heartbeat consumer starts now, with a full timeout of grace.
+      // The heartbeat consumer starts now, with a full timeout of grace. The node counts as
+      // operational only once its heartbeat says so (one may be in flight from before).
       n.lastHeartbeat = now;
-      n.nmt = NmtState::Operational;
+      n.nmt = NmtState::PreOperational;
     }
     configFailed_ = false;
     beginEnable(now);
@@ -555,14 +567,6 @@ class CanMaster {
     }
     if (refused) latch(BackendFault::Other, refusedJoint, refusedMessage);
     if (quickStopRequested.exchange(false)) latch(BackendFault::Other, -1, "quick stop requested: every axis holds");
-    if (resetRequested.exchange(false) && phase_ == Phase::Fault) {
-      if (nodesConfigured_ < static_cast<int>(nodes_.size())) {
-        latched_ = false;
-        startConfiguration();
-        return;
-      }
-      beginEnable(now);
-    }
 
     // 2. Supervise the cycle that has just ended.
     if (syncsInPhase_ > 0) supervise(now);
@@ -734,6 +738,8 @@ bool CanBackend::connect(std::string* error) {
     return false;
   }
   thread_ = std::make_unique<BusThread>("vgt-can-bus");
+  // Best effort: without the privilege the bus still runs, with ordinary scheduling.
+  if (config_.realtimePriority > 0) thread_->setRealtimePriority(config_.realtimePriority);
   master_ = new CanMaster(config_, *thread_, *io_);
   bool ok = false;
   std::string err;
@@ -817,7 +823,17 @@ bool CanBackend::resetFault(std::string* error) {
       return false;
     }
   }
-  master_->resetRequested = true;
+  {
+    // Seen at once by the caller; the bus thread takes over within microseconds and latches
+    // again if the cause persists.
+    std::lock_guard lock(io_->m);
+    io_->status.state = BackendState::Connecting;
+    io_->status.fault = BackendFault::None;
+    io_->status.faultJoint = -1;
+    io_->status.message.clear();
+  }
+  CanMaster* m = master_;
+  thread_->post([m] { m->reset(); });
   return true;
 }
 

@@ -153,7 +153,7 @@ CanConfig parseCanConfig(const std::string& text, const std::string& source, con
   const json& s = r.object(hw.at("can"), p);
   r.onlyKeys(s, p, {"plugin", "interface", "bitrate", "set_bitrate", "control_rate_hz", "heartbeat_producer_ms",
                     "heartbeat_timeout_ms", "sdo_timeout_ms", "feedback_missing_cycles", "following_error_cycles",
-                    "enable_timeout_ms", "nodes"});
+                    "enable_timeout_ms", "realtime_priority", "nodes"});
   CanConfig c;
   c.plugin = r.string(s, p, "plugin", c.plugin);
   c.interface = r.string(s, p, "interface", c.interface);
@@ -171,6 +171,7 @@ CanConfig parseCanConfig(const std::string& text, const std::string& source, con
   c.feedbackMissingCycles = r.integer(s, p, "feedback_missing_cycles", c.feedbackMissingCycles, 1, 1000);
   c.followingErrorCycles = r.integer(s, p, "following_error_cycles", c.followingErrorCycles, 1, 1000);
   c.enableTimeoutMs = r.integer(s, p, "enable_timeout_ms", c.enableTimeoutMs, 10, 60000);
+  c.realtimePriority = r.integer(s, p, "realtime_priority", c.realtimePriority, 0, 99);
   checkTiming(r, p, c);
 
   if (!s.contains("nodes")) r.fail(p + "/nodes", "required field is missing");

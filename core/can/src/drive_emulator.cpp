@@ -109,10 +109,12 @@ class EmulatorBus {
     armAndApply(Clock::now());
   }
   void setDrop(int node, double f) {
+    if (f > 0.0) injectionTime_ = Clock::now();
     for (auto& n : nodes_)
       if (node == 0 || n.id == node) n.dropFraction = f;
   }
   void setLate(int node, int ms) {
+    if (ms > 0) injectionTime_ = Clock::now();
     for (auto& n : nodes_)
       if (node == 0 || n.id == node) n.lateMs = ms;
   }
@@ -646,6 +648,7 @@ DriveEmulator::~DriveEmulator() { stop(); }
 bool DriveEmulator::start(std::string* error, int timeoutMs) {
   if (thread_) return true;
   thread_ = std::make_unique<BusThread>("vgt-drive-emulator");
+  if (config_.realtimePriority > 0) thread_->setRealtimePriority(config_.realtimePriority);
   bool ok = false;
   std::string err;
   thread_->call([&] {

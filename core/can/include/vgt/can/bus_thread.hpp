@@ -26,6 +26,10 @@ class BusThread {
   QObject* context() const { return context_; }
   bool isCurrent() const { return QThread::currentThread() == thread_.get(); }
 
+  // SCHED_FIFO at `priority` (1..99) for this thread, best effort: false if the system refuses
+  // (no CAP_SYS_NICE). Bus I/O on a loaded machine misses its deadlines without it.
+  bool setRealtimePriority(int priority) const;
+
   void post(std::function<void()> fn) const;
   // Runs fn on the thread and waits for it; runs it directly if already on the thread.
   void call(const std::function<void()>& fn) const;

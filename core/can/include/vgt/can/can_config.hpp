@@ -43,6 +43,7 @@ struct CanConfig {
   int feedbackMissingCycles = 3;      // cycles without a TPDO from a node: fault
   int followingErrorCycles = 3;       // consecutive cycles over the window: fault
   int enableTimeoutMs = 2000;         // CiA 402 state machine to Operation Enabled
+  int realtimePriority = 0;           // SCHED_FIFO priority of the bus thread; 0: normal scheduling
   std::vector<AxisConfig> axes;       // one per real joint, in real-joint order
 
   double periodSeconds() const { return 1.0 / controlRateHz; }
