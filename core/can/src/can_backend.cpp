@@ -99,6 +99,7 @@ class CanMaster {
       } else if (s == QCanBusDevice::UnconnectedState && !closing_) {
         latch(BackendFault::BusError, -1, "CAN interface " + cfg_.interface + " (" + cfg_.plugin + ") disconnected");
         connected_ = false;
+        syncTimer_->stop();  // nothing more can be sent; the status keeps the reason
       }
     });
     syncTimer_ = new QTimer(thread_.context());
@@ -131,7 +132,7 @@ class CanMaster {
       for (auto& n : nodes_) send(kCobNmt, {static_cast<std::uint8_t>(NmtCommand::Stop), static_cast<std::uint8_t>(n.id)});
     }
     syncTimer_->stop();
-    device_->disconnectDevice();
+    if (device_->state() == QCanBusDevice::ConnectedState) device_->disconnectDevice();
     delete device_;
     device_ = nullptr;
     connected_ = false;

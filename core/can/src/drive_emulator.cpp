@@ -92,7 +92,7 @@ class EmulatorBus {
   void close() {
     if (housekeeping_) housekeeping_->stop();
     if (device_) {
-      device_->disconnectDevice();
+      if (device_->state() == QCanBusDevice::ConnectedState) device_->disconnectDevice();
       delete device_;
       device_ = nullptr;
     }

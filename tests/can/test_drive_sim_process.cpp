@@ -1,0 +1,131 @@
+// The backend against the real vgt-drive-sim program (a separate process that hosts the
+// virtualcan server), as a user would run them together.
+
+#include "can_test_support.hpp"
+
+#include "vgt/can/bus_thread.hpp"
+
+#include <gtest/gtest.h>
+
+#include <QLoggingCategory>
+#include <QProcess>
+
+#include "vgt/version.hpp"
+
+#include <thread>
+
+using namespace vgt;
+using namespace vgt::can;
+using namespace vgt::can::test;
+
+#ifdef VGT_DRIVE_SIM
+
+namespace {
+
+struct DriveSim {
+  QProcess process;
+  std::string interface;
+  std::string output;
+
+  bool start(QStringList extra) {
+    ensureQtApplication();
+    QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
+    interface = "tcp://127.0.0.1:" + std::to_string(freePort()) + "/can0";
+    QStringList args{"--config", "sers-6dof", "--plugin", "virtualcan", "--interface", QString::fromStdString(interface),
+                     "--realtime", "10"};
+    args += extra;
+    process.setProcessChannelMode(QProcess::MergedChannels);
+    process.start(VGT_DRIVE_SIM, args);
+    if (!process.waitForStarted(5000)) return false;
+    // It prints its banner once its device is connected, i.e. once it hosts the server.
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    while (Clock::now() < deadline && output.find("waiting for the master") == std::string::npos) {
+      process.waitForReadyRead(100);
+      output += process.readAll().toStdString();
+      if (process.state() == QProcess::NotRunning) return false;
+    }
+    return output.find("waiting for the master") != std::string::npos;
+  }
+  ~DriveSim() {
+    if (process.state() != QProcess::NotRunning) {
+      process.kill();
+      process.waitForFinished(3000);
+    }
+  }
+};
+
+CanConfig configFor(const Manipulator& m, const std::string& interface) {
+  CanConfig c = defaultCanConfig(m);
+  c.plugin = "virtualcan";
+  c.interface = interface;
+  c.realtimePriority = 10;
+  return c;
+}
+
+}  // namespace
+
+TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
+  DriveSim sim;
+  ASSERT_TRUE(sim.start({})) << sim.output;
+  const auto m = loadManipulator("sers-6dof");
+  CanBackend backend(configFor(*m, sim.interface));
+  std::string err;
+  ASSERT_TRUE(backend.connect(&err)) << err;
+  ASSERT_TRUE(backend.waitReady(5000, &err)) << err << "\n" << sim.output;
+  JointVector start;
+  BackendStatus s;
+  ASSERT_TRUE(backend.readMeasured(start, s));
+  EXPECT_TRUE(start.isApprox(*m->startReal, 1e-4));
+  const auto r = runLoop(backend, 1.0, 0.004, [&](double t, const JointVector&) {
+    JointVector c = start;
+    c[1] += 0.5 * std::min(t, 0.6);
+    return c;
+  });
+  ASSERT_FALSE(r.faulted) << r.status.message;
+  EXPECT_NEAR(r.lastMeasured[1], start[1] + 0.3, 1e-3);
+  // The drives vanish (the program dies, and its virtualcan server with it): a bus error.
+  sim.process.kill();
+  sim.process.waitForFinished(3000);
+  const auto t0 = Clock::now();
+  while (Clock::now() - t0 < std::chrono::seconds(2)) {
+    backend.readMeasured(start, s);
+    if (s.state == BackendState::Fault) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_EQ(s.state, BackendState::Fault);
+  EXPECT_EQ(s.fault, BackendFault::BusError) << s.message;
+  EXPECT_FALSE(s.message.empty());
+}
+
+TEST(DriveSimProcess, CommandLineFaultInjectionReachesTheBackend) {
+  DriveSim sim;
+  ASSERT_TRUE(sim.start({"--drive-fault", "2@0.3:0x3210"})) << sim.output;
+  const auto m = loadManipulator("sers-6dof");
+  CanBackend backend(configFor(*m, sim.interface));
+  std::string err;
+  ASSERT_TRUE(backend.connect(&err)) << err;
+  ASSERT_TRUE(backend.waitReady(5000, &err)) << err;
+  const auto r = runLoop(backend, 2.0, 0.004, [](double, const JointVector& measured) { return measured; });
+  ASSERT_TRUE(r.faulted);
+  EXPECT_EQ(r.status.fault, BackendFault::Emergency) << r.status.message;
+  EXPECT_EQ(r.status.faultJoint, 1);
+  EXPECT_NE(r.status.message.find("0x3210"), std::string::npos) << r.status.message;
+}
+
+TEST(DriveSimProcess, HelpAndVersion) {
+  ensureQtApplication();
+  QProcess p;
+  p.start(VGT_DRIVE_SIM, {"--version"});
+  ASSERT_TRUE(p.waitForFinished(5000));
+  EXPECT_NE(p.readAllStandardOutput().toStdString().find(vgt::kVersion), std::string::npos);
+  p.start(VGT_DRIVE_SIM, {"--help"});
+  ASSERT_TRUE(p.waitForFinished(5000));
+  const std::string help = p.readAllStandardOutput().toStdString();
+  for (const char* opt : {"--heartbeat-loss", "--drive-fault", "--drop", "--late", "--bus-silence", "--interface"})
+    EXPECT_NE(help.find(opt), std::string::npos) << opt;
+  p.start(VGT_DRIVE_SIM, {"--heartbeat-loss", "x@1"});
+  ASSERT_TRUE(p.waitForFinished(5000));
+  EXPECT_NE(p.exitCode(), 0);
+}
+
+#endif
