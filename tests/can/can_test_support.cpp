@@ -111,7 +111,13 @@ LoopResult runLoop(CanBackend& b, double seconds, double periodS,
     const bool have = b.readMeasured(measured, s);
     r.status = s;
     if (s.state == BackendState::Fault) {
-      if (!r.faulted) r.faultSeen = Clock::now();
+      if (!r.faulted) {
+        r.faultSeen = Clock::now();
+        const auto st = b.stats();
+        // Scheduling of the bus thread, for when a timing test fails on a loaded machine.
+        r.status.message += " [bus thread: longest SYNC gap " + std::to_string(st.maxSyncGapMs) + " ms, " +
+                            std::to_string(st.lateTicks) + " late ticks]";
+      }
       r.faulted = true;
       if (stopAtFault) break;
     }

@@ -95,6 +95,7 @@ class CanMaster {
     });
     QObject::connect(device_, &QCanBusDevice::stateChanged, thread_.context(), [this](QCanBusDevice::CanBusDeviceState s) {
       if (s == QCanBusDevice::ConnectedState) {
+        if (cfg_.plugin == "virtualcan") disableNagleOnProcessSockets();
         startConfiguration();
       } else if (s == QCanBusDevice::UnconnectedState && !closing_) {
         latch(BackendFault::BusError, -1, "CAN interface " + cfg_.interface + " (" + cfg_.plugin + ") disconnected");
@@ -109,6 +110,7 @@ class CanMaster {
     for (auto& n : nodes_) {
       n.sdoTimer = new QTimer(thread_.context());
       n.sdoTimer->setSingleShot(true);
+      n.sdoTimer->setTimerType(Qt::PreciseTimer);  // a coarse timer may fire 5 % early
       Node* np = &n;
       QObject::connect(n.sdoTimer, &QTimer::timeout, thread_.context(), [this, np] { onSdoTimeout(*np); });
     }
@@ -151,6 +153,7 @@ class CanMaster {
       Node* np = externals_.back().get();
       np->sdoTimer = new QTimer(thread_.context());
       np->sdoTimer->setSingleShot(true);
+      np->sdoTimer->setTimerType(Qt::PreciseTimer);
       QObject::connect(np->sdoTimer, &QTimer::timeout, thread_.context(), [this, np] { onSdoTimeout(*np); });
       externalOfId_[nodeId] = np;
       queueSdo(*np, upload, index, sub, value, size, std::move(done));
@@ -569,8 +572,15 @@ class CanMaster {
     if (refused) latch(BackendFault::Other, refusedJoint, refusedMessage);
     if (quickStopRequested.exchange(false)) latch(BackendFault::Other, -1, "quick stop requested: every axis holds");
 
-    // 2. Supervise the cycle that has just ended.
-    if (syncsInPhase_ > 0) supervise(now);
+    // 2. Supervise the cycle that has just ended. If this thread itself was held up (the tick
+    // is late by more than a period), frames may still wait in the socket behind this timer
+    // event: do not blame the drives for our delay, look again at the next tick.
+    const double gapMs = lastTick_ == Clock::time_point{} ? 0.0 : msSince(lastTick_, now);
+    lastTick_ = now;
+    stats_.maxSyncGapMs = std::max(stats_.maxSyncGapMs, gapMs);
+    const bool late = gapMs > 2000.0 / cfg_.controlRateHz;
+    if (late) ++stats_.lateTicks;
+    if (syncsInPhase_ > 0 && !late) supervise(now);
 
     // 3. Targets and controlwords.
     if (phase_ == Phase::Enabling) {
@@ -705,7 +715,7 @@ class CanMaster {
   Phase phase_ = Phase::Idle;
   int nodesConfigured_ = 0, tpdosThisCycle_ = 0;
   std::uint64_t syncsInPhase_ = 0;
-  Clock::time_point enableDeadline_{};
+  Clock::time_point enableDeadline_{}, lastTick_{};
   std::string configError_;
   CanBackend::Stats stats_;
 };

@@ -75,7 +75,10 @@ class EmulatorBus {
     device_->setParent(thread_.context());
     QObject::connect(device_, &QCanBusDevice::framesReceived, thread_.context(), [this] { onFrames(); });
     QObject::connect(device_, &QCanBusDevice::stateChanged, thread_.context(), [this](QCanBusDevice::CanBusDeviceState s) {
-      if (s == QCanBusDevice::ConnectedState) boot();
+      if (s == QCanBusDevice::ConnectedState) {
+        if (cfg_.plugin == "virtualcan") disableNagleOnProcessSockets();
+        boot();
+      }
       connected_ = s == QCanBusDevice::ConnectedState;
     });
     housekeeping_ = new QTimer(thread_.context());
@@ -551,6 +554,12 @@ class EmulatorBus {
   // --- time: heartbeats, late frames, injected faults --------------------------------------------
   void housekeeping() {
     const auto now = Clock::now();
+    // New virtualcan connections (a master connecting to a server this process hosts) get
+    // TCP_NODELAY too; checking twice a second is plenty.
+    if (cfg_.plugin == "virtualcan" && now >= nextNagleCheck_) {
+      disableNagleOnProcessSockets();
+      nextNagleCheck_ = now + std::chrono::milliseconds(500);
+    }
     armAndApply(now);
     while (!late_.empty() && late_.front().due <= now) {
       send(late_.front().cob, late_.front().payload);
@@ -635,7 +644,7 @@ class EmulatorBus {
   bool connected_ = false;
   std::vector<Injection> pending_;
   std::deque<LateFrame> late_;
-  Clock::time_point silentUntil_{}, injectionTime_{};
+  Clock::time_point silentUntil_{}, injectionTime_{}, nextNagleCheck_{};
   std::mt19937 rng_;
 };
 

@@ -15,6 +15,12 @@ namespace vgt::can {
 // here, created on the calling thread on first use; a Qt program keeps its own.
 void ensureQtApplication();
 
+// Qt's virtualcan relays every frame as a small write over loopback TCP. With Nagle's
+// algorithm and delayed ACKs such writes can wait tens of milliseconds, far beyond a control
+// period. This sets TCP_NODELAY on every TCP socket of the process (the plugin's server and
+// client sockets are not reachable through its API). Cheap; call it after connections appear.
+void disableNagleOnProcessSockets();
+
 class BusThread {
  public:
   explicit BusThread(const char* name);

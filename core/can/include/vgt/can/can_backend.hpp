@@ -60,6 +60,8 @@ class CanBackend final : public Backend {
 
   struct Stats {
     std::uint64_t syncs = 0, rpdos = 0, tpdos = 0, emcys = 0;
+    std::uint64_t lateTicks = 0;  // SYNC ticks more than two periods after the previous one
+    double maxSyncGapMs = 0.0;    // longest time between two SYNCs
   };
   Stats stats() const;
 
