@@ -1,5 +1,7 @@
 #include "vgt/can/bus_load.hpp"
 
+#include <algorithm>
+
 namespace vgt::can {
 
 int frameBits(int n) { return 8 * n + 47 + (34 + 8 * n - 1) / 4; }
@@ -11,8 +13,9 @@ BusLoad busLoad(int nodes, double rate, int bitrate, int heartbeatMs) {
   const double heartbeatBits = heartbeatMs > 0 ? nodes * frameBits(1) * 1000.0 / heartbeatMs : 0.0;
   b.bitsPerSecond = b.bitsPerCycle * rate + heartbeatBits;
   b.load = b.bitsPerSecond / bitrate;
-  b.maxRateHz = (bitrate - heartbeatBits) / b.bitsPerCycle;
-  b.maxRateHzAt70 = (0.7 * bitrate - heartbeatBits) / b.bitsPerCycle;
+  // Heartbeats alone may fill the bus of a large network: no cyclic rate fits then.
+  b.maxRateHz = std::max(0.0, (bitrate - heartbeatBits) / b.bitsPerCycle);
+  b.maxRateHzAt70 = std::max(0.0, (0.7 * bitrate - heartbeatBits) / b.bitsPerCycle);
   return b;
 }
 
