@@ -274,3 +274,45 @@ TEST(CanFault, LateFramesWithinAPeriodAreTolerated) {
   const auto r = moveUntilFault(rig, 0.5, 0.5);
   EXPECT_FALSE(r.faulted) << r.status.message;
 }
+
+TEST(CanSafety, AResetWhileTheCausePersistsFaultsAgainWithTheReason) {
+  Rig rig;
+  ASSERT_TRUE(makeRig(rig));
+  // A reset with nothing latched changes nothing.
+  std::string err;
+  ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
+  JointVector m;
+  BackendStatus s;
+  rig.backend->readMeasured(m, s);
+  EXPECT_EQ(s.state, BackendState::Ready);
+  rig.drives->injectHeartbeatLoss(2, 0.0);
+  auto r = moveUntilFault(rig, 1.0, 0.2);
+  ASSERT_TRUE(r.faulted);
+  EXPECT_EQ(r.status.fault, BackendFault::HeartbeatTimeout);
+  // Still silent: the reset is accepted, then the fault comes back, with its reason.
+  ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
+  EXPECT_FALSE(rig.backend->waitReady(1000, &err));
+  EXPECT_NE(err.find("node 2 (L21): heartbeat lost"), std::string::npos) << err;
+  expectWithinLimits(rig);
+  // Once the drive talks again, the next reset works.
+  rig.drives->clearFaults();
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  expectResumesFromMeasured(rig);
+}
+
+TEST(CanSafety, FactoryReadsTheDescriptionAndTheCommandLine) {
+  const auto m = loadManipulator("sers-6dof");
+  std::string err;
+  auto b = makeCanBackend(*m, "sers-6dof", "virtualcan", "can1", &err);
+  ASSERT_TRUE(b) << err;
+  EXPECT_EQ(b->config().plugin, "virtualcan");
+  EXPECT_EQ(b->config().interface, "can1");
+  EXPECT_EQ(b->config().axes.size(), 6u);
+  EXPECT_EQ(b->name(), "can");
+  // Not connected: no feedback, and a reset says why it cannot.
+  JointVector measured;
+  BackendStatus s;
+  EXPECT_FALSE(b->readMeasured(measured, s));
+  EXPECT_EQ(s.state, BackendState::Disconnected);
+  EXPECT_FALSE(b->resetFault(&err));
+}

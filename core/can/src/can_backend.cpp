@@ -167,7 +167,17 @@ class CanMaster {
   // The operator's reset, on the bus thread: fault reset and the enable sequence again, or the
   // whole configuration if it never finished.
   void reset() {
-    if (phase_ != Phase::Fault || !connected_) return;
+    if (phase_ != Phase::Fault) {
+      // Nothing latched: show the state as it is (resetFault showed Connecting).
+      setState(phase_ == Phase::Running ? BackendState::Ready
+                                        : phase_ == Phase::Idle ? BackendState::Disconnected : BackendState::Connecting);
+      return;
+    }
+    if (!connected_) {
+      latched_ = false;
+      latch(BackendFault::BusError, -1, "cannot reset: CAN interface " + cfg_.interface + " is not connected");
+      return;
+    }
     if (nodesConfigured_ < static_cast<int>(nodes_.size())) {
       latched_ = false;
       startConfiguration();
@@ -383,6 +393,12 @@ class CanMaster {
   void startConfiguration() {
     connected_ = true;
     phase_ = Phase::Configuring;
+    // Answers to an earlier, abandoned configuration must not count for this one: drop what
+    // is still queued (the request on the wire finishes, and its callback sees the old
+    // generation).
+    ++configGeneration_;
+    for (auto& n : nodes_)
+      while (n.sdoQueue.size() > (n.sdoActive ? 1u : 0u)) n.sdoQueue.pop_back();
     setState(BackendState::Connecting);
     configError_.clear();
     nodesConfigured_ = 0;
@@ -426,9 +442,11 @@ class CanMaster {
           {true, od::kStatusword, 0, 0, 2},
           {true, od::kPositionActual, 0, 0, 4},
       };
+      const int gen = configGeneration_;
       for (const Step& s : steps) {
-        queueSdo(n, s.upload, s.index, s.sub, s.value, s.size,
-                 [this, np, s](bool ok, std::uint32_t v, std::uint32_t code) { onConfigStep(*np, s.upload, s.index, s.sub, ok, v, code); });
+        queueSdo(n, s.upload, s.index, s.sub, s.value, s.size, [this, np, s, gen](bool ok, std::uint32_t v, std::uint32_t code) {
+          if (gen == configGeneration_) onConfigStep(*np, s.upload, s.index, s.sub, ok, v, code);
+        });
       }
     }
   }
@@ -466,9 +484,10 @@ class CanMaster {
       // The target equals the actual position before anything is enabled: no jump.
       n.target = n.actual;
       Node* np = &n;
+      const int gen = configGeneration_;
       queueSdo(n, false, od::kTargetPosition, 0, static_cast<std::uint32_t>(n.actual), 4,
-               [this, np](bool ok2, std::uint32_t, std::uint32_t code2) {
-                 if (phase_ != Phase::Configuring) return;
+               [this, np, gen](bool ok2, std::uint32_t, std::uint32_t code2) {
+                 if (phase_ != Phase::Configuring || gen != configGeneration_) return;
                  if (!ok2) {
                    failConfiguration(*np, "write of 0x607A:00 aborted: " + sdo::abortText(code2));
                    return;
@@ -713,7 +732,7 @@ class CanMaster {
   QTimer* syncTimer_ = nullptr;
   bool connected_ = false, closing_ = false, latched_ = false, configFailed_ = false, firstCommand_ = false;
   Phase phase_ = Phase::Idle;
-  int nodesConfigured_ = 0, tpdosThisCycle_ = 0;
+  int nodesConfigured_ = 0, tpdosThisCycle_ = 0, configGeneration_ = 0;
   std::uint64_t syncsInPhase_ = 0;
   Clock::time_point enableDeadline_{}, lastTick_{};
   std::string configError_;
@@ -721,6 +740,19 @@ class CanMaster {
 };
 
 // ------------------------------------------------------------------------------------------------
+
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
+                                           const std::string& interface, std::string* error) {
+  try {
+    CanConfig c = loadCanConfig(description, m);
+    if (!plugin.empty()) c.plugin = plugin;
+    if (!interface.empty()) c.interface = interface;
+    return std::make_unique<CanBackend>(std::move(c));
+  } catch (const std::exception& e) {
+    if (error) *error = e.what();
+    return nullptr;
+  }
+}
 
 CanBackend::CanBackend(CanConfig config)
     : config_(std::move(config)), io_(std::make_unique<SharedIo>()) {
@@ -838,6 +870,7 @@ bool CanBackend::resetFault(std::string* error) {
     // Seen at once by the caller; the bus thread takes over within microseconds and latches
     // again if the cause persists.
     std::lock_guard lock(io_->m);
+    if (io_->status.state != BackendState::Fault) return true;  // nothing to reset
     io_->status.state = BackendState::Connecting;
     io_->status.fault = BackendFault::None;
     io_->status.faultJoint = -1;

@@ -72,4 +72,10 @@ class CanBackend final : public Backend {
   CanMaster* master_ = nullptr;  // lives on thread_
 };
 
+// For `--backend can`: the CAN configuration of `description` (a built-in name or a file, as
+// given to vgt::loadManipulator, whose result is `m`), with the plugin and interface of the
+// command line when they are not empty. Null, with the reason, on a bad hardware.can section.
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
+                                           const std::string& interface, std::string* error);
+
 }  // namespace vgt::can
