@@ -21,6 +21,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr Clock::time_point kNever = Clock::time_point::max();
+// How long an enabled drive waits for the next SYNC before it stops by itself.
+constexpr auto kSyncLossTimeout = std::chrono::milliseconds(100);
 
 Clock::time_point after(Clock::time_point t, double seconds) {
   if (seconds < 0.0) return kNever;
@@ -324,6 +326,10 @@ class EmulatorBus {
       // Losing NMT operational while enabled means losing the master: stop (CiA 402 0x6007).
       if (before == NmtState::Operational && n.nmt != NmtState::Operational && n.state == DriveState::OperationEnabled) {
         n.state = DriveState::QuickStopActive;
+        // An RPDO that waits for a SYNC from before the loss is stale: its "enable operation"
+        // would take the drive straight back out of the quick stop (transition 16) towards an
+        // old target when the bus returns.
+        n.rpdoPending = false;
         updateStatusword(n);
       }
     }
@@ -564,6 +570,18 @@ class EmulatorBus {
     while (!late_.empty() && late_.front().due <= now) {
       send(late_.front().cob, late_.front().payload);
       late_.pop_front();
+    }
+    for (auto& n : nodes_) {
+      // A drive that stops hearing SYNC while enabled has lost its master: it stops where it is
+      // (CiA 402 0x6007 abort connection option, "quick stop"), rather than hold a stale target.
+      if (n.state == DriveState::OperationEnabled && n.haveLastSync && now - n.lastSync > kSyncLossTimeout) {
+        n.state = DriveState::QuickStopActive;
+        // An RPDO that waits for a SYNC from before the loss is stale: its "enable operation"
+        // would take the drive straight back out of the quick stop (transition 16) towards an
+        // old target when the bus returns.
+        n.rpdoPending = false;
+        updateStatusword(n);
+      }
     }
     for (auto& n : nodes_) {
       if (n.nextHeartbeat > now) continue;
