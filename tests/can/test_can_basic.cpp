@@ -101,3 +101,18 @@ TEST(CanCsp, TracksARampThroughSyncAndPdos) {
   EXPECT_GT(st.syncs, 300u);
   EXPECT_GE(st.tpdos, 6 * 300u);
 }
+
+TEST(CanCia402, AMissingDriveFailsTheConfigurationAndSaysWhich) {
+  Rig rig;
+  ASSERT_TRUE(makeRig(rig, {}, false));
+  CanConfig wrong = rig.config;
+  wrong.axes[5].nodeId = 42;  // the drive of L32 is not on the bus under that id
+  CanBackend b(wrong);
+  std::string err;
+  ASSERT_TRUE(b.connect(&err)) << err;
+  EXPECT_FALSE(b.waitReady(3000, &err));
+  EXPECT_NE(err.find("node 42 (L32): configuration failed"), std::string::npos) << err;
+  EXPECT_NE(err.find("no answer"), std::string::npos) << err;
+  // Nothing was enabled: the other drives wait, untouched, in Switch on disabled.
+  for (const auto& n : rig.drives->snapshot()) EXPECT_NE(n.state, DriveState::OperationEnabled) << "node " << n.nodeId;
+}

@@ -400,7 +400,6 @@ class CanMaster {
     for (auto& n : nodes_)
       while (n.sdoQueue.size() > (n.sdoActive ? 1u : 0u)) n.sdoQueue.pop_back();
     setState(BackendState::Connecting);
-    configError_.clear();
     nodesConfigured_ = 0;
     const int periodMs = std::max(1, static_cast<int>(std::lround(1000.0 / cfg_.controlRateHz)));
     for (auto& n : nodes_) {
@@ -500,7 +499,6 @@ class CanMaster {
 
   void failConfiguration(Node& n, const std::string& why) {
     latch(BackendFault::Other, n.axis->jointIndex, who(n) + ": configuration failed: " + why);
-    configFailed_ = true;
   }
 
   void startNodes() {
@@ -512,7 +510,6 @@ class CanMaster {
       n.lastHeartbeat = now;
       n.nmt = NmtState::PreOperational;
     }
-    configFailed_ = false;
     beginEnable(now);
     syncTimer_->start();
   }
@@ -730,12 +727,11 @@ class CanMaster {
   std::map<int, Node*> externalOfId_;
   QCanBusDevice* device_ = nullptr;
   QTimer* syncTimer_ = nullptr;
-  bool connected_ = false, closing_ = false, latched_ = false, configFailed_ = false, firstCommand_ = false;
+  bool connected_ = false, closing_ = false, latched_ = false, firstCommand_ = false;
   Phase phase_ = Phase::Idle;
   int nodesConfigured_ = 0, tpdosThisCycle_ = 0, configGeneration_ = 0;
   std::uint64_t syncsInPhase_ = 0;
   Clock::time_point enableDeadline_{}, lastTick_{};
-  std::string configError_;
   CanBackend::Stats stats_;
 };
 
