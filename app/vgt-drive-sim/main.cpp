@@ -1,6 +1,6 @@
 // vgt-drive-sim: the drives of a manipulator, emulated on a CAN bus (docs/can-interface.md).
 //
-//   vgt-drive-sim --config sers-6dof --plugin virtualcan --interface can0
+//   vgt-drive-sim --config sers-6dof --can-plugin virtualcan --can-interface can0
 //   vgt-drive-sim --heartbeat-loss 3@5 --drive-fault 2@10:0x2310 ...
 
 #include "vgt/can/bus_load.hpp"
@@ -128,8 +128,10 @@ int main(int argc, char** argv) {
   p.addHelpOption();
   p.addVersionOption();
   const QCommandLineOption config({"c", "config"}, "Manipulator description: a built-in name or a file (default sers-6dof).", "name|file", "sers-6dof");
-  const QCommandLineOption plugin("plugin", "QCanBus plugin (default virtualcan).", "plugin", "virtualcan");
-  const QCommandLineOption interface("interface", "CAN interface, e.g. can0 or tcp://127.0.0.1:35468/can0 (default can0).", "name", "can0");
+  // --can-plugin / --can-interface as in vgt-sim and vgt-console; the short forms also work.
+  const QCommandLineOption plugin(QStringList{"can-plugin", "plugin"}, "QCanBus plugin (default virtualcan).", "plugin", "virtualcan");
+  const QCommandLineOption interface(QStringList{"can-interface", "interface"},
+                                     "CAN interface, e.g. can0 or tcp://127.0.0.1:35468/can0 (default can0).", "name", "can0");
   const QCommandLineOption bitrate("bitrate", "Set this bitrate on the device (socketcan; needs privileges).", "bit/s");
   const QCommandLineOption start("start", "Start positions, comma separated, in the description's units (default: its start, else mid-range).", "L1,L2,...");
   const QCommandLineOption hbLoss("heartbeat-loss", "Node N stops its heartbeat T s after enable, for D s (default: for good).", "N@T[+D]");

@@ -31,7 +31,7 @@ struct DriveSim {
     ensureQtApplication();
     QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
     interface = "tcp://127.0.0.1:" + std::to_string(freePort()) + "/can0";
-    QStringList args{"--config", "sers-6dof", "--plugin", "virtualcan", "--interface", QString::fromStdString(interface),
+    QStringList args{"--config", "sers-6dof", "--can-plugin", "virtualcan", "--can-interface", QString::fromStdString(interface),
                      "--realtime", "10"};
     args += extra;
     process.setProcessChannelMode(QProcess::MergedChannels);
@@ -121,7 +121,8 @@ TEST(DriveSimProcess, HelpAndVersion) {
   p.start(VGT_DRIVE_SIM, {"--help"});
   ASSERT_TRUE(p.waitForFinished(5000));
   const std::string help = p.readAllStandardOutput().toStdString();
-  for (const char* opt : {"--heartbeat-loss", "--drive-fault", "--drop", "--late", "--bus-silence", "--interface"})
+  for (const char* opt : {"--heartbeat-loss", "--drive-fault", "--drop", "--late", "--bus-silence", "--can-interface",
+                          "--can-plugin"})
     EXPECT_NE(help.find(opt), std::string::npos) << opt;
   p.start(VGT_DRIVE_SIM, {"--heartbeat-loss", "x@1"});
   ASSERT_TRUE(p.waitForFinished(5000));
