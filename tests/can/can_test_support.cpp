@@ -39,6 +39,9 @@ namespace {
 // The tests measure reaction times of a few milliseconds on a shared 2-core machine; the bus
 // threads (server, master, drives) run SCHED_FIFO where allowed. They sleep most of the time.
 constexpr int kTestRealtimePriority = 10;
+}  // namespace
+const int kTestFeedbackMissingCycles = 5;
+namespace {
 
 struct Keeper {
   int port = 0;
@@ -79,6 +82,11 @@ bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak, bool connec
   rig.config.plugin = "virtualcan";
   rig.config.interface = privateBus();
   rig.config.realtimePriority = kTestRealtimePriority;
+  // Loopback TCP delivery can be deferred to the kernel's ksoftirqd, which no SCHED_FIFO
+  // reaches; on the shared build machine that cost 12 ms now and then. Five cycles (20 ms)
+  // instead of the default three keep the tests about the backend. The detection-time checks
+  // use this value, so they are as strict as before relative to it.
+  rig.config.feedbackMissingCycles = kTestFeedbackMissingCycles;
   if (tweak) tweak(rig.config);
   rig.drives = std::make_unique<DriveEmulator>(rig.config, *rig.manipulator->startReal);
   std::string err;

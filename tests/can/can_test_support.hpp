@@ -21,6 +21,8 @@ const std::string& privateBus();
 int privateBusPort();
 // A port that is free now (for a bus hosted by another process).
 int freePort();
+// The rig's feedback_missing_cycles (see makeRig for why it is not the default 3).
+extern const int kTestFeedbackMissingCycles;
 
 struct Rig {
   std::unique_ptr<Manipulator> manipulator;

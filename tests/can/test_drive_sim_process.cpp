@@ -59,6 +59,7 @@ CanConfig configFor(const Manipulator& m, const std::string& interface) {
   c.plugin = "virtualcan";
   c.interface = interface;
   c.realtimePriority = 10;
+  c.feedbackMissingCycles = kTestFeedbackMissingCycles;
   return c;
 }
 
@@ -107,7 +108,7 @@ TEST(DriveSimProcess, CommandLineFaultInjectionReachesTheBackend) {
   ASSERT_TRUE(backend.waitReady(5000, &err)) << err;
   const auto r = runLoop(backend, 2.0, 0.004, [](double, const JointVector& measured) { return measured; });
   ASSERT_TRUE(r.faulted);
-  EXPECT_EQ(r.status.fault, BackendFault::Emergency) << r.status.message;
+  ASSERT_EQ(r.status.fault, BackendFault::Emergency) << r.status.message;
   EXPECT_EQ(r.status.faultJoint, 1);
   EXPECT_NE(r.status.message.find("0x3210"), std::string::npos) << r.status.message;
 }

@@ -16,6 +16,8 @@
 #include <functional>
 #include <future>
 #include <mutex>
+
+#include <pthread.h>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -40,10 +42,33 @@ double msSince(Clock::time_point t, Clock::time_point now) {
 
 }  // namespace
 
+// A mutex with priority inheritance. The bus thread may run SCHED_FIFO while the control
+// thread does not: with a plain mutex, a control thread preempted inside readMeasured() held
+// the bus thread (and so the SYNC) for 100 ms on a loaded machine. With inheritance the holder
+// runs at the waiter's priority until it unlocks, which takes microseconds.
+class PiMutex {
+ public:
+  PiMutex() {
+    pthread_mutexattr_t a;
+    pthread_mutexattr_init(&a);
+    pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
+    pthread_mutex_init(&m_, &a);
+    pthread_mutexattr_destroy(&a);
+  }
+  ~PiMutex() { pthread_mutex_destroy(&m_); }
+  PiMutex(const PiMutex&) = delete;
+  PiMutex& operator=(const PiMutex&) = delete;
+  void lock() { pthread_mutex_lock(&m_); }
+  void unlock() { pthread_mutex_unlock(&m_); }
+
+ private:
+  pthread_mutex_t m_;
+};
+
 // The buffer between the control thread and the bus thread. Both sides only copy under the
 // mutex; no frame is ever sent or received while it is held.
 struct SharedIo {
-  std::mutex m;
+  PiMutex m;
   JointVector measured;
   bool haveMeasured = false;
   BackendStatus status;
