@@ -1,1 +1,17 @@
 # The Qt widgets of the operator console (vgt::widgets), thin views over vgt::core.
+# Everything here reads a ConsoleState snapshot and writes to a ConsoleCommands sink
+# (include/vgt/widgets/console_model.hpp); nothing here knows the runtime's internals.
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts 3DCore 3DRender 3DExtras 3DLogic 3DInput)
+
+file(GLOB VGT_WIDGETS_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+file(GLOB VGT_WIDGETS_HEADERS CONFIGURE_DEPENDS include/vgt/widgets/*.hpp)
+add_library(vgt_widgets ${VGT_WIDGETS_SOURCES} ${VGT_WIDGETS_HEADERS})
+add_library(vgt::widgets ALIAS vgt_widgets)
+set_target_properties(vgt_widgets PROPERTIES AUTOMOC ON EXPORT_NAME widgets OUTPUT_NAME vgt-widgets)
+target_include_directories(vgt_widgets PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(vgt_widgets
+  PUBLIC vgt::core Qt6::Core Qt6::Gui Qt6::Widgets
+  PRIVATE Qt6::Charts Qt6::3DCore Qt6::3DRender Qt6::3DExtras Qt6::3DLogic Qt6::3DInput)
+find_package(Threads REQUIRED)
+target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
+vgt_set_warnings(vgt_widgets)

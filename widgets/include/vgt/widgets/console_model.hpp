@@ -1,0 +1,160 @@
+#pragma once
+// The console's whole view of the controller runtime: one snapshot struct that the views read,
+// and one command sink that they write to. Views never see the runtime, the controller or the
+// backend directly, so the GUI builds and is tested without them, and wiring the real runtime
+// (issue 4) is one adapter class that implements ConsoleBackend.
+//
+// Threading contract: snapshot() must not block (an implementation that runs its loop on
+// another thread copies under a try-lock and returns false when the lock is busy); commands
+// only enqueue. The UI thread therefore never waits on the runtime or the bus.
+//
+// Units are the core's (inches, radians); the views convert angles to degrees for people.
+
+#include "vgt/types.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vgt::gui {
+
+enum class ConsoleMode { Disabled, Enabled, Jogging, Moving, Playing, Fault };
+const char* toString(ConsoleMode m);
+
+enum class Severity { Info, Warning, Fault };
+const char* toString(Severity s);
+
+// Limit handling of the resolved-rate loop (issue 3, Sec. 4).
+enum class LimitMode { Stop, Scale, Sns };
+const char* toString(LimitMode m);
+
+// Null-space objectives (issue 3, Sec. 3). Only one at a time from the toolbar.
+enum class NullSpaceObjective { None, Ones, Limits, Manipulability, Obstacles };
+const char* toString(NullSpaceObjective o);
+
+// The jog frame {F}: the base {B}, the tool {P}, or a user frame given as a pose in {B}.
+struct JogFrame {
+  enum class Kind { Base, Tool, User } kind = Kind::Base;
+  std::string name = "base";
+  Pose userInBase = Pose::Identity();  // only for Kind::User
+};
+
+struct ConsoleEvent {
+  std::uint64_t id = 0;
+  double time = 0.0;  // seconds since the backend started
+  Severity severity = Severity::Info;
+  std::string text;
+  bool acknowledged = false;  // faults must be acknowledged before a reset
+};
+
+struct Obstacle {
+  enum class Shape { Sphere, Box } shape = Shape::Sphere;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // in {B}
+  Eigen::Vector3d size = Eigen::Vector3d::Constant(10.0);  // sphere: radius in x; box: edge lengths
+};
+
+struct LoopStats {
+  double nominalPeriod = 0.004;  // s
+  double p50 = 0.0, p99 = 0.0, max = 0.0;  // s
+  std::uint64_t cycles = 0, overruns = 0;
+};
+
+// Everything a view may show. Copied once per display frame, so it holds values, not pointers.
+struct ConsoleState {
+  std::uint64_t sequence = 0;  // increases whenever anything changed
+  double time = 0.0;
+  std::string manipulator;
+  std::string backend = "sim";
+  std::string backendState = "disconnected";
+  std::string backendMessage;
+
+  ConsoleMode mode = ConsoleMode::Disabled;
+  bool estopLatched = false;
+  std::string faultReason;  // why the console is in Fault, empty otherwise
+  std::string stopReason;   // why the last motion stopped, e.g. "L32 min"
+
+  JointVector phi;            // virtual joints
+  JointVector phiMin, phiMax;  // range of each virtual joint allowed by the real limits, others held
+  JointVector realCommanded, realMeasured, realMin, realMax;
+
+  Pose toolInBase = Pose::Identity();   // {P} in {B} (exact model, from Phi)
+  JogFrame frame;                        // the active {F}
+  Pose frameInBase = Pose::Identity();  // {F} in {B} now (for Tool it moves with {P})
+  double sigmaMin = 0.0;
+  double conditionNumber = 0.0;
+  double paperDiscrepancy = 0.0;  // |p_paper - p_exact| of {P}, inches
+  // The part of the last Cartesian jog that the task cannot follow, as a twist in {P}
+  // (for SERS: rotation about x_P). Zero when everything is followed.
+  Twist unfollowed = Twist::Zero();
+  unsigned taskMask = 0x3F;  // controlled components of {P}'s twist (TaskSelection::mask)
+
+  double speedOverride = 0.25;  // 0.01..1
+  LimitMode limitMode = LimitMode::Stop;
+  NullSpaceObjective nullSpace = NullSpaceObjective::None;
+  double nullSpaceGain = 0.0;
+
+  int programIndex = -1;  // waypoint being played or approached, -1 if none
+  LoopStats loop;
+  std::vector<ConsoleEvent> events;  // the most recent events, oldest first
+  std::vector<Obstacle> obstacles;
+};
+
+// A target for position control: a virtual joint vector (waypoints store Phi; the runtime
+// goes there through its position control).
+struct MotionTarget {
+  JointVector phi;
+  double speed = 1.0;  // fraction of the maximum, before the override
+};
+
+// Waypoints as the runtime plays them.
+struct ProgramStep {
+  MotionTarget target;
+  double dwell = 0.0;  // s
+};
+
+// What the views may ask for. Every call returns at once; effects show in later snapshots.
+// Hold-to-run commands (jogs, go-to, play) expire unless refreshed within the deadman timeout
+// (kDeadmanTimeout): a view refreshes them while its button or key is held and simply stops
+// refreshing on release, so a lost release event or a frozen UI still stops the motion.
+class ConsoleCommands {
+ public:
+  virtual ~ConsoleCommands() = default;
+
+  virtual void enable(bool on) = 0;
+  virtual void estop() = 0;
+  virtual void acknowledge(std::uint64_t eventId) = 0;  // 0: all
+  virtual void reset() = 0;
+
+  virtual void setSpeedOverride(double fraction) = 0;
+  virtual void setJogFrame(const JogFrame& frame) = 0;
+  virtual void setLimitMode(LimitMode mode) = 0;
+  virtual void setNullSpace(NullSpaceObjective objective, double gain) = 0;
+  virtual void setObstacles(std::vector<Obstacle> obstacles) = 0;
+
+  // Continuous jogs, unitless in [-1, 1] per component, scaled by the maximum rates and the
+  // override. Cartesian: (vx, vy, vz, wx, wy, wz) in {F}.
+  virtual void jogCartesian(const Twist& unitRate) = 0;
+  virtual void jogVirtual(int joint, double unitRate) = 0;
+  virtual void jogReal(int joint, double unitRate) = 0;
+  // Incremental jogs: move by `delta` (inches or radians) and stop. Still hold-to-run.
+  virtual void stepCartesian(int component, double delta) = 0;
+  virtual void stepVirtual(int joint, double delta) = 0;
+  virtual void stepReal(int joint, double delta) = 0;
+  // Position control to a target, and programs.
+  virtual void moveTo(const MotionTarget& target) = 0;
+  virtual void playProgram(const std::vector<ProgramStep>& steps, int fromIndex, bool singleStep) = 0;
+  // Re-arm the active hold-to-run command (the deadman is still held).
+  virtual void refreshHold() = 0;
+  // Stop any motion now (release of a hold-to-run control).
+  virtual void stopMotion() = 0;
+};
+
+inline constexpr double kDeadmanTimeout = 0.150;  // s, as the runtime's default (issue 4)
+
+class ConsoleBackend : public ConsoleCommands {
+ public:
+  // Copy the latest state without waiting; false if none is available right now.
+  virtual bool snapshot(ConsoleState& out) = 0;
+};
+
+}  // namespace vgt::gui
