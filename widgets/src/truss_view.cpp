@@ -349,10 +349,10 @@ TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer re
     bar->addWidget(b);
     return b;
   };
-  addButton("Iso", "Isometric view (keyboard: 1)", [this] { setPreset(ViewPreset::Iso); });
-  addButton("Top", "Top view, looking down -z of {B} (keyboard: 2)", [this] { setPreset(ViewPreset::Top); });
-  addButton("Side", "Side view, looking along +y of {B} (keyboard: 3)", [this] { setPreset(ViewPreset::Side); });
-  addButton("Fit", "Fit the truss into the view (keyboard: F)", [this] { fit(); });
+  addButton("Iso", "Isometric view (F5)", [this] { setPreset(ViewPreset::Iso); });
+  addButton("Top", "Top view, looking down -z of {B} (F6)", [this] { setPreset(ViewPreset::Top); });
+  addButton("Side", "Side view, looking along +y of {B} (F7)", [this] { setPreset(ViewPreset::Side); });
+  addButton("Fit", "Fit the truss into the view (F8)", [this] { fit(); });
   auto* overlays = new QToolButton(this);
   overlays->setText("Overlays");
   overlays->setPopupMode(QToolButton::InstantPopup);
