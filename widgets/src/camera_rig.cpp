@@ -60,6 +60,20 @@ void CameraRig::fit(const QVector3D& min, const QVector3D& max, float margin) {
   const float halfY = qDegreesToRadians(fovY) * 0.5f;
   const float halfX = std::atan(std::tan(halfY) * aspect);
   distance = margin * radius / std::sin(std::min(halfX, halfY));
+  // The bounding sphere wastes most of the screen on a long, thin truss; tighten on the
+  // projected corners instead (a few fixed-point steps: perspective is not linear in depth).
+  for (int it = 0; it < 4; ++it) {
+    const QMatrix4x4 pv = projection() * view();
+    float worst = 0.0f;
+    for (int k = 0; k < 8; ++k) {
+      const QVector3D c(k & 1 ? max.x() : min.x(), k & 2 ? max.y() : min.y(), k & 4 ? max.z() : min.z());
+      const QVector4D q = pv * QVector4D(c, 1.0f);
+      if (q.w() <= 1e-6f) return;  // a corner behind the camera: keep the sphere fit
+      worst = std::max({worst, std::abs(q.x() / q.w()), std::abs(q.y() / q.w())});
+    }
+    if (worst <= 0.0f) return;
+    distance = std::max(radius * 0.5f, distance * (0.25f + 0.75f * worst * margin / 1.0f));
+  }
 }
 
 void CameraRig::orbit(float dx, float dy) {

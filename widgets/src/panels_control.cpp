@@ -274,6 +274,8 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QTo
   frame_->addItem(tr("New user frame from current pose…"));
   frame_->addItem(tr("Type a user frame…"));
   frame_->setToolTip(tr("Jog frame {F} (Ctrl+1 base, Ctrl+2 tool)"));
+  frame_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+  frame_->setMinimumContentsLength(9);
   connect(frame_, &QComboBox::activated, this, [this] { applyFrame(); });
   addWidget(frame_);
   auto* fb = new QAction(this);

@@ -97,6 +97,7 @@ ReadoutsPanel::ReadoutsPanel(std::shared_ptr<const Manipulator> manipulator, QWi
   loop_->setObjectName("loopStats");
   backend_ = new QLabel(this);
   backend_->setObjectName("backendReadout");
+  for (QLabel* l : {pose_, singular_, discrepancy_, loop_, backend_}) l->setWordWrap(true);  // never widen the dock
   form->addRow(tr("{P} in {F}"), pose_);
   form->addRow(tr("Singularity"), singular_);
   form->addRow(tr("Paper vs exact"), discrepancy_);

@@ -72,11 +72,12 @@ TrussScene::TrussScene(std::shared_ptr<const Manipulator> manipulator) : manip_(
   extent_ = std::max(10.0, static_cast<double>((mx - mn).length()));
   gridSpacing_ = niceSpacing(extent_);
   floorZ_ = std::floor((static_cast<double>(mn.z()) - 0.125 * extent_) / gridSpacing_) * gridSpacing_;
-  const double reach = extent_ * 1.1;
-  const float cells = static_cast<float>(std::ceil(reach / gridSpacing_));
-  const float sp = static_cast<float>(gridSpacing_);
-  gridMin_ = QVector3D(-cells * sp, -cells * sp, static_cast<float>(floorZ_));
-  gridMax_ = QVector3D(cells * sp, cells * sp, static_cast<float>(floorZ_));
+  // The floor covers the start pose's footprint plus a margin, on whole grid cells.
+  const double sp = gridSpacing_, pad = 0.25 * extent_;
+  auto down = [sp](double v) { return static_cast<float>(std::floor(v / sp) * sp); };
+  auto up = [sp](double v) { return static_cast<float>(std::ceil(v / sp) * sp); };
+  gridMin_ = QVector3D(down(static_cast<double>(mn.x()) - pad), down(static_cast<double>(mn.y()) - pad), static_cast<float>(floorZ_));
+  gridMax_ = QVector3D(up(static_cast<double>(mx.x()) + pad), up(static_cast<double>(mx.y()) + pad), static_cast<float>(floorZ_));
 }
 
 void TrussScene::addTriad(SceneContent& c, const Pose& pose, double length) const {

@@ -245,7 +245,11 @@ class TrussView3D final : public QObject {
   void capture(std::function<void(const QImage&)> done) {
     Qt3DRender::QRenderCaptureReply* reply = capture_->requestCapture();
     QObject::connect(reply, &Qt3DRender::QRenderCaptureReply::completed, this, [reply, done] {
-      done(reply->image());
+      // Qt 6.4's RHI renderer (the default) reads the OpenGL framebuffer back bottom-up and
+      // does not flip it; the OpenGL renderer (QT3D_RENDERER=opengl) does. The screenshot
+      // tests check the orientation ({P} must land where CameraRig projects it).
+      const bool rhi = qgetenv("QT3D_RENDERER") != "opengl";
+      done(rhi ? reply->image().mirrored(false, true) : reply->image());
       reply->deleteLater();
     });
   }
@@ -393,7 +397,7 @@ TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer re
   lay->addWidget(info_);
 
   rig_.setPreset(ViewPreset::Iso);
-  setState(state_);
+  rebuild();  // an empty scene until the first snapshot arrives
 }
 
 TrussView::~TrussView() = default;
@@ -401,7 +405,8 @@ TrussView::~TrussView() = default;
 QSize TrussView::viewportSize() const { return drawArea_->size(); }
 
 void TrussView::setState(const ConsoleState& state) {
-  if (state.sequence == lastSequence_ && lastSequence_ != ~0ull) return;
+  // Snapshots arrive at display rate; an unchanged one costs nothing.
+  if (state.sequence == lastSequence_) return;
   lastSequence_ = state.sequence;
   state_ = state;
   if (state.phi.size() == manip_->virtualDof()) path_.add(state.toolInBase.translation());

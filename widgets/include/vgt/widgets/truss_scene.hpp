@@ -38,7 +38,7 @@ inline const QColor ghost{70, 160, 255};
 inline const QColor path{255, 200, 0};
 inline const QColor waypoint{0, 200, 220};
 inline const QColor obstacle{220, 60, 40};
-inline const QColor grid{200, 200, 205};
+inline const QColor grid{95, 100, 112};
 inline const QColor axisX{220, 40, 40};
 inline const QColor axisY{40, 180, 40};
 inline const QColor axisZ{40, 80, 230};

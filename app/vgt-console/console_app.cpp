@@ -1,0 +1,407 @@
+#include "console_app.hpp"
+
+#include "vgt/config.hpp"
+#include "vgt/version.hpp"
+#include "vgt/widgets/panels.hpp"
+#include "vgt/widgets/sim_console.hpp"
+#include "vgt/widgets/truss_view.hpp"
+
+#include <QAction>
+#include <QApplication>
+#include <QCanBus>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QCommandLineParser>
+#include <QDialogButtonBox>
+#include <QDockWidget>
+#include <QElapsedTimer>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QScreen>
+#include <QSettings>
+#include <QStatusBar>
+#include <QTimer>
+#include <QVBoxLayout>
+
+#include <cstdio>
+
+namespace vgt::gui {
+
+bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error) {
+  QCommandLineParser p;
+  p.setApplicationDescription("VGT operator console");
+  p.addHelpOption();
+  const QCommandLineOption version("version", "Print the version and exit.");
+  const QCommandLineOption config("config", "Manipulator: a built-in name or a description file.", "name|file");
+  const QCommandLineOption backend("backend", "Backend: sim (default) or can.", "sim|can");
+  const QCommandLineOption plugin("can-plugin", "Qt SerialBus plugin (socketcan, virtualcan).", "plugin");
+  const QCommandLineOption iface("can-interface", "CAN interface (can0, tcp://127.0.0.1:35468/can0).", "interface");
+  const QCommandLineOption bitrate("can-bitrate", "CAN bitrate in bit/s.", "bitrate");
+  const QCommandLineOption selfTest("self-test", "Start, render the 3D view, save it as PNG to <path>, exit 0.", "path");
+  const QCommandLineOption size("size", "Window size for --self-test, e.g. 1280x720.", "WxH");
+  const QCommandLineOption measure("measure", "With --self-test: jog for <s> seconds and report the 3D frame rate "
+                                              "and the control loop period statistics as JSON.", "s");
+  p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure});
+  if (!p.parse(args)) {
+    if (error) *error = p.errorText();
+    return false;
+  }
+  if (p.isSet("help")) {
+    if (error) *error = p.helpText();
+    return false;
+  }
+  o.version = p.isSet(version);
+  if (p.isSet(config)) o.config = p.value(config);
+  if (p.isSet(backend)) o.backend = p.value(backend);
+  if (p.isSet(plugin)) o.canPlugin = p.value(plugin);
+  if (p.isSet(iface)) o.canInterface = p.value(iface);
+  if (p.isSet(bitrate)) {
+    bool ok = false;
+    o.canBitrate = p.value(bitrate).toInt(&ok);
+    if (!ok || o.canBitrate <= 0) {
+      if (error) *error = "--can-bitrate: expected a positive integer";
+      return false;
+    }
+  }
+  if (o.backend != "sim" && o.backend != "can") {
+    if (error) *error = QString("--backend: \"%1\" is not sim or can").arg(o.backend);
+    return false;
+  }
+  o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface);
+  o.selfTest = p.value(selfTest);
+  if (p.isSet(size)) {
+    const QStringList wh = p.value(size).split('x');
+    if (wh.size() != 2 || wh[0].toInt() < 320 || wh[1].toInt() < 240) {
+      if (error) *error = "--size: expected WxH, at least 320x240";
+      return false;
+    }
+    o.size = QSize(wh[0].toInt(), wh[1].toInt());
+  }
+  if (p.isSet(measure)) o.measureSeconds = p.value(measure).toDouble();
+  return true;
+}
+
+std::optional<Session> openSession(const StartOptions& o, QString* error, bool threaded) {
+  Session s;
+  try {
+    s.manipulator = std::shared_ptr<const Manipulator>(loadManipulator(o.config.toStdString()));
+  } catch (const ConfigError& e) {
+    if (error)
+      *error = QString("The manipulator description cannot be used.\n\nFile: %1\nField: %2\nProblem: %3")
+                   .arg(QString::fromStdString(e.file()), QString::fromStdString(e.path().empty() ? "(whole file)" : e.path()),
+                        QString::fromStdString(e.reason()));
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    if (error) *error = QString("The manipulator \"%1\" cannot be loaded:\n%2").arg(o.config, e.what());
+    return std::nullopt;
+  }
+  if (o.backend == "can") {
+    // The CAN backend (core/can, issue 4) is not part of this build's console yet: say so
+    // plainly instead of pretending to connect.
+    const QStringList plugins = QCanBus::instance()->plugins();
+    if (error)
+      *error = QString("The CAN backend is not available in this console build yet.\n"
+                       "Requested: plugin %1, interface %2, %3 bit/s (plugins on this machine: %4).\n"
+                       "Choose the simulated backend to continue.")
+                   .arg(o.canPlugin, o.canInterface).arg(o.canBitrate).arg(plugins.join(", "));
+    return std::nullopt;
+  }
+  auto sim = std::make_unique<SimConsole>(s.manipulator);
+  s.sim = sim.get();
+  if (threaded) sim->start();
+  s.backend = std::move(sim);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+StartDialog::StartDialog(const StartOptions& initial, QWidget* parent) : QDialog(parent), base_(initial) {
+  setWindowTitle(tr("VGT console — start"));
+  setObjectName("startDialog");
+  auto* lay = new QVBoxLayout(this);
+  auto* man = new QGroupBox(tr("Manipulator"), this);
+  auto* mf = new QFormLayout(man);
+  config_ = new QComboBox(man);
+  config_->setObjectName("startConfig");
+  for (const auto& n : builtinConfigNames()) config_->addItem(QString::fromStdString(n));
+  config_->addItem(tr("From file…"));
+  file_ = new QLineEdit(man);
+  file_->setObjectName("startFile");
+  auto* browse = new QPushButton(tr("Browse…"), man);
+  auto* fileRow = new QHBoxLayout();
+  fileRow->addWidget(file_);
+  fileRow->addWidget(browse);
+  mf->addRow(tr("Built-in"), config_);
+  mf->addRow(tr("File"), fileRow);
+  const int idx = config_->findText(initial.config);
+  if (idx >= 0) config_->setCurrentIndex(idx);
+  else {
+    config_->setCurrentIndex(config_->count() - 1);
+    file_->setText(initial.config);
+  }
+  auto syncFile = [this] { file_->setEnabled(config_->currentIndex() == config_->count() - 1); };
+  connect(config_, &QComboBox::currentIndexChanged, this, syncFile);
+  syncFile();
+  connect(browse, &QPushButton::clicked, this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, tr("Manipulator description"), {}, tr("Descriptions (*.json)"));
+    if (!f.isEmpty()) {
+      config_->setCurrentIndex(config_->count() - 1);
+      file_->setText(f);
+    }
+  });
+  lay->addWidget(man);
+
+  auto* be = new QGroupBox(tr("Backend"), this);
+  auto* bf = new QFormLayout(be);
+  sim_ = new QRadioButton(tr("Simulated"), be);
+  can_ = new QRadioButton(tr("CAN (CANopen / CiA 402)"), be);
+  sim_->setObjectName("startSim");
+  can_->setObjectName("startCan");
+  (initial.backend == "can" ? can_ : sim_)->setChecked(true);
+  bf->addRow(sim_);
+  bf->addRow(can_);
+  plugin_ = new QComboBox(be);
+  plugin_->addItems(QCanBus::instance()->plugins());
+  if (plugin_->findText(initial.canPlugin) < 0) plugin_->addItem(initial.canPlugin);
+  plugin_->setCurrentText(initial.canPlugin);
+  interface_ = new QLineEdit(initial.canInterface, be);
+  bitrate_ = new QComboBox(be);
+  for (int b : {125000, 250000, 500000, 1000000}) bitrate_->addItem(QString::number(b), b);
+  bitrate_->setCurrentIndex(std::max(0, bitrate_->findData(initial.canBitrate)));
+  bf->addRow(tr("Plugin"), plugin_);
+  bf->addRow(tr("Interface"), interface_);
+  bf->addRow(tr("Bitrate (bit/s)"), bitrate_);
+  auto syncCan = [this] {
+    for (QWidget* w : {static_cast<QWidget*>(plugin_), static_cast<QWidget*>(interface_), static_cast<QWidget*>(bitrate_)})
+      w->setEnabled(can_->isChecked());
+  };
+  connect(can_, &QRadioButton::toggled, this, syncCan);
+  syncCan();
+  lay->addWidget(be);
+  message_ = new QLabel(this);
+  message_->setObjectName("startMessage");
+  message_->setWordWrap(true);
+  message_->setStyleSheet("color: #b00000");
+  message_->hide();
+  lay->addWidget(message_);
+  auto* bb = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
+  bb->button(QDialogButtonBox::Ok)->setText(tr("Start"));
+  connect(bb, &QDialogButtonBox::accepted, this, &QDialog::accept);
+  connect(bb, &QDialogButtonBox::rejected, this, &QDialog::reject);
+  lay->addWidget(bb);
+}
+
+void StartDialog::setMessage(const QString& m) {
+  message_->setText(m);
+  message_->setVisible(!m.isEmpty());
+}
+
+StartOptions StartDialog::options() const {
+  StartOptions o = base_;
+  o.config = config_->currentIndex() == config_->count() - 1 ? file_->text() : config_->currentText();
+  o.backend = can_->isChecked() ? "can" : "sim";
+  o.canPlugin = plugin_->currentText();
+  o.canInterface = interface_->text();
+  o.canBitrate = bitrate_->currentData().toInt();
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent) : QMainWindow(parent), session_(session) {
+  setObjectName("mainWindow");
+  setWindowTitle(QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
+  setDockOptions(AnimatedDocks | AllowNestedDocks | AllowTabbedDocks);
+  ConsoleCommands* cmd = session.backend.get();
+  hub_ = new ConsoleHub(session.backend.get(), this);
+
+  truss_ = new TrussView(session.manipulator, static_cast<TrussView::Renderer>(rendererChoice), this);
+  setCentralWidget(truss_);
+  toolbar_ = new ConsoleToolBar(cmd, this);
+  addToolBar(Qt::TopToolBarArea, toolbar_);
+  jog_ = new JogPanel(session.manipulator, cmd, this);
+  readouts_ = new ReadoutsPanel(session.manipulator, this);
+  waypoints_ = new WaypointsPanel(session.manipulator, cmd, this);
+  events_ = new EventLogPanel(cmd, this);
+  charts_ = new ChartsPanel(session.manipulator, this);
+  status_ = new ConsoleStatus(statusBar());
+
+  QDockWidget* jogDock = dock(jog_, tr("Jog"), "dockJog", Qt::LeftDockWidgetArea);
+  QDockWidget* wpDock = dock(waypoints_, tr("Waypoints"), "dockWaypoints", Qt::LeftDockWidgetArea);
+  QDockWidget* roDock = dock(readouts_, tr("Readouts"), "dockReadouts", Qt::RightDockWidgetArea);
+  QDockWidget* evDock = dock(events_, tr("Events and faults"), "dockEvents", Qt::BottomDockWidgetArea);
+  QDockWidget* chDock = dock(charts_, tr("Strip charts"), "dockCharts", Qt::BottomDockWidgetArea);
+  tabifyDockWidget(jogDock, wpDock);
+  jogDock->raise();
+  splitDockWidget(evDock, chDock, Qt::Horizontal);
+  // The 3D view gets most of the window; the docks start narrow.
+  resizeDocks({jogDock, roDock}, {300, 430}, Qt::Horizontal);
+  resizeDocks({evDock}, {190}, Qt::Vertical);
+
+  connect(hub_, &ConsoleHub::stateChanged, truss_, &TrussView::setState);
+  connect(hub_, &ConsoleHub::stateChanged, jog_, &JogPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, readouts_, &ReadoutsPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, waypoints_, &WaypointsPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, events_, &EventLogPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, charts_, &ChartsPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, toolbar_, &ConsoleToolBar::setState);
+  connect(hub_, &ConsoleHub::stateChanged, status_, &ConsoleStatus::setState);
+  connect(toolbar_, &ConsoleToolBar::incrementChanged, jog_, &JogPanel::setIncrement);
+  connect(waypoints_, &WaypointsPanel::waypointsChanged, truss_, &TrussView::setWaypoints);
+  connect(waypoints_, &WaypointsPanel::dirtyChanged, this, [this](bool d) { setWindowModified(d); });
+
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  connect(file->addAction(tr("&Teach waypoint"), QKeySequence(Qt::CTRL | Qt::Key_T)), &QAction::triggered, waypoints_, [this] { waypoints_->teach(); });
+  connect(file->addAction(tr("&Save program…"), QKeySequence::Save), &QAction::triggered, waypoints_,
+          [this] { waypoints_->findChild<QPushButton*>("wpSave")->click(); });
+  connect(file->addAction(tr("&Load program…"), QKeySequence::Open), &QAction::triggered, waypoints_,
+          [this] { waypoints_->findChild<QPushButton*>("wpLoad")->click(); });
+  file->addSeparator();
+  connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this, &QWidget::close);
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  connect(view->addAction(tr("Iso"), QKeySequence(Qt::Key_F5)), &QAction::triggered, truss_, [this] { truss_->setPreset(ViewPreset::Iso); });
+  connect(view->addAction(tr("Top"), QKeySequence(Qt::Key_F6)), &QAction::triggered, truss_, [this] { truss_->setPreset(ViewPreset::Top); });
+  connect(view->addAction(tr("Side"), QKeySequence(Qt::Key_F7)), &QAction::triggered, truss_, [this] { truss_->setPreset(ViewPreset::Side); });
+  connect(view->addAction(tr("Fit"), QKeySequence(Qt::Key_F8)), &QAction::triggered, truss_, [this] { truss_->fit(); });
+  view->addSeparator();
+  for (QDockWidget* d : {jogDock, wpDock, roDock, evDock, chDock}) view->addAction(d->toggleViewAction());
+  view->addSeparator();
+  connect(view->addAction(tr("Reset layout")), &QAction::triggered, this, &MainWindow::resetLayout);
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  connect(help->addAction(tr("About")), &QAction::triggered, this, [this] {
+    QMessageBox::about(this, tr("About"), QString("vgt-console %1\nSee docs/user-guide.md.").arg(vgt::kVersion));
+  });
+
+  // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
+  defaultState_ = saveState();
+  QSettings settings;
+  restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
+  restoreState(settings.value("mainWindow/state").toByteArray());
+  hub_->pump();
+}
+
+MainWindow::~MainWindow() = default;
+
+QDockWidget* MainWindow::dock(QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area) {
+  auto* d = new QDockWidget(title, this);
+  d->setObjectName(name);  // the key QSettings remembers the layout by
+  d->setWidget(w);
+  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable | QDockWidget::DockWidgetClosable);
+  addDockWidget(area, d);
+  return d;
+}
+
+void MainWindow::resetLayout() { restoreState(defaultState_); }
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (!waypoints_->maybeKeepChanges()) {
+    e->ignore();
+    return;
+  }
+  QSettings settings;
+  settings.setValue("mainWindow/geometry", saveGeometry());
+  settings.setValue("mainWindow/state", saveState());
+  session_.backend->stopMotion();
+  e->accept();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+int runSelfTest(const StartOptions& o) {
+  QString err;
+  auto session = openSession(o, &err);
+  if (!session) {
+    std::fprintf(stderr, "vgt-console --self-test: %s\n", err.toLocal8Bit().constData());
+    return 2;
+  }
+  MainWindow w(*session);
+  w.resize(o.size);
+  w.show();
+  w.hub()->start();
+  int rc = 1;
+  QElapsedTimer clock;
+  clock.start();
+  // Let the view render a few frames, optionally jog for the measurement, then capture.
+  QTimer jog;
+  if (o.measureSeconds > 0) {
+    session->backend->enable(true);
+    session->backend->setSpeedOverride(1.0);
+    QObject::connect(&jog, &QTimer::timeout, [&] {
+      // Alternate +z and -z so the truss keeps moving without reaching a limit.
+      Twist t = Twist::Zero();
+      t[2] = (static_cast<int>(clock.elapsed() / 2000) % 2) ? -0.5 : 0.5;
+      session->backend->jogCartesian(t);
+    });
+    jog.start(50);
+  }
+  const int waitMs = 1500 + static_cast<int>(o.measureSeconds * 1000);
+  QTimer::singleShot(waitMs, &w, [&] {
+    if (qEnvironmentVariableIsSet("VGT_SELFTEST_SCREENGRAB")) {
+      // Diagnostic: what the X server shows, to compare with the render capture.
+      w.grab().save(o.selfTest + ".window.png");
+      if (QScreen* scr = QGuiApplication::primaryScreen()) scr->grabWindow(0).save(o.selfTest + ".screen.png");
+    }
+    w.trussView()->capture([&](const QImage& img) {
+      ConsoleState s;
+      s = w.hub()->state();
+      if (img.isNull() || !img.save(o.selfTest)) {
+        std::fprintf(stderr, "vgt-console --self-test: no image captured or cannot write %s\n", o.selfTest.toLocal8Bit().constData());
+        rc = 1;
+      } else {
+        std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", \"fps\": %.1f, "
+                    "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, \"overruns\": %llu, \"cycles\": %llu}}\n",
+                    o.selfTest.toLocal8Bit().constData(), img.width(), img.height(), w.trussView()->uses3D() ? "qt3d" : "painter",
+                    w.trussView()->framesPerSecond(), s.loop.nominalPeriod * 1e3, s.loop.p50 * 1e3, s.loop.p99 * 1e3,
+                    s.loop.max * 1e3, static_cast<unsigned long long>(s.loop.overruns),
+                    static_cast<unsigned long long>(s.loop.cycles));
+        rc = 0;
+      }
+      qApp->exit(rc);
+    });
+  });
+  QTimer::singleShot(waitMs + 20000, &w, [&] {
+    std::fprintf(stderr, "vgt-console --self-test: the 3D view did not deliver a frame within 20 s\n");
+    qApp->exit(3);
+  });
+  const int code = qApp->exec();
+  session->backend->stopMotion();
+  return code;
+}
+
+int runConsole(StartOptions o) {
+  QString message;
+  for (;;) {
+    if (!o.skipDialog) {
+      StartDialog d(o);
+      d.setMessage(message);
+      if (d.exec() != QDialog::Accepted) return 0;
+      o = d.options();
+    }
+    QString err;
+    auto session = openSession(o, &err);
+    if (!session) {
+      // Never a crash and never a dead end: say what is wrong and go back to the dialog.
+      QMessageBox::critical(nullptr, QObject::tr("Cannot start"), err);
+      message = err;
+      o.skipDialog = false;
+      continue;
+    }
+    MainWindow w(*session);
+    w.show();
+    w.hub()->start();
+    const int code = qApp->exec();
+    if (session->sim) session->sim->stop();
+    return code;
+  }
+}
+
+}  // namespace vgt::gui

@@ -1,0 +1,122 @@
+#pragma once
+// vgt-console's start-up: options (command line or start dialog), the session they open
+// (manipulator + backend) and the thin main window that wires the views to it.
+
+#include "vgt/manipulator.hpp"
+#include "vgt/widgets/console_model.hpp"
+
+#include <QDialog>
+#include <QMainWindow>
+#include <QString>
+#include <QStringList>
+
+#include <memory>
+#include <optional>
+
+class QComboBox;
+class QLineEdit;
+class QRadioButton;
+class QLabel;
+
+namespace vgt::gui {
+
+class ConsoleHub;
+class TrussView;
+class JogPanel;
+class ReadoutsPanel;
+class WaypointsPanel;
+class EventLogPanel;
+class ChartsPanel;
+class ConsoleToolBar;
+class ConsoleStatus;
+class SimConsole;
+
+struct StartOptions {
+  QString config = "sers-8dof";  // built-in name or file path
+  QString backend = "sim";       // sim | can
+  QString canPlugin = "socketcan";
+  QString canInterface = "can0";
+  int canBitrate = 1000000;
+  bool skipDialog = false;  // --config or --backend given
+  QString selfTest;         // path of the screenshot, or empty
+  QSize size{1280, 800};
+  double measureSeconds = 0.0;  // --measure: report fps and loop statistics
+  bool version = false;
+};
+
+// Parse the command line; false and a message on a bad flag.
+bool parseStartOptions(const QStringList& args, StartOptions& out, QString* error);
+
+// What a session needs: the manipulator and a running backend.
+struct Session {
+  std::shared_ptr<const Manipulator> manipulator;
+  std::unique_ptr<ConsoleBackend> backend;
+  SimConsole* sim = nullptr;  // when the backend is the built-in simulation
+};
+
+// Load the config and open the backend. On failure: nothing, and a message for a person
+// (which file, which field, why; or why the backend cannot be opened).
+std::optional<Session> openSession(const StartOptions& options, QString* error, bool threaded = true);
+
+class StartDialog : public QDialog {
+  Q_OBJECT
+ public:
+  explicit StartDialog(const StartOptions& initial, QWidget* parent = nullptr);
+  StartOptions options() const;
+  void setMessage(const QString& message);
+
+ private:
+  StartOptions base_;
+  QComboBox* config_ = nullptr;
+  QLineEdit* file_ = nullptr;
+  QRadioButton* sim_ = nullptr;
+  QRadioButton* can_ = nullptr;
+  QComboBox* plugin_ = nullptr;
+  QLineEdit* interface_ = nullptr;
+  QComboBox* bitrate_ = nullptr;
+  QLabel* message_ = nullptr;
+};
+
+// Only wiring: every behaviour lives in the views or behind ConsoleCommands.
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  // `renderer`: which 3D renderer the truss view uses (Auto: Qt3D where it can render).
+  MainWindow(Session& session, int rendererChoice = 0, QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  ConsoleHub* hub() const { return hub_; }
+  TrussView* trussView() const { return truss_; }
+  JogPanel* jogPanel() const { return jog_; }
+  ReadoutsPanel* readouts() const { return readouts_; }
+  WaypointsPanel* waypoints() const { return waypoints_; }
+  EventLogPanel* events() const { return events_; }
+  ConsoleToolBar* consoleToolBar() const { return toolbar_; }
+  ConsoleStatus* status() const { return status_; }
+  void resetLayout();
+
+ protected:
+  void closeEvent(QCloseEvent* e) override;
+
+ private:
+  QDockWidget* dock(QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area);
+
+  Session& session_;
+  ConsoleHub* hub_ = nullptr;
+  TrussView* truss_ = nullptr;
+  JogPanel* jog_ = nullptr;
+  ReadoutsPanel* readouts_ = nullptr;
+  WaypointsPanel* waypoints_ = nullptr;
+  EventLogPanel* events_ = nullptr;
+  ChartsPanel* charts_ = nullptr;
+  ConsoleToolBar* toolbar_ = nullptr;
+  ConsoleStatus* status_ = nullptr;
+  QByteArray defaultState_;
+};
+
+// --self-test: start, render, save a screenshot of the 3D view to `options.selfTest`, exit 0.
+int runSelfTest(const StartOptions& options);
+// The interactive program.
+int runConsole(StartOptions options);
+
+}  // namespace vgt::gui

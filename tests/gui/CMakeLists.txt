@@ -1,0 +1,44 @@
+# GUI tests (label "gui"). Two executables:
+#  - vgt_gui_tests: scene/camera logic and widget tests on the `offscreen` platform, driving the
+#    console against the kinematic sim in virtual time, plus the whole-window screenshot;
+#  - vgt_gui_render_tests: the Qt3D view, which needs a real X server (Qt 6.4's Qt3D does not
+#    render on `offscreen`), so ctest runs it under xvfb-run with Mesa llvmpipe.
+# Every run writes its PNGs to ${CMAKE_BINARY_DIR}/gui-artifacts for CI to show. Goldens are in
+# goldens/; VGT_UPDATE_GOLDENS=1 rewrites them from the current run.
+find_package(Qt6 6.4 REQUIRED COMPONENTS Test Widgets)
+set(VGT_GUI_ARTIFACTS "${CMAKE_BINARY_DIR}/gui-artifacts")
+file(MAKE_DIRECTORY "${VGT_GUI_ARTIFACTS}")
+
+function(vgt_gui_test target)
+  add_executable(${target} ${ARGN} gui_test_main.cpp gui_test_support.cpp)
+  target_link_libraries(${target} PRIVATE vgt_console_app vgt::widgets vgt::core Qt6::Test GTest::gtest)
+  target_compile_definitions(${target} PRIVATE
+    VGT_GUI_ARTIFACTS="${VGT_GUI_ARTIFACTS}" VGT_GUI_GOLDENS="${CMAKE_CURRENT_SOURCE_DIR}/goldens"
+    VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  vgt_set_warnings(${target})
+endfunction()
+
+vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp)
+target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
+gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+
+vgt_gui_test(vgt_gui_render_tests test_render3d.cpp)
+target_compile_definitions(vgt_gui_render_tests PRIVATE VGT_GUI_PLATFORM="xcb")
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME gui.render3d
+    COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt_gui_render_tests>)
+  set_tests_properties(gui.render3d PROPERTIES LABELS "gui;xvfb" TIMEOUT 300
+    ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb")
+  # The console's own smoke test: start, render, screenshot, exit 0.
+  add_test(NAME gui.self_test
+    COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt-console>
+            --self-test ${VGT_GUI_ARTIFACTS}/console-selftest.png --size 1280x720)
+  set_tests_properties(gui.self_test PROPERTIES LABELS "gui;xvfb" TIMEOUT 120
+    ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb")
+else()
+  message(WARNING "xvfb-run not found: the Qt3D screenshot tests are not registered")
+endif()
+add_test(NAME gui.version COMMAND vgt-console --version)
+set_tests_properties(gui.version PROPERTIES LABELS "gui" PASS_REGULAR_EXPRESSION "vgt-console [0-9]+\\.[0-9]+\\.[0-9]+")

@@ -1,0 +1,154 @@
+#include "gui_test_support.hpp"
+
+#include "vgt/config.hpp"
+#include "vgt/widgets/sim_console.hpp"
+
+#include <QDir>
+#include <QFileInfo>
+
+#include <cmath>
+#include <cstdlib>
+
+namespace vgt::gui::test {
+
+std::shared_ptr<const Manipulator> sers() {
+  static std::shared_ptr<const Manipulator> m(loadManipulator("sers-8dof"));
+  return m;
+}
+
+ImageDiff compareImages(const QImage& a0, const QImage& b0, int threshold) {
+  ImageDiff d;
+  if (a0.size() != b0.size() || a0.isNull()) return d;
+  d.sameSize = true;
+  const QImage a = a0.convertToFormat(QImage::Format_RGB32), b = b0.convertToFormat(QImage::Format_RGB32);
+  double sum = 0.0;
+  long over = 0;
+  for (int y = 0; y < a.height(); ++y) {
+    const QRgb* pa = reinterpret_cast<const QRgb*>(a.constScanLine(y));
+    const QRgb* pb = reinterpret_cast<const QRgb*>(b.constScanLine(y));
+    for (int x = 0; x < a.width(); ++x) {
+      const int dr = std::abs(qRed(pa[x]) - qRed(pb[x])), dg = std::abs(qGreen(pa[x]) - qGreen(pb[x])),
+                db = std::abs(qBlue(pa[x]) - qBlue(pb[x]));
+      sum += (dr + dg + db) / 3.0;
+      if (std::max({dr, dg, db}) > threshold) ++over;
+    }
+  }
+  const double n = static_cast<double>(a.width()) * a.height();
+  d.meanAbs = sum / n;
+  d.fractionOver = static_cast<double>(over) / n;
+  return d;
+}
+
+QString artifactPath(const QString& name) {
+  QDir().mkpath(VGT_GUI_ARTIFACTS);
+  return QString(VGT_GUI_ARTIFACTS) + "/" + name + ".png";
+}
+
+std::string checkGolden(const QImage& image, const QString& name, double maxFractionOver, double maxMeanAbs) {
+  if (image.isNull()) return "no image";
+  image.save(artifactPath(name));
+  const QString golden = QString(VGT_GUI_GOLDENS) + "/" + name + ".png";
+  if (qEnvironmentVariableIntValue("VGT_UPDATE_GOLDENS") == 1) {
+    QDir().mkpath(VGT_GUI_GOLDENS);
+    image.save(golden);
+    return {};
+  }
+  const QImage g(golden);
+  if (g.isNull())
+    return ("golden " + golden + " is missing; run once with VGT_UPDATE_GOLDENS=1 and review it").toStdString();
+  const ImageDiff d = compareImages(image, g);
+  if (!d.sameSize)
+    return QString("size %1x%2 differs from the golden's %3x%4").arg(image.width()).arg(image.height()).arg(g.width()).arg(g.height()).toStdString();
+  if (d.fractionOver > maxFractionOver || d.meanAbs > maxMeanAbs) {
+    // Keep the difference image next to the run's PNG for the reviewer.
+    QImage diff(image.size(), QImage::Format_RGB32);
+    const QImage a = image.convertToFormat(QImage::Format_RGB32), b = g.convertToFormat(QImage::Format_RGB32);
+    for (int y = 0; y < diff.height(); ++y)
+      for (int x = 0; x < diff.width(); ++x) {
+        const QRgb p = a.pixel(x, y), q = b.pixel(x, y);
+        diff.setPixel(x, y, qRgb(std::abs(qRed(p) - qRed(q)), std::abs(qGreen(p) - qGreen(q)), std::abs(qBlue(p) - qBlue(q))));
+      }
+    diff.save(artifactPath(name + "-diff"));
+    return QString("differs from the golden: %1 % of the pixels off, mean %2 (limits %3 %, %4)")
+        .arg(d.fractionOver * 100, 0, 'f', 2).arg(d.meanAbs, 0, 'f', 2).arg(maxFractionOver * 100).arg(maxMeanAbs).toStdString();
+  }
+  return {};
+}
+
+int countColor(const QImage& img, const QColor& c, int tol) {
+  int n = 0;
+  const QImage a = img.convertToFormat(QImage::Format_RGB32);
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const QRgb p = a.pixel(x, y);
+      if (std::abs(qRed(p) - c.red()) <= tol && std::abs(qGreen(p) - c.green()) <= tol && std::abs(qBlue(p) - c.blue()) <= tol) ++n;
+    }
+  return n;
+}
+
+std::optional<QPointF> centroidOf(const QImage& img, const QColor& c, int tol) {
+  double sx = 0, sy = 0;
+  int n = 0;
+  const QImage a = img.convertToFormat(QImage::Format_RGB32);
+  const int targetHue = c.hsvHue();
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const QColor p = QColor::fromRgb(a.pixel(x, y));
+      const int dh = std::abs(p.hsvHue() - targetHue);
+      if (p.hsvHue() >= 0 && std::min(dh, 360 - dh) <= tol / 4 && p.hsvSaturation() > 150 && p.value() > 60) {
+        sx += x;
+        sy += y;
+        ++n;
+      }
+    }
+  if (n == 0) return std::nullopt;
+  return QPointF(sx / n, sy / n);
+}
+
+int countHue(const QImage& img, const QColor& c, int hueTol, int minSat, int minVal) {
+  int n = 0;
+  const QImage a = img.convertToFormat(QImage::Format_RGB32);
+  const int target = c.hsvHue();
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const QColor p = QColor::fromRgb(a.pixel(x, y));
+      if (p.hsvHue() < 0 || p.hsvSaturation() < minSat || p.value() < minVal) continue;
+      const int dh = std::abs(p.hsvHue() - target);
+      if (std::min(dh, 360 - dh) <= hueTol) ++n;
+    }
+  return n;
+}
+
+ConsoleState startState() {
+  SimConsole sim(sers());
+  ConsoleState s;
+  sim.snapshot(s);
+  return s;
+}
+
+ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd) {
+  SimConsole::Options o;
+  o.model = VirtualModel::Paper;
+  o.damping = false;
+  o.driftCorrection = false;
+  o.period = 0.01;
+  o.servoLag = 0.0;  // the paper plots commanded values
+  o.quantum = 0.0;
+  SimConsole sim(sers(), o);
+  sim.enable(true);
+  sim.setSpeedOverride(1.0);
+  Twist up = Twist::Zero();
+  up[2] = 1.0;  // unit rate: 6.5 in/s at 100 %
+  ConsoleState s;
+  for (int i = 0; i < 20000; ++i) {
+    sim.jogCartesian(up);
+    sim.advance(0.01);
+    sim.snapshot(s);
+    if (path) path->push_back(s.toolInBase.translation());
+    if (i > 2 && s.mode != ConsoleMode::Jogging) break;
+  }
+  if (tEnd) *tEnd = s.time;
+  return s;
+}
+
+}  // namespace vgt::gui::test

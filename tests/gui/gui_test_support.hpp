@@ -1,0 +1,47 @@
+#pragma once
+// Shared helpers of the GUI tests: image comparison against goldens, colour detection, and the
+// two reference states of the screenshots (the paper's Sec. 4.1 start and the end of its
+// Fig. 9 +z jog).
+
+#include "vgt/manipulator.hpp"
+#include "vgt/widgets/console_model.hpp"
+
+#include <QColor>
+#include <QImage>
+#include <QPointF>
+#include <QString>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vgt::gui::test {
+
+std::shared_ptr<const Manipulator> sers();
+
+struct ImageDiff {
+  bool sameSize = false;
+  double meanAbs = 0.0;        // mean absolute channel difference, 0..255
+  double fractionOver = 1.0;   // fraction of pixels with a channel off by more than the threshold
+};
+ImageDiff compareImages(const QImage& a, const QImage& b, int threshold = 48);
+
+// Save `image` to the artifacts directory as <name>.png and compare it with goldens/<name>.png.
+// With VGT_UPDATE_GOLDENS=1 the golden is (re)written instead. Returns an empty string when it
+// matches, else the reason.
+std::string checkGolden(const QImage& image, const QString& name, double maxFractionOver = 0.02, double maxMeanAbs = 6.0);
+QString artifactPath(const QString& name);
+
+// Pixels within `tolerance` (per channel) of `color`, and their centroid.
+int countColor(const QImage& image, const QColor& color, int tolerance = 40);
+std::optional<QPointF> centroidOf(const QImage& image, const QColor& color, int tolerance = 40);
+// Pixels whose hue is near that of `color` and that are saturated (shading-proof).
+int countHue(const QImage& image, const QColor& color, int hueTolerance = 14, int minSaturation = 120, int minValue = 60);
+
+// The Sec. 4.1 start, and the end of the Fig. 9 jog: B(vz) = 6.5 in/s with the paper's
+// undamped pseudoinverse on the Table 1 model, dt 0.01 s, until the first real limit.
+ConsoleState startState();
+ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path = nullptr, double* tEnd = nullptr);
+
+}  // namespace vgt::gui::test

@@ -1,0 +1,99 @@
+// The Qt3D truss view, rendered for real (xvfb-run + Mesa llvmpipe): the Sec. 4.1 start pose and
+// the end of the Fig. 9 +z jog, compared with goldens, and checked for content: actuator colours
+// are present, and {P} projected by CameraRig lands on the tool marker in the image.
+#include "gui_test_support.hpp"
+
+#include "vgt/widgets/truss_view.hpp"
+
+#include <gtest/gtest.h>
+
+#include <QElapsedTimer>
+#include <QEventLoop>
+#include <QGuiApplication>
+#include <QTimer>
+
+using namespace vgt;
+using namespace vgt::gui;
+
+namespace {
+
+QImage captureAfter(TrussView& view, int settleMs) {
+  QElapsedTimer t;
+  t.start();
+  while (t.elapsed() < settleMs) QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+  QImage out;
+  bool done = false;
+  view.capture([&](const QImage& img) {
+    out = img;
+    done = true;
+  });
+  t.restart();
+  while (!done && t.elapsed() < 30000) QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+  return out;
+}
+
+void checkView(const ConsoleState& state, const QString& name, bool expectRed) {
+  ASSERT_NE(QGuiApplication::platformName(), "offscreen") << "run under xvfb-run";
+  TrussView view(test::sers(), TrussView::Renderer::Qt3D);
+  ASSERT_TRUE(view.uses3D());
+  view.resize(960, 640);
+  view.show();
+  view.setState(state);
+  view.setPreset(ViewPreset::Iso);
+
+  // First the truss alone (the frame triads and the ghost would mix their red and blue into
+  // the colour checks), then everything for the golden.
+  view.scene().options = SceneOptions{false, false, false, false, false, true};
+  view.setState(state);
+  view.clearPath();
+  QImage img = captureAfter(view, 2000);
+  ASSERT_FALSE(img.isNull()) << "no frame captured";
+  img.save(test::artifactPath(name + "-truss"));
+  EXPECT_EQ(img.size(), view.viewportSize());
+
+  // The truss is really drawn: green actuators (and red at the Fig. 9 end, where L32 sits at
+  // its limit), and the magenta {P} marker exactly where CameraRig projects {P}.
+  const int green = test::countHue(img, palette::actuatorGreen);
+  const int red = test::countHue(img, palette::actuatorRed, 8, 150, 80);
+  EXPECT_GT(green, 100) << "no green actuators in the image";
+  if (expectRed) {
+    EXPECT_GT(red, 30) << "the batten at its limit is not drawn red";
+  } else {
+    EXPECT_LT(red, 5);
+  }
+  const auto projected = view.projectedTool();
+  const auto seen = test::centroidOf(img, palette::tool);
+  ASSERT_TRUE(projected);
+  ASSERT_TRUE(seen) << "the tool marker is not in the image";
+  EXPECT_LT(std::hypot(projected->x() - seen->x(), projected->y() - seen->y()), 6.0)
+      << "{P} projected at (" << projected->x() << ", " << projected->y() << "), marker seen at (" << seen->x() << ", "
+      << seen->y() << ")";
+
+  view.scene().options = SceneOptions{};
+  view.setState(state);
+  view.clearPath();
+  const QImage full = captureAfter(view, 1000);
+  const std::string why = test::checkGolden(full, name, 0.02, 6.0);
+  EXPECT_TRUE(why.empty()) << why;
+}
+
+}  // namespace
+
+TEST(Render3D, StartPoseOfSection41) {
+  const ConsoleState s = test::startState();
+  // The start really is Sec. 4.1: Phi = (0, 1 deg, 0, 0, 26.64, 0, 0, 20.72).
+  EXPECT_NEAR(s.phi[4], 26.64, 0.01);
+  EXPECT_NEAR(s.phi[7], 20.72, 0.01);
+  checkView(s, "console-view3d-start", false);
+}
+
+TEST(Render3D, EndOfFigure9Jog) {
+  std::vector<Eigen::Vector3d> path;
+  double tEnd = 0;
+  const ConsoleState s = test::fig9EndState(&path, &tEnd);
+  std::printf("Fig. 9 jog: stopped at t = %.2f s by \"%s\", {P} = (%.3f, %.3f, %.3f)\n", tEnd, s.stopReason.c_str(),
+              s.toolInBase.translation().x(), s.toolInBase.translation().y(), s.toolInBase.translation().z());
+  EXPECT_FALSE(s.stopReason.empty());
+  EXPECT_GT(s.toolInBase.translation().z() - path.front().z(), 10.0);
+  checkView(s, "console-view3d-fig9-end", true);
+}
