@@ -15,3 +15,14 @@ target_link_libraries(vgt_widgets
 find_package(Threads REQUIRED)
 target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
 vgt_set_warnings(vgt_widgets)
+
+# The adapter to the controller runtime (issue 4). Off until the runtime is merged: then
+# configure with -DVGT_CONSOLE_USE_RUNTIME=ON and the console and tests/gui use it.
+option(VGT_CONSOLE_USE_RUNTIME "Build the console's adapter to vgt::Runtime (needs core/include/vgt/runtime)" OFF)
+if(VGT_CONSOLE_USE_RUNTIME)
+  if(NOT EXISTS "${PROJECT_SOURCE_DIR}/core/include/vgt/runtime/runtime.hpp")
+    message(FATAL_ERROR "VGT_CONSOLE_USE_RUNTIME=ON but core/include/vgt/runtime/runtime.hpp does not exist")
+  endif()
+  target_sources(vgt_widgets PRIVATE src/runtime/runtime_console.cpp)
+  target_compile_definitions(vgt_widgets PUBLIC VGT_CONSOLE_HAS_RUNTIME=1)
+endif()

@@ -5,6 +5,9 @@
 #include "vgt/widgets/panels.hpp"
 #include "vgt/widgets/sim_console.hpp"
 #include "vgt/widgets/truss_view.hpp"
+#ifdef VGT_CONSOLE_HAS_RUNTIME
+#include "vgt/widgets/runtime_console.hpp"
+#endif
 
 #include <QAction>
 #include <QApplication>
@@ -26,6 +29,7 @@
 #include <QMessageBox>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QRegularExpression>
 #include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
@@ -115,6 +119,22 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
                    .arg(o.canPlugin, o.canInterface).arg(o.canBitrate).arg(plugins.join(", "));
     return std::nullopt;
   }
+#ifdef VGT_CONSOLE_HAS_RUNTIME
+  // The controller runtime with its simulated backend; VGT_CONSOLE_KINEMATIC_SIM=1 keeps the
+  // console's own kinematic simulation (for comparing the two).
+  if (!qEnvironmentVariableIsSet("VGT_CONSOLE_KINEMATIC_SIM")) {
+    RuntimeConsole::Options ro;
+    ro.virtualTime = !threaded;
+    auto rc = std::make_unique<RuntimeConsole>(s.manipulator, ro);
+    std::string why;
+    if (!rc->connect(&why)) {
+      if (error) *error = QString("The simulated backend did not connect: %1").arg(QString::fromStdString(why));
+      return std::nullopt;
+    }
+    s.backend = std::move(rc);
+    return s;
+  }
+#endif
   auto sim = std::make_unique<SimConsole>(s.manipulator);
   s.sim = sim.get();
   if (threaded) sim->start();
@@ -345,10 +365,12 @@ int runSelfTest(const StartOptions& o) {
   }
   const int waitMs = 1500 + static_cast<int>(o.measureSeconds * 1000);
   QTimer::singleShot(waitMs, &w, [&] {
-    if (qEnvironmentVariableIsSet("VGT_SELFTEST_SCREENGRAB")) {
-      // Diagnostic: what the X server shows, to compare with the render capture.
-      w.grab().save(o.selfTest + ".window.png");
-      if (QScreen* scr = QGuiApplication::primaryScreen()) scr->grabWindow(0).save(o.selfTest + ".screen.png");
+    // The whole window as the X server shows it (with the GL content), next to the 3D view's
+    // own capture: <path>-window.png.
+    if (QScreen* scr = w.screen()) {
+      QString wp = o.selfTest;
+      wp.replace(QRegularExpression("\\.png$"), "");
+      scr->grabWindow(w.winId()).save(wp + "-window.png");
     }
     w.trussView()->capture([&](const QImage& img) {
       ConsoleState s;

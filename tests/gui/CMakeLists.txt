@@ -8,6 +8,8 @@
 find_package(Qt6 6.4 REQUIRED COMPONENTS Test Widgets)
 set(VGT_GUI_ARTIFACTS "${CMAKE_BINARY_DIR}/gui-artifacts")
 file(MAKE_DIRECTORY "${VGT_GUI_ARTIFACTS}")
+# Under the asan preset: suppress the leaks of Mesa, fontconfig and Qt3D (lsan.supp).
+set(VGT_GUI_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 
 function(vgt_gui_test target)
   add_executable(${target} ${ARGN} gui_test_main.cpp gui_test_support.cpp)
@@ -18,10 +20,14 @@ function(vgt_gui_test target)
   vgt_set_warnings(${target})
 endfunction()
 
-vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp)
+set(VGT_GUI_TEST_SOURCES test_scene.cpp test_console.cpp)
+if(VGT_CONSOLE_USE_RUNTIME)
+  list(APPEND VGT_GUI_TEST_SOURCES test_runtime_console.cpp)
+endif()
+vgt_gui_test(vgt_gui_tests ${VGT_GUI_TEST_SOURCES})
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
 
 vgt_gui_test(vgt_gui_render_tests test_render3d.cpp)
 target_compile_definitions(vgt_gui_render_tests PRIVATE VGT_GUI_PLATFORM="xcb")
@@ -30,13 +36,13 @@ if(XVFB_RUN)
   add_test(NAME gui.render3d
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt_gui_render_tests>)
   set_tests_properties(gui.render3d PROPERTIES LABELS "gui;xvfb" TIMEOUT 300
-    ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb")
+    ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb;${VGT_GUI_LSAN}")
   # The console's own smoke test: start, render, screenshot, exit 0.
   add_test(NAME gui.self_test
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt-console>
             --self-test ${VGT_GUI_ARTIFACTS}/console-selftest.png --size 1280x720)
   set_tests_properties(gui.self_test PROPERTIES LABELS "gui;xvfb" TIMEOUT 120
-    ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb")
+    ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb;${VGT_GUI_LSAN}")
 else()
   message(WARNING "xvfb-run not found: the Qt3D screenshot tests are not registered")
 endif()

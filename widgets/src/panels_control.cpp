@@ -383,6 +383,13 @@ void ConsoleToolBar::setState(const ConsoleState& s) {
   const bool enabled = s.mode != ConsoleMode::Disabled && s.mode != ConsoleMode::Fault;
   if (enable_->isChecked() != enabled) enable_->setChecked(enabled);
   enable_->setEnabled(s.mode != ConsoleMode::Fault);
+  // Show the override the backend applies (it may have been set elsewhere), unless the
+  // operator is editing it right now.
+  const int pct = static_cast<int>(std::lround(s.speedOverride * 100));
+  if (!override_->hasFocus() && override_->value() != pct) {
+    const QSignalBlocker block(override_);
+    override_->setValue(pct);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -63,6 +63,60 @@ Eigen::Vector3d rotationError(const Eigen::Matrix3d& to, const Eigen::Matrix3d& 
 
 }  // namespace
 
+// Range of each virtual joint allowed by the real limits with the other joints held,
+// element by element (module IK is local to its element).
+void allowedVirtualRanges(const Manipulator& manipulator, const JointVector& phi, JointVector& phiMin, JointVector& phiMax) {
+  const Manipulator* m = &manipulator;
+  const int n = m->virtualDof();
+  phiMin.resize(n);
+  phiMax.resize(n);
+  for (std::size_t e = 0; e < m->elements().size(); ++e) {
+    const auto& el = *m->elements()[e];
+    const ElementSlice& sl = m->slice(static_cast<int>(e));
+    std::array<double, 16> q{}, r{};
+    if (el.virtualCount() > 16 || el.realCount() > 16) continue;
+    auto ok = [&](int k, double value) {
+      for (int i = 0; i < el.virtualCount(); ++i) q[static_cast<std::size_t>(i)] = phi[sl.virtualOffset + i];
+      q[static_cast<std::size_t>(k)] = value;
+      if (el.inverseKinematics(q.data(), r.data(), nullptr) != KinematicsStatus::Ok) return false;
+      for (int i = 0; i < el.realCount(); ++i) {
+        const JointLimits l = el.realLimits(i);
+        if (r[static_cast<std::size_t>(i)] < l.min - 1e-9 || r[static_cast<std::size_t>(i)] > l.max + 1e-9) return false;
+      }
+      return true;
+    };
+    for (int k = 0; k < el.virtualCount(); ++k) {
+      const double x0 = phi[sl.virtualOffset + k];
+      const double span = el.virtualIsAngle(k) ? 2.0 * std::numbers::pi : 200.0;
+      for (int dir = -1; dir <= 1; dir += 2) {
+        double good = x0, bad = x0 + dir * span;
+        if (ok(k, x0)) {
+          double step = span / 512.0;
+          double x = x0;
+          bool found = false;
+          while (std::abs(x - x0) < span) {
+            x += dir * step;
+            if (!ok(k, x)) {
+              bad = x;
+              found = true;
+              break;
+            }
+            good = x;
+            step *= 1.5;
+          }
+          if (found)
+            for (int it = 0; it < 30; ++it) {
+              const double mid = 0.5 * (good + bad);
+              (ok(k, mid) ? good : bad) = mid;
+            }
+        }
+        (dir < 0 ? phiMin : phiMax)[sl.virtualOffset + k] = good;
+      }
+    }
+  }
+}
+
+
 struct SimConsole::Loop {
   enum class Motion { None, JogCart, JogVirtual, JogReal, StepCart, StepReal, MoveJoint };
 
@@ -444,57 +498,7 @@ struct SimConsole::Loop {
     s.programIndex = programIndex;
   }
 
-  // Range of each virtual joint allowed by the real limits with the other joints held,
-  // element by element (module IK is local to its element).
-  void allowedRanges() {
-    const int n = m->virtualDof();
-    s.phiMin.resize(n);
-    s.phiMax.resize(n);
-    for (std::size_t e = 0; e < m->elements().size(); ++e) {
-      const auto& el = *m->elements()[e];
-      const ElementSlice& sl = m->slice(static_cast<int>(e));
-      std::array<double, 16> q{}, r{};
-      if (el.virtualCount() > 16 || el.realCount() > 16) continue;
-      auto ok = [&](int k, double value) {
-        for (int i = 0; i < el.virtualCount(); ++i) q[static_cast<std::size_t>(i)] = phi[sl.virtualOffset + i];
-        q[static_cast<std::size_t>(k)] = value;
-        if (el.inverseKinematics(q.data(), r.data(), nullptr) != KinematicsStatus::Ok) return false;
-        for (int i = 0; i < el.realCount(); ++i) {
-          const JointLimits l = el.realLimits(i);
-          if (r[static_cast<std::size_t>(i)] < l.min - 1e-9 || r[static_cast<std::size_t>(i)] > l.max + 1e-9) return false;
-        }
-        return true;
-      };
-      for (int k = 0; k < el.virtualCount(); ++k) {
-        const double x0 = phi[sl.virtualOffset + k];
-        const double span = el.virtualIsAngle(k) ? 2.0 * std::numbers::pi : 200.0;
-        for (int dir = -1; dir <= 1; dir += 2) {
-          double good = x0, bad = x0 + dir * span;
-          if (ok(k, x0)) {
-            double step = span / 512.0;
-            double x = x0;
-            bool found = false;
-            while (std::abs(x - x0) < span) {
-              x += dir * step;
-              if (!ok(k, x)) {
-                bad = x;
-                found = true;
-                break;
-              }
-              good = x;
-              step *= 1.5;
-            }
-            if (found)
-              for (int it = 0; it < 30; ++it) {
-                const double mid = 0.5 * (good + bad);
-                (ok(k, mid) ? good : bad) = mid;
-              }
-          }
-          (dir < 0 ? s.phiMin : s.phiMax)[sl.virtualOffset + k] = good;
-        }
-      }
-    }
-  }
+  void allowedRanges() { allowedVirtualRanges(*m, phi, s.phiMin, s.phiMax); }
 
   void publishKinematics() {
     const Pose exact = m->chain(VirtualModel::Exact).forward(phi);

@@ -428,6 +428,7 @@ void TrussView::setPreset(ViewPreset p) {
 }
 
 void TrussView::fit() {
+  autoFit_ = true;
   rig_.fit(content_.boundsMin, content_.boundsMax);
   applyCamera();
 }
@@ -459,10 +460,16 @@ void TrussView::applyCamera() {
 
 void TrussView::resizeEvent(QResizeEvent* e) {
   QWidget::resizeEvent(e);
+  // Until the operator moves the camera, keep the truss fitted to whatever size the layout
+  // gives the view (the first snapshot usually arrives before the window is laid out).
+  if (autoFit_ && fitted_) rig_.fit(content_.boundsMin, content_.boundsMax);
   applyCamera();
 }
 
-void TrussView::handleMousePress(QPoint pos, Qt::MouseButtons) { lastMouse_ = pos; }
+void TrussView::handleMousePress(QPoint pos, Qt::MouseButtons) {
+  lastMouse_ = pos;
+  autoFit_ = false;
+}
 
 void TrussView::handleMouseMove(QPoint pos, Qt::MouseButtons buttons, Qt::KeyboardModifiers mods) {
   const QPoint d = pos - lastMouse_;
@@ -475,6 +482,7 @@ void TrussView::handleMouseMove(QPoint pos, Qt::MouseButtons buttons, Qt::Keyboa
 }
 
 void TrussView::handleWheel(double steps) {
+  autoFit_ = false;
   rig_.zoom(static_cast<float>(steps));
   applyCamera();
 }

@@ -25,6 +25,10 @@
 
 namespace vgt::gui {
 
+// The range of each virtual joint that the real limits allow with the other joints held, for
+// the readouts (element by element: module IK is local to its element).
+void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin, JointVector& phiMax);
+
 class SimConsole final : public ConsoleBackend {
  public:
   struct Options {

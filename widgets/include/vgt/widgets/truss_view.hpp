@@ -74,6 +74,7 @@ class TrussView : public QWidget {
   SceneContent content_;
   QPoint lastMouse_;
   bool fitted_ = false;
+  bool autoFit_ = true;  // re-fit on resize until the operator moves the camera
 
   TrussView3D* view3d_ = nullptr;
   TrussCanvas* canvas_ = nullptr;
