@@ -5,6 +5,10 @@
 #include "vgt/runtime/program.hpp"
 #include "vgt/runtime/runtime.hpp"
 #include "vgt/runtime/simple_rate_law.hpp"
+#if __has_include("vgt/runtime/resolved_rate_law.hpp")
+#include "vgt/runtime/resolved_rate_law.hpp"
+#define VGT_HAVE_RESOLVED_RATE_LAW 1
+#endif
 #include "vgt/widgets/sim_console.hpp"
 
 #include <algorithm>
@@ -38,6 +42,24 @@ struct RuntimeConsole::Impl {
   double rangesAt = -1.0;
   JointVector phiMin, phiMax;
   std::uint64_t sequence = 0;
+#ifdef VGT_HAVE_RESOLVED_RATE_LAW
+  ResolvedRateLaw* resolved = nullptr;
+  bool settingsDirty = false;
+  // The controller is not thread-safe: settings are applied between cycles of a stepped
+  // runtime (advance()). With the loop on its own thread they are refused with a reason.
+  void applySettings() {
+    if (!resolved || !settingsDirty) return;
+    ControllerSettings cs = resolved->controller().settings();
+    cs.limits.mode = limitMode == LimitMode::Stop ? vgt::LimitMode::Stop
+                     : limitMode == LimitMode::Scale ? vgt::LimitMode::Scale : vgt::LimitMode::Sns;
+    cs.nullspace.ones = nullSpace == NullSpaceObjective::Ones ? nullSpaceGain : 0.0;
+    cs.nullspace.limits = nullSpace == NullSpaceObjective::Limits ? nullSpaceGain : 0.0;
+    cs.nullspace.manipulability = nullSpace == NullSpaceObjective::Manipulability ? nullSpaceGain : 0.0;
+    cs.nullspace.obstacles = nullSpace == NullSpaceObjective::Obstacles ? nullSpaceGain : 0.0;
+    resolved->controller().setSettings(cs);
+    settingsDirty = false;
+  }
+#endif
 
   CommandFrame commandFrame(const Pose& tool) const {
     CommandFrame f;
@@ -72,8 +94,13 @@ RuntimeConsole::RuntimeConsole(std::shared_ptr<const Manipulator> manipulator, O
     d_->clock = std::make_unique<SteadyClock>();
   }
   d_->backend = std::make_unique<SimBackend>(*d_->m, *d_->clock);
-  // The resolved-rate controller's law (issue 3) replaces this once it is merged.
+#ifdef VGT_HAVE_RESOLVED_RATE_LAW
+  auto law = std::make_unique<ResolvedRateLaw>(*d_->m);
+  d_->resolved = law.get();
+  d_->law = std::move(law);
+#else
   d_->law = std::make_unique<SimpleRateLaw>(*d_->m);
+#endif
   d_->runtime = std::make_unique<Runtime>(*d_->m, *d_->backend, *d_->law, *d_->clock);
   runtime_ = d_->runtime.get();
 }
@@ -89,6 +116,12 @@ bool RuntimeConsole::connect(std::string* error) {
 }
 
 void RuntimeConsole::advance(double seconds) {
+#ifdef VGT_HAVE_RESOLVED_RATE_LAW
+  {
+    std::lock_guard lock(d_->mutex);
+    d_->applySettings();
+  }
+#endif
   const double period = d_->runtime->config().period;
   d_->runtime->step(static_cast<int>(std::lround(seconds / period)));
 }
@@ -193,16 +226,25 @@ void RuntimeConsole::setJogFrame(const JogFrame& frame) {
 void RuntimeConsole::setLimitMode(LimitMode mode) {
   std::lock_guard lock(d_->mutex);
   d_->limitMode = mode;
-  if (mode != LimitMode::Stop)
-    d_->note(Severity::Info, std::string("limit mode ") + toString(mode) + " needs the resolved-rate law; the simple law stops at limits", d_->clock->now());
+  settingsChanged();
 }
 
 void RuntimeConsole::setNullSpace(NullSpaceObjective o, double gain) {
   std::lock_guard lock(d_->mutex);
   d_->nullSpace = o;
   d_->nullSpaceGain = gain;
-  if (o != NullSpaceObjective::None)
-    d_->note(Severity::Info, "null-space objectives need the resolved-rate law; ignored by the simple law", d_->clock->now());
+  settingsChanged();
+}
+
+void RuntimeConsole::settingsChanged() {
+#ifdef VGT_HAVE_RESOLVED_RATE_LAW
+  d_->settingsDirty = true;
+  if (!d_->o.virtualTime)
+    d_->note(Severity::Warning, "limit mode and null space cannot be changed while the runtime's loop runs (the "
+             "controller is not thread-safe); they apply at the next start", d_->clock->now());
+#else
+  d_->note(Severity::Info, "limit modes other than stop and null-space objectives need the resolved-rate law", d_->clock->now());
+#endif
 }
 
 void RuntimeConsole::setObstacles(std::vector<Obstacle> obstacles) {
@@ -291,11 +333,11 @@ void RuntimeConsole::moveTo(const MotionTarget& target) {
 }
 
 void RuntimeConsole::playProgram(const std::vector<ProgramStep>& steps, int from, bool single) {
-  auto p = std::make_shared<Program>();
+  auto p = std::make_shared<vgt::Program>();
   p->manipulator = d_->m->name();
   int i = 0;
   for (const auto& st : steps) {
-    Waypoint w;
+    vgt::Waypoint w;
     w.name = "P" + std::to_string(++i);
     w.virtualJoints = st.target.phi;
     w.target = MoveTarget::Kind::Virtual;

@@ -62,6 +62,7 @@ class RuntimeConsole final : public ConsoleBackend {
   void stopMotion() override;
 
  private:
+  void settingsChanged();
   struct Impl;
   std::unique_ptr<Impl> d_;
   Runtime* runtime_ = nullptr;
