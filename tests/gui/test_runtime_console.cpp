@@ -82,7 +82,10 @@ TEST_F(RuntimeBacked, PlusZMovesUpReleaseStopsEStopHolds) {
   QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
   EXPECT_EQ(state().mode, ConsoleMode::Fault);
   EXPECT_LT((p() - held).norm(), 1e-6);
+  EXPECT_FALSE(window->events()->resetEnabled());  // not before the fault is acknowledged
   window->findChild<QPushButton*>("ackFaults")->click();
+  run(0.1);
+  ASSERT_TRUE(window->events()->resetEnabled());
   window->findChild<QPushButton*>("resetFaults")->click();
   run(0.2);
   EXPECT_NE(state().mode, ConsoleMode::Fault);
