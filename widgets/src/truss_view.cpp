@@ -392,6 +392,9 @@ TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer re
     drawArea_ = canvas_;
   }
   lay->addWidget(drawArea_, 1);
+  // The drawing area gets its size after this widget's resizeEvent (layouts run later), and
+  // the camera's aspect and fit must follow the drawing area, not this widget.
+  drawArea_->installEventFilter(this);
   info_ = new QLabel(this);
   info_->setObjectName("trussViewInfo");
   lay->addWidget(info_);
@@ -456,6 +459,14 @@ void TrussView::applyCamera() {
   if (view3d_) view3d_->setCamera(rig_);
   if (canvas_) canvas_->update();
   emit cameraChanged();
+}
+
+bool TrussView::eventFilter(QObject* o, QEvent* e) {
+  if (o == drawArea_ && e->type() == QEvent::Resize) {
+    if (autoFit_ && fitted_) rig_.fit(content_.boundsMin, content_.boundsMax);
+    applyCamera();
+  }
+  return QWidget::eventFilter(o, e);
 }
 
 void TrussView::resizeEvent(QResizeEvent* e) {
