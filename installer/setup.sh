@@ -19,7 +19,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git file dpkg-dev
   # libraries
   libeigen3-dev nlohmann-json3-dev
-  qt6-base-dev qt6-3d-dev qt6-serialbus-dev libqt6serialbus6 qt6-charts-dev qt6-svg-dev qt6-qpa-plugins
+  qt6-base-dev qt6-3d-dev qt6-serialbus-dev libqt6serialbus6 qt6-charts-dev libqt6opengl6-dev qt6-svg-dev qt6-qpa-plugins
   # tests, benchmarks and their baselines
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
