@@ -1,0 +1,194 @@
+#pragma once
+// The resolved-rate controller of the virtual serial manipulator approach (paper Eq. 3 and
+// Fig. 5, issue 3):
+//
+//   dPhi = J+ dX + (z - J+ (J z))
+//
+// on the virtual chain, with J the task rows of ^P J_V (Eq. 4), J+ a damped pseudoinverse,
+// and z the sum of the enabled null-space objectives. Phi is integrated, mapped to the real
+// joints L by module inverse kinematics, and no real joint is ever commanded outside
+// realMin()/realMax(), whatever the limit mode and objectives.
+//
+// Real-time use: construct and reset() outside the loop, then call one step function per
+// control period. A step does not allocate: every buffer lives in the controller and uses the
+// fixed-capacity types of vgt/types.hpp. Not thread-safe; one controller per loop.
+
+#include "vgt/controller/settings.hpp"
+#include "vgt/manipulator.hpp"
+
+#include <array>
+#include <string>
+
+namespace vgt {
+
+// The control frame {F} a Cartesian rate or a target pose is given in.
+struct ControlFrame {
+  enum class Kind { Base, Tool, User };
+  Kind kind = Kind::Base;
+  Pose pose = Pose::Identity();  // Kind::User: the pose of {F} in {B}
+
+  static ControlFrame base() { return {}; }
+  static ControlFrame tool() { return {Kind::Tool, Pose::Identity()}; }
+  static ControlFrame user(const Pose& poseInBase) { return {Kind::User, poseInBase}; }
+};
+
+enum class StopReason {
+  None,           // the step moved as commanded (possibly scaled, see taskScale)
+  JointLimit,     // a real joint limit stops the motion (see limitJoint, limitAtMax)
+  Singular,       // paper setting only: J J^T is singular, the undamped pseudoinverse fails
+  Unassemblable,  // the step would leave the set where a module can be assembled
+  TargetReached,  // position control arrived
+  NoTarget,       // stepToTarget() without a target
+  InvalidCommand, // a non-finite rate, dt <= 0 or a joint index out of range
+};
+
+const char* toString(StopReason reason);
+
+struct StepResult {
+  JointVector phi;     // virtual joints after the step
+  JointVector real;    // real joints L after the step (what is commanded to the drives)
+  Pose pose = Pose::Identity();  // {P} in {B}, from the chain of the selected model
+  JointVector phiRate;  // dPhi/dt actually applied this step
+  // The rate of {P} asked for this step (after clamping, ramping and drift correction), and
+  // the part of the operator's command the task cannot follow (for SERS, rotation about x_P),
+  // both as twists of {P} expressed in {F}.
+  Twist commanded = Twist::Zero();
+  Twist unfollowable = Twist::Zero();
+  double sigmaMin = 0.0;         // smallest singular value of the task Jacobian
+  double sigmaMax = 0.0;
+  double conditionNumber = 0.0;  // sigmaMax / sigmaMin (infinity when singular)
+  double manipulability = 0.0;   // sqrt(det(J J^T)) of the task Jacobian
+  double damping = 0.0;          // lambda used this step
+  // 1 when the task was followed in full; below 1 when speed limits, the scale margins or
+  // sns reduced it.
+  double taskScale = 1.0;
+  int saturatedCount = 0;  // sns: real joints held at a limit this step
+  StopReason stopReason = StopReason::None;
+  int limitJoint = -1;      // real joint index behind a JointLimit stop (or the most
+                            // critical saturated joint in sns), -1 if none
+  bool limitAtMax = false;  // its side
+  int failedElement = -1;   // element behind an Unassemblable stop
+  bool moved = false;       // Phi changed this step
+};
+
+// Speeds and accelerations of a move to a target. Zero or negative fields take the
+// controller's MotionLimits.
+struct MoveProfile {
+  double linearSpeed = 0.0;   // in/s (and the speed of length joints for joint targets)
+  double angularSpeed = 0.0;  // rad/s (and of angle joints)
+  double linearAccel = 0.0;
+  double angularAccel = 0.0;
+};
+
+class ResolvedRateController {
+ public:
+  explicit ResolvedRateController(const Manipulator& manipulator, ControllerSettings settings = {});
+
+  const Manipulator& manipulator() const { return manipulator_; }
+  const ControllerSettings& settings() const { return settings_; }
+  // Takes effect at the next step; does not move anything (may allocate: call outside the
+  // hard real-time part, or between steps).
+  void setSettings(const ControllerSettings& settings);
+
+  // Start from virtual joints Phi (or real joints L, through module forward kinematics). The
+  // drift-correction reference becomes the present pose; any target is cancelled. Fails (and
+  // keeps the old state) when a module cannot be assembled there; being outside a real limit
+  // is allowed (motion then only ever goes back towards the range).
+  KinematicsStatus reset(const JointVector& phi);
+  KinematicsStatus resetFromReal(const JointVector& real);
+
+  // The result of the last step (or of reset()).
+  const StepResult& state() const { return result_; }
+
+  // Cartesian jog: `rate` = (v, w) of {P}'s origin, expressed in {F}'s axes, in in/s and rad/s.
+  const StepResult& stepCartesian(const Twist& rate, const ControlFrame& frame, double dt);
+  // Jog one virtual joint Phi_i at `rate` (rad/s or in/s); the others are held.
+  const StepResult& stepVirtualJoint(int i, double rate, double dt);
+  // Jog one real joint L_i at `rate`: through its module's kinematics, holding the module's
+  // other actuators and every other module.
+  const StepResult& stepRealJoint(int i, double rate, double dt);
+  // Hold the task still: drift correction and null-space objectives only.
+  const StepResult& stepHold(double dt) { return stepCartesian(Twist::Zero(), ControlFrame::base(), dt); }
+
+  // Position control through the same rate loop: a straight line (and a single-axis rotation)
+  // of {P} to `target`, given in {F}, or a straight line in Phi to a joint vector, with a
+  // trapezoidal profile (smooth start and stop: the commanded rate never changes by more than
+  // accel * dt in one step). Returns false (and sets nothing) for a non-finite target or a
+  // joint vector of the wrong size.
+  bool setTarget(const Pose& target, const ControlFrame& frame, const MoveProfile& profile = {});
+  bool setTarget(const JointVector& phiTarget, const MoveProfile& profile = {});
+  void cancelTarget() { target_.active = false; }
+  bool hasTarget() const { return target_.active; }
+  // One step towards the target; StopReason::TargetReached once arrived and at rest.
+  const StepResult& stepToTarget(double dt);
+
+  // Whether a Cartesian component in {F} can be followed at the present pose (for SERS in
+  // {F} = {P}, wx cannot); the GUI disables such controls.
+  bool followable(TaskComponent component, const ControlFrame& frame) const;
+  // The part of `rate` (in {F}) that the task cannot follow at the present pose, in {F}.
+  Twist unfollowablePart(const Twist& rate, const ControlFrame& frame) const;
+
+  // "L32 min", "theta2 max" for a JointLimit result; empty otherwise. Allocates.
+  std::string limitLabel(const StepResult& result) const;
+  std::string limitLabel() const { return limitLabel(result_); }
+
+  // The present pose of {F} in {B}.
+  Pose framePose(const ControlFrame& frame) const;
+
+ private:
+  struct Target {
+    bool active = false;
+    bool joint = false;
+    Pose start = Pose::Identity(), goal = Pose::Identity();  // Cartesian, in {B}
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();          // rotation axis in {B}
+    double angle = 0.0;
+    JointVector phiStart, phiGoal;
+    double uSpeed = 0.0, uAccel = 0.0;  // limits on the normalized path parameter u in [0, 1]
+    double u = 0.0, uDot = 0.0;
+  };
+
+  // The core of every Cartesian step: `xdot` is the task-space rate of {P} in {B} (already
+  // clamped), `referenceAdvance` whether the drift reference moves with it.
+  const StepResult& cartesianStep(const Twist& rateBase, double dt);
+  const StepResult& jointStep(const JointVector& phiRate, double dt, bool realJog, int realJoint, double realRate);
+  void evaluateTask();
+  void computeSingularValues();
+  void buildPseudoinverseFactor();
+  void applyPseudoinverse(const TaskVector& x, JointVector& out) const;
+  void nullspaceGradient(JointVector& z);
+  double logManipulability(const JointVector& phi);
+  double obstacleMeasure(const JointVector& phi);
+  bool limitsStep(double dt);  // SNS/scale/stop on real limits, fills dPhi_; false: blocked
+  bool commitStep(double dt);  // integrate, module IK, real-space clamp, state update
+  void finishResult();
+
+  const Manipulator& manipulator_;
+  ControllerSettings settings_;
+  const VirtualChain* chain_ = nullptr;
+  int n_ = 0;  // virtual dof
+  int nReal_ = 0;
+  int m_ = 0;  // task rows
+  std::array<int, 6> taskRows_{};
+
+  StepResult result_;
+  // Drift-correction reference pose of {P} in {B}.
+  Pose reference_ = Pose::Identity();
+  Twist lastCommandBase_ = Twist::Zero();
+  Target target_;
+
+  // Per-step work buffers (no heap).
+  Pose pose_ = Pose::Identity();
+  Jacobian jacobianBase_, jacobianTool_;
+  TaskJacobian J_;
+  ModuleJacobian dRealdPhi_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> eigenBasis_;  // warm start
+  bool eigenBasisValid_ = false;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> factor_;  // LLT of J J^T + l^2 I
+  TaskVector xdot_;
+  JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_;
+  JointVector lo_, hi_;
+  std::array<char, kMaxJoints> saturated_{};
+  std::array<Pose, kMaxSteps> frames_;
+};
+
+}  // namespace vgt
