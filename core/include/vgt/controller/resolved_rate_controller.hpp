@@ -16,10 +16,16 @@
 #include "vgt/controller/settings.hpp"
 #include "vgt/manipulator.hpp"
 
+#include <Eigen/Cholesky>
+
 #include <array>
 #include <string>
+#include <vector>
 
 namespace vgt {
+
+// J J^T of a task Jacobian (at most 6 x 6), with fixed-capacity storage.
+using TaskSquareMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
 
 // The control frame {F} a Cartesian rate or a target pose is given in.
 struct ControlFrame {
@@ -49,11 +55,13 @@ struct StepResult {
   JointVector real;    // real joints L after the step (what is commanded to the drives)
   Pose pose = Pose::Identity();  // {P} in {B}, from the chain of the selected model
   JointVector phiRate;  // dPhi/dt actually applied this step
-  // The rate of {P} asked for this step (after clamping, ramping and drift correction), and
-  // the part of the operator's command the task cannot follow (for SERS, rotation about x_P),
-  // both as twists of {P} expressed in {F}.
+  // The rate of {P} asked for this step after speed clamping and ramping (the position
+  // profile's feed-forward for stepToTarget), and the part of the operator's command the task
+  // cannot follow (for SERS, rotation about x_P), both as twists of {P} expressed in {F}
+  // ({B} for stepToTarget). `correction` is the drift correction added to it, in {B}.
   Twist commanded = Twist::Zero();
   Twist unfollowable = Twist::Zero();
+  Twist correction = Twist::Zero();
   double sigmaMin = 0.0;         // smallest singular value of the task Jacobian
   double sigmaMax = 0.0;
   double conditionNumber = 0.0;  // sigmaMax / sigmaMin (infinity when singular)
@@ -135,7 +143,12 @@ class ResolvedRateController {
   // The present pose of {F} in {B}.
   Pose framePose(const ControlFrame& frame) const;
 
+  // Smallest distance from any real truss member to any obstacle of the settings (infinity
+  // without obstacles). Not for the hard real-time part (it rebuilds the truss).
+  double obstacleDistance();
+
  private:
+  using SmallMatrix = TaskSquareMatrix;
   struct Target {
     bool active = false;
     bool joint = false;
@@ -146,48 +159,80 @@ class ResolvedRateController {
     double uSpeed = 0.0, uAccel = 0.0;  // limits on the normalized path parameter u in [0, 1]
     double u = 0.0, uDot = 0.0;
   };
+  struct ElementInfo {
+    enum class Kind { Other, DoubleOctahedral, Planar };
+    const ChainElement* element = nullptr;
+    ElementSlice slice;
+    Kind kind = Kind::Other;
+  };
+  // One block of dL/dPhi: an element's real joints against its virtual joints.
+  struct Block {
+    int element = 0, realOffset = 0, virtualOffset = 0, rows = 0, cols = 0;
+  };
 
-  // The core of every Cartesian step: `xdot` is the task-space rate of {P} in {B} (already
-  // clamped), `referenceAdvance` whether the drift reference moves with it.
-  const StepResult& cartesianStep(const Twist& rateBase, double dt);
-  const StepResult& jointStep(const JointVector& phiRate, double dt, bool realJog, int realJoint, double realRate);
+  KinematicsStatus moduleIK(const JointVector& phi, JointVector& real, double* mData, int* failedElement) const;
+  void applyM(const JointVector& dPhi, JointVector& dReal) const;
+  void applyMTransposed(const JointVector& gReal, JointVector& gPhi) const;
+  void selectTaskRows(const Pose& pose, const Jacobian& jBase, TaskJacobian& out) const;
   void evaluateTask();
   void computeSingularValues();
-  void buildPseudoinverseFactor();
-  void applyPseudoinverse(const TaskVector& x, JointVector& out) const;
+  double dampingFor(double sigmaMin) const;
+  bool factorize(const TaskJacobian& j, double lambda);
+  void applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
   void nullspaceGradient(JointVector& z);
   double logManipulability(const JointVector& phi);
-  double obstacleMeasure(const JointVector& phi);
-  bool limitsStep(double dt);  // SNS/scale/stop on real limits, fills dPhi_; false: blocked
-  bool commitStep(double dt);  // integrate, module IK, real-space clamp, state update
-  void finishResult();
+  int trussSegments(const JointVector& phi);
+  double obstacleMeasure(const JointVector& phi, double* minDistance);
+  void beginStep();
+  const StepResult& invalid();
+  Eigen::Matrix3d frameRotation(const ControlFrame& frame) const;
+  Twist poseErrorInTool(const Pose& reference, const Pose& actual) const;
+  void reanchorReference();
+  const StepResult& cartesianStep(const Twist& rateBase, double dt);
+  const StepResult& jointStep(double dt);
+  void rateBounds(double dt);
+  bool scaleOrStop(double dt, double& scale);
+  void updateProjector(int blockIndex);
+  bool snsSolve(double dt, double& scale);
+  bool commit(double dt);
+  void accept(double dt);
 
   const Manipulator& manipulator_;
   ControllerSettings settings_;
   const VirtualChain* chain_ = nullptr;
-  int n_ = 0;  // virtual dof
-  int nReal_ = 0;
-  int m_ = 0;  // task rows
+  int n_ = 0;      // virtual dof
+  int nReal_ = 0;  // real dof
+  int m_ = 0;      // task rows
   std::array<int, 6> taskRows_{};
+  std::vector<ElementInfo> elementInfo_;
+  std::vector<Block> blocks_;
+  std::array<int, kMaxJoints> blockOfReal_{};
+  // dL/dPhi blocks (column-major, 9 doubles per block) at the present Phi and at a trial Phi.
+  std::array<std::array<double, 9 * kMaxJoints>, 2> mData_{};
+  int current_ = 0;
+  std::vector<Eigen::Vector3d> segA_, segB_;  // real truss members, sized once
+  JointVector realSpeed_;
+  bool valid_ = false;
 
   StepResult result_;
-  // Drift-correction reference pose of {P} in {B}.
-  Pose reference_ = Pose::Identity();
+  Pose reference_ = Pose::Identity();  // drift-correction reference of {P} in {B}
   Twist lastCommandBase_ = Twist::Zero();
+  JointVector lastJointRate_;
   Target target_;
 
   // Per-step work buffers (no heap).
   Pose pose_ = Pose::Identity();
-  Jacobian jacobianBase_, jacobianTool_;
-  TaskJacobian J_;
-  ModuleJacobian dRealdPhi_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> eigenBasis_;  // warm start
+  Jacobian jacobianBase_, jacobianTmp_;
+  TaskJacobian J_, Jw_, Jtmp_;
+  SmallMatrix A_, eigenBasis_;  // J J^T and its eigenvectors (warm start)
   bool eigenBasisValid_ = false;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> factor_;  // LLT of J J^T + l^2 I
+  Eigen::LLT<SmallMatrix> llt_;
   TaskVector xdot_;
-  JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_;
-  JointVector lo_, hi_;
+  JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_, lo_, hi_;
+  JointVector dPhiN_, bestDPhi_, taskPart_, basePart_, aReal_, bReal_, saturatedRate_;
   std::array<char, kMaxJoints> saturated_{};
+  std::array<char, kMaxJoints> blockSaturated_{};
+  std::array<Eigen::Matrix3d, kMaxJoints> projector_;
   std::array<Pose, kMaxSteps> frames_;
 };
 
