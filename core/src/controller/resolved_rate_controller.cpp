@@ -84,6 +84,18 @@ double clampTwist(Twist& t, double vmax, double wmax) {
   return s;
 }
 
+// The largest beta in [0, 1] with lo <= base + beta dir <= hi for every entry; 0 when base
+// itself is outside on an entry that dir would push further out.
+double feasibleFraction(const JointVector& base, const JointVector& dir, const JointVector& lo, const JointVector& hi) {
+  double beta = 1.0;
+  for (int i = 0; i < base.size(); ++i) {
+    const double b = base[i], d = dir[i];
+    if (d > 0.0) beta = std::min(beta, std::max(0.0, (hi[i] - b) / d));
+    else if (d < 0.0) beta = std::min(beta, std::max(0.0, (lo[i] - b) / d));
+  }
+  return beta;
+}
+
 }  // namespace
 
 const char* toString(StopReason reason) {
@@ -136,6 +148,7 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
     segB_.resize(g.members.size() + elements.size());
   }
   realSpeed_.resize(nReal_);
+  saturatedRate_.setZero(nReal_);
   setSettings(settings);
   JointVector phi = manipulator_.neutralVirtual();
   if (manipulator_.startReal) {
@@ -276,15 +289,30 @@ double ResolvedRateController::dampingFor(double sigmaMin) const {
 }
 
 bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda) {
+  // Two factors: J J^T + lambda^2 I for the particular solution (bounded near singularities)
+  // and J J^T itself for the homogeneous one, because only the undamped J+ makes
+  // z - J+ (J z) an exact null-space motion ({P} stays put). Near an exact singularity J J^T
+  // has no Cholesky factor and the damped one is used for both.
   SmallMatrix a(m_, m_);
   a.noalias() = j * j.transpose();
+  exactNullspace_ = true;
+  if (lambda > 0.0) {
+    lltExact_.compute(a);
+    exactNullspace_ = lltExact_.info() == Eigen::Success && lltExact_.matrixLLT().diagonal().minCoeff() > 1e-9;
+  }
   a.diagonal().array() += lambda * lambda;
   llt_.compute(a);
+  dampedOnly_ = lambda > 0.0;
   return llt_.info() == Eigen::Success;
 }
 
 void ResolvedRateController::applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
   const TaskVector y = llt_.solve(x);
+  out.noalias() = j.transpose() * y;
+}
+
+void ResolvedRateController::applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
+  const TaskVector y = (dampedOnly_ && exactNullspace_) ? TaskVector(lltExact_.solve(x)) : TaskVector(llt_.solve(x));
   out.noalias() = j.transpose() * y;
 }
 
@@ -562,8 +590,20 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
       applyPseudoinverse(J_, xdot_, dPhi_);
       if (z_.squaredNorm() > 0.0) {
         const TaskVector jz = J_ * z_;
-        applyPseudoinverse(J_, jz, work2_);
-        dPhi_ += z_ - work2_;
+        applyNullspacePseudoinverse(J_, jz, work2_);
+        basePart_ = z_ - work2_;
+        // The objectives have the lowest priority: the task is scaled to the actuator speed
+        // limits first, then as much of the homogeneous part is added as still fits.
+        applyM(dPhi_, aReal_);
+        applyM(basePart_, bReal_);
+        double st = 1.0;
+        for (int i = 0; i < nReal_; ++i)
+          if (std::abs(aReal_[i]) > realSpeed_[i]) st = std::min(st, realSpeed_[i] / std::abs(aReal_[i]));
+        aReal_ *= st;
+        lo_ = -realSpeed_;
+        hi_ = realSpeed_;
+        const double beta = feasibleFraction(aReal_, bReal_, lo_, hi_);
+        dPhi_ = st * dPhi_ + beta * basePart_;
       }
       blocked = !scaleOrStop(dt, scale);
     }
@@ -737,20 +777,12 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
     if (!factorize(*jw, lambda)) break;
     // Task part (s = 1) and the rest: held actuators plus the projected objectives.
     applyPseudoinverse(*jw, xdot_, taskPart_);
+    // The held actuators' rates and the task's compensation of them; the objectives are added
+    // after the loop, as the lowest priority.
     basePart_ = dPhiN_;
-    for (std::size_t b = 0; b < blocks_.size(); ++b) {  // h = P z, block by block
-      const Block& bl = blocks_[b];
-      if (blockSaturated_[b]) {
-        basePart_.segment(bl.virtualOffset, bl.cols).noalias() +=
-            projector_[b].topLeftCorner(bl.cols, bl.cols) * z_.segment(bl.virtualOffset, bl.cols);
-      } else {
-        basePart_.segment(bl.virtualOffset, bl.cols) += z_.segment(bl.virtualOffset, bl.cols);
-      }
-    }
-    // Virtual joints outside any block (none in the built-in configs) take z unprojected.
     {
       const TaskVector jb = J_ * basePart_;
-      applyPseudoinverse(*jw, jb, work2_);
+      applyNullspacePseudoinverse(*jw, jb, work2_);
       basePart_ -= work2_;
     }
     applyM(taskPart_, aReal_);
@@ -786,6 +818,22 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
       scale = 1.0;
       bestFound = true;
       best = 1.0;
+      if (z_.squaredNorm() > 0.0) {
+        // h = P z - (J P)+ (J P z): moves no held actuator and not {P}; add as much as fits.
+        work_ = z_;
+        for (std::size_t b = 0; b < blocks_.size(); ++b) {
+          if (!blockSaturated_[b]) continue;
+          const Block& bl = blocks_[b];
+          work_.segment(bl.virtualOffset, bl.cols) = projector_[b].topLeftCorner(bl.cols, bl.cols) * z_.segment(bl.virtualOffset, bl.cols);
+        }
+        const TaskVector jh = J_ * work_;
+        applyNullspacePseudoinverse(*jw, jh, work2_);
+        work_ -= work2_;
+        applyM(dPhi_, aReal_);
+        applyM(work_, bReal_);
+        const double beta = feasibleFraction(aReal_, bReal_, lo_, hi_);
+        dPhi_ += beta * work_;
+      }
       break;
     }
     if (smax > best) {

@@ -179,6 +179,7 @@ class ResolvedRateController {
   double dampingFor(double sigmaMin) const;
   bool factorize(const TaskJacobian& j, double lambda);
   void applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
+  void applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
   void nullspaceGradient(JointVector& z);
   double logManipulability(const JointVector& phi);
   int trussSegments(const JointVector& phi);
@@ -226,7 +227,8 @@ class ResolvedRateController {
   TaskJacobian J_, Jw_, Jtmp_;
   SmallMatrix A_, eigenBasis_;  // J J^T and its eigenvectors (warm start)
   bool eigenBasisValid_ = false;
-  Eigen::LLT<SmallMatrix> llt_;
+  Eigen::LLT<SmallMatrix> llt_, lltExact_;  // J J^T + lambda^2 I, and J J^T
+  bool dampedOnly_ = false, exactNullspace_ = true;
   TaskVector xdot_;
   JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_, lo_, hi_;
   JointVector dPhiN_, bestDPhi_, taskPart_, basePart_, aReal_, bReal_, saturatedRate_;
