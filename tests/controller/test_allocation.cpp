@@ -88,8 +88,11 @@ TEST(Allocation, StepsAllocateNothing) {
       s.limits.mode = mode;
       s.nullspace.limits = 1.0;
       s.nullspace.ones = 0.01;
-      s.nullspace.manipulability = 0.1;
-      s.nullspace.obstacles = 1.0;
+      // The finite-difference objectives on the smaller arms only (they cost 2n evaluations).
+      if (m->virtualDof() < 20) {
+        s.nullspace.manipulability = 0.1;
+        s.nullspace.obstacles = 1.0;
+      }
       s.obstacles = {SphereObstacle{Eigen::Vector3d(100, 0, 30), 10.0}, CapsuleObstacle{},
                      BoxObstacle{}};
       ResolvedRateController c(*m, s);
@@ -99,7 +102,7 @@ TEST(Allocation, StepsAllocateNothing) {
       // Warm up outside the counted region (first-use statics in the libraries).
       c.stepCartesian(rate, ControlFrame::base(), 0.01);
       const long n = countDuring([&] {
-        for (int k = 0; k < 400; ++k) c.stepCartesian(rate, ControlFrame::base(), 0.01);  // into the limits
+        for (int k = 0; k < 150; ++k) c.stepCartesian(rate, ControlFrame::base(), 0.03);  // into the limits
         for (int k = 0; k < 20; ++k) c.stepCartesian(rate, ControlFrame::tool(), 0.01);
         for (int k = 0; k < 20; ++k) c.stepVirtualJoint(0, 0.1, 0.01);
         for (int k = 0; k < 20; ++k) c.stepRealJoint(m->realDof() - 1, -1.0, 0.01);

@@ -149,7 +149,10 @@ int main(int argc, char** argv) {
       p.drawText(QRectF(plot.left(), plot.bottom() + 4, plot.width(), 18), Qt::AlignLeft, "0");
       p.drawText(QRectF(plot.left(), plot.bottom() + 4, plot.width(), 18), Qt::AlignRight,
                  QString::number(tMax, 'f', 2) + " s");
-      for (std::size_t k = 0; k < runs.size(); ++k) {
+      // Last run first, so that the first run (e.g. the shorter paper run) stays visible on top
+      // where the runs coincide.
+      for (std::size_t kk = runs.size(); kk-- > 0;) {
+        const std::size_t k = kk;
         const int c = column(runs[k], "L." + name);
         if (c < 0) continue;
         p.setPen(QPen(colours[k % 4], 2));

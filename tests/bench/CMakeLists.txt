@@ -1,0 +1,8 @@
+# Benchmarks of the controller step (issue 3, Sec. 7), with the KDL and "traditional" (Eq. 2)
+# baselines in the same binary. Not part of ctest: run build/<preset>/tests/bench/vgt_controller_bench.
+find_package(benchmark REQUIRED)
+find_package(orocos_kdl REQUIRED)
+add_executable(vgt_controller_bench bench_controller.cpp)
+target_include_directories(vgt_controller_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(vgt_controller_bench PRIVATE vgt::core benchmark::benchmark ${orocos_kdl_LIBRARIES})
+vgt_set_warnings(vgt_controller_bench)
