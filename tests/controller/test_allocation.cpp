@@ -1,6 +1,11 @@
 // The control step allocates nothing (issue 3, Sec. 7). Global operator new is replaced by a
 // counting one; without a sanitizer malloc itself is interposed as well, because Eigen's
 // dynamic storage goes through malloc, not through operator new.
+// The replaced operator new is malloc-based, so freeing its memory with free() is correct; GCC
+// cannot see that across the replacement and warns.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
 

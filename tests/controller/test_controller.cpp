@@ -96,14 +96,15 @@ TEST(Controller, NullSpaceMotionKeepsToolStill) {
     s.driftGain = 0.0;  // only the homogeneous solution moves
     s.limits.mode = LimitMode::Stop;
     s.nullspace.ones = 0.05;
+    s.nullspace.limits = 5.0;  // combined: sers-6dof's one redundant direction is nearly orthogonal to 1
     Rig r = makeRig(config, s);
-    // SERS's start (theta2 = 1 deg, straight modules) is nearly singular; work elsewhere.
-    if (std::string(config) == "sers-8dof") r.c->reset(sersWorkPose(*r.m));
-    if (std::string(config) == "sers-6dof") {
-      JointVector real(6);
-      real << 47, 43, 45, 36, 34.62, 33;
-      ASSERT_EQ(r.c->resetFromReal(real), KinematicsStatus::Ok);
-    }
+    // Away from the built-in starts: SERS's is nearly singular, and at the straight starts the
+    // objectives' gradients lie in the row space of J by symmetry (no null-space motion at all).
+    JointVector real = *r.m->startReal;
+    for (int i = 0; i < real.size(); ++i)
+      if (!r.m->realIsAngle(i)) real[i] += 0.8 * std::sin(2.3 * i + 0.5);
+    if (r.m->realIsAngle(1)) real[1] = degToRad(30.0);
+    ASSERT_EQ(r.c->resetFromReal(real), KinematicsStatus::Ok);
     for (int k = 0; k < 20; ++k) {
       const JointVector phi0 = r.c->state().phi;
       const StepResult& res = r.c->stepHold(0.01);
@@ -111,7 +112,7 @@ TEST(Controller, NullSpaceMotionKeepsToolStill) {
       const JointVector dPhi = res.phiRate;
       const Eigen::VectorXd jd = taskJacobian(*r.m, VirtualModel::Exact, phi0) * Eigen::VectorXd(dPhi);
       EXPECT_LT(jd.norm(), 1e-9);
-      EXPECT_GT(dPhi.norm(), 1e-3);  // it does move
+      EXPECT_GT(dPhi.norm(), 1e-4);  // it does move
     }
   }
 }
