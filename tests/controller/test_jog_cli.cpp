@@ -1,4 +1,9 @@
 // `vgt-sim jog` (app/vgt-sim/jog.cpp): argument errors and the JSON of a short run.
+// GCC 12 at -O3 reports a false -Wnull-dereference inside std::string for the vectors of
+// strings built here.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#endif
 #include "jog.hpp"
 
 #include <gtest/gtest.h>

@@ -34,11 +34,13 @@ void jacobiEigen(SmallMatrix& a, SmallMatrix& v, int m, int maxSweeps) {
       diag += a(p, p) * a(p, p);
       for (int q = p + 1; q < m; ++q) off += a(p, q) * a(p, q);
     }
-    if (off <= 1e-30 * diag || off < 1e-300) return;
+    // Off-diagonal below 1e-12 of the diagonal: the eigenvalues are then exact to ~1e-24
+    // relative (the error is quadratic in the off-diagonal part).
+    if (off <= 1e-24 * diag || off < 1e-300) return;
     for (int p = 0; p < m; ++p) {
       for (int q = p + 1; q < m; ++q) {
         const double apq = a(p, q);
-        if (std::abs(apq) < 1e-300) continue;
+        if (apq * apq <= 1e-30 * std::abs(a(p, p) * a(q, q)) || std::abs(apq) < 1e-300) continue;
         const double theta = (a(q, q) - a(p, p)) / (2.0 * apq);
         const double t = (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
@@ -288,13 +290,14 @@ double ResolvedRateController::dampingFor(double sigmaMin) const {
   return d.maxDamping * std::sqrt(std::max(0.0, 1.0 - ratio * ratio));
 }
 
-bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda) {
+bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda, const SmallMatrix* jjt) {
   // Two factors: J J^T + lambda^2 I for the particular solution (bounded near singularities)
   // and J J^T itself for the homogeneous one, because only the undamped J+ makes
   // z - J+ (J z) an exact null-space motion ({P} stays put). Near an exact singularity J J^T
   // has no Cholesky factor and the damped one is used for both.
   SmallMatrix a(m_, m_);
-  a.noalias() = j * j.transpose();
+  if (jjt) a = *jjt;
+  else a.noalias() = j * j.transpose();
   exactNullspace_ = true;
   if (lambda > 0.0) {
     lltExact_.compute(a);
@@ -582,7 +585,7 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
     blocked = !snsSolve(dt, scale);
   } else {
     result_.damping = dampingFor(result_.sigmaMin);
-    if (!factorize(J_, result_.damping)) {
+    if (!factorize(J_, result_.damping, &A_)) {
       result_.stopReason = StopReason::Singular;
       blocked = true;
     } else {
@@ -774,7 +777,7 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
     }
     const double lambda = paper ? 0.0 : dampingFor(sigmaMin);
     if (iter == 0) result_.damping = lambda;
-    if (!factorize(*jw, lambda)) break;
+    if (!factorize(*jw, lambda, iter == 0 ? &A_ : nullptr)) break;
     // Task part (s = 1) and the rest: held actuators plus the projected objectives.
     applyPseudoinverse(*jw, xdot_, taskPart_);
     // The held actuators' rates and the task's compensation of them; the objectives are added

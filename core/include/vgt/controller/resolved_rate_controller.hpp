@@ -177,7 +177,7 @@ class ResolvedRateController {
   void evaluateTask();
   void computeSingularValues();
   double dampingFor(double sigmaMin) const;
-  bool factorize(const TaskJacobian& j, double lambda);
+  bool factorize(const TaskJacobian& j, double lambda, const SmallMatrix* jjt = nullptr);
   void applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
   void applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
   void nullspaceGradient(JointVector& z);
