@@ -93,11 +93,6 @@ TEST(Allocation, StepsAllocateNothing) {
       s.limits.mode = mode;
       s.nullspace.limits = 1.0;
       s.nullspace.ones = 0.01;
-      // The finite-difference objectives on the smaller arms only (they cost 2n evaluations).
-      if (m->virtualDof() < 20) {
-        s.nullspace.manipulability = 0.1;
-        s.nullspace.obstacles = 1.0;
-      }
       s.obstacles = {SphereObstacle{Eigen::Vector3d(100, 0, 30), 10.0}, CapsuleObstacle{},
                      BoxObstacle{}};
       ResolvedRateController c(*m, s);
@@ -114,6 +109,14 @@ TEST(Allocation, StepsAllocateNothing) {
         for (int k = 0; k < 20; ++k) c.stepHold(0.01);
       });
       EXPECT_EQ(n, 0);
+      // The finite-difference objectives (2n chain evaluations each): a few steps suffice.
+      ControllerSettings fd = s;
+      fd.nullspace.manipulability = 0.1;
+      fd.nullspace.obstacles = 1.0;
+      fd.obstacles = {SphereObstacle{c.state().pose.translation() + Eigen::Vector3d(0, 0, 3), 2.0}};
+      c.setSettings(fd);
+      EXPECT_EQ(countDuring([&] { for (int k = 0; k < 5; ++k) c.stepCartesian(-rate, ControlFrame::base(), 0.01); }), 0);
+      c.setSettings(s);
       ASSERT_TRUE(c.setTarget(goal));
       EXPECT_EQ(countDuring([&] { for (int k = 0; k < 50; ++k) c.stepToTarget(0.01); }), 0);
       Pose d = Pose::Identity();
