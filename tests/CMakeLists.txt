@@ -3,7 +3,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-foreach(suite unit cli controller runtime can gui consumer)
+set(VGT_TEST_SUITES unit cli controller runtime consumer)
+if(VGT_BUILD_GUI)
+  # These need Qt: the CAN backend (Qt SerialBus) and the console.
+  list(APPEND VGT_TEST_SUITES can gui)
+endif()
+foreach(suite IN LISTS VGT_TEST_SUITES)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")
     add_subdirectory(${suite})
   endif()
