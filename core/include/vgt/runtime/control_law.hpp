@@ -1,0 +1,95 @@
+#pragma once
+// The runtime's view of a controller: a small interface so that the runtime does not depend
+// on one controller's API. A ControlLaw owns the virtual joints Phi between cycles; each cycle
+// the runtime hands it one command and the period and gets back the new Phi and the commanded
+// real joints L. Two implementations exist: SimpleRateLaw (runtime/simple_rate_law.hpp, a
+// small stop-at-limit resolved-rate law kept for tests and for builds without the controller)
+// and the adapter to the resolved-rate controller (runtime/resolved_rate_law.hpp).
+//
+// Contract, relied on by the runtime's safety checks:
+// - step() never allocates and never blocks;
+// - the L it returns lies within the manipulator's real limits, or the law returns
+//   LimitReached/Failed and leaves Phi and L where they were;
+// - after reset(phi), a Hold step returns L = module IK of phi (no motion).
+
+#include "vgt/types.hpp"
+
+#include <cstdint>
+
+namespace vgt {
+
+// The frame {F} of a Cartesian jog or target: the base {B}, the tool {P}, or a user frame
+// given as its pose in {B}.
+enum class FrameKind : std::uint8_t { Base, Tool, User };
+
+// (Named CommandFrame, not ControlFrame, so that it never collides with the controller's own
+// vgt::ControlFrame; ResolvedRateLaw converts between the two.)
+struct CommandFrame {
+  FrameKind kind = FrameKind::Base;
+  Pose userInBase = Pose::Identity();  // ^B_F T, used when kind == User
+};
+
+// Where a move goes. Values are in the core's units (rad, in).
+struct MoveTarget {
+  enum class Kind : std::uint8_t { Virtual, Real, Cartesian };  // Cartesian: a pose of {P}
+  Kind kind = Kind::Virtual;
+  JointVector joints;                  // Phi (Virtual) or L (Real)
+  Pose pose = Pose::Identity();        // pose of {P} in {F} (Cartesian)
+  CommandFrame frame;                  // for Cartesian
+  double speed = 1.0;                  // fraction of the law's maximum speed, (0, 1]
+};
+
+struct ControlCommand {
+  enum class Kind : std::uint8_t {
+    Hold,           // stay where Phi is
+    CartesianJog,   // twist (v, w) of {P} expressed in `frame`
+    VirtualJog,     // rate of virtual joint `joint`
+    RealJog,        // rate of real joint `joint`, the module's other actuators held
+    MoveTo,         // position control towards `target`
+  };
+  Kind kind = Kind::Hold;
+  Twist twist = Twist::Zero();
+  CommandFrame frame;
+  int joint = -1;
+  double jointRate = 0.0;
+  MoveTarget target;
+  // Speed override in (0, 1], applied to every rate and speed.
+  double scale = 1.0;
+  // True on the first cycle of a new command (a new jog, a new target): lets the law restart
+  // its profiles.
+  bool fresh = false;
+};
+
+enum class ControlOutcome : std::uint8_t {
+  Ok,            // moved as asked
+  Held,          // Hold: nothing moved
+  LimitReached,  // the step would cross a real limit; nothing moved
+  Singular,      // moved, but damped near a singularity
+  Arrived,       // MoveTo reached its target this cycle
+  Failed,        // no solution (module IK failed, unreachable target); nothing moved
+};
+
+struct ControlResult {
+  ControlOutcome outcome = ControlOutcome::Held;
+  int limitJoint = -1;         // real joint that stopped the motion
+  bool limitAtMax = false;
+  double sigmaMin = 0.0;       // smallest singular value of the task Jacobian (NaN if unknown)
+  double conditionNumber = 0.0;
+  // Part of a Cartesian command the task cannot follow, in {F} (zero if none).
+  Twist unfollowable = Twist::Zero();
+  // A static, operator-readable reason for LimitReached/Failed, or nullptr.
+  const char* reason = nullptr;
+};
+
+class ControlLaw {
+ public:
+  virtual ~ControlLaw() = default;
+  virtual const char* name() const = 0;
+  // Take Phi as the present configuration (after connect, enable or a fault reset). The next
+  // Hold returns L = IK(phi).
+  virtual void reset(const JointVector& phi) = 0;
+  // One control cycle. `phi` and `real` receive the new virtual and commanded real joints.
+  virtual ControlResult step(const ControlCommand& command, double dt, JointVector& phi, JointVector& real) = 0;
+};
+
+}  // namespace vgt

@@ -1,0 +1,259 @@
+#pragma once
+// The controller runtime: the fixed-period control loop between the operator console and a
+// Backend. It owns the modes, the deadman, the fault reactions, program playback, loop
+// statistics, the event log and the optional CSV recording. See docs/runtime.md.
+//
+// Threads. The loop runs either on its own thread (start(): absolute-time sleeps at the
+// period, never waiting on anyone) or, for tests, in virtual time (step(): the caller advances
+// a VirtualClock one period and runs one cycle, through the very same cycle()). Every public
+// command may be called from any thread; commands are posted into a mailbox that the loop
+// picks up with try_lock, so the loop never blocks on a caller. Outputs go the other way
+// without locks held by the loop: a triple-buffered snapshot and a single-producer event ring.
+// The loop does not allocate: fixed-capacity Eigen storage, fixed-size event text.
+
+#include "vgt/hardware/backend.hpp"
+#include "vgt/manipulator.hpp"
+#include "vgt/runtime/clock.hpp"
+#include "vgt/runtime/control_law.hpp"
+#include "vgt/runtime/lockfree.hpp"
+#include "vgt/runtime/program.hpp"
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+namespace vgt {
+
+enum class Mode : std::uint8_t {
+  Disabled,        // no commands are sent; the drives hold
+  Enabled,         // idle: holding the present position
+  Jogging,
+  MovingToTarget,
+  PlayingProgram,
+  Fault,           // quick-stopped; needs resetFault() (E-stop included)
+};
+std::string_view toString(Mode m);
+
+enum class FaultKind : std::uint8_t {
+  None,
+  EStop,            // the operator pressed E-stop
+  Backend,          // the backend reported a fault (heartbeat, EMCY, drive fault, bus error...)
+  FeedbackMissing,  // no new feedback for N cycles
+  FollowingError,   // an actuator does not follow its command
+  ConnectTimeout,   // no feedback after connect
+  Kinematics,       // the measured lengths cannot be assembled (module FK failed)
+  CommandRefused,   // the runtime's own last check refused a command (a bug upstream)
+};
+std::string_view toString(FaultKind f);
+
+enum class Severity : std::uint8_t { Info, Warning, Error };
+enum class EventKind : std::uint8_t { ModeChange, LimitReached, Singularity, Fault, Deadman, Program, Connection, Refused };
+std::string_view toString(Severity s);
+std::string_view toString(EventKind k);
+
+struct Event {
+  double time = 0.0;  // s, the runtime's clock
+  std::uint64_t cycle = 0;
+  Severity severity = Severity::Info;
+  EventKind kind = EventKind::ModeChange;
+  char text[160] = {};
+  std::string_view message() const { return text; }
+};
+
+struct LoopStatistics {
+  double nominalPeriod = 0.0;  // s
+  std::uint64_t cycles = 0;
+  std::uint64_t overruns = 0;  // cycles that ended after the next tick was due
+  // Period between cycle starts, s (1 us resolution; max exact).
+  double periodP50 = 0.0, periodP99 = 0.0, periodMax = 0.0;
+  // Time spent inside a cycle, s.
+  double execP50 = 0.0, execP99 = 0.0, execMax = 0.0;
+  std::uint64_t droppedEvents = 0, droppedRecords = 0;
+};
+
+struct RuntimeConfig {
+  double period = 1.0 / 250.0;     // s
+  double deadmanTimeout = 0.150;   // s: a motion command not refreshed within this stops
+  double followingErrorLength = 0.25;           // in
+  double followingErrorAngle = degToRad(2.0);   // rad
+  int followingErrorCycles = 10;   // consecutive cycles beyond tolerance before a fault
+  int feedbackMissingCycles = 5;   // consecutive cycles without new feedback before a fault
+  double connectTimeout = 2.0;     // s from connect() to the first feedback
+  // Last line of defence against a jump: no real joint may be commanded to move faster.
+  double maxRealLengthRate = 12.0;             // in/s
+  double maxRealAngleRate = degToRad(180.0);   // rad/s
+  VirtualModel model = VirtualModel::Exact;    // for the pose in the snapshot
+};
+
+struct RuntimeSnapshot {
+  std::uint64_t cycle = 0;
+  double time = 0.0;
+  Mode mode = Mode::Disabled;
+  FaultKind fault = FaultKind::None;
+  char faultText[160] = {};
+  bool estop = false;
+  bool connected = false;  // feedback arrived and Phi was computed from it
+  BackendState backendState = BackendState::Disconnected;
+  bool paused = false;     // a move or program is paused by the deadman
+  bool jogActive = false;
+  JointVector phi;            // virtual joints
+  JointVector realCommanded;  // last command sent
+  JointVector realMeasured;
+  Pose pose = Pose::Identity();  // {P} in {B}, from Phi
+  double sigmaMin = 0.0, conditionNumber = 0.0;
+  bool singular = false;
+  int limitJoint = -1;        // real joint holding the motion at its limit, or -1
+  bool limitAtMax = false;
+  Twist unfollowable = Twist::Zero();
+  double speedOverride = 1.0;
+  int programIndex = -1;      // waypoint being played, or -1
+  int programSize = 0;
+  bool dwelling = false;
+  std::uint64_t overruns = 0;
+};
+
+class Runtime {
+ public:
+  Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& law, const Clock& clock,
+          RuntimeConfig config = {});
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  // Before start() or the first step(): connect the backend. The loop then waits for the
+  // first feedback (up to connectTimeout), computes Phi by module FK and goes to Disabled.
+  bool connect(std::string* error);
+  // Threaded mode. Needs a clock that follows steady time (not a VirtualClock).
+  bool start(std::string* error = nullptr);
+  void stop();
+  bool running() const { return thread_.joinable(); }
+  // Virtual-time mode: advance the VirtualClock by one period and run one cycle, `cycles` times.
+  void step(int cycles = 1);
+
+  // ---- commands, from any thread ----
+  void enable();
+  void disable();
+  void emergencyStop();   // holds at once (next cycle); latches until resetFault()
+  void resetFault();      // clears a fault or E-stop; the mode becomes Disabled
+  // Jogs: each call also refreshes the deadman; the GUI repeats it while the button is held.
+  void jogCartesian(const Twist& rate, const CommandFrame& frame);
+  void jogVirtual(int joint, double rate);
+  void jogReal(int joint, double rate);
+  // Hold-to-run: refresh the deadman of the present motion (jog, move or program).
+  void deadman();
+  void stopMotion();      // ends a jog, move or program; stays Enabled
+  void moveTo(const MoveTarget& target);
+  void playProgram(std::shared_ptr<const Program> program, std::size_t first = 0, bool singleStep = false);
+  void setSpeedOverride(double fraction);  // clamped to [0.01, 1]
+
+  bool startRecording(const std::string& csvPath, std::string* error);
+  void stopRecording();
+
+  // ---- outputs, from any thread ----
+  RuntimeSnapshot snapshot() const;
+  void snapshot(RuntimeSnapshot& out) const;
+  // Append the events since the last poll; returns how many.
+  std::size_t pollEvents(std::vector<Event>& out);
+  LoopStatistics statistics() const;
+
+  const RuntimeConfig& config() const { return config_; }
+  const Manipulator& manipulator() const { return m_; }
+  const char* lawName() const { return law_.name(); }
+
+ private:
+  enum class RequestType : std::uint8_t { Enable, Disable, Reset, Stop, MoveTo, Play };
+  struct Request {
+    RequestType type = RequestType::Stop;
+    MoveTarget target;
+    std::shared_ptr<const Program> program;
+    std::size_t first = 0;
+    bool singleStep = false;
+  };
+  static constexpr std::size_t kRequests = 16;
+  class Recorder;
+  class Histogram;
+
+  void post(Request r);
+  void postJog(const ControlCommand& jog);
+  void threadMain();
+  void cycle();
+  void intake();
+  void handle(Request& r);
+  void detectFaults();
+  void enterFault(FaultKind kind, const char* text);
+  bool resync(const char* why);
+  void setMode(Mode m);
+  void event(Severity s, EventKind k, const char* fmt, ...) __attribute__((format(printf, 4, 5)));
+  void finishMotion(const char* why);
+  void beginWaypoint();
+  bool guardCommand();
+  void publish(std::int64_t nowNs);
+  void retire(std::shared_ptr<const Program>& p);
+
+  const Manipulator& m_;
+  Backend& backend_;
+  ControlLaw& law_;
+  const Clock& clock_;
+  VirtualClock* virtualClock_ = nullptr;
+  RuntimeConfig config_;
+  std::int64_t periodNs_;
+
+  // ---- shared with callers ----
+  std::mutex inMutex_;
+  std::array<Request, kRequests> requests_{};
+  std::size_t requestCount_ = 0;
+  ControlCommand jogMailbox_;
+  std::uint64_t jogSerial_ = 0;
+  std::array<std::shared_ptr<const Program>, kRequests + 1> retired_{};
+  std::atomic<bool> estop_{false};
+  std::atomic<std::int64_t> deadmanNs_{INT64_MIN / 2};
+  std::atomic<double> speedOverride_{1.0};
+  std::atomic<bool> stopThread_{false};
+  std::thread thread_;
+
+  mutable std::mutex readMutex_;  // serializes readers of the snapshot (never the loop)
+  mutable TripleBuffer<RuntimeSnapshot> snapshots_;
+  std::mutex eventReadMutex_;
+  SpscRing<Event, 512> events_;
+  std::unique_ptr<Histogram> periodHist_, execHist_;
+  std::atomic<std::uint64_t> cycles_{0}, overruns_{0};
+  std::unique_ptr<Recorder> recorder_;
+
+  // ---- the loop's own ----
+  std::array<Request, kRequests> pending_{};
+  std::size_t pendingCount_ = 0;
+  std::array<std::shared_ptr<const Program>, kRequests + 1> retiredLocal_{};
+  std::uint64_t jogSeen_ = 0;
+  ControlCommand jog_, command_;
+  bool jogFresh_ = false, jogRefusedReported_ = false;
+  Mode mode_ = Mode::Disabled;
+  FaultKind fault_ = FaultKind::None;
+  char faultText_[160] = {};
+  bool estopLatched_ = false;
+  bool connected_ = false, connecting_ = false, commandsActive_ = false, synced_ = false;
+  std::int64_t connectNs_ = 0, lastCycleNs_ = -1;
+  std::uint64_t cycle_ = 0, lastSequence_ = 0;
+  int missedFeedback_ = 0, resetGrace_ = 0;
+  std::array<int, kMaxJoints> followCount_{};
+  JointVector phi_, realCmd_, lastSent_, measured_, syncReal_;
+  BackendStatus status_;
+  bool haveFeedback_ = false;
+  ControlResult result_;
+  int limitJoint_ = -1;
+  bool limitAtMax_ = false, singular_ = false;
+  // Moves and programs.
+  MoveTarget moveTarget_;
+  bool paused_ = false, moveFresh_ = false;
+  std::shared_ptr<const Program> program_;
+  std::size_t waypoint_ = 0;
+  bool singleStep_ = false, dwelling_ = false;
+  double dwellLeft_ = 0.0;
+};
+
+}  // namespace vgt

@@ -1,0 +1,296 @@
+#include "vgt/runtime/program.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace vgt {
+
+ProgramError::ProgramError(std::string file, std::string path, std::string reason)
+    : std::runtime_error(file + ": " + (path.empty() ? std::string("/") : path) + ": " + reason),
+      file_(std::move(file)), path_(std::move(path)), reason_(std::move(reason)) {}
+
+MoveTarget Program::target(std::size_t i) const {
+  const Waypoint& w = waypoints.at(i);
+  MoveTarget t;
+  t.kind = w.target;
+  t.speed = w.speed;
+  if (w.target == MoveTarget::Kind::Virtual && w.virtualJoints) t.joints = *w.virtualJoints;
+  if (w.target == MoveTarget::Kind::Real && w.realJoints) t.joints = *w.realJoints;
+  if (w.target == MoveTarget::Kind::Cartesian && w.pose) t.pose = *w.pose;
+  return t;
+}
+
+namespace {
+using nlohmann::json;
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+class Reader {
+ public:
+  Reader(std::string source, const Manipulator& m) : src_(std::move(source)), m_(m) {}
+  [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
+    throw ProgramError(src_, path, reason);
+  }
+  const json& member(const json& o, const std::string& path, const char* key) const {
+    if (!o.contains(key)) fail(path + "/" + key, "required field is missing");
+    return o.at(key);
+  }
+  double number(const json& v, const std::string& path) const {
+    if (!v.is_number()) fail(path, std::string("expected a number, found ") + v.type_name());
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(path, "expected a finite number");
+    return d;
+  }
+  std::string string(const json& o, const std::string& path, const char* key) const {
+    const json& v = member(o, path, key);
+    if (!v.is_string()) fail(path + "/" + key, std::string("expected a string, found ") + v.type_name());
+    return v.get<std::string>();
+  }
+  void onlyKeys(const json& o, const std::string& path, std::initializer_list<const char*> keys) const {
+    for (auto it = o.begin(); it != o.end(); ++it) {
+      bool ok = false;
+      for (const char* k : keys) ok = ok || it.key() == k;
+      if (!ok) fail(path + "/" + it.key(), "unknown field");
+    }
+  }
+  // A joint vector in file units (degrees for angles), returned in core units.
+  JointVector joints(const json& v, const std::string& path, bool real) const {
+    const int n = real ? m_.realDof() : m_.virtualDof();
+    if (!v.is_array()) fail(path, std::string("expected an array, found ") + v.type_name());
+    if (static_cast<int>(v.size()) != n)
+      fail(path, "expected " + std::to_string(n) + (real ? " real" : " virtual") + " joints for " + m_.name() +
+                     ", found " + std::to_string(v.size()));
+    JointVector q(n);
+    for (int i = 0; i < n; ++i) {
+      const double d = number(v[static_cast<std::size_t>(i)], path + "/" + std::to_string(i));
+      const bool angle = real ? m_.realIsAngle(i) : m_.virtualIsAngle(i);
+      q[i] = angle ? degToRad(d) : d;
+    }
+    return q;
+  }
+  Eigen::Vector3d vec3(const json& o, const std::string& path, const char* key) const {
+    const json& v = member(o, path, key);
+    const std::string p = path + "/" + key;
+    if (!v.is_array() || v.size() != 3) fail(p, "expected an array of 3 numbers");
+    return {number(v[0], p + "/0"), number(v[1], p + "/1"), number(v[2], p + "/2")};
+  }
+  void checkReal(const JointVector& l, const std::string& path, const char* what) const {
+    for (int j = 0; j < m_.realDof(); ++j) {
+      if (l[j] < m_.realMin()[j] - 1e-9 || l[j] > m_.realMax()[j] + 1e-9) {
+        const bool a = m_.realIsAngle(j);
+        auto u = [&](double x) { return fmt(a ? radToDeg(x) : x); };
+        fail(path, std::string(what) + " " + m_.realNames()[static_cast<std::size_t>(j)] + " = " + u(l[j]) +
+                       " is outside its limits [" + u(m_.realMin()[j]) + ", " + u(m_.realMax()[j]) + "]");
+      }
+    }
+  }
+
+ private:
+  std::string src_;
+  const Manipulator& m_;
+};
+
+json jointsJson(const Manipulator& m, const JointVector& q, bool real) {
+  json a = json::array();
+  for (int i = 0; i < q.size(); ++i) a.push_back((real ? m.realIsAngle(i) : m.virtualIsAngle(i)) ? radToDeg(q[i]) : q[i]);
+  return a;
+}
+
+const char* targetName(MoveTarget::Kind k) {
+  switch (k) {
+    case MoveTarget::Kind::Virtual: return "virtual";
+    case MoveTarget::Kind::Real: return "real";
+    case MoveTarget::Kind::Cartesian: return "pose";
+  }
+  return "virtual";
+}
+}  // namespace
+
+Program parseProgram(const std::string& text, const std::string& source, const Manipulator& m) {
+  Reader r(source, m);
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    r.fail("", std::string("not valid JSON: ") + e.what());
+  }
+  if (!doc.is_object()) r.fail("", "expected a JSON object");
+  r.onlyKeys(doc, "", {"format", "version", "name", "manipulator", "units", "waypoints"});
+  if (r.string(doc, "", "format") != "vgt-program") r.fail("/format", "expected \"vgt-program\"");
+  const json& ver = r.member(doc, "", "version");
+  if (!ver.is_number_integer()) r.fail("/version", "expected an integer");
+  if (ver.get<int>() != kProgramFormatVersion)
+    r.fail("/version", "unsupported version " + std::to_string(ver.get<int>()) + " (this build reads version " +
+                           std::to_string(kProgramFormatVersion) + ")");
+  Program p;
+  p.name = doc.contains("name") ? r.string(doc, "", "name") : std::string();
+  p.manipulator = r.string(doc, "", "manipulator");
+  if (p.manipulator != m.name())
+    r.fail("/manipulator", "taught on \"" + p.manipulator + "\", but the manipulator is \"" + m.name() + "\"");
+  if (doc.contains("units")) {
+    const json& u = doc["units"];
+    if (!u.is_object()) r.fail("/units", "expected an object");
+    r.onlyKeys(u, "/units", {"length", "angle"});
+    if (u.contains("length") && r.string(u, "/units", "length") != "in") r.fail("/units/length", "only \"in\" is supported");
+    if (u.contains("angle") && r.string(u, "/units", "angle") != "deg") r.fail("/units/angle", "only \"deg\" is supported");
+  }
+  const json& wps = r.member(doc, "", "waypoints");
+  if (!wps.is_array()) r.fail("/waypoints", std::string("expected an array, found ") + wps.type_name());
+  JointVector real;
+  for (std::size_t i = 0; i < wps.size(); ++i) {
+    const std::string path = "/waypoints/" + std::to_string(i);
+    const json& w = wps[i];
+    if (!w.is_object()) r.fail(path, "expected an object");
+    r.onlyKeys(w, path, {"name", "virtual", "real", "pose", "target", "speed", "dwell"});
+    Waypoint wp;
+    wp.name = w.contains("name") ? r.string(w, path, "name") : "P" + std::to_string(i + 1);
+    if (w.contains("virtual")) {
+      wp.virtualJoints = r.joints(w["virtual"], path + "/virtual", false);
+      if (m.virtualToReal(*wp.virtualJoints, real) != KinematicsStatus::Ok)
+        r.fail(path + "/virtual", "module inverse kinematics has no solution for these virtual joints");
+      r.checkReal(real, path + "/virtual", "it needs");
+    }
+    if (w.contains("real")) {
+      wp.realJoints = r.joints(w["real"], path + "/real", true);
+      r.checkReal(*wp.realJoints, path + "/real", "");
+    }
+    if (w.contains("pose")) {
+      const json& pj = w["pose"];
+      if (!pj.is_object()) r.fail(path + "/pose", "expected an object with xyz and rpy");
+      r.onlyKeys(pj, path + "/pose", {"xyz", "rpy"});
+      const Eigen::Vector3d xyz = r.vec3(pj, path + "/pose", "xyz");
+      const Eigen::Vector3d rpy = r.vec3(pj, path + "/pose", "rpy");
+      Pose t = Pose::Identity();
+      t.translate(xyz);
+      t.rotate(Eigen::AngleAxisd(degToRad(rpy.z()), Eigen::Vector3d::UnitZ()) *
+               Eigen::AngleAxisd(degToRad(rpy.y()), Eigen::Vector3d::UnitY()) *
+               Eigen::AngleAxisd(degToRad(rpy.x()), Eigen::Vector3d::UnitX()));
+      wp.pose = t;
+    }
+    if (w.contains("target")) {
+      const std::string t = r.string(w, path, "target");
+      if (t == "virtual") wp.target = MoveTarget::Kind::Virtual;
+      else if (t == "real") wp.target = MoveTarget::Kind::Real;
+      else if (t == "pose") wp.target = MoveTarget::Kind::Cartesian;
+      else r.fail(path + "/target", "expected \"virtual\", \"real\" or \"pose\", found \"" + t + "\"");
+      const bool present = (wp.target == MoveTarget::Kind::Virtual && wp.virtualJoints) ||
+                           (wp.target == MoveTarget::Kind::Real && wp.realJoints) ||
+                           (wp.target == MoveTarget::Kind::Cartesian && wp.pose);
+      if (!present) r.fail(path + "/target", "the waypoint has no \"" + t + "\" to go to");
+    } else if (wp.virtualJoints) {
+      wp.target = MoveTarget::Kind::Virtual;
+    } else if (wp.realJoints) {
+      wp.target = MoveTarget::Kind::Real;
+    } else if (wp.pose) {
+      wp.target = MoveTarget::Kind::Cartesian;
+    } else {
+      r.fail(path, "a waypoint needs at least one of \"virtual\", \"real\" or \"pose\"");
+    }
+    if (w.contains("speed")) {
+      wp.speed = r.number(w["speed"], path + "/speed");
+      if (!(wp.speed > 0.0 && wp.speed <= 1.0)) r.fail(path + "/speed", "must lie in (0, 1], found " + fmt(wp.speed));
+    }
+    if (w.contains("dwell")) {
+      wp.dwell = r.number(w["dwell"], path + "/dwell");
+      if (wp.dwell < 0.0) r.fail(path + "/dwell", "must not be negative, found " + fmt(wp.dwell));
+    }
+    p.waypoints.push_back(std::move(wp));
+  }
+  return p;
+}
+
+Program loadProgramFile(const std::string& path, const Manipulator& m) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ProgramError(path, "", std::string("cannot open: ") + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseProgram(ss.str(), path, m);
+}
+
+std::string serializeProgram(const Program& p, const Manipulator& m) {
+  json doc;
+  doc["format"] = "vgt-program";
+  doc["version"] = kProgramFormatVersion;
+  doc["name"] = p.name;
+  doc["manipulator"] = m.name();
+  doc["units"] = {{"length", "in"}, {"angle", "deg"}};
+  json wps = json::array();
+  for (const Waypoint& w : p.waypoints) {
+    json j;
+    j["name"] = w.name;
+    if (w.virtualJoints) j["virtual"] = jointsJson(m, *w.virtualJoints, false);
+    if (w.realJoints) j["real"] = jointsJson(m, *w.realJoints, true);
+    if (w.pose) {
+      const Eigen::Vector3d ypr = w.pose->linear().eulerAngles(2, 1, 0);
+      const Eigen::Vector3d t = w.pose->translation();
+      j["pose"] = {{"xyz", {t.x(), t.y(), t.z()}}, {"rpy", {radToDeg(ypr[2]), radToDeg(ypr[1]), radToDeg(ypr[0])}}};
+    }
+    j["target"] = targetName(w.target);
+    j["speed"] = w.speed;
+    j["dwell"] = w.dwell;
+    wps.push_back(std::move(j));
+  }
+  doc["waypoints"] = std::move(wps);
+  return doc.dump(2) + "\n";
+}
+
+void saveProgramFile(const Program& p, const Manipulator& m, const std::string& path) {
+  // Validate by a round trip first: never write a file this build would refuse to load.
+  // (A NaN would be written as null by the serializer and fail here.)
+  const std::string text = serializeProgram(p, m);
+  parseProgram(text, path, m);
+
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw ProgramError(path, "", std::string("cannot write ") + tmp + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw ProgramError(path, "", std::string("write failed: ") + std::strerror(err));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  // The data must be on disk before the rename makes it the program; otherwise a power cut
+  // could leave an empty file under the old name.
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw ProgramError(path, "", std::string("cannot flush: ") + std::strerror(err));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw ProgramError(path, "", std::string("cannot replace the file: ") + std::strerror(err));
+  }
+}
+
+Waypoint teachWaypoint(std::string name, const Manipulator& m, const JointVector& phi, const JointVector& real,
+                       VirtualModel model) {
+  Waypoint w;
+  w.name = std::move(name);
+  w.virtualJoints = phi;
+  w.realJoints = real;
+  w.pose = m.chain(model).forward(phi);
+  w.target = MoveTarget::Kind::Virtual;
+  return w;
+}
+
+}  // namespace vgt

@@ -1,0 +1,861 @@
+#include "vgt/runtime/runtime.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+namespace vgt {
+
+std::string_view toString(Mode m) {
+  switch (m) {
+    case Mode::Disabled: return "Disabled";
+    case Mode::Enabled: return "Enabled";
+    case Mode::Jogging: return "Jogging";
+    case Mode::MovingToTarget: return "MovingToTarget";
+    case Mode::PlayingProgram: return "PlayingProgram";
+    case Mode::Fault: return "Fault";
+  }
+  return "?";
+}
+
+std::string_view toString(FaultKind f) {
+  switch (f) {
+    case FaultKind::None: return "none";
+    case FaultKind::EStop: return "E-stop";
+    case FaultKind::Backend: return "backend fault";
+    case FaultKind::FeedbackMissing: return "feedback missing";
+    case FaultKind::FollowingError: return "following error";
+    case FaultKind::ConnectTimeout: return "connect timeout";
+    case FaultKind::Kinematics: return "kinematics";
+    case FaultKind::CommandRefused: return "command refused";
+  }
+  return "?";
+}
+
+std::string_view toString(Severity s) {
+  switch (s) {
+    case Severity::Info: return "info";
+    case Severity::Warning: return "warning";
+    case Severity::Error: return "error";
+  }
+  return "?";
+}
+
+std::string_view toString(EventKind k) {
+  switch (k) {
+    case EventKind::ModeChange: return "mode";
+    case EventKind::LimitReached: return "limit";
+    case EventKind::Singularity: return "singularity";
+    case EventKind::Fault: return "fault";
+    case EventKind::Deadman: return "deadman";
+    case EventKind::Program: return "program";
+    case EventKind::Connection: return "connection";
+    case EventKind::Refused: return "refused";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Loop statistics: histograms of 1 us bins, written by the loop with relaxed atomic increments
+// and read by anyone. Percentiles are computed on the reader's side, so the loop pays one
+// increment per cycle.
+class Runtime::Histogram {
+ public:
+  explicit Histogram(std::int64_t maxNs) : bins_(static_cast<std::size_t>(maxNs / 1000 + 2)), counts_(new std::atomic<std::uint32_t>[bins_]) {
+    for (std::size_t i = 0; i < bins_; ++i) counts_[i].store(0, std::memory_order_relaxed);
+  }
+  void add(std::int64_t ns) {
+    const auto bin = std::min<std::size_t>(static_cast<std::size_t>(std::max<std::int64_t>(ns, 0) / 1000), bins_ - 1);
+    counts_[bin].fetch_add(1, std::memory_order_relaxed);
+    std::int64_t prev = max_.load(std::memory_order_relaxed);
+    while (ns > prev && !max_.compare_exchange_weak(prev, ns, std::memory_order_relaxed)) {
+    }
+    total_.fetch_add(1, std::memory_order_relaxed);
+  }
+  // Upper edge of the bin holding quantile q, s.
+  double quantile(double q) const {
+    const std::uint64_t n = total_.load(std::memory_order_relaxed);
+    if (n == 0) return 0.0;
+    const auto want = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n)));
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < bins_; ++i) {
+      seen += counts_[i].load(std::memory_order_relaxed);
+      if (seen >= want) return std::min(static_cast<double>(i + 1) * 1e-6, max());
+    }
+    return max();
+  }
+  double max() const { return static_cast<double>(max_.load(std::memory_order_relaxed)) * 1e-9; }
+
+ private:
+  std::size_t bins_;
+  std::unique_ptr<std::atomic<std::uint32_t>[]> counts_;
+  std::atomic<std::int64_t> max_{0};
+  std::atomic<std::uint64_t> total_{0};
+};
+
+// ---------------------------------------------------------------------------------------------
+// CSV recording. The loop copies one row per cycle into a preallocated ring (no allocation, no
+// file I/O in the cycle); a writer thread formats and writes the rows. Each row carries the
+// session number so that a row pushed while a recording was being stopped is never written
+// into the next recording.
+class Runtime::Recorder {
+ public:
+  Recorder(const Manipulator& m, bool waitWhenFull)
+      : m_(m), width_(3 + m.virtualDof() + 2 * m.realDof() + 3), data_(kRows * width_), wait_(waitWhenFull) {}
+  ~Recorder() { stop(); }
+
+  bool start(const std::string& path, std::string* error) {
+    stop();
+    file_ = std::fopen(path.c_str(), "w");
+    if (!file_) {
+      if (error) *error = "cannot open " + path + " for writing: " + std::strerror(errno);
+      return false;
+    }
+    std::fprintf(file_, "t,cycle,mode");
+    for (const auto& n : m_.virtualNames()) std::fprintf(file_, ",%s", n.c_str());
+    for (const auto& n : m_.realNames()) std::fprintf(file_, ",%s_cmd", n.c_str());
+    for (const auto& n : m_.realNames()) std::fprintf(file_, ",%s_meas", n.c_str());
+    std::fprintf(file_, ",x,y,z\n");
+    const std::uint32_t s = session_.load(std::memory_order_relaxed) + 1;
+    session_.store(s, std::memory_order_relaxed);
+    quit_.store(false, std::memory_order_relaxed);
+    // The loop starts pushing only once the writer knows the session.
+    writer_ = std::thread([this, s] { run(s); });
+    active_.store(s, std::memory_order_release);
+    return true;
+  }
+
+  void stop() {
+    active_.store(0, std::memory_order_release);
+    if (writer_.joinable()) {
+      quit_.store(true, std::memory_order_release);
+      writer_.join();
+    }
+    if (file_) {
+      std::fclose(file_);
+      file_ = nullptr;
+    }
+  }
+
+  // The loop's side.
+  void push(double t, std::uint64_t cycle, Mode mode, const JointVector& phi, const JointVector& cmd,
+            const JointVector& meas, const Eigen::Vector3d& p) {
+    const std::uint32_t s = active_.load(std::memory_order_acquire);
+    if (s == 0) return;
+    const std::uint64_t h = head_.load(std::memory_order_relaxed);
+    while (h - tail_.load(std::memory_order_acquire) >= kRows) {
+      // Real time drops the row; virtual time may wait, nobody depends on its wall speed.
+      if (!wait_) {
+        dropped_.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      std::this_thread::yield();
+    }
+    sessions_[h % kRows] = s;
+    double* row = data_.data() + (h % kRows) * width_;
+    std::size_t k = 0;
+    row[k++] = t;
+    row[k++] = static_cast<double>(cycle);
+    row[k++] = static_cast<double>(static_cast<int>(mode));
+    for (int i = 0; i < m_.virtualDof(); ++i) row[k++] = phi.size() > i ? phi[i] : 0.0;
+    for (int i = 0; i < m_.realDof(); ++i) row[k++] = cmd.size() > i ? cmd[i] : 0.0;
+    for (int i = 0; i < m_.realDof(); ++i) row[k++] = meas.size() > i ? meas[i] : 0.0;
+    row[k++] = p.x();
+    row[k++] = p.y();
+    row[k++] = p.z();
+    head_.store(h + 1, std::memory_order_release);
+  }
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  static constexpr std::size_t kRows = 1024;
+
+  void run(std::uint32_t session) {
+    for (;;) {
+      const bool quitting = quit_.load(std::memory_order_acquire);
+      std::uint64_t t = tail_.load(std::memory_order_relaxed);
+      const std::uint64_t h = head_.load(std::memory_order_acquire);
+      for (; t < h; ++t) {
+        if (sessions_[t % kRows] == session) {
+          const double* row = data_.data() + (t % kRows) * width_;
+          std::fprintf(file_, "%.6f,%.0f,%.0f", row[0], row[1], row[2]);
+          for (std::size_t k = 3; k < width_; ++k) std::fprintf(file_, ",%.9g", row[k]);
+          std::fputc('\n', file_);
+        }
+        tail_.store(t + 1, std::memory_order_release);
+      }
+      if (quitting) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::fflush(file_);
+  }
+
+  const Manipulator& m_;
+  std::size_t width_;
+  std::vector<double> data_;
+  std::array<std::uint32_t, kRows> sessions_{};
+  bool wait_;
+  std::atomic<std::uint64_t> head_{0}, tail_{0}, dropped_{0};
+  std::atomic<std::uint32_t> session_{0}, active_{0};
+  std::atomic<bool> quit_{false};
+  std::thread writer_;
+  std::FILE* file_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------
+
+Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& law, const Clock& clock,
+                 RuntimeConfig config)
+    : m_(manipulator), backend_(backend), law_(law), clock_(clock),
+      virtualClock_(dynamic_cast<VirtualClock*>(const_cast<Clock*>(&clock))), config_(config),
+      periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))) {
+  periodHist_ = std::make_unique<Histogram>(8 * periodNs_);
+  execHist_ = std::make_unique<Histogram>(8 * periodNs_);
+  recorder_ = std::make_unique<Recorder>(m_, virtualClock_ != nullptr);
+  phi_ = m_.neutralVirtual();
+  m_.virtualToReal(phi_, realCmd_);
+  lastSent_ = measured_ = syncReal_ = realCmd_;
+  status_.message.reserve(256);
+  RuntimeSnapshot s;
+  s.phi = phi_;
+  s.realCommanded = s.realMeasured = realCmd_;
+  snapshots_.initialize(s);
+}
+
+Runtime::~Runtime() {
+  stop();
+  recorder_->stop();
+  backend_.disconnect();
+}
+
+bool Runtime::connect(std::string* error) {
+  if (!backend_.connect(error)) return false;
+  connecting_ = true;
+  connected_ = false;
+  connectNs_ = clock_.nowNs();
+  return true;
+}
+
+bool Runtime::start(std::string* error) {
+  if (virtualClock_) {
+    if (error) *error = "a runtime on a virtual clock is stepped, not started";
+    return false;
+  }
+  if (thread_.joinable()) return true;
+  stopThread_.store(false);
+  thread_ = std::thread([this] { threadMain(); });
+  return true;
+}
+
+void Runtime::stop() {
+  if (!thread_.joinable()) return;
+  stopThread_.store(true);
+  thread_.join();
+}
+
+void Runtime::step(int cycles) {
+  // Same cycle() as the thread; only the source of time differs.
+  for (int i = 0; i < cycles; ++i) {
+    if (virtualClock_) virtualClock_->advanceNs(periodNs_);
+    cycle();
+  }
+}
+
+void Runtime::threadMain() {
+  using namespace std::chrono;
+  const nanoseconds period(periodNs_);
+  // Absolute deadlines on a fixed grid: sleeping "period minus work" would accumulate drift.
+  auto next = steady_clock::now();
+  while (!stopThread_.load(std::memory_order_acquire)) {
+    cycle();
+    next += period;
+    const auto now = steady_clock::now();
+    if (now > next) {
+      // Late: skip the ticks already missed rather than running a burst of catch-up cycles,
+      // which would hand the drives a string of stale set-points.
+      overruns_.fetch_add(1, std::memory_order_relaxed);
+      next += period * ((now - next) / period + 1);
+    }
+    std::this_thread::sleep_until(next);
+  }
+}
+
+// ---- commands ---------------------------------------------------------------------------------
+
+void Runtime::post(Request r) {
+  std::shared_ptr<const Program> drop[kRequests + 1];
+  {
+    std::lock_guard lock(inMutex_);
+    // Programs the loop let go of are freed here, on the caller's thread, never in the loop.
+    for (std::size_t i = 0; i < retired_.size(); ++i) drop[i] = std::move(retired_[i]);
+    if (requestCount_ < kRequests) {
+      requests_[requestCount_++] = std::move(r);
+    } else {
+      // Only a caller posting faster than the loop runs gets here; the newest wins the last slot.
+      requests_[kRequests - 1] = std::move(r);
+    }
+  }
+}
+
+void Runtime::postJog(const ControlCommand& jog) {
+  {
+    std::lock_guard lock(inMutex_);
+    jogMailbox_ = jog;
+    ++jogSerial_;
+  }
+  deadman();
+}
+
+void Runtime::enable() { post({RequestType::Enable, {}, nullptr, 0, false}); }
+void Runtime::disable() { post({RequestType::Disable, {}, nullptr, 0, false}); }
+void Runtime::emergencyStop() { estop_.store(true, std::memory_order_release); }
+void Runtime::resetFault() { post({RequestType::Reset, {}, nullptr, 0, false}); }
+void Runtime::stopMotion() { post({RequestType::Stop, {}, nullptr, 0, false}); }
+
+void Runtime::jogCartesian(const Twist& rate, const CommandFrame& frame) {
+  ControlCommand c;
+  c.kind = ControlCommand::Kind::CartesianJog;
+  c.twist = rate;
+  c.frame = frame;
+  postJog(c);
+}
+void Runtime::jogVirtual(int joint, double rate) {
+  ControlCommand c;
+  c.kind = ControlCommand::Kind::VirtualJog;
+  c.joint = joint;
+  c.jointRate = rate;
+  postJog(c);
+}
+void Runtime::jogReal(int joint, double rate) {
+  ControlCommand c;
+  c.kind = ControlCommand::Kind::RealJog;
+  c.joint = joint;
+  c.jointRate = rate;
+  postJog(c);
+}
+
+void Runtime::deadman() { deadmanNs_.store(clock_.nowNs(), std::memory_order_release); }
+
+void Runtime::moveTo(const MoveTarget& target) {
+  deadman();
+  post({RequestType::MoveTo, target, nullptr, 0, false});
+}
+
+void Runtime::playProgram(std::shared_ptr<const Program> program, std::size_t first, bool singleStep) {
+  deadman();
+  post({RequestType::Play, {}, std::move(program), first, singleStep});
+}
+
+void Runtime::setSpeedOverride(double f) { speedOverride_.store(std::clamp(f, 0.01, 1.0), std::memory_order_relaxed); }
+
+bool Runtime::startRecording(const std::string& path, std::string* error) { return recorder_->start(path, error); }
+void Runtime::stopRecording() { recorder_->stop(); }
+
+// ---- outputs ----------------------------------------------------------------------------------
+
+RuntimeSnapshot Runtime::snapshot() const {
+  RuntimeSnapshot s;
+  snapshot(s);
+  return s;
+}
+
+void Runtime::snapshot(RuntimeSnapshot& out) const {
+  std::lock_guard lock(readMutex_);
+  out = snapshots_.read();
+}
+
+std::size_t Runtime::pollEvents(std::vector<Event>& out) {
+  std::lock_guard lock(eventReadMutex_);
+  std::size_t n = 0;
+  Event e;
+  while (events_.pop(e)) {
+    out.push_back(e);
+    ++n;
+  }
+  return n;
+}
+
+LoopStatistics Runtime::statistics() const {
+  LoopStatistics s;
+  s.nominalPeriod = static_cast<double>(periodNs_) * 1e-9;
+  s.cycles = cycles_.load(std::memory_order_relaxed);
+  s.overruns = overruns_.load(std::memory_order_relaxed);
+  s.periodP50 = periodHist_->quantile(0.50);
+  s.periodP99 = periodHist_->quantile(0.99);
+  s.periodMax = periodHist_->max();
+  s.execP50 = execHist_->quantile(0.50);
+  s.execP99 = execHist_->quantile(0.99);
+  s.execMax = execHist_->max();
+  s.droppedEvents = events_.dropped();
+  s.droppedRecords = recorder_->dropped();
+  return s;
+}
+
+// ---- the loop -----------------------------------------------------------------------------------
+
+void Runtime::event(Severity s, EventKind k, const char* fmt, ...) {
+  Event e;
+  e.time = clock_.now();
+  e.cycle = cycle_;
+  e.severity = s;
+  e.kind = k;
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(e.text, sizeof e.text, fmt, ap);
+  va_end(ap);
+  events_.push(e);
+}
+
+void Runtime::setMode(Mode m) {
+  if (m == mode_) return;
+  event(Severity::Info, EventKind::ModeChange, "mode %.*s -> %.*s", static_cast<int>(toString(mode_).size()),
+        toString(mode_).data(), static_cast<int>(toString(m).size()), toString(m).data());
+  mode_ = m;
+}
+
+void Runtime::retire(std::shared_ptr<const Program>& p) {
+  if (!p) return;
+  for (auto& slot : retiredLocal_) {
+    if (!slot) {
+      slot = std::move(p);
+      return;
+    }
+  }
+  p.reset();  // only if every slot is taken, which needs 17 programs posted within one cycle
+}
+
+void Runtime::intake() {
+  // try_lock: a caller holding the mailbox delays its own command by one cycle, never the loop.
+  std::unique_lock lock(inMutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;
+  for (std::size_t i = 0; i < requestCount_; ++i) pending_[pendingCount_++] = std::move(requests_[i]);
+  requestCount_ = 0;
+  if (jogSerial_ != jogSeen_) {
+    const bool same = jog_.kind == jogMailbox_.kind && jog_.joint == jogMailbox_.joint &&
+                      jog_.frame.kind == jogMailbox_.frame.kind;
+    jogFresh_ = jogFresh_ || !same;
+    jog_ = jogMailbox_;
+    jogSeen_ = jogSerial_;
+  }
+  for (std::size_t i = 0; i < retiredLocal_.size(); ++i) {
+    if (!retiredLocal_[i]) continue;
+    for (auto& slot : retired_) {
+      if (!slot) {
+        slot = std::move(retiredLocal_[i]);
+        break;
+      }
+    }
+  }
+}
+
+void Runtime::enterFault(FaultKind kind, const char* text) {
+  if (kind == FaultKind::EStop) estopLatched_ = true;
+  if (mode_ == Mode::Fault) return;  // the first reason is the one the operator needs
+  backend_.quickStop();
+  fault_ = kind;
+  std::snprintf(faultText_, sizeof faultText_, "%s", text);
+  event(Severity::Error, EventKind::Fault, "%s", text);
+  setMode(Mode::Fault);
+  commandsActive_ = false;
+  jog_.kind = ControlCommand::Kind::Hold;
+  retire(program_);
+  dwelling_ = paused_ = false;
+}
+
+bool Runtime::resync(const char* why) {
+  // Phi from the measured lengths by module FK (the paper's Sec. 4.1 start), and the first
+  // command is the measured position itself: whatever the model says, nothing jumps.
+  syncReal_ = measured_;
+  for (int j = 0; j < m_.realDof(); ++j) syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
+  int failed = -1;
+  if (m_.realToVirtual(syncReal_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
+    char text[160];
+    std::snprintf(text, sizeof text, "%s: module FK failed for %s: the measured lengths cannot be assembled", why,
+                  failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
+    enterFault(FaultKind::Kinematics, text);
+    return false;
+  }
+  law_.reset(phi_);
+  realCmd_ = syncReal_;
+  lastSent_ = syncReal_;
+  followCount_.fill(0);
+  synced_ = true;  // this cycle sends syncReal_ itself, not the law's IK(FK(L))
+  return true;
+}
+
+void Runtime::finishMotion(const char* why) {
+  if (why) event(Severity::Info, EventKind::Program, "%s", why);
+  jog_.kind = ControlCommand::Kind::Hold;
+  retire(program_);
+  paused_ = dwelling_ = false;
+  if (mode_ != Mode::Fault && mode_ != Mode::Disabled) setMode(Mode::Enabled);
+}
+
+void Runtime::beginWaypoint() {
+  moveTarget_ = program_->target(waypoint_);
+  moveFresh_ = true;
+  dwelling_ = false;
+  event(Severity::Info, EventKind::Program, "waypoint %zu/%zu \"%s\"", waypoint_ + 1, program_->waypoints.size(),
+        program_->waypoints[waypoint_].name.c_str());
+}
+
+void Runtime::handle(Request& r) {
+  const bool motionAllowed = mode_ == Mode::Enabled || mode_ == Mode::Jogging;
+  switch (r.type) {
+    case RequestType::Enable:
+      if (mode_ == Mode::Fault) {
+        event(Severity::Warning, EventKind::Refused, "enable refused: %s; reset the fault first", faultText_);
+      } else if (!connected_) {
+        event(Severity::Warning, EventKind::Refused, "enable refused: no feedback from the backend yet");
+      } else if (mode_ == Mode::Disabled) {
+        if (resync("enable")) {
+          commandsActive_ = true;
+          setMode(Mode::Enabled);
+        }
+      }
+      break;
+    case RequestType::Disable:
+      if (mode_ != Mode::Fault) {
+        jog_.kind = ControlCommand::Kind::Hold;
+        retire(program_);
+        commandsActive_ = false;
+        setMode(Mode::Disabled);
+      }
+      break;
+    case RequestType::Reset:
+      if (mode_ != Mode::Fault) break;
+      {
+        // The backend's reset runs with no lock of ours held; its error text is the only
+        // allocation on this path, and this path is not a normal cycle.
+        std::string err;
+        if (!backend_.resetFault(&err)) {
+          event(Severity::Error, EventKind::Fault, "reset failed: %s", err.c_str());
+          break;
+        }
+      }
+      estop_.store(false, std::memory_order_release);
+      estopLatched_ = false;
+      fault_ = FaultKind::None;
+      faultText_[0] = '\0';
+      missedFeedback_ = 0;
+      followCount_.fill(0);
+      resetGrace_ = config_.feedbackMissingCycles;
+      event(Severity::Info, EventKind::Fault, "fault reset; enable to move");
+      setMode(Mode::Disabled);
+      break;
+    case RequestType::Stop:
+      if (mode_ == Mode::Jogging || mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram)
+        finishMotion("motion stopped by the operator");
+      break;
+    case RequestType::MoveTo:
+      if (!motionAllowed) {
+        event(Severity::Warning, EventKind::Refused, "move refused in mode %s", toString(mode_).data());
+        break;
+      }
+      moveTarget_ = r.target;
+      moveFresh_ = true;
+      paused_ = false;
+      jog_.kind = ControlCommand::Kind::Hold;
+      setMode(Mode::MovingToTarget);
+      break;
+    case RequestType::Play:
+      if (!motionAllowed) {
+        event(Severity::Warning, EventKind::Refused, "program refused in mode %s", toString(mode_).data());
+        retire(r.program);
+        break;
+      }
+      if (!r.program || r.first >= r.program->waypoints.size()) {
+        event(Severity::Warning, EventKind::Refused, "program refused: no waypoint to play");
+        retire(r.program);
+        break;
+      }
+      retire(program_);
+      program_ = std::move(r.program);
+      waypoint_ = r.first;
+      singleStep_ = r.singleStep;
+      paused_ = false;
+      jog_.kind = ControlCommand::Kind::Hold;
+      setMode(Mode::PlayingProgram);
+      beginWaypoint();
+      break;
+  }
+  retire(r.program);
+}
+
+void Runtime::detectFaults() {
+  if (mode_ == Mode::Fault) return;
+  if (resetGrace_ > 0) {
+    // A bus backend may take a cycle or two to report its reset; commands stay off meanwhile.
+    --resetGrace_;
+  } else if (status_.state == BackendState::Fault) {
+    char text[160];
+    std::snprintf(text, sizeof text, "backend fault: %s", status_.message.empty() ? "(no reason given)" : status_.message.c_str());
+    enterFault(FaultKind::Backend, text);
+    return;
+  }
+  if (missedFeedback_ >= config_.feedbackMissingCycles) {
+    char text[160];
+    std::snprintf(text, sizeof text, "feedback missing: no new measurement for %d cycles (%.0f ms)", missedFeedback_,
+                  missedFeedback_ * config_.period * 1e3);
+    enterFault(FaultKind::FeedbackMissing, text);
+    return;
+  }
+  if (!commandsActive_ || !haveFeedback_) return;
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const double tol = m_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
+    const double err = lastSent_[j] - measured_[j];
+    auto& n = followCount_[static_cast<std::size_t>(j)];
+    n = std::abs(err) > tol ? n + 1 : 0;
+    if (n >= config_.followingErrorCycles) {
+      const bool a = m_.realIsAngle(j);
+      char text[160];
+      std::snprintf(text, sizeof text, "following error: %s does not follow: commanded %.3f, measured %.3f %s for %d cycles",
+                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), a ? radToDeg(lastSent_[j]) : lastSent_[j],
+                    a ? radToDeg(measured_[j]) : measured_[j], a ? "deg" : "in", n);
+      enterFault(FaultKind::FollowingError, text);
+      return;
+    }
+  }
+}
+
+bool Runtime::guardCommand() {
+  // The law promises limits and continuity; this checks it again before anything leaves.
+  const double dt = config_.period;
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const double v = realCmd_[j];
+    const double maxStep = (m_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) * dt;
+    const char* why = nullptr;
+    if (!std::isfinite(v)) why = "not a number";
+    else if (v < m_.realMin()[j] || v > m_.realMax()[j]) why = "outside its limits";
+    else if (std::abs(v - lastSent_[j]) > maxStep + 1e-12) why = "a jump";
+    if (why) {
+      char text[160];
+      std::snprintf(text, sizeof text, "command refused: %s = %.4f is %s (last %.4f)",
+                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), v, why, lastSent_[j]);
+      enterFault(FaultKind::CommandRefused, text);
+      return false;
+    }
+  }
+  return true;
+}
+
+void Runtime::cycle() {
+  const auto wallStart = std::chrono::steady_clock::now();
+  const std::int64_t now = clock_.nowNs();
+  ++cycle_;
+
+  // 1. Feedback.
+  const bool got = backend_.readMeasured(measured_, status_);
+  if (got && status_.feedbackSequence != lastSequence_) {
+    lastSequence_ = status_.feedbackSequence;
+    missedFeedback_ = 0;
+    haveFeedback_ = true;
+  } else if (connected_) {
+    ++missedFeedback_;
+  }
+
+  // 2. E-stop first: it must not wait behind anything else.
+  if (estop_.load(std::memory_order_acquire) && !estopLatched_) enterFault(FaultKind::EStop, "E-stop pressed");
+
+  // 3. Commands from the callers.
+  intake();
+
+  // 4. Connection: the first feedback gives Phi.
+  if (connecting_ && !connected_) {
+    if (got && haveFeedback_ && status_.state == BackendState::Ready) {
+      connecting_ = false;
+      if (resync("connect")) {
+        connected_ = true;
+        event(Severity::Info, EventKind::Connection, "%s backend connected; Phi computed from the measured lengths",
+              backend_.name().c_str());
+      }
+    } else if (now - connectNs_ > static_cast<std::int64_t>(config_.connectTimeout * 1e9)) {
+      connecting_ = false;
+      char text[160];
+      std::snprintf(text, sizeof text, "no feedback from the backend within %.1f s of connecting", config_.connectTimeout);
+      enterFault(FaultKind::ConnectTimeout, text);
+    }
+  }
+
+  // 5. Faults.
+  if (connected_) detectFaults();
+
+  // 6. Requests, in the order given.
+  for (std::size_t i = 0; i < pendingCount_; ++i) handle(pending_[i]);
+  pendingCount_ = 0;
+
+  // 7. What to do this cycle.
+  const std::int64_t deadmanAge = now - deadmanNs_.load(std::memory_order_acquire);
+  const bool held = deadmanAge <= static_cast<std::int64_t>(config_.deadmanTimeout * 1e9);
+  command_.kind = ControlCommand::Kind::Hold;
+  command_.fresh = false;
+  command_.scale = speedOverride_.load(std::memory_order_relaxed);
+
+  const bool jogWanted = jog_.kind != ControlCommand::Kind::Hold && held;
+  if (jogWanted && mode_ == Mode::Enabled) {
+    setMode(Mode::Jogging);
+    jogFresh_ = true;
+    jogRefusedReported_ = false;
+  } else if (jogWanted && mode_ != Mode::Jogging && !jogRefusedReported_) {
+    if (mode_ == Mode::Fault)
+      event(Severity::Warning, EventKind::Refused, "jog refused: %s; reset the fault first", faultText_);
+    else
+      event(Severity::Warning, EventKind::Refused, "jog refused in mode %s", toString(mode_).data());
+    jogRefusedReported_ = true;
+  }
+  if (!jogWanted && jog_.kind != ControlCommand::Kind::Hold && mode_ != Mode::Jogging) {
+    jog_.kind = ControlCommand::Kind::Hold;  // a refused jog is consumed once it expires
+    jogRefusedReported_ = false;
+  }
+
+  switch (mode_) {
+    case Mode::Jogging:
+      if (!held || jog_.kind == ControlCommand::Kind::Hold) {
+        if (!held) event(Severity::Info, EventKind::Deadman, "jog stopped: deadman released");
+        jog_.kind = ControlCommand::Kind::Hold;
+        jogRefusedReported_ = false;
+        setMode(Mode::Enabled);
+      } else {
+        const double scale = command_.scale;
+        command_ = jog_;
+        command_.scale = scale;
+        command_.fresh = jogFresh_;
+        jogFresh_ = false;
+      }
+      break;
+    case Mode::MovingToTarget:
+    case Mode::PlayingProgram:
+      if (!held) {
+        if (!paused_) event(Severity::Info, EventKind::Deadman, "paused: deadman released");
+        paused_ = true;
+      } else if (paused_) {
+        event(Severity::Info, EventKind::Deadman, "resumed");
+        paused_ = false;
+        moveFresh_ = true;  // the law re-plans from where it stopped
+      }
+      if (!paused_ && dwelling_) {
+        dwellLeft_ -= config_.period;
+        if (dwellLeft_ <= 0.0) {
+          dwelling_ = false;
+          if (++waypoint_ >= program_->waypoints.size()) {
+            finishMotion("program finished");
+          } else if (singleStep_) {
+            finishMotion("step done");
+          } else {
+            beginWaypoint();
+          }
+        }
+      }
+      if (!paused_ && !dwelling_ && (mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram)) {
+        command_.kind = ControlCommand::Kind::MoveTo;
+        command_.target = moveTarget_;
+        command_.fresh = moveFresh_;
+        moveFresh_ = false;
+      }
+      break;
+    default:
+      break;
+  }
+
+  // 8. The control law, and what came of it.
+  const bool active = mode_ == Mode::Enabled || mode_ == Mode::Jogging || mode_ == Mode::MovingToTarget ||
+                      mode_ == Mode::PlayingProgram;
+  if (active && commandsActive_ && synced_) {
+    synced_ = false;
+    if (guardCommand()) {
+      backend_.writeCommand(realCmd_);
+      lastSent_ = realCmd_;
+    }
+  } else if (active && commandsActive_) {
+    result_ = law_.step(command_, config_.period, phi_, realCmd_);
+    const ControlOutcome out = result_.outcome;
+    if (out == ControlOutcome::LimitReached) {
+      if (limitJoint_ != result_.limitJoint || limitAtMax_ != result_.limitAtMax) {
+        const int j = result_.limitJoint;
+        const bool a = j >= 0 && m_.realIsAngle(j);
+        const double lim = j < 0 ? 0.0 : (result_.limitAtMax ? m_.realMax()[j] : m_.realMin()[j]);
+        event(Severity::Warning, EventKind::LimitReached, "limit reached: %s %s (%.3f %s)",
+              j >= 0 ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?", result_.limitAtMax ? "max" : "min",
+              a ? radToDeg(lim) : lim, a ? "deg" : "in");
+      }
+      limitJoint_ = result_.limitJoint;
+      limitAtMax_ = result_.limitAtMax;
+    } else if (out != ControlOutcome::Held) {
+      limitJoint_ = -1;
+    }
+    const bool singular = out == ControlOutcome::Singular;
+    if (singular != singular_)
+      event(singular ? Severity::Warning : Severity::Info, EventKind::Singularity,
+            singular ? "near a singularity: sigma_min %.4f, damping on" : "left the singularity (sigma_min %.4f)",
+            result_.sigmaMin);
+    singular_ = singular;
+    if (mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram) {
+      if (out == ControlOutcome::LimitReached || out == ControlOutcome::Failed) {
+        event(Severity::Warning, EventKind::Program, "move aborted: %s", result_.reason ? result_.reason : "no solution");
+        finishMotion(nullptr);
+      } else if (out == ControlOutcome::Arrived) {
+        if (mode_ == Mode::MovingToTarget) {
+          finishMotion("target reached");
+        } else {
+          dwelling_ = true;
+          dwellLeft_ = program_->waypoints[waypoint_].dwell;
+        }
+      }
+    } else if (mode_ == Mode::Jogging && out == ControlOutcome::Failed) {
+      event(Severity::Warning, EventKind::Refused, "jog stopped: %s", result_.reason ? result_.reason : "no solution");
+      finishMotion(nullptr);
+    }
+    // 9. The last check, then out.
+    if (guardCommand()) {
+      backend_.writeCommand(realCmd_);
+      lastSent_ = realCmd_;
+    }
+  }
+
+  publish(now);
+  const auto wallEnd = std::chrono::steady_clock::now();
+  if (lastCycleNs_ >= 0) periodHist_->add(now - lastCycleNs_);
+  lastCycleNs_ = now;
+  const auto exec = std::chrono::duration_cast<std::chrono::nanoseconds>(wallEnd - wallStart).count();
+  execHist_->add(exec);
+  if (virtualClock_ && exec > periodNs_) {
+    // In virtual time nobody waits, but a cycle longer than the period would overrun for real.
+    overruns_.fetch_add(1, std::memory_order_relaxed);
+  }
+  cycles_.fetch_add(1, std::memory_order_relaxed);
+}
+
+void Runtime::publish(std::int64_t nowNs) {
+  RuntimeSnapshot& s = snapshots_.back();
+  s.cycle = cycle_;
+  s.time = static_cast<double>(nowNs) * 1e-9;
+  s.mode = mode_;
+  s.fault = fault_;
+  std::memcpy(s.faultText, faultText_, sizeof faultText_);
+  s.estop = estopLatched_;
+  s.connected = connected_;
+  s.backendState = status_.state;
+  s.paused = paused_;
+  s.jogActive = mode_ == Mode::Jogging;
+  s.phi = phi_;
+  s.realCommanded = lastSent_;
+  s.realMeasured = measured_;
+  s.pose = m_.chain(config_.model).forward(phi_);
+  s.sigmaMin = result_.sigmaMin;
+  s.conditionNumber = result_.conditionNumber;
+  s.singular = singular_;
+  s.limitJoint = limitJoint_;
+  s.limitAtMax = limitAtMax_;
+  s.unfollowable = result_.unfollowable;
+  s.speedOverride = speedOverride_.load(std::memory_order_relaxed);
+  s.programIndex = program_ ? static_cast<int>(waypoint_) : -1;
+  s.programSize = program_ ? static_cast<int>(program_->waypoints.size()) : 0;
+  s.dwelling = dwelling_;
+  s.overruns = overruns_.load(std::memory_order_relaxed);
+  snapshots_.publish();
+  recorder_->push(s.time, cycle_, mode_, phi_, lastSent_, measured_, s.pose.translation());
+}
+
+}  // namespace vgt

@@ -1,0 +1,197 @@
+// Snapshots, events and commands across threads; the threaded loop's smoke test; recording.
+// Run under ThreadSanitizer by the tsan preset.
+#include "runtime_fixture.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+using namespace vgt;
+using vgt::test::RuntimeFixture;
+
+namespace {
+
+TEST(TripleBuffer, ReaderNeverSeesATornValue) {
+  struct Item {
+    std::uint64_t a = 0;
+    std::array<std::uint64_t, 64> copy{};
+  };
+  TripleBuffer<Item> tb;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (std::uint64_t i = 1; i <= 200000; ++i) {
+      Item& it = tb.back();
+      it.a = i;
+      it.copy.fill(i);
+      tb.publish();
+    }
+    done = true;
+  });
+  std::uint64_t last = 0, reads = 0;
+  while (!done.load()) {
+    const Item& it = tb.read();
+    for (auto v : it.copy) ASSERT_EQ(v, it.a);
+    ASSERT_GE(it.a, last);  // never older than what was seen before
+    last = it.a;
+    ++reads;
+  }
+  writer.join();
+  EXPECT_EQ(tb.read().a, 200000U);
+  EXPECT_GT(reads, 0U);
+}
+
+TEST(SpscRing, DropsWhenFullAndCounts) {
+  SpscRing<int, 4> r;
+  for (int i = 0; i < 6; ++i) r.push(i);
+  EXPECT_EQ(r.dropped(), 2U);
+  int v = -1;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(r.pop(v));
+    EXPECT_EQ(v, i);
+  }
+  EXPECT_FALSE(r.pop(v));
+}
+
+// A GUI thread reads snapshots and sends jogs while the loop is stepped in virtual time. Each
+// snapshot must be one whole cycle: its time matches its cycle number, and its pose is the
+// forward kinematics of its own Phi, bit for bit.
+TEST_F(RuntimeFixture, SnapshotsAreConsistentUnderConcurrency) {
+  connectAndEnable();
+  std::atomic<bool> done{false};
+  std::atomic<int> bad{0}, reads{0};
+  std::thread gui([&] {
+    std::uint64_t lastCycle = 0;
+    std::vector<Event> ev;
+    const Twist rate = (Twist() << 0.5, 0.0, 1.0, 0.0, 0.0, 0.02).finished();
+    while (!done.load()) {
+      runtime->jogCartesian(rate, {});
+      const RuntimeSnapshot s = runtime->snapshot();
+      const Pose p = manipulator->chain(VirtualModel::Exact).forward(s.phi);
+      if (!(p.matrix() == s.pose.matrix())) ++bad;
+      if (std::llround(s.time / 0.004) != static_cast<long long>(s.cycle)) ++bad;
+      if (s.cycle < lastCycle) ++bad;
+      lastCycle = s.cycle;
+      runtime->pollEvents(ev);
+      ++reads;
+    }
+  });
+  // The loop side: many cycles, with the GUI racing it. Virtual time, so the GUI's jog stamps
+  // are always fresh and the loop keeps jogging.
+  for (int i = 0; i < 3000; ++i) runtime->step();
+  done = true;
+  gui.join();
+  EXPECT_EQ(bad.load(), 0);
+  EXPECT_GT(reads.load(), 0);
+  EXPECT_EQ(sim->refusedCommands(), 0);
+}
+
+TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
+  auto m = loadManipulator("sers-8dof");
+  SteadyClock clock;
+  SimBackend sim(*m, clock);
+  SimpleRateLaw law(*m);
+  Runtime rt(*m, sim, law, clock);
+  std::string err;
+  ASSERT_TRUE(rt.connect(&err)) << err;
+  ASSERT_TRUE(rt.start(&err)) << err;
+  auto waitFor = [&](auto pred) {
+    for (int i = 0; i < 400 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return pred();
+  };
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().connected; }));
+  rt.enable();
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
+  const double l0 = rt.snapshot().realCommanded[2];
+  // Jog from two threads at once (a key and a button), reading snapshots from a third.
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    std::vector<Event> ev;
+    while (!done.load()) {
+      (void)rt.snapshot();
+      rt.pollEvents(ev);
+      (void)rt.statistics();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  std::thread jogger([&] {
+    for (int i = 0; i < 20; ++i) {
+      rt.jogReal(2, 1.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
+  for (int i = 0; i < 20; ++i) {
+    rt.deadman();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  jogger.join();
+  // Released: it stops by itself.
+  EXPECT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
+  EXPECT_GT(rt.snapshot().realCommanded[2], l0);
+  rt.emergencyStop();
+  EXPECT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Fault; }));
+  done = true;
+  reader.join();
+  rt.stop();
+  const LoopStatistics st = rt.statistics();
+  EXPECT_GT(st.cycles, 10U);
+  EXPECT_GT(st.periodP50, 0.0);
+  EXPECT_GE(st.periodMax, st.periodP99);
+  EXPECT_GE(st.periodP99, st.periodP50);
+  EXPECT_EQ(sim.refusedCommands(), 0);
+  std::printf("threaded loop: %llu cycles, period p50 %.3f ms, p99 %.3f ms, max %.3f ms, overruns %llu, "
+              "cycle p50 %.1f us, p99 %.1f us, max %.1f us\n",
+              static_cast<unsigned long long>(st.cycles), st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
+              static_cast<unsigned long long>(st.overruns), st.execP50 * 1e6, st.execP99 * 1e6, st.execMax * 1e6);
+}
+
+TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {
+  auto m = loadManipulator("sers-8dof");
+  VirtualClock clock;
+  SimBackend sim(*m, clock);
+  SimpleRateLaw law(*m);
+  Runtime rt(*m, sim, law, clock);
+  std::string err;
+  EXPECT_FALSE(rt.start(&err));
+  EXPECT_FALSE(err.empty());
+}
+
+TEST_F(RuntimeFixture, RecordsEveryCycleToCsv) {
+  const auto path = std::filesystem::temp_directory_path() / ("vgt-record-" + std::to_string(::getpid()) + ".csv");
+  std::string err;
+  ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
+  connectAndEnable();  // a few cycles
+  const std::uint64_t first = runtime->snapshot().cycle;
+  for (int i = 0; i < 300; ++i) {
+    if (i % 10 == 0) runtime->jogReal(2, 1.0);
+    step();
+  }
+  runtime->stopRecording();
+  step(20);  // not recorded
+  std::ifstream in(path);
+  std::string header, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t,cycle,mode,theta1,", 0), 0U) << header;
+  EXPECT_NE(header.find("L32_cmd"), std::string::npos);
+  EXPECT_NE(header.find("L32_meas,x,y,z"), std::string::npos);
+  const auto columns = static_cast<std::size_t>(std::count(header.begin(), header.end(), ',') + 1);
+  EXPECT_EQ(columns, 3U + 8U + 16U + 3U);
+  std::size_t rows = 0;
+  std::uint64_t lastCycle = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    EXPECT_EQ(static_cast<std::size_t>(std::count(line.begin(), line.end(), ',') + 1), columns);
+    const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
+    const std::uint64_t cyc = std::stoull(line.substr(c1 + 1, c2 - c1 - 1));
+    if (rows > 1) {
+      EXPECT_EQ(cyc, lastCycle + 1);  // every cycle, none skipped
+    }
+    lastCycle = cyc;
+  }
+  EXPECT_EQ(rows, 300U + first);
+  EXPECT_EQ(runtime->statistics().droppedRecords, 0U);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
