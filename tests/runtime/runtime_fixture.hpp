@@ -5,6 +5,7 @@
 #include "vgt/config.hpp"
 #include "vgt/hardware/sim_backend.hpp"
 #include "vgt/runtime/runtime.hpp"
+#include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/runtime/simple_rate_law.hpp"
 
 #include <gtest/gtest.h>
@@ -26,7 +27,10 @@ class RuntimeFixture : public ::testing::Test {
     manipulator = loadManipulator("sers-8dof");
     clock = std::make_unique<VirtualClock>();
     sim = std::make_unique<SimBackend>(*manipulator, *clock, simOptions);
-    law = std::make_unique<SimpleRateLaw>(*manipulator);
+    if (useController)
+      law = std::make_unique<ResolvedRateLaw>(*manipulator);
+    else
+      law = std::make_unique<SimpleRateLaw>(*manipulator);
     runtime = std::make_unique<Runtime>(*manipulator, *sim, *law, *clock, config);
     std::string error;
     ASSERT_TRUE(runtime->connect(&error)) << error;
@@ -84,7 +88,8 @@ class RuntimeFixture : public ::testing::Test {
   std::unique_ptr<Manipulator> manipulator;
   std::unique_ptr<VirtualClock> clock;
   std::unique_ptr<SimBackend> sim;
-  std::unique_ptr<SimpleRateLaw> law;
+  std::unique_ptr<ControlLaw> law;
+  bool useController = false;  // ResolvedRateLaw instead of SimpleRateLaw
   std::unique_ptr<Runtime> runtime;
   std::vector<Event> all;
 };

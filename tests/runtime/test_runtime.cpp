@@ -405,3 +405,27 @@ TEST_F(RuntimeFixture, RunsAreDeterministic) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(RuntimeFixture, AJogHeldThroughResetAndEnableDoesNotStartByItself) {
+  connectAndEnable();
+  runtime->emergencyStop();
+  step();
+  ASSERT_EQ(mode(), Mode::Fault);
+  // The operator keeps the jog button pressed all along.
+  for (int i = 0; i < 30; ++i) {
+    runtime->jogReal(2, 1.0);
+    if (i == 10) runtime->resetFault();
+    if (i == 12) runtime->enable();
+    step(5);
+  }
+  EXPECT_EQ(mode(), Mode::Enabled);
+  // Released and pressed again: now it jogs.
+  step(50);
+  runtime->jogReal(2, 1.0);
+  step();
+  EXPECT_EQ(mode(), Mode::Jogging);
+}
+
+}  // namespace

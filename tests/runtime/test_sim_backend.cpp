@@ -33,12 +33,12 @@ struct Sim {
 TEST(SimBackend, ServoFollowsWithLagAndRateLimit) {
   Sim s;
   JointVector cmd = *s.m->startReal;
-  cmd[2] += 3.0;  // L11: 3 in at the 6 in/s rate limit takes 0.5 s, plus the lag
+  cmd[2] += 3.0;  // L11: 3 in at the 8 in/s rate limit takes 0.375 s, plus the lag
   s.run(cmd, 0.25);
   // Half-way in time: not there yet, and never faster than the rate limit allows.
   const double moved = s.sim->truePositions()[2] - (*s.m->startReal)[2];
   EXPECT_GT(moved, 0.5);
-  EXPECT_LT(moved, 6.0 * 0.25 + 1e-9);
+  EXPECT_LT(moved, SimBackendOptions{}.lengthRateLimit * 0.25 + 1e-9);
   s.run(cmd, 1.0);
   EXPECT_NEAR(s.sim->truePositions()[2], cmd[2], 1e-6);
   EXPECT_EQ(s.status.state, BackendState::Ready);
@@ -135,6 +135,24 @@ TEST(SimBackend, QuickStopHoldsUntilReset) {
   s.sim->resetFault(nullptr);
   s.run(cmd, 1.0);
   EXPECT_NEAR(s.sim->truePositions()[2], cmd[2], 1e-6);
+}
+
+}  // namespace
+
+#include "vgt/runtime/backend_registry.hpp"
+
+namespace {
+
+TEST(BackendRegistry, SimIsBuiltInAndUnknownNamesAreExplained) {
+  auto m = loadManipulator("sers-8dof");
+  VirtualClock clock;
+  std::string err;
+  auto sim = createBackend("sim", *m, clock, {}, &err);
+  ASSERT_TRUE(sim) << err;
+  EXPECT_EQ(sim->name(), "sim");
+  EXPECT_FALSE(createBackend("nope", *m, clock, {}, &err));
+  EXPECT_NE(err.find("unknown backend \"nope\""), std::string::npos) << err;
+  EXPECT_NE(err.find("sim"), std::string::npos) << err;
 }
 
 }  // namespace

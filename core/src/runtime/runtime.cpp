@@ -694,7 +694,9 @@ void Runtime::cycle() {
   command_.scale = speedOverride_.load(std::memory_order_relaxed);
 
   const bool jogWanted = jog_.kind != ControlCommand::Kind::Hold && held;
-  if (jogWanted && mode_ == Mode::Enabled) {
+  // A jog refused once (in Fault, Disabled, during a move) stays refused until it is let go:
+  // a button still held through a reset and enable must not start moving by itself.
+  if (jogWanted && mode_ == Mode::Enabled && !jogRefusedReported_) {
     setMode(Mode::Jogging);
     jogFresh_ = true;
     jogRefusedReported_ = false;

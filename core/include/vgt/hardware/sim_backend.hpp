@@ -23,7 +23,7 @@
 namespace vgt {
 
 struct SimBackendOptions {
-  double lengthRateLimit = 6.0;             // in/s
+  double lengthRateLimit = 8.0;             // in/s (above the controller's 6 in/s cap)
   double angleRateLimit = degToRad(90.0);   // rad/s
   double timeConstant = 0.02;               // s, first-order lag behind the rate-limited target
   double lengthQuantum = 0.0005;            // in per encoder count

@@ -1,0 +1,127 @@
+#include "vgt/runtime/resolved_rate_law.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vgt {
+
+ResolvedRateLaw::ResolvedRateLaw(const Manipulator& manipulator, ControllerSettings settings)
+    : m_(manipulator), controller_(manipulator, std::move(settings)) {}
+
+void ResolvedRateLaw::reset(const JointVector& phi) {
+  // The runtime only resets to Phi computed by module FK from measured lengths, which the
+  // controller accepts (being outside a real limit is allowed; it then only moves back in).
+  controller_.reset(phi);
+}
+
+ControlFrame ResolvedRateLaw::toControlFrame(const CommandFrame& f) {
+  switch (f.kind) {
+    case FrameKind::Base: return ControlFrame::base();
+    case FrameKind::Tool: return ControlFrame::tool();
+    case FrameKind::User: return ControlFrame::user(f.userInBase);
+  }
+  return ControlFrame::base();
+}
+
+ControlResult ResolvedRateLaw::translate(const StepResult& s, bool targetMove) const {
+  ControlResult r;
+  r.sigmaMin = s.sigmaMin;
+  r.conditionNumber = s.conditionNumber;
+  r.unfollowable = s.unfollowable;
+  r.limitJoint = s.limitJoint;
+  r.limitAtMax = s.limitAtMax;
+  switch (s.stopReason) {
+    case StopReason::None:
+      r.outcome = s.damping > 0.0 ? ControlOutcome::Singular : ControlOutcome::Ok;
+      // sns reports the most critical saturated joint while it carries on; only a stop is a
+      // "limit reached" for the runtime.
+      r.limitJoint = -1;
+      break;
+    case StopReason::JointLimit:
+      r.outcome = ControlOutcome::LimitReached;
+      r.reason = "a real joint limit stops the motion";
+      break;
+    case StopReason::TargetReached:
+      r.outcome = targetMove ? ControlOutcome::Arrived : ControlOutcome::Ok;
+      break;
+    case StopReason::Singular:
+      r.outcome = ControlOutcome::Failed;
+      r.reason = "singular: the undamped (paper) pseudoinverse has no solution here";
+      break;
+    case StopReason::Unassemblable:
+      r.outcome = ControlOutcome::Failed;
+      r.reason = "a module cannot be assembled there";
+      break;
+    case StopReason::NoTarget:
+      r.outcome = ControlOutcome::Failed;
+      r.reason = "no target";
+      break;
+    case StopReason::InvalidCommand:
+      r.outcome = ControlOutcome::Failed;
+      r.reason = "invalid command";
+      break;
+  }
+  return r;
+}
+
+ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) {
+  const double scale = std::clamp(c.scale, 0.0, 1.0);
+  ControlResult r;
+  switch (c.kind) {
+    case ControlCommand::Kind::Hold: {
+      controller_.cancelTarget();
+      const StepResult& s = controller_.state();
+      phi = s.phi;
+      real = s.real;
+      r.outcome = ControlOutcome::Held;
+      r.sigmaMin = s.sigmaMin;
+      r.conditionNumber = s.conditionNumber;
+      return r;
+    }
+    case ControlCommand::Kind::CartesianJog:
+      r = translate(controller_.stepCartesian(c.twist * scale, toControlFrame(c.frame), dt), false);
+      break;
+    case ControlCommand::Kind::VirtualJog:
+      r = translate(controller_.stepVirtualJoint(c.joint, c.jointRate * scale, dt), false);
+      break;
+    case ControlCommand::Kind::RealJog:
+      r = translate(controller_.stepRealJoint(c.joint, c.jointRate * scale, dt), false);
+      break;
+    case ControlCommand::Kind::MoveTo: {
+      const MoveTarget& t = c.target;
+      if (c.fresh || !controller_.hasTarget()) {
+        // A profile at the waypoint's fraction of the controller's speeds; accelerations are
+        // the controller's own (MoveProfile zero fields).
+        const MotionLimits& lim = controller_.settings().motion;
+        MoveProfile p;
+        const double f = std::clamp(t.speed, 0.0, 1.0) * scale;
+        p.linearSpeed = lim.linearSpeed * f;
+        p.angularSpeed = lim.angularSpeed * f;
+        bool ok = false;
+        switch (t.kind) {
+          case MoveTarget::Kind::Virtual: ok = controller_.setTarget(t.joints, p); break;
+          case MoveTarget::Kind::Real:
+            ok = m_.realToVirtual(t.joints, phiTarget_, &controller_.state().phi) == KinematicsStatus::Ok &&
+                 controller_.setTarget(phiTarget_, p);
+            break;
+          case MoveTarget::Kind::Cartesian: ok = controller_.setTarget(t.pose, toControlFrame(t.frame), p); break;
+        }
+        if (!ok) {
+          r.outcome = ControlOutcome::Failed;
+          r.reason = "the target cannot be reached (no solution or wrong size)";
+          phi = controller_.state().phi;
+          real = controller_.state().real;
+          return r;
+        }
+      }
+      r = translate(controller_.stepToTarget(dt), true);
+      break;
+    }
+  }
+  const StepResult& s = controller_.state();
+  phi = s.phi;
+  real = s.real;
+  return r;
+}
+
+}  // namespace vgt
