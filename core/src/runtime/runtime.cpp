@@ -256,7 +256,8 @@ void Runtime::stop() {
 }
 
 void Runtime::step(int cycles) {
-  // Same cycle() as the thread; only the source of time differs.
+  // Same cycle() as the thread; only the source of time differs. Never both at once.
+  if (thread_.joinable()) return;
   for (int i = 0; i < cycles; ++i) {
     if (virtualClock_) virtualClock_->advanceNs(periodNs_);
     cycle();

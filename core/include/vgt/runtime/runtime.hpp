@@ -134,6 +134,7 @@ class Runtime {
   void stop();
   bool running() const { return thread_.joinable(); }
   // Virtual-time mode: advance the VirtualClock by one period and run one cycle, `cycles` times.
+  // (With any other clock it runs the cycles back to back; ignored while the thread runs.)
   void step(int cycles = 1);
 
   // ---- commands, from any thread ----

@@ -1,0 +1,86 @@
+// The control cycle does not allocate: operator new is counted while the loop is stepped
+// (jogging, holding, moving to a target, with events and snapshots), and must stay at zero.
+#include "runtime_fixture.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+thread_local bool tCounting = false;
+std::atomic<long> gAllocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (tCounting) gAllocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace vgt;
+using vgt::test::RuntimeFixture;
+
+namespace {
+
+class CycleAllocations : public RuntimeFixture, public ::testing::WithParamInterface<bool> {
+ protected:
+  void SetUp() override {
+    useController = GetParam();
+    build();
+  }
+  // Step with counting on; commands are posted by the "GUI" outside the count.
+  long countedSteps(int n) {
+    const long before = gAllocations.load();
+    for (int i = 0; i < n; ++i) {
+      tCounting = true;
+      runtime->step();
+      tCounting = false;
+    }
+    return gAllocations.load() - before;
+  }
+};
+
+TEST_P(CycleAllocations, NoneWhileJoggingHoldingAndMoving) {
+  connectAndEnable();
+  long total = 0;
+  for (int i = 0; i < 20; ++i) {
+    runtime->jogCartesian((Twist() << 0.5, 0, 1.0, 0, 0.02, 0).finished(), {});
+    total += countedSteps(10);
+  }
+  total += countedSteps(60);  // deadman released: back to Enabled, holding
+  for (int i = 0; i < 20; ++i) {
+    runtime->jogReal(6, 1.0);
+    total += countedSteps(10);
+  }
+  total += countedSteps(60);
+  MoveTarget t;
+  t.joints = runtime->snapshot().phi;
+  t.joints[0] += 0.05;
+  runtime->moveTo(t);
+  for (int i = 0; i < 100 && runtime->snapshot().mode == Mode::MovingToTarget; ++i) {
+    runtime->deadman();
+    total += countedSteps(5);
+  }
+  EXPECT_EQ(runtime->snapshot().mode, Mode::Enabled);
+  EXPECT_EQ(total, 0);
+}
+
+TEST(CycleAllocationsCheck, TheCounterCounts) {
+  // The check above can fail: an allocation under counting is seen.
+  const long before = gAllocations.load();
+  tCounting = true;
+  auto* p = new int(3);
+  tCounting = false;
+  delete p;
+  EXPECT_EQ(gAllocations.load() - before, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, CycleAllocations, ::testing::Values(false, true),
+                         [](const auto& p) { return std::string(p.param ? "ResolvedRateLaw" : "SimpleRateLaw"); });
+
+}  // namespace
