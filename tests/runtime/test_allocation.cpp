@@ -1,5 +1,11 @@
 // The control cycle does not allocate: operator new is counted while the loop is stepped
 // (jogging, holding, moving to a target, with events and snapshots), and must stay at zero.
+// The replaced operator delete frees what the replaced operator new malloc'ed; GCC 12 at -O2
+// sees free() on a pointer from `new` after inlining and warns falsely.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 #include "runtime_fixture.hpp"
 
 #include <atomic>
