@@ -78,11 +78,13 @@ TEST_P(CycleAllocations, NoneWhileJoggingHoldingAndMoving) {
 
 TEST(CycleAllocationsCheck, TheCounterCounts) {
   // The check above can fail: an allocation under counting is seen.
+  // The pointer goes through a volatile so that the optimizer cannot elide the new/delete pair.
+  static int* volatile sink = nullptr;
   const long before = gAllocations.load();
   tCounting = true;
-  auto* p = new int(3);
+  sink = new int(3);
   tCounting = false;
-  delete p;
+  delete sink;
   EXPECT_EQ(gAllocations.load() - before, 1);
 }
 
