@@ -292,7 +292,11 @@ TEST(CanSafety, AResetWhileTheCausePersistsFaultsAgainWithTheReason) {
   // Still silent: the reset is accepted, then the fault comes back, with its reason.
   ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
   EXPECT_FALSE(rig.backend->waitReady(1000, &err));
-  EXPECT_NE(err.find("node 2 (L21): heartbeat lost"), std::string::npos) << err;
+  // Which reason latches first depends on timing (under ASan the drives' own quick stop can
+  // be seen before the heartbeat timeout): either way the backend must say why.
+  EXPECT_TRUE(err.find("node 2 (L21): heartbeat lost") != std::string::npos ||
+              err.find("Quick stop") != std::string::npos)
+      << err;
   expectWithinLimits(rig);
   // Once the drive talks again, the next reset works.
   rig.drives->clearFaults();
