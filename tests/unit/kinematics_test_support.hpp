@@ -199,4 +199,11 @@ inline JointVector perturbedVirtual(const Manipulator& m, std::mt19937& rng) {
   return phi;
 }
 
+// The double-octahedral module at chain position `element` (a test bug if it is another type).
+inline const DoubleOctahedralModule& moduleAt(const Manipulator& m, int element) {
+  const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(m.elements()[static_cast<std::size_t>(element)].get());
+  if (!dm) throw std::runtime_error("test bug: element is not a double-octahedral module");
+  return *dm;
+}
+
 }  // namespace vgt::test

@@ -17,12 +17,6 @@ namespace {
 using namespace vgt;
 using namespace vgt::test;
 
-const DoubleOctahedralModule& moduleAt(const Manipulator& m, int element) {
-  const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(m.elements()[static_cast<std::size_t>(element)].get());
-  if (!dm) throw std::runtime_error("test bug: element is not a double-octahedral module");
-  return *dm;
-}
-
 // Top plate of one module in its base frame, from the truss solver's nodes alone.
 bool solvedTop(const DoubleOctahedralModule& dm, const double* battens, Eigen::Matrix4d& top,
                DoubleOctahedralNodes* nodesOut = nullptr) {

@@ -13,12 +13,6 @@ namespace {
 using namespace vgt;
 using namespace vgt::test;
 
-const DoubleOctahedralModule& moduleAt(const Manipulator& m, int element) {
-  const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(m.elements()[static_cast<std::size_t>(element)].get());
-  if (!dm) throw std::runtime_error("test bug: element is not a double-octahedral module");
-  return *dm;
-}
-
 TEST(ModuleKinematics, Sec41StartGivesThePapersVirtualJoints) {
   auto m = loadManipulator("sers-8dof");
   const JointVector real = toJoint({0, deg(1), 45, 45, 45, 34.62, 34.62, 34.62});
