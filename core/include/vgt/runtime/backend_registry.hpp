@@ -17,10 +17,14 @@
 namespace vgt {
 
 struct BackendOptions {
-  // CAN: plugin ("socketcan", "virtualcan"), interface ("can0"), bitrate (bit/s).
-  std::string canPlugin = "socketcan";
-  std::string canInterface = "can0";
-  int canBitrate = 1000000;
+  // The manipulator description as given at startup (a built-in name or a file path): a bus
+  // backend reads its hardware section (e.g. `hardware.can`) from it.
+  std::string configDescription;
+  // CAN: plugin ("socketcan", "virtualcan"), interface ("can0"), bitrate (bit/s). Empty or 0
+  // keeps the value of the config's hardware.can section.
+  std::string canPlugin;
+  std::string canInterface;
+  int canBitrate = 0;
   double period = 1.0 / 250.0;  // the control period, s (the SYNC period of a bus backend)
   // Anything else, by name (e.g. "seed", "noise" for sim).
   std::map<std::string, std::string> extra;

@@ -78,4 +78,10 @@ class CanBackend final : public Backend {
 std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
                                            const std::string& interface, std::string* error);
 
+// Registers "can" with vgt::registerBackend (vgt/runtime/backend_registry.hpp). The core
+// cannot do it itself, because it does not depend on Qt; programs that offer `--backend can`
+// call this once at startup. Uses BackendOptions::configDescription, canPlugin and
+// canInterface; an empty plugin or interface keeps the config's.
+void registerCanBackend();
+
 }  // namespace vgt::can
