@@ -5,7 +5,6 @@
 #include "vgt/elements/double_octahedral_module.hpp"
 #include "vgt/elements/planar_truss_module.hpp"
 
-#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -20,49 +19,6 @@ using SmallMatrix = TaskSquareMatrix;
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Cyclic Jacobi eigenvalue iteration on a small symmetric matrix, warm-started from the
-// eigenvectors of the previous control step. A x = V diag V^T on return: `a` holds the
-// rotated matrix (diagonal to round-off) and `v` the eigenvectors. A full Eigen
-// SelfAdjointEigenSolver costs ~1.2 us for 5x5 on this machine; from the previous step's
-// basis one sweep usually suffices (~0.1 us), and the result is still exact to round-off
-// because the sweep only stops when the off-diagonal part has vanished.
-void jacobiEigen(SmallMatrix& a, SmallMatrix& v, int m, int maxSweeps) {
-  for (int sweep = 0; sweep < maxSweeps; ++sweep) {
-    double off = 0.0, diag = 0.0;
-    for (int p = 0; p < m; ++p) {
-      diag += a(p, p) * a(p, p);
-      for (int q = p + 1; q < m; ++q) off += a(p, q) * a(p, q);
-    }
-    // Off-diagonal below 1e-12 of the diagonal: the eigenvalues are then exact to ~1e-24
-    // relative (the error is quadratic in the off-diagonal part).
-    if (off <= 1e-24 * diag || off < 1e-300) return;
-    for (int p = 0; p < m; ++p) {
-      for (int q = p + 1; q < m; ++q) {
-        const double apq = a(p, q);
-        if (apq * apq <= 1e-30 * std::abs(a(p, p) * a(q, q)) || std::abs(apq) < 1e-300) continue;
-        const double theta = (a(q, q) - a(p, p)) / (2.0 * apq);
-        const double t = (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
-        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
-        for (int k = 0; k < m; ++k) {
-          const double akp = a(k, p), akq = a(k, q);
-          a(k, p) = c * akp - s * akq;
-          a(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < m; ++k) {
-          const double apk = a(p, k), aqk = a(q, k);
-          a(p, k) = c * apk - s * aqk;
-          a(q, k) = s * apk + c * aqk;
-        }
-        for (int k = 0; k < m; ++k) {
-          const double vkp = v(k, p), vkq = v(k, q);
-          v(k, p) = c * vkp - s * vkq;
-          v(k, q) = s * vkp + c * vkq;
-        }
-      }
-    }
-  }
-}
 
 // Rotation vector (axis * angle) of a rotation matrix.
 Eigen::Vector3d rotationVector(const Eigen::Matrix3d& r) {
@@ -179,7 +135,8 @@ KinematicsStatus ResolvedRateController::reset(const JointVector& phi) {
   result_.phi = phi;
   result_.real = real;
   result_.phiRate.setZero(n_);
-  eigenBasisValid_ = false;
+  spectrum_.invalidate();
+  spectrumSns_.invalidate();
   valid_ = true;
   evaluateTask();
   reference_ = pose_;
@@ -259,28 +216,14 @@ void ResolvedRateController::evaluateTask() {
 }
 
 void ResolvedRateController::computeSingularValues() {
-  A_.noalias() = J_ * J_.transpose();
-  SmallMatrix rotated(m_, m_);
-  if (!eigenBasisValid_) {
-    eigenBasis_.setIdentity(m_, m_);
-    rotated = A_;
-    jacobiEigen(rotated, eigenBasis_, m_, 30);
-    eigenBasisValid_ = true;
-  } else {
-    rotated.noalias() = eigenBasis_.transpose() * A_ * eigenBasis_;
-    jacobiEigen(rotated, eigenBasis_, m_, 30);
-  }
-  double lmin = kInf, lmax = 0.0, prod = 1.0;
-  for (int i = 0; i < m_; ++i) {
-    const double l = std::max(rotated(i, i), 0.0);
-    lmin = std::min(lmin, l);
-    lmax = std::max(lmax, l);
-    prod *= l;
-  }
-  result_.sigmaMin = std::sqrt(lmin);
-  result_.sigmaMax = std::sqrt(lmax);
+  detail::gram(J_, A_);
+  cholA_.compute(A_);
+  spectrum_.update(A_);
+  result_.sigmaMin = std::sqrt(spectrum_.lambdaMin());
+  result_.sigmaMax = std::sqrt(spectrum_.lambdaMax());
   result_.conditionNumber = result_.sigmaMin > 0.0 ? result_.sigmaMax / result_.sigmaMin : kInf;
-  result_.manipulability = std::sqrt(prod);
+  // sqrt(det(J J^T)) = prod L_ii; without a factor J J^T is singular to round-off.
+  result_.manipulability = cholA_.ok() ? cholA_.sqrtDeterminant() : 0.0;
 }
 
 double ResolvedRateController::dampingFor(double sigmaMin) const {
@@ -294,28 +237,42 @@ bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda, con
   // Two factors: J J^T + lambda^2 I for the particular solution (bounded near singularities)
   // and J J^T itself for the homogeneous one, because only the undamped J+ makes
   // z - J+ (J z) an exact null-space motion ({P} stays put). Near an exact singularity J J^T
-  // has no Cholesky factor and the damped one is used for both.
-  SmallMatrix a(m_, m_);
-  if (jjt) a = *jjt;
-  else a.noalias() = j * j.transpose();
-  exactNullspace_ = true;
-  if (lambda > 0.0) {
-    lltExact_.compute(a);
-    exactNullspace_ = lltExact_.info() == Eigen::Success && lltExact_.matrixLLT().diagonal().minCoeff() > 1e-9;
+  // has no usable Cholesky factor and the damped one is used for both. For J itself (jjt is
+  // A_) the exact factor is the one computeSingularValues() made.
+  const detail::SmallCholesky* exact = &cholA_;
+  const SmallMatrix* a = jjt;
+  if (a != &A_) {
+    if (!a) {
+      detail::gram(j, gramWork_);
+      a = &gramWork_;
+    }
+    cholWork_.compute(*a);
+    exact = &cholWork_;
   }
-  a.diagonal().array() += lambda * lambda;
-  llt_.compute(a);
   dampedOnly_ = lambda > 0.0;
-  return llt_.info() == Eigen::Success;
+  exactNullspace_ = true;
+  if (dampedOnly_) {
+    bool usable = exact->ok();
+    for (int i = 0; usable && i < m_; ++i) usable = exact->diagonal(i) > 1e-9;
+    exactNullspace_ = usable;
+    cholExact_ = exact;
+    return cholDamped_.compute(*a, lambda * lambda);
+  }
+  cholDamped_ = *exact;
+  cholExact_ = &cholDamped_;
+  return cholDamped_.ok();
 }
 
 void ResolvedRateController::applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
-  const TaskVector y = llt_.solve(x);
+  TaskVector y;
+  cholDamped_.solve(x, y);
   out.noalias() = j.transpose() * y;
 }
 
 void ResolvedRateController::applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
-  const TaskVector y = (dampedOnly_ && exactNullspace_) ? TaskVector(lltExact_.solve(x)) : TaskVector(llt_.solve(x));
+  TaskVector y;
+  if (dampedOnly_ && exactNullspace_) cholExact_->solve(x, y);
+  else cholDamped_.solve(x, y);
   out.noalias() = j.transpose() * y;
 }
 
@@ -379,11 +336,13 @@ double ResolvedRateController::logManipulability(const JointVector& phi) {
   Pose pose;
   chain_->evaluate(phi, pose, jacobianTmp_);
   selectTaskRows(pose, jacobianTmp_, Jtmp_);
-  SmallMatrix a(m_, m_);
-  a.noalias() = Jtmp_ * Jtmp_.transpose();
-  Eigen::LLT<SmallMatrix> llt(a);
-  if (llt.info() != Eigen::Success) return -kInf;
-  return llt.matrixLLT().diagonal().array().log().sum();  // log sqrt(det) = sum log L_ii
+  SmallMatrix a;
+  detail::gram(Jtmp_, a);
+  detail::SmallCholesky chol;
+  if (!chol.compute(a)) return -kInf;
+  double logDet = 0.0;  // log sqrt(det) = sum log L_ii
+  for (int i = 0; i < m_; ++i) logDet += std::log(chol.diagonal(i));
+  return logDet;
 }
 
 int ResolvedRateController::trussSegments(const JointVector& phi) {
@@ -760,24 +719,16 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
             J_.middleCols(bl.virtualOffset, bl.cols) * projector_[b].topLeftCorner(bl.cols, bl.cols);
       }
       jw = &Jw_;
-      // sigma_min of J P, warm-started from the basis of J J^T.
-      SmallMatrix a(m_, m_), v = eigenBasis_;
-      a.noalias() = Jw_ * Jw_.transpose();
-      SmallMatrix rotated(m_, m_);
-      rotated.noalias() = v.transpose() * a * v;
-      jacobiEigen(rotated, v, m_, 30);
-      double lmin = kInf, lmax = 0.0;
-      for (int i = 0; i < m_; ++i) {
-        lmin = std::min(lmin, rotated(i, i));
-        lmax = std::max(lmax, rotated(i, i));
-      }
-      sigmaMin = std::sqrt(std::max(lmin, 0.0));
+      // sigma_min of J P, warm-started along the motion like that of J.
+      detail::gram(Jw_, gramWork_);
+      spectrumSns_.update(gramWork_);
+      sigmaMin = std::sqrt(spectrumSns_.lambdaMin());
       // No redundancy left: the saturated actuators have taken away a task direction.
-      if (sigmaMin <= 1e-7 * std::sqrt(std::max(lmax, 1e-300))) break;
+      if (sigmaMin <= 1e-7 * std::sqrt(std::max(spectrumSns_.lambdaMax(), 1e-300))) break;
     }
     const double lambda = paper ? 0.0 : dampingFor(sigmaMin);
     if (iter == 0) result_.damping = lambda;
-    if (!factorize(*jw, lambda, iter == 0 ? &A_ : nullptr)) break;
+    if (!factorize(*jw, lambda, iter == 0 ? &A_ : &gramWork_)) break;
     // Task part (s = 1) and the rest: held actuators plus the projected objectives.
     applyPseudoinverse(*jw, xdot_, taskPart_);
     // The held actuators' rates and the task's compensation of them; the objectives are added

@@ -14,18 +14,14 @@
 // fixed-capacity types of vgt/types.hpp. Not thread-safe; one controller per loop.
 
 #include "vgt/controller/settings.hpp"
+#include "vgt/controller/task_spectrum.hpp"
 #include "vgt/manipulator.hpp"
-
-#include <Eigen/Cholesky>
 
 #include <array>
 #include <string>
 #include <vector>
 
 namespace vgt {
-
-// J J^T of a task Jacobian (at most 6 x 6), with fixed-capacity storage.
-using TaskSquareMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
 
 // The control frame {F} a Cartesian rate or a target pose is given in.
 struct ControlFrame {
@@ -225,9 +221,14 @@ class ResolvedRateController {
   Pose pose_ = Pose::Identity();
   Jacobian jacobianBase_, jacobianTmp_;
   TaskJacobian J_, Jw_, Jtmp_;
-  SmallMatrix A_, eigenBasis_;  // J J^T and its eigenvectors (warm start)
-  bool eigenBasisValid_ = false;
-  Eigen::LLT<SmallMatrix> llt_, lltExact_;  // J J^T + lambda^2 I, and J J^T
+  SmallMatrix A_;                  // J J^T at the present Phi
+  SmallMatrix gramWork_;             // (J P)(J P)^T and other scratch Gram matrices
+  detail::SmallCholesky cholA_;    // its Cholesky factor (!ok() when singular to round-off)
+  detail::ExtremeEigenvalues spectrum_;     // of A_, warm-started along the motion
+  detail::ExtremeEigenvalues spectrumSns_;  // of (J P)(J P)^T in the sns iterations
+  // The factors the pseudoinverses use: J J^T + lambda^2 I, and J J^T for the null space.
+  detail::SmallCholesky cholDamped_, cholWork_;
+  const detail::SmallCholesky* cholExact_ = nullptr;
   bool dampedOnly_ = false, exactNullspace_ = true;
   TaskVector xdot_;
   JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_, lo_, hi_;

@@ -1,0 +1,277 @@
+#pragma once
+// Small dense linear algebra for the task-space matrices of the controller: A = J J^T is at
+// most 6 x 6, and is factored or analysed once or twice per control step.
+//
+// Why not Eigen's LLT / SelfAdjointEigenSolver: with the fixed-capacity dynamic types the step
+// needs (m is 5 for SERS, 6 for a full task), Eigen takes its general blocked code paths. Measured
+// on this machine for a 5 x 5 A: LLT compute + solve 190 ns, eigenvalues alone 950 ns. The plain
+// loops here cost a fraction of that (docs/performance.md), and they stay exact: the extreme
+// eigenvalues are iterated until the residual certifies them, and fall back to a full Jacobi
+// decomposition when the warm start does not converge in a few iterations.
+#include "vgt/types.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace vgt {
+
+// J J^T of a task Jacobian (at most 6 x 6), with fixed-capacity storage.
+using TaskSquareMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
+
+namespace detail {
+
+using SmallMatrix = TaskSquareMatrix;
+using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1>;
+
+// A = J J^T, both triangles. J is m x n column-major: walking columns keeps the access
+// contiguous.
+inline void gram(const TaskJacobian& j, SmallMatrix& a) {
+  const int m = static_cast<int>(j.rows()), n = static_cast<int>(j.cols());
+  a.setZero(m, m);
+  for (int c = 0; c < n; ++c) {
+    const double* col = j.data() + static_cast<Eigen::Index>(c) * m;
+    for (int r = 0; r < m; ++r) {
+      const double jr = col[r];
+      for (int s = 0; s <= r; ++s) a(r, s) += jr * col[s];
+    }
+  }
+  for (int r = 0; r < m; ++r)
+    for (int s = 0; s < r; ++s) a(s, r) = a(r, s);
+}
+
+// Cholesky A + shift I = L L^T of a symmetric m x m matrix (m <= 6), lower triangle only.
+class SmallCholesky {
+ public:
+  // False when a pivot is not positive (A + shift I is not positive definite to round-off).
+  // sign = -1 factors shift I - A instead.
+  bool compute(const SmallMatrix& a, double shift = 0.0, double sign = 1.0) {
+    m_ = static_cast<int>(a.rows());
+    ok_ = false;
+    for (int j = 0; j < m_; ++j) {
+      double d = sign * a(j, j) + shift;
+      for (int k = 0; k < j; ++k) d -= l_[idx(j, k)] * l_[idx(j, k)];
+      if (!(d > 0.0)) return false;
+      const double ljj = std::sqrt(d);
+      l_[idx(j, j)] = ljj;
+      const double inv = 1.0 / ljj;
+      inv_[static_cast<std::size_t>(j)] = inv;
+      for (int i = j + 1; i < m_; ++i) {
+        double s = sign * a(i, j);
+        for (int k = 0; k < j; ++k) s -= l_[idx(i, k)] * l_[idx(j, k)];
+        l_[idx(i, j)] = s * inv;
+      }
+    }
+    ok_ = true;
+    return true;
+  }
+  bool ok() const { return ok_; }
+  int size() const { return m_; }
+  double diagonal(int i) const { return l_[idx(i, i)]; }
+  // sqrt(det(A + shift I)) = prod L_ii.
+  double sqrtDeterminant() const {
+    double p = 1.0;
+    for (int i = 0; i < m_; ++i) p *= l_[idx(i, i)];
+    return p;
+  }
+  // x = (A + shift I)^-1 b; x may alias b.
+  template <class In, class Out>
+  void solve(const In& b, Out& x) const {
+    std::array<double, 6> y{};
+    for (int i = 0; i < m_; ++i) {
+      double s = b[i];
+      for (int k = 0; k < i; ++k) s -= l_[idx(i, k)] * y[static_cast<std::size_t>(k)];
+      y[static_cast<std::size_t>(i)] = s * inv_[static_cast<std::size_t>(i)];
+    }
+    x.resize(m_);
+    for (int i = m_ - 1; i >= 0; --i) {
+      double s = y[static_cast<std::size_t>(i)];
+      for (int k = i + 1; k < m_; ++k) s -= l_[idx(k, i)] * x[k];
+      x[i] = s * inv_[static_cast<std::size_t>(i)];
+    }
+  }
+
+ private:
+  static std::size_t idx(int i, int j) { return static_cast<std::size_t>(i * 6 + j); }
+  std::array<double, 36> l_{};
+  std::array<double, 6> inv_{};  // 1 / L_ii: the solves then multiply
+  int m_ = 0;
+  bool ok_ = false;
+};
+
+// Cyclic Jacobi eigenvalue iteration on a small symmetric matrix. On return `a` is diagonal to
+// round-off (its diagonal holds the eigenvalues) and `v` has been multiplied by the rotations,
+// so with v = I on entry A = V diag V^T. Exact, but ~1 us for 5 x 5: the fallback only.
+inline void jacobiEigen(SmallMatrix& a, SmallMatrix& v, int m, int maxSweeps) {
+  for (int sweep = 0; sweep < maxSweeps; ++sweep) {
+    double off = 0.0, diag = 0.0;
+    for (int p = 0; p < m; ++p) {
+      diag += a(p, p) * a(p, p);
+      for (int q = p + 1; q < m; ++q) off += a(p, q) * a(p, q);
+    }
+    // Off-diagonal below 1e-12 of the diagonal: the eigenvalues are then exact to ~1e-24
+    // relative (the error is quadratic in the off-diagonal part).
+    if (off <= 1e-24 * diag || off < 1e-300) return;
+    for (int p = 0; p < m; ++p) {
+      for (int q = p + 1; q < m; ++q) {
+        const double apq = a(p, q);
+        if (apq * apq <= 1e-30 * std::abs(a(p, p) * a(q, q)) || std::abs(apq) < 1e-300) continue;
+        const double theta = (a(q, q) - a(p, p)) / (2.0 * apq);
+        const double t = (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
+        for (int k = 0; k < m; ++k) {
+          const double akp = a(k, p), akq = a(k, q);
+          a(k, p) = c * akp - s * akq;
+          a(k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < m; ++k) {
+          const double apk = a(p, k), aqk = a(q, k);
+          a(p, k) = c * apk - s * aqk;
+          a(q, k) = s * apk + c * aqk;
+        }
+        for (int k = 0; k < m; ++k) {
+          const double vkp = v(k, p), vkq = v(k, q);
+          v(k, p) = c * vkp - s * vkq;
+          v(k, q) = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+}
+
+// The smallest and largest eigenvalues of a symmetric positive semi-definite A, with their
+// eigenvectors kept between calls as the warm start. Along a jog A changes little from one
+// control step to the next, so each extreme eigenpair is refined from the previous one by
+// shifted inverse iteration, which converges in one or two solves because the shift sits just
+// beyond the eigenvalue wanted. The shift is also the certificate, by inertia: A - mu I is
+// positive definite (has a Cholesky factor) exactly when every eigenvalue exceeds mu, so a
+// successful factor proves that no eigenvalue lies beyond the shift; the Rayleigh quotient is
+// a bound from the other side. A warm vector that followed the wrong eigenvector through a
+// crossing fails the certificate, and the full Jacobi decomposition answers instead.
+class ExtremeEigenvalues {
+ public:
+  double lambdaMin() const { return lmin_; }
+  double lambdaMax() const { return lmax_; }
+  void invalidate() { warm_ = false; }
+  // Inverse iterations of the last update (diagnostics and tests); -1 when it fell back to the
+  // full decomposition.
+  int lastIterations() const { return iterations_; }
+
+  void update(const SmallMatrix& a) {
+    const int m = static_cast<int>(a.rows());
+    if (warm_ && vmin_.size() == m && iterate(a, m)) return;
+    full(a, m);
+  }
+
+  // The residual of both eigenvectors is below kTolerance * lambda_max, so each value is
+  // accurate to about (kTolerance lambda_max)^2 / gap. The certificate, which proves that the
+  // value is the extreme one and not a neighbour, is looser: within kCertifiedRelative of the
+  // value plus kTolerance * lambda_max. A tighter one would cost a second factorization on
+  // most steps.
+  static constexpr double kTolerance = 1e-10;
+  static constexpr double kCertifiedRelative = 1e-4;
+
+ private:
+  static constexpr int kMaxIterations = 8;
+
+  // rho = v^T (sign A) v and |(sign A) v - rho v| for a unit v.
+  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int m, double& residual) {
+    std::array<double, 6> av{};
+    double rho = 0.0;
+    for (int i = 0; i < m; ++i) {
+      double s = 0.0;
+      for (int k = 0; k < m; ++k) s += a(i, k) * v[k];
+      av[static_cast<std::size_t>(i)] = sign * s;
+      rho += v[i] * av[static_cast<std::size_t>(i)];
+    }
+    double r2 = 0.0;
+    for (int i = 0; i < m; ++i) {
+      const double d = av[static_cast<std::size_t>(i)] - rho * v[i];
+      r2 += d * d;
+    }
+    residual = std::sqrt(r2);
+    return rho;
+  }
+
+  // The smallest eigenvalue of sign * A, refined from v, to within tol; false when the warm
+  // start cannot be certified. `correction` carries how far the warm Rayleigh quotient was off
+  // at the previous call, which along a smooth motion predicts how far it is off now.
+  static bool smallest(const SmallMatrix& a, double sign, int m, double tol, SmallVector& v, double& value,
+                       double& correction, int& its) {
+    double res = 0.0;
+    double rho = rayleigh(a, sign, v, m, res);
+    const double rho0 = rho;
+    // The warm Rayleigh quotient is close to the eigenvalue (its error is quadratic in the
+    // angle), while the residual is not: far eigenvalues amplify a tiny angle. So shift just
+    // below rho, where the iteration converges at once, widening the shift until the factor
+    // exists; the residual bound, which always holds for some eigenvalue, is the last resort.
+    SmallCholesky shifted;
+    const double certified = kCertifiedRelative * std::abs(rho) + tol;
+    double mu = rho - std::max(certified, 2.0 * correction + tol);
+    if (!shifted.compute(a, -mu, sign)) {
+      mu = rho - 1e-2 * std::abs(rho) - tol;
+      if (!shifted.compute(a, -mu, sign)) {
+        mu = rho - res - tol;
+        if (sign > 0.0) mu = std::max(mu, -tol);  // A is semi-definite: nothing lies below 0
+        if (!shifted.compute(a, -mu, sign)) return false;  // an eigenvalue below: not the one
+      }
+    }
+    SmallVector w(m);
+    for (int k = 0; res > tol; ++k) {
+      if (k >= kMaxIterations) return false;
+      ++its;
+      shifted.solve(v, w);
+      const double nw = w.norm();
+      if (!(nw > 0.0) || !std::isfinite(nw)) return false;
+      v = w / nw;
+      rho = rayleigh(a, sign, v, m, res);
+    }
+    // The smallest eigenvalue lies in (mu, rho]; narrow the certificate when it is too wide.
+    const double width = kCertifiedRelative * std::abs(rho) + tol;
+    if (rho - mu > width && !shifted.compute(a, -(rho - width), sign)) return false;
+    value = rho;
+    correction = std::abs(rho0 - rho);
+    return true;
+  }
+
+  bool iterate(const SmallMatrix& a, int m) {
+    int its = 0;
+    double negMax = 0.0, lmin = 0.0;
+    // lambda_max first: it scales the tolerance. Its warm value is good to far better than
+    // 1 % after the first step, so the tolerance taken from it is as good as the final one.
+    const double tol = kTolerance * std::max(lmax_, 1e-300);
+    if (!smallest(a, -1.0, m, tol, vmax_, negMax, correctionMax_, its)) return false;
+    if (std::abs(-negMax - lmax_) > 0.01 * lmax_) return false;
+    if (!smallest(a, 1.0, m, tol, vmin_, lmin, correctionMin_, its)) return false;
+    lmax_ = -negMax;
+    lmin_ = std::max(lmin, 0.0);
+    iterations_ = its;
+    return true;
+  }
+
+  void full(const SmallMatrix& a, int m) {
+    SmallMatrix d = a, v;
+    v.setIdentity(m, m);
+    jacobiEigen(d, v, m, 30);
+    int imin = 0, imax = 0;
+    for (int i = 1; i < m; ++i) {
+      if (d(i, i) < d(imin, imin)) imin = i;
+      if (d(i, i) > d(imax, imax)) imax = i;
+    }
+    lmin_ = std::max(d(imin, imin), 0.0);
+    lmax_ = std::max(d(imax, imax), 0.0);
+    vmin_ = v.col(imin);
+    vmax_ = v.col(imax);
+    correctionMin_ = correctionMax_ = 0.0;
+    warm_ = true;
+    iterations_ = -1;
+  }
+
+  SmallVector vmin_, vmax_;
+  double lmin_ = 0.0, lmax_ = 0.0;
+  double correctionMin_ = 0.0, correctionMax_ = 0.0;
+  bool warm_ = false;
+  int iterations_ = -1;
+};
+
+}  // namespace detail
+}  // namespace vgt
