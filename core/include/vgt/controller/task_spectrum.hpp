@@ -12,6 +12,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
+#include <type_traits>
 
 namespace vgt {
 
@@ -23,20 +25,38 @@ namespace detail {
 using SmallMatrix = TaskSquareMatrix;
 using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1>;
 
+// Calls f(std::integral_constant<int, M>) with M = m for the task sizes that occur (5 for
+// SERS, 6 for a full task) and M = 0 otherwise. With M known the loops below have constant
+// trip counts and strides, and the compiler unrolls them: about twice as fast for 5 x 5.
+template <class F>
+decltype(auto) withTaskSize(int m, F&& f) {
+  switch (m) {
+    case 5: return f(std::integral_constant<int, 5>{});
+    case 6: return f(std::integral_constant<int, 6>{});
+    default: return f(std::integral_constant<int, 0>{});
+  }
+}
+
 // A = J J^T, both triangles. J is m x n column-major: walking columns keeps the access
 // contiguous.
 inline void gram(const TaskJacobian& j, SmallMatrix& a) {
-  const int m = static_cast<int>(j.rows()), n = static_cast<int>(j.cols());
-  a.setZero(m, m);
-  for (int c = 0; c < n; ++c) {
-    const double* col = j.data() + static_cast<Eigen::Index>(c) * m;
-    for (int r = 0; r < m; ++r) {
-      const double jr = col[r];
-      for (int s = 0; s <= r; ++s) a(r, s) += jr * col[s];
+  const int mr = static_cast<int>(j.rows()), n = static_cast<int>(j.cols());
+  a.setZero(mr, mr);
+  withTaskSize(mr, [&](auto size) {
+    constexpr int M = decltype(size)::value;
+    const int m = M ? M : mr;
+    double* ad = a.data();
+    const double* jd = j.data();
+    for (int c = 0; c < n; ++c) {
+      const double* col = jd + static_cast<std::ptrdiff_t>(c) * m;
+      for (int r = 0; r < m; ++r) {
+        const double jr = col[r];
+        for (int s = 0; s <= r; ++s) ad[s * m + r] += jr * col[s];
+      }
     }
-  }
-  for (int r = 0; r < m; ++r)
-    for (int s = 0; s < r; ++s) a(s, r) = a(r, s);
+    for (int r = 0; r < m; ++r)
+      for (int s = 0; s < r; ++s) ad[r * m + s] = ad[s * m + r];
+  });
 }
 
 // Cholesky A + shift I = L L^T of a symmetric m x m matrix (m <= 6), lower triangle only.
@@ -46,23 +66,8 @@ class SmallCholesky {
   // sign = -1 factors shift I - A instead.
   bool compute(const SmallMatrix& a, double shift = 0.0, double sign = 1.0) {
     m_ = static_cast<int>(a.rows());
-    ok_ = false;
-    for (int j = 0; j < m_; ++j) {
-      double d = sign * a(j, j) + shift;
-      for (int k = 0; k < j; ++k) d -= l_[idx(j, k)] * l_[idx(j, k)];
-      if (!(d > 0.0)) return false;
-      const double ljj = std::sqrt(d);
-      l_[idx(j, j)] = ljj;
-      const double inv = 1.0 / ljj;
-      inv_[static_cast<std::size_t>(j)] = inv;
-      for (int i = j + 1; i < m_; ++i) {
-        double s = sign * a(i, j);
-        for (int k = 0; k < j; ++k) s -= l_[idx(i, k)] * l_[idx(j, k)];
-        l_[idx(i, j)] = s * inv;
-      }
-    }
-    ok_ = true;
-    return true;
+    ok_ = withTaskSize(m_, [&](auto size) { return factor<decltype(size)::value>(a.data(), shift, sign); });
+    return ok_;
   }
   bool ok() const { return ok_; }
   int size() const { return m_; }
@@ -77,21 +82,51 @@ class SmallCholesky {
   template <class In, class Out>
   void solve(const In& b, Out& x) const {
     std::array<double, 6> y{};
-    for (int i = 0; i < m_; ++i) {
-      double s = b[i];
-      for (int k = 0; k < i; ++k) s -= l_[idx(i, k)] * y[static_cast<std::size_t>(k)];
-      y[static_cast<std::size_t>(i)] = s * inv_[static_cast<std::size_t>(i)];
-    }
+    for (int i = 0; i < m_; ++i) y[static_cast<std::size_t>(i)] = b[i];
+    withTaskSize(m_, [&](auto size) { substitute<decltype(size)::value>(y.data()); });
     x.resize(m_);
-    for (int i = m_ - 1; i >= 0; --i) {
-      double s = y[static_cast<std::size_t>(i)];
-      for (int k = i + 1; k < m_; ++k) s -= l_[idx(k, i)] * x[k];
-      x[i] = s * inv_[static_cast<std::size_t>(i)];
-    }
+    for (int i = 0; i < m_; ++i) x[i] = y[static_cast<std::size_t>(i)];
   }
 
  private:
-  static std::size_t idx(int i, int j) { return static_cast<std::size_t>(i * 6 + j); }
+  static constexpr std::size_t idx(int i, int j) { return static_cast<std::size_t>(i * 6 + j); }
+
+  template <int M>
+  bool factor(const double* ad, double shift, double sign) {
+    const int m = M ? M : m_;
+    for (int j = 0; j < m; ++j) {
+      double d = sign * ad[j * m + j] + shift;
+      for (int k = 0; k < j; ++k) d -= l_[idx(j, k)] * l_[idx(j, k)];
+      if (!(d > 0.0)) return false;
+      const double ljj = std::sqrt(d);
+      l_[idx(j, j)] = ljj;
+      const double inv = 1.0 / ljj;
+      inv_[static_cast<std::size_t>(j)] = inv;
+      for (int i = j + 1; i < m; ++i) {
+        double s = sign * ad[j * m + i];
+        for (int k = 0; k < j; ++k) s -= l_[idx(i, k)] * l_[idx(j, k)];
+        l_[idx(i, j)] = s * inv;
+      }
+    }
+    return true;
+  }
+
+  // In place: forward with L, then back with L^T.
+  template <int M>
+  void substitute(double* y) const {
+    const int m = M ? M : m_;
+    for (int i = 0; i < m; ++i) {
+      double s = y[i];
+      for (int k = 0; k < i; ++k) s -= l_[idx(i, k)] * y[k];
+      y[i] = s * inv_[static_cast<std::size_t>(i)];
+    }
+    for (int i = m - 1; i >= 0; --i) {
+      double s = y[i];
+      for (int k = i + 1; k < m; ++k) s -= l_[idx(k, i)] * y[k];
+      y[i] = s * inv_[static_cast<std::size_t>(i)];
+    }
+  }
+
   std::array<double, 36> l_{};
   std::array<double, 6> inv_{};  // 1 / L_ii: the solves then multiply
   int m_ = 0;
@@ -174,22 +209,28 @@ class ExtremeEigenvalues {
   static constexpr int kMaxIterations = 8;
 
   // rho = v^T (sign A) v and |(sign A) v - rho v| for a unit v.
-  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int m, double& residual) {
-    std::array<double, 6> av{};
-    double rho = 0.0;
-    for (int i = 0; i < m; ++i) {
-      double s = 0.0;
-      for (int k = 0; k < m; ++k) s += a(i, k) * v[k];
-      av[static_cast<std::size_t>(i)] = sign * s;
-      rho += v[i] * av[static_cast<std::size_t>(i)];
-    }
-    double r2 = 0.0;
-    for (int i = 0; i < m; ++i) {
-      const double d = av[static_cast<std::size_t>(i)] - rho * v[i];
-      r2 += d * d;
-    }
-    residual = std::sqrt(r2);
-    return rho;
+  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int mr, double& residual) {
+    return withTaskSize(mr, [&](auto size) {
+      constexpr int M = decltype(size)::value;
+      const int m = M ? M : mr;
+      const double* ad = a.data();
+      const double* vd = v.data();
+      std::array<double, 6> av{};
+      for (int k = 0; k < m; ++k)
+        for (int i = 0; i < m; ++i) av[static_cast<std::size_t>(i)] += ad[k * m + i] * vd[k];
+      double rho = 0.0;
+      for (int i = 0; i < m; ++i) {
+        av[static_cast<std::size_t>(i)] *= sign;
+        rho += vd[i] * av[static_cast<std::size_t>(i)];
+      }
+      double r2 = 0.0;
+      for (int i = 0; i < m; ++i) {
+        const double d = av[static_cast<std::size_t>(i)] - rho * vd[i];
+        r2 += d * d;
+      }
+      residual = std::sqrt(r2);
+      return rho;
+    });
   }
 
   // The smallest eigenvalue of sign * A, refined from v, to within tol; false when the warm
