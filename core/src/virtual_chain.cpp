@@ -72,8 +72,10 @@ void VirtualChain::stepFrames(const JointVector& phi, Pose* frames) const {
 
 void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobian) const {
   // Axis and origin (in {B}) of every moving step, kept on the stack for the second pass.
+  // The dependent twist's derivatives too: tan and atan are the dearest part of the pass.
   std::array<Eigen::Vector3d, kMaxSteps> axis;
   std::array<Eigen::Vector3d, kMaxSteps> origin;
+  std::array<TwistValue, kMaxSteps> twist;
   Pose frame = Pose::Identity();
   for (int s = 0; s < stepCount(); ++s) {
     const ChainStep& st = steps_[static_cast<std::size_t>(s)];
@@ -81,7 +83,13 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
     if (st.moves()) {
       axis[static_cast<std::size_t>(s)] = frame.linear().col(axisIndex(st.motion));
       origin[static_cast<std::size_t>(s)] = frame.translation();
-      const double q = stepValue(s, phi);
+      double q = 0.0;
+      if (st.source == StepSource::DependentTwist) {
+        twist[static_cast<std::size_t>(s)] = twistOf(phi[st.index[0]], phi[st.index[1]]);
+        q = twist[static_cast<std::size_t>(s)].tau;
+      } else {
+        q = st.offset + st.weight * phi[st.index[0]];
+      }
       if (st.revolute()) {
         frame.linear() = frame.linear() * elementaryRotation(st.motion, q);
       } else {
@@ -103,7 +111,7 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
       col << a, Eigen::Vector3d::Zero();
     }
     if (st.source == StepSource::DependentTwist) {
-      const TwistValue tw = twistOf(phi[st.index[0]], phi[st.index[1]]);
+      const TwistValue& tw = twist[static_cast<std::size_t>(s)];
       jacobian.col(st.index[0]) += tw.dAlpha * col;
       jacobian.col(st.index[1]) += tw.dBeta * col;
     } else {
