@@ -1,0 +1,59 @@
+#include "vgt/controller/obstacle_file.hpp"
+
+#include "../json_reader.hpp"
+#include "vgt/elements/serial_joint.hpp"
+
+namespace vgt {
+
+std::vector<Obstacle> parseObstacles(const std::string& text, const std::string& source) {
+  using detail::json;
+  const detail::JsonReader r(source);
+  const json doc = r.parse(text);
+  r.object(doc, "");
+  r.onlyKeys(doc, "", {"format", "version", "description", "units", "obstacles"});
+  if (r.string(doc, "", "format") != "vgt-obstacles") r.fail("/format", "expected \"vgt-obstacles\"");
+  const json& version = r.member(doc, "", "version");
+  if (!version.is_number_integer() || version.get<int>() != kObstacleFormatVersion)
+    r.fail("/version", "unsupported version (this program reads version " + std::to_string(kObstacleFormatVersion) + ")");
+  if (doc.contains("units")) {
+    const json& u = r.object(doc.at("units"), "/units");
+    r.onlyKeys(u, "/units", {"length", "angle"});
+    if (u.contains("length") && u.at("length") != "in") r.fail("/units/length", "only \"in\" (inches) is supported");
+    if (u.contains("angle") && u.at("angle") != "deg") r.fail("/units/angle", "only \"deg\" (degrees) is supported");
+  }
+  const json& list = r.array(r.member(doc, "", "obstacles"), "/obstacles");
+  std::vector<Obstacle> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = "/obstacles/" + std::to_string(i);
+    const json& o = r.object(list[i], p);
+    const std::string type = r.string(o, p, "type");
+    auto point = [&](const char* key) {
+      r.member(o, p, key);  // required: a missing centre is an error, not the origin
+      return r.vector3(o, p, key);
+    };
+    if (type == "sphere") {
+      r.onlyKeys(o, p, {"type", "name", "centre", "radius"});
+      out.push_back(SphereObstacle{point("centre"), r.positive(o, p, "radius")});
+    } else if (type == "box") {
+      r.onlyKeys(o, p, {"type", "name", "centre", "rpy", "half_extents"});
+      Eigen::Vector3d rpy = r.vector3(o, p, "rpy");
+      for (int k = 0; k < 3; ++k) rpy[k] = degToRad(rpy[k]);
+      BoxObstacle b;
+      b.pose = xyzRpyTransform(point("centre"), rpy);
+      b.halfExtents = point("half_extents");
+      for (int k = 0; k < 3; ++k)
+        if (!(b.halfExtents[k] > 0.0)) r.fail(p + "/half_extents/" + std::to_string(k), "must be positive");
+      out.push_back(b);
+    } else if (type == "capsule") {
+      r.onlyKeys(o, p, {"type", "name", "a", "b", "radius"});
+      out.push_back(CapsuleObstacle{point("a"), point("b"), r.positive(o, p, "radius")});
+    } else {
+      r.fail(p + "/type", "unknown obstacle type \"" + type + "\" (expected sphere, box or capsule)");
+    }
+  }
+  return out;
+}
+
+std::vector<Obstacle> loadObstacles(const std::string& path) { return parseObstacles(detail::readTextFile(path), path); }
+
+}  // namespace vgt
