@@ -71,3 +71,10 @@ TEST(ObstacleFile, BadFilesNameTheFieldAndTheReason) {
     EXPECT_EQ(e.reason(), "cannot open the file");
   }
 }
+
+TEST(ObstacleFile, TheShippedExampleLoadsAndClearsTheStartPose) {
+  const auto obstacles = loadObstacles(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json");
+  ASSERT_EQ(obstacles.size(), 3u);
+  // The base origin of SERS is outside every obstacle of the example cell.
+  for (const Obstacle& o : obstacles) EXPECT_GT(distanceToObstacle(o, Eigen::Vector3d::Zero()), 10.0);
+}
