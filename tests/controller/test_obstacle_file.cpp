@@ -1,5 +1,6 @@
 // Obstacle files for the null-space obstacle objective: what they describe, checked through
 // distances computed by hand, and the errors for bad files.
+#include "vgt/controller/controller.hpp"
 #include "vgt/controller/obstacle_file.hpp"
 
 #include <gtest/gtest.h>
@@ -75,6 +76,13 @@ TEST(ObstacleFile, BadFilesNameTheFieldAndTheReason) {
 TEST(ObstacleFile, TheShippedExampleLoadsAndClearsTheStartPose) {
   const auto obstacles = loadObstacles(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json");
   ASSERT_EQ(obstacles.size(), 3u);
-  // The base origin of SERS is outside every obstacle of the example cell.
-  for (const Obstacle& o : obstacles) EXPECT_GT(distanceToObstacle(o, Eigen::Vector3d::Zero()), 10.0);
+  // Every real truss member of SERS at the Sec. 4.1 start is clear of the example cell, and
+  // within reach of it, so that the objective has something to do.
+  const auto m = loadManipulator("sers-8dof");
+  ControllerSettings s;
+  s.obstacles = obstacles;
+  ResolvedRateController c(*m, s);
+  const double d = c.obstacleDistance();
+  EXPECT_GT(d, 0.0);
+  EXPECT_LT(d, 40.0);
 }
