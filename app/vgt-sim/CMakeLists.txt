@@ -1,5 +1,11 @@
 file(GLOB VGT_SIM_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_executable(vgt-sim ${VGT_SIM_SOURCES})
 target_link_libraries(vgt-sim PRIVATE vgt::core nlohmann_json::nlohmann_json)
+# `jog --backend can` needs the Qt-based CAN library; a build without Qt (VGT_BUILD_GUI=OFF)
+# still builds vgt-sim, and then refuses --backend can with a clear message.
+if(TARGET vgt_can)
+  target_link_libraries(vgt-sim PRIVATE vgt::can)
+  target_compile_definitions(vgt-sim PRIVATE VGT_SIM_HAS_CAN=1)
+endif()
 vgt_set_warnings(vgt-sim)
 install(TARGETS vgt-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

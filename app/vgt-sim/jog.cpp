@@ -1,21 +1,39 @@
-// `vgt-sim jog`: Cartesian jog of a manipulator through the resolved-rate controller, in
-// simulated time, until a stop or for a duration. Lengths in inches, angles in degrees on the
-// command line, in the JSON and in the CSV (the core works in radians).
+// `vgt-sim jog`: Cartesian jog of a manipulator through the resolved-rate controller, until a
+// stop or for a duration. Lengths in inches, angles in degrees on the command line, in the JSON
+// and in the CSV (the core works in radians).
+//
+// Two ways to run it:
+// - virtual time (the default, `--backend sim`): the controller alone, stepped as fast as the
+//   host allows; the paper's figures (docs/paper-run.md) come from this run.
+// - through vgt::Runtime (`--backend can`, or `--realtime` with any backend): the runtime's own
+//   control thread at the period --dt, a backend made by name (createBackend), the deadman held
+//   by this program as an operator holds the button, and the real joints read back from the
+//   actuators. The jog ends on the runtime's limit/stop event.
 #include "jog.hpp"
 
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
+#include "vgt/runtime/backend_registry.hpp"
+#include "vgt/runtime/resolved_rate_law.hpp"
+#include "vgt/runtime/runtime.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <initializer_list>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <thread>
 #include <vector>
 
 namespace vgt::cli {
@@ -31,7 +49,14 @@ constexpr const char* kUsage =
     "                   (--until-stop | --duration T) [--limits stop|scale|sns] [--model paper|exact]\n"
     "                   [--dt S] [--csv FILE] [--real v,...|--virtual v,...]\n"
     "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]]\n"
-    "rates in in/s and deg/s; joints in degrees and inches";
+    "                   [--backend sim|can] [--realtime]\n"
+    "                   [--can-plugin NAME] [--can-interface NAME] [--can-bitrate B]\n"
+    "rates in in/s and deg/s; joints in degrees and inches\n"
+    "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
+    "--realtime, runs through the runtime's control thread at the period --dt (1 to 100 ms),\n"
+    "with the deadman held, and reads the real joints back from the actuators; it starts where\n"
+    "they are (no --real/--virtual), and --csv then records the runtime's rows (rad, in).\n"
+    "CAN: start vgt-drive-sim first with the same --config and interface (docs/can-interface.md).";
 
 double parseNumber(const std::string& option, const std::string& text) {
   std::size_t used = 0;
@@ -102,6 +127,261 @@ nlohmann::json poseJson(const Pose& p) {
           {"roll", radToDeg(roll)},   {"pitch", radToDeg(pitch)},  {"yaw", radToDeg(yaw)}};
 }
 
+// ---- the run through vgt::Runtime ------------------------------------------------------------
+
+// What a run through the runtime needs besides the controller's settings.
+struct RuntimeRun {
+  std::string configName, backend, canPlugin, canInterface, csvPath;
+  int canBitrate = 0;
+  double dt = 0.01;
+  bool untilStop = false, haveDuration = false;
+  long maxSteps = 0;
+  Twist command = Twist::Zero();
+  CommandFrame frame;
+  std::string modelName, limitsName, frameName;
+};
+
+// Sits between the runtime and the resolved-rate law and measures the jog the way the
+// virtual-time run does: t_end counts the steps that moved (a blocked step takes no time),
+// travel sums the path of {P}. Once the run is over (the first stop with --until-stop, or the
+// duration's number of steps) it holds, so that the motion ends on that very cycle and not
+// whenever this program's thread gets to react. It runs on the control thread and allocates
+// nothing; state() may be read from any thread, the rest only after the runtime's thread has
+// been joined.
+class JogMeter final : public ControlLaw {
+ public:
+  enum class State : std::uint8_t { Running, Stopped, StepsSpent };
+
+  JogMeter(ResolvedRateLaw& law, long maxSteps, bool untilStop) : law_(law), maxSteps_(maxSteps), untilStop_(untilStop) {}
+
+  const char* name() const override { return law_.name(); }
+  void reset(const JointVector& phi) override { law_.reset(phi); }
+  ControlResult step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) override {
+    if (c.kind != ControlCommand::Kind::CartesianJog || state_.load(std::memory_order_relaxed) != State::Running)
+      return law_.step(hold_, dt, phi, real);
+    const Eigen::Vector3d before = law_.controller().state().pose.translation();
+    const ControlResult r = law_.step(c, dt, phi, real);
+    const StepResult& s = law_.controller().state();
+    const bool stop = s.stopReason != StopReason::None;
+    if (s.moved || !stop) {
+      ++moved_;
+      travel_ += (s.pose.translation() - before).norm();
+    }
+    if (stop) {
+      lastStop_ = s;
+      stopped_ = true;
+    }
+    if (stop && untilStop_) state_.store(State::Stopped, std::memory_order_release);
+    else if (++steps_ >= maxSteps_) state_.store(State::StepsSpent, std::memory_order_release);
+    return r;
+  }
+
+  State state() const { return state_.load(std::memory_order_acquire); }
+  long movedSteps() const { return moved_; }
+  double travel() const { return travel_; }
+  // The last step that stopped (a limit, a singularity), if any.
+  const StepResult* lastStop() const { return stopped_ ? &lastStop_ : nullptr; }
+
+ private:
+  ResolvedRateLaw& law_;
+  const ControlCommand hold_{};
+  long maxSteps_, steps_ = 0, moved_ = 0;
+  bool untilStop_, stopped_ = false;
+  double travel_ = 0.0;
+  StepResult lastStop_;
+  std::atomic<State> state_{State::Running};
+};
+
+bool startsWith(std::string_view text, std::string_view prefix) { return text.substr(0, prefix.size()) == prefix; }
+
+nlohmann::json loopJson(const LoopStatistics& st) {
+  return {{"period_ms", st.nominalPeriod * 1e3}, {"cycles", st.cycles},           {"overruns", st.overruns},
+          {"period_p50_ms", st.periodP50 * 1e3}, {"period_p99_ms", st.periodP99 * 1e3}, {"period_max_ms", st.periodMax * 1e3},
+          {"cycle_p50_ms", st.execP50 * 1e3},    {"cycle_p99_ms", st.execP99 * 1e3},    {"cycle_max_ms", st.execMax * 1e3},
+          {"dropped_events", st.droppedEvents}};
+}
+
+// Waits up to `seconds` of wall time for pred(), polling every millisecond or two.
+template <typename Pred>
+bool waitFor(Pred pred, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const ControllerSettings& settings) {
+  // A bus backend configures and enables its drives before the first feedback counts; the
+  // CAN backend bounds that itself (SDO and enable timeouts) and reports why it failed.
+  constexpr double kConnectTimeout = 10.0;
+  // The jog is refreshed as a held button is (the GUI: every 40 to 50 ms), well inside the
+  // runtime's 150 ms deadman.
+  constexpr auto kRefresh = std::chrono::milliseconds(20);
+  // The actuators have settled when their measurement has not changed for this many cycles.
+  constexpr int kSettledCycles = 10;
+  constexpr double kSettleTimeout = 3.0;  // s
+
+  SteadyClock clock;
+  BackendOptions bo;
+  bo.configDescription = a.configName;
+  bo.canPlugin = a.canPlugin;
+  bo.canInterface = a.canInterface;
+  bo.canBitrate = a.canBitrate;
+  bo.period = a.dt;
+  std::string err;
+  // Declared before the runtime, which refers to it and disconnects it when destroyed.
+  std::unique_ptr<Backend> backend = createBackend(a.backend, m, clock, bo, &err);
+  if (!backend) {
+    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << err << "\n";
+    return 1;
+  }
+  ResolvedRateLaw law(m, settings);
+  JogMeter meter(law, a.maxSteps, a.untilStop);
+  RuntimeConfig rc;
+  rc.period = a.dt;
+  rc.model = settings.model;
+  rc.connectTimeout = kConnectTimeout;
+  Runtime rt(m, *backend, meter, clock, rc);
+  if (!a.csvPath.empty() && !rt.startRecording(a.csvPath, &err)) {
+    std::cerr << "vgt-sim jog: bad value for --csv: " << err << "\n";
+    return 2;
+  }
+  const auto fail = [&](const std::string& why) {
+    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << why << "\n";
+    rt.stop();
+    return 1;
+  };
+  if (!rt.connect(&err) || !rt.start(&err)) return fail(err);
+
+  RuntimeSnapshot s;
+  const auto modeIs = [&](std::initializer_list<Mode> modes) {
+    rt.snapshot(s);
+    return std::find(modes.begin(), modes.end(), s.mode) != modes.end();
+  };
+  if (!waitFor([&] { return modeIs({Mode::Fault}) || s.connected; }, kConnectTimeout + 1.0) || s.mode == Mode::Fault)
+    return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "no feedback from the backend");
+  rt.enable();
+  if (!waitFor([&] { return modeIs({Mode::Enabled, Mode::Fault}); }, 2.0) || s.mode != Mode::Enabled)
+    return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "enable was not acknowledged");
+
+  // Hold the button until the runtime says the jog is over, or the metered steps run out.
+  std::vector<Event> events;
+  events.reserve(1024);
+  std::string fault, stopEvent;
+  int deadmanReleases = 0;
+  double jogStart = std::numeric_limits<double>::quiet_NaN(), jogEnd = jogStart;
+  const auto wallLimit = std::chrono::steady_clock::now() +
+                         std::chrono::duration<double>(2.0 * static_cast<double>(a.maxSteps) * a.dt + 10.0);
+  for (;;) {
+    // A refused or released jog is pressed again by the next refresh; the meter only counts
+    // cycles that jogged, so a cycle lost to a late refresh does not change the result.
+    rt.jogCartesian(a.command, a.frame);
+    std::this_thread::sleep_for(kRefresh);
+    events.clear();
+    rt.pollEvents(events);
+    for (const Event& e : events) {
+      const std::string_view text = e.message();
+      if (e.kind == EventKind::ModeChange && text == "mode Enabled -> Jogging" && std::isnan(jogStart)) jogStart = e.time;
+      if (e.kind == EventKind::Deadman && startsWith(text, "jog stopped")) ++deadmanReleases;
+      if (e.kind == EventKind::Fault && e.severity == Severity::Error && fault.empty()) fault = std::string(text);
+      // The runtime's own end of the jog: a limit (with --until-stop), or a step that failed.
+      const bool limit = e.kind == EventKind::LimitReached && a.untilStop;
+      const bool failed = e.kind == EventKind::Refused && startsWith(text, "jog stopped");
+      if ((limit || failed) && stopEvent.empty()) {
+        stopEvent = std::string(text);
+        jogEnd = e.time;
+      }
+    }
+    // A stop (State::Stopped) ends the run with the runtime's event, which follows within the
+    // cycle; spent steps end it here: the duration, or --until-stop's ten minutes.
+    if (!fault.empty() || !stopEvent.empty()) break;
+    if (meter.state() == JogMeter::State::StepsSpent) {
+      jogEnd = clock.now();
+      break;
+    }
+    if (std::chrono::steady_clock::now() > wallLimit) {
+      fault = "the jog did not end within its wall-time allowance";
+      break;
+    }
+  }
+  if (std::isnan(jogEnd)) jogEnd = clock.now();
+
+  // Let go, and wait for the actuators to settle before reading where they are.
+  double settleTime = 0.0;
+  if (fault.empty()) {
+    rt.stopMotion();
+    waitFor([&] { return !modeIs({Mode::Jogging}); }, 1.0);
+    const double t0 = clock.now();
+    JointVector last;
+    std::uint64_t lastCycle = 0;
+    int same = 0;
+    waitFor(
+        [&] {
+          rt.snapshot(s);
+          if (s.mode == Mode::Fault) return true;
+          if (s.cycle != lastCycle) {
+            same = s.realMeasured.size() == last.size() && s.realMeasured == last ? same + 1 : 0;
+            last = s.realMeasured;
+            lastCycle = s.cycle;
+          }
+          return same >= kSettledCycles;
+        },
+        kSettleTimeout);
+    settleTime = clock.now() - t0;
+    if (s.mode == Mode::Fault) fault = s.faultText;
+  }
+  rt.snapshot(s);
+  const RuntimeSnapshot end = s;
+  if (fault.empty()) {
+    rt.disable();
+    waitFor([&] { return modeIs({Mode::Disabled, Mode::Fault}); }, 1.0);
+  }
+  rt.stop();
+  rt.stopRecording();
+  // The loop's thread is joined: the meter and the controller may be read from here on.
+
+  const ResolvedRateController& ctl = law.controller();
+  const StepResult& r = ctl.state();
+  std::string stopReason = a.haveDuration ? "duration" : "timeout";
+  if (!fault.empty()) stopReason = "fault";
+  else if (!stopEvent.empty() && meter.lastStop()) stopReason = toString(meter.lastStop()->stopReason);
+  std::string limit;
+  if (meter.lastStop()) limit = ctl.limitLabel(*meter.lastStop());
+
+  nlohmann::json out;
+  out["config"] = m.name();
+  out["model"] = a.modelName;
+  out["limits"] = a.limitsName;
+  out["frame"] = a.frameName;
+  out["dt"] = a.dt;
+  out["t_end"] = static_cast<double>(meter.movedSteps()) * a.dt;
+  out["stop_reason"] = stopReason;
+  out["limit"] = limit.empty() ? nlohmann::json(nullptr) : nlohmann::json(limit);
+  out["travel"] = meter.travel();
+  out["virtual"] = jointsJson(r.phi, m.virtualNames(), virtualAngle, m);
+  // What the actuators report once settled, and what was last sent to them.
+  out["real"] = jointsJson(end.realMeasured, m.realNames(), realAngle, m);
+  out["real_commanded"] = jointsJson(end.realCommanded, m.realNames(), realAngle, m);
+  out["pose"] = poseJson(r.pose);
+  out["sigma_min"] = r.sigmaMin;
+  out["backend"] = a.backend;
+  out["realtime"] = true;
+  // Wall time from the first jogging cycle to the runtime's stop event; t_end is control time.
+  out["wall_t_end"] = std::isnan(jogStart) ? nlohmann::json(nullptr) : nlohmann::json(jogEnd - jogStart);
+  out["settle_time"] = settleTime;
+  out["deadman_releases"] = deadmanReleases;
+  out["loop"] = loopJson(rt.statistics());
+  if (!fault.empty()) out["fault"] = fault;
+  std::cout << out.dump(2) << "\n";
+  if (!fault.empty()) {
+    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << fault << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int runJog(int argc, char** argv) {
@@ -110,6 +390,11 @@ int runJog(int argc, char** argv) {
   bool untilStop = false, haveDuration = false;
   double duration = 0.0, dt = 0.01;
   NullspaceSettings nullspace;
+  // Through the runtime: the backend by name, and the CAN bus of --backend can.
+  std::string backendName = "sim", canPlugin, canInterface;
+  bool realtime = false;
+  int canBitrate = 0;
+  std::vector<std::string> canOptions;  // the --can-* options given, to refuse them without CAN
   try {
     for (int a = 1; a < argc; ++a) {
       const std::string opt = argv[a];
@@ -143,6 +428,21 @@ int runJog(int argc, char** argv) {
       else if (opt == "--real") realStart = parseList(opt, value());
       else if (opt == "--virtual") virtualStart = parseList(opt, value());
       else if (opt == "--nullspace") parseNullspace(value(), nullspace);
+      else if (opt == "--backend") backendName = value();
+      else if (opt == "--realtime") realtime = true;
+      else if (opt == "--can-plugin") {
+        canPlugin = value();
+        canOptions.push_back(opt);
+      } else if (opt == "--can-interface") {
+        canInterface = value();
+        canOptions.push_back(opt);
+      } else if (opt == "--can-bitrate") {
+        const double b = parseNumber(opt, value());
+        if (b != std::floor(b) || b < 10000 || b > 1000000)
+          throw BadArgument("bad value for --can-bitrate: expected a whole number of bit/s in [10000, 1000000]");
+        canBitrate = static_cast<int>(b);
+        canOptions.push_back(opt);
+      }
       else if (opt == "--help" || opt == "-h") {
         std::cout << kUsage << "\n";
         return 0;
@@ -150,6 +450,31 @@ int runJog(int argc, char** argv) {
     }
     if (!untilStop && !haveDuration) throw BadArgument("missing --until-stop or --duration");
     if (!realStart.empty() && !virtualStart.empty()) throw BadArgument("bad value for --virtual: give --real or --virtual, not both");
+    const std::vector<std::string> names = backendNames();
+    if (std::find(names.begin(), names.end(), backendName) == names.end()) {
+      // "can" lives in the Qt-based vgt::can library, registered by programs built with it.
+      if (backendName == "can")
+        throw BadArgument("bad value for --backend: this build of vgt-sim has no CAN support (it was built without Qt, "
+                          "VGT_BUILD_GUI=OFF); rebuild with VGT_BUILD_GUI=ON");
+      std::string list;
+      for (const auto& n : names) list += " " + n;
+      throw BadArgument("bad value for --backend: unknown backend '" + backendName + "' (available:" + list + ")");
+    }
+    if (!canOptions.empty() && backendName != "can")
+      throw BadArgument("bad value for " + canOptions.front() + ": only with --backend can");
+    // A backend that is not the built-in simulation moves real (or emulated) actuators: that
+    // can only happen at the pace of the clock on the wall.
+    if (backendName != "sim") realtime = true;
+    if (realtime) {
+      if (!realStart.empty() || !virtualStart.empty())
+        throw BadArgument(std::string("bad value for ") + (realStart.empty() ? "--virtual" : "--real") +
+                          ": a run through a backend starts where the actuators are (for vgt-drive-sim: its --start)");
+      if (dt < 0.001 || dt > 0.1) throw BadArgument("bad value for --dt: a real-time run needs 0.001 to 0.1 s");
+      // The SYNC timer of the CAN master ticks in whole milliseconds; another period would beat
+      // against the control loop.
+      if (backendName == "can" && std::abs(dt * 1000.0 - std::round(dt * 1000.0)) > 1e-9)
+        throw BadArgument("bad value for --dt: with --backend can the period is a whole number of milliseconds");
+    }
   } catch (const BadArgument& e) {
     std::cerr << "vgt-sim jog: " << e.what() << "\n";
     return 2;
@@ -167,6 +492,32 @@ int runJog(int argc, char** argv) {
   ControllerSettings settings = modelName == "paper" ? ControllerSettings::paper() : ControllerSettings{};
   settings.limits.mode = limitsName == "stop" ? LimitMode::Stop : limitsName == "scale" ? LimitMode::Scale : LimitMode::Sns;
   settings.nullspace = nullspace;
+
+  Twist command;
+  for (int k = 0; k < 6; ++k) command[k] = k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
+  // --until-stop without --duration still ends: after ten simulated minutes.
+  const double tMax = haveDuration ? duration : 600.0;
+  const long maxSteps = static_cast<long>(std::ceil(tMax / dt - 1e-9));
+  if (realtime) {
+    RuntimeRun run;
+    run.configName = configName;
+    run.backend = backendName;
+    run.canPlugin = canPlugin;
+    run.canInterface = canInterface;
+    run.canBitrate = canBitrate;
+    run.csvPath = csvPath;
+    run.dt = dt;
+    run.untilStop = untilStop;
+    run.haveDuration = haveDuration;
+    run.maxSteps = maxSteps;
+    run.command = command;
+    run.frame.kind = frameName == "tool" ? FrameKind::Tool : FrameKind::Base;
+    run.modelName = modelName;
+    run.limitsName = limitsName;
+    run.frameName = frameName;
+    return runThroughRuntime(run, *m, settings);
+  }
+
   std::unique_ptr<ResolvedRateController> ctl;
   try {
     ctl = std::make_unique<ResolvedRateController>(*m, settings);
@@ -208,12 +559,7 @@ int runJog(int argc, char** argv) {
     csv << ",P.x,P.y,P.z\n";
   }
 
-  Twist command;
-  for (int k = 0; k < 6; ++k) command[k] = k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
   const ControlFrame frame = frameName == "tool" ? ControlFrame::tool() : ControlFrame::base();
-  // --until-stop without --duration still ends: after ten simulated minutes.
-  const double tMax = haveDuration ? duration : 600.0;
-  const long maxSteps = static_cast<long>(std::ceil(tMax / dt - 1e-9));
   double t = 0.0, travel = 0.0;
   if (csv.is_open()) csvRow(t, ctl->state());
   std::string stopReason = haveDuration ? "duration" : "timeout";

@@ -6,6 +6,12 @@
 #include "vgt/config.hpp"
 #include "vgt/version.hpp"
 
+// The CAN backend (Qt SerialBus) exists only in builds with Qt (VGT_BUILD_GUI); without it,
+// `jog --backend can` says that this build has no CAN support.
+#ifdef VGT_SIM_HAS_CAN
+#include "vgt/can/can_backend.hpp"
+#endif
+
 #if __has_include("jog.hpp")
 #include "jog.hpp"
 #define VGT_SIM_HAS_JOG 1
@@ -69,6 +75,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string command = argv[1];
+#ifdef VGT_SIM_HAS_CAN
+  vgt::can::registerCanBackend();
+#endif
   try {
     if (command == "--help" || command == "-h" || command == "help") {
       std::cout << kUsage;

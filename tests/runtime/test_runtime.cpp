@@ -37,6 +37,20 @@ TEST_F(RuntimeFixture, ConnectTimesOutWithoutFeedback) {
   EXPECT_TRUE(sawEvent(EventKind::Fault, "no feedback"));
 }
 
+TEST_F(RuntimeFixture, ConnectReportsTheBackendsFaultNotATimeout) {
+  // A drive already in Fault at power-on: the operator must read that, at once, and not a
+  // "no feedback" two seconds later.
+  sim->injectDriveFault(3);
+  const int n = stepUntil([&] { return mode() == Mode::Fault; }, 3);
+  ASSERT_GT(n, 0);
+  const RuntimeSnapshot s = runtime->snapshot();
+  EXPECT_EQ(s.fault, FaultKind::Backend);
+  EXPECT_FALSE(s.connected);
+  EXPECT_NE(std::string(s.faultText).find("connect failed"), std::string::npos) << s.faultText;
+  EXPECT_NE(std::string(s.faultText).find("L21: drive fault"), std::string::npos) << s.faultText;
+  EXPECT_EQ(sim->commandCount(), 0U);
+}
+
 TEST_F(RuntimeFixture, FirstCommandEqualsMeasuredPosition) {
   // Power on away from the config's start, off the encoder grid: the first command must be
   // the measurement itself, not the start configuration and not a model round trip.

@@ -762,17 +762,27 @@ class CanMaster {
 
 // ------------------------------------------------------------------------------------------------
 
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
-                                           const std::string& interface, std::string* error) {
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const CanOverrides& o,
+                                           std::string* error) {
   try {
     CanConfig c = loadCanConfig(description, m);
-    if (!plugin.empty()) c.plugin = plugin;
-    if (!interface.empty()) c.interface = interface;
+    if (!o.plugin.empty()) c.plugin = o.plugin;
+    if (!o.interface.empty()) c.interface = o.interface;
+    if (o.bitrate > 0) c.bitrate = o.bitrate;
+    if (o.controlRateHz > 0.0) c.controlRateHz = o.controlRateHz;
     return std::make_unique<CanBackend>(std::move(c));
   } catch (const std::exception& e) {
     if (error) *error = e.what();
     return nullptr;
   }
+}
+
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
+                                           const std::string& interface, std::string* error) {
+  CanOverrides o;
+  o.plugin = plugin;
+  o.interface = interface;
+  return makeCanBackend(m, description, o, error);
 }
 
 CanBackend::CanBackend(CanConfig config)

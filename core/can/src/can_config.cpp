@@ -129,7 +129,7 @@ CanConfig defaultCanConfig(const Manipulator& m) {
     a.angle = angle;
     a.countsPerUnit = angle ? 10000.0 * 180.0 / std::numbers::pi : 10000.0;
     a.followingError = angle ? degToRad(2.0) : 0.25;
-    a.maxVelocity = angle ? degToRad(60.0) : 2.0;
+    a.maxVelocity = angle ? kServoAngleRateLimit : kServoLengthRateLimit;
     finishAxis(r, "", m, a);
     c.axes.push_back(a);
   }
@@ -207,8 +207,10 @@ CanConfig parseCanConfig(const std::string& text, const std::string& source, con
     if (a.direction == 0) r.fail(np + "/direction", "must be 1 or -1, found 0");
     a.offset = r.number(n, np, "offset", 0.0) * toCore;
     a.followingError = r.positive(n, np, "following_error", angle ? 2.0 : 0.25) * toCore;
-    a.maxVelocity = r.positive(n, np, "max_velocity", angle ? 60.0 : 2.0) * toCore;
-    a.timeConstant = r.positive(n, np, "time_constant_ms", 20.0) / 1000.0;
+    // The description is in in/s or deg/s; the defaults are the sim backend's servo.
+    a.maxVelocity = n.contains("max_velocity") ? r.positive(n, np, "max_velocity", 0.0) * toCore
+                                               : (angle ? kServoAngleRateLimit : kServoLengthRateLimit);
+    a.timeConstant = r.positive(n, np, "time_constant_ms", kServoTimeConstant * 1000.0) / 1000.0;
     finishAxis(r, np, m, a);
     byJoint[static_cast<std::size_t>(a.jointIndex)] = a;
   }

@@ -1,8 +1,6 @@
 #include "vgt/can/can_backend.hpp"
 #include "vgt/runtime/backend_registry.hpp"
 
-#include <exception>
-
 namespace vgt::can {
 
 void registerCanBackend() {
@@ -12,16 +10,12 @@ void registerCanBackend() {
       if (error) *error = "can backend: no manipulator description to read hardware.can from";
       return nullptr;
     }
-    try {
-      CanConfig c = loadCanConfig(o.configDescription, m);
-      if (!o.canPlugin.empty()) c.plugin = o.canPlugin;
-      if (!o.canInterface.empty()) c.interface = o.canInterface;
-      if (o.canBitrate > 0) c.bitrate = o.canBitrate;
-      return std::make_unique<CanBackend>(std::move(c));
-    } catch (const std::exception& e) {
-      if (error) *error = e.what();
-      return nullptr;
-    }
+    CanOverrides c;
+    c.plugin = o.canPlugin;
+    c.interface = o.canInterface;
+    c.bitrate = o.canBitrate;
+    c.controlRateHz = o.period > 0.0 ? 1.0 / o.period : 0.0;
+    return makeCanBackend(m, o.configDescription, c, error);
   });
 }
 

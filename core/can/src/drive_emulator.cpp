@@ -1,6 +1,7 @@
 #include "vgt/can/drive_emulator.hpp"
 
 #include "vgt/can/bus_thread.hpp"
+#include "vgt/hardware/actuator_servo.hpp"
 
 #include <QCanBus>
 #include <QCanBusDevice>
@@ -60,7 +61,12 @@ class EmulatorBus {
       Node n;
       n.axis = &a;
       n.id = a.nodeId;
-      n.pos = a.toCounts(start[a.jointIndex]);
+      // The actuator powers up on a whole count: what the encoder reads is where it is.
+      ServoParameters sp;
+      sp.rateLimit = a.maxVelocity;
+      sp.timeConstant = std::max(a.timeConstant, 1e-4);
+      // No quantization in the servo: the drive's encoder is the conversion to whole counts.
+      n.servo = ActuatorServo(sp, a.fromCounts(a.toCounts(start[a.jointIndex])));
       resetApplication(n);
       resetCommunication(n);
       nodes_.push_back(std::move(n));
@@ -171,7 +177,7 @@ class EmulatorBus {
     std::map<std::uint32_t, OdEntry> od;
     NmtState nmt = NmtState::BootUp;
     DriveState state = DriveState::NotReadyToSwitchOn;
-    double pos = 0.0;  // counts, continuous: the physical actuator
+    ActuatorServo servo;  // the physical actuator, core units (the sim backend's model)
     bool prevResetBit = false;
     bool haveLastSync = false;
     Clock::time_point lastSync{};
@@ -205,7 +211,7 @@ class EmulatorBus {
 
   // CiA 301 "reset application": the manufacturer and device profile areas to defaults.
   void resetApplication(Node& n) {
-    const auto counts = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(n.pos)));
+    const auto counts = static_cast<std::uint32_t>(n.axis->toCounts(n.servo.position()));
     def(n, od::kErrorCode, 0, 0, 2, false);
     def(n, od::kControlword, 0, 0, 2, true, true, false);
     def(n, od::kStatusword, 0, 0, 2, false, false, true);
@@ -354,12 +360,13 @@ class EmulatorBus {
     for (auto& n : nodes_) {
       ++n.syncs;
       // 1. The servo moves over the interval that has just ended, towards the target it had.
-      const double nominal = get(n, od::kInterpolationPeriod, 1) * 1e-3;
-      double dt = n.haveLastSync ? std::chrono::duration<double>(now - n.lastSync).count() : nominal;
-      dt = std::clamp(dt, 0.0, 0.1);  // a long gap is not a reason to leap
+      const std::int64_t nominalNs = static_cast<std::int64_t>(get(n, od::kInterpolationPeriod, 1)) * 1000000;
+      std::int64_t dtNs =
+          n.haveLastSync ? std::chrono::duration_cast<std::chrono::nanoseconds>(now - n.lastSync).count() : nominalNs;
+      dtNs = std::clamp<std::int64_t>(dtNs, 0, 100000000);  // a long gap is not a reason to leap
       n.lastSync = now;
       n.haveLastSync = true;
-      servo(n, dt, now);
+      servo(n, dtNs, now);
       if (n.nmt != NmtState::Operational) continue;
       // 2. The RPDO received since the last SYNC takes effect now (synchronous RPDO).
       if (n.rpdoPending) applyRpdo(n);
@@ -400,19 +407,23 @@ class EmulatorBus {
     send(cob, payload);
   }
 
-  void servo(Node& n, double dt, Clock::time_point now) {
+  void servo(Node& n, std::int64_t dtNs, Clock::time_point now) {
     const bool following = n.state == DriveState::OperationEnabled &&
                            static_cast<std::int8_t>(get(n, od::kModesOfOperation, 0)) == od::kModeCyclicSyncPosition;
-    if (now >= n.stuckUntil) {
-      // Anywhere but Operation enabled the drive holds (quick stop modelled as an instant stop).
-      const double demand = following ? static_cast<double>(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))) : n.pos;
-      const double tau = std::max(n.axis->timeConstant, 1e-4);
-      double step = (demand - n.pos) * (1.0 - std::exp(-dt / tau));
-      const double vmax = n.axis->maxVelocity * n.axis->countsPerUnit;
-      step = std::clamp(step, -vmax * dt, vmax * dt);
-      n.pos += step;
+    // Anywhere but Operation enabled the drive holds (quick stop modelled as an instant stop).
+    if (following) {
+      n.servo.setTarget(n.axis->fromCounts(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))));
+    } else {
+      n.servo.hold();
     }
-    set(n, od::kPositionActual, 0, static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(n.pos))));
+    n.servo.setStuck(now < n.stuckUntil);
+    n.servo.advanceNs(dtNs);
+    set(n, od::kPositionActual, 0, static_cast<std::uint32_t>(n.axis->toCounts(n.servo.position())));
+  }
+
+  // The actuator's position in counts, not rounded: what the drive's own loop compares.
+  static double countsOf(const Node& n) {
+    return (n.servo.position() - n.axis->offset) * n.axis->countsPerUnit * n.axis->direction;
   }
 
   void updateStatusword(Node& n) {
@@ -422,7 +433,7 @@ class EmulatorBus {
     if (powered) s |= sw::kVoltageEnabled;
     if (n.state == DriveState::OperationEnabled) {
       const double target = static_cast<std::int32_t>(get(n, od::kTargetPosition, 0));
-      const double err = std::abs(target - n.pos);
+      const double err = std::abs(target - countsOf(n));
       s |= sw::kTargetFollowed;
       if (err > get(n, od::kFollowingErrorWindow, 0)) s |= sw::kFollowingError;
       if (err < 1.0) s |= sw::kTargetReached;
@@ -434,7 +445,7 @@ class EmulatorBus {
   void enterEnabled(Node& n) {
     n.state = DriveState::OperationEnabled;
     ++n.enables;
-    const double jump = std::abs(static_cast<double>(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))) - n.pos) /
+    const double jump = std::abs(static_cast<double>(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))) - countsOf(n)) /
                         n.axis->countsPerUnit;
     n.maxEnableJump = std::max(n.maxEnableJump, jump);
   }

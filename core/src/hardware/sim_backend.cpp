@@ -8,14 +8,25 @@ namespace vgt {
 
 SimBackend::SimBackend(const Manipulator& manipulator, const Clock& clock, SimBackendOptions options)
     : m_(manipulator), clock_(clock), o_(std::move(options)), rng_(o_.seed) {
+  JointVector start;
   if (o_.start) {
-    position_ = *o_.start;
+    start = *o_.start;
   } else if (m_.startReal) {
-    position_ = *m_.startReal;
+    start = *m_.startReal;
   } else {
-    m_.virtualToReal(m_.neutralVirtual(), position_);
+    m_.virtualToReal(m_.neutralVirtual(), start);
   }
-  reference_ = target_ = lastCommand_ = position_;
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const bool angle = m_.realIsAngle(j);
+    ServoParameters p;
+    p.rateLimit = angle ? o_.angleRateLimit : o_.lengthRateLimit;
+    p.timeConstant = o_.timeConstant;
+    p.quantum = angle ? o_.angleQuantum : o_.lengthQuantum;
+    p.noise = angle ? o_.angleNoise : o_.lengthNoise;
+    p.step = o_.physicsStep;
+    servos_.emplace_back(p, start[j]);
+  }
+  lastCommand_ = start;
   faultMessage_.reserve(256);
 }
 
@@ -32,25 +43,15 @@ void SimBackend::disconnect() {
 }
 
 void SimBackend::advanceLocked(std::int64_t nowNs) {
-  // Fixed sub-steps from the last integrated instant: the result depends only on the sequence
-  // of clock readings, never on how long the host took.
-  const auto stepNs = static_cast<std::int64_t>(o_.physicsStep * 1e9);
-  while (nowNs - lastNs_ >= stepNs) {
-    lastNs_ += stepNs;
-    const double h = o_.physicsStep;
-    const double alpha = 1.0 - std::exp(-h / o_.timeConstant);
-    for (int j = 0; j < m_.realDof(); ++j) {
-      if (j == stuck_) continue;  // the actuator does not move, whatever it is told
-      const double rate = (m_.realIsAngle(j) ? o_.angleRateLimit : o_.lengthRateLimit) * h;
-      reference_[j] += std::clamp(target_[j] - reference_[j], -rate, rate);
-      position_[j] += (reference_[j] - position_[j]) * alpha;
-    }
-  }
+  // The servos integrate in fixed sub-steps and carry the remainder: the result depends only
+  // on the sequence of clock readings, never on how long the host took.
+  if (nowNs <= lastNs_) return;
+  for (auto& s : servos_) s.advanceNs(nowNs - lastNs_);
+  lastNs_ = nowNs;
 }
 
-double SimBackend::quantize(int j, double x) const {
-  const double q = m_.realIsAngle(j) ? o_.angleQuantum : o_.lengthQuantum;
-  return q > 0.0 ? std::round(x / q) * q : x;
+void SimBackend::holdAllLocked() {
+  for (auto& s : servos_) s.hold();
 }
 
 bool SimBackend::readMeasured(JointVector& measured, BackendStatus& status) {
@@ -68,11 +69,7 @@ bool SimBackend::readMeasured(JointVector& measured, BackendStatus& status) {
   if (!feedbackLost_) {
     ++sequence_;
     measured.resize(m_.realDof());
-    for (int j = 0; j < m_.realDof(); ++j) {
-      const double sigma = m_.realIsAngle(j) ? o_.angleNoise : o_.lengthNoise;
-      const double noise = sigma > 0.0 ? sigma * normal_(rng_) : 0.0;
-      measured[j] = quantize(j, position_[j] + noise);
-    }
+    for (int j = 0; j < m_.realDof(); ++j) measured[j] = servos_[static_cast<std::size_t>(j)].measure(rng_);
   }
   status.feedbackSequence = sequence_;
   if (driveFault_ >= 0 || otherFault_) {
@@ -108,22 +105,21 @@ void SimBackend::writeCommand(const JointVector& commanded) {
       std::snprintf(buf, sizeof buf, "%s: command %.4f outside its limits [%.4f, %.4f], refused",
                     m_.realNames()[static_cast<std::size_t>(j)].c_str(), commanded[j], m_.realMin()[j], m_.realMax()[j]);
       faultMessage_ = buf;
-      target_ = position_;
+      for (auto& s : servos_) s.setTarget(s.position());
       return;
     }
   }
   lastCommand_ = commanded;
   // A faulted or quick-stopped drive holds where it is and ignores targets.
   if (quickStop_ || driveFault_ >= 0 || otherFault_) return;
-  target_ = commanded;
+  for (int j = 0; j < m_.realDof(); ++j) servos_[static_cast<std::size_t>(j)].setTarget(commanded[j]);
 }
 
 void SimBackend::quickStop() {
   std::lock_guard lock(mutex_);
   advanceLocked(clock_.nowNs());
   quickStop_ = true;
-  // Stop at the present position, without the lag's overshoot.
-  target_ = reference_ = position_;
+  holdAllLocked();
 }
 
 bool SimBackend::resetFault(std::string*) {
@@ -132,14 +128,16 @@ bool SimBackend::resetFault(std::string*) {
   otherFault_ = false;
   quickStop_ = false;
   faultMessage_.clear();
-  target_ = reference_ = position_;
+  holdAllLocked();
   return true;
 }
 
 void SimBackend::injectStuck(int realJoint) {
   std::lock_guard lock(mutex_);
   advanceLocked(clock_.nowNs());
+  if (stuck_ >= 0) servos_[static_cast<std::size_t>(stuck_)].setStuck(false);
   stuck_ = realJoint;
+  servos_[static_cast<std::size_t>(realJoint)].setStuck(true);
 }
 
 void SimBackend::injectFeedbackLoss(bool lost) {
@@ -155,20 +153,22 @@ void SimBackend::injectDriveFault(int realJoint) {
   char buf[160];
   std::snprintf(buf, sizeof buf, "%s: drive fault (injected)", m_.realNames()[static_cast<std::size_t>(realJoint)].c_str());
   faultMessage_ = buf;
-  target_ = reference_ = position_;
+  holdAllLocked();
 }
 
 void SimBackend::clearInjections() {
   std::lock_guard lock(mutex_);
   advanceLocked(clock_.nowNs());
-  if (stuck_ >= 0) reference_[stuck_] = position_[stuck_];
+  if (stuck_ >= 0) servos_[static_cast<std::size_t>(stuck_)].setStuck(false);
   stuck_ = -1;
   feedbackLost_ = false;
 }
 
 JointVector SimBackend::truePositions() const {
   std::lock_guard lock(mutex_);
-  return position_;
+  JointVector p(m_.realDof());
+  for (int j = 0; j < m_.realDof(); ++j) p[j] = servos_[static_cast<std::size_t>(j)].position();
+  return p;
 }
 JointVector SimBackend::lastCommand() const {
   std::lock_guard lock(mutex_);

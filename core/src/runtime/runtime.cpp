@@ -672,6 +672,14 @@ void Runtime::cycle() {
         event(Severity::Info, EventKind::Connection, "%s backend connected; Phi computed from the measured lengths",
               backend_.name().c_str());
       }
+    } else if (status_.state == BackendState::Fault) {
+      // A bus backend that fails while it configures its drives (a node that does not answer,
+      // a drive that will not enable) says why; waiting for the timeout would hide the reason.
+      connecting_ = false;
+      char text[160];
+      std::snprintf(text, sizeof text, "connect failed: backend fault: %s",
+                    status_.message.empty() ? "(no reason given)" : status_.message.c_str());
+      enterFault(FaultKind::Backend, text);
     } else if (now - connectNs_ > static_cast<std::int64_t>(config_.connectTimeout * 1e9)) {
       connecting_ = false;
       char text[160];

@@ -1,6 +1,7 @@
 #pragma once
-// The simulated backend: every real joint is a position servo with a rate limit, a first-order
-// lag, encoder quantization and optional (seeded) measurement noise. Time comes from a Clock:
+// The simulated backend: every real joint is a position servo (vgt::ActuatorServo, the same
+// model as the emulated CAN drives) with a rate limit, a first-order lag, encoder quantization
+// and optional (seeded) measurement noise. Time comes from a Clock:
 // with a VirtualClock the servo physics advances only when the test advances the clock, in
 // fixed sub-steps, so a run is bit-for-bit repeatable.
 //
@@ -11,6 +12,7 @@
 // Like a real drive, the backend refuses a command outside the manipulator's real limits: it
 // faults, holds, and counts the refusal so that tests can assert there were none.
 
+#include "vgt/hardware/actuator_servo.hpp"
 #include "vgt/hardware/backend.hpp"
 #include "vgt/manipulator.hpp"
 #include "vgt/runtime/clock.hpp"
@@ -19,19 +21,20 @@
 #include <mutex>
 #include <optional>
 #include <random>
+#include <vector>
 
 namespace vgt {
 
 struct SimBackendOptions {
-  double lengthRateLimit = 8.0;             // in/s (above the controller's 6 in/s cap)
-  double angleRateLimit = degToRad(90.0);   // rad/s
-  double timeConstant = 0.02;               // s, first-order lag behind the rate-limited target
+  double lengthRateLimit = kServoLengthRateLimit;  // in/s (above the controller's 6 in/s cap)
+  double angleRateLimit = kServoAngleRateLimit;    // rad/s
+  double timeConstant = kServoTimeConstant;        // s, first-order lag behind the rate-limited target
   double lengthQuantum = 0.0005;            // in per encoder count
   double angleQuantum = degToRad(0.001);    // rad per encoder count
   double lengthNoise = 0.0;                 // in, standard deviation
   double angleNoise = 0.0;                  // rad, standard deviation
   std::uint64_t seed = 1;
-  double physicsStep = 0.0005;              // s, integration sub-step
+  double physicsStep = kServoStep;          // s, integration sub-step
   double connectDelay = 0.0;                // s before the first feedback (0: at once)
   std::optional<JointVector> start;         // real joints at power-on; default: the config's start
 };
@@ -64,7 +67,7 @@ class SimBackend final : public Backend {
 
  private:
   void advanceLocked(std::int64_t nowNs);
-  double quantize(int j, double x) const;
+  void holdAllLocked();
 
   const Manipulator& m_;
   const Clock& clock_;
@@ -72,9 +75,9 @@ class SimBackend final : public Backend {
   mutable std::mutex mutex_;  // the runtime's thread and the injecting thread
   bool connected_ = false;
   std::int64_t connectNs_ = 0, lastNs_ = 0;
-  JointVector position_, reference_, target_, lastCommand_;
+  std::vector<ActuatorServo> servos_;  // one per real joint
+  JointVector lastCommand_;
   std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
   int stuck_ = -1;
   bool feedbackLost_ = false;
   int driveFault_ = -1;

@@ -72,16 +72,28 @@ class CanBackend final : public Backend {
   CanMaster* master_ = nullptr;  // lives on thread_
 };
 
+// What a command line may change in the hardware.can section; empty or 0 keeps the section's.
+struct CanOverrides {
+  std::string plugin, interface;
+  int bitrate = 0;             // bit/s, for the bus-load check (not written to the device)
+  double controlRateHz = 0.0;  // the SYNC rate: the runtime's control rate
+};
+
 // For `--backend can`: the CAN configuration of `description` (a built-in name or a file, as
-// given to vgt::loadManipulator, whose result is `m`), with the plugin and interface of the
-// command line when they are not empty. Null, with the reason, on a bad hardware.can section.
+// given to vgt::loadManipulator, whose result is `m`), with the overrides of the command line.
+// Null, with the reason, on a bad hardware.can section.
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const CanOverrides& overrides,
+                                           std::string* error);
+// The same with only the plugin and the interface overridden.
 std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
                                            const std::string& interface, std::string* error);
 
 // Registers "can" with vgt::registerBackend (vgt/runtime/backend_registry.hpp). The core
 // cannot do it itself, because it does not depend on Qt; programs that offer `--backend can`
-// call this once at startup. Uses BackendOptions::configDescription, canPlugin and
-// canInterface; an empty plugin or interface keeps the config's.
+// call this once at startup. Uses BackendOptions::configDescription, canPlugin, canInterface
+// and canBitrate (empty or 0 keeps the config's), and period: the SYNC runs at the runtime's
+// control rate, whatever the section's control_rate_hz says, since a SYNC slower or faster
+// than the loop would drop or repeat set-points.
 void registerCanBackend();
 
 }  // namespace vgt::can

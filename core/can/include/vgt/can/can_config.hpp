@@ -3,6 +3,7 @@
 // the bus, the timing of the CANopen master and, per real joint, the drive that moves it. The
 // core config loader accepts the "hardware" key and ignores its content; it is read here.
 
+#include "vgt/hardware/actuator_servo.hpp"
 #include "vgt/manipulator.hpp"
 
 #include <string>
@@ -23,9 +24,10 @@ struct AxisConfig {
   double offset = 0.0;      // core units at zero counts
   double followingError = 0.25;  // core units: |command - actual| that is a following error
   double minPosition = 0.0, maxPosition = 0.0;  // the joint's limits, core units (copied)
-  // Drive emulator only (vgt-drive-sim): its servo model.
-  double maxVelocity = 2.0;      // core units per second
-  double timeConstant = 0.02;    // s, first-order lag
+  // Drive emulator only (vgt-drive-sim): its servo, vgt::ActuatorServo, the sim backend's
+  // model; the defaults are the sim backend's, so that both paths move alike.
+  double maxVelocity = kServoLengthRateLimit;  // core units per second
+  double timeConstant = kServoTimeConstant;    // s, first-order lag
 
   std::int32_t toCounts(double position) const;
   double fromCounts(std::int32_t counts) const;
