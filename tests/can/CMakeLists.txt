@@ -8,6 +8,9 @@ if(TARGET vgt-drive-sim)
   add_dependencies(vgt_can_tests vgt-drive-sim)
   target_compile_definitions(vgt_can_tests PRIVATE VGT_DRIVE_SIM="$<TARGET_FILE:vgt-drive-sim>")
 endif()
+# The jog through vgt-drive-sim runs vgt-sim as a user does (test_jog_through_drives.cpp).
+add_dependencies(vgt_can_tests vgt-sim)
+target_compile_definitions(vgt_can_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt-sim>")
 vgt_set_warnings(vgt_can_tests)
 gtest_discover_tests(vgt_can_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "can" TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")

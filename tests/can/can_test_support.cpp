@@ -10,8 +10,11 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <thread>
 
@@ -144,5 +147,65 @@ LoopResult runLoop(CanBackend& b, double seconds, double periodS,
 }
 
 double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+ChildProgram::ChildProgram() {
+  ensureQtApplication();
+  process.setProcessChannelMode(QProcess::MergedChannels);
+  // Runs in the child between fork and exec: it dies with its parent, however the parent ends.
+  process.setChildProcessModifier([] { ::prctl(PR_SET_PDEATHSIG, SIGKILL); });
+}
+
+ChildProgram::~ChildProgram() { kill(); }
+
+bool ChildProgram::start(const QString& program, const QStringList& args) {
+  process.start(program, args);
+  return process.waitForStarted(5000);
+}
+
+bool ChildProgram::waitForOutput(const std::string& text, double seconds) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
+  while (output.find(text) == std::string::npos) {
+    if (Clock::now() > deadline || process.state() == QProcess::NotRunning) {
+      output += process.readAll().toStdString();
+      return output.find(text) != std::string::npos;
+    }
+    process.waitForReadyRead(50);
+    output += process.readAll().toStdString();
+  }
+  return true;
+}
+
+void ChildProgram::readFor(double seconds) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < deadline && process.state() != QProcess::NotRunning) {
+    process.waitForReadyRead(50);
+    output += process.readAll().toStdString();
+  }
+}
+
+void ChildProgram::kill() {
+  if (process.state() == QProcess::NotRunning) return;
+  process.kill();
+  process.waitForFinished(3000);
+  output += process.readAll().toStdString();
+}
+
+bool DriveSim::start(const std::string& config, QStringList extra) {
+#ifndef VGT_DRIVE_SIM
+  (void)config;
+  (void)extra;
+  output = "this build has no vgt-drive-sim";
+  return false;
+#else
+  QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
+  interface = "tcp://127.0.0.1:" + std::to_string(freePort()) + "/can0";
+  QStringList args{"--config", QString::fromStdString(config), "--can-plugin", "virtualcan", "--can-interface",
+                   QString::fromStdString(interface), "--realtime", "10"};
+  args += extra;
+  if (!ChildProgram::start(VGT_DRIVE_SIM, args)) return false;
+  // It prints its banner once its device is connected, i.e. once it hosts the server.
+  return waitForOutput("waiting for the master", 10.0);
+#endif
+}
 
 }  // namespace vgt::can::test

@@ -7,6 +7,9 @@
 #include "vgt/can/drive_emulator.hpp"
 #include "vgt/config.hpp"
 
+#include <QProcess>
+#include <QStringList>
+
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -50,5 +53,30 @@ LoopResult runLoop(CanBackend& b, double seconds, double periodS,
                    bool stopAtFault = true);
 
 double ms(Clock::duration d);
+
+// A program run by a test (vgt-drive-sim, vgt-sim) that cannot outlive it: killed by the
+// destructor when the test ends or fails, and by the kernel (PR_SET_PDEATHSIG) if the test
+// process itself dies or ctest kills it on a timeout.
+struct ChildProgram {
+  QProcess process;
+  std::string output;  // stdout and stderr, merged, as read so far
+
+  ChildProgram();
+  ~ChildProgram();
+  ChildProgram(const ChildProgram&) = delete;
+  ChildProgram& operator=(const ChildProgram&) = delete;
+  bool start(const QString& program, const QStringList& args);
+  // Reads output until `text` appears (true), the program ends or the time is up (false).
+  bool waitForOutput(const std::string& text, double seconds);
+  // Reads whatever it prints for `seconds`.
+  void readFor(double seconds);
+  void kill();
+};
+
+// vgt-drive-sim hosting a virtualcan bus of its own (a free port), ready for a master.
+struct DriveSim : ChildProgram {
+  std::string interface;
+  bool start(const std::string& config, QStringList extra = {});
+};
 
 }  // namespace vgt::can::test

@@ -22,38 +22,6 @@ using namespace vgt::can::test;
 
 namespace {
 
-struct DriveSim {
-  QProcess process;
-  std::string interface;
-  std::string output;
-
-  bool start(QStringList extra) {
-    ensureQtApplication();
-    QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
-    interface = "tcp://127.0.0.1:" + std::to_string(freePort()) + "/can0";
-    QStringList args{"--config", "sers-6dof", "--can-plugin", "virtualcan", "--can-interface", QString::fromStdString(interface),
-                     "--realtime", "10"};
-    args += extra;
-    process.setProcessChannelMode(QProcess::MergedChannels);
-    process.start(VGT_DRIVE_SIM, args);
-    if (!process.waitForStarted(5000)) return false;
-    // It prints its banner once its device is connected, i.e. once it hosts the server.
-    const auto deadline = Clock::now() + std::chrono::seconds(10);
-    while (Clock::now() < deadline && output.find("waiting for the master") == std::string::npos) {
-      process.waitForReadyRead(100);
-      output += process.readAll().toStdString();
-      if (process.state() == QProcess::NotRunning) return false;
-    }
-    return output.find("waiting for the master") != std::string::npos;
-  }
-  ~DriveSim() {
-    if (process.state() != QProcess::NotRunning) {
-      process.kill();
-      process.waitForFinished(3000);
-    }
-  }
-};
-
 CanConfig configFor(const Manipulator& m, const std::string& interface) {
   CanConfig c = defaultCanConfig(m);
   c.plugin = "virtualcan";
@@ -67,7 +35,7 @@ CanConfig configFor(const Manipulator& m, const std::string& interface) {
 
 TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
   DriveSim sim;
-  ASSERT_TRUE(sim.start({})) << sim.output;
+  ASSERT_TRUE(sim.start("sers-6dof")) << sim.output;
   const auto m = loadManipulator("sers-6dof");
   CanBackend backend(configFor(*m, sim.interface));
   std::string err;
@@ -85,8 +53,7 @@ TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
   ASSERT_FALSE(r.faulted) << r.status.message;
   EXPECT_NEAR(r.lastMeasured[1], start[1] + 0.3, 1e-3);
   // The drives vanish (the program dies, and its virtualcan server with it): a bus error.
-  sim.process.kill();
-  sim.process.waitForFinished(3000);
+  sim.kill();
   const auto t0 = Clock::now();
   while (Clock::now() - t0 < std::chrono::seconds(2)) {
     backend.readMeasured(start, s);
@@ -100,7 +67,7 @@ TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
 
 TEST(DriveSimProcess, CommandLineFaultInjectionReachesTheBackend) {
   DriveSim sim;
-  ASSERT_TRUE(sim.start({"--drive-fault", "2@0.3:0x3210"})) << sim.output;
+  ASSERT_TRUE(sim.start("sers-6dof", {"--drive-fault", "2@0.3:0x3210"})) << sim.output;
   const auto m = loadManipulator("sers-6dof");
   CanBackend backend(configFor(*m, sim.interface));
   std::string err;
