@@ -1,6 +1,6 @@
 // vgt-drive-sim: the drives of a manipulator, emulated on a CAN bus (docs/can-interface.md).
 //
-//   vgt-drive-sim --config sers-6dof --can-plugin virtualcan --can-interface can0
+//   vgt-drive-sim --config sers-8dof --can-plugin virtualcan --can-interface can0
 //   vgt-drive-sim --heartbeat-loss 3@5 --drive-fault 2@10:0x2310 ...
 
 #include "vgt/can/bus_load.hpp"
@@ -127,7 +127,9 @@ int main(int argc, char** argv) {
       "from the moment the node is Operation enabled. See docs/can-interface.md.");
   p.addHelpOption();
   p.addVersionOption();
-  const QCommandLineOption config({"c", "config"}, "Manipulator description: a built-in name or a file (default sers-6dof).", "name|file", "sers-6dof");
+  // The same default as vgt-sim and vgt-console, so that the drives and the master agree on
+  // the node layout when neither is given --config.
+  const QCommandLineOption config({"c", "config"}, "Manipulator description: a built-in name or a file (default sers-8dof).", "name|file", "sers-8dof");
   // --can-plugin / --can-interface as in vgt-sim and vgt-console; the short forms also work.
   const QCommandLineOption plugin(QStringList{"can-plugin", "plugin"}, "QCanBus plugin (default virtualcan).", "plugin", "virtualcan");
   const QCommandLineOption interface(QStringList{"can-interface", "interface"},

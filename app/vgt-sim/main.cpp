@@ -10,6 +10,8 @@
 // `jog --backend can` says that this build has no CAN support.
 #ifdef VGT_SIM_HAS_CAN
 #include "vgt/can/can_backend.hpp"
+
+#include <QLoggingCategory>
 #endif
 
 #if __has_include("jog.hpp")
@@ -77,6 +79,9 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
 #ifdef VGT_SIM_HAS_CAN
   vgt::can::registerCanBackend();
+  // The virtualcan plugin reports every server start and client connection at info level;
+  // on a command line whose stderr carries one line per error, that is noise.
+  QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
 #endif
   try {
     if (command == "--help" || command == "-h" || command == "help") {

@@ -4,6 +4,7 @@
 #include "vgt/can/can_config.hpp"
 #include "vgt/can/canopen.hpp"
 #include "vgt/config.hpp"
+#include "vgt/hardware/sim_backend.hpp"
 
 #include <gtest/gtest.h>
 
@@ -153,4 +154,29 @@ TEST(CanConfigSchema, ADescriptionWithoutTheSectionGetsTheDefaults) {
   const CanConfig c = loadCanConfig("sers-8dof", *m);
   ASSERT_EQ(static_cast<int>(c.axes.size()), m->realDof());
   for (int k = 0; k < m->realDof(); ++k) EXPECT_EQ(c.axes[static_cast<std::size_t>(k)].nodeId, k + 1);
+}
+
+TEST(CanConfigSchema, EmulatedDrivesMoveLikeTheSimBackendUnlessTold) {
+  // vgt-drive-sim's servo is the sim backend's class (vgt::ActuatorServo). Without
+  // max_velocity or time_constant_ms its parameters are the sim backend's as well, so that
+  // --backend can and --backend sim differ only by the bus.
+  const SimBackendOptions sim;
+  const auto m8 = loadManipulator("sers-8dof");
+  const auto m6 = loadManipulator("sers-6dof");
+  const CanConfig defaults = defaultCanConfig(*m8);
+  const CanConfig parsed = parseCanConfig(withCan(std::string("{") + kNodes + "}"), "test.json", *m6);
+  for (const CanConfig* c : {&defaults, &parsed}) {
+    for (const AxisConfig& a : c->axes) {
+      EXPECT_EQ(a.maxVelocity, a.angle ? sim.angleRateLimit : sim.lengthRateLimit) << a.joint;
+      EXPECT_EQ(a.timeConstant, sim.timeConstant) << a.joint;
+    }
+  }
+  // Given, they are read in the description's units (in/s, deg/s, ms).
+  const CanConfig slow = parseCanConfig(
+      withCan(R"({"nodes": [{"joint": "L11", "node_id": 1, "max_velocity": 2, "time_constant_ms": 50},
+                 {"joint": "L21", "node_id": 2}, {"joint": "L31", "node_id": 3},
+                 {"joint": "L12", "node_id": 4}, {"joint": "L22", "node_id": 5}, {"joint": "L32", "node_id": 6}]})"),
+      "test.json", *m6);
+  EXPECT_DOUBLE_EQ(slow.axes[0].maxVelocity, 2.0);
+  EXPECT_DOUBLE_EQ(slow.axes[0].timeConstant, 0.05);
 }

@@ -126,3 +126,39 @@ TEST(VgtSim, HelpAndVersion) {
   EXPECT_EQ(v.exitCode, 0);
   EXPECT_EQ(v.out.rfind("vgt-sim ", 0), 0U);
 }
+
+// The same jog in virtual time and through the runtime's control thread on the simulated
+// backend (--realtime): the law is stepped at the nominal period either way, so the control
+// time, the path and the commands agree; the real joints are read back from the servos, to
+// within the sim backend's encoder count (0.0005 in, 0.001 deg, docs/runtime.md) and a count
+// of lag left when the readings stop changing.
+TEST(VgtSim, RealtimeJogThroughTheRuntimeMatchesVirtualTime) {
+  const std::string jog = "jog --rate 0,0,6.5,0,0,0 --duration 1 --limits stop --model paper --dt 0.01";
+  const RunResult v = run(jog);
+  const RunResult r = run(jog + " --realtime --backend sim");
+  ASSERT_EQ(v.exitCode, 0) << v.out;
+  ASSERT_EQ(r.exitCode, 0) << r.out;
+  const auto jv = nlohmann::json::parse(v.out), jr = nlohmann::json::parse(r.out);
+  EXPECT_EQ(jr.at("backend"), "sim");
+  EXPECT_EQ(jr.at("stop_reason"), "duration");
+  EXPECT_NEAR(jr.at("t_end").get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(jr.at("travel").get<double>(), jv.at("travel").get<double>(), 1e-9);
+  for (const auto& [joint, value] : jv.at("real").items()) {
+    const double count = joint.rfind("theta", 0) == 0 ? 0.001 : 0.0005;
+    EXPECT_NEAR(jr.at("real").at(joint).get<double>(), value.get<double>(), 2 * count) << joint;
+    EXPECT_NEAR(jr.at("real_commanded").at(joint).get<double>(), value.get<double>(), 1e-9) << joint;
+  }
+  // It ran on the wall clock, and says how the loop kept its period.
+  EXPECT_GE(jr.at("wall_t_end").get<double>(), 1.0 - 0.02);
+  const auto& loop = jr.at("loop");
+  EXPECT_DOUBLE_EQ(loop.at("period_ms").get<double>(), 10.0);
+  EXPECT_GE(loop.at("cycles").get<int>(), 100);
+  EXPECT_GE(loop.at("period_p50_ms").get<double>(), 9.0);  // never faster than the period
+  EXPECT_GE(loop.at("period_p99_ms").get<double>(), loop.at("period_p50_ms").get<double>());
+  EXPECT_GE(loop.at("period_max_ms").get<double>(), loop.at("period_p99_ms").get<double>());
+  EXPECT_GE(loop.at("cycle_max_ms").get<double>(), loop.at("cycle_p50_ms").get<double>());
+  EXPECT_GE(loop.at("overruns").get<int>(), 0);
+  // The virtual-time run keeps its fields, and only those.
+  EXPECT_FALSE(jv.contains("backend"));
+  EXPECT_FALSE(jv.contains("loop"));
+}

@@ -42,6 +42,11 @@ TEST(JogCli, BadArgumentsFailWithOneLineNamingThem) {
       {{"--config", "no-such-arm", "--until-stop"}, "--config"},
       {{"--bogus"}, "--bogus"},
       {{"--rate", "0,0,1,0,0,0"}, "--until-stop"},
+      {{"--backend", "warp", "--until-stop"}, "--backend"},
+      {{"--can-plugin", "virtualcan", "--until-stop"}, "--can-plugin"},
+      {{"--can-bitrate", "fast", "--until-stop"}, "--can-bitrate"},
+      {{"--realtime", "--real", "0,1,45,45,45,34.62,34.62,34.62", "--until-stop"}, "--real"},
+      {{"--realtime", "--dt", "0.5", "--until-stop"}, "--dt"},
   };
   for (const auto& [args, name] : cases) {
     std::string out, err;
@@ -76,4 +81,14 @@ TEST(JogCli, DurationRunWithNullspace) {
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j.at("stop_reason"), "duration");
   EXPECT_NEAR(j.at("t_end").get<double>(), 0.5, 1e-9);
+}
+
+// This program has no CAN backend registered, as vgt-sim built without Qt (VGT_BUILD_GUI=OFF).
+TEST(JogCli, BackendCanWithoutCanSupportSaysSo) {
+  std::string out, err;
+  EXPECT_EQ(run({"--rate", "0,0,6.5,0,0,0", "--until-stop", "--backend", "can"}, &out, &err), 2);
+  EXPECT_NE(err.find("--backend"), std::string::npos) << err;
+  EXPECT_NE(err.find("no CAN support"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_TRUE(out.empty()) << out;
 }

@@ -677,7 +677,7 @@ void Runtime::cycle() {
       // a drive that will not enable) says why; waiting for the timeout would hide the reason.
       connecting_ = false;
       char text[160];
-      std::snprintf(text, sizeof text, "connect failed: backend fault: %s",
+      std::snprintf(text, sizeof text, "connect failed: %s",
                     status_.message.empty() ? "(no reason given)" : status_.message.c_str());
       enterFault(FaultKind::Backend, text);
     } else if (now - connectNs_ > static_cast<std::int64_t>(config_.connectTimeout * 1e9)) {
