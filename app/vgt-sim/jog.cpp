@@ -13,6 +13,7 @@
 
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
+#include "vgt/controller/obstacle_file.hpp"
 #include "vgt/runtime/backend_registry.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/runtime/runtime.hpp"
@@ -48,10 +49,12 @@ constexpr const char* kUsage =
     "usage: vgt-sim jog [--config NAME|FILE] [--frame base|tool] [--rate vx,vy,vz,wx,wy,wz]\n"
     "                   (--until-stop | --duration T) [--limits stop|scale|sns] [--model paper|exact]\n"
     "                   [--dt S] [--csv FILE] [--real v,...|--virtual v,...]\n"
-    "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]]\n"
+    "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]] [--obstacles FILE]\n"
     "                   [--backend sim|can] [--realtime]\n"
     "                   [--can-plugin NAME] [--can-interface NAME] [--can-bitrate B]\n"
     "rates in in/s and deg/s; joints in degrees and inches\n"
+    "--obstacles FILE: spheres, boxes and capsules in {B} (docs/config-format.md) for the\n"
+    "obstacles objective; the output then has the smallest member-obstacle distance.\n"
     "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
     "--realtime, runs through the runtime's control thread at the period --dt (1 to 100 ms),\n"
     "with the deadman held, and reads the real joints back from the actuators; it starts where\n"
@@ -380,6 +383,7 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
 
 int runJog(int argc, char** argv) {
   std::string configName = "sers-8dof", frameName = "base", limitsName = "stop", modelName = "exact", csvPath;
+  std::string obstaclesPath;
   std::vector<double> rate(6, 0.0), realStart, virtualStart;
   bool untilStop = false, haveDuration = false;
   double duration = 0.0, dt = 0.01;
@@ -422,6 +426,7 @@ int runJog(int argc, char** argv) {
       else if (opt == "--real") realStart = parseList(opt, value());
       else if (opt == "--virtual") virtualStart = parseList(opt, value());
       else if (opt == "--nullspace") parseNullspace(value(), nullspace);
+      else if (opt == "--obstacles") obstaclesPath = value();
       else if (opt == "--backend") backendName = value();
       else if (opt == "--realtime") realtime = true;
       else if (opt == "--can-plugin") {
@@ -444,6 +449,9 @@ int runJog(int argc, char** argv) {
     }
     if (!untilStop && !haveDuration) throw BadArgument("missing --until-stop or --duration");
     if (!realStart.empty() && !virtualStart.empty()) throw BadArgument("bad value for --virtual: give --real or --virtual, not both");
+    // An objective without anything to avoid would silently do nothing.
+    if (nullspace.obstacles != 0.0 && obstaclesPath.empty())
+      throw BadArgument("bad value for --nullspace: obstacles:K needs --obstacles FILE");
     const std::vector<std::string> names = backendNames();
     if (std::find(names.begin(), names.end(), backendName) == names.end()) {
       // "can" lives in the Qt-based vgt::can library, registered by programs built with it.
@@ -486,6 +494,14 @@ int runJog(int argc, char** argv) {
   ControllerSettings settings = modelName == "paper" ? ControllerSettings::paper() : ControllerSettings{};
   settings.limits.mode = limitsName == "stop" ? LimitMode::Stop : limitsName == "scale" ? LimitMode::Scale : LimitMode::Sns;
   settings.nullspace = nullspace;
+  if (!obstaclesPath.empty()) {
+    try {
+      settings.obstacles = loadObstacles(obstaclesPath);
+    } catch (const std::exception& e) {
+      std::cerr << "vgt-sim jog: bad value for --obstacles: " << e.what() << "\n";
+      return 2;
+    }
+  }
 
   Twist command;
   for (int k = 0; k < 6; ++k) command[k] = k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
@@ -559,6 +575,8 @@ int runJog(int argc, char** argv) {
   if (csv.is_open()) csvRow(t, ctl->state());
   std::string stopReason = haveDuration ? "duration" : "timeout";
   std::string limit;
+  // Over the whole run: how close the truss came to an obstacle.
+  double minObstacleDistance = settings.obstacles.empty() ? 0.0 : ctl->obstacleDistance();
   for (long k = 0; k < maxSteps; ++k) {
     const Eigen::Vector3d before = ctl->state().pose.translation();
     const StepResult& r = ctl->stepCartesian(command, frame, dt);
@@ -570,6 +588,7 @@ int runJog(int argc, char** argv) {
       if (csv.is_open()) csvRow(t, r);
     }
     if (stop) limit = ctl->limitLabel(r);
+    if (!settings.obstacles.empty()) minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
     if (stop && untilStop) {
       stopReason = toString(r.stopReason);
       break;
@@ -590,6 +609,10 @@ int runJog(int argc, char** argv) {
   out["real"] = jointsJson(r.real, rn, realAngle, *m);
   out["pose"] = poseJson(r.pose);
   out["sigma_min"] = r.sigmaMin;
+  if (!settings.obstacles.empty()) {
+    out["obstacle_distance"] = ctl->obstacleDistance();
+    out["obstacle_distance_min"] = minObstacleDistance;
+  }
   std::cout << out.dump(2) << "\n";
   return 0;
 }

@@ -92,3 +92,33 @@ TEST(JogCli, BackendCanWithoutCanSupportSaysSo) {
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_TRUE(out.empty()) << out;
 }
+
+// The obstacle objective from a file: jogging +y takes SERS's tip module towards the valve of
+// the example cell; with the objective on, the redundancy keeps the truss farther from it,
+// while the tool follows the same straight line.
+TEST(JogCli, ObstacleObjectiveKeepsTheTrussAway) {
+  const std::string cell = VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json";
+  auto jog = [&](const std::string& nullspace) {
+    std::string out, err;
+    EXPECT_EQ(run({"--rate", "0,3,0,0,0,0", "--duration", "6", "--limits", "sns", "--nullspace", nullspace, "--obstacles", cell},
+                  &out, &err),
+              0)
+        << err;
+    return nlohmann::json::parse(out);
+  };
+  const auto without = jog("limits:0.1");
+  const auto with = jog("limits:0.1,obstacles:5");
+  // Both run the whole 6 s at 3 in/s: 18 in of straight travel.
+  EXPECT_NEAR(without.at("travel").get<double>(), 18.0, 1e-3);
+  EXPECT_NEAR(with.at("travel").get<double>(), 18.0, 1e-3);
+  for (const char* axis : {"x", "y", "z"})
+    EXPECT_NEAR(with.at("pose").at(axis).get<double>(), without.at("pose").at(axis).get<double>(), 1e-3) << axis;
+  const double dWithout = without.at("obstacle_distance_min").get<double>();
+  const double dWith = with.at("obstacle_distance_min").get<double>();
+  EXPECT_GT(dWithout, 0.0);
+  EXPECT_GT(dWith, dWithout + 0.5);
+  // Without --obstacles the objective has nothing to avoid: refused, not ignored.
+  std::string out, err;
+  EXPECT_EQ(run({"--rate", "0,3,0,0,0,0", "--duration", "1", "--nullspace", "obstacles:5"}, &out, &err), 2);
+  EXPECT_NE(err.find("--obstacles"), std::string::npos) << err;
+}
