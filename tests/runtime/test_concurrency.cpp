@@ -146,6 +146,42 @@ TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
               static_cast<unsigned long long>(st.overruns), st.execP50 * 1e6, st.execP99 * 1e6, st.execMax * 1e6);
 }
 
+// The console changes the limit mode and the null space from its UI thread while the loop runs
+// (under TSan this is the test that the hand-over is race-free).
+TEST(ThreadedRuntime, SettingsRequestedWhileTheLoopRuns) {
+  auto m = loadManipulator("sers-8dof");
+  SteadyClock clock;
+  SimBackend sim(*m, clock);
+  ResolvedRateLaw law(*m);
+  Runtime rt(*m, sim, law, clock);
+  std::string err;
+  ASSERT_TRUE(rt.connect(&err)) << err;
+  ASSERT_TRUE(rt.start(&err)) << err;
+  auto waitFor = [&](auto pred) {
+    for (int i = 0; i < 400 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return pred();
+  };
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().connected; }));
+  rt.enable();
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
+  ControllerSettings s;
+  for (int i = 0; i < 40; ++i) {
+    s.limits.mode = i % 2 ? LimitMode::Stop : LimitMode::Scale;
+    s.nullspace.ones = i % 3 ? 0.0 : 0.05;
+    s.obstacles.assign(static_cast<std::size_t>(i % 4), SphereObstacle{Eigen::Vector3d(0, 200, 0), 5.0});
+    law.requestSettings(s);
+    rt.jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished(), {});
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  rt.stopMotion();
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
+  rt.stop();
+  // With the loop stopped the controller may be read: it holds the last request.
+  EXPECT_EQ(law.controller().settings().limits.mode, LimitMode::Stop);
+  EXPECT_EQ(law.controller().settings().obstacles.size(), 3U);
+  EXPECT_EQ(sim.refusedCommands(), 0);
+}
+
 TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {
   auto m = loadManipulator("sers-8dof");
   VirtualClock clock;

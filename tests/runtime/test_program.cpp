@@ -93,6 +93,33 @@ TEST(Program, ParsesUnitsAndDefaults) {
   EXPECT_DOUBLE_EQ(p.waypoints[1].speed, 0.25);
 }
 
+TEST(Program, ReadsTheConsolesOldSpellingOfPhi) {
+  // Before the console and the runtime shared this format, the console wrote Phi as "phi" (and
+  // no "target"); such files load as they are, and Phi means what "virtual" means.
+  const auto m = loadManipulator("sers-8dof");
+  const std::string wp = R"("real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62],
+      "pose": {"xyz": [218.69, 0, 3.82], "rpy": [90, -1, 0]}, "speed": 0.5, "dwell": 1.0})";
+  const std::string head = R"({"format": "vgt-program", "version": 1, "manipulator": "sers-8dof",
+      "units": {"length": "in", "angle": "deg"}, "waypoints": [{"name": "P1", )";
+  const Program old = parseProgram(head + R"("phi": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}", "old.json", *m);
+  const Program now = parseProgram(head + R"("virtual": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}", "new.json", *m);
+  ASSERT_EQ(old.waypoints.size(), 1U);
+  ASSERT_TRUE(old.waypoints[0].virtualJoints);
+  EXPECT_EQ(*old.waypoints[0].virtualJoints, *now.waypoints[0].virtualJoints);
+  EXPECT_NEAR((*old.waypoints[0].virtualJoints)[1], degToRad(1.0), 1e-15);
+  EXPECT_EQ(old.waypoints[0].target, MoveTarget::Kind::Virtual);
+  // Written back, it uses today's name.
+  EXPECT_NE(serializeProgram(old, *m).find("\"virtual\""), std::string::npos);
+  EXPECT_EQ(serializeProgram(old, *m).find("\"phi\""), std::string::npos);
+  try {
+    parseProgram(head + R"("phi": [0, 1, 0, 0, 26.64, 0, 0, 20.72], "virtual": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}",
+                 "both.json", *m);
+    FAIL() << "accepted both \"phi\" and \"virtual\"";
+  } catch (const ProgramError& e) {
+    EXPECT_EQ(e.path(), "/waypoints/0/phi");
+  }
+}
+
 class ProgramFiles : public ::testing::Test {
  protected:
   void SetUp() override {

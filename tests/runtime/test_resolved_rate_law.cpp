@@ -104,4 +104,25 @@ TEST_F(ControllerRuntime, JogToALimitNeverCommandsBeyondIt) {
   EXPECT_EQ(sim->refusedCommands(), 0);
 }
 
+TEST_F(ControllerRuntime, RequestedSettingsApplyAtTheNextStep) {
+  connectAndEnable();
+  auto& rr = static_cast<ResolvedRateLaw&>(*law);
+  ControllerSettings s = rr.controller().settings();
+  ASSERT_GT(s.motion.linearSpeed, 2.0);
+  s.motion.linearSpeed = 1.0;  // in/s: caps the 5 in/s jog below
+  rr.requestSettings(s);
+  EXPECT_GT(rr.controller().settings().motion.linearSpeed, 2.0);  // nothing changes until a step
+  const Eigen::Vector3d p0 = runtime->snapshot().pose.translation();
+  const int n = cyclesFor(1.0);
+  for (int i = 0; i < n; ++i) {
+    if (i % 10 == 0) runtime->jogCartesian((Twist() << 0, 0, 5.0, 0, 0, 0).finished(), {});
+    step();
+  }
+  EXPECT_DOUBLE_EQ(rr.controller().settings().motion.linearSpeed, 1.0);
+  // 1 in/s for 1 s (less the first cycle or two): the cap, not the 5 in/s asked for.
+  const double dz = runtime->snapshot().pose.translation().z() - p0.z();
+  EXPECT_GT(dz, 0.9);
+  EXPECT_LT(dz, 1.05);
+}
+
 }  // namespace

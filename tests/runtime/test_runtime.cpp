@@ -429,3 +429,40 @@ TEST_F(RuntimeFixture, AJogHeldThroughResetAndEnableDoesNotStartByItself) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(RuntimeFixture, AReleasedRefusedJogIsOverAtOnce) {
+  // Pressed while disabled (refused), released, enabled, pressed again at once: the second
+  // press is a new jog, it does not wait for the first press's deadman to run out.
+  ASSERT_GT(stepUntil([&] { return runtime->snapshot().connected; }, 10), 0);
+  runtime->jogReal(2, 1.0);
+  step(3);
+  EXPECT_EQ(mode(), Mode::Disabled);
+  EXPECT_TRUE(sawEvent(EventKind::Refused, "jog refused"));
+  runtime->stopMotion();  // the release
+  runtime->enable();
+  step();
+  ASSERT_EQ(mode(), Mode::Enabled);
+  const JointVector before = sim->lastCommand();
+  runtime->jogReal(2, 1.0);  // well within the first press's 150 ms
+  step(10);
+  EXPECT_EQ(mode(), Mode::Jogging);
+  EXPECT_GT(sim->lastCommand()[2] - before[2], 0.01);
+}
+
+TEST_F(RuntimeFixture, ABackendFaultWhileConnectingFailsAtOnceWithItsReason) {
+  // A drive that is in Fault at power-on: the backend reports it with its first feedback, and
+  // the runtime says so at once instead of waiting for the connect timeout.
+  sim->injectDriveFault(kL11);
+  const int n = stepUntil([&] { return mode() == Mode::Fault; }, 3);
+  ASSERT_GT(n, 0);
+  const RuntimeSnapshot s = runtime->snapshot();
+  EXPECT_FALSE(s.connected);
+  EXPECT_EQ(s.fault, FaultKind::Backend);
+  EXPECT_NE(std::string(s.faultText).find("connect failed"), std::string::npos) << s.faultText;
+  EXPECT_NE(std::string(s.faultText).find("L11: drive fault"), std::string::npos) << s.faultText;
+  EXPECT_EQ(sim->commandCount(), 0U);
+}
+
+}  // namespace

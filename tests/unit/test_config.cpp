@@ -3,6 +3,7 @@
 // built-in descriptions and files on disk load.
 
 #include "vgt/config.hpp"
+#include "vgt/elements/serial_joint.hpp"
 
 #include <gtest/gtest.h>
 
@@ -264,3 +265,20 @@ TEST(Config, FilePathLoads) {
 }
 
 }  // namespace
+
+// The "rpy" the files write and the readouts show: the inverse of xyzRpyTransform, with
+// pitch in [-90, 90] deg.
+TEST(Rpy, RoundTripsThroughTheTransformOfTheFiles) {
+  EXPECT_LT((vgt::rpyFromRotation(vgt::xyzRpyTransform({0, 0, 0}, {0.3, -1.2, 2.9}).linear()) -
+             Eigen::Vector3d(0.3, -1.2, 2.9)).norm(), 1e-12);
+  // The SERS tool at the Sec. 4.1 start: roll 90, pitch -1, yaw 0 reads as that, not as the
+  // equivalent (-90, -179, 180).
+  const Eigen::Vector3d start(vgt::degToRad(90), vgt::degToRad(-1), 0.0);
+  EXPECT_LT((vgt::rpyFromRotation(vgt::xyzRpyTransform({218.7, 0, 3.8}, start).linear()) - start).norm(), 1e-12);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d a = Eigen::Vector3d::Random().cwiseProduct(Eigen::Vector3d(3.1, 1.55, 3.1));
+    const Eigen::Matrix3d r = vgt::xyzRpyTransform({0, 0, 0}, a).linear();
+    EXPECT_LT((vgt::xyzRpyTransform({0, 0, 0}, vgt::rpyFromRotation(r)).linear() - r).norm(), 1e-12);
+    EXPECT_LT((vgt::rpyFromRotation(r) - a).norm(), 1e-9);
+  }
+}

@@ -905,8 +905,13 @@ bool ResolvedRateController::commit(double dt) {
       worstAtMax = realTrial_[i] > hi;
     }
   }
+  // A crossing by no more than rounding is not a crossing: a move whose target lies exactly
+  // on a limit (every waypoint taught at the SERS start, where theta2 sits on its minimum)
+  // would otherwise stop one step short and report the limit. It is clamped onto the limit,
+  // as in the other modes.
+  constexpr double kRoundingSlack = 1e-9;  // in or rad
   if (worst >= 0) {
-    if (settings_.limits.mode == LimitMode::Stop) {
+    if (settings_.limits.mode == LimitMode::Stop && worstExcess > kRoundingSlack) {
       // The paper: stop as soon as a limit would be crossed, at the last valid configuration.
       result_.stopReason = StopReason::JointLimit;
       result_.limitJoint = worst;

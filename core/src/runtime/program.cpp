@@ -154,14 +154,20 @@ Program parseProgram(const std::string& text, const std::string& source, const M
     const std::string path = "/waypoints/" + std::to_string(i);
     const json& w = wps[i];
     if (!w.is_object()) r.fail(path, "expected an object");
-    r.onlyKeys(w, path, {"name", "virtual", "real", "pose", "target", "speed", "dwell"});
+    r.onlyKeys(w, path, {"name", "virtual", "phi", "real", "pose", "target", "speed", "dwell"});
     Waypoint wp;
     wp.name = w.contains("name") ? r.string(w, path, "name") : "P" + std::to_string(i + 1);
-    if (w.contains("virtual")) {
-      wp.virtualJoints = r.joints(w["virtual"], path + "/virtual", false);
+    // "phi" is what the console's own files called Phi before the console and the runtime
+    // shared this format; such files are version 1 too, so they load as they are.
+    if (w.contains("virtual") && w.contains("phi"))
+      r.fail(path + "/phi", "\"phi\" is the old name of \"virtual\"; give one of them, not both");
+    const char* phiKey = w.contains("phi") ? "phi" : "virtual";
+    if (w.contains(phiKey)) {
+      const std::string where = path + "/" + phiKey;
+      wp.virtualJoints = r.joints(w[phiKey], where, false);
       if (m.virtualToReal(*wp.virtualJoints, real) != KinematicsStatus::Ok)
-        r.fail(path + "/virtual", "module inverse kinematics has no solution for these virtual joints");
-      r.checkReal(real, path + "/virtual", "it needs");
+        r.fail(where, "module inverse kinematics has no solution for these virtual joints");
+      r.checkReal(real, where, "it needs");
     }
     if (w.contains("real")) {
       wp.realJoints = r.joints(w["real"], path + "/real", true);
@@ -234,9 +240,9 @@ std::string serializeProgram(const Program& p, const Manipulator& m) {
     if (w.virtualJoints) j["virtual"] = jointsJson(m, *w.virtualJoints, false);
     if (w.realJoints) j["real"] = jointsJson(m, *w.realJoints, true);
     if (w.pose) {
-      const Eigen::Vector3d ypr = w.pose->linear().eulerAngles(2, 1, 0);
+      const Eigen::Vector3d rpy = rpyFromRotation(w.pose->linear());
       const Eigen::Vector3d t = w.pose->translation();
-      j["pose"] = {{"xyz", {t.x(), t.y(), t.z()}}, {"rpy", {radToDeg(ypr[2]), radToDeg(ypr[1]), radToDeg(ypr[0])}}};
+      j["pose"] = {{"xyz", {t.x(), t.y(), t.z()}}, {"rpy", {radToDeg(rpy[0]), radToDeg(rpy[1]), radToDeg(rpy[2])}}};
     }
     j["target"] = targetName(w.target);
     j["speed"] = w.speed;

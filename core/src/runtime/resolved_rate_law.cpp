@@ -9,6 +9,8 @@ ResolvedRateLaw::ResolvedRateLaw(const Manipulator& manipulator, ControllerSetti
     : m_(manipulator), controller_(manipulator, std::move(settings)) {}
 
 void ResolvedRateLaw::reset(const JointVector& phi) {
+  // Settings chosen while disabled apply from the first cycle after enable.
+  applyRequestedSettings();
   // The runtime only resets to Phi computed by module FK from measured lengths, which the
   // controller accepts (being outside a real limit is allowed; it then only moves back in).
   controller_.reset(phi);
@@ -64,7 +66,23 @@ ControlResult ResolvedRateLaw::translate(const StepResult& s, bool targetMove) c
   return r;
 }
 
+void ResolvedRateLaw::requestSettings(const ControllerSettings& settings) {
+  std::lock_guard lock(requestMutex_);
+  requested_ = settings;
+  requestPending_.store(true, std::memory_order_release);
+}
+
+void ResolvedRateLaw::applyRequestedSettings() {
+  if (!requestPending_.load(std::memory_order_acquire)) return;
+  // A caller writing new settings right now: take them next cycle rather than wait.
+  std::unique_lock lock(requestMutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;
+  controller_.setSettings(requested_);
+  requestPending_.store(false, std::memory_order_relaxed);
+}
+
 ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) {
+  applyRequestedSettings();
   const double scale = std::clamp(c.scale, 0.0, 1.0);
   ControlResult r;
   switch (c.kind) {

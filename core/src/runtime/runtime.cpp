@@ -549,6 +549,10 @@ void Runtime::handle(Request& r) {
     case RequestType::Stop:
       if (mode_ == Mode::Jogging || mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram)
         finishMotion("motion stopped by the operator");
+      // The operator let go: a jog refused while it was held is over now, not only once its
+      // deadman runs out, so that the next press (say, right after enable) is a new jog.
+      jog_.kind = ControlCommand::Kind::Hold;
+      jogRefusedReported_ = false;
       break;
     case RequestType::MoveTo:
       if (!motionAllowed) {
@@ -672,6 +676,14 @@ void Runtime::cycle() {
         event(Severity::Info, EventKind::Connection, "%s backend connected; Phi computed from the measured lengths",
               backend_.name().c_str());
       }
+    } else if (status_.state == BackendState::Fault) {
+      // A backend that latched a fault while connecting (no drive answers, no bus) will not
+      // become Ready by itself: fail now, with its reason, rather than after the timeout.
+      connecting_ = false;
+      char text[160];
+      std::snprintf(text, sizeof text, "connect failed: %s",
+                    status_.message.empty() ? "the backend reported a fault" : status_.message.c_str());
+      enterFault(FaultKind::Backend, text);
     } else if (now - connectNs_ > static_cast<std::int64_t>(config_.connectTimeout * 1e9)) {
       connecting_ = false;
       char text[160];

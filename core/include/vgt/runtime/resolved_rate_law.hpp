@@ -12,6 +12,9 @@
 #include "vgt/controller/resolved_rate_controller.hpp"
 #include "vgt/runtime/control_law.hpp"
 
+#include <atomic>
+#include <mutex>
+
 namespace vgt {
 
 class ResolvedRateLaw final : public ControlLaw {
@@ -22,17 +25,28 @@ class ResolvedRateLaw final : public ControlLaw {
   void reset(const JointVector& phi) override;
   ControlResult step(const ControlCommand& command, double dt, JointVector& phi, JointVector& real) override;
 
-  // For the settings panel. Change settings only between cycles of a stepped runtime, or
-  // through a runtime that is stopped: the controller is not thread-safe.
+  // Direct access: only between cycles of a stepped runtime, or with the runtime stopped (the
+  // controller is not thread-safe).
   ResolvedRateController& controller() { return controller_; }
+
+  // From any thread, while the loop runs (the console's limit-mode and null-space controls):
+  // the settings take effect at the start of a later step(). The caller copies them in under
+  // a mutex the loop only ever try-locks, so the loop never waits; the copy into the
+  // controller reuses its storage and allocates only when the obstacle list grows.
+  void requestSettings(const ControllerSettings& settings);
 
  private:
   static ControlFrame toControlFrame(const CommandFrame& f);
   ControlResult translate(const StepResult& r, bool targetMove) const;
 
+  void applyRequestedSettings();
+
   const Manipulator& m_;
   ResolvedRateController controller_;
   JointVector phiTarget_;
+  std::mutex requestMutex_;
+  ControllerSettings requested_;
+  std::atomic<bool> requestPending_{false};
 };
 
 }  // namespace vgt
