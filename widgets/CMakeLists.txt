@@ -1,6 +1,6 @@
 # The Qt widgets of the operator console (vgt::widgets), thin views over vgt::core.
 # Everything here reads a ConsoleState snapshot and writes to a ConsoleCommands sink
-# (include/vgt/widgets/console_model.hpp); nothing here knows the runtime's internals.
+# (include/vgt/widgets/console_model.hpp); RuntimeConsole implements both over vgt::Runtime.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts 3DCore 3DRender 3DExtras 3DLogic 3DInput)
 
 file(GLOB VGT_WIDGETS_SOURCES CONFIGURE_DEPENDS src/*.cpp)
@@ -15,14 +15,3 @@ target_link_libraries(vgt_widgets
 find_package(Threads REQUIRED)
 target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
 vgt_set_warnings(vgt_widgets)
-
-# The adapter to the controller runtime (issue 4). Off until the runtime is merged: then
-# configure with -DVGT_CONSOLE_USE_RUNTIME=ON and the console and tests/gui use it.
-option(VGT_CONSOLE_USE_RUNTIME "Build the console's adapter to vgt::Runtime (needs core/include/vgt/runtime)" OFF)
-if(VGT_CONSOLE_USE_RUNTIME)
-  if(NOT EXISTS "${PROJECT_SOURCE_DIR}/core/include/vgt/runtime/runtime.hpp")
-    message(FATAL_ERROR "VGT_CONSOLE_USE_RUNTIME=ON but core/include/vgt/runtime/runtime.hpp does not exist")
-  endif()
-  target_sources(vgt_widgets PRIVATE src/runtime/runtime_console.cpp)
-  target_compile_definitions(vgt_widgets PUBLIC VGT_CONSOLE_HAS_RUNTIME=1)
-endif()

@@ -4,7 +4,8 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets SerialBus)
 add_library(vgt_console_app STATIC console_app.cpp console_app.hpp)
 set_target_properties(vgt_console_app PROPERTIES AUTOMOC ON)
 target_include_directories(vgt_console_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vgt_console_app PUBLIC vgt::widgets vgt::core Qt6::Widgets PRIVATE Qt6::SerialBus)
+# vgt::can: the "can" backend, registered at startup and created by name like "sim".
+target_link_libraries(vgt_console_app PUBLIC vgt::widgets vgt::core Qt6::Widgets PRIVATE vgt::can Qt6::SerialBus)
 vgt_set_warnings(vgt_console_app)
 
 add_executable(vgt-console main.cpp)

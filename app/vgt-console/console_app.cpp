@@ -1,13 +1,10 @@
 #include "console_app.hpp"
 
+#include "vgt/can/can_backend.hpp"
 #include "vgt/config.hpp"
 #include "vgt/version.hpp"
 #include "vgt/widgets/panels.hpp"
-#include "vgt/widgets/sim_console.hpp"
 #include "vgt/widgets/truss_view.hpp"
-#ifdef VGT_CONSOLE_HAS_RUNTIME
-#include "vgt/widgets/runtime_console.hpp"
-#endif
 
 #include <QAction>
 #include <QApplication>
@@ -19,6 +16,7 @@
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFileDialog>
+#include <QFile>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
@@ -27,6 +25,7 @@
 #include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QRadioButton>
 #include <QRegularExpression>
@@ -36,7 +35,11 @@
 #include <QTimer>
 #include <QVBoxLayout>
 
+#include <algorithm>
 #include <cstdio>
+#include <mutex>
+#include <string>
+#include <vector>
 
 namespace vgt::gui {
 
@@ -94,6 +97,23 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   return true;
 }
 
+void registerConsoleBackends() {
+  static std::once_flag once;
+  std::call_once(once, [] { vgt::can::registerCanBackend(); });
+}
+
+namespace {
+// "Backend: can (plugin virtualcan, interface can0, 1000000 bit/s)", for messages.
+QString backendDescription(const StartOptions& o) {
+  if (o.backend != "can") return QString("Backend: %1 (simulated drives)").arg(o.backend);
+  const QString fromDescription = QObject::tr("from the description");
+  return QString("Backend: can (plugin %1, interface %2, bitrate %3; plugins on this machine: %4)")
+      .arg(o.canPlugin.isEmpty() ? fromDescription : o.canPlugin, o.canInterface.isEmpty() ? fromDescription : o.canInterface,
+           o.canBitrate > 0 ? QString("%1 bit/s").arg(o.canBitrate) : fromDescription,
+           QCanBus::instance()->plugins().join(", "));
+}
+}  // namespace
+
 std::optional<Session> openSession(const StartOptions& o, QString* error, bool threaded) {
   Session s;
   try {
@@ -108,38 +128,83 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
     if (error) *error = QString("The manipulator \"%1\" cannot be loaded:\n%2").arg(o.config, e.what());
     return std::nullopt;
   }
+  registerConsoleBackends();
+  RuntimeConsole::Options ro;
+  ro.backend = o.backend.toStdString();
+  ro.backendOptions.configDescription = o.config.toStdString();
   if (o.backend == "can") {
-    // The CAN backend (core/can, issue 4) is not part of this build's console yet: say so
-    // plainly instead of pretending to connect.
-    const QStringList plugins = QCanBus::instance()->plugins();
+    ro.backendOptions.canPlugin = o.canPlugin.toStdString();
+    ro.backendOptions.canInterface = o.canInterface.toStdString();
+    ro.backendOptions.canBitrate = o.canBitrate;
+    // Configuring and enabling the drives takes the CAN backend up to its own timeouts (the
+    // CiA 402 enable alone may take 2 s); it fails by itself, with the reason, when a drive
+    // does not answer. The runtime's limit only catches a backend that never says anything.
+    ro.runtime.connectTimeout = 10.0;
+  }
+  ro.virtualTime = !threaded;
+  std::string why;
+  s.backend = RuntimeConsole::create(s.manipulator, ro, &why);
+  if (!s.backend) {
     if (error)
-      *error = QString("The CAN backend is not available in this console build yet.\n"
-                       "Requested: plugin %1, interface %2, %3 bit/s (plugins on this machine: %4).\n"
-                       "Choose the simulated backend to continue.")
-                   .arg(o.canPlugin, o.canInterface).arg(o.canBitrate).arg(plugins.join(", "));
+      *error = QString("The %1 backend cannot be opened.\n\n%2\nProblem: %3")
+                   .arg(o.backend, backendDescription(o), QString::fromStdString(why));
     return std::nullopt;
   }
-#ifdef VGT_CONSOLE_HAS_RUNTIME
-  // The controller runtime with its simulated backend; VGT_CONSOLE_KINEMATIC_SIM=1 keeps the
-  // console's own kinematic simulation (for comparing the two).
-  if (!qEnvironmentVariableIsSet("VGT_CONSOLE_KINEMATIC_SIM")) {
-    RuntimeConsole::Options ro;
-    ro.virtualTime = !threaded;
-    auto rc = std::make_unique<RuntimeConsole>(s.manipulator, ro);
-    std::string why;
-    if (!rc->connect(&why)) {
-      if (error) *error = QString("The simulated backend did not connect: %1").arg(QString::fromStdString(why));
-      return std::nullopt;
-    }
-    s.backend = std::move(rc);
-    return s;
-  }
-#endif
-  auto sim = std::make_unique<SimConsole>(s.manipulator);
-  s.sim = sim.get();
-  if (threaded) sim->start();
-  s.backend = std::move(sim);
+  s.backend->connect();
   return s;
+}
+
+bool waitForConnection(Session& session, const StartOptions& o, QString* error) {
+  RuntimeConsole& rc = *session.backend;
+  const bool virtualTime = rc.options().virtualTime;
+  // The runtime fails by itself within its connect timeout; this bound only guards the UI
+  // against a runtime that never answers at all.
+  const int limitMs = static_cast<int>(rc.options().runtime.connectTimeout * 1000) + 5000;
+  QProgressDialog progress(QObject::tr("Connecting to the %1 backend…\n%2").arg(o.backend, backendDescription(o)),
+                           QObject::tr("Cancel"), 0, 0);
+  progress.setWindowTitle(QObject::tr("VGT console — connecting"));
+  progress.setObjectName("connectProgress");
+  progress.setMinimumDuration(400);  // a simulated backend connects before it would show
+  progress.setAutoReset(false);
+  QEventLoop loop;
+  QTimer poll;
+  QElapsedTimer clock;
+  clock.start();
+  QString why;
+  bool ok = false;
+  ConsoleState s;
+  QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
+    if (virtualTime) rc.advance(rc.options().runtime.period);
+    if (!rc.snapshot(s)) return;
+    if (s.connected) {
+      ok = true;
+    } else if (!s.connectError.empty()) {
+      why = QString::fromStdString(s.connectError);
+    } else if (progress.wasCanceled()) {
+      why = QObject::tr("cancelled by the operator");
+    } else if (clock.elapsed() > limitMs) {
+      why = QObject::tr("no answer from the backend within %1 s").arg(limitMs / 1000);
+    } else {
+      return;
+    }
+    loop.quit();
+  });
+  poll.start(virtualTime ? 0 : 20);
+  loop.exec();
+  progress.reset();
+  if (!ok && error)
+    *error = QString("The %1 backend did not connect.\n\n%2\nProblem: %3\n\n%4")
+                 .arg(o.backend, backendDescription(o), why,
+                      o.backend == "can" ? QObject::tr("Check that the drives are powered and on this bus (or that "
+                                                       "vgt-drive-sim serves this interface), or choose the simulated backend.")
+                                         : QObject::tr("Choose another backend or manipulator."));
+  return ok;
+}
+
+std::optional<Session> startSession(const StartOptions& o, QString* error, bool threaded) {
+  auto session = openSession(o, error, threaded);
+  if (!session || !waitForConnection(*session, o, error)) return std::nullopt;
+  return session;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -189,13 +254,20 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent) : QDialog
   (initial.backend == "can" ? can_ : sim_)->setChecked(true);
   bf->addRow(sim_);
   bf->addRow(can_);
+  // The first entry of each means "what the description's hardware.can section says".
   plugin_ = new QComboBox(be);
-  plugin_->addItems(QCanBus::instance()->plugins());
-  if (plugin_->findText(initial.canPlugin) < 0) plugin_->addItem(initial.canPlugin);
-  plugin_->setCurrentText(initial.canPlugin);
+  plugin_->setObjectName("startCanPlugin");
+  plugin_->addItem(tr("from the description"), QString());
+  for (const QString& p : QCanBus::instance()->plugins()) plugin_->addItem(p, p);
+  if (!initial.canPlugin.isEmpty() && plugin_->findData(initial.canPlugin) < 0) plugin_->addItem(initial.canPlugin, initial.canPlugin);
+  plugin_->setCurrentIndex(std::max(0, plugin_->findData(initial.canPlugin)));
   interface_ = new QLineEdit(initial.canInterface, be);
+  interface_->setObjectName("startCanInterface");
+  interface_->setPlaceholderText(tr("from the description (e.g. can0, tcp://127.0.0.1:35468/can0)"));
   bitrate_ = new QComboBox(be);
+  bitrate_->addItem(tr("from the description"), 0);
   for (int b : {125000, 250000, 500000, 1000000}) bitrate_->addItem(QString::number(b), b);
+  if (initial.canBitrate > 0 && bitrate_->findData(initial.canBitrate) < 0) bitrate_->addItem(QString::number(initial.canBitrate), initial.canBitrate);
   bitrate_->setCurrentIndex(std::max(0, bitrate_->findData(initial.canBitrate)));
   bf->addRow(tr("Plugin"), plugin_);
   bf->addRow(tr("Interface"), interface_);
@@ -229,8 +301,8 @@ StartOptions StartDialog::options() const {
   StartOptions o = base_;
   o.config = config_->currentIndex() == config_->count() - 1 ? file_->text() : config_->currentText();
   o.backend = can_->isChecked() ? "can" : "sim";
-  o.canPlugin = plugin_->currentText();
-  o.canInterface = interface_->text();
+  o.canPlugin = plugin_->currentData().toString();
+  o.canInterface = interface_->text().trimmed();
   o.canBitrate = bitrate_->currentData().toInt();
   return o;
 }
@@ -336,9 +408,19 @@ void MainWindow::closeEvent(QCloseEvent* e) {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+// The machine's load while measuring, for the record (the figures mean little without it).
+std::string loadAverage() {
+  QFile f("/proc/loadavg");
+  if (!f.open(QIODevice::ReadOnly)) return "unknown";
+  const QStringList parts = QString::fromLatin1(f.readLine()).split(' ');
+  return parts.size() >= 3 ? QStringList(parts.mid(0, 3)).join(' ').toStdString() : "unknown";
+}
+}  // namespace
+
 int runSelfTest(const StartOptions& o) {
   QString err;
-  auto session = openSession(o, &err);
+  auto session = startSession(o, &err);
   if (!session) {
     std::fprintf(stderr, "vgt-console --self-test: %s\n", err.toLocal8Bit().constData());
     return 2;
@@ -350,21 +432,37 @@ int runSelfTest(const StartOptions& o) {
   int rc = 1;
   QElapsedTimer clock;
   clock.start();
-  // Let the view render a few frames, optionally jog for the measurement, then capture.
-  QTimer jog;
+  // Let the view render a few frames; with --measure, jog for S seconds while sampling the
+  // frame rate once a second, then capture.
+  const int warmUpMs = 1500;
+  QTimer jog, sample;
+  std::vector<double> fps;
+  double travel = 0.0;
+  Eigen::Vector3d last = w.hub()->state().toolInBase.translation();
   if (o.measureSeconds > 0) {
     session->backend->enable(true);
     session->backend->setSpeedOverride(1.0);
     QObject::connect(&jog, &QTimer::timeout, [&] {
+      const ConsoleState& s = w.hub()->state();
+      travel += (s.toolInBase.translation() - last).norm();
+      last = s.toolInBase.translation();
+      // A jog sent before the enable has landed would be refused (and stay refused while held).
+      if (s.mode != ConsoleMode::Enabled && s.mode != ConsoleMode::Jogging) return;
       // Alternate +z and -z so the truss keeps moving without reaching a limit.
       Twist t = Twist::Zero();
       t[2] = (static_cast<int>(clock.elapsed() / 2000) % 2) ? -0.5 : 0.5;
       session->backend->jogCartesian(t);
     });
     jog.start(50);
+    QObject::connect(&sample, &QTimer::timeout, [&] {
+      if (clock.elapsed() > warmUpMs) fps.push_back(w.trussView()->framesPerSecond());
+    });
+    sample.start(1000);
   }
-  const int waitMs = 1500 + static_cast<int>(o.measureSeconds * 1000);
+  const int waitMs = warmUpMs + static_cast<int>(o.measureSeconds * 1000);
   QTimer::singleShot(waitMs, &w, [&] {
+    jog.stop();
+    sample.stop();
     // The whole window as the X server shows it (with the GL content), next to the 3D view's
     // own capture: <path>-window.png.
     if (QScreen* scr = w.screen()) {
@@ -373,18 +471,24 @@ int runSelfTest(const StartOptions& o) {
       scr->grabWindow(w.winId()).save(wp + "-window.png");
     }
     w.trussView()->capture([&](const QImage& img) {
-      ConsoleState s;
-      s = w.hub()->state();
       if (img.isNull() || !img.save(o.selfTest)) {
         std::fprintf(stderr, "vgt-console --self-test: no image captured or cannot write %s\n", o.selfTest.toLocal8Bit().constData());
         rc = 1;
       } else {
-        std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", \"fps\": %.1f, "
-                    "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, \"overruns\": %llu, \"cycles\": %llu}}\n",
+        if (fps.empty()) fps.push_back(w.trussView()->framesPerSecond());
+        double mean = 0.0;
+        for (double f : fps) mean += f / static_cast<double>(fps.size());
+        const LoopStatistics st = session->backend->runtime().statistics();
+        std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
+                    "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, \"loadavg\": \"%s\", "
+                    "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, "
+                    "\"overruns\": %llu, \"cycles\": %llu, \"exec_p50_ms\": %.3f, \"exec_p99_ms\": %.3f, \"exec_max_ms\": %.3f}}\n",
                     o.selfTest.toLocal8Bit().constData(), img.width(), img.height(), w.trussView()->uses3D() ? "qt3d" : "painter",
-                    w.trussView()->framesPerSecond(), s.loop.nominalPeriod * 1e3, s.loop.p50 * 1e3, s.loop.p99 * 1e3,
-                    s.loop.max * 1e3, static_cast<unsigned long long>(s.loop.overruns),
-                    static_cast<unsigned long long>(s.loop.cycles));
+                    mean, *std::min_element(fps.begin(), fps.end()), fps.size(), travel, loadAverage().c_str(),
+                    st.nominalPeriod * 1e3, st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
+                    static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.cycles),
+                    st.execP50 * 1e3, st.execP99 * 1e3, st.execMax * 1e3);
+        std::fflush(stdout);
         rc = 0;
       }
       qApp->exit(rc);
@@ -409,7 +513,7 @@ int runConsole(StartOptions o) {
       o = d.options();
     }
     QString err;
-    auto session = openSession(o, &err);
+    auto session = startSession(o, &err);
     if (!session) {
       // Never a crash and never a dead end: say what is wrong and go back to the dialog.
       QMessageBox::critical(nullptr, QObject::tr("Cannot start"), err);
@@ -420,9 +524,7 @@ int runConsole(StartOptions o) {
     MainWindow w(*session);
     w.show();
     w.hub()->start();
-    const int code = qApp->exec();
-    if (session->sim) session->sim->stop();
-    return code;
+    return qApp->exec();
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
+#include "vgt/widgets/runtime_console.hpp"
 
 #include <QDialog>
 #include <QMainWindow>
@@ -29,14 +30,14 @@ class EventLogPanel;
 class ChartsPanel;
 class ConsoleToolBar;
 class ConsoleStatus;
-class SimConsole;
 
 struct StartOptions {
   QString config = "sers-8dof";  // built-in name or file path
   QString backend = "sim";       // sim | can
-  QString canPlugin = "socketcan";
-  QString canInterface = "can0";
-  int canBitrate = 1000000;
+  // Empty (0): what the description's hardware.can section says (docs/can-interface.md).
+  QString canPlugin;
+  QString canInterface;
+  int canBitrate = 0;
   bool skipDialog = false;  // --config or --backend given
   QString selfTest;         // path of the screenshot, or empty
   QSize size{1280, 800};
@@ -47,16 +48,26 @@ struct StartOptions {
 // Parse the command line; false and a message on a bad flag.
 bool parseStartOptions(const QStringList& args, StartOptions& out, QString* error);
 
-// What a session needs: the manipulator and a running backend.
+// What a session needs: the manipulator and the runtime with its backend.
 struct Session {
   std::shared_ptr<const Manipulator> manipulator;
-  std::unique_ptr<ConsoleBackend> backend;
-  SimConsole* sim = nullptr;  // when the backend is the built-in simulation
+  std::unique_ptr<RuntimeConsole> backend;
 };
 
-// Load the config and open the backend. On failure: nothing, and a message for a person
-// (which file, which field, why; or why the backend cannot be opened).
+// Registers the backends the console offers beyond the core's "sim" ("can"); once per process.
+void registerConsoleBackends();
+
+// Load the config, create the backend by name and start connecting (it returns before the
+// backend is connected). On failure: nothing, and a message for a person (which file, which
+// field, why; or why the backend cannot be created). `threaded` false: the runtime runs in
+// virtual time (tests).
 std::optional<Session> openSession(const StartOptions& options, QString* error, bool threaded = true);
+// Wait, with the event loop running (a progress dialog after a moment, with Cancel), until
+// the session's backend has connected: true; or false with why (no drive answers, a timeout,
+// the operator cancelled). The UI stays live meanwhile; nothing blocks on the bus.
+bool waitForConnection(Session& session, const StartOptions& options, QString* error);
+// openSession and waitForConnection: a connected session, or nothing and the message.
+std::optional<Session> startSession(const StartOptions& options, QString* error, bool threaded = true);
 
 class StartDialog : public QDialog {
   Q_OBJECT

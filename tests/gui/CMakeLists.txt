@@ -1,11 +1,13 @@
 # GUI tests (label "gui"). Two executables:
 #  - vgt_gui_tests: scene/camera logic and widget tests on the `offscreen` platform, driving the
-#    console against the kinematic sim in virtual time, plus the whole-window screenshot;
+#    console on the real runtime (vgt::Runtime, the resolved-rate controller, the simulated
+#    backend) in virtual time, the start-up (a CAN bus nobody serves), and the whole-window
+#    screenshot;
 #  - vgt_gui_render_tests: the Qt3D view, which needs a real X server (Qt 6.4's Qt3D does not
 #    render on `offscreen`), so ctest runs it under xvfb-run with Mesa llvmpipe.
 # Every run writes its PNGs to ${CMAKE_BINARY_DIR}/gui-artifacts for CI to show. Goldens are in
 # goldens/; VGT_UPDATE_GOLDENS=1 rewrites them from the current run.
-find_package(Qt6 6.4 REQUIRED COMPONENTS Test Widgets)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Test Widgets Network)
 set(VGT_GUI_ARTIFACTS "${CMAKE_BINARY_DIR}/gui-artifacts")
 file(MAKE_DIRECTORY "${VGT_GUI_ARTIFACTS}")
 # Under the asan preset: suppress the leaks of Mesa, fontconfig and Qt3D (lsan.supp).
@@ -13,18 +15,14 @@ set(VGT_GUI_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.sup
 
 function(vgt_gui_test target)
   add_executable(${target} ${ARGN} gui_test_main.cpp gui_test_support.cpp)
-  target_link_libraries(${target} PRIVATE vgt_console_app vgt::widgets vgt::core Qt6::Test GTest::gtest)
+  target_link_libraries(${target} PRIVATE vgt_console_app vgt::widgets vgt::core Qt6::Test Qt6::Network GTest::gtest)
   target_compile_definitions(${target} PRIVATE
     VGT_GUI_ARTIFACTS="${VGT_GUI_ARTIFACTS}" VGT_GUI_GOLDENS="${CMAKE_CURRENT_SOURCE_DIR}/goldens"
     VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vgt_set_warnings(${target})
 endfunction()
 
-set(VGT_GUI_TEST_SOURCES test_scene.cpp test_console.cpp)
-if(VGT_CONSOLE_USE_RUNTIME)
-  list(APPEND VGT_GUI_TEST_SOURCES test_runtime_console.cpp)
-endif()
-vgt_gui_test(vgt_gui_tests ${VGT_GUI_TEST_SOURCES})
+vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_startup.cpp)
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
@@ -42,11 +40,14 @@ if(XVFB_RUN)
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt_gui_render_tests>)
   set_tests_properties(gui.render3d PROPERTIES LABELS "gui;xvfb" TIMEOUT 300
     ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb;${VGT_GUI_XVFB_ASAN}")
-  # The console's own smoke test: start, render, screenshot, exit 0.
+  # The console's own smoke test: start on the runtime, enable, jog {P} for 3 s (--measure),
+  # render, screenshot (the README's picture, tests/gui/update-doc-images.sh), exit 0. It
+  # fails, too, when the output shows no Qt3D frames or {P} not having moved an inch.
   add_test(NAME gui.self_test
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt-console>
-            --self-test ${VGT_GUI_ARTIFACTS}/console-selftest.png --size 1280x720)
+            --self-test ${VGT_GUI_ARTIFACTS}/console-selftest.png --size 1280x720 --measure 3)
   set_tests_properties(gui.self_test PROPERTIES LABELS "gui;xvfb" TIMEOUT 120
+    FAIL_REGULAR_EXPRESSION "\"renderer\": \"painter\"|\"fps\": 0\\.0,|\"jogged_in\": 0\\."
     ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb;${VGT_GUI_XVFB_ASAN}")
 else()
   message(WARNING "xvfb-run not found: the Qt3D screenshot tests are not registered")

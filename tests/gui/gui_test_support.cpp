@@ -1,10 +1,14 @@
 #include "gui_test_support.hpp"
 
 #include "vgt/config.hpp"
-#include "vgt/widgets/sim_console.hpp"
+#include "vgt/controller/resolved_rate_controller.hpp"
+#include "vgt/widgets/runtime_console.hpp"
+
+#include <gtest/gtest.h>
 
 #include <QDir>
 #include <QFileInfo>
+#include <QTcpServer>
 
 #include <cmath>
 #include <cstdlib>
@@ -119,36 +123,75 @@ int countHue(const QImage& img, const QColor& c, int hueTol, int minSat, int min
   return n;
 }
 
-ConsoleState startState() {
-  SimConsole sim(sers());
+std::unique_ptr<RuntimeConsole> virtualConsole(std::shared_ptr<const Manipulator> m) {
+  RuntimeConsole::Options o;
+  o.virtualTime = true;
+  std::string err;
+  auto rc = RuntimeConsole::create(std::move(m), o, &err);
+  if (!rc) {
+    ADD_FAILURE() << "console: " << err;
+    return nullptr;
+  }
+  rc->connect();
   ConsoleState s;
-  sim.snapshot(s);
+  for (int i = 0; i < 10 && !s.connected; ++i) {
+    rc->advance(rc->options().runtime.period);
+    rc->snapshot(s);
+  }
+  if (!s.connected) {
+    ADD_FAILURE() << "the simulated backend did not connect: " << s.connectError;
+    return nullptr;
+  }
+  return rc;
+}
+
+ConsoleState restingState(const Manipulator& m, const JointVector& phi, const JointVector& real) {
+  ConsoleState s;
+  s.manipulator = m.name();
+  s.connected = true;
+  s.phi = phi;
+  s.realCommanded = s.realMeasured = real;
+  s.realMin = m.realMin();
+  s.realMax = m.realMax();
+  s.toolInBase = m.chain(VirtualModel::Exact).forward(phi);
+  s.taskMask = m.task().mask;
+  s.sequence = 1;
   return s;
 }
 
-ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd) {
-  SimConsole::Options o;
-  o.model = VirtualModel::Paper;
-  o.damping = false;
-  o.driftCorrection = false;
-  o.period = 0.01;
-  o.servoLag = 0.0;  // the paper plots commanded values
-  o.quantum = 0.0;
-  SimConsole sim(sers(), o);
-  sim.enable(true);
-  sim.setSpeedOverride(1.0);
-  Twist up = Twist::Zero();
-  up[2] = 1.0;  // unit rate: 6.5 in/s at 100 %
+ConsoleState startState() {
+  auto rc = virtualConsole();
   ConsoleState s;
-  for (int i = 0; i < 20000; ++i) {
-    sim.jogCartesian(up);
-    sim.advance(0.01);
-    sim.snapshot(s);
-    if (path) path->push_back(s.toolInBase.translation());
-    if (i > 2 && s.mode != ConsoleMode::Jogging) break;
-  }
-  if (tEnd) *tEnd = s.time;
+  if (rc) rc->snapshot(s);
   return s;
+}
+
+ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd, std::string* stopLabel) {
+  const Manipulator& m = *sers();
+  ResolvedRateController c(m, ControllerSettings::paper());
+  if (c.resetFromReal(*m.startReal) != KinematicsStatus::Ok) ADD_FAILURE() << "the Sec. 4.1 start does not assemble";
+  const Twist up = (Twist() << 0, 0, 6.5, 0, 0, 0).finished();
+  const double dt = 0.01;
+  double t = 0.0;
+  // The path of {P} on the exact chain, like every pose a view shows.
+  auto exactP = [&m](const JointVector& phi) { return m.chain(VirtualModel::Exact).forward(phi).translation(); };
+  if (path) path->push_back(exactP(c.state().phi));
+  for (int i = 0; i < 20000; ++i) {
+    const StepResult& r = c.stepCartesian(up, ControlFrame::base(), dt);
+    if (r.stopReason != StopReason::None) {
+      if (stopLabel) *stopLabel = r.stopReason == StopReason::JointLimit ? c.limitLabel(r) : toString(r.stopReason);
+      break;
+    }
+    t += dt;
+    if (path) path->push_back(exactP(r.phi));
+  }
+  if (tEnd) *tEnd = t;
+  return restingState(m, c.state().phi, c.state().real);
+}
+
+int freePort() {
+  QTcpServer probe;  // port 0: the kernel picks one nobody uses; closed again on return
+  return probe.listen(QHostAddress::LocalHost, 0) ? probe.serverPort() : 0;
 }
 
 }  // namespace vgt::gui::test

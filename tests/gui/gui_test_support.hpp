@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+namespace vgt::gui {
+class RuntimeConsole;
+}
+
 namespace vgt::gui::test {
 
 std::shared_ptr<const Manipulator> sers();
@@ -39,9 +43,23 @@ std::optional<QPointF> centroidOf(const QImage& image, const QColor& color, int 
 // Pixels whose hue is near that of `color` and that are saturated (shading-proof).
 int countHue(const QImage& image, const QColor& color, int hueTolerance = 14, int minSaturation = 120, int minValue = 60);
 
-// The Sec. 4.1 start, and the end of the Fig. 9 jog: B(vz) = 6.5 in/s with the paper's
-// undamped pseudoinverse on the Table 1 model, dt 0.01 s, until the first real limit.
+// A console on the real runtime with the simulated backend, in virtual time (nothing moves
+// until advance()), connected. Null (with an ADD_FAILURE) if it does not connect.
+std::unique_ptr<RuntimeConsole> virtualConsole(std::shared_ptr<const Manipulator> m = sers());
+
+// The state a view is shown at rest at these joints: commanded = measured = `real`, {P} from
+// the exact chain (what the scene and the readouts expect of a snapshot).
+ConsoleState restingState(const Manipulator& m, const JointVector& phi, const JointVector& real);
+
+// The Sec. 4.1 start (the runtime's first snapshot: Phi by module FK of the measured start
+// lengths), and the end of the Fig. 9 jog: B(vz) = 6.5 in/s with the paper's settings
+// (Table 1 model, undamped pseudoinverse, no drift correction, stop at the first limit) in the
+// core's resolved-rate controller, dt 0.01 s, until the first real limit.
 ConsoleState startState();
-ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path = nullptr, double* tEnd = nullptr);
+ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path = nullptr, double* tEnd = nullptr,
+                          std::string* stopLabel = nullptr);
+
+// A TCP port on the loopback that nobody listens on (a private virtualcan bus).
+int freePort();
 
 }  // namespace vgt::gui::test

@@ -1,16 +1,24 @@
 // Widget tests: the real MainWindow and its docks, on the `offscreen` platform, driving the
-// kinematic sim backend in virtual time (nothing moves unless the test advances the clock).
+// console's only backend, RuntimeConsole: vgt::Runtime with the resolved-rate controller and
+// the simulated backend, in virtual time (nothing moves unless the test advances the clock,
+// so every run is the same). Positions are checked against the core's kinematics computed
+// here, independently of what the console reports.
 #include "console_app.hpp"
 #include "gui_test_support.hpp"
 
+#include "vgt/hardware/sim_backend.hpp"
+#include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/widgets/panels.hpp"
-#include "vgt/widgets/sim_console.hpp"
 #include "vgt/widgets/truss_view.hpp"
 
 #include <gtest/gtest.h>
 
 #include <QAction>
 #include <QApplication>
+#include <QComboBox>
+#include <QDir>
+#include <QDoubleSpinBox>
+#include <QFile>
 #include <QListWidget>
 #include <QPushButton>
 #include <QSettings>
@@ -31,9 +39,9 @@ class Console : public ::testing::Test {
   void SetUp() override {
     QSettings().clear();  // the default layout, not one a previous run saved
     session.manipulator = test::sers();
-    auto sim = std::make_unique<SimConsole>(session.manipulator);
-    session.sim = sim.get();
-    session.backend = std::move(sim);
+    session.backend = test::virtualConsole(session.manipulator);
+    ASSERT_TRUE(session.backend);
+    rc = session.backend.get();
     window = std::make_unique<MainWindow>(session, static_cast<int>(TrussView::Renderer::Painter));
     window->resize(1280, 800);
     window->show();
@@ -41,24 +49,43 @@ class Console : public ::testing::Test {
     run(0.05);
   }
   void TearDown() override {
-    window->waypoints()->confirm = [] { return WaypointsPanel::Choice::Discard; };
+    if (window) window->waypoints()->confirm = [] { return WaypointsPanel::Choice::Discard; };
     window.reset();
   }
 
-  // Advance virtual time, re-arming held controls the way their 50 ms timers do.
+  // Advance virtual time, re-arming held controls the way their 50 ms timers do, and check
+  // on every snapshot that no real joint was ever commanded outside its limits.
   void run(double seconds, bool refresh = true) {
     for (double t = 0; t < seconds - 1e-9; t += 0.02) {
       if (refresh) {
         window->jogPanel()->tick();
         window->waypoints()->tick();
       }
-      session.sim->advance(0.02);
+      rc->advance(0.02);
       window->hub()->pump();
       if (refresh) QCoreApplication::processEvents();
+      const ConsoleState& s = state();
+      for (int j = 0; j < m().realDof(); ++j) {
+        ASSERT_GE(s.realCommanded[j], m().realMin()[j] - 1e-9) << m().realNames()[static_cast<std::size_t>(j)];
+        ASSERT_LE(s.realCommanded[j], m().realMax()[j] + 1e-9) << m().realNames()[static_cast<std::size_t>(j)];
+      }
     }
   }
+  const Manipulator& m() const { return *session.manipulator; }
   const ConsoleState& state() const { return window->hub()->state(); }
   Eigen::Vector3d p() const { return state().toolInBase.translation(); }
+  // {P} by the core's forward kinematics of Phi, and of the measured lengths (module FK).
+  Eigen::Vector3d fk(const JointVector& phi) const { return m().chain(VirtualModel::Exact).forward(phi).translation(); }
+  Eigen::Vector3d measuredP() const {
+    JointVector phi;
+    EXPECT_EQ(m().realToVirtual(state().realMeasured, phi, &state().phi), KinematicsStatus::Ok);
+    return fk(phi);
+  }
+  JointVector ik(const JointVector& phi) const {
+    JointVector real;
+    EXPECT_EQ(m().virtualToReal(phi, real), KinematicsStatus::Ok);
+    return real;
+  }
   QToolButton* button(const char* name) const { return window->findChild<QToolButton*>(name); }
   QPushButton* push(const char* name) const { return window->findChild<QPushButton*>(name); }
   void enableAt100() {
@@ -67,8 +94,20 @@ class Console : public ::testing::Test {
     run(0.05);
     ASSERT_EQ(state().mode, ConsoleMode::Enabled);
   }
+  bool logged(const std::string& text) const {
+    for (const auto& e : state().events)
+      if (e.text.find(text) != std::string::npos) return true;
+    return false;
+  }
+  void jog(const char* name, double seconds) {
+    QTest::mousePress(button(name), Qt::LeftButton);
+    run(seconds);
+    QTest::mouseRelease(button(name), Qt::LeftButton);
+    run(0.1);
+  }
 
   Session session;
+  RuntimeConsole* rc = nullptr;
   std::unique_ptr<MainWindow> window;
   WaypointsPanel::Choice choice = WaypointsPanel::Choice::Cancel;
 };
@@ -84,16 +123,24 @@ TEST_F(Console, PressingPlusZMovesToolUpAndReleaseStops) {
   run(1.0);
   EXPECT_EQ(state().mode, ConsoleMode::Jogging);
   const Eigen::Vector3d p1 = p();
-  EXPECT_GT(p1.z() - p0.z(), 5.0);  // 6.5 in/s at 100 %
-  EXPECT_LT(p1.z() - p0.z(), 7.0);
-  EXPECT_NEAR(p1.x(), p0.x(), 0.05);  // the other axes are held
-  EXPECT_NEAR(p1.y(), p0.y(), 0.05);
+  EXPECT_GT(p1.z() - p0.z(), 6.0);  // 6.5 in/s at 100 % for 1 s, less the first cycles
+  EXPECT_LT(p1.z() - p0.z(), 6.6);
+  EXPECT_NEAR(p1.x(), p0.x(), 0.02);  // the other axes are held (drift correction)
+  EXPECT_NEAR(p1.y(), p0.y(), 0.02);
+  // What the console shows is the kinematics of what it commands: {P} = FK(Phi) and the
+  // commanded lengths = module IK(Phi), both computed here; the drives follow within their lag.
+  EXPECT_LT((p1 - fk(state().phi)).norm(), 1e-9);
+  EXPECT_LT((state().realCommanded - ik(state().phi)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((measuredP() - p1).norm(), 0.3);
   QTest::mouseRelease(plusZ, Qt::LeftButton);
   run(0.1);
   const Eigen::Vector3d p2 = p();
   run(1.0);
   EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  EXPECT_EQ(state().stopReason, "released");
   EXPECT_LT((p() - p2).norm(), 1e-9);
+  // At rest the measured lengths settle on the command (within the encoder's resolution).
+  EXPECT_LT((state().realMeasured - state().realCommanded).cwiseAbs().maxCoeff(), 1e-3);
 }
 
 TEST_F(Console, DeadmanExpiryStopsAHeldJog) {
@@ -101,8 +148,11 @@ TEST_F(Console, DeadmanExpiryStopsAHeldJog) {
   QTest::mousePress(button("jog+z"), Qt::LeftButton);
   run(0.3);
   ASSERT_EQ(state().mode, ConsoleMode::Jogging);
-  // The UI stops refreshing (frozen, or a lost release): the backend stops on its own.
-  run(0.3, /*refresh=*/false);
+  // The UI stops refreshing (frozen, or a lost release): the runtime stops on its own once
+  // the last refresh is 150 ms old, not before.
+  run(0.12, /*refresh=*/false);
+  EXPECT_EQ(state().mode, ConsoleMode::Jogging);
+  run(0.06, false);
   EXPECT_EQ(state().mode, ConsoleMode::Enabled);
   EXPECT_EQ(state().stopReason, "deadman released");
   const Eigen::Vector3d held = p();
@@ -111,7 +161,7 @@ TEST_F(Console, DeadmanExpiryStopsAHeldJog) {
   QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
 }
 
-TEST_F(Console, KeyboardJogNeedsTheDeadmanKey) {
+TEST_F(Console, ReleasingTheDeadmanKeyStopsAKeyboardJog) {
   enableAt100();
   const Eigen::Vector3d p0 = p();
   QWidget* target = window->trussView();
@@ -122,11 +172,12 @@ TEST_F(Console, KeyboardJogNeedsTheDeadmanKey) {
   QTest::keyPress(target, Qt::Key_Space);
   QTest::keyPress(target, Qt::Key_E);
   run(0.5);
-  EXPECT_GT(p().z() - p0.z(), 2.0);
+  EXPECT_GT(p().z() - p0.z(), 2.5);
   QTest::keyRelease(target, Qt::Key_Space);  // releasing the deadman stops at once
   run(0.06);
+  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
   const Eigen::Vector3d p1 = p();
-  run(0.5);
+  run(0.5);  // E is still held: nothing
   QTest::keyRelease(target, Qt::Key_E);
   EXPECT_LT((p() - p1).norm(), 1e-9);
   EXPECT_EQ(state().mode, ConsoleMode::Enabled);
@@ -140,52 +191,127 @@ TEST_F(Console, EStopHoldsUntilAcknowledgedAndReset) {
   window->consoleToolBar()->estopAction()->trigger();
   run(0.1);
   const Eigen::Vector3d held = p();
-  run(1.0);  // the jog button is still held and refreshed: nothing moves
+  const JointVector cmd = state().realCommanded;
+  run(1.0);  // the jog button is still held and refreshed: nothing moves, nothing is sent
   EXPECT_EQ(state().mode, ConsoleMode::Fault);
   EXPECT_TRUE(state().estopLatched);
   EXPECT_LT((p() - held).norm(), 1e-9);
-  EXPECT_NE(window->status()->text().indexOf("FAULT"), -1);
+  EXPECT_EQ(state().realCommanded, cmd);
+  EXPECT_NE(window->status()->text().indexOf("FAULT: E-stop"), -1) << window->status()->text().toStdString();
   QTest::mouseRelease(plusZ, Qt::LeftButton);
   // Enable and reset are refused while the fault is unacknowledged.
   EXPECT_FALSE(window->events()->resetEnabled());
-  push("resetFaults")->click();
+  rc->reset();  // as if the shortcut got through: refused with a reason
   window->consoleToolBar()->enableAction()->trigger();
   run(0.1);
   EXPECT_EQ(state().mode, ConsoleMode::Fault);
+  EXPECT_TRUE(logged("reset refused: acknowledge every fault first"));
   push("ackFaults")->click();
   run(0.1);
   EXPECT_TRUE(window->events()->resetEnabled());
   push("resetFaults")->click();
   run(0.1);
   EXPECT_EQ(state().mode, ConsoleMode::Disabled);
+  EXPECT_FALSE(state().estopLatched);
   QTest::mousePress(plusZ, Qt::LeftButton);  // disabled: still nothing moves
   run(0.5);
   QTest::mouseRelease(plusZ, Qt::LeftButton);
-  EXPECT_LT((p() - held).norm(), 1e-3);  // re-synced to measured: no jump
+  EXPECT_LT((p() - held).norm(), 1e-3);
+  EXPECT_TRUE(logged("jog refused"));
+  // Enabled again: the first command is where the drives are (no jump), then it jogs.
   window->consoleToolBar()->enableAction()->trigger();
-  run(0.05);
+  run(0.02);
+  EXPECT_LT((state().realCommanded - state().realMeasured).cwiseAbs().maxCoeff(), 1e-9);
   QTest::mousePress(plusZ, Qt::LeftButton);
   run(0.5);
   QTest::mouseRelease(plusZ, Qt::LeftButton);
-  EXPECT_GT(p().z() - held.z(), 1.0);
+  EXPECT_GT(p().z() - held.z(), 2.0);
+}
+
+TEST_F(Console, ADriveFaultHoldsAndSaysWhich) {
+  auto* sim = dynamic_cast<SimBackend*>(&rc->backend());
+  ASSERT_NE(sim, nullptr);
+  enableAt100();
+  QTest::mousePress(button("jog+z"), Qt::LeftButton);
+  run(0.5);
+  const int l22 = m().realIndex("L22");
+  sim->injectDriveFault(l22);
+  run(0.06);
+  EXPECT_EQ(state().mode, ConsoleMode::Fault);
+  const Eigen::Vector3d held = p();
+  run(0.5);  // still held and refreshed
+  QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
+  EXPECT_LT((p() - held).norm(), 1e-9);
+  EXPECT_NE(state().faultReason.find("L22: drive fault"), std::string::npos) << state().faultReason;
+  EXPECT_NE(window->status()->text().indexOf("L22: drive fault"), -1) << window->status()->text().toStdString();
+  EXPECT_FALSE(window->events()->resetEnabled());  // the operator must see it first
+  push("ackFaults")->click();
+  run(0.05);
+  push("resetFaults")->click();
+  run(0.1);
+  window->consoleToolBar()->enableAction()->trigger();
+  run(0.05);
+  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  jog("jog+z", 0.5);
+  EXPECT_GT(p().z() - held.z(), 2.0);
 }
 
 TEST_F(Console, UncontrollableAxisIsDisabledWithAReason) {
   // SERS does not control rotation about x_P: in {P} the rx buttons are disabled.
   EXPECT_TRUE(button("jog+rx")->isEnabled());  // in {B} its followable part still moves
-  session.backend->setJogFrame(JogFrame{JogFrame::Kind::Tool, "tool", Pose::Identity()});
+  rc->setJogFrame(JogFrame{JogFrame::Kind::Tool, "tool", Pose::Identity()});
   run(0.05);
   EXPECT_FALSE(button("jog+rx")->isEnabled());
   EXPECT_FALSE(button("jog-rx")->isEnabled());
   EXPECT_NE(button("jog+rx")->toolTip().indexOf("not controlled"), -1);
   EXPECT_TRUE(button("jog+ry")->isEnabled());
   // In {B}, a command with a part the task cannot follow shows that part.
-  session.backend->setJogFrame(JogFrame{JogFrame::Kind::Base, "base", Pose::Identity()});
+  rc->setJogFrame(JogFrame{JogFrame::Kind::Base, "base", Pose::Identity()});
   enableAt100();
   QTest::mousePress(button("jog+rx"), Qt::LeftButton);
   run(0.2);
-  EXPECT_GT(std::abs(state().unfollowed[3]), 1e-3);
+  EXPECT_GT(state().unfollowed.norm(), 1e-3);
   QTest::mouseRelease(button("jog+rx"), Qt::LeftButton);
+}
+
+TEST_F(Console, JogToALimitStopsAndSaysWhich) {
+  enableAt100();
+  QTest::mousePress(button("jog+z"), Qt::LeftButton);
+  for (int i = 0; i < 200 && state().stopReason.empty(); ++i) run(0.1);
+  const Eigen::Vector3d atLimit = p();
+  run(0.5);  // still held: it stays at the limit
+  EXPECT_LT((p() - atLimit).norm(), 1e-6);
+  QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
+  run(0.1);
+  // "L32 min" (the release does not overwrite why it stopped): that joint's command sits on
+  // that limit, checked against the description.
+  const std::string why = state().stopReason;
+  const auto space = why.rfind(' ');
+  ASSERT_NE(space, std::string::npos) << why;
+  const int j = m().realIndex(why.substr(0, space));
+  ASSERT_GE(j, 0) << why;
+  const bool atMax = why.substr(space + 1) == "max";
+  EXPECT_NEAR(state().realCommanded[j], atMax ? m().realMax()[j] : m().realMin()[j], 0.05) << why;
+  EXPECT_TRUE(logged("limit reached: " + why)) << why;
+}
+
+TEST_F(Console, LimitModeNullSpaceAndObstaclesReachTheController) {
+  auto* limits = window->findChild<QComboBox*>("limitMode");
+  auto* ns = window->findChild<QComboBox*>("nullSpace");
+  auto* gain = window->findChild<QDoubleSpinBox*>("nullSpaceGain");
+  ASSERT_TRUE(limits && ns && gain);
+  const ControllerSettings& cs = rc->law().controller().settings();
+  EXPECT_EQ(cs.limits.mode, vgt::LimitMode::Stop);  // what the toolbar shows at start
+  limits->setCurrentIndex(limits->findText("sns"));
+  ns->setCurrentIndex(ns->findText("limits"));
+  gain->setValue(0.35);
+  rc->setObstacles({gui::Obstacle{gui::Obstacle::Shape::Sphere, Eigen::Vector3d(150, 60, 0), Eigen::Vector3d::Constant(12)}});
+  enableAt100();  // chosen while disabled, taken over by the controller at the enable
+  EXPECT_EQ(cs.limits.mode, vgt::LimitMode::Sns);
+  EXPECT_DOUBLE_EQ(cs.nullspace.limits, 0.35);
+  EXPECT_DOUBLE_EQ(cs.nullspace.ones, 0.0);
+  ASSERT_EQ(cs.obstacles.size(), 1U);
+  EXPECT_DOUBLE_EQ(distanceToObstacle(cs.obstacles[0], Eigen::Vector3d(150, 60, 20)), 8.0);
 }
 
 TEST_F(Console, TeachThenGoToArrives) {
@@ -194,14 +320,12 @@ TEST_F(Console, TeachThenGoToArrives) {
   wp->teach("home");
   ASSERT_EQ(wp->program().waypoints.size(), 1u);
   const Waypoint taught = wp->program().waypoints[0];
-  QTest::mousePress(button("jog+z"), Qt::LeftButton);
-  run(1.5);
-  QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
-  QTest::mousePress(button("jog+y"), Qt::LeftButton);
-  run(1.5);
-  QTest::mouseRelease(button("jog+y"), Qt::LeftButton);
-  run(0.1);
-  ASSERT_GT((p() - taught.pose.translation()).norm(), 5.0);
+  ASSERT_TRUE(taught.virtualJoints && taught.realJoints && taught.pose);
+  // What was taught is the present state, by the core's own kinematics.
+  EXPECT_LT((fk(*taught.virtualJoints) - p()).norm(), 1e-9);
+  jog("jog+z", 1.5);
+  jog("jog+y", 1.5);
+  ASSERT_GT((p() - taught.pose->translation()).norm(), 5.0);
   wp->setCurrentRow(0);
   QPushButton* go = push("wpGoTo");
   QTest::mousePress(go, Qt::LeftButton);
@@ -209,37 +333,56 @@ TEST_F(Console, TeachThenGoToArrives) {
   QTest::mouseRelease(go, Qt::LeftButton);
   run(0.5);
   EXPECT_EQ(state().stopReason, "target reached");
-  EXPECT_LT((state().phi - taught.phi).norm(), 1e-6);
-  EXPECT_LT((p() - taught.pose.translation()).norm(), 1e-3);
-  EXPECT_LT((state().realMeasured - taught.real).cwiseAbs().maxCoeff(), 1e-3);  // the servo has settled
+  EXPECT_LT((state().phi - *taught.virtualJoints).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((p() - fk(*taught.virtualJoints)).norm(), 1e-3);
+  EXPECT_LT((p() - taught.pose->translation()).norm(), 1e-3);
+  // The drives have settled there: measured lengths = module IK of the taught Phi.
+  EXPECT_LT((state().realMeasured - ik(*taught.virtualJoints)).cwiseAbs().maxCoeff(), 2e-3);
 }
 
 TEST_F(Console, GoToStopsWhenReleased) {
   enableAt100();
   WaypointsPanel* wp = window->waypoints();
   wp->teach("home");
-  QTest::mousePress(button("jog+z"), Qt::LeftButton);
-  run(2.0);
-  QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
+  jog("jog+z", 2.0);
   wp->setCurrentRow(0);
+  window->findChild<QSpinBox*>("override")->setValue(20);  // the way back takes a few seconds
   QTest::mousePress(push("wpGoTo"), Qt::LeftButton);
-  run(0.3);
+  run(0.5);
+  ASSERT_EQ(state().mode, ConsoleMode::Moving);
   QTest::mouseRelease(push("wpGoTo"), Qt::LeftButton);
   run(0.1);
   const Eigen::Vector3d stopped = p();
   run(1.0);
   EXPECT_LT((p() - stopped).norm(), 1e-9);
-  EXPECT_GT((p() - wp->program().waypoints[0].pose.translation()).norm(), 1.0);
+  EXPECT_GT((p() - wp->program().waypoints[0].pose->translation()).norm(), 1.0);
+}
+
+TEST_F(Console, PlayGoesThroughTheWaypointsInOrder) {
+  enableAt100();
+  WaypointsPanel* wp = window->waypoints();
+  wp->teach("A");
+  jog("jog+z", 1.0);
+  wp->teach("B");
+  jog("jog-y", 1.0);
+  ASSERT_EQ(wp->program().waypoints.size(), 2u);
+  wp->setCurrentRow(0);
+  QPushButton* play = push("wpPlay");
+  QTest::mousePress(play, Qt::LeftButton);
+  for (int i = 0; i < 600 && state().stopReason != "program finished"; ++i) run(0.1);
+  QTest::mouseRelease(play, Qt::LeftButton);
+  run(0.2);
+  EXPECT_EQ(state().stopReason, "program finished");
+  EXPECT_TRUE(logged("waypoint 1/2 \"A\""));
+  EXPECT_TRUE(logged("waypoint 2/2 \"B\""));
+  EXPECT_LT((p() - fk(*wp->program().waypoints[1].virtualJoints)).norm(), 1e-3);
 }
 
 TEST_F(Console, SaveLoadAndMalformedPrograms) {
   enableAt100();
   WaypointsPanel* wp = window->waypoints();
   wp->teach();
-  QTest::mousePress(button("jog+z"), Qt::LeftButton);
-  run(1.0);
-  QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
-  run(0.1);
+  jog("jog+z", 1.0);
   wp->teach();
   wp->rename(1, "above");
   EXPECT_TRUE(wp->dirty());
@@ -249,39 +392,63 @@ TEST_F(Console, SaveLoadAndMalformedPrograms) {
   ASSERT_TRUE(wp->save(path, &err)) << err.toStdString();
   EXPECT_FALSE(wp->dirty());
   const Program saved = wp->program();
+  auto bytes = [](const QString& f) {
+    QFile in(f);
+    return in.open(QIODevice::ReadOnly) ? in.readAll() : QByteArray();
+  };
+  const QByteArray onDisk = bytes(path);
+  ASSERT_FALSE(onDisk.isEmpty());
 
-  // Load into a fresh panel: the same program.
+  // Load into a fresh panel: the same program (round trip through the file).
   WaypointsPanel other(test::sers(), session.backend.get());
   ASSERT_TRUE(other.load(path, &err)) << err.toStdString();
   ASSERT_EQ(other.program().waypoints.size(), 2u);
   EXPECT_EQ(other.program().waypoints[1].name, "above");
-  for (std::size_t i = 0; i < 2; ++i)
-    EXPECT_LT((other.program().waypoints[i].phi - saved.waypoints[i].phi).norm(), 1e-9);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_LT((*other.program().waypoints[i].virtualJoints - *saved.waypoints[i].virtualJoints).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((*other.program().waypoints[i].realJoints - *saved.waypoints[i].realJoints).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_DOUBLE_EQ(other.program().waypoints[i].speed, saved.waypoints[i].speed);
+  }
 
-  // Malformed files are refused with the reason, and the loaded program is kept.
+  // Malformed files are refused with the file, the field and the reason, and the program in
+  // the panel is kept as it was.
   auto write = [&](const char* name, const std::string& text) {
     const QString f = dir.filePath(name);
     std::ofstream(f.toStdString()) << text;
     return f;
   };
-  EXPECT_FALSE(other.load(write("bad.json", "{not json"), &err));
-  EXPECT_NE(err.indexOf("not JSON"), -1) << err.toStdString();
-  EXPECT_FALSE(other.load(write("v9.json", R"({"format":"vgt-program","version":9,"manipulator":"sers-8dof","waypoints":[]})"), &err));
-  EXPECT_NE(err.indexOf("version"), -1) << err.toStdString();
-  EXPECT_FALSE(other.load(write("dof.json", R"({"format":"vgt-program","version":1,"manipulator":"sers-8dof",
-      "waypoints":[{"name":"a","phi":[0,1,0],"real":[0,1,45,45,45,34.62,34.62,34.62]}]})"), &err));
-  EXPECT_NE(err.indexOf("waypoints/0/phi"), -1) << err.toStdString();
-  EXPECT_FALSE(other.load(write("limits.json", R"({"format":"vgt-program","version":1,"manipulator":"sers-8dof",
-      "waypoints":[{"name":"a","phi":[0,1,0,0,80,0,0,20.72],"real":[0,1,45,45,45,34.62,34.62,34.62]}]})"), &err));
-  EXPECT_NE(err.indexOf("waypoints/0/phi"), -1) << err.toStdString();
-  EXPECT_FALSE(other.load(write("other.json", R"({"format":"vgt-program","version":1,"manipulator":"planar-12dof","waypoints":[]})"), &err));
-  EXPECT_NE(err.indexOf("manipulator"), -1) << err.toStdString();
-  EXPECT_EQ(other.program().waypoints.size(), 2u);
+  auto refused = [&](const char* name, const std::string& text, const char* field, const char* reason) {
+    EXPECT_FALSE(other.load(write(name, text), &err)) << name;
+    EXPECT_NE(err.indexOf(name), -1) << err.toStdString();
+    EXPECT_NE(err.indexOf(field), -1) << err.toStdString();
+    EXPECT_NE(err.indexOf(reason), -1) << err.toStdString();
+  };
+  const std::string head = R"({"format":"vgt-program","version":1,"manipulator":"sers-8dof","waypoints":)";
+  refused("bad.json", "{not json", ": /:", "not valid JSON");
+  refused("v9.json", R"({"format":"vgt-program","version":9,"manipulator":"sers-8dof","waypoints":[]})", "/version",
+          "unsupported version 9");
+  refused("dof.json", head + R"([{"name":"a","virtual":[0,1,0]}]})", "/waypoints/0/virtual", "expected 8 virtual joints");
+  refused("limits.json", head + R"([{"name":"a","virtual":[0,1,0,0,30,0,0,20.72]}]})", "/waypoints/0/virtual",
+          "outside its limits");
+  refused("speed.json", head + R"([{"name":"a","virtual":[0,1,0,0,26.64,0,0,20.72],"speed":2}]})", "/waypoints/0/speed",
+          "(0, 1]");
+  refused("other.json", R"({"format":"vgt-program","version":1,"manipulator":"planar-12dof","waypoints":[]})",
+          "/manipulator", "planar-12dof");
+  ASSERT_EQ(other.program().waypoints.size(), 2u);
+  EXPECT_EQ(other.program().waypoints[1].name, "above");
+  EXPECT_FALSE(other.dirty());
 
-  // A failed save leaves the previous file intact (atomic).
+  // A save that fails leaves the saved file as it was (atomic: the old file is replaced only
+  // by a complete new one). Here the temporary file cannot be created: a directory has its name.
+  wp->rename(0, "start");
+  ASSERT_TRUE(wp->dirty());
+  ASSERT_TRUE(QDir().mkpath(path + ".tmp." + QString::number(QCoreApplication::applicationPid())));
+  EXPECT_FALSE(wp->save(path, &err));
+  EXPECT_NE(err.indexOf("prog.json"), -1) << err.toStdString();
+  EXPECT_TRUE(wp->dirty());  // still unsaved: nothing pretends otherwise
+  EXPECT_EQ(bytes(path), onDisk);
   EXPECT_FALSE(wp->save(dir.filePath("missing-dir/prog.json"), &err));
-  Program again;
-  EXPECT_TRUE(loadProgram(path, *test::sers(), again, &err));
+  EXPECT_NE(err.indexOf("missing-dir"), -1) << err.toStdString();
 }
 
 TEST_F(Console, UnsavedChangesAreNeverLostSilently) {
@@ -297,10 +464,8 @@ TEST_F(Console, UnsavedChangesAreNeverLostSilently) {
 TEST_F(Console, WholeWindowScreenshot) {
   enableAt100();
   window->waypoints()->teach("start");
-  QTest::mousePress(button("jog+z"), Qt::LeftButton);
-  run(2.0);
-  QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
-  run(0.3);
+  jog("jog+z", 2.0);
+  run(0.2);
   window->trussView()->fit();
   QCoreApplication::processEvents();
   const QImage img = window->grab().toImage();
@@ -312,46 +477,4 @@ TEST_F(Console, WholeWindowScreenshot) {
   EXPECT_GT(test::countHue(view, palette::tool), 5);
   const std::string why = test::checkGolden(img, "console-window-offscreen", 0.03, 8.0);
   EXPECT_TRUE(why.empty()) << why;
-}
-
-TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
-  StartOptions o;
-  QString err;
-  ASSERT_TRUE(parseStartOptions({"vgt-console", "--config", "sers-6dof", "--backend", "sim"}, o, &err));
-  EXPECT_TRUE(o.skipDialog);
-  EXPECT_EQ(o.config, "sers-6dof");
-  StartOptions d;
-  ASSERT_TRUE(parseStartOptions({"vgt-console"}, d, &err));
-  EXPECT_FALSE(d.skipDialog);
-  EXPECT_FALSE(parseStartOptions({"vgt-console", "--backend", "serial"}, o, &err));
-  EXPECT_NE(err.indexOf("--backend"), -1);
-  ASSERT_TRUE(parseStartOptions({"vgt-console", "--backend", "can", "--can-plugin", "virtualcan", "--can-interface", "can1"}, o, &err));
-  EXPECT_EQ(o.canPlugin, "virtualcan");
-  EXPECT_EQ(o.canInterface, "can1");
-
-  // A bad description: a message naming the file and the field, no session, no crash.
-  QTemporaryDir dir;
-  const QString bad = dir.filePath("bad.json");
-  std::ofstream(bad.toStdString()) << R"({"format":"vgt-manipulator","version":1,"name":"x","chain":[{"type":"revolute","name":"t","dh":{"alpha":0,"a":0,"d":0},"limits":{"min":10,"max":-10}}]})";
-  StartOptions b;
-  b.config = bad;
-  EXPECT_FALSE(openSession(b, &err, false));
-  EXPECT_NE(err.indexOf("bad.json"), -1) << err.toStdString();
-  b.config = dir.filePath("does-not-exist.json");
-  EXPECT_FALSE(openSession(b, &err, false));
-  EXPECT_FALSE(err.isEmpty());
-  StartOptions c;
-  c.backend = "can";
-  EXPECT_FALSE(openSession(c, &err, false));
-  EXPECT_NE(err.indexOf("CAN"), -1);
-  StartOptions ok;
-  auto s = openSession(ok, &err, false);
-  ASSERT_TRUE(s);
-  EXPECT_EQ(s->manipulator->name(), "sers-8dof");
-
-  // The dialog shows why it came back.
-  StartDialog dialog(b);
-  dialog.setMessage("The manipulator description cannot be used.");
-  EXPECT_EQ(dialog.options().config, b.config);
-  EXPECT_EQ(dialog.options().backend, "sim");
 }

@@ -90,10 +90,14 @@ TEST(Render3D, StartPoseOfSection41) {
 TEST(Render3D, EndOfFigure9Jog) {
   std::vector<Eigen::Vector3d> path;
   double tEnd = 0;
-  const ConsoleState s = test::fig9EndState(&path, &tEnd);
-  std::printf("Fig. 9 jog: stopped at t = %.2f s by \"%s\", {P} = (%.3f, %.3f, %.3f)\n", tEnd, s.stopReason.c_str(),
+  std::string stop;
+  const ConsoleState s = test::fig9EndState(&path, &tEnd, &stop);
+  std::printf("Fig. 9 jog: stopped at t = %.2f s by \"%s\", {P} = (%.3f, %.3f, %.3f)\n", tEnd, stop.c_str(),
               s.toolInBase.translation().x(), s.toolInBase.translation().y(), s.toolInBase.translation().z());
-  EXPECT_FALSE(s.stopReason.empty());
-  EXPECT_GT(s.toolInBase.translation().z() - path.front().z(), 10.0);
+  // The paper's run (docs/paper-run.md): L32 reaches its minimum after about 5.5 s, {P} having
+  // gone straight up by some 35 in.
+  EXPECT_EQ(stop, "L32 min");
+  EXPECT_NEAR(tEnd, 5.46, 0.05);
+  EXPECT_GT(s.toolInBase.translation().z() - path.front().z(), 30.0);
   checkView(s, "console-view3d-fig9-end", true);
 }

@@ -2,7 +2,6 @@
 #include "gui_test_support.hpp"
 
 #include "vgt/widgets/camera_rig.hpp"
-#include "vgt/widgets/program.hpp"
 #include "vgt/widgets/truss_scene.hpp"
 
 #include <gtest/gtest.h>

@@ -59,6 +59,16 @@ QTableWidget* table(QWidget* parent, const QStringList& headers, int rows) {
   return t;
 }
 
+// Where {P} is at a waypoint, for its marker and tooltip: the taught pose, else the forward
+// kinematics of what the file gives (a hand-written program may give only Phi or L).
+Pose waypointPose(const Manipulator& m, const Waypoint& w) {
+  if (w.pose) return *w.pose;
+  JointVector phi;
+  if (w.virtualJoints) return m.chain(VirtualModel::Exact).forward(*w.virtualJoints);
+  if (w.realJoints && m.realToVirtual(*w.realJoints, phi) == KinematicsStatus::Ok) return m.chain(VirtualModel::Exact).forward(phi);
+  return Pose::Identity();
+}
+
 }  // namespace
 
 ReadoutsPanel::ReadoutsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget* parent)
@@ -132,10 +142,10 @@ void ReadoutsPanel::setState(const ConsoleState& s) {
   }
   const Pose inF = s.frameInBase.inverse() * s.toolInBase;
   const Eigen::Vector3d p = inF.translation();
-  const Eigen::Vector3d ypr = inF.linear().eulerAngles(2, 1, 0);
+  const Eigen::Vector3d rpy = rpyFromRotation(inF.linear());
   pose_->setText(QString("x %1  y %2  z %3 in\nroll %4  pitch %5  yaw %6 deg   (in %7)")
                      .arg(p.x(), 0, 'f', 3).arg(p.y(), 0, 'f', 3).arg(p.z(), 0, 'f', 3)
-                     .arg(radToDeg(ypr[2]), 0, 'f', 2).arg(radToDeg(ypr[1]), 0, 'f', 2).arg(radToDeg(ypr[0]), 0, 'f', 2)
+                     .arg(radToDeg(rpy[0]), 0, 'f', 2).arg(radToDeg(rpy[1]), 0, 'f', 2).arg(radToDeg(rpy[2]), 0, 'f', 2)
                      .arg(QString::fromStdString(s.frame.name)));
   const QString band = s.sigmaMin < sigmaRed ? "#e01e1e" : (s.sigmaMin < sigmaAmber ? "#ffa500" : "#28c83c");
   singular_->setText(QString("<span style='background:%1'>&nbsp;&nbsp;&nbsp;</span> sigma_min %2, condition %3 "
@@ -155,7 +165,7 @@ void ReadoutsPanel::setState(const ConsoleState& s) {
 WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands, QWidget* parent)
     : QWidget(parent), manip_(std::move(manipulator)), commands_(commands) {
   setObjectName("waypointsPanel");
-  program_.manipulator = QString::fromStdString(manip_->name());
+  program_.manipulator = manip_->name();
   confirm = [this] {
     const auto r = QMessageBox::question(this, tr("Unsaved waypoints"), tr("The program has unsaved changes. Save them?"),
                                          QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
@@ -259,11 +269,8 @@ void WaypointsPanel::setState(const ConsoleState& s) {
 
 void WaypointsPanel::teach(const QString& name) {
   if (state_.phi.size() != manip_->virtualDof()) return;
-  Waypoint w;
-  w.name = name.isEmpty() ? QString("P%1").arg(program_.waypoints.size() + 1) : name;
-  w.phi = state_.phi;
-  w.real = state_.realCommanded;
-  w.pose = state_.toolInBase;
+  const std::string n = name.isEmpty() ? "P" + std::to_string(program_.waypoints.size() + 1) : name.toStdString();
+  Waypoint w = teachWaypoint(n, *manip_, state_.phi, state_.realCommanded);
   w.speed = speed_->value() / 100.0;
   w.dwell = dwell_->value();
   const int at = currentRow() < 0 ? static_cast<int>(program_.waypoints.size()) : currentRow() + 1;
@@ -276,9 +283,11 @@ void WaypointsPanel::teach(const QString& name) {
 void WaypointsPanel::touchUp(int r) {
   if (r < 0 || r >= static_cast<int>(program_.waypoints.size()) || state_.phi.size() != manip_->virtualDof()) return;
   auto& w = program_.waypoints[static_cast<std::size_t>(r)];
-  w.phi = state_.phi;
-  w.real = state_.realCommanded;
-  w.pose = state_.toolInBase;
+  const Waypoint now = teachWaypoint(w.name, *manip_, state_.phi, state_.realCommanded);
+  w.virtualJoints = now.virtualJoints;
+  w.realJoints = now.realJoints;
+  w.pose = now.pose;
+  w.target = now.target;
   refreshList();
   setDirty(true);
 }
@@ -303,8 +312,8 @@ void WaypointsPanel::moveRow(int r, int d) {
 void WaypointsPanel::rename(int r, const QString& name) {
   if (r < 0 || r >= static_cast<int>(program_.waypoints.size())) return;
   auto& w = program_.waypoints[static_cast<std::size_t>(r)];
-  const QString n = name.trimmed();
-  if (n.isEmpty() || n == w.name) {
+  const std::string n = name.trimmed().toStdString();
+  if (n.empty() || n == w.name) {
     refreshList();
     return;
   }
@@ -315,7 +324,12 @@ void WaypointsPanel::rename(int r, const QString& name) {
 
 bool WaypointsPanel::save(const QString& path, QString* error) {
   QString err;
-  if (!saveProgram(path, program_, *manip_, &err)) {
+  try {
+    saveProgramFile(program_, *manip_, path.toStdString());
+  } catch (const std::exception& e) {  // ProgramError: the file, the field, the reason
+    err = QString::fromStdString(e.what());
+  }
+  if (!err.isEmpty()) {
     if (error) *error = err;
     status_->setText(tr("Save failed: %1").arg(err));
     return false;
@@ -329,7 +343,12 @@ bool WaypointsPanel::save(const QString& path, QString* error) {
 bool WaypointsPanel::load(const QString& path, QString* error) {
   Program p;
   QString err;
-  if (!loadProgram(path, *manip_, p, &err)) {  // the current program stays as it was
+  try {
+    p = loadProgramFile(path.toStdString(), *manip_);
+  } catch (const std::exception& e) {  // ProgramError: the file, the field, the reason
+    err = QString::fromStdString(e.what());
+  }
+  if (!err.isEmpty()) {  // the current program stays as it was
     if (error) *error = err;
     status_->setText(tr("Load failed: %1").arg(err));
     return false;
@@ -359,23 +378,17 @@ bool WaypointsPanel::maybeKeepChanges() {
   return false;
 }
 
-std::vector<ProgramStep> WaypointsPanel::steps() const {
-  std::vector<ProgramStep> out;
-  for (const auto& w : program_.waypoints) out.push_back({MotionTarget{w.phi, w.speed}, w.dwell});
-  return out;
-}
-
 void WaypointsPanel::beginGoTo(int r) {
   if (r < 0 || r >= static_cast<int>(program_.waypoints.size())) return;
-  const auto& w = program_.waypoints[static_cast<std::size_t>(r)];
-  commands_->moveTo(MotionTarget{w.phi, w.speed});
+  commands_->moveTo(program_.target(static_cast<std::size_t>(r)));
   holding_ = true;
   refresh_.start();
 }
 
 void WaypointsPanel::beginPlay(bool single) {
   if (program_.waypoints.empty()) return;
-  commands_->playProgram(steps(), std::max(0, currentRow()), single);
+  // The runtime plays its own copy: editing the list meanwhile cannot change what moves.
+  commands_->playProgram(std::make_shared<const Program>(program_), std::max(0, currentRow()), single);
   holding_ = true;
   refresh_.start();
 }
@@ -400,13 +413,14 @@ void WaypointsPanel::refreshList() {
   list_->clear();
   std::vector<Pose> poses;
   for (const auto& w : program_.waypoints) {
-    auto* it = new QListWidgetItem(w.name, list_);
+    auto* it = new QListWidgetItem(QString::fromStdString(w.name), list_);
     it->setFlags(it->flags() | Qt::ItemIsEditable);
-    const Eigen::Vector3d p = w.pose.translation();
+    const Pose pose = waypointPose(*manip_, w);
+    const Eigen::Vector3d p = pose.translation();
     it->setToolTip(QString("{P} at (%1, %2, %3) in {B}, speed %4 %, dwell %5 s")
                        .arg(p.x(), 0, 'f', 2).arg(p.y(), 0, 'f', 2).arg(p.z(), 0, 'f', 2)
                        .arg(w.speed * 100, 0, 'f', 0).arg(w.dwell));
-    poses.push_back(w.pose);
+    poses.push_back(pose);
   }
   list_->setCurrentRow(std::min(cur, list_->count() - 1));
   updatingList_ = false;

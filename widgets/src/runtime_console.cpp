@@ -1,33 +1,84 @@
 #include "vgt/widgets/runtime_console.hpp"
 
-#include "vgt/hardware/sim_backend.hpp"
 #include "vgt/runtime/clock.hpp"
-#include "vgt/runtime/program.hpp"
-#include "vgt/runtime/runtime.hpp"
-#include "vgt/runtime/simple_rate_law.hpp"
-#if __has_include("vgt/runtime/resolved_rate_law.hpp")
 #include "vgt/runtime/resolved_rate_law.hpp"
-#define VGT_HAVE_RESOLVED_RATE_LAW 1
-#endif
-#include "vgt/widgets/sim_console.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <mutex>
+#include <numbers>
+#include <thread>
 
 namespace vgt::gui {
+
+void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin, JointVector& phiMax) {
+  const int n = m.virtualDof();
+  phiMin.resize(n);
+  phiMax.resize(n);
+  for (std::size_t e = 0; e < m.elements().size(); ++e) {
+    const auto& el = *m.elements()[e];
+    const ElementSlice& sl = m.slice(static_cast<int>(e));
+    std::array<double, 16> q{}, r{};
+    if (el.virtualCount() > 16 || el.realCount() > 16) continue;
+    auto ok = [&](int k, double value) {
+      for (int i = 0; i < el.virtualCount(); ++i) q[static_cast<std::size_t>(i)] = phi[sl.virtualOffset + i];
+      q[static_cast<std::size_t>(k)] = value;
+      if (el.inverseKinematics(q.data(), r.data(), nullptr) != KinematicsStatus::Ok) return false;
+      for (int i = 0; i < el.realCount(); ++i) {
+        const JointLimits l = el.realLimits(i);
+        if (r[static_cast<std::size_t>(i)] < l.min - 1e-9 || r[static_cast<std::size_t>(i)] > l.max + 1e-9) return false;
+      }
+      return true;
+    };
+    for (int k = 0; k < el.virtualCount(); ++k) {
+      const double x0 = phi[sl.virtualOffset + k];
+      const double span = el.virtualIsAngle(k) ? 2.0 * std::numbers::pi : 200.0;
+      for (int dir = -1; dir <= 1; dir += 2) {
+        // Walk out in growing steps to the first infeasible value, then bisect the boundary.
+        double good = x0, bad = x0 + dir * span;
+        if (ok(k, x0)) {
+          double step = span / 512.0;
+          double x = x0;
+          bool found = false;
+          while (std::abs(x - x0) < span) {
+            x += dir * step;
+            if (!ok(k, x)) {
+              bad = x;
+              found = true;
+              break;
+            }
+            good = x;
+            step *= 1.5;
+          }
+          if (found)
+            for (int it = 0; it < 30; ++it) {
+              const double mid = 0.5 * (good + bad);
+              (ok(k, mid) ? good : bad) = mid;
+            }
+        }
+        (dir < 0 ? phiMin : phiMax)[sl.virtualOffset + k] = good;
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 
 struct RuntimeConsole::Impl {
   std::shared_ptr<const Manipulator> m;
   Options o;
+  // Declared in the order they depend on each other: the runtime goes first on destruction.
   std::unique_ptr<Clock> clock;
   VirtualClock* vclock = nullptr;
-  std::unique_ptr<SimBackend> backend;
-  std::unique_ptr<ControlLaw> law;
+  std::unique_ptr<Backend> backend;
+  std::unique_ptr<ResolvedRateLaw> law;
   std::unique_ptr<Runtime> runtime;
+  std::thread connector;
+  std::mutex connectMutex;
+  std::string connectError;
 
-  // Console-side state, touched by the UI thread only (commands and snapshot() both run
-  // there); the mutex only guards against a second UI-side caller.
-  std::mutex mutex;
+  // Console-side state. Everything below is touched by the UI thread only.
   JogFrame frame;
   std::vector<ConsoleEvent> events;
   std::uint64_t nextId = 1;
@@ -36,40 +87,58 @@ struct RuntimeConsole::Impl {
   LimitMode limitMode = LimitMode::Stop;
   NullSpaceObjective nullSpace = NullSpaceObjective::None;
   double nullSpaceGain = 0.0;
-  Twist lastUnit = Twist::Zero();
   int stepKey = -1;  // the incremental jog being held, to refresh rather than restart it
   std::string stopReason;
+  Mode lastMode = Mode::Disabled;  // as of the last snapshot
   double rangesAt = -1.0;
   JointVector phiMin, phiMax;
   std::uint64_t sequence = 0;
-#ifdef VGT_HAVE_RESOLVED_RATE_LAW
-  ResolvedRateLaw* resolved = nullptr;
-  bool settingsDirty = false;
-  // The controller is not thread-safe: settings are applied between cycles of a stepped
-  // runtime (advance()). With the loop on its own thread they are refused with a reason.
-  void applySettings() {
-    if (!resolved || !settingsDirty) return;
-    ControllerSettings cs = resolved->controller().settings();
-    cs.limits.mode = limitMode == LimitMode::Stop ? vgt::LimitMode::Stop
-                     : limitMode == LimitMode::Scale ? vgt::LimitMode::Scale : vgt::LimitMode::Sns;
+
+  ControllerSettings settings() const {
+    ControllerSettings cs = o.controller;
+    cs.limits.mode = limitMode == LimitMode::Stop    ? vgt::LimitMode::Stop
+                     : limitMode == LimitMode::Scale ? vgt::LimitMode::Scale
+                                                     : vgt::LimitMode::Sns;
     cs.nullspace.ones = nullSpace == NullSpaceObjective::Ones ? nullSpaceGain : 0.0;
     cs.nullspace.limits = nullSpace == NullSpaceObjective::Limits ? nullSpaceGain : 0.0;
     cs.nullspace.manipulability = nullSpace == NullSpaceObjective::Manipulability ? nullSpaceGain : 0.0;
     cs.nullspace.obstacles = nullSpace == NullSpaceObjective::Obstacles ? nullSpaceGain : 0.0;
-    resolved->controller().setSettings(cs);
-    settingsDirty = false;
+    cs.obstacles.clear();
+    for (const Obstacle& ob : obstacles) {
+      if (ob.shape == Obstacle::Shape::Sphere) {
+        cs.obstacles.emplace_back(SphereObstacle{ob.center, ob.size.x()});
+      } else {
+        Pose p = Pose::Identity();
+        p.translation() = ob.center;
+        cs.obstacles.emplace_back(BoxObstacle{p, 0.5 * ob.size});
+      }
+    }
+    return cs;
   }
-#endif
+  // The loop picks the settings up between two cycles; nothing here waits for it.
+  void settingsChanged() { law->requestSettings(settings()); }
 
-  CommandFrame commandFrame(const Pose& tool) const {
+  CommandFrame commandFrame() const {
     CommandFrame f;
     switch (frame.kind) {
       case JogFrame::Kind::Base: f.kind = FrameKind::Base; break;
       case JogFrame::Kind::Tool: f.kind = FrameKind::Tool; break;
       case JogFrame::Kind::User: f.kind = FrameKind::User; f.userInBase = frame.userInBase; break;
     }
-    (void)tool;
     return f;
+  }
+  Pose frameInBase(const Pose& tool) const {
+    switch (frame.kind) {
+      case JogFrame::Kind::Base: return Pose::Identity();
+      case JogFrame::Kind::Tool: return tool;
+      case JogFrame::Kind::User: return frame.userInBase;
+    }
+    return Pose::Identity();
+  }
+  // A jog call is both the press and each refresh of a held button: only a press (the
+  // runtime is not jogging yet) starts a new motion with no reason to have stopped.
+  void jogPressed() {
+    if (lastMode != Mode::Jogging) stopReason.clear();
   }
   void note(Severity s, std::string text, double t) {
     ConsoleEvent e;
@@ -77,73 +146,127 @@ struct RuntimeConsole::Impl {
     e.time = t;
     e.severity = s;
     e.text = std::move(text);
-    e.acknowledged = s != Severity::Fault;
+    e.acknowledged = s != Severity::Fault;  // a fault stays until the operator has seen it
     events.push_back(std::move(e));
     if (events.size() > 200) events.erase(events.begin());
   }
+  // Why the last motion ended, in the words the views show ("target reached", "L32 min"),
+  // from the runtime's events: the snapshot says what the loop does, the events say why.
+  void noteStop(const Event& e, const RuntimeSnapshot& r) {
+    const std::string_view t = e.message();
+    switch (e.kind) {
+      case EventKind::Deadman:
+        if (t.find("deadman released") != std::string_view::npos) stopReason = "deadman released";
+        break;
+      case EventKind::LimitReached:
+        if (r.limitJoint >= 0)
+          stopReason = m->realNames()[static_cast<std::size_t>(r.limitJoint)] + (r.limitAtMax ? " max" : " min");
+        else
+          stopReason = std::string(t);
+        break;
+      case EventKind::Program:
+        if (t == "target reached" || t == "step done" || t == "program finished" || t.starts_with("move aborted"))
+          stopReason = std::string(t);
+        else if (t == "motion stopped by the operator" && stopReason.empty())
+          stopReason = "released";  // a limit or a fault that stopped it first stays the reason
+        break;
+      case EventKind::Fault:
+        if (e.severity == vgt::Severity::Error) stopReason = std::string(t);
+        break;
+      default: break;
+    }
+  }
 };
 
-RuntimeConsole::RuntimeConsole(std::shared_ptr<const Manipulator> manipulator, Options options) : d_(std::make_unique<Impl>()) {
-  d_->m = std::move(manipulator);
-  d_->o = options;
-  if (options.virtualTime) {
+std::unique_ptr<RuntimeConsole> RuntimeConsole::create(std::shared_ptr<const Manipulator> manipulator, Options options,
+                                                       std::string* error) {
+  auto d = std::make_unique<Impl>();
+  d->m = std::move(manipulator);
+  d->o = std::move(options);
+  if (d->o.virtualTime) {
     auto vc = std::make_unique<VirtualClock>();
-    d_->vclock = vc.get();
-    d_->clock = std::move(vc);
+    d->vclock = vc.get();
+    d->clock = std::move(vc);
   } else {
-    d_->clock = std::make_unique<SteadyClock>();
+    d->clock = std::make_unique<SteadyClock>();
   }
-  d_->backend = std::make_unique<SimBackend>(*d_->m, *d_->clock);
-#ifdef VGT_HAVE_RESOLVED_RATE_LAW
-  auto law = std::make_unique<ResolvedRateLaw>(*d_->m);
-  d_->resolved = law.get();
-  d_->law = std::move(law);
-#else
-  d_->law = std::make_unique<SimpleRateLaw>(*d_->m);
-#endif
-  d_->runtime = std::make_unique<Runtime>(*d_->m, *d_->backend, *d_->law, *d_->clock);
-  runtime_ = d_->runtime.get();
+  BackendOptions bo = d->o.backendOptions;
+  bo.period = d->o.runtime.period;
+  if (bo.configDescription.empty()) bo.configDescription = d->m->name();
+  std::string why;
+  d->backend = createBackend(d->o.backend, *d->m, *d->clock, bo, &why);
+  if (!d->backend) {
+    if (error) *error = why.empty() ? "backend \"" + d->o.backend + "\" cannot be created" : why;
+    return nullptr;
+  }
+  d->law = std::make_unique<ResolvedRateLaw>(*d->m);
+  // Before the loop exists the controller may be set directly.
+  d->law->controller().setSettings(d->settings());
+  d->runtime = std::make_unique<Runtime>(*d->m, *d->backend, *d->law, *d->clock, d->o.runtime);
+  return std::unique_ptr<RuntimeConsole>(new RuntimeConsole(std::move(d)));
 }
+
+RuntimeConsole::RuntimeConsole(std::unique_ptr<Impl> impl) : d_(std::move(impl)) {}
 
 RuntimeConsole::~RuntimeConsole() {
-  if (d_->runtime) d_->runtime->stop();
+  if (d_->connector.joinable()) d_->connector.join();
+  d_->runtime->stop();
 }
 
-bool RuntimeConsole::connect(std::string* error) {
-  if (!d_->runtime->connect(error)) return false;
-  if (!d_->o.virtualTime) return d_->runtime->start(error);
-  return true;
+Runtime& RuntimeConsole::runtime() { return *d_->runtime; }
+Backend& RuntimeConsole::backend() { return *d_->backend; }
+ResolvedRateLaw& RuntimeConsole::law() { return *d_->law; }
+const RuntimeConsole::Options& RuntimeConsole::options() const { return d_->o; }
+
+void RuntimeConsole::connect() {
+  if (d_->connector.joinable()) return;
+  auto attempt = [d = d_.get()] {
+    std::string err;
+    const bool ok = d->runtime->connect(&err) && (d->o.virtualTime || d->runtime->start(&err));
+    if (!ok) {
+      std::lock_guard lock(d->connectMutex);
+      d->connectError = err.empty() ? "the backend did not connect (no reason given)" : err;
+    }
+  };
+  if (d_->o.virtualTime) attempt();
+  else d_->connector = std::thread(attempt);
 }
 
 void RuntimeConsole::advance(double seconds) {
-#ifdef VGT_HAVE_RESOLVED_RATE_LAW
-  {
-    std::lock_guard lock(d_->mutex);
-    d_->applySettings();
-  }
-#endif
-  const double period = d_->runtime->config().period;
-  d_->runtime->step(static_cast<int>(std::lround(seconds / period)));
+  if (!d_->o.virtualTime) return;
+  d_->runtime->step(static_cast<int>(std::lround(seconds / d_->runtime->config().period)));
 }
 
 bool RuntimeConsole::snapshot(ConsoleState& s) {
-  std::lock_guard lock(d_->mutex);
   const Manipulator& m = *d_->m;
-  RuntimeSnapshot r;
-  d_->runtime->snapshot(r);
+  // Events first, then the snapshot: the snapshot is then at least as new as every event.
   d_->polled.clear();
   d_->runtime->pollEvents(d_->polled);
+  RuntimeSnapshot r;
+  d_->runtime->snapshot(r);
+  d_->lastMode = r.mode;
   for (const Event& e : d_->polled) {
-    const Severity sev = e.severity == vgt::Severity::Error ? Severity::Fault
-                         : e.severity == vgt::Severity::Warning ? Severity::Warning : Severity::Info;
+    const Severity sev = e.severity == vgt::Severity::Error     ? Severity::Fault
+                         : e.severity == vgt::Severity::Warning ? Severity::Warning
+                                                                : Severity::Info;
     d_->note(sev, std::string(e.message()), e.time);
-    if (e.kind == EventKind::Deadman) d_->stopReason = "deadman released";
+    d_->noteStop(e, r);
   }
+  {
+    std::lock_guard lock(d_->connectMutex);
+    s.connectError = d_->connectError;
+  }
+  // A fault before the first feedback (timeout, the backend gave up): it will not connect.
+  if (s.connectError.empty() && r.mode == Mode::Fault && !r.connected) s.connectError = r.faultText;
+  s.connected = r.connected;
   s.sequence = ++d_->sequence;
   s.time = r.time;
   s.manipulator = m.name();
   s.backend = d_->backend->name();
-  s.backendState = r.connected ? "connected" : "connecting";
+  s.backendState = !s.connectError.empty()                 ? "failed"
+                   : r.backendState == BackendState::Fault ? "fault"
+                   : r.connected                           ? "connected"
+                                                           : "connecting";
   s.backendMessage = std::string("runtime, law: ") + d_->runtime->lawName();
   switch (r.mode) {
     case Mode::Disabled: s.mode = ConsoleMode::Disabled; break;
@@ -155,7 +278,6 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   }
   s.estopLatched = r.estop;
   s.faultReason = r.mode == Mode::Fault ? std::string(r.faultText) : std::string();
-  if (r.limitJoint >= 0) d_->stopReason = m.realNames()[static_cast<std::size_t>(r.limitJoint)] + (r.limitAtMax ? " max" : " min");
   s.stopReason = d_->stopReason;
   s.phi = r.phi;
   s.realCommanded = r.realCommanded;
@@ -164,12 +286,12 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.realMax = m.realMax();
   s.toolInBase = r.pose;
   s.frame = d_->frame;
-  s.frameInBase = d_->frame.kind == JogFrame::Kind::Base ? Pose::Identity()
-                  : d_->frame.kind == JogFrame::Kind::Tool ? r.pose : d_->frame.userInBase;
+  s.frameInBase = d_->frameInBase(r.pose);
   s.sigmaMin = r.sigmaMin;
   s.conditionNumber = r.conditionNumber;
-  if (r.phi.size() == m.virtualDof())
-    s.paperDiscrepancy = (m.chain(VirtualModel::Paper).forward(r.phi).translation() - r.pose.translation()).norm();
+  s.paperDiscrepancy = r.phi.size() == m.virtualDof()
+                           ? (m.chain(VirtualModel::Paper).forward(r.phi).translation() - r.pose.translation()).norm()
+                           : 0.0;
   s.unfollowed = r.unfollowable;
   s.taskMask = m.task().mask;
   s.speedOverride = r.speedOverride;
@@ -200,13 +322,11 @@ void RuntimeConsole::enable(bool on) { on ? d_->runtime->enable() : d_->runtime-
 void RuntimeConsole::estop() { d_->runtime->emergencyStop(); }
 
 void RuntimeConsole::acknowledge(std::uint64_t id) {
-  std::lock_guard lock(d_->mutex);
   for (auto& e : d_->events)
     if (id == 0 || e.id == id) e.acknowledged = true;
 }
 
 void RuntimeConsole::reset() {
-  std::lock_guard lock(d_->mutex);
   for (const auto& e : d_->events)
     if (!e.acknowledged) {
       d_->note(Severity::Warning, "reset refused: acknowledge every fault first", d_->clock->now());
@@ -218,57 +338,46 @@ void RuntimeConsole::reset() {
 void RuntimeConsole::setSpeedOverride(double f) { d_->runtime->setSpeedOverride(f); }
 
 void RuntimeConsole::setJogFrame(const JogFrame& frame) {
-  std::lock_guard lock(d_->mutex);
-  d_->runtime->stopMotion();
+  // A jog in the old frame must not go on in the new one.
+  stopMotion();
   d_->frame = frame;
 }
 
 void RuntimeConsole::setLimitMode(LimitMode mode) {
-  std::lock_guard lock(d_->mutex);
   d_->limitMode = mode;
-  settingsChanged();
+  d_->settingsChanged();
 }
 
 void RuntimeConsole::setNullSpace(NullSpaceObjective o, double gain) {
-  std::lock_guard lock(d_->mutex);
   d_->nullSpace = o;
   d_->nullSpaceGain = gain;
-  settingsChanged();
-}
-
-void RuntimeConsole::settingsChanged() {
-#ifdef VGT_HAVE_RESOLVED_RATE_LAW
-  d_->settingsDirty = true;
-  if (!d_->o.virtualTime)
-    d_->note(Severity::Warning, "limit mode and null space cannot be changed while the runtime's loop runs (the "
-             "controller is not thread-safe); they apply at the next start", d_->clock->now());
-#else
-  d_->note(Severity::Info, "limit modes other than stop and null-space objectives need the resolved-rate law", d_->clock->now());
-#endif
+  d_->settingsChanged();
 }
 
 void RuntimeConsole::setObstacles(std::vector<Obstacle> obstacles) {
-  std::lock_guard lock(d_->mutex);
   d_->obstacles = std::move(obstacles);
+  d_->settingsChanged();
 }
 
 void RuntimeConsole::jogCartesian(const Twist& unit) {
   Twist rate;
   rate.head<3>() = unit.head<3>().cwiseMax(-1.0).cwiseMin(1.0) * d_->o.maxLinear;
   rate.tail<3>() = unit.tail<3>().cwiseMax(-1.0).cwiseMin(1.0) * d_->o.maxAngular;
-  d_->stopReason.clear();
-  d_->runtime->jogCartesian(rate, d_->commandFrame(Pose::Identity()));
+  d_->jogPressed();
+  d_->runtime->jogCartesian(rate, d_->commandFrame());
 }
 
 void RuntimeConsole::jogVirtual(int joint, double unit) {
   if (joint < 0 || joint >= d_->m->virtualDof()) return;
   const double max = d_->m->virtualIsAngle(joint) ? d_->o.maxJointAngular : d_->o.maxJointLinear;
+  d_->jogPressed();
   d_->runtime->jogVirtual(joint, std::clamp(unit, -1.0, 1.0) * max);
 }
 
 void RuntimeConsole::jogReal(int joint, double unit) {
   if (joint < 0 || joint >= d_->m->realDof()) return;
   const double max = d_->m->realIsAngle(joint) ? d_->o.maxJointAngular : d_->o.maxJointLinear;
+  d_->jogPressed();
   d_->runtime->jogReal(joint, std::clamp(unit, -1.0, 1.0) * max);
 }
 
@@ -283,8 +392,7 @@ void RuntimeConsole::stepCartesian(int c, double delta) {
   }
   d_->stepKey = key;
   const RuntimeSnapshot r = d_->runtime->snapshot();
-  const Pose f = d_->frame.kind == JogFrame::Kind::Base ? Pose::Identity()
-                 : d_->frame.kind == JogFrame::Kind::Tool ? r.pose : d_->frame.userInBase;
+  const Pose f = d_->frameInBase(r.pose);
   MoveTarget t;
   t.kind = MoveTarget::Kind::Cartesian;
   t.frame.kind = FrameKind::Base;
@@ -292,10 +400,12 @@ void RuntimeConsole::stepCartesian(int c, double delta) {
   const Eigen::Vector3d axis = f.linear().col(c % 3);
   if (c < 3) t.pose.translation() += delta * axis;
   else t.pose.linear() = Eigen::AngleAxisd(delta, axis).toRotationMatrix() * r.pose.linear();
+  d_->stopReason.clear();
   d_->runtime->moveTo(t);
 }
 
 void RuntimeConsole::stepVirtual(int joint, double delta) {
+  if (joint < 0 || joint >= d_->m->virtualDof()) return;
   const int key = 2000 + joint;
   if (d_->stepKey == key) {
     d_->runtime->deadman();
@@ -306,10 +416,12 @@ void RuntimeConsole::stepVirtual(int joint, double delta) {
   t.kind = MoveTarget::Kind::Virtual;
   t.joints = d_->runtime->snapshot().phi;
   t.joints[joint] += delta;
+  d_->stopReason.clear();
   d_->runtime->moveTo(t);
 }
 
 void RuntimeConsole::stepReal(int joint, double delta) {
+  if (joint < 0 || joint >= d_->m->realDof()) return;
   const int key = 3000 + joint;
   if (d_->stepKey == key) {
     d_->runtime->deadman();
@@ -320,32 +432,21 @@ void RuntimeConsole::stepReal(int joint, double delta) {
   t.kind = MoveTarget::Kind::Real;
   t.joints = d_->runtime->snapshot().realCommanded;
   t.joints[joint] += delta;
+  d_->stopReason.clear();
   d_->runtime->moveTo(t);
 }
 
-void RuntimeConsole::moveTo(const MotionTarget& target) {
-  MoveTarget t;
-  t.kind = MoveTarget::Kind::Virtual;
-  t.joints = target.phi;
+void RuntimeConsole::moveTo(const MoveTarget& target) {
+  MoveTarget t = target;
   t.speed = std::clamp(target.speed, 0.01, 1.0);
   d_->stopReason.clear();
   d_->runtime->moveTo(t);
 }
 
-void RuntimeConsole::playProgram(const std::vector<ProgramStep>& steps, int from, bool single) {
-  auto p = std::make_shared<vgt::Program>();
-  p->manipulator = d_->m->name();
-  int i = 0;
-  for (const auto& st : steps) {
-    vgt::Waypoint w;
-    w.name = "P" + std::to_string(++i);
-    w.virtualJoints = st.target.phi;
-    w.target = MoveTarget::Kind::Virtual;
-    w.speed = std::clamp(st.target.speed, 0.01, 1.0);
-    w.dwell = st.dwell;
-    p->waypoints.push_back(std::move(w));
-  }
-  d_->runtime->playProgram(std::move(p), static_cast<std::size_t>(std::max(0, from)), single);
+void RuntimeConsole::playProgram(std::shared_ptr<const Program> program, int from, bool single) {
+  if (!program || program->waypoints.empty()) return;
+  d_->stopReason.clear();
+  d_->runtime->playProgram(std::move(program), static_cast<std::size_t>(std::max(0, from)), single);
 }
 
 void RuntimeConsole::refreshHold() { d_->runtime->deadman(); }

@@ -1,8 +1,8 @@
 #pragma once
 // The console's whole view of the controller runtime: one snapshot struct that the views read,
 // and one command sink that they write to. Views never see the runtime, the controller or the
-// backend directly, so the GUI builds and is tested without them, and wiring the real runtime
-// (issue 4) is one adapter class that implements ConsoleBackend.
+// backend directly; RuntimeConsole (runtime_console.hpp) implements ConsoleBackend over
+// vgt::Runtime, and the views can be tested against any other implementation.
 //
 // Threading contract: snapshot() must not block (an implementation that runs its loop on
 // another thread copies under a try-lock and returns false when the lock is busy); commands
@@ -10,9 +10,11 @@
 //
 // Units are the core's (inches, radians); the views convert angles to degrees for people.
 
+#include "vgt/runtime/program.hpp"
 #include "vgt/types.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -65,8 +67,10 @@ struct ConsoleState {
   double time = 0.0;
   std::string manipulator;
   std::string backend = "sim";
-  std::string backendState = "disconnected";
+  std::string backendState = "disconnected";  // disconnected, connecting, connected, fault
   std::string backendMessage;
+  bool connected = false;     // the backend delivered feedback and Phi was computed from it
+  std::string connectError;   // why connecting failed (then it will not connect by itself)
 
   ConsoleMode mode = ConsoleMode::Disabled;
   bool estopLatched = false;
@@ -99,19 +103,6 @@ struct ConsoleState {
   std::vector<Obstacle> obstacles;
 };
 
-// A target for position control: a virtual joint vector (waypoints store Phi; the runtime
-// goes there through its position control).
-struct MotionTarget {
-  JointVector phi;
-  double speed = 1.0;  // fraction of the maximum, before the override
-};
-
-// Waypoints as the runtime plays them.
-struct ProgramStep {
-  MotionTarget target;
-  double dwell = 0.0;  // s
-};
-
 // What the views may ask for. Every call returns at once; effects show in later snapshots.
 // Hold-to-run commands (jogs, go-to, play) expire unless refreshed within the deadman timeout
 // (kDeadmanTimeout): a view refreshes them while its button or key is held and simply stops
@@ -140,9 +131,10 @@ class ConsoleCommands {
   virtual void stepCartesian(int component, double delta) = 0;
   virtual void stepVirtual(int joint, double delta) = 0;
   virtual void stepReal(int joint, double delta) = 0;
-  // Position control to a target, and programs.
-  virtual void moveTo(const MotionTarget& target) = 0;
-  virtual void playProgram(const std::vector<ProgramStep>& steps, int fromIndex, bool singleStep) = 0;
+  // Position control to a target (a waypoint's, see vgt::Program::target), and programs, in
+  // the one program format of the core (vgt/runtime/program.hpp).
+  virtual void moveTo(const MoveTarget& target) = 0;
+  virtual void playProgram(std::shared_ptr<const Program> program, int fromIndex, bool singleStep) = 0;
   // Re-arm the active hold-to-run command (the deadman is still held).
   virtual void refreshHold() = 0;
   // Stop any motion now (release of a hold-to-run control).

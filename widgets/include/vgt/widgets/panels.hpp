@@ -5,7 +5,6 @@
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
-#include "vgt/widgets/program.hpp"
 
 #include <QDockWidget>
 #include <QPointer>
@@ -126,7 +125,8 @@ class ReadoutsPanel : public QWidget {
   double lastUpdate_ = -1.0;
 };
 
-// The teach / touch-up / go-to / play list of waypoints, and program files.
+// The teach / touch-up / go-to / play list of waypoints, and program files (the core's program
+// format, vgt/runtime/program.hpp: validated on load, saved atomically).
 class WaypointsPanel : public QWidget {
   Q_OBJECT
  public:
@@ -164,7 +164,6 @@ class WaypointsPanel : public QWidget {
  private:
   void refreshList();
   void setDirty(bool d);
-  std::vector<ProgramStep> steps() const;
 
   std::shared_ptr<const Manipulator> manip_;
   ConsoleCommands* commands_;
