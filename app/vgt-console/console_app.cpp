@@ -438,19 +438,26 @@ int runSelfTest(const StartOptions& o) {
   QTimer jog, sample;
   std::vector<double> fps;
   double travel = 0.0;
-  Eigen::Vector3d last = w.hub()->state().toolInBase.translation();
+  const Eigen::Vector3d start = w.hub()->state().toolInBase.translation();
+  Eigen::Vector3d last = start;
+  bool up = true;
   if (o.measureSeconds > 0) {
     session->backend->enable(true);
     session->backend->setSpeedOverride(1.0);
     QObject::connect(&jog, &QTimer::timeout, [&] {
       const ConsoleState& s = w.hub()->state();
-      travel += (s.toolInBase.translation() - last).norm();
-      last = s.toolInBase.translation();
+      const Eigen::Vector3d p = s.toolInBase.translation();
+      travel += (p - last).norm();
+      last = p;
       // A jog sent before the enable has landed would be refused (and stay refused while held).
       if (s.mode != ConsoleMode::Enabled && s.mode != ConsoleMode::Jogging) return;
-      // Alternate +z and -z so the truss keeps moving without reaching a limit.
+      // Up and down between 1 and 7 in above the start (the SERS starts with theta2 on its
+      // limit, so going below the start would stop at it), reversing by position, not by
+      // time: a refresh the UI thread delivers late only shortens one stroke.
+      if (p.z() > start.z() + 7.0) up = false;
+      if (p.z() < start.z() + 1.0) up = true;
       Twist t = Twist::Zero();
-      t[2] = (static_cast<int>(clock.elapsed() / 2000) % 2) ? -0.5 : 0.5;
+      t[2] = up ? 0.5 : -0.5;
       session->backend->jogCartesian(t);
     });
     jog.start(50);
@@ -479,12 +486,16 @@ int runSelfTest(const StartOptions& o) {
         double mean = 0.0;
         for (double f : fps) mean += f / static_cast<double>(fps.size());
         const LoopStatistics st = session->backend->runtime().statistics();
+        // Jogs the runtime stopped because the UI thread's refreshes came late (> 150 ms).
+        int deadmanStops = 0;
+        for (const auto& e : w.hub()->state().events) deadmanStops += e.text.find("deadman released") != std::string::npos;
         std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
-                    "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, \"loadavg\": \"%s\", "
+                    "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, \"deadman_stops\": %d, "
+                    "\"loadavg\": \"%s\", "
                     "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, "
                     "\"overruns\": %llu, \"cycles\": %llu, \"exec_p50_ms\": %.3f, \"exec_p99_ms\": %.3f, \"exec_max_ms\": %.3f}}\n",
                     o.selfTest.toLocal8Bit().constData(), img.width(), img.height(), w.trussView()->uses3D() ? "qt3d" : "painter",
-                    mean, *std::min_element(fps.begin(), fps.end()), fps.size(), travel, loadAverage().c_str(),
+                    mean, *std::min_element(fps.begin(), fps.end()), fps.size(), travel, deadmanStops, loadAverage().c_str(),
                     st.nominalPeriod * 1e3, st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
                     static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.cycles),
                     st.execP50 * 1e3, st.execP99 * 1e3, st.execMax * 1e3);

@@ -32,10 +32,17 @@ QImage captureAfter(TrussView& view, int settleMs) {
   return out;
 }
 
-void checkView(const ConsoleState& state, const QString& name, bool expectRed) {
-  ASSERT_NE(QGuiApplication::platformName(), "offscreen") << "run under xvfb-run";
+// Renders `state`, checks its content and its golden; returns the full image (or null).
+QImage checkView(const ConsoleState& state, const QString& name, bool expectRed) {
+  if (QGuiApplication::platformName() == "offscreen") {
+    ADD_FAILURE() << "run under xvfb-run";
+    return {};
+  }
   TrussView view(test::sers(), TrussView::Renderer::Qt3D);
-  ASSERT_TRUE(view.uses3D());
+  if (!view.uses3D()) {
+    ADD_FAILURE() << "Qt3D does not render here";
+    return {};
+  }
   view.resize(960, 640);
   view.show();
   view.setState(state);
@@ -47,7 +54,10 @@ void checkView(const ConsoleState& state, const QString& name, bool expectRed) {
   view.setState(state);
   view.clearPath();
   QImage img = captureAfter(view, 2000);
-  ASSERT_FALSE(img.isNull()) << "no frame captured";
+  if (img.isNull()) {
+    ADD_FAILURE() << "no frame captured";
+    return {};
+  }
   img.save(test::artifactPath(name + "-truss"));
   EXPECT_EQ(img.size(), view.viewportSize());
 
@@ -63,11 +73,13 @@ void checkView(const ConsoleState& state, const QString& name, bool expectRed) {
   }
   const auto projected = view.projectedTool();
   const auto seen = test::centroidOf(img, palette::tool);
-  ASSERT_TRUE(projected);
-  ASSERT_TRUE(seen) << "the tool marker is not in the image";
-  EXPECT_LT(std::hypot(projected->x() - seen->x(), projected->y() - seen->y()), 6.0)
-      << "{P} projected at (" << projected->x() << ", " << projected->y() << "), marker seen at (" << seen->x() << ", "
-      << seen->y() << ")";
+  EXPECT_TRUE(projected);
+  EXPECT_TRUE(seen) << "the tool marker is not in the image";
+  if (projected && seen) {
+    EXPECT_LT(std::hypot(projected->x() - seen->x(), projected->y() - seen->y()), 6.0)
+        << "{P} projected at (" << projected->x() << ", " << projected->y() << "), marker seen at (" << seen->x() << ", "
+        << seen->y() << ")";
+  }
 
   view.scene().options = SceneOptions{};
   view.setState(state);
@@ -75,6 +87,7 @@ void checkView(const ConsoleState& state, const QString& name, bool expectRed) {
   const QImage full = captureAfter(view, 1000);
   const std::string why = test::checkGolden(full, name, 0.02, 6.0);
   EXPECT_TRUE(why.empty()) << why;
+  return full;
 }
 
 }  // namespace
@@ -99,5 +112,13 @@ TEST(Render3D, EndOfFigure9Jog) {
   EXPECT_EQ(stop, "L32 min");
   EXPECT_NEAR(tEnd, 5.46, 0.05);
   EXPECT_GT(s.toolInBase.translation().z() - path.front().z(), 30.0);
-  checkView(s, "console-view3d-fig9-end", true);
+  const QImage end = checkView(s, "console-view3d-fig9-end", true);
+  // The comparison can tell the two states apart: a view stuck at the start pose would pass
+  // the golden of the start, and must fail this one by far more than its tolerance.
+  const QImage start(QString(VGT_GUI_GOLDENS) + "/console-view3d-start.png");
+  ASSERT_FALSE(start.isNull());
+  const test::ImageDiff d = test::compareImages(end, start);
+  EXPECT_TRUE(d.sameSize);
+  std::printf("Fig. 9 end against the start's golden: %.1f %% of the pixels off\n", d.fractionOver * 100);
+  EXPECT_GT(d.fractionOver, 0.02 * 3) << "the Fig. 9 end looks like the start";
 }
