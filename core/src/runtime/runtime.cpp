@@ -549,6 +549,10 @@ void Runtime::handle(Request& r) {
     case RequestType::Stop:
       if (mode_ == Mode::Jogging || mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram)
         finishMotion("motion stopped by the operator");
+      // The operator let go: a jog refused while it was held is over now, not only once its
+      // deadman runs out, so that the next press (say, right after enable) is a new jog.
+      jog_.kind = ControlCommand::Kind::Hold;
+      jogRefusedReported_ = false;
       break;
     case RequestType::MoveTo:
       if (!motionAllowed) {
