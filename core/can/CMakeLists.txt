@@ -9,5 +9,7 @@ target_include_directories(vgt_can PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vgt_can PUBLIC vgt::core Qt6::Core Qt6::SerialBus PRIVATE nlohmann_json::nlohmann_json)
+# The core's JSON reader (core/src/json_reader.hpp) is private to the sources, not installed.
+target_include_directories(vgt_can PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_features(vgt_can PUBLIC cxx_std_20)
 vgt_set_warnings(vgt_can)

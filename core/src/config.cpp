@@ -137,12 +137,7 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
                            std::to_string(kConfigFormatVersion) + ")");
   }
   const std::string name = r.string(doc, "", "name");
-  if (doc.contains("units")) {
-    const json& u = r.object(doc.at("units"), "/units");
-    r.onlyKeys(u, "/units", {"length", "angle"});
-    if (u.contains("length") && u.at("length") != "in") r.fail("/units/length", "only \"in\" (inches) is supported");
-    if (u.contains("angle") && u.at("angle") != "deg") r.fail("/units/angle", "only \"deg\" (degrees) is supported");
-  }
+  r.inchesAndDegrees(doc);
 
   const json& chain = r.array(r.member(doc, "", "chain"), "/chain");
   if (chain.empty()) r.fail("/chain", "the chain has no elements");

@@ -121,6 +121,15 @@ class JsonReader {
     }
   }
 
+  // The optional "units" object of a document: this program reads inches and degrees only.
+  void inchesAndDegrees(const json& doc) const {
+    if (!doc.contains("units")) return;
+    const json& u = object(doc.at("units"), "/units");
+    onlyKeys(u, "/units", {"length", "angle"});
+    if (u.contains("length") && u.at("length") != "in") fail("/units/length", "only \"in\" (inches) is supported");
+    if (u.contains("angle") && u.at("angle") != "deg") fail("/units/angle", "only \"deg\" (degrees) is supported");
+  }
+
   static std::string fmt(double d) {
     std::ostringstream s;
     s << d;

@@ -1,6 +1,7 @@
 #include "vgt/can/can_config.hpp"
 
 #include "vgt/config.hpp"
+#include "json_reader.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -35,33 +36,17 @@ namespace {
 
 using nlohmann::json;
 
-std::string fmt(double d) {
-  std::ostringstream s;
-  s << d;
-  return s.str();
-}
+using detail::JsonReader;
+std::string fmt(double d) { return JsonReader::fmt(d); }
 
-// The same error conventions as the core loader: file, JSON pointer, reason.
-struct Reader {
-  std::string source;
+// The core loader's reader (file, JSON pointer, reason), with defaults for absent fields:
+// every timing and scaling field of hardware.can is optional.
+struct Reader : detail::JsonReader {
+  using JsonReader::JsonReader;
+  using JsonReader::number;
+  using JsonReader::positive;
+  using JsonReader::string;
 
-  [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
-    throw ConfigError(source, path, reason);
-  }
-  const json& object(const json& v, const std::string& path) const {
-    if (!v.is_object()) fail(path, std::string("expected an object, found ") + v.type_name());
-    return v;
-  }
-  void onlyKeys(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
-    std::set<std::string> allowed(keys.begin(), keys.end());
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      if (!allowed.count(it.key())) {
-        std::string list;
-        for (const auto& k : allowed) list += (list.empty() ? "" : ", ") + k;
-        fail(path + "/" + it.key(), "unknown field (expected one of: " + list + ")");
-      }
-    }
-  }
   double number(const json& obj, const std::string& path, const char* key, double fallback) const {
     if (!obj.contains(key)) return fallback;
     const json& v = obj.at(key);
@@ -119,7 +104,7 @@ void checkTiming(const Reader& r, const std::string& path, const CanConfig& c) {
 
 CanConfig defaultCanConfig(const Manipulator& m) {
   CanConfig c;
-  Reader r{"default CAN configuration"};
+  const Reader r("default CAN configuration");
   for (int k = 0; k < m.realDof(); ++k) {
     AxisConfig a;
     a.joint = m.realNames()[static_cast<std::size_t>(k)];
@@ -138,13 +123,8 @@ CanConfig defaultCanConfig(const Manipulator& m) {
 }
 
 CanConfig parseCanConfig(const std::string& text, const std::string& source, const Manipulator& m) {
-  Reader r{source};
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    r.fail("", std::string("JSON syntax error: ") + e.what());
-  }
+  const Reader r(source);
+  const json doc = r.parse(text);
   r.object(doc, "");
   if (!doc.contains("hardware")) r.fail("/hardware", "required field is missing (no hardware section)");
   const json& hw = r.object(doc.at("hardware"), "/hardware");
@@ -227,11 +207,7 @@ CanConfig loadCanConfig(const std::string& nameOrPath, const Manipulator& m) {
   std::string text = builtinConfigText(nameOrPath);
   std::string source = "built-in config '" + nameOrPath + "'";
   if (text.empty()) {
-    std::ifstream in(nameOrPath, std::ios::binary);
-    if (!in) throw ConfigError(nameOrPath, "", "cannot open the file");
-    std::ostringstream s;
-    s << in.rdbuf();
-    text = s.str();
+    text = detail::readTextFile(nameOrPath);
     source = nameOrPath;
   }
   // A description without a CAN section runs on the documented defaults.

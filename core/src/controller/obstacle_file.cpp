@@ -15,12 +15,7 @@ std::vector<Obstacle> parseObstacles(const std::string& text, const std::string&
   const json& version = r.member(doc, "", "version");
   if (!version.is_number_integer() || version.get<int>() != kObstacleFormatVersion)
     r.fail("/version", "unsupported version (this program reads version " + std::to_string(kObstacleFormatVersion) + ")");
-  if (doc.contains("units")) {
-    const json& u = r.object(doc.at("units"), "/units");
-    r.onlyKeys(u, "/units", {"length", "angle"});
-    if (u.contains("length") && u.at("length") != "in") r.fail("/units/length", "only \"in\" (inches) is supported");
-    if (u.contains("angle") && u.at("angle") != "deg") r.fail("/units/angle", "only \"deg\" (degrees) is supported");
-  }
+  r.inchesAndDegrees(doc);
   const json& list = r.array(r.member(doc, "", "obstacles"), "/obstacles");
   std::vector<Obstacle> out;
   for (std::size_t i = 0; i < list.size(); ++i) {
