@@ -131,8 +131,8 @@ nlohmann::json poseJson(const Pose& p) {
 
 // What a run through the runtime needs besides the controller's settings.
 struct RuntimeRun {
-  std::string configName, backend, canPlugin, canInterface, csvPath;
-  int canBitrate = 0;
+  std::string backend, csvPath;
+  BackendOptions options;  // the description, the CAN bus, the period
   double dt = 0.01;
   bool untilStop = false, haveDuration = false;
   long maxSteps = 0;
@@ -224,15 +224,9 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
   constexpr double kSettleTimeout = 3.0;  // s
 
   SteadyClock clock;
-  BackendOptions bo;
-  bo.configDescription = a.configName;
-  bo.canPlugin = a.canPlugin;
-  bo.canInterface = a.canInterface;
-  bo.canBitrate = a.canBitrate;
-  bo.period = a.dt;
   std::string err;
   // Declared before the runtime, which refers to it and disconnects it when destroyed.
-  std::unique_ptr<Backend> backend = createBackend(a.backend, m, clock, bo, &err);
+  std::unique_ptr<Backend> backend = createBackend(a.backend, m, clock, a.options, &err);
   if (!backend) {
     std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << err << "\n";
     return 1;
@@ -500,11 +494,12 @@ int runJog(int argc, char** argv) {
   const long maxSteps = static_cast<long>(std::ceil(tMax / dt - 1e-9));
   if (realtime) {
     RuntimeRun run;
-    run.configName = configName;
     run.backend = backendName;
-    run.canPlugin = canPlugin;
-    run.canInterface = canInterface;
-    run.canBitrate = canBitrate;
+    run.options.configDescription = configName;
+    run.options.canPlugin = canPlugin;
+    run.options.canInterface = canInterface;
+    run.options.canBitrate = canBitrate;
+    run.options.period = dt;
     run.csvPath = csvPath;
     run.dt = dt;
     run.untilStop = untilStop;
