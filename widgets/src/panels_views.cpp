@@ -269,7 +269,9 @@ void WaypointsPanel::setState(const ConsoleState& s) {
 
 void WaypointsPanel::teach(const QString& name) {
   if (state_.phi.size() != manip_->virtualDof()) return;
-  const std::string n = name.isEmpty() ? "P" + std::to_string(program_.waypoints.size() + 1) : name.toStdString();
+  // Through QString: GCC 12 at -O3 reports a false -Wrestrict on "P" + std::to_string(...).
+  const QString shown = name.isEmpty() ? QStringLiteral("P%1").arg(program_.waypoints.size() + 1) : name;
+  const std::string n = shown.toStdString();
   Waypoint w = teachWaypoint(n, *manip_, state_.phi, state_.realCommanded);
   w.speed = speed_->value() / 100.0;
   w.dwell = dwell_->value();
