@@ -99,6 +99,14 @@ class Console : public ::testing::Test {
       if (e.text.find(text) != std::string::npos) return true;
     return false;
   }
+  // Hold a waypoint button (go to, play) until the console says `reason`, then let go.
+  void holdUntil(const char* name, const std::string& reason) {
+    QPushButton* b = push(name);
+    QTest::mousePress(b, Qt::LeftButton);
+    for (int i = 0; i < 600 && state().stopReason != reason; ++i) run(0.1);
+    QTest::mouseRelease(b, Qt::LeftButton);
+    run(0.3);
+  }
   void jog(const char* name, double seconds) {
     QTest::mousePress(button(name), Qt::LeftButton);
     run(seconds);
@@ -327,11 +335,8 @@ TEST_F(Console, TeachThenGoToArrives) {
   jog("jog+y", 1.5);
   ASSERT_GT((p() - taught.pose->translation()).norm(), 5.0);
   wp->setCurrentRow(0);
-  QPushButton* go = push("wpGoTo");
-  QTest::mousePress(go, Qt::LeftButton);
-  for (int i = 0; i < 600 && state().stopReason != "target reached"; ++i) run(0.1);
-  QTest::mouseRelease(go, Qt::LeftButton);
-  run(0.5);
+  holdUntil("wpGoTo", "target reached");
+  run(0.2);  // the drives settle
   EXPECT_EQ(state().stopReason, "target reached");
   EXPECT_LT((state().phi - *taught.virtualJoints).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_LT((p() - fk(*taught.virtualJoints)).norm(), 1e-3);
@@ -367,11 +372,7 @@ TEST_F(Console, PlayGoesThroughTheWaypointsInOrder) {
   jog("jog-y", 1.0);
   ASSERT_EQ(wp->program().waypoints.size(), 2u);
   wp->setCurrentRow(0);
-  QPushButton* play = push("wpPlay");
-  QTest::mousePress(play, Qt::LeftButton);
-  for (int i = 0; i < 600 && state().stopReason != "program finished"; ++i) run(0.1);
-  QTest::mouseRelease(play, Qt::LeftButton);
-  run(0.2);
+  holdUntil("wpPlay", "program finished");
   EXPECT_EQ(state().stopReason, "program finished");
   EXPECT_TRUE(logged("waypoint 1/2 \"A\""));
   EXPECT_TRUE(logged("waypoint 2/2 \"B\""));

@@ -87,22 +87,38 @@ TEST_F(RuntimeFixture, SnapshotsAreConsistentUnderConcurrency) {
   EXPECT_EQ(sim->refusedCommands(), 0);
 }
 
-TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
-  auto m = loadManipulator("sers-8dof");
+// Poll `pred` every 5 ms, for 2 s at most.
+template <class Pred>
+bool waitFor(Pred pred) {
+  for (int i = 0; i < 400 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return pred();
+}
+
+// A SERS runtime on the steady clock with the control law `Law` (start it with startEnabled).
+template <class Law>
+struct Threaded {
+  std::unique_ptr<Manipulator> m = loadManipulator("sers-8dof");
   SteadyClock clock;
-  SimBackend sim(*m, clock);
-  SimpleRateLaw law(*m);
-  Runtime rt(*m, sim, law, clock);
+  SimBackend sim{*m, clock};
+  Law law{*m};
+  Runtime rt{*m, sim, law, clock};
+};
+
+// Connect, start the loop thread, enable: the threaded runtime ready to jog.
+void startEnabled(Runtime& rt) {
   std::string err;
   ASSERT_TRUE(rt.connect(&err)) << err;
   ASSERT_TRUE(rt.start(&err)) << err;
-  auto waitFor = [&](auto pred) {
-    for (int i = 0; i < 400 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    return pred();
-  };
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().connected; }));
   rt.enable();
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
+}
+
+TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
+  Threaded<SimpleRateLaw> t;
+  Runtime& rt = t.rt;
+  SimBackend& sim = t.sim;
+  ASSERT_NO_FATAL_FAILURE(startEnabled(rt));
   const double l0 = rt.snapshot().realCommanded[2];
   // Jog from two threads at once (a key and a button), reading snapshots from a third.
   std::atomic<bool> done{false};
@@ -149,21 +165,10 @@ TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
 // The console changes the limit mode and the null space from its UI thread while the loop runs
 // (under TSan this is the test that the hand-over is race-free).
 TEST(ThreadedRuntime, SettingsRequestedWhileTheLoopRuns) {
-  auto m = loadManipulator("sers-8dof");
-  SteadyClock clock;
-  SimBackend sim(*m, clock);
-  ResolvedRateLaw law(*m);
-  Runtime rt(*m, sim, law, clock);
-  std::string err;
-  ASSERT_TRUE(rt.connect(&err)) << err;
-  ASSERT_TRUE(rt.start(&err)) << err;
-  auto waitFor = [&](auto pred) {
-    for (int i = 0; i < 400 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    return pred();
-  };
-  ASSERT_TRUE(waitFor([&] { return rt.snapshot().connected; }));
-  rt.enable();
-  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
+  Threaded<ResolvedRateLaw> t;
+  Runtime& rt = t.rt;
+  ResolvedRateLaw& law = t.law;
+  ASSERT_NO_FATAL_FAILURE(startEnabled(rt));
   ControllerSettings s;
   for (int i = 0; i < 40; ++i) {
     s.limits.mode = i % 2 ? LimitMode::Stop : LimitMode::Scale;
@@ -179,7 +184,7 @@ TEST(ThreadedRuntime, SettingsRequestedWhileTheLoopRuns) {
   // With the loop stopped the controller may be read: it holds the last request.
   EXPECT_EQ(law.controller().settings().limits.mode, LimitMode::Stop);
   EXPECT_EQ(law.controller().settings().obstacles.size(), 3U);
-  EXPECT_EQ(sim.refusedCommands(), 0);
+  EXPECT_EQ(t.sim.refusedCommands(), 0);
 }
 
 TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {

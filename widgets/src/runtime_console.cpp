@@ -140,6 +140,22 @@ struct RuntimeConsole::Impl {
   void jogPressed() {
     if (lastMode != Mode::Jogging) stopReason.clear();
   }
+  // An incremental joint jog: a move to the present Phi or L with one joint moved by
+  // `delta`, planned on the first call of a hold; later calls of the same hold refresh it.
+  void stepJoint(MoveTarget::Kind kind, int key, int joint, double delta) {
+    if (stepKey == key) {
+      runtime->deadman();
+      return;
+    }
+    stepKey = key;
+    const RuntimeSnapshot r = runtime->snapshot();
+    MoveTarget t;
+    t.kind = kind;
+    t.joints = kind == MoveTarget::Kind::Virtual ? r.phi : r.realCommanded;
+    t.joints[joint] += delta;
+    stopReason.clear();
+    runtime->moveTo(t);
+  }
   void note(Severity s, std::string text, double t) {
     ConsoleEvent e;
     e.id = nextId++;
@@ -406,34 +422,12 @@ void RuntimeConsole::stepCartesian(int c, double delta) {
 
 void RuntimeConsole::stepVirtual(int joint, double delta) {
   if (joint < 0 || joint >= d_->m->virtualDof()) return;
-  const int key = 2000 + joint;
-  if (d_->stepKey == key) {
-    d_->runtime->deadman();
-    return;
-  }
-  d_->stepKey = key;
-  MoveTarget t;
-  t.kind = MoveTarget::Kind::Virtual;
-  t.joints = d_->runtime->snapshot().phi;
-  t.joints[joint] += delta;
-  d_->stopReason.clear();
-  d_->runtime->moveTo(t);
+  d_->stepJoint(MoveTarget::Kind::Virtual, 2000 + joint, joint, delta);
 }
 
 void RuntimeConsole::stepReal(int joint, double delta) {
   if (joint < 0 || joint >= d_->m->realDof()) return;
-  const int key = 3000 + joint;
-  if (d_->stepKey == key) {
-    d_->runtime->deadman();
-    return;
-  }
-  d_->stepKey = key;
-  MoveTarget t;
-  t.kind = MoveTarget::Kind::Real;
-  t.joints = d_->runtime->snapshot().realCommanded;
-  t.joints[joint] += delta;
-  d_->stopReason.clear();
-  d_->runtime->moveTo(t);
+  d_->stepJoint(MoveTarget::Kind::Real, 3000 + joint, joint, delta);
 }
 
 void RuntimeConsole::moveTo(const MoveTarget& target) {
