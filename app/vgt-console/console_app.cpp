@@ -57,7 +57,10 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   const QCommandLineOption size("size", "Window size for --self-test, e.g. 1280x720.", "WxH");
   const QCommandLineOption measure("measure", "With --self-test: jog for <s> seconds and report the 3D frame rate "
                                               "and the control loop period statistics as JSON.", "s");
-  p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure});
+  const QCommandLineOption realtime("realtime-priority", "Run the control loop SCHED_FIFO at this priority (1-99; needs "
+                                                         "CAP_SYS_NICE or an rtprio limit, else a warning and ordinary scheduling).",
+                                     "priority");
+  p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -94,6 +97,14 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
     o.size = QSize(wh[0].toInt(), wh[1].toInt());
   }
   if (p.isSet(measure)) o.measureSeconds = p.value(measure).toDouble();
+  if (p.isSet(realtime)) {
+    bool ok = false;
+    o.realtimePriority = p.value(realtime).toInt(&ok);
+    if (!ok || o.realtimePriority < 1 || o.realtimePriority > 99) {
+      if (error) *error = "--realtime-priority: expected an integer from 1 to 99";
+      return false;
+    }
+  }
   return true;
 }
 
@@ -142,6 +153,7 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
     ro.runtime.connectTimeout = 10.0;
   }
   ro.virtualTime = !threaded;
+  ro.runtime.realtimePriority = o.realtimePriority;
   std::string why;
   s.backend = RuntimeConsole::create(s.manipulator, ro, &why);
   if (!s.backend) {
@@ -441,10 +453,19 @@ int runSelfTest(const StartOptions& o) {
   const Eigen::Vector3d start = w.hub()->state().toolInBase.translation();
   Eigen::Vector3d last = start;
   bool up = true;
+  // How late the UI thread runs the 50 ms refresh: the deadman stops a jog after 150 ms.
+  QElapsedTimer sinceTick;
+  qint64 worstGapMs = 0;
+  int lateTicks = 0;
   if (o.measureSeconds > 0) {
     session->backend->enable(true);
     session->backend->setSpeedOverride(1.0);
     QObject::connect(&jog, &QTimer::timeout, [&] {
+      if (sinceTick.isValid() && clock.elapsed() > warmUpMs) {
+        worstGapMs = std::max(worstGapMs, sinceTick.elapsed());
+        lateTicks += sinceTick.elapsed() > 100;
+      }
+      sinceTick.start();
       const ConsoleState& s = w.hub()->state();
       const Eigen::Vector3d p = s.toolInBase.translation();
       travel += (p - last).norm();
@@ -488,14 +509,18 @@ int runSelfTest(const StartOptions& o) {
         const LoopStatistics st = session->backend->runtime().statistics();
         // Jogs the runtime stopped because the UI thread's refreshes came late (> 150 ms).
         int deadmanStops = 0;
-        for (const auto& e : w.hub()->state().events) deadmanStops += e.text.find("deadman released") != std::string::npos;
+        const char* realtime = o.realtimePriority > 0 ? "refused" : "off";
+        for (const auto& e : w.hub()->state().events) {
+          deadmanStops += e.text.find("deadman released") != std::string::npos;
+          if (e.text.find("control loop at real-time priority") != std::string::npos) realtime = "on";
+        }
         std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
                     "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, \"deadman_stops\": %d, "
-                    "\"loadavg\": \"%s\", "
+                    "\"ui_gap_max_ms\": %lld, \"ui_gaps_over_100ms\": %d, \"loadavg\": \"%s\", \"realtime\": \"%s\", "
                     "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, "
                     "\"overruns\": %llu, \"cycles\": %llu, \"exec_p50_ms\": %.3f, \"exec_p99_ms\": %.3f, \"exec_max_ms\": %.3f}}\n",
                     o.selfTest.toLocal8Bit().constData(), img.width(), img.height(), w.trussView()->uses3D() ? "qt3d" : "painter",
-                    mean, *std::min_element(fps.begin(), fps.end()), fps.size(), travel, deadmanStops, loadAverage().c_str(),
+                    mean, *std::min_element(fps.begin(), fps.end()), fps.size(), travel, deadmanStops, static_cast<long long>(worstGapMs), lateTicks, loadAverage().c_str(), realtime,
                     st.nominalPeriod * 1e3, st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
                     static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.cycles),
                     st.execP50 * 1e3, st.execP99 * 1e3, st.execMax * 1e3);

@@ -42,6 +42,7 @@ struct StartOptions {
   QString selfTest;         // path of the screenshot, or empty
   QSize size{1280, 800};
   double measureSeconds = 0.0;  // --measure: report fps and loop statistics
+  int realtimePriority = 0;     // SCHED_FIFO priority of the control loop; 0: ordinary
   bool version = false;
 };
 

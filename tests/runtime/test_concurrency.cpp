@@ -8,6 +8,9 @@
 #include <fstream>
 #include <thread>
 
+#include <pthread.h>
+#include <sched.h>
+
 using namespace vgt;
 using vgt::test::RuntimeFixture;
 
@@ -97,11 +100,12 @@ bool waitFor(Pred pred) {
 // A SERS runtime on the steady clock with the control law `Law` (start it with startEnabled).
 template <class Law>
 struct Threaded {
+  explicit Threaded(RuntimeConfig config = {}) : rt(*m, sim, law, clock, config) {}
   std::unique_ptr<Manipulator> m = loadManipulator("sers-8dof");
   SteadyClock clock;
   SimBackend sim{*m, clock};
   Law law{*m};
-  Runtime rt{*m, sim, law, clock};
+  Runtime rt;
 };
 
 // Connect, start the loop thread, enable: the threaded runtime ready to jog.
@@ -185,6 +189,41 @@ TEST(ThreadedRuntime, SettingsRequestedWhileTheLoopRuns) {
   EXPECT_EQ(law.controller().settings().limits.mode, LimitMode::Stop);
   EXPECT_EQ(law.controller().settings().obstacles.size(), 3U);
   EXPECT_EQ(t.sim.refusedCommands(), 0);
+}
+
+// Whether this process may run a thread SCHED_FIFO, found out on a thread of its own.
+bool fifoAllowed() {
+  bool ok = false;
+  std::thread probe([&] {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  });
+  probe.join();
+  return ok;
+}
+
+TEST(ThreadedRuntime, RealTimePriorityIsTakenOrRefusedWithAReason) {
+  RuntimeConfig c;
+  c.realtimePriority = 3;
+  Threaded<SimpleRateLaw> t(c);
+  Runtime& rt = t.rt;
+  std::string err;
+  ASSERT_TRUE(rt.connect(&err)) << err;
+  ASSERT_TRUE(rt.start(&err)) << err;
+  std::vector<Event> ev;
+  std::string seen;
+  waitFor([&] {
+    rt.pollEvents(ev);
+    for (const auto& e : ev)
+      if (std::string(e.message()).find("real-time priority 3") != std::string::npos) seen = e.message();
+    return !seen.empty();
+  });
+  rt.stop();
+  if (fifoAllowed())
+    EXPECT_NE(seen.find("control loop at real-time priority 3"), std::string::npos) << seen;
+  else
+    EXPECT_NE(seen.find("refused"), std::string::npos) << seen;
 }
 
 TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {

@@ -147,6 +147,11 @@ class TrussView3D final : public QObject {
   enum Shape { Cylinder, Sphere, Box, ShapeCount };
 
   explicit TrussView3D(TrussView* owner) : owner_(owner) {
+    // Qt 6.4's default Qt3D renderer (RHI) draws on the GUI thread. With a software GL
+    // (llvmpipe) a frame takes tens of milliseconds, and frames back to back held the 50 ms
+    // hold-to-run refreshes past the runtime's 150 ms deadman: jogs stopped by themselves.
+    // The OpenGL renderer draws on a thread of its own. QT3D_RENDERER, when set, still wins.
+    if (!qEnvironmentVariableIsSet("QT3D_RENDERER")) qputenv("QT3D_RENDERER", "opengl");
     window_ = new Qt3DExtras::Qt3DWindow();
     window_->defaultFrameGraph()->setClearColor(palette::background);
     capture_ = new Qt3DRender::QRenderCapture();

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <cstring>
 
+#include <pthread.h>
+#include <sched.h>
+
 namespace vgt {
 
 std::string_view toString(Mode m) {
@@ -266,6 +269,17 @@ void Runtime::step(int cycles) {
 
 void Runtime::threadMain() {
   using namespace std::chrono;
+  if (config_.realtimePriority > 0) {
+    // Set by the loop thread on itself, so that the event comes from the ring's one producer.
+    sched_param sp{};
+    sp.sched_priority = config_.realtimePriority;
+    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    if (rc == 0)
+      event(Severity::Info, EventKind::Connection, "control loop at real-time priority %d (SCHED_FIFO)", sp.sched_priority);
+    else
+      event(Severity::Warning, EventKind::Connection, "real-time priority %d refused (%s): the loop runs with ordinary scheduling",
+            sp.sched_priority, std::strerror(rc));
+  }
   const nanoseconds period(periodNs_);
   // Absolute deadlines on a fixed grid: sleeping "period minus work" would accumulate drift.
   auto next = steady_clock::now();

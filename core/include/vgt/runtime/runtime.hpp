@@ -89,6 +89,10 @@ struct RuntimeConfig {
   double maxRealLengthRate = 12.0;             // in/s
   double maxRealAngleRate = degToRad(180.0);   // rad/s
   VirtualModel model = VirtualModel::Exact;    // for the pose in the snapshot
+  // Threaded mode: SCHED_FIFO priority (1..99) of the loop thread, so that builds, renderers
+  // and the UI cannot delay its ticks; 0 keeps ordinary scheduling. Best effort: without the
+  // privilege (CAP_SYS_NICE or an rtprio limit) the loop runs on, with a warning event.
+  int realtimePriority = 0;
 };
 
 struct RuntimeSnapshot {
