@@ -174,10 +174,14 @@ TEST(ThreadedRuntime, SettingsRequestedWhileTheLoopRuns) {
   ResolvedRateLaw& law = t.law;
   ASSERT_NO_FATAL_FAILURE(startEnabled(rt));
   ControllerSettings s;
+  const Obstacle farSphere = SphereObstacle{Eigen::Vector3d(0, 200, 0), 5.0};
   for (int i = 0; i < 40; ++i) {
     s.limits.mode = i % 2 ? LimitMode::Stop : LimitMode::Scale;
     s.nullspace.ones = i % 3 ? 0.0 : 0.05;
-    s.obstacles.assign(static_cast<std::size_t>(i % 4), SphereObstacle{Eigen::Vector3d(0, 200, 0), 5.0});
+    // One element at a time: GCC 12 at -O3 reports a false -Wstringop-overflow inside
+    // std::variant for vector::assign(n, value).
+    s.obstacles.clear();
+    for (int k = 0; k < i % 4; ++k) s.obstacles.push_back(farSphere);
     law.requestSettings(s);
     rt.jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished(), {});
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
