@@ -174,7 +174,8 @@ ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd, std:
   const double dt = 0.01;
   double t = 0.0;
   // The path of {P} on the exact chain, like every pose a view shows.
-  auto exactP = [&m](const JointVector& phi) { return m.chain(VirtualModel::Exact).forward(phi).translation(); };
+  // (Returns a vector, not translation()'s view into the temporary pose.)
+  auto exactP = [&m](const JointVector& phi) -> Eigen::Vector3d { return m.chain(VirtualModel::Exact).forward(phi).translation(); };
   if (path) path->push_back(exactP(c.state().phi));
   for (int i = 0; i < 20000; ++i) {
     const StepResult& r = c.stepCartesian(up, ControlFrame::base(), dt);

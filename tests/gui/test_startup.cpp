@@ -52,6 +52,10 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   ASSERT_TRUE(parseStartOptions({"vgt-console", "--backend", "can", "--can-plugin", "virtualcan", "--can-interface", "can1"}, o, &err));
   EXPECT_EQ(o.canPlugin, "virtualcan");
   EXPECT_EQ(o.canInterface, "can1");
+  ASSERT_TRUE(parseStartOptions({"vgt-console", "--realtime-priority", "20"}, o, &err));
+  EXPECT_EQ(o.realtimePriority, 20);
+  EXPECT_FALSE(parseStartOptions({"vgt-console", "--realtime-priority", "0"}, o, &err));
+  EXPECT_NE(err.indexOf("--realtime-priority"), -1);
 
   // A bad description: a message naming the file, the field and the reason; no session.
   QTemporaryDir dir;
