@@ -86,6 +86,16 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   dialog.setMessage("The manipulator description cannot be used.");
   EXPECT_EQ(dialog.options().config, b.config);
   EXPECT_EQ(dialog.options().backend, "sim");
+  EXPECT_TRUE(dialog.options().canPlugin.isEmpty());  // "from the description"
+  EXPECT_EQ(dialog.options().canBitrate, 0);
+  // Its CAN choice gives back what it was opened with (the retry after a failed connection).
+  StartOptions can = unservedCanBus();
+  can.canBitrate = 250000;
+  StartDialog again(can);
+  EXPECT_EQ(again.options().backend, "can");
+  EXPECT_EQ(again.options().canPlugin, "virtualcan");
+  EXPECT_EQ(again.options().canInterface, can.canInterface);
+  EXPECT_EQ(again.options().canBitrate, 250000);
 }
 
 TEST(Startup, TheCanBackendIsCreatedByName) {
