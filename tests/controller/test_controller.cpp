@@ -459,6 +459,29 @@ TEST(Controller, PositionControlArrivesWithinAccelerationLimits) {
   EXPECT_LT((r.c->state().phi - phiGoal).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+TEST(Controller, AJointTargetOnALimitIsReachedNotStoppedShort) {
+  // The SERS starts with theta2 on its minimum (1 deg), so every waypoint taught there has a
+  // target on that limit. Going back to it arrives, in stop mode too, and never goes below.
+  ControllerSettings s;
+  s.limits.mode = LimitMode::Stop;
+  Rig r = makeRig("sers-8dof", s);
+  ASSERT_EQ(r.c->resetFromReal(*r.m->startReal), KinematicsStatus::Ok);
+  const int theta2 = r.m->realIndex("theta2");
+  ASSERT_GE(theta2, 0);
+  const JointVector home = r.c->state().phi;
+  ASSERT_NEAR(r.c->state().real[theta2], r.m->realMin()[theta2], 1e-12);
+  for (int k = 0; k < 250; ++k) r.c->stepCartesian((Twist() << 0, 0, 6.5, 0, 0, 0).finished(), ControlFrame::base(), 0.004);
+  ASSERT_GT(r.c->state().real[theta2], r.m->realMin()[theta2] + degToRad(1.0));
+  ASSERT_TRUE(r.c->setTarget(home));
+  StopReason last = StopReason::None;
+  for (int k = 0; k < 5000 && last == StopReason::None; ++k) {
+    last = r.c->stepToTarget(0.004).stopReason;
+    ASSERT_GE(r.c->state().real[theta2], r.m->realMin()[theta2]);
+  }
+  EXPECT_EQ(last, StopReason::TargetReached) << toString(last) << " " << r.c->limitLabel();
+  EXPECT_LT((r.c->state().phi - home).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 TEST(Controller, ToolFrameRatesAreRotatedByEq4) {
   // A tool-frame rate equals the base-frame rate R v: both give the same first step.
   Rig a = makeRig("sers-8dof"), b = makeRig("sers-8dof");
