@@ -81,12 +81,15 @@ TEST_F(RuntimeFixture, SnapshotsAreConsistentUnderConcurrency) {
     }
   });
   // The loop side: many cycles, with the GUI racing it. Virtual time, so the GUI's jog stamps
-  // are always fresh and the loop keeps jogging.
-  for (int i = 0; i < 3000; ++i) runtime->step();
+  // are always fresh and the loop keeps jogging. A Release step takes a few microseconds, so
+  // 3000 of them can be over before the GUI thread first runs: start racing only once it
+  // reads, and go on until it has read a good number of times.
+  while (reads.load() == 0) std::this_thread::yield();
+  for (int i = 0; i < 3000 || (reads.load() < 200 && i < 200000); ++i) runtime->step();
   done = true;
   gui.join();
   EXPECT_EQ(bad.load(), 0);
-  EXPECT_GT(reads.load(), 0);
+  EXPECT_GE(reads.load(), 200);
   EXPECT_EQ(sim->refusedCommands(), 0);
 }
 
