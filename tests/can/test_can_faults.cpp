@@ -262,6 +262,14 @@ TEST(CanSafety, QuickStopHoldsUntilReset) {
   r = moveUntilFault(rig, 0.5, 0.5);
   ASSERT_TRUE(r.faulted);
   EXPECT_NE(r.status.message.find("quick stop"), std::string::npos);
+  // The master latches the quick stop at once; the drives take it from the next controlword
+  // frame, which on a slow machine (ASan) may still be on its way.
+  auto allQuickStopped = [&] {
+    for (const auto& n : rig.drives->snapshot())
+      if (n.state != DriveState::QuickStopActive) return false;
+    return true;
+  };
+  for (int i = 0; i < 100 && !allQuickStopped(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   for (const auto& n : rig.drives->snapshot()) EXPECT_EQ(n.state, DriveState::QuickStopActive) << "node " << n.nodeId;
   expectHoldsStill(rig);
   expectResumesFromMeasured(rig);
