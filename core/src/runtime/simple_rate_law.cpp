@@ -126,6 +126,13 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
   dPhi_.setZero(n);
   if (c.fresh) profile_ = 0.0;
 
+  // Scale the whole step so that no virtual joint exceeds its rate limit, then commit it.
+  auto commitWithinRates = [&] {
+    double over = 1.0;
+    for (int i = 0; i < n; ++i) over = std::max(over, std::abs(dPhi_[i]) / maxRate(i));
+    dPhi_ *= dt / over;
+    tryCommit(dPhi_, dt, r);
+  };
   switch (c.kind) {
     case ControlCommand::Kind::Hold:
       r.outcome = ControlOutcome::Held;
@@ -192,10 +199,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         if (!m_.task().controls(static_cast<TaskComponent>(i))) lost[i] = xP[i];
       r.unfollowable = rotate(rBF.transpose() * pose.linear(), lost);
       resolve(xB, pose, dPhi_, r);
-      double over = 1.0;
-      for (int i = 0; i < n; ++i) over = std::max(over, std::abs(dPhi_[i]) / maxRate(i));
-      dPhi_ *= dt / over;
-      tryCommit(dPhi_, dt, r);
+      commitWithinRates();
       break;
     }
 
@@ -229,10 +233,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         xB *= profile_ / lim;
         r.outcome = ControlOutcome::Ok;
         resolve(xB, pose, dPhi_, r);
-        double over = 1.0;
-        for (int i = 0; i < n; ++i) over = std::max(over, std::abs(dPhi_[i]) / maxRate(i));
-        dPhi_ *= dt / over;
-        tryCommit(dPhi_, dt, r);
+        commitWithinRates();
         break;
       }
       if (c.fresh || targetPhi_.size() != n) {
