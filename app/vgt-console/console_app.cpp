@@ -57,8 +57,9 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   const QCommandLineOption size("size", "Window size for --self-test, e.g. 1280x720.", "WxH");
   const QCommandLineOption measure("measure", "With --self-test: jog for <s> seconds and report the 3D frame rate "
                                               "and the control loop period statistics as JSON.", "s");
-  const QCommandLineOption realtime("realtime-priority", "Run the control loop SCHED_FIFO at this priority (1-99; needs "
-                                                         "CAP_SYS_NICE or an rtprio limit, else a warning and ordinary scheduling).",
+  const QCommandLineOption realtime("realtime-priority", "Run the control loop SCHED_FIFO at this priority (1-99, default 20; "
+                                                         "0: ordinary scheduling). Needs CAP_SYS_NICE or an rtprio limit, "
+                                                         "else a warning and ordinary scheduling.",
                                      "priority");
   p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
   if (!p.parse(args)) {
@@ -100,8 +101,8 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   if (p.isSet(realtime)) {
     bool ok = false;
     o.realtimePriority = p.value(realtime).toInt(&ok);
-    if (!ok || o.realtimePriority < 1 || o.realtimePriority > 99) {
-      if (error) *error = "--realtime-priority: expected an integer from 1 to 99";
+    if (!ok || o.realtimePriority < 0 || o.realtimePriority > 99) {
+      if (error) *error = "--realtime-priority: expected an integer from 0 (off) to 99";
       return false;
     }
   }
@@ -488,9 +489,13 @@ int runSelfTest(const StartOptions& o) {
     sample.start(1000);
   }
   const int waitMs = warmUpMs + static_cast<int>(o.measureSeconds * 1000);
+  int deadmanStops = 0;
   QTimer::singleShot(waitMs, &w, [&] {
     jog.stop();
     sample.stop();
+    // Counted now: releasing the jog to end the measurement stops it 150 ms later, and that
+    // stop is not one of the UI thread's late refreshes.
+    for (const auto& e : w.hub()->state().events) deadmanStops += e.text.find("deadman released") != std::string::npos;
     // The whole window as the X server shows it (with the GL content), next to the 3D view's
     // own capture: <path>-window.png.
     if (QScreen* scr = w.screen()) {
@@ -507,13 +512,9 @@ int runSelfTest(const StartOptions& o) {
         double mean = 0.0;
         for (double f : fps) mean += f / static_cast<double>(fps.size());
         const LoopStatistics st = session->backend->runtime().statistics();
-        // Jogs the runtime stopped because the UI thread's refreshes came late (> 150 ms).
-        int deadmanStops = 0;
         const char* realtime = o.realtimePriority > 0 ? "refused" : "off";
-        for (const auto& e : w.hub()->state().events) {
-          deadmanStops += e.text.find("deadman released") != std::string::npos;
+        for (const auto& e : w.hub()->state().events)
           if (e.text.find("control loop at real-time priority") != std::string::npos) realtime = "on";
-        }
         std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
                     "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, \"deadman_stops\": %d, "
                     "\"ui_gap_max_ms\": %lld, \"ui_gaps_over_100ms\": %d, \"loadavg\": \"%s\", \"realtime\": \"%s\", "

@@ -42,7 +42,10 @@ struct StartOptions {
   QString selfTest;         // path of the screenshot, or empty
   QSize size{1280, 800};
   double measureSeconds = 0.0;  // --measure: report fps and loop statistics
-  int realtimePriority = 0;     // SCHED_FIFO priority of the control loop; 0: ordinary
+  // SCHED_FIFO priority of the control loop; 0: ordinary. On by default, as in ros2_control:
+  // on two cores, the console's own software-rendered 3D view delayed ordinary ticks by up
+  // to 3.4 ms at p99 (docs/performance.md, Console).
+  int realtimePriority = 20;
   bool version = false;
 };
 

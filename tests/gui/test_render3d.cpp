@@ -90,6 +90,40 @@ QImage checkView(const ConsoleState& state, const QString& name, bool expectRed)
   return full;
 }
 
+// The path of {P} (drawn as one line list, not as cylinders) appears once {P} has moved.
+void checkPathDrawn(const ConsoleState& end, const std::vector<Eigen::Vector3d>& path) {
+  TrussView view(test::sers(), TrussView::Renderer::Qt3D);
+  ASSERT_TRUE(view.uses3D());
+  view.resize(960, 640);
+  view.show();
+  view.scene().options = SceneOptions{false, false, true, false, false, false};
+  view.setState(end);
+  view.setPreset(ViewPreset::Side);
+  view.clearPath();
+  const QImage before = captureAfter(view, 1000);
+  ConsoleState s = end;
+  for (const auto& p : path) {
+    ++s.sequence;
+    s.toolInBase.translation() = p;
+    view.setState(s);
+  }
+  const QImage after = captureAfter(view, 1000);
+  after.save(test::artifactPath("console-view3d-fig9-path"));
+  const int yellowBefore = test::countHue(before, palette::path, 4);
+  const int yellowAfter = test::countHue(after, palette::path, 4);
+  // Seen from the side, the 35 in climb is a vertical line some 100 px long.
+  EXPECT_GT(yellowAfter - yellowBefore, 60) << "path pixels: " << yellowBefore << " before, " << yellowAfter << " after";
+  // It runs straight up: the yellow pixels span far more rows than columns.
+  int x0 = after.width(), x1 = -1, y0 = after.height(), y1 = -1;
+  for (int y = 0; y < after.height(); ++y)
+    for (int x = 0; x < after.width(); ++x) {
+      const QColor c = after.pixelColor(x, y);
+      if (c.saturation() < 120 || c.value() < 60 || std::abs(c.hue() - palette::path.hue()) > 4) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  EXPECT_GT(y1 - y0, 3 * (x1 - x0)) << "path pixels span x " << x0 << ".." << x1 << ", y " << y0 << ".." << y1;
+}
+
 }  // namespace
 
 TEST(Render3D, StartPoseOfSection41) {
@@ -113,6 +147,7 @@ TEST(Render3D, EndOfFigure9Jog) {
   EXPECT_NEAR(tEnd, 5.46, 0.05);
   EXPECT_GT(s.toolInBase.translation().z() - path.front().z(), 30.0);
   const QImage end = checkView(s, "console-view3d-fig9-end", true);
+  checkPathDrawn(s, path);
   // The comparison can tell the two states apart: a view stuck at the start pose would pass
   // the golden of the start, and must fail this one by far more than its tolerance.
   const QImage start(QString(VGT_GUI_GOLDENS) + "/console-view3d-start.png");

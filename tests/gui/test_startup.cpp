@@ -52,10 +52,18 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   ASSERT_TRUE(parseStartOptions({"vgt-console", "--backend", "can", "--can-plugin", "virtualcan", "--can-interface", "can1"}, o, &err));
   EXPECT_EQ(o.canPlugin, "virtualcan");
   EXPECT_EQ(o.canInterface, "can1");
-  ASSERT_TRUE(parseStartOptions({"vgt-console", "--realtime-priority", "20"}, o, &err));
-  EXPECT_EQ(o.realtimePriority, 20);
-  EXPECT_FALSE(parseStartOptions({"vgt-console", "--realtime-priority", "0"}, o, &err));
+  ASSERT_TRUE(parseStartOptions({"vgt-console", "--realtime-priority", "30"}, o, &err));
+  EXPECT_EQ(o.realtimePriority, 30);
+  {
+    StartOptions byDefault;
+    ASSERT_TRUE(parseStartOptions({"vgt-console"}, byDefault, &err));
+    EXPECT_EQ(byDefault.realtimePriority, 20);  // the loop asks for SCHED_FIFO unless told not to
+    ASSERT_TRUE(parseStartOptions({"vgt-console", "--realtime-priority", "0"}, byDefault, &err));
+    EXPECT_EQ(byDefault.realtimePriority, 0);
+  }
+  EXPECT_FALSE(parseStartOptions({"vgt-console", "--realtime-priority", "-1"}, o, &err));
   EXPECT_NE(err.indexOf("--realtime-priority"), -1);
+  EXPECT_FALSE(parseStartOptions({"vgt-console", "--realtime-priority", "100"}, o, &err));
 
   // A bad description: a message naming the file, the field and the reason; no session.
   QTemporaryDir dir;

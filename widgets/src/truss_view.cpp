@@ -1,6 +1,9 @@
 #include "vgt/widgets/truss_view.hpp"
 
+#include <Qt3DCore/QAttribute>
+#include <Qt3DCore/QBuffer>
 #include <Qt3DCore/QEntity>
+#include <Qt3DCore/QGeometry>
 #include <Qt3DCore/QTransform>
 #include <Qt3DExtras/QCuboidMesh>
 #include <Qt3DExtras/QCylinderMesh>
@@ -11,6 +14,15 @@
 #include <Qt3DExtras/Qt3DWindow>
 #include <Qt3DLogic/QFrameAction>
 #include <Qt3DRender/QCamera>
+#include <Qt3DRender/QEffect>
+#include <Qt3DRender/QFilterKey>
+#include <Qt3DRender/QGraphicsApiFilter>
+#include <Qt3DRender/QMaterial>
+#include <Qt3DRender/QShaderProgram>
+#include <Qt3DRender/QGeometryRenderer>
+#include <Qt3DRender/QLineWidth>
+#include <Qt3DRender/QRenderPass>
+#include <Qt3DRender/QTechnique>
 #include <Qt3DRender/QDirectionalLight>
 #include <Qt3DRender/QPointLight>
 #include <Qt3DRender/QRenderCapture>
@@ -134,6 +146,102 @@ class TrussCanvas final : public QWidget {
 };
 
 // ---------------------------------------------------------------------------------------------
+// Hair-thin members (the floor grid, the path of {P}) as one line list in one vertex buffer.
+// As entities of their own they cost a transform, a material and a draw call each: a 30 s
+// jog lays down some 400 path segments, and Qt3D's per-entity work halved the frame rate under
+// llvmpipe (21 fps against 43 without them). One buffer upload a frame is a few tens of kB.
+class LineBatch {
+ public:
+  explicit LineBatch(Qt3DCore::QEntity* parent) {
+    entity_ = new Qt3DCore::QEntity(parent);
+    auto* geometry = new Qt3DCore::QGeometry(entity_);
+    buffer_ = new Qt3DCore::QBuffer(geometry);
+    const uint stride = sizeof(float) * 6;
+    position_ = new Qt3DCore::QAttribute(buffer_, Qt3DCore::QAttribute::defaultPositionAttributeName(),
+                                         Qt3DCore::QAttribute::Float, 3, 0, 0, stride, geometry);
+    color_ = new Qt3DCore::QAttribute(buffer_, Qt3DCore::QAttribute::defaultColorAttributeName(),
+                                      Qt3DCore::QAttribute::Float, 3, 0, sizeof(float) * 3, stride, geometry);
+    geometry->addAttribute(position_);
+    geometry->addAttribute(color_);
+    renderer_ = new Qt3DRender::QGeometryRenderer(entity_);
+    renderer_->setGeometry(geometry);
+    renderer_->setPrimitiveType(Qt3DRender::QGeometryRenderer::Lines);
+    entity_->addComponent(renderer_);
+    entity_->addComponent(unlitVertexColorMaterial(entity_));
+  }
+
+  // Qt3DExtras' per-vertex-colour material lights its colours with the vertex normals, and
+  // lines have none: they came out dark. Lines take their colour as it is, two pixels wide
+  // (one pixel, blended by multisampling, fades to a dim thread).
+  static Qt3DRender::QMaterial* unlitVertexColorMaterial(Qt3DCore::QNode* parent) {
+    auto* material = new Qt3DRender::QMaterial(parent);
+    auto* effect = new Qt3DRender::QEffect(material);
+    auto* technique = new Qt3DRender::QTechnique(effect);
+    technique->graphicsApiFilter()->setApi(Qt3DRender::QGraphicsApiFilter::OpenGL);
+    technique->graphicsApiFilter()->setProfile(Qt3DRender::QGraphicsApiFilter::CoreProfile);
+    technique->graphicsApiFilter()->setMajorVersion(3);
+    technique->graphicsApiFilter()->setMinorVersion(2);
+    auto* forward = new Qt3DRender::QFilterKey(technique);
+    forward->setName(QStringLiteral("renderingStyle"));
+    forward->setValue(QStringLiteral("forward"));  // what Qt3DExtras::QForwardRenderer selects
+    technique->addFilterKey(forward);
+    auto* pass = new Qt3DRender::QRenderPass(technique);
+    auto* program = new Qt3DRender::QShaderProgram(pass);
+    program->setVertexShaderCode(QByteArrayLiteral(R"(#version 150 core
+in vec3 vertexPosition;
+in vec3 vertexColor;
+out vec3 color;
+uniform mat4 modelViewProjection;
+void main() {
+  color = vertexColor;
+  gl_Position = modelViewProjection * vec4(vertexPosition, 1.0);
+})"));
+    program->setFragmentShaderCode(QByteArrayLiteral(R"(#version 150 core
+in vec3 color;
+out vec4 fragColor;
+void main() { fragColor = vec4(color, 1.0); })"));
+    pass->setShaderProgram(program);
+    auto* width = new Qt3DRender::QLineWidth(pass);
+    width->setValue(2.0f);
+    pass->addRenderState(width);
+    technique->addRenderPass(pass);
+    effect->addTechnique(technique);
+    material->setEffect(effect);
+    return material;
+  }
+
+  void begin() { data_.resize(0); }
+  void add(const QVector3D& a, const QVector3D& b, const QColor& c) {
+    const float r = c.redF(), g = c.greenF(), bl = c.blueF();
+    for (const QVector3D& p : {a, b}) {
+      const float v[6] = {p.x(), p.y(), p.z(), r, g, bl};
+      data_.append(reinterpret_cast<const char*>(v), sizeof v);
+    }
+  }
+  void end() {
+    const auto vertices = static_cast<uint>(data_.size() / static_cast<qsizetype>(sizeof(float) * 6));
+    entity_->setEnabled(vertices > 0);
+    if (data_ == uploaded_) return;  // an unchanged grid and a path at rest cost no upload
+    uploaded_ = data_;
+    buffer_->setData(uploaded_);
+    position_->setCount(vertices);
+    color_->setCount(vertices);
+    renderer_->setVertexCount(static_cast<int>(vertices));
+  }
+
+ private:
+  Qt3DCore::QEntity* entity_ = nullptr;
+  Qt3DCore::QBuffer* buffer_ = nullptr;
+  Qt3DCore::QAttribute* position_ = nullptr;
+  Qt3DCore::QAttribute* color_ = nullptr;
+  Qt3DRender::QGeometryRenderer* renderer_ = nullptr;
+  QByteArray data_, uploaded_;
+};
+
+// Members the 3D view draws as lines: thinner than a pixel at any usual zoom.
+bool drawnAsLine(const SceneCylinder& cy) { return cy.role == SceneRole::Grid || cy.role == SceneRole::Path; }
+
+// ---------------------------------------------------------------------------------------------
 // The Qt3D renderer: pools of entities (one shared unit mesh per shape, a transform and a
 // material each), updated in place, so a new snapshot costs transform writes, not allocations.
 class TrussView3D final : public QObject {
@@ -192,6 +300,7 @@ class TrussView3D final : public QObject {
       while (!frameTimes_.empty() && now - frameTimes_.front() > 1000) frameTimes_.pop_front();
     });
     clock_.start();
+    lines_ = std::make_unique<LineBatch>(root_);
     window_->setRootEntity(root_);
     window_->installEventFilter(this);
     container_ = QWidget::createWindowContainer(window_, owner);
@@ -214,7 +323,13 @@ class TrussView3D final : public QObject {
   }
 
   void setContent(const SceneContent& c) {
+    lines_->begin();
     for (const auto& cy : c.cylinders) {
+      if (drawnAsLine(cy)) {
+        // Unlit, the grey grid would sink into the background; lit, it looked this bright.
+        lines_->add(cy.a, cy.b, cy.role == SceneRole::Grid ? cy.color.lighter(160) : cy.color);
+        continue;
+      }
       const QVector3D d = cy.b - cy.a;
       const float len = d.length();
       if (len < 1e-6f) continue;
@@ -245,6 +360,7 @@ class TrussView3D final : public QObject {
         for (std::size_t i = n; i < pool.size(); ++i) pool[i].entity->setEnabled(false);
         usedNow_[s][t] = 0;
       }
+    lines_->end();
   }
 
   void capture(std::function<void(const QImage&)> done) {
@@ -334,6 +450,7 @@ class TrussView3D final : public QObject {
   Qt3DCore::QComponent* meshes_[ShapeCount] = {};
   std::vector<Item> pools_[ShapeCount][2];
   std::size_t usedNow_[ShapeCount][2] = {};
+  std::unique_ptr<LineBatch> lines_;
   QElapsedTimer clock_;
   std::deque<qint64> frameTimes_;
 };
