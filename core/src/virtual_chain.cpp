@@ -36,6 +36,44 @@ VirtualChain::VirtualChain(std::vector<ChainStep> steps, Pose tool, int dof)
   if (static_cast<int>(steps_.size()) > kMaxSteps) throw std::length_error("virtual chain has more steps than kMaxSteps");
   fixedIsIdentity_.reserve(steps_.size());
   for (const auto& s : steps_) fixedIsIdentity_.push_back(s.fixed.isApprox(Pose::Identity(), 0.0));
+  fixedPlan_.resize(steps_.size());
+  twistTrigFrom_.assign(steps_.size(), {-1, -1});
+  for (std::size_t s = 0; s < steps_.size(); ++s) {
+    const Pose& f = steps_[s].fixed;
+    FixedPlan& plan = fixedPlan_[s];
+    plan.translates = f.translation().cwiseAbs().maxCoeff() > 0.0;
+    if (fixedIsIdentity_[s]) {
+      plan.kind = FixedKind::Identity;
+    } else {
+      // A rotation whose entries are 0 or +-1 to rounding (AngleAxis(pi/2) leaves 6e-17).
+      bool permutation = true;
+      for (int j = 0; permutation && j < 3; ++j) {
+        int found = -1;
+        for (int i = 0; i < 3; ++i) {
+          const double v = f.linear()(i, j);
+          if (std::abs(std::abs(v) - 1.0) < 1e-15) {
+            if (found >= 0) permutation = false;
+            found = i;
+            plan.sign[j] = v > 0 ? 1 : -1;
+          } else if (std::abs(v) > 1e-15) {
+            permutation = false;
+          }
+        }
+        if (found < 0) permutation = false;
+        plan.column[j] = static_cast<signed char>(found);
+      }
+      plan.kind = permutation ? FixedKind::SignedPermutation : FixedKind::General;
+    }
+    const ChainStep& st = steps_[s];
+    if (st.source != StepSource::DependentTwist) continue;
+    for (int k = 0; k < 2; ++k)
+      for (std::size_t e = 0; e < s; ++e) {
+        const ChainStep& o = steps_[e];
+        if (o.revolute() && o.source == StepSource::Linear && o.index[0] == st.index[k] && o.weight == 1.0 &&
+            o.offset == 0.0)
+          twistTrigFrom_[s][static_cast<std::size_t>(k)] = static_cast<int>(e);
+      }
+  }
 }
 
 double VirtualChain::stepValue(int s, const JointVector& phi) const {
@@ -71,49 +109,87 @@ void VirtualChain::stepFrames(const JointVector& phi, Pose* frames) const {
 }
 
 void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobian) const {
-  // Axis and origin (in {B}) of every moving step, kept on the stack for the second pass.
-  // The dependent twist's derivatives too: tan and atan are the dearest part of the pass.
+  // The frame as a rotation and an origin of its own (an Isometry3d is a 4 x 4 product), and
+  // per moving step its axis and origin in {B}, kept on the stack for the Jacobian pass.
   std::array<Eigen::Vector3d, kMaxSteps> axis;
   std::array<Eigen::Vector3d, kMaxSteps> origin;
-  std::array<TwistValue, kMaxSteps> twist;
-  Pose frame = Pose::Identity();
-  for (int s = 0; s < stepCount(); ++s) {
-    const ChainStep& st = steps_[static_cast<std::size_t>(s)];
-    if (!fixedIsIdentity_[static_cast<std::size_t>(s)]) frame = frame * st.fixed;
-    if (st.moves()) {
-      axis[static_cast<std::size_t>(s)] = frame.linear().col(axisIndex(st.motion));
-      origin[static_cast<std::size_t>(s)] = frame.translation();
-      double q = 0.0;
-      if (st.source == StepSource::DependentTwist) {
-        twist[static_cast<std::size_t>(s)] = twistOf(phi[st.index[0]], phi[st.index[1]]);
-        q = twist[static_cast<std::size_t>(s)].tau;
+  std::array<double, kMaxSteps> cosq, sinq;
+  std::array<std::array<double, 2>, kMaxSteps> twistRate;  // d tau / d alpha, d tau / d beta
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  const int n = stepCount();
+  for (int s = 0; s < n; ++s) {
+    const auto us = static_cast<std::size_t>(s);
+    const ChainStep& st = steps_[us];
+    const FixedPlan& plan = fixedPlan_[us];
+    if (plan.kind != FixedKind::Identity) {
+      if (plan.translates) t += r * st.fixed.translation();
+      if (plan.kind == FixedKind::SignedPermutation) {
+        const Eigen::Matrix3d old = r;
+        for (int j = 0; j < 3; ++j) r.col(j) = static_cast<double>(plan.sign[j]) * old.col(plan.column[j]);
       } else {
-        q = st.offset + st.weight * phi[st.index[0]];
-      }
-      if (st.revolute()) {
-        frame.linear() = frame.linear() * elementaryRotation(st.motion, q);
-      } else {
-        frame.translation() += axis[static_cast<std::size_t>(s)] * q;
+        r = r * st.fixed.linear();
       }
     }
+    if (!st.moves()) continue;
+    const int ax = axisIndex(st.motion);
+    axis[us] = r.col(ax);
+    origin[us] = t;
+    if (!st.revolute()) {
+      t += axis[us] * (st.offset + st.weight * phi[st.index[0]]);
+      continue;
+    }
+    double c = 0.0, sn = 0.0;
+    if (st.source == StepSource::DependentTwist) {
+      // tau = 2 atan(u), u = tan(alpha/2) tan(beta/2): cos tau and sin tau are rational in u,
+      // and tan(x/2) = sin x / (1 + cos x) reuses the gimbal steps' sines and cosines. No
+      // tan, atan or sincos of its own (the module's |alpha|, |beta| stay far below pi).
+      double half[2];
+      for (int k = 0; k < 2; ++k) {
+        const int from = twistTrigFrom_[us][static_cast<std::size_t>(k)];
+        const double x = phi[st.index[k]];
+        if (from >= 0 && cosq[static_cast<std::size_t>(from)] > -0.5)
+          half[k] = sinq[static_cast<std::size_t>(from)] / (1.0 + cosq[static_cast<std::size_t>(from)]);
+        else
+          half[k] = std::tan(0.5 * x);
+      }
+      const double u = half[0] * half[1], k = 1.0 / (1.0 + u * u);
+      c = (1.0 - u * u) * k;
+      sn = 2.0 * u * k;
+      // d/dx tan(x/2) = (1 + tan^2(x/2)) / 2, d atan(u) = du / (1 + u^2); the 2 cancels.
+      twistRate[us] = {k * half[1] * (1.0 + half[0] * half[0]), k * half[0] * (1.0 + half[1] * half[1])};
+    } else {
+      const double q = st.offset + st.weight * phi[st.index[0]];
+      c = std::cos(q);
+      sn = std::sin(q);
+    }
+    cosq[us] = c;
+    sinq[us] = sn;
+    // r * Rot(axis, q): only the two columns across the axis change.
+    const int i = (ax + 1) % 3, j = (ax + 2) % 3;
+    const Eigen::Vector3d ci = r.col(i), cj = r.col(j);
+    r.col(i) = c * ci + sn * cj;
+    r.col(j) = c * cj - sn * ci;
   }
-  pose = frame * tool_;
+  pose.linear() = r * tool_.linear();
+  pose.translation() = t + r * tool_.translation();
+  pose.makeAffine();
   const Eigen::Vector3d end = pose.translation();
   jacobian.setZero(6, dof_);
-  for (int s = 0; s < stepCount(); ++s) {
-    const ChainStep& st = steps_[static_cast<std::size_t>(s)];
+  for (int s = 0; s < n; ++s) {
+    const auto us = static_cast<std::size_t>(s);
+    const ChainStep& st = steps_[us];
     if (!st.moves()) continue;
-    const Eigen::Vector3d& a = axis[static_cast<std::size_t>(s)];
+    const Eigen::Vector3d& a = axis[us];
     Twist col;
     if (st.revolute()) {
-      col << a.cross(end - origin[static_cast<std::size_t>(s)]), a;
+      col << a.cross(end - origin[us]), a;
     } else {
       col << a, Eigen::Vector3d::Zero();
     }
     if (st.source == StepSource::DependentTwist) {
-      const TwistValue& tw = twist[static_cast<std::size_t>(s)];
-      jacobian.col(st.index[0]) += tw.dAlpha * col;
-      jacobian.col(st.index[1]) += tw.dBeta * col;
+      jacobian.col(st.index[0]) += twistRate[us][0] * col;
+      jacobian.col(st.index[1]) += twistRate[us][1] * col;
     } else {
       jacobian.col(st.index[0]) += st.weight * col;
     }

@@ -10,6 +10,7 @@
 // The ratios are printed after the run, from the medians of this same run.
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
+#include "vgt/controller/task_spectrum.hpp"
 #include "vgt/elements/double_octahedral_module.hpp"
 #include "vgt/elements/serial_joint.hpp"
 
@@ -82,6 +83,74 @@ void stepBench(benchmark::State& state, const std::string& name, LimitMode mode)
     benchmark::DoNotOptimize(r.phi.data());
   }
   f.c->reset(start);
+}
+
+// The parts of a step on their own, along the same back-and-forth motion: where the time of
+// Step/<config> goes.
+std::vector<JointVector> motionSamples(const std::string& name) {
+  Fixture f = makeFixture(name, LimitMode::Scale);
+  const Twist up = (Twist() << 0.5, -0.3, 2.0, 0, 0.01, 0).finished();
+  std::vector<JointVector> out;
+  for (int k = 0; k < 200; ++k) {
+    const double sign = ((k / 100) % 2) ? -1.0 : 1.0;
+    out.push_back(f.c->stepCartesian(sign * up, ControlFrame::base(), 0.004).phi);
+  }
+  return out;
+}
+
+void chainPartBench(benchmark::State& state, const std::string& name) {
+  const auto m = load(name);
+  const auto samples = motionSamples(name);
+  const VirtualChain& ch = m->chain(VirtualModel::Exact);
+  Pose pose;
+  Jacobian j;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    ch.evaluate(samples[k++ % samples.size()], pose, j);
+    benchmark::DoNotOptimize(j.data());
+  }
+}
+
+void moduleIkPartBench(benchmark::State& state, const std::string& name) {
+  const auto m = load(name);
+  const auto samples = motionSamples(name);
+  double real[3 * kMaxJoints], dRealdPhi[9 * kMaxJoints];
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const JointVector& phi = samples[k++ % samples.size()];
+    for (std::size_t e = 0; e < m->elements().size(); ++e) {
+      const ElementSlice& sl = m->slice(static_cast<int>(e));
+      m->elements()[e]->inverseKinematics(phi.data() + sl.virtualOffset, real + sl.realOffset, dRealdPhi + 9 * e);
+    }
+    benchmark::DoNotOptimize(real);
+    benchmark::DoNotOptimize(dRealdPhi);
+  }
+}
+
+void spectrumPartBench(benchmark::State& state, const std::string& name) {
+  const auto m = load(name);
+  const auto samples = motionSamples(name);
+  const VirtualChain& ch = m->chain(VirtualModel::Exact);
+  std::vector<detail::SmallMatrix> grams;
+  for (const auto& phi : samples) {
+    Pose pose;
+    Jacobian j;
+    ch.evaluate(phi, pose, j);
+    TaskJacobian rows;
+    selectTaskRows(j, m->task(), rows);
+    detail::SmallMatrix a;
+    detail::gram(rows, a);
+    grams.push_back(a);
+  }
+  detail::SmallCholesky chol;
+  detail::ExtremeEigenvalues spectrum;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const detail::SmallMatrix& a = grams[k++ % grams.size()];
+    chol.compute(a);
+    spectrum.update(a);
+    benchmark::DoNotOptimize(spectrum.lambdaMin());
+  }
 }
 
 // KDL chain from the virtual chain's steps: a segment for each non-identity fixed frame, one
@@ -274,6 +343,12 @@ int main(int argc, char** argv) {
                                  [c](benchmark::State& s) { kdlBench<KDL::ChainIkSolverVel_pinv_nso>(s, c); })
         ->Unit(benchmark::kMicrosecond);
   }
+  benchmark::RegisterBenchmark("Part/Chain/sers-8dof", [](benchmark::State& s) { chainPartBench(s, "sers-8dof"); })
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Part/ModuleIK/sers-8dof", [](benchmark::State& s) { moduleIkPartBench(s, "sers-8dof"); })
+      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Part/Spectrum/sers-8dof", [](benchmark::State& s) { spectrumPartBench(s, "sers-8dof"); })
+      ->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("Traditional/sers-8dof", [](benchmark::State& s) { traditionalBench(s, "sers-8dof"); })
       ->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);

@@ -7,6 +7,7 @@
 #include "vgt/chain_step.hpp"
 #include "vgt/types.hpp"
 
+#include <array>
 #include <vector>
 
 namespace vgt {
@@ -35,6 +36,21 @@ class VirtualChain {
 
  private:
   void applyStep(int s, const JointVector& phi, Pose& frame) const;
+
+  // How a step's fixed transform is applied in the hot pass. Most are the identity or the
+  // quarter turns of Table 1 (RotX(+-90)), which permute and negate columns: a full 3 x 3
+  // product for those cost as much as the rest of the pass.
+  enum class FixedKind : char { Identity, SignedPermutation, General };
+  struct FixedPlan {
+    FixedKind kind = FixedKind::General;
+    bool translates = true;
+    signed char column[3] = {0, 1, 2};  // new column j = sign[j] * old column[column[j]]
+    signed char sign[3] = {1, 1, 1};
+  };
+  std::vector<FixedPlan> fixedPlan_;
+  // Per step: the earlier steps whose cosine and sine are those of the dependent twist's alpha
+  // and beta (plain revolute steps on the same joint, weight 1, offset 0), or -1.
+  std::vector<std::array<int, 2>> twistTrigFrom_;
 
   std::vector<ChainStep> steps_;
   std::vector<char> fixedIsIdentity_;

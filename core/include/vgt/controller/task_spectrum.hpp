@@ -59,7 +59,11 @@ inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   });
 }
 
-// Cholesky A + shift I = L L^T of a symmetric m x m matrix (m <= 6), lower triangle only.
+// Cholesky A + shift I = L L^T of a symmetric m x m matrix (m <= 6), kept as its square-root
+// free form L = U D^1/2 (U unit lower triangular, D diagonal): A + shift I = U D U^T. Each
+// pivot then costs one division instead of a square root and a division. The step factors
+// three or four of these, and each pivot's square root sat on the critical path of the next
+// column (docs/performance.md).
 class SmallCholesky {
  public:
   // False when a pivot is not positive (A + shift I is not positive definite to round-off).
@@ -71,12 +75,13 @@ class SmallCholesky {
   }
   bool ok() const { return ok_; }
   int size() const { return m_; }
-  double diagonal(int i) const { return l_[idx(i, i)]; }
-  // sqrt(det(A + shift I)) = prod L_ii.
+  // L_ii of the Cholesky factor.
+  double diagonal(int i) const { return std::sqrt(d_[static_cast<std::size_t>(i)]); }
+  // sqrt(det(A + shift I)) = prod L_ii = sqrt(prod D_ii).
   double sqrtDeterminant() const {
     double p = 1.0;
-    for (int i = 0; i < m_; ++i) p *= l_[idx(i, i)];
-    return p;
+    for (int i = 0; i < m_; ++i) p *= d_[static_cast<std::size_t>(i)];
+    return std::sqrt(p);
   }
   // x = (A + shift I)^-1 b; x may alias b.
   template <class In, class Out>
@@ -94,41 +99,45 @@ class SmallCholesky {
   template <int M>
   bool factor(const double* ad, double shift, double sign) {
     const int m = M ? M : m_;
+    // w_(i,k) = U_(i,k) D_k, kept next to U so that each inner product is one multiply-add.
+    std::array<double, 36> w{};
     for (int j = 0; j < m; ++j) {
       double d = sign * ad[j * m + j] + shift;
-      for (int k = 0; k < j; ++k) d -= l_[idx(j, k)] * l_[idx(j, k)];
+      for (int k = 0; k < j; ++k) d -= u_[idx(j, k)] * w[idx(j, k)];
       if (!(d > 0.0)) return false;
-      const double ljj = std::sqrt(d);
-      l_[idx(j, j)] = ljj;
-      const double inv = 1.0 / ljj;
+      d_[static_cast<std::size_t>(j)] = d;
+      const double inv = 1.0 / d;
       inv_[static_cast<std::size_t>(j)] = inv;
       for (int i = j + 1; i < m; ++i) {
         double s = sign * ad[j * m + i];
-        for (int k = 0; k < j; ++k) s -= l_[idx(i, k)] * l_[idx(j, k)];
-        l_[idx(i, j)] = s * inv;
+        for (int k = 0; k < j; ++k) s -= u_[idx(i, k)] * w[idx(j, k)];
+        w[idx(i, j)] = s;
+        u_[idx(i, j)] = s * inv;
       }
     }
     return true;
   }
 
-  // In place: forward with L, then back with L^T.
+  // In place: forward with U, scale by D^-1, back with U^T.
   template <int M>
   void substitute(double* y) const {
     const int m = M ? M : m_;
     for (int i = 0; i < m; ++i) {
       double s = y[i];
-      for (int k = 0; k < i; ++k) s -= l_[idx(i, k)] * y[k];
-      y[i] = s * inv_[static_cast<std::size_t>(i)];
+      for (int k = 0; k < i; ++k) s -= u_[idx(i, k)] * y[k];
+      y[i] = s;
     }
+    for (int i = 0; i < m; ++i) y[i] *= inv_[static_cast<std::size_t>(i)];
     for (int i = m - 1; i >= 0; --i) {
       double s = y[i];
-      for (int k = i + 1; k < m; ++k) s -= l_[idx(k, i)] * y[k];
-      y[i] = s * inv_[static_cast<std::size_t>(i)];
+      for (int k = i + 1; k < m; ++k) s -= u_[idx(k, i)] * y[k];
+      y[i] = s;
     }
   }
 
-  std::array<double, 36> l_{};
-  std::array<double, 6> inv_{};  // 1 / L_ii: the solves then multiply
+  std::array<double, 36> u_{};
+  std::array<double, 6> d_{};
+  std::array<double, 6> inv_{};  // 1 / D_ii: the solves then multiply
   int m_ = 0;
   bool ok_ = false;
 };
