@@ -20,8 +20,18 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Rotation vector (axis * angle) of a rotation matrix.
+// Rotation vector (axis * angle) of a rotation matrix. Drift correction asks for it twice a
+// step, always for a tiny rotation: there the log map is v theta / sin theta with v the
+// axial vector of the skew part (|v| = sin theta), one atan2 and no quaternion. Past 90
+// degrees the skew part loses the axis and AngleAxis takes over.
 Eigen::Vector3d rotationVector(const Eigen::Matrix3d& r) {
+  const Eigen::Vector3d v(0.5 * (r(2, 1) - r(1, 2)), 0.5 * (r(0, 2) - r(2, 0)), 0.5 * (r(1, 0) - r(0, 1)));
+  const double c = 0.5 * (r.trace() - 1.0);
+  if (c > 0.0) {
+    const double s = v.norm();
+    if (s < 1e-8) return v * (1.0 + s * s / 6.0);  // theta / sin theta to O(theta^4)
+    return v * (std::atan2(s, c) / s);
+  }
   const Eigen::AngleAxisd aa(r);
   return aa.axis() * aa.angle();
 }
@@ -266,14 +276,14 @@ bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda, con
 void ResolvedRateController::applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
   TaskVector y;
   cholDamped_.solve(x, y);
-  out.noalias() = j.transpose() * y;
+  detail::taskTransposeTimes(j, y, out);
 }
 
 void ResolvedRateController::applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
   TaskVector y;
   if (dampedOnly_ && exactNullspace_) cholExact_->solve(x, y);
   else cholDamped_.solve(x, y);
-  out.noalias() = j.transpose() * y;
+  detail::taskTransposeTimes(j, y, out);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -551,7 +561,8 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
       // dPhi = J+ x + (z - J+ (J z)): the homogeneous part without forming I - J+ J.
       applyPseudoinverse(J_, xdot_, dPhi_);
       if (z_.squaredNorm() > 0.0) {
-        const TaskVector jz = J_ * z_;
+        TaskVector jz;
+        detail::taskTimes(J_, z_, jz);
         applyNullspacePseudoinverse(J_, jz, work2_);
         basePart_ = z_ - work2_;
         // The objectives have the lowest priority: the task is scaled to the actuator speed
@@ -735,7 +746,8 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
     // after the loop, as the lowest priority.
     basePart_ = dPhiN_;
     {
-      const TaskVector jb = J_ * basePart_;
+      TaskVector jb;
+      detail::taskTimes(J_, basePart_, jb);
       applyNullspacePseudoinverse(*jw, jb, work2_);
       basePart_ -= work2_;
     }
@@ -780,7 +792,8 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
           const Block& bl = blocks_[b];
           work_.segment(bl.virtualOffset, bl.cols) = projector_[b].topLeftCorner(bl.cols, bl.cols) * z_.segment(bl.virtualOffset, bl.cols);
         }
-        const TaskVector jh = J_ * work_;
+        TaskVector jh;
+        detail::taskTimes(J_, work_, jh);
         applyNullspacePseudoinverse(*jw, jh, work2_);
         work_ -= work2_;
         applyM(dPhi_, aReal_);

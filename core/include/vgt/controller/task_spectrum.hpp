@@ -38,24 +38,65 @@ decltype(auto) withTaskSize(int m, F&& f) {
 }
 
 // A = J J^T, both triangles. J is m x n column-major: walking columns keeps the access
-// contiguous.
+// contiguous. The full square rather than one triangle: with m known the rank-one updates of
+// whole columns vectorize, and the triangle's ragged rows did not.
 inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   const int mr = static_cast<int>(j.rows()), n = static_cast<int>(j.cols());
-  a.setZero(mr, mr);
+  a.resize(mr, mr);
   withTaskSize(mr, [&](auto size) {
     constexpr int M = decltype(size)::value;
     const int m = M ? M : mr;
-    double* ad = a.data();
+    std::array<double, 36> acc{};
     const double* jd = j.data();
     for (int c = 0; c < n; ++c) {
       const double* col = jd + static_cast<std::ptrdiff_t>(c) * m;
-      for (int r = 0; r < m; ++r) {
-        const double jr = col[r];
-        for (int s = 0; s <= r; ++s) ad[s * m + r] += jr * col[s];
+      for (int s = 0; s < m; ++s) {
+        const double js = col[s];
+        for (int r = 0; r < m; ++r) acc[static_cast<std::size_t>(s * m + r)] += col[r] * js;
       }
     }
+    double* ad = a.data();
+    for (int k = 0; k < m * m; ++k) ad[k] = acc[static_cast<std::size_t>(k)];
+    // Exactly symmetric (the two triangles' sums ran in the same order, but make it certain).
     for (int r = 0; r < m; ++r)
       for (int s = 0; s < r; ++s) ad[r * m + s] = ad[s * m + r];
+  });
+}
+
+// y = J x and x = J^T y for a task Jacobian: Eigen's general matrix-vector kernels, on the
+// fixed-capacity dynamic types, cost more in dispatch than in arithmetic at these sizes.
+template <class In, class Out>
+void taskTimes(const TaskJacobian& j, const In& x, Out& y) {
+  const int mr = static_cast<int>(j.rows()), n = static_cast<int>(j.cols());
+  y.resize(mr);
+  withTaskSize(mr, [&](auto size) {
+    constexpr int M = decltype(size)::value;
+    const int m = M ? M : mr;
+    std::array<double, 6> acc{};
+    const double* jd = j.data();
+    for (int c = 0; c < n; ++c) {
+      const double xc = x[c];
+      for (int r = 0; r < m; ++r) acc[static_cast<std::size_t>(r)] += jd[c * m + r] * xc;
+    }
+    for (int r = 0; r < m; ++r) y[r] = acc[static_cast<std::size_t>(r)];
+  });
+}
+
+template <class In, class Out>
+void taskTransposeTimes(const TaskJacobian& j, const In& y, Out& x) {
+  const int mr = static_cast<int>(j.rows()), n = static_cast<int>(j.cols());
+  x.resize(n);
+  withTaskSize(mr, [&](auto size) {
+    constexpr int M = decltype(size)::value;
+    const int m = M ? M : mr;
+    std::array<double, 6> yv{};
+    for (int r = 0; r < m; ++r) yv[static_cast<std::size_t>(r)] = y[r];
+    const double* jd = j.data();
+    for (int c = 0; c < n; ++c) {
+      double s = 0.0;
+      for (int r = 0; r < m; ++r) s += jd[c * m + r] * yv[static_cast<std::size_t>(r)];
+      x[c] = s;
+    }
   });
 }
 
