@@ -23,26 +23,41 @@ TEST(TripleBuffer, ReaderNeverSeesATornValue) {
   };
   TripleBuffer<Item> tb;
   std::atomic<bool> done{false};
+  std::atomic<std::uint64_t> reads{0};
+  std::atomic<bool> failed{false};  // the reader saw a torn or older value: stop the writer
+  std::uint64_t written = 0;
+  // The writer goes on until the reader has raced it 1000 times: on a busy machine 200000
+  // publishes can be over before the reader thread first runs, and then nothing was tested.
   std::thread writer([&] {
-    for (std::uint64_t i = 1; i <= 200000; ++i) {
+    for (std::uint64_t i = 1; !failed.load() && (i <= 200000 || reads.load(std::memory_order_relaxed) < 1000); ++i) {
       Item& it = tb.back();
       it.a = i;
       it.copy.fill(i);
       tb.publish();
+      written = i;
     }
     done = true;
   });
-  std::uint64_t last = 0, reads = 0;
-  while (!done.load()) {
+  std::uint64_t last = 0;
+  while (!done.load() && !failed.load()) {
     const Item& it = tb.read();
-    for (auto v : it.copy) ASSERT_EQ(v, it.a);
-    ASSERT_GE(it.a, last);  // never older than what was seen before
+    for (auto v : it.copy)
+      if (v != it.a) {
+        ADD_FAILURE() << "torn: " << v << " in an item of " << it.a;
+        failed = true;
+        break;
+      }
+    if (it.a < last) {  // never older than what was seen before
+      ADD_FAILURE() << "read " << it.a << " after " << last;
+      failed = true;
+    }
     last = it.a;
-    ++reads;
+    reads.fetch_add(1, std::memory_order_relaxed);
   }
   writer.join();
-  EXPECT_EQ(tb.read().a, 200000U);
-  EXPECT_GT(reads, 0U);
+  if (failed) return;
+  EXPECT_EQ(tb.read().a, written);
+  EXPECT_GE(reads.load(), 1000U);
 }
 
 TEST(SpscRing, DropsWhenFullAndCounts) {

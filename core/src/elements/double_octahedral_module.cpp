@@ -1,7 +1,6 @@
 #include "vgt/elements/double_octahedral_module.hpp"
 
 #include <Eigen/LU>
-#include <unsupported/Eigen/AutoDiff>
 
 #include <cmath>
 
@@ -19,8 +18,6 @@ Eigen::Vector3d azimuthPoint(double radius, double azimuthDeg) {
 constexpr double baseAzimuthDeg(int k) { return 90.0 + 120.0 * k; }
 
 double valueOf(double v) { return v; }
-template <class D>
-double valueOf(const Eigen::AutoDiffScalar<D>& v) { return v.value(); }
 
 }  // namespace
 
@@ -139,18 +136,56 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
     for (int k = 0; k < 3; ++k) real[k] = (lower[k] - lower[(k + 2) % 3]).norm();
     return KinematicsStatus::Ok;
   }
-  // Forward-mode automatic differentiation gives the exact module Jacobian dL/dPhi with
-  // fixed-size storage (no heap).
-  using AD = Eigen::AutoDiffScalar<Eigen::Vector3d>;
-  const AD alpha(phi[0], 3, 0), beta(phi[1], 3, 1), r(phi[2], 3, 2);
-  std::array<Eigen::Matrix<AD, 3, 1>, 3> lower;
-  Eigen::Matrix<AD, 3, 1> n;
-  if (!solveLower(alpha, beta, r, lower, n)) return KinematicsStatus::Unassemblable;
+  // dL/dPhi by forward differentiation written out: the same algebra as solveLower, each
+  // quantity followed by its rates along alpha, beta and r. Eigen's AutoDiffScalar gave the
+  // same numbers (the finite-difference test holds either way) about 12 % slower for both
+  // modules (Part/ModuleIK, docs/performance.md): it cannot see that r moves only the plane
+  // offset c, not the normal n.
+  const double alpha = phi[0], beta = phi[1], r = phi[2];
+  const double ca = std::cos(alpha), sa = std::sin(alpha), cb = std::cos(beta), sb = std::sin(beta);
+  const Eigen::Vector3d bis(1.0 + ca * cb, sa * cb, -sb);
+  const double len = bis.norm();
+  if (!(len > 1e-9)) return KinematicsStatus::Unassemblable;
+  const Eigen::Vector3d n = bis / len;
+  // n = b / |b|: dn = (I - n n^T) db / |b|. r does not move n.
+  const Eigen::Vector3d db[2] = {{-sa * cb, ca * cb, 0.0}, {-ca * sb, -sa * sb, -cb}};
+  Eigen::Vector3d dn[2];
+  for (int k = 0; k < 2; ++k) dn[k] = (db[k] - n * n.dot(db[k])) / len;
+  const double c = r * n.x() - params_.S / 2.0;
+  const double dc[3] = {r * dn[0].x(), r * dn[1].x(), n.x()};
+  Eigen::Vector3d lower[3], dLower[3][3];
+  for (int j = 0; j < 3; ++j) {
+    const Eigen::Vector3d& u = chordDir_[j];
+    const Eigen::Vector3d& m = chordMid_[j];
+    const double nu = n.dot(u);
+    const double s2 = 1.0 - nu * nu;
+    if (!(s2 > 1e-12)) return KinematicsStatus::Unassemblable;
+    const double a1 = (c - n.dot(m)) / s2;
+    const Eigen::Vector3d w = n - nu * u;
+    const double t2 = rho2_ - a1 * a1 * s2;
+    if (!(t2 > 0.0)) return KinematicsStatus::Unassemblable;
+    const double rs = std::sqrt(s2), st = std::sqrt(t2);
+    const Eigen::Vector3d d = n.cross(u) / rs;
+    const double side = d.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
+    lower[j] = m + a1 * w + side * st * d;
+    for (int k = 0; k < 2; ++k) {
+      const double dnu = dn[k].dot(u), ds2 = -2.0 * nu * dnu;
+      const double da1 = (dc[k] - dn[k].dot(m) - a1 * ds2) / s2;
+      const double dt2 = -2.0 * a1 * da1 * s2 - a1 * a1 * ds2;
+      // d = (n x u) s2^-1/2
+      const Eigen::Vector3d dd = dn[k].cross(u) / rs - d * (0.5 * ds2 / s2);
+      dLower[j][k] = da1 * w + a1 * (dn[k] - dnu * u) + side * ((0.5 * dt2 / st) * d + st * dd);
+    }
+    // Along r only c moves: a1, then t2.
+    const double da1 = dc[2] / s2, dt2 = -2.0 * a1 * da1 * s2;
+    dLower[j][2] = da1 * w + side * (0.5 * dt2 / st) * d;
+  }
   for (int k = 0; k < 3; ++k) {
-    const Eigen::Matrix<AD, 3, 1> e = lower[k] - lower[(k + 2) % 3];
-    const AD len = sqrt(e.squaredNorm());
-    real[k] = len.value();
-    for (int j = 0; j < 3; ++j) dRealdPhi[j * 3 + k] = len.derivatives()[j];
+    const int prev = (k + 2) % 3;
+    const Eigen::Vector3d e = lower[k] - lower[prev];
+    const double l = e.norm();
+    real[k] = l;
+    for (int j = 0; j < 3; ++j) dRealdPhi[j * 3 + k] = e.dot(dLower[k][j] - dLower[prev][j]) / l;
   }
   return KinematicsStatus::Ok;
 }
