@@ -145,12 +145,17 @@ void spectrumPartBench(benchmark::State& state, const std::string& name) {
   detail::SmallCholesky chol;
   detail::ExtremeEigenvalues spectrum;
   std::size_t k = 0;
+  long its = 0, calls = 0;
   for (auto _ : state) {
     const detail::SmallMatrix& a = grams[k++ % grams.size()];
     chol.compute(a);
     spectrum.update(a);
     benchmark::DoNotOptimize(spectrum.lambdaMin());
+    its += spectrum.lastIterations();
+    ++calls;
   }
+  // Inverse-iteration solves per update, both extremes together (-1 counts a Jacobi fallback).
+  state.counters["iterations"] = static_cast<double>(its) / static_cast<double>(calls);
 }
 
 // KDL chain from the virtual chain's steps: a segment for each non-identity fixed frame, one

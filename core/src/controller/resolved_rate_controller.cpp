@@ -36,10 +36,24 @@ Eigen::Vector3d rotationVector(const Eigen::Matrix3d& r) {
   return aa.axis() * aa.angle();
 }
 
+// Rodrigues: R = I + (sin t / t) W + ((1 - cos t) / t^2) W^2, W = [w]x. The reference moves
+// by dt * omega each step, far below 1e-2 rad; there the Taylor series of both factors are
+// exact in double precision (next terms below 1e-18) and the step needs no sincos for it.
 Eigen::Matrix3d rotationFromVector(const Eigen::Vector3d& w) {
-  const double angle = w.norm();
-  if (angle < 1e-300) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  const double t2 = w.squaredNorm();
+  if (t2 < 1e-300) return Eigen::Matrix3d::Identity();
+  double a = 0.0, b = 0.0;
+  if (t2 < 1e-4) {
+    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0));
+    b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0)));
+  } else {
+    const double t = std::sqrt(t2);
+    a = std::sin(t) / t;
+    b = (1.0 - std::cos(t)) / t2;
+  }
+  Eigen::Matrix3d wx;
+  wx << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  return Eigen::Matrix3d::Identity() + a * wx + b * (wx * wx);
 }
 
 // Scale a twist uniformly so that |v| <= vmax and |w| <= wmax; returns the factor.
@@ -116,6 +130,13 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
     segB_.resize(g.members.size() + elements.size());
   }
   realSpeed_.resize(nReal_);
+  realMid_.resize(nReal_);
+  realCentring_.resize(nReal_);
+  for (int i = 0; i < nReal_; ++i) {
+    const double lo = manipulator_.realMin()[i], hi = manipulator_.realMax()[i], half = 0.5 * (hi - lo);
+    realMid_[i] = 0.5 * (lo + hi);
+    realCentring_[i] = 1.0 / (half * half);
+  }
   saturatedRate_.setZero(nReal_);
   setSettings(settings);
   JointVector phi = manipulator_.neutralVirtual();
@@ -266,23 +287,22 @@ bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda, con
     for (int i = 0; usable && i < m_; ++i) usable = exact->diagonal(i) > 1e-9;
     exactNullspace_ = usable;
     cholExact_ = exact;
+    cholParticular_ = &cholDamped_;
     return cholDamped_.compute(*a, lambda * lambda);
   }
-  cholDamped_ = *exact;
-  cholExact_ = &cholDamped_;
-  return cholDamped_.ok();
+  cholExact_ = cholParticular_ = exact;
+  return exact->ok();
 }
 
 void ResolvedRateController::applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
   TaskVector y;
-  cholDamped_.solve(x, y);
+  cholParticular_->solve(x, y);
   detail::taskTransposeTimes(j, y, out);
 }
 
 void ResolvedRateController::applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
   TaskVector y;
-  if (dampedOnly_ && exactNullspace_) cholExact_->solve(x, y);
-  else cholDamped_.solve(x, y);
+  (dampedOnly_ && exactNullspace_ ? cholExact_ : cholParticular_)->solve(x, y);
   detail::taskTransposeTimes(j, y, out);
 }
 
@@ -296,13 +316,8 @@ void ResolvedRateController::nullspaceGradient(JointVector& z) {
   if (ns.limits != 0.0) {
     // H = 1/2 sum ((L_i - mid_i) / half_i)^2 on the real joints; dH/dPhi = (dL/dPhi)^T dH/dL.
     // z = -k grad H moves every joint towards the middle of its real range.
-    const JointVector& lmin = manipulator_.realMin();
-    const JointVector& lmax = manipulator_.realMax();
     work_.resize(nReal_);
-    for (int i = 0; i < nReal_; ++i) {
-      const double mid = 0.5 * (lmin[i] + lmax[i]), half = 0.5 * (lmax[i] - lmin[i]);
-      work_[i] = (result_.real[i] - mid) / (half * half);
-    }
+    for (int i = 0; i < nReal_; ++i) work_[i] = (result_.real[i] - realMid_[i]) * realCentring_[i];
     applyMTransposed(work_, work2_);
     z.noalias() -= ns.limits * work2_;
   }

@@ -209,6 +209,8 @@ class ResolvedRateController {
   int current_ = 0;
   std::vector<Eigen::Vector3d> segA_, segB_;  // real truss members, sized once
   JointVector realSpeed_;
+  // The joint-limit objective's H = 1/2 sum ((L_i - mid_i) / half_i)^2: mid_i and 1 / half_i^2.
+  JointVector realMid_, realCentring_;
   bool valid_ = false;
 
   StepResult result_;
@@ -229,6 +231,9 @@ class ResolvedRateController {
   // The factors the pseudoinverses use: J J^T + lambda^2 I, and J J^T for the null space.
   detail::SmallCholesky cholDamped_, cholWork_;
   const detail::SmallCholesky* cholExact_ = nullptr;
+  // The factor of the particular solution: cholDamped_ when damped, else the exact one
+  // itself (no copy).
+  const detail::SmallCholesky* cholParticular_ = nullptr;
   bool dampedOnly_ = false, exactNullspace_ = true;
   TaskVector xdot_;
   JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_, lo_, hi_;
