@@ -1,5 +1,7 @@
 #include "vgt/virtual_chain.hpp"
 
+#include "vgt/sincos.hpp"
+
 #include <array>
 #include <stdexcept>
 
@@ -159,9 +161,7 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
       // d/dx tan(x/2) = (1 + tan^2(x/2)) / 2, d atan(u) = du / (1 + u^2); the 2 cancels.
       twistRate[us] = {k * half[1] * (1.0 + half[0] * half[0]), k * half[0] * (1.0 + half[1] * half[1])};
     } else {
-      const double q = st.offset + st.weight * phi[st.index[0]];
-      c = std::cos(q);
-      sn = std::sin(q);
+      sinCos(st.offset + st.weight * phi[st.index[0]], sn, c);
     }
     cosq[us] = c;
     sinq[us] = sn;

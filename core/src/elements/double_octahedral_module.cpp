@@ -1,5 +1,7 @@
 #include "vgt/elements/double_octahedral_module.hpp"
 
+#include "vgt/sincos.hpp"
+
 #include <Eigen/LU>
 
 #include <cmath>
@@ -142,7 +144,9 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
   // modules (Part/ModuleIK, docs/performance.md): it cannot see that r moves only the plane
   // offset c, not the normal n.
   const double alpha = phi[0], beta = phi[1], r = phi[2];
-  const double ca = std::cos(alpha), sa = std::sin(alpha), cb = std::cos(beta), sb = std::sin(beta);
+  double ca = 0.0, sa = 0.0, cb = 0.0, sb = 0.0;
+  sinCos(alpha, sa, ca);
+  sinCos(beta, sb, cb);
   const Eigen::Vector3d bis(1.0 + ca * cb, sa * cb, -sb);
   const double len = bis.norm();
   if (!(len > 1e-9)) return KinematicsStatus::Unassemblable;
