@@ -147,14 +147,17 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
   double ca = 0.0, sa = 0.0, cb = 0.0, sb = 0.0;
   sinCos(alpha, sa, ca);
   sinCos(beta, sb, cb);
+  // Every quotient below goes through one reciprocal per divisor: there are some 70 divisions
+  // in the plain form, and at these sizes they, not the products, set the time.
   const Eigen::Vector3d bis(1.0 + ca * cb, sa * cb, -sb);
   const double len = bis.norm();
   if (!(len > 1e-9)) return KinematicsStatus::Unassemblable;
-  const Eigen::Vector3d n = bis / len;
+  const double invLen = 1.0 / len;
+  const Eigen::Vector3d n = bis * invLen;
   // n = b / |b|: dn = (I - n n^T) db / |b|. r does not move n.
   const Eigen::Vector3d db[2] = {{-sa * cb, ca * cb, 0.0}, {-ca * sb, -sa * sb, -cb}};
   Eigen::Vector3d dn[2];
-  for (int k = 0; k < 2; ++k) dn[k] = (db[k] - n * n.dot(db[k])) / len;
+  for (int k = 0; k < 2; ++k) dn[k] = (db[k] - n * n.dot(db[k])) * invLen;
   const double c = r * n.x() - params_.S / 2.0;
   const double dc[3] = {r * dn[0].x(), r * dn[1].x(), n.x()};
   Eigen::Vector3d lower[3], dLower[3][3];
@@ -164,32 +167,33 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
     const double nu = n.dot(u);
     const double s2 = 1.0 - nu * nu;
     if (!(s2 > 1e-12)) return KinematicsStatus::Unassemblable;
-    const double a1 = (c - n.dot(m)) / s2;
+    const double invS2 = 1.0 / s2;
+    const double a1 = (c - n.dot(m)) * invS2;
     const Eigen::Vector3d w = n - nu * u;
     const double t2 = rho2_ - a1 * a1 * s2;
     if (!(t2 > 0.0)) return KinematicsStatus::Unassemblable;
-    const double rs = std::sqrt(s2), st = std::sqrt(t2);
-    const Eigen::Vector3d d = n.cross(u) / rs;
+    const double invRs = 1.0 / std::sqrt(s2), st = std::sqrt(t2), halfInvSt = 0.5 / st;
+    const Eigen::Vector3d d = n.cross(u) * invRs;
     const double side = d.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
     lower[j] = m + a1 * w + side * st * d;
     for (int k = 0; k < 2; ++k) {
       const double dnu = dn[k].dot(u), ds2 = -2.0 * nu * dnu;
-      const double da1 = (dc[k] - dn[k].dot(m) - a1 * ds2) / s2;
+      const double da1 = (dc[k] - dn[k].dot(m) - a1 * ds2) * invS2;
       const double dt2 = -2.0 * a1 * da1 * s2 - a1 * a1 * ds2;
       // d = (n x u) s2^-1/2
-      const Eigen::Vector3d dd = dn[k].cross(u) / rs - d * (0.5 * ds2 / s2);
-      dLower[j][k] = da1 * w + a1 * (dn[k] - dnu * u) + side * ((0.5 * dt2 / st) * d + st * dd);
+      const Eigen::Vector3d dd = dn[k].cross(u) * invRs - d * (0.5 * ds2 * invS2);
+      dLower[j][k] = da1 * w + a1 * (dn[k] - dnu * u) + side * ((dt2 * halfInvSt) * d + st * dd);
     }
     // Along r only c moves: a1, then t2.
-    const double da1 = dc[2] / s2, dt2 = -2.0 * a1 * da1 * s2;
-    dLower[j][2] = da1 * w + side * (0.5 * dt2 / st) * d;
+    const double da1 = dc[2] * invS2, dt2 = -2.0 * a1 * da1 * s2;
+    dLower[j][2] = da1 * w + side * (dt2 * halfInvSt) * d;
   }
   for (int k = 0; k < 3; ++k) {
     const int prev = (k + 2) % 3;
     const Eigen::Vector3d e = lower[k] - lower[prev];
-    const double l = e.norm();
+    const double l = e.norm(), invL = 1.0 / l;
     real[k] = l;
-    for (int j = 0; j < 3; ++j) dRealdPhi[j * 3 + k] = e.dot(dLower[k][j] - dLower[prev][j]) / l;
+    for (int j = 0; j < 3; ++j) dRealdPhi[j * 3 + k] = e.dot(dLower[k][j] - dLower[prev][j]) * invL;
   }
   return KinematicsStatus::Ok;
 }
