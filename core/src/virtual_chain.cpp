@@ -215,10 +215,4 @@ void rotateJacobian(const Eigen::Matrix3d& rotation, Jacobian& jacobian) {
   jacobian.bottomRows<3>() = rotation * jacobian.bottomRows<3>();
 }
 
-Twist rotateTwist(const Eigen::Matrix3d& rotation, const Twist& twist) {
-  Twist out;
-  out << rotation * twist.head<3>(), rotation * twist.tail<3>();
-  return out;
-}
-
 }  // namespace vgt

@@ -65,6 +65,12 @@ void selectTaskRows(const Twist& twist, TaskSelection task, TaskVector& rows);
 
 // ^F J = diag(R, R) ^B J for a rotation R = ^F_B R (the paper's Eq. 4); also for twists.
 void rotateJacobian(const Eigen::Matrix3d& rotation, Jacobian& jacobian);
-Twist rotateTwist(const Eigen::Matrix3d& rotation, const Twist& twist);
+// Inline: the control step rotates half a dozen twists, and the call cost more than the work.
+inline Twist rotateTwist(const Eigen::Matrix3d& rotation, const Twist& twist) {
+  Twist out;
+  out.head<3>() = rotation * twist.head<3>();
+  out.tail<3>() = rotation * twist.tail<3>();
+  return out;
+}
 
 }  // namespace vgt

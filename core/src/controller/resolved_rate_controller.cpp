@@ -205,10 +205,16 @@ void ResolvedRateController::applyM(const JointVector& dPhi, JointVector& dReal)
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     const Block& bl = blocks_[b];
     const double* d = md + 9 * b;
+    const double* x = dPhi.data() + bl.virtualOffset;
+    double* y = dReal.data() + bl.realOffset;
+    if (bl.rows == 3 && bl.cols == 3) {  // a truss module: the common block, unrolled
+      for (int i = 0; i < 3; ++i) y[i] = d[i] * x[0] + d[3 + i] * x[1] + d[6 + i] * x[2];
+      continue;
+    }
     for (int i = 0; i < bl.rows; ++i) {
       double acc = 0.0;
-      for (int j = 0; j < bl.cols; ++j) acc += d[j * bl.rows + i] * dPhi[bl.virtualOffset + j];
-      dReal[bl.realOffset + i] = acc;
+      for (int j = 0; j < bl.cols; ++j) acc += d[j * bl.rows + i] * x[j];
+      y[i] = acc;
     }
   }
 }
@@ -219,23 +225,30 @@ void ResolvedRateController::applyMTransposed(const JointVector& gReal, JointVec
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     const Block& bl = blocks_[b];
     const double* d = md + 9 * b;
+    const double* g = gReal.data() + bl.realOffset;
+    double* y = gPhi.data() + bl.virtualOffset;
+    if (bl.rows == 3 && bl.cols == 3) {
+      for (int j = 0; j < 3; ++j) y[j] = d[3 * j] * g[0] + d[3 * j + 1] * g[1] + d[3 * j + 2] * g[2];
+      continue;
+    }
     for (int j = 0; j < bl.cols; ++j) {
       double acc = 0.0;
-      for (int i = 0; i < bl.rows; ++i) acc += d[j * bl.rows + i] * gReal[bl.realOffset + i];
-      gPhi[bl.virtualOffset + j] = acc;
+      for (int i = 0; i < bl.rows; ++i) acc += d[j * bl.rows + i] * g[i];
+      y[j] = acc;
     }
   }
 }
 
 void ResolvedRateController::selectTaskRows(const Pose& pose, const Jacobian& jBase, TaskJacobian& out) const {
-  // ^P J = diag(R^T, R^T) ^B J (Eq. 4 with {F} = {B}); then keep the controlled rows.
+  // ^P J = diag(R^T, R^T) ^B J (Eq. 4 with {F} = {B}); then keep the controlled rows. Column
+  // by column: each is contiguous, and two 3 x 3 products make all six rows at once.
   const Eigen::Matrix3d rt = pose.linear().transpose();
   out.resize(m_, n_);
-  for (int r = 0; r < m_; ++r) {
-    const int c = taskRows_[static_cast<std::size_t>(r)];
-    const int blockRow = c < 3 ? 0 : 3;
-    const int k = c % 3;
-    out.row(r) = rt(k, 0) * jBase.row(blockRow) + rt(k, 1) * jBase.row(blockRow + 1) + rt(k, 2) * jBase.row(blockRow + 2);
+  for (int c = 0; c < n_; ++c) {
+    Twist col;
+    col.head<3>() = rt * jBase.col(c).head<3>();
+    col.tail<3>() = rt * jBase.col(c).tail<3>();
+    for (int r = 0; r < m_; ++r) out(r, c) = col[taskRows_[static_cast<std::size_t>(r)]];
   }
 }
 
