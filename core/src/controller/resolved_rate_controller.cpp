@@ -28,20 +28,24 @@ Eigen::Vector3d rotationVector(const Eigen::Matrix3d& r) {
   const Eigen::Vector3d v(0.5 * (r(2, 1) - r(1, 2)), 0.5 * (r(0, 2) - r(2, 0)), 0.5 * (r(1, 0) - r(0, 1)));
   const double c = 0.5 * (r.trace() - 1.0);
   if (c > 0.0) {
-    const double s = v.norm();
-    if (s < 1e-8) return v * (1.0 + s * s / 6.0);  // theta / sin theta to O(theta^4)
+    const double s2 = v.squaredNorm();
+    // theta = asin(s) here, and asin(s) / s = 1 + s^2/6 + 3 s^4/40 + 5 s^6/112 + O(s^8): below
+    // s = 1e-3 the series is exact in double precision (the next term is under 1e-25).
+    if (s2 < 1e-6) return v * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0))));
+    const double s = std::sqrt(s2);
     return v * (std::atan2(s, c) / s);
   }
   const Eigen::AngleAxisd aa(r);
   return aa.axis() * aa.angle();
 }
 
-// Rodrigues: R = I + (sin t / t) W + ((1 - cos t) / t^2) W^2, W = [w]x. The reference moves
-// by dt * omega each step, far below 1e-2 rad; there the Taylor series of both factors are
-// exact in double precision (next terms below 1e-18) and the step needs no sincos for it.
-Eigen::Matrix3d rotationFromVector(const Eigen::Vector3d& w) {
+// exp([w]x) r by Rodrigues, applied to r's columns: x + (sin t / t) w x x + ((1 - cos t) / t^2)
+// w x (w x x), t = |w|. The reference moves by dt * omega each step, far below 1e-2 rad; there
+// the Taylor series of both factors are exact in double precision (next terms below 1e-18)
+// and the step needs no sincos for it.
+Eigen::Matrix3d rotatedByVector(const Eigen::Vector3d& w, const Eigen::Matrix3d& r) {
   const double t2 = w.squaredNorm();
-  if (t2 < 1e-300) return Eigen::Matrix3d::Identity();
+  if (t2 < 1e-300) return r;
   double a = 0.0, b = 0.0;
   if (t2 < 1e-4) {
     a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0));
@@ -51,9 +55,13 @@ Eigen::Matrix3d rotationFromVector(const Eigen::Vector3d& w) {
     a = std::sin(t) / t;
     b = (1.0 - std::cos(t)) / t2;
   }
-  Eigen::Matrix3d wx;
-  wx << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-  return Eigen::Matrix3d::Identity() + a * wx + b * (wx * wx);
+  Eigen::Matrix3d out;
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Vector3d x = r.col(c);
+    const Eigen::Vector3d wx = w.cross(x);
+    out.col(c) = x + a * wx + b * w.cross(wx);
+  }
+  return out;
 }
 
 // Scale a twist uniformly so that |v| <= vmax and |w| <= wmax; returns the factor.
@@ -535,7 +543,7 @@ void ResolvedRateController::reanchorReference() {
   const Twist e = poseErrorInTool(reference_, pose_);
   const Eigen::Matrix3d r = pose_.linear();
   reference_.translation() = pose_.translation() + r * e.head<3>();
-  reference_.linear() = rotationFromVector(r * e.tail<3>()) * r;
+  reference_.linear() = rotatedByVector(r * e.tail<3>(), r);
 }
 
 const StepResult& ResolvedRateController::stepCartesian(const Twist& rate, const ControlFrame& frame, double dt) {
@@ -617,7 +625,7 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
   result_.taskScale = scale;
   // Advance the reference by the part of the command that was carried out.
   reference_.translation() += scale * dt * rateBase.head<3>();
-  reference_.linear() = rotationFromVector(scale * dt * rateBase.tail<3>()) * reference_.linear();
+  reference_.linear() = rotatedByVector(scale * dt * rateBase.tail<3>(), reference_.linear());
   reanchorReference();
   lastCommandBase_ = scale * rateBase;
   return result_;
