@@ -36,15 +36,13 @@ VirtualChain::VirtualChain(std::vector<ChainStep> steps, Pose tool, int dof)
     : steps_(std::move(steps)), tool_(tool), dof_(dof) {
   if (dof_ > kMaxJoints) throw std::length_error("virtual chain has more joints than kMaxJoints");
   if (static_cast<int>(steps_.size()) > kMaxSteps) throw std::length_error("virtual chain has more steps than kMaxSteps");
-  fixedIsIdentity_.reserve(steps_.size());
-  for (const auto& s : steps_) fixedIsIdentity_.push_back(s.fixed.isApprox(Pose::Identity(), 0.0));
   fixedPlan_.resize(steps_.size());
   twistTrigFrom_.assign(steps_.size(), {-1, -1});
   for (std::size_t s = 0; s < steps_.size(); ++s) {
     const Pose& f = steps_[s].fixed;
     FixedPlan& plan = fixedPlan_[s];
     plan.translates = f.translation().cwiseAbs().maxCoeff() > 0.0;
-    if (fixedIsIdentity_[s]) {
+    if (f.isApprox(Pose::Identity(), 0.0)) {
       plan.kind = FixedKind::Identity;
     } else {
       // A rotation whose entries are 0 or +-1 to rounding (AngleAxis(pi/2) leaves 6e-17).
@@ -86,7 +84,7 @@ double VirtualChain::stepValue(int s, const JointVector& phi) const {
 
 void VirtualChain::applyStep(int s, const JointVector& phi, Pose& frame) const {
   const ChainStep& st = steps_[static_cast<std::size_t>(s)];
-  if (!fixedIsIdentity_[static_cast<std::size_t>(s)]) frame = frame * st.fixed;
+  if (fixedPlan_[static_cast<std::size_t>(s)].kind != FixedKind::Identity) frame = frame * st.fixed;
   if (!st.moves()) return;
   const double q = stepValue(s, phi);
   if (st.revolute()) {

@@ -53,7 +53,6 @@ class VirtualChain {
   std::vector<std::array<int, 2>> twistTrigFrom_;
 
   std::vector<ChainStep> steps_;
-  std::vector<char> fixedIsIdentity_;
   Pose tool_ = Pose::Identity();
   int dof_ = 0;
 };

@@ -10,8 +10,6 @@ namespace vgt {
 
 namespace {
 
-using std::sqrt;
-
 Eigen::Vector3d azimuthPoint(double radius, double azimuthDeg) {
   const double a = degToRad(azimuthDeg);
   return {0.0, radius * std::cos(a), radius * std::sin(a)};
@@ -19,7 +17,6 @@ Eigen::Vector3d azimuthPoint(double radius, double azimuthDeg) {
 
 constexpr double baseAzimuthDeg(int k) { return 90.0 + 120.0 * k; }
 
-double valueOf(double v) { return v; }
 
 }  // namespace
 
@@ -95,36 +92,31 @@ void DoubleOctahedralModule::appendSteps(VirtualModel model, int phiOffset,
   steps.push_back(s);
 }
 
-template <class Scalar>
-bool DoubleOctahedralModule::solveLower(const Scalar& alpha, const Scalar& beta, const Scalar& r,
-                                        std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& lower,
-                                        Eigen::Matrix<Scalar, 3, 1>& normal) const {
-  using Vec = Eigen::Matrix<Scalar, 3, 1>;
-  using std::cos;
-  using std::sin;
+bool DoubleOctahedralModule::solveLower(double alpha, double beta, double r, std::array<Eigen::Vector3d, 3>& lower,
+                                        Eigen::Vector3d& normal) const {
   // Top axis a = RotZ(alpha) RotY(beta) x; the mid-plane normal bisects x and a.
-  const Scalar ca = cos(alpha), sa = sin(alpha), cb = cos(beta), sb = sin(beta);
-  Vec bisector(Scalar(1.0) + ca * cb, sa * cb, -sb);
-  const Scalar len = sqrt(bisector.squaredNorm());
-  if (!(len > Scalar(1e-9))) return false;
+  const double ca = std::cos(alpha), sa = std::sin(alpha), cb = std::cos(beta), sb = std::sin(beta);
+  const Eigen::Vector3d bisector(1.0 + ca * cb, sa * cb, -sb);
+  const double len = bisector.norm();
+  if (!(len > 1e-9)) return false;
   normal = bisector / len;
   // The lower joint points lie in the plane n . p = r n_x - S/2 (S/2 below the mid-plane,
   // which contains the gimbal point r x) and are equidistant, L, from their two base nodes.
-  const Scalar c = r * normal.x() - Scalar(params_.S / 2.0);
+  const double c = r * normal.x() - params_.S / 2.0;
   for (int j = 0; j < 3; ++j) {
-    const Vec u = chordDir_[j].template cast<Scalar>();
-    const Vec m = chordMid_[j].template cast<Scalar>();
-    const Scalar nu = normal.dot(u);
-    const Scalar s2 = Scalar(1.0) - nu * nu;
-    if (!(s2 > Scalar(1e-12))) return false;
-    const Scalar a1 = (c - normal.dot(m)) / s2;
-    const Vec p0 = a1 * (normal - nu * u);
-    const Scalar t2 = Scalar(rho2_) - a1 * a1 * s2;
-    if (!(t2 > Scalar(0.0))) return false;
-    const Vec d = normal.cross(u) / sqrt(s2);
+    const Eigen::Vector3d& u = chordDir_[j];
+    const Eigen::Vector3d& m = chordMid_[j];
+    const double nu = normal.dot(u);
+    const double s2 = 1.0 - nu * nu;
+    if (!(s2 > 1e-12)) return false;
+    const double a1 = (c - normal.dot(m)) / s2;
+    const Eigen::Vector3d p0 = a1 * (normal - nu * u);
+    const double t2 = rho2_ - a1 * a1 * s2;
+    if (!(t2 > 0.0)) return false;
+    const Eigen::Vector3d d = normal.cross(u) / std::sqrt(s2);
     // Assembly mode: mid nodes outward.
-    const double side = valueOf(d.dot(outward_[j].template cast<Scalar>())) >= 0.0 ? 1.0 : -1.0;
-    lower[j] = m + p0 + Scalar(side) * sqrt(t2) * d;
+    const double side = d.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
+    lower[j] = m + p0 + side * std::sqrt(t2) * d;
   }
   return true;
 }

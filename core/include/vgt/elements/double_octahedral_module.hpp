@@ -59,10 +59,10 @@ class DoubleOctahedralModule final : public ChainElement {
   const std::array<Eigen::Vector3d, 3>& baseNodes() const { return base_; }
 
  private:
-  template <class Scalar>
-  bool solveLower(const Scalar& alpha, const Scalar& beta, const Scalar& r,
-                  std::array<Eigen::Matrix<Scalar, 3, 1>, 3>& lower,
-                  Eigen::Matrix<Scalar, 3, 1>& normal) const;
+  // The lower joint points and the mid-plane normal for Phi = (alpha, beta, r); false when the
+  // module cannot assemble. inverseKinematics() repeats this algebra with its derivatives.
+  bool solveLower(double alpha, double beta, double r, std::array<Eigen::Vector3d, 3>& lower,
+                  Eigen::Vector3d& normal) const;
 
   int moduleNumber_;
   DoubleOctahedralParams params_;
