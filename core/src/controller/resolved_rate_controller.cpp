@@ -594,6 +594,7 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
       result_.stopReason = StopReason::Singular;
       blocked = true;
     } else {
+      bool realRateReady = false;
       // dPhi = J+ x + (z - J+ (J z)): the homogeneous part without forming I - J+ J.
       applyPseudoinverse(J_, xdot_, dPhi_);
       if (z_.squaredNorm() > 0.0) {
@@ -613,8 +614,10 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
         hi_ = realSpeed_;
         const double beta = feasibleFraction(aReal_, bReal_, lo_, hi_);
         dPhi_ = st * dPhi_ + beta * basePart_;
+        dReal_ = aReal_ + beta * bReal_;  // dL/dPhi is linear: no third product
+        realRateReady = true;
       }
-      blocked = !scaleOrStop(dt, scale);
+      blocked = !scaleOrStop(dt, scale, realRateReady);
     }
   }
   if (!blocked) blocked = !commit(dt);
@@ -645,9 +648,9 @@ void ResolvedRateController::rateBounds(double dt) {
   }
 }
 
-bool ResolvedRateController::scaleOrStop(double dt, double& scale) {
+bool ResolvedRateController::scaleOrStop(double dt, double& scale, bool realRateReady) {
   // Speed limits: scale the whole step uniformly (direction kept).
-  applyM(dPhi_, dReal_);
+  if (!realRateReady) applyM(dPhi_, dReal_);
   double s = 1.0;
   for (int i = 0; i < nReal_; ++i)
     if (std::abs(dReal_[i]) > realSpeed_[i]) s = std::min(s, realSpeed_[i] / std::abs(dReal_[i]));

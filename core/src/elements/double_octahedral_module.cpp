@@ -103,20 +103,24 @@ bool DoubleOctahedralModule::solveLower(double alpha, double beta, double r, std
   // The lower joint points lie in the plane n . p = r n_x - S/2 (S/2 below the mid-plane,
   // which contains the gimbal point r x) and are equidistant, L, from their two base nodes.
   const double c = r * normal.x() - params_.S / 2.0;
+  // Each lower point is m + a1 w + g (n x u), w = n - (n.u) u: in the plane through the chord's
+  // midpoint m normal to the chord (equidistant from the two base nodes), with a1 set by the
+  // plane n . p = c and g by the distance rho from m. w and n x u both have squared length
+  // s2 = 1 - (n.u)^2, so g^2 = rho^2 / s2 - a1^2: one division and one square root per point.
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d& u = chordDir_[j];
     const Eigen::Vector3d& m = chordMid_[j];
     const double nu = normal.dot(u);
     const double s2 = 1.0 - nu * nu;
     if (!(s2 > 1e-12)) return false;
-    const double a1 = (c - normal.dot(m)) / s2;
-    const Eigen::Vector3d p0 = a1 * (normal - nu * u);
-    const double t2 = rho2_ - a1 * a1 * s2;
-    if (!(t2 > 0.0)) return false;
-    const Eigen::Vector3d d = normal.cross(u) / std::sqrt(s2);
+    const double invS2 = 1.0 / s2;
+    const double a1 = (c - normal.dot(m)) * invS2;
+    const double g2 = rho2_ * invS2 - a1 * a1;
+    if (!(g2 > 0.0)) return false;
+    const Eigen::Vector3d nxu = normal.cross(u);
     // Assembly mode: mid nodes outward.
-    const double side = d.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
-    lower[j] = m + p0 + side * std::sqrt(t2) * d;
+    const double side = nxu.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
+    lower[j] = m + a1 * (normal - nu * u) + (side * std::sqrt(g2)) * nxu;
   }
   return true;
 }
@@ -162,23 +166,22 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
     const double invS2 = 1.0 / s2;
     const double a1 = (c - n.dot(m)) * invS2;
     const Eigen::Vector3d w = n - nu * u;
-    const double t2 = rho2_ - a1 * a1 * s2;
-    if (!(t2 > 0.0)) return KinematicsStatus::Unassemblable;
-    const double invRs = 1.0 / std::sqrt(s2), st = std::sqrt(t2), halfInvSt = 0.5 / st;
-    const Eigen::Vector3d d = n.cross(u) * invRs;
-    const double side = d.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
-    lower[j] = m + a1 * w + side * st * d;
+    const double g2 = rho2_ * invS2 - a1 * a1;
+    if (!(g2 > 0.0)) return KinematicsStatus::Unassemblable;
+    const Eigen::Vector3d nxu = n.cross(u);
+    const double side = nxu.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
+    const double g = side * std::sqrt(g2), halfInvG = 0.5 / g;  // g carries the side
+    lower[j] = m + a1 * w + g * nxu;
     for (int k = 0; k < 2; ++k) {
       const double dnu = dn[k].dot(u), ds2 = -2.0 * nu * dnu;
+      // a1 s2 = c - n.m and g^2 = rho^2 / s2 - a1^2, differentiated.
       const double da1 = (dc[k] - dn[k].dot(m) - a1 * ds2) * invS2;
-      const double dt2 = -2.0 * a1 * da1 * s2 - a1 * a1 * ds2;
-      // d = (n x u) s2^-1/2
-      const Eigen::Vector3d dd = dn[k].cross(u) * invRs - d * (0.5 * ds2 * invS2);
-      dLower[j][k] = da1 * w + a1 * (dn[k] - dnu * u) + side * ((dt2 * halfInvSt) * d + st * dd);
+      const double dg2 = -rho2_ * ds2 * invS2 * invS2 - 2.0 * a1 * da1;
+      dLower[j][k] = da1 * w + a1 * (dn[k] - dnu * u) + (dg2 * halfInvG) * nxu + g * dn[k].cross(u);
     }
-    // Along r only c moves: a1, then t2.
-    const double da1 = dc[2] * invS2, dt2 = -2.0 * a1 * da1 * s2;
-    dLower[j][2] = da1 * w + side * (dt2 * halfInvSt) * d;
+    // Along r only c moves: a1, then g.
+    const double da1 = dc[2] * invS2, dg2 = -2.0 * a1 * da1;
+    dLower[j][2] = da1 * w + (dg2 * halfInvG) * nxu;
   }
   for (int k = 0; k < 3; ++k) {
     const int prev = (k + 2) % 3;

@@ -188,7 +188,8 @@ class ResolvedRateController {
   const StepResult& cartesianStep(const Twist& rateBase, double dt);
   const StepResult& jointStep(double dt);
   void rateBounds(double dt);
-  bool scaleOrStop(double dt, double& scale);
+  // realRateReady: dReal_ already holds dL/dPhi dPhi_.
+  bool scaleOrStop(double dt, double& scale, bool realRateReady = false);
   void updateProjector(int blockIndex);
   bool snsSolve(double dt, double& scale);
   bool commit(double dt);
