@@ -952,7 +952,7 @@ bool ResolvedRateController::commit(double dt) {
 }
 
 void ResolvedRateController::accept(double dt) {
-  result_.phiRate = (phiTrial_ - result_.phi) / dt;
+  result_.phiRate = (phiTrial_ - result_.phi) * (1.0 / dt);  // one division, not one per joint
   result_.moved = result_.phiRate.squaredNorm() > 0.0;
   result_.phi = phiTrial_;
   result_.real = realTrial_;

@@ -46,7 +46,8 @@ inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   withTaskSize(mr, [&](auto size) {
     constexpr int M = decltype(size)::value;
     const int m = M ? M : mr;
-    std::array<double, 36> acc{};
+    std::array<double, 36> acc;
+    for (int k = 0; k < m * m; ++k) acc[static_cast<std::size_t>(k)] = 0.0;  // only what is used
     const double* jd = j.data();
     for (int c = 0; c < n; ++c) {
       const double* col = jd + static_cast<std::ptrdiff_t>(c) * m;
@@ -141,7 +142,9 @@ class SmallCholesky {
   bool factor(const double* ad, double shift, double sign) {
     const int m = M ? M : m_;
     // w_(i,k) = U_(i,k) D_k, kept next to U so that each inner product is one multiply-add.
-    std::array<double, 36> w{};
+    // Not zeroed: column k of w is written before any column after it reads it, and zeroing
+    // 36 doubles was a sixth of the factor's time (rep stos, measured with perf).
+    std::array<double, 36> w;
     for (int j = 0; j < m; ++j) {
       double d = sign * ad[j * m + j] + shift;
       for (int k = 0; k < j; ++k) d -= u_[idx(j, k)] * w[idx(j, k)];
@@ -176,9 +179,12 @@ class SmallCholesky {
     }
   }
 
-  std::array<double, 36> u_{};
-  std::array<double, 6> d_{};
-  std::array<double, 6> inv_{};  // 1 / D_ii: the solves then multiply
+  // Written by compute() before anything reads them (every read is bounded by m_, which is 0
+  // until then). Not zero-initialized: the step constructs a factor on the stack for each
+  // shifted inverse iteration, and clearing 400 bytes each time showed in the profile.
+  std::array<double, 36> u_;
+  std::array<double, 6> d_;
+  std::array<double, 6> inv_;  // 1 / D_ii: the solves then multiply
   int m_ = 0;
   bool ok_ = false;
 };
@@ -250,16 +256,18 @@ class ExtremeEigenvalues {
   // The residual of both eigenvectors is below kTolerance * lambda_max, so each value is
   // accurate to about (kTolerance lambda_max)^2 / gap. The certificate, which proves that the
   // value is the extreme one and not a neighbour, is looser: within kCertifiedRelative of the
-  // value plus kTolerance * lambda_max. A tighter one would cost a second factorization on
-  // most steps.
+  // value plus kTolerance * lambda_max. It is also the shift of the inverse iteration, and
+  // with the extrapolated warm start one solve then meets kTolerance on almost every step
+  // (1e-4 needed two; below 1e-6 the first factor fails more often).
   static constexpr double kTolerance = 1e-10;
-  static constexpr double kCertifiedRelative = 1e-4;
+  static constexpr double kCertifiedRelative = 1e-5;
 
  private:
   static constexpr int kMaxIterations = 8;
 
-  // rho = v^T (sign A) v and |(sign A) v - rho v| for a unit v.
-  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int mr, double& residual) {
+  // rho = v^T (sign A) v and |(sign A) v - rho v|^2 for a unit v (squared: the loop compares
+  // it with tol^2, and only the rare fallback needs the root).
+  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int mr, double& residual2) {
     return withTaskSize(mr, [&](auto size) {
       constexpr int M = decltype(size)::value;
       const int m = M ? M : mr;
@@ -278,7 +286,7 @@ class ExtremeEigenvalues {
         const double d = av[static_cast<std::size_t>(i)] - rho * vd[i];
         r2 += d * d;
       }
-      residual = std::sqrt(r2);
+      residual2 = r2;
       return rho;
     });
   }
@@ -288,8 +296,8 @@ class ExtremeEigenvalues {
   // at the previous call, which along a smooth motion predicts how far it is off now.
   static bool smallest(const SmallMatrix& a, double sign, int m, double tol, SmallVector& v, double& value,
                        double& correction, int& its) {
-    double res = 0.0;
-    double rho = rayleigh(a, sign, v, m, res);
+    double res2 = 0.0;
+    double rho = rayleigh(a, sign, v, m, res2);
     const double rho0 = rho;
     // The warm Rayleigh quotient is close to the eigenvalue (its error is quadratic in the
     // angle), while the residual is not: far eigenvalues amplify a tiny angle. So shift just
@@ -301,20 +309,20 @@ class ExtremeEigenvalues {
     if (!shifted.compute(a, -mu, sign)) {
       mu = rho - 1e-2 * std::abs(rho) - tol;
       if (!shifted.compute(a, -mu, sign)) {
-        mu = rho - res - tol;
+        mu = rho - std::sqrt(res2) - tol;
         if (sign > 0.0) mu = std::max(mu, -tol);  // A is semi-definite: nothing lies below 0
         if (!shifted.compute(a, -mu, sign)) return false;  // an eigenvalue below: not the one
       }
     }
     SmallVector w(m);
-    for (int k = 0; res > tol; ++k) {
+    for (int k = 0; res2 > tol * tol; ++k) {
       if (k >= kMaxIterations) return false;
       ++its;
       shifted.solve(v, w);
       const double nw = w.norm();
       if (!(nw > 0.0) || !std::isfinite(nw)) return false;
-      v = w / nw;
-      rho = rayleigh(a, sign, v, m, res);
+      v = w * (1.0 / nw);
+      rho = rayleigh(a, sign, v, m, res2);
     }
     // The smallest eigenvalue lies in (mu, rho]; narrow the certificate when it is too wide.
     const double width = kCertifiedRelative * std::abs(rho) + tol;
@@ -324,8 +332,25 @@ class ExtremeEigenvalues {
     return true;
   }
 
+  // Along a smooth motion each eigenvector moves on a smooth path: its linear extrapolation
+  // from the last two steps starts some 30 times closer than the last one alone (measured
+  // along the benchmark's jog), which is what lets the tighter shift converge in one solve.
+  // Not across a jump (a reversal, a reset): then the last vector is the better guess.
+  static void extrapolate(SmallVector& v, SmallVector& previous) {
+    const double c = previous.size() == v.size() ? previous.dot(v) : 0.0;
+    if (c > 0.99) {
+      const SmallVector next = 2.0 * v - previous;
+      previous = v;
+      v = next * (1.0 / next.norm());
+    } else {
+      previous = v;
+    }
+  }
+
   bool iterate(const SmallMatrix& a, int m) {
     int its = 0;
+    extrapolate(vmax_, previousMax_);
+    extrapolate(vmin_, previousMin_);
     double negMax = 0.0, lmin = 0.0;
     // lambda_max first: it scales the tolerance. Its warm value is good to far better than
     // 1 % after the first step, so the tolerance taken from it is as good as the final one.
@@ -352,12 +377,15 @@ class ExtremeEigenvalues {
     lmax_ = std::max(d(imax, imax), 0.0);
     vmin_ = v.col(imin);
     vmax_ = v.col(imax);
+    previousMin_ = vmin_;
+    previousMax_ = vmax_;
     correctionMin_ = correctionMax_ = 0.0;
     warm_ = true;
     iterations_ = -1;
   }
 
   SmallVector vmin_, vmax_;
+  SmallVector previousMin_, previousMax_;  // the vectors of the step before, for extrapolate()
   double lmin_ = 0.0, lmax_ = 0.0;
   double correctionMin_ = 0.0, correctionMax_ = 0.0;
   bool warm_ = false;
