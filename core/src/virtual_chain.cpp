@@ -174,22 +174,26 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
   pose.makeAffine();
   const Eigen::Vector3d end = pose.translation();
   jacobian.setZero(6, dof_);
+  // The column's linear and angular halves as 3-vectors, never assembled into one 6-vector:
+  // the assembly stored them as single doubles that the next products read back in pairs,
+  // and each such read waited for the stores to retire (a failed store forward, perf).
+  auto addColumn = [&jacobian](int c, double w, const Eigen::Vector3d& linear, const Eigen::Vector3d* angular) {
+    jacobian.col(c).head<3>() += w * linear;
+    if (angular) jacobian.col(c).tail<3>() += w * *angular;
+  };
   for (int s = 0; s < n; ++s) {
     const auto us = static_cast<std::size_t>(s);
     const ChainStep& st = steps_[us];
     if (!st.moves()) continue;
     const Eigen::Vector3d& a = axis[us];
-    Twist col;
-    if (st.revolute()) {
-      col << a.cross(end - origin[us]), a;
-    } else {
-      col << a, Eigen::Vector3d::Zero();
-    }
+    const bool revolute = st.revolute();
+    const Eigen::Vector3d linear = revolute ? Eigen::Vector3d(a.cross(end - origin[us])) : a;
+    const Eigen::Vector3d* angular = revolute ? &a : nullptr;
     if (st.source == StepSource::DependentTwist) {
-      jacobian.col(st.index[0]) += twistRate[us][0] * col;
-      jacobian.col(st.index[1]) += twistRate[us][1] * col;
+      addColumn(st.index[0], twistRate[us][0], linear, angular);
+      addColumn(st.index[1], twistRate[us][1], linear, angular);
     } else {
-      jacobian.col(st.index[0]) += st.weight * col;
+      addColumn(st.index[0], st.weight, linear, angular);
     }
   }
 }

@@ -46,10 +46,17 @@ inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   withTaskSize(mr, [&](auto size) {
     constexpr int M = decltype(size)::value;
     const int m = M ? M : mr;
+    // Started from the first column's product rather than zeros: the compiler turned the
+    // clearing into a rep stos, slower than the product itself.
     std::array<double, 36> acc;
-    for (int k = 0; k < m * m; ++k) acc[static_cast<std::size_t>(k)] = 0.0;  // only what is used
     const double* jd = j.data();
-    for (int c = 0; c < n; ++c) {
+    if (n == 0) {
+      for (int k = 0; k < m * m; ++k) acc[static_cast<std::size_t>(k)] = 0.0;
+    } else {
+      for (int s = 0; s < m; ++s)
+        for (int r = 0; r < m; ++r) acc[static_cast<std::size_t>(s * m + r)] = jd[r] * jd[s];
+    }
+    for (int c = 1; c < n; ++c) {
       const double* col = jd + static_cast<std::ptrdiff_t>(c) * m;
       for (int s = 0; s < m; ++s) {
         const double js = col[s];
