@@ -135,11 +135,17 @@ class SmallCholesky {
   // x = (A + shift I)^-1 b; x may alias b.
   template <class In, class Out>
   void solve(const In& b, Out& x) const {
-    std::array<double, 6> y{};
-    for (int i = 0; i < m_; ++i) y[static_cast<std::size_t>(i)] = b[i];
-    withTaskSize(m_, [&](auto size) { substitute<decltype(size)::value>(y.data()); });
     x.resize(m_);
-    for (int i = 0; i < m_; ++i) x[i] = y[static_cast<std::size_t>(i)];
+    // The copies inside the size dispatch: with a constant count they are a few moves, where
+    // the run-time count made them calls to memcpy (1.5 % of a step, perf).
+    withTaskSize(m_, [&](auto size) {
+      constexpr int M = decltype(size)::value;
+      const int m = M ? M : m_;
+      std::array<double, 6> y;
+      for (int i = 0; i < m; ++i) y[static_cast<std::size_t>(i)] = b[i];
+      substitute<M>(y.data());
+      for (int i = 0; i < m; ++i) x[i] = y[static_cast<std::size_t>(i)];
+    });
   }
 
  private:
