@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 using namespace vgt;
@@ -84,7 +85,7 @@ TEST(ExtremeEigenvalues, WarmStartTracksASmoothPathExactly) {
   std::mt19937 rng(11);
   const Eigen::MatrixXd q0 = randomOrthogonal(5, rng);
   ExtremeEigenvalues ev;
-  int warm = 0;
+  int warm = 0, solves = 0;
   for (int k = 0; k < 400; ++k) {
     const double t = 0.004 * k;
     Eigen::VectorXd lambda(5);
@@ -96,9 +97,14 @@ TEST(ExtremeEigenvalues, WarmStartTracksASmoothPathExactly) {
     ASSERT_NEAR(ev.lambdaMin(), e[0], 1e-9 * e[0]) << "step " << k;
     ASSERT_NEAR(ev.lambdaMax(), e[4], 1e-12 * e[4]) << "step " << k;
     warm += ev.lastIterations() >= 0;
+    if (ev.lastIterations() >= 0) solves += ev.lastIterations();
   }
   // The point of the class: along a motion it almost never needs the full decomposition.
   EXPECT_GT(warm, 390);
+  // And the extrapolated warm start makes one inverse-iteration solve per extreme enough on
+  // almost every step (without the extrapolation this path takes four a step).
+  std::printf("solves per warm update: %.3f\n", static_cast<double>(solves) / warm);
+  EXPECT_LT(static_cast<double>(solves) / warm, 2.2);
 }
 
 TEST(ExtremeEigenvalues, CrossingEigenvaluesAreNotMissed) {
