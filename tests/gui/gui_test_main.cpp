@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <QApplication>
+#include <QSettings>
+#include <QTemporaryDir>
 
+#include <cstdio>
 #include <cstring>
 
 int main(int argc, char** argv) {
@@ -14,5 +17,18 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setOrganizationName("vgt-tests");  // never touch the operator's saved layout
   QApplication::setApplicationName("vgt-console-tests");
+  // Each test process keeps its settings in a directory of its own. ctest runs the tests as
+  // parallel processes. With one shared file, a window closing in one process (which saves its
+  // geometry and dock layout) could land between another's QSettings().clear() and its
+  // MainWindow restoring the layout. A fresh Debian root once gave a 1451 px window where
+  // 1280 was set.
+  QTemporaryDir settingsDir;
+  if (!settingsDir.isValid()) {
+    std::fprintf(stderr, "gui tests: no temporary directory for QSettings: %s\n",
+                 qPrintable(settingsDir.errorString()));
+    return 2;
+  }
+  for (const QSettings::Format f : {QSettings::NativeFormat, QSettings::IniFormat})
+    QSettings::setPath(f, QSettings::UserScope, settingsDir.path());
   return RUN_ALL_TESTS();
 }

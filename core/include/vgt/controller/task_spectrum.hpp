@@ -45,27 +45,34 @@ inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   a.resize(mr, mr);
   withTaskSize(mr, [&](auto size) {
     constexpr int M = decltype(size)::value;
-    const int m = M ? M : mr;
-    // Started from the first column's product rather than zeros: the compiler turned the
-    // clearing into a rep stos, slower than the product itself.
-    std::array<double, 36> acc;
     const double* jd = j.data();
-    if (n == 0) {
-      for (int k = 0; k < m * m; ++k) acc[static_cast<std::size_t>(k)] = 0.0;
-    } else {
-      for (int s = 0; s < m; ++s)
-        for (int r = 0; r < m; ++r) acc[static_cast<std::size_t>(s * m + r)] = jd[r] * jd[s];
-    }
-    for (int c = 1; c < n; ++c) {
-      const double* col = jd + static_cast<std::ptrdiff_t>(c) * m;
-      for (int s = 0; s < m; ++s) {
-        const double js = col[s];
-        for (int r = 0; r < m; ++r) acc[static_cast<std::size_t>(s * m + r)] += col[r] * js;
-      }
-    }
     double* ad = a.data();
-    for (int k = 0; k < m * m; ++k) ad[k] = acc[static_cast<std::size_t>(k)];
-    // Exactly symmetric (the two triangles' sums ran in the same order, but make it certain).
+    if constexpr (M > 0) {
+      // A fixed-size accumulator: Eigen clears it with a few vector stores, where a cleared
+      // std::array became a rep stos, and each rank-one update is one vectorized expression.
+      // (Starting from the first column's product instead of zeros was faster still, but
+      // GCC 12.2 at -O3 miscompiled it for M = 6 in one inlining context: the loop
+      // vectorizer; SmallCholesky.SolvesAndDeterminantMatchEigen caught it.)
+      Eigen::Matrix<double, M, M> acc = Eigen::Matrix<double, M, M>::Zero();
+      for (int c = 0; c < n; ++c) {
+        const Eigen::Map<const Eigen::Matrix<double, M, 1>> col(jd + static_cast<std::ptrdiff_t>(c) * M);
+        acc.noalias() += col * col.transpose();
+      }
+      Eigen::Map<Eigen::Matrix<double, M, M>> out(ad);
+      out = acc;
+    } else {
+      std::array<double, 36> acc{};
+      for (int c = 0; c < n; ++c) {
+        const double* col = jd + static_cast<std::ptrdiff_t>(c) * mr;
+        for (int s = 0; s < mr; ++s) {
+          const double js = col[s];
+          for (int r = 0; r < mr; ++r) acc[static_cast<std::size_t>(s * mr + r)] += col[r] * js;
+        }
+      }
+      for (int k = 0; k < mr * mr; ++k) ad[k] = acc[static_cast<std::size_t>(k)];
+    }
+    // Exactly symmetric (both triangles' sums ran in the same order, but make it certain).
+    const int m = M ? M : mr;
     for (int r = 0; r < m; ++r)
       for (int s = 0; s < r; ++s) ad[r * m + s] = ad[s * m + r];
   });
