@@ -594,7 +594,6 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
       result_.stopReason = StopReason::Singular;
       blocked = true;
     } else {
-      bool realRateReady = false;
       // dPhi = J+ x + (z - J+ (J z)): the homogeneous part without forming I - J+ J.
       applyPseudoinverse(J_, xdot_, dPhi_);
       if (z_.squaredNorm() > 0.0) {
@@ -615,9 +614,10 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
         const double beta = feasibleFraction(aReal_, bReal_, lo_, hi_);
         dPhi_ = st * dPhi_ + beta * basePart_;
         dReal_ = aReal_ + beta * bReal_;  // dL/dPhi is linear: no third product
-        realRateReady = true;
+      } else {
+        applyM(dPhi_, dReal_);
       }
-      blocked = !scaleOrStop(dt, scale, realRateReady);
+      blocked = !scaleOrStop(dt, scale);
     }
   }
   if (!blocked) blocked = !commit(dt);
@@ -648,9 +648,8 @@ void ResolvedRateController::rateBounds(double dt) {
   }
 }
 
-bool ResolvedRateController::scaleOrStop(double dt, double& scale, bool realRateReady) {
+bool ResolvedRateController::scaleOrStop(double dt, double& scale) {
   // Speed limits: scale the whole step uniformly (direction kept).
-  if (!realRateReady) applyM(dPhi_, dReal_);
   double s = 1.0;
   for (int i = 0; i < nReal_; ++i)
     if (std::abs(dReal_[i]) > realSpeed_[i]) s = std::min(s, realSpeed_[i] / std::abs(dReal_[i]));
@@ -981,6 +980,7 @@ const StepResult& ResolvedRateController::jointStep(double dt) {
   double scale = 1.0;
   const LimitMode mode = settings_.limits.mode;
   if (mode == LimitMode::Sns) settings_.limits.mode = LimitMode::Scale;
+  applyM(dPhi_, dReal_);
   bool ok = scaleOrStop(dt, scale);
   settings_.limits.mode = mode;
   if (ok) ok = commit(dt);

@@ -188,8 +188,8 @@ class ResolvedRateController {
   const StepResult& cartesianStep(const Twist& rateBase, double dt);
   const StepResult& jointStep(double dt);
   void rateBounds(double dt);
-  // realRateReady: dReal_ already holds dL/dPhi dPhi_.
-  bool scaleOrStop(double dt, double& scale, bool realRateReady = false);
+  // Expects dReal_ = dL/dPhi dPhi_ (the callers have it, or one product away).
+  bool scaleOrStop(double dt, double& scale);
   void updateProjector(int blockIndex);
   bool snsSolve(double dt, double& scale);
   bool commit(double dt);

@@ -45,34 +45,26 @@ inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   a.resize(mr, mr);
   withTaskSize(mr, [&](auto size) {
     constexpr int M = decltype(size)::value;
-    const double* jd = j.data();
-    double* ad = a.data();
-    if constexpr (M > 0) {
-      // A fixed-size accumulator: Eigen clears it with a few vector stores, where a cleared
-      // std::array became a rep stos, and each rank-one update is one vectorized expression.
-      // (Starting from the first column's product instead of zeros was faster still, but
-      // GCC 12.2 at -O3 miscompiled it for M = 6 in one inlining context: the loop
-      // vectorizer; SmallCholesky.SolvesAndDeterminantMatchEigen caught it.)
-      Eigen::Matrix<double, M, M> acc = Eigen::Matrix<double, M, M>::Zero();
-      for (int c = 0; c < n; ++c) {
-        const Eigen::Map<const Eigen::Matrix<double, M, 1>> col(jd + static_cast<std::ptrdiff_t>(c) * M);
-        acc.noalias() += col * col.transpose();
-      }
-      Eigen::Map<Eigen::Matrix<double, M, M>> out(ad);
-      out = acc;
-    } else {
-      std::array<double, 36> acc{};
-      for (int c = 0; c < n; ++c) {
-        const double* col = jd + static_cast<std::ptrdiff_t>(c) * mr;
-        for (int s = 0; s < mr; ++s) {
-          const double js = col[s];
-          for (int r = 0; r < mr; ++r) acc[static_cast<std::size_t>(s * mr + r)] += col[r] * js;
-        }
-      }
-      for (int k = 0; k < mr * mr; ++k) ad[k] = acc[static_cast<std::size_t>(k)];
-    }
-    // Exactly symmetric (both triangles' sums ran in the same order, but make it certain).
+    // One Eigen expression for every size, fixed at compile time for 5 and 6 rows: Eigen
+    // clears the accumulator with a few vector stores (a cleared std::array became a rep
+    // stos) and each column's rank-one update vectorizes. (Starting from the first column's
+    // product instead of zeros was as fast, but GCC 12.2 at -O3 miscompiled it for M = 6 in
+    // one inlining context, the loop vectorizer; SmallCholesky.SolvesAndDeterminantMatchEigen
+    // caught it.)
+    constexpr int S = M ? M : Eigen::Dynamic, Max = M ? M : 6;
+    using Square = Eigen::Matrix<double, S, S, Eigen::ColMajor, Max, Max>;
+    using Column = Eigen::Matrix<double, S, 1, Eigen::ColMajor, Max, 1>;
     const int m = M ? M : mr;
+    Square acc = Square::Zero(m, m);
+    const double* jd = j.data();
+    for (int c = 0; c < n; ++c) {
+      const Eigen::Map<const Column> col(jd + static_cast<std::ptrdiff_t>(c) * m, m);
+      acc.noalias() += col * col.transpose();
+    }
+    double* ad = a.data();
+    Eigen::Map<Square> out(ad, m, m);
+    out = acc;
+    // Exactly symmetric (both triangles' sums ran in the same order, but make it certain).
     for (int r = 0; r < m; ++r)
       for (int s = 0; s < r; ++s) ad[r * m + s] = ad[s * m + r];
   });
