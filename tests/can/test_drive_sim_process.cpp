@@ -22,12 +22,20 @@ using namespace vgt::can::test;
 
 namespace {
 
+// These tests are about the program: that its drives answer a master in another process, take
+// its command-line faults, and that their going away is seen. The master's reaction time is
+// checked in-process (test_can_faults.cpp) at kTestFeedbackMissingCycles. Here every frame
+// crosses two processes and loopback TCP twice, and the drives' replies once missed 20 ms
+// (5 cycles) in CI while the master's own SYNC never slipped (longest gap 4.6 ms). A silence
+// of 25 cycles (100 ms) still faults, but only on a real loss.
+constexpr int kCrossProcessFeedbackMissingCycles = 25;
+
 CanConfig configFor(const Manipulator& m, const std::string& interface) {
   CanConfig c = defaultCanConfig(m);
   c.plugin = "virtualcan";
   c.interface = interface;
   c.realtimePriority = 10;
-  c.feedbackMissingCycles = kTestFeedbackMissingCycles;
+  c.feedbackMissingCycles = kCrossProcessFeedbackMissingCycles;
   return c;
 }
 
