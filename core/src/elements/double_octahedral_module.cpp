@@ -17,6 +17,33 @@ Eigen::Vector3d azimuthPoint(double radius, double azimuthDeg) {
 
 constexpr double baseAzimuthDeg(int k) { return 90.0 + 120.0 * k; }
 
+// One lower joint point, p = m + a1 w + g (n x u) with w = n - (n.u) u: in the plane through
+// the chord's midpoint m normal to the chord (so equidistant from its two base nodes), with a1
+// set by the plane n . p = c and g by the distance rho from m. w and n x u both have squared
+// length s2 = 1 - (n.u)^2, so g^2 = rho^2 / s2 - a1^2: one division and one square root per
+// point. The derivative IK differentiates exactly these quantities, so it keeps them.
+struct LowerPoint {
+  Eigen::Vector3d p, w, nxu;
+  double nu, invS2, a1, g;  // g carries the assembly side
+};
+
+bool lowerPoint(const Eigen::Vector3d& n, double c, const Eigen::Vector3d& u, const Eigen::Vector3d& m,
+                const Eigen::Vector3d& outward, double rho2, LowerPoint& q) {
+  q.nu = n.dot(u);
+  const double s2 = 1.0 - q.nu * q.nu;
+  if (!(s2 > 1e-12)) return false;
+  q.invS2 = 1.0 / s2;
+  q.a1 = (c - n.dot(m)) * q.invS2;
+  const double g2 = rho2 * q.invS2 - q.a1 * q.a1;
+  if (!(g2 > 0.0)) return false;
+  q.w = n - q.nu * u;
+  q.nxu = n.cross(u);
+  // Assembly mode: mid nodes outward.
+  q.g = (q.nxu.dot(outward) >= 0.0 ? 1.0 : -1.0) * std::sqrt(g2);
+  q.p = m + q.a1 * q.w + q.g * q.nxu;
+  return true;
+}
+
 
 }  // namespace
 
@@ -103,24 +130,10 @@ bool DoubleOctahedralModule::solveLower(double alpha, double beta, double r, std
   // The lower joint points lie in the plane n . p = r n_x - S/2 (S/2 below the mid-plane,
   // which contains the gimbal point r x) and are equidistant, L, from their two base nodes.
   const double c = r * normal.x() - params_.S / 2.0;
-  // Each lower point is m + a1 w + g (n x u), w = n - (n.u) u: in the plane through the chord's
-  // midpoint m normal to the chord (equidistant from the two base nodes), with a1 set by the
-  // plane n . p = c and g by the distance rho from m. w and n x u both have squared length
-  // s2 = 1 - (n.u)^2, so g^2 = rho^2 / s2 - a1^2: one division and one square root per point.
   for (int j = 0; j < 3; ++j) {
-    const Eigen::Vector3d& u = chordDir_[j];
-    const Eigen::Vector3d& m = chordMid_[j];
-    const double nu = normal.dot(u);
-    const double s2 = 1.0 - nu * nu;
-    if (!(s2 > 1e-12)) return false;
-    const double invS2 = 1.0 / s2;
-    const double a1 = (c - normal.dot(m)) * invS2;
-    const double g2 = rho2_ * invS2 - a1 * a1;
-    if (!(g2 > 0.0)) return false;
-    const Eigen::Vector3d nxu = normal.cross(u);
-    // Assembly mode: mid nodes outward.
-    const double side = nxu.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
-    lower[j] = m + a1 * (normal - nu * u) + (side * std::sqrt(g2)) * nxu;
+    LowerPoint q;
+    if (!lowerPoint(normal, c, chordDir_[j], chordMid_[j], outward_[j], rho2_, q)) return false;
+    lower[j] = q.p;
   }
   return true;
 }
@@ -134,8 +147,8 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
     for (int k = 0; k < 3; ++k) real[k] = (lower[k] - lower[(k + 2) % 3]).norm();
     return KinematicsStatus::Ok;
   }
-  // dL/dPhi by forward differentiation written out: the same algebra as solveLower, each
-  // quantity followed by its rates along alpha, beta and r. Eigen's AutoDiffScalar gave the
+  // dL/dPhi by forward differentiation written out: solveLower's normal and lowerPoint's
+  // quantities, each followed by its rates along alpha, beta and r. Eigen's AutoDiffScalar gave the
   // same numbers (the finite-difference test holds either way) about 12 % slower for both
   // modules (Part/ModuleIK, docs/performance.md): it cannot see that r moves only the plane
   // offset c, not the normal n.
@@ -160,18 +173,12 @@ KinematicsStatus DoubleOctahedralModule::inverseKinematics(const double* phi, do
   for (int j = 0; j < 3; ++j) {
     const Eigen::Vector3d& u = chordDir_[j];
     const Eigen::Vector3d& m = chordMid_[j];
-    const double nu = n.dot(u);
-    const double s2 = 1.0 - nu * nu;
-    if (!(s2 > 1e-12)) return KinematicsStatus::Unassemblable;
-    const double invS2 = 1.0 / s2;
-    const double a1 = (c - n.dot(m)) * invS2;
-    const Eigen::Vector3d w = n - nu * u;
-    const double g2 = rho2_ * invS2 - a1 * a1;
-    if (!(g2 > 0.0)) return KinematicsStatus::Unassemblable;
-    const Eigen::Vector3d nxu = n.cross(u);
-    const double side = nxu.dot(outward_[j]) >= 0.0 ? 1.0 : -1.0;
-    const double g = side * std::sqrt(g2), halfInvG = 0.5 / g;  // g carries the side
-    lower[j] = m + a1 * w + g * nxu;
+    LowerPoint q;
+    if (!lowerPoint(n, c, u, m, outward_[j], rho2_, q)) return KinematicsStatus::Unassemblable;
+    const double nu = q.nu, invS2 = q.invS2, a1 = q.a1, g = q.g, halfInvG = 0.5 / g;
+    const Eigen::Vector3d& w = q.w;
+    const Eigen::Vector3d& nxu = q.nxu;
+    lower[j] = q.p;
     for (int k = 0; k < 2; ++k) {
       const double dnu = dn[k].dot(u), ds2 = -2.0 * nu * dnu;
       // a1 s2 = c - n.m and g^2 = rho^2 / s2 - a1^2, differentiated.
