@@ -22,6 +22,8 @@ PACKAGES=(
   qt6-base-dev qt6-3d-dev qt6-serialbus-dev libqt6serialbus6 qt6-charts-dev libqt6opengl6-dev qt6-svg-dev qt6-qpa-plugins
   # tests, benchmarks and their baselines
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
+  # fuzzing (libFuzzer) and the compiler cache of the test builds
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev ccache
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks
@@ -38,7 +40,14 @@ deps() {
 
 build() {  # build PRESET [targets...]
   local preset=$1; shift
-  cmake --preset "$preset" >/dev/null
+  # A machine that built this tree before reuses its objects; paths are taken relative to the
+  # checkout, so another clone of the same commit hits the same cache entries.
+  local launcher=()
+  if command -v ccache >/dev/null; then
+    export CCACHE_BASEDIR="$PWD"
+    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  fi
+  cmake --preset "$preset" "${launcher[@]}" >/dev/null
   if [ $# -gt 0 ]; then
     cmake --build "build/$preset" -j "$JOBS" --target "$@"
   else
