@@ -39,10 +39,20 @@ TEST(CanSdo, ExpeditedRoundTripAndAbortCodes) {
   EXPECT_EQ(r.abortCode, sdo::kAbortNoObject);
   r = b.sdoUpload(1, od::kInterpolationPeriod, 9);
   EXPECT_EQ(r.abortCode, sdo::kAbortNoSubindex);
-  r = b.sdoDownload(1, od::kTargetPosition, 0, 7, 2);
+  r = b.sdoDownload(1, od::kFollowingErrorWindow, 0, 7, 2);
   EXPECT_EQ(r.abortCode, sdo::kAbortLength);
-  r = b.sdoDownload(1, od::kModesOfOperation, 0, 1, 1);
+  r = b.sdoDownload(1, od::kTpdo1Map, 0, 9, 1);
   EXPECT_EQ(r.abortCode, sdo::kAbortValueRange);
+  // The target, the controlword, the mode and the RPDO mapping are the master's guarded path
+  // alone: a diagnostics write is refused before it reaches the bus, and the drive keeps its
+  // target.
+  const auto before = rig.drives->snapshot()[0].target;
+  for (const auto index : {od::kTargetPosition, od::kControlword, od::kModesOfOperation, od::kRpdo1Map, od::kRpdo1Comm}) {
+    r = b.sdoDownload(1, index, 0, 7, index == od::kModesOfOperation ? 1 : index == od::kControlword ? 2 : 4);
+    EXPECT_FALSE(r.ok) << hex(index, 4);
+    EXPECT_EQ(r.abortCode, sdo::kAbortDeviceState) << hex(index, 4);
+  }
+  EXPECT_EQ(rig.drives->snapshot()[0].target, before);
   // A node that is not on the bus: the client times out with 0x05040000.
   const auto t0 = Clock::now();
   r = b.sdoUpload(99, od::kDeviceType, 0);

@@ -15,11 +15,33 @@
 
 namespace vgt::can {
 
+namespace {
+constexpr double kInt32Lo = std::numeric_limits<std::int32_t>::min(), kInt32Hi = std::numeric_limits<std::int32_t>::max();
+std::int32_t toInt32(double c) {
+  if (std::isnan(c)) return 0;
+  return static_cast<std::int32_t>(std::clamp(c, kInt32Lo, kInt32Hi));
+}
+}  // namespace
+
+std::int32_t AxisConfig::measuredCounts(double position) const {
+  return toInt32(std::round((position - offset) * countsPerUnit * direction));
+}
+
+AxisConfig::CountRange AxisConfig::countLimits() const {
+  // In counts the limits may swap (direction -1). ceil/floor put both ends inside the range;
+  // the millionth of a count absorbs the rounding of the multiplication itself, so that a
+  // limit that is a whole count (1 deg at 10000 counts/deg) is that count.
+  constexpr double kRoundoff = 1e-6;
+  const double a = (minPosition - offset) * countsPerUnit * direction;
+  const double b = (maxPosition - offset) * countsPerUnit * direction;
+  return {toInt32(std::ceil(std::min(a, b) - kRoundoff)), toInt32(std::floor(std::max(a, b) + kRoundoff))};
+}
+
 std::int32_t AxisConfig::toCounts(double position) const {
-  const double c = std::round((position - offset) * countsPerUnit * direction);
-  // Callers check limits first; clamping only keeps a conversion from being undefined.
-  constexpr double lo = std::numeric_limits<std::int32_t>::min(), hi = std::numeric_limits<std::int32_t>::max();
-  return static_cast<std::int32_t>(std::clamp(c, lo, hi));
+  const CountRange r = countLimits();
+  // NaN holds the innermost count at the lower limit rather than leaving the range.
+  const double c = std::isnan(position) ? r.lo : std::round((position - offset) * countsPerUnit * direction);
+  return static_cast<std::int32_t>(std::clamp(c, static_cast<double>(r.lo), static_cast<double>(r.hi)));
 }
 
 double AxisConfig::fromCounts(std::int32_t counts) const {
@@ -60,6 +82,12 @@ struct Reader : detail::JsonReader {
     if (!(d > 0.0)) fail(path + "/" + key, "must be positive, found " + fmt(d));
     return d;
   }
+  // In (0, hi]: positive, finite and physically plausible.
+  double bounded(const json& obj, const std::string& path, const char* key, double fallback, double hi, const char* unit) const {
+    const double d = positive(obj, path, key, fallback);
+    if (d > hi) fail(path + "/" + key, "must be in (0, " + fmt(hi) + "] " + unit + ", found " + fmt(d));
+    return d;
+  }
   int integer(const json& obj, const std::string& path, const char* key, int fallback, int lo, int hi) const {
     if (!obj.contains(key)) return fallback;
     const json& v = obj.at(key);
@@ -91,9 +119,28 @@ void finishAxis(const Reader& r, const std::string& path, const Manipulator& m, 
     if (c > 2.0e9) r.fail(path + "/counts_per_unit", "joint " + a.joint + " at its limit would need " + fmt(c) +
                                                         " counts, beyond the drive's 32-bit position");
   }
+  // A count coarser than the limit tolerance would put the nearest count to a limit outside it.
+  const double maxCount = a.angle ? kMaxCountAngle : kMaxCountLength;
+  if (a.countSize() > maxCount * (1.0 + 1e-12)) {
+    const double shown = a.angle ? radToDeg(a.countSize()) : a.countSize();
+    r.fail(path + "/counts_per_unit", "one count is " + fmt(shown) + (a.angle ? " deg" : " in") + ", coarser than the " +
+                                          (a.angle ? "0.01 deg" : "0.001 in") + " the limits need");
+  }
+  const AxisConfig::CountRange cr = a.countLimits();
+  if (cr.lo > cr.hi) r.fail(path + "/counts_per_unit", "no whole count lies inside the limits of joint " + a.joint);
+  // The 0x6065 window is a u32 count: the window must be a few counts and far from overflow.
+  const double window = a.followingError * a.countsPerUnit;
+  if (window < 2.0 || window > 1.0e9) {
+    r.fail(path + "/following_error", "is " + fmt(window) + " counts; must be in [2, 1e9] counts");
+  }
 }
 
 void checkTiming(const Reader& r, const std::string& path, const CanConfig& c) {
+  const double periodMs = 1000.0 / c.controlRateHz;
+  if (c.heartbeatTimeoutMs < 2.0 * periodMs) {
+    r.fail(path + "/heartbeat_timeout_ms", "must be at least two control periods (" + fmt(2.0 * periodMs) + " ms), found " +
+                                               std::to_string(c.heartbeatTimeoutMs));
+  }
   if (c.heartbeatTimeoutMs <= c.heartbeatProducerMs) {
     r.fail(path + "/heartbeat_timeout_ms", "must exceed heartbeat_producer_ms (" + std::to_string(c.heartbeatProducerMs) +
                                                "), or every heartbeat would be late");
@@ -143,13 +190,15 @@ CanConfig parseCanConfig(const std::string& text, const std::string& source, con
     c.setBitrate = s.at("set_bitrate").get<bool>();
   }
   c.controlRateHz = r.positive(s, p, "control_rate_hz", c.controlRateHz);
+  // Below 10 Hz a SYNC period is longer than every supervision window.
+  if (c.controlRateHz < 10.0) r.fail(p + "/control_rate_hz", "must be at least 10 Hz, found " + fmt(c.controlRateHz));
   // The SYNC timer has millisecond-class resolution; above 1 kHz it cannot keep the period.
   if (c.controlRateHz > 1000.0) r.fail(p + "/control_rate_hz", "must not exceed 1000 Hz, found " + fmt(c.controlRateHz));
-  c.heartbeatProducerMs = r.integer(s, p, "heartbeat_producer_ms", c.heartbeatProducerMs, 1, 65535);
-  c.heartbeatTimeoutMs = r.integer(s, p, "heartbeat_timeout_ms", c.heartbeatTimeoutMs, 1, 65535);
-  c.sdoTimeoutMs = r.integer(s, p, "sdo_timeout_ms", c.sdoTimeoutMs, 1, 10000);
-  c.feedbackMissingCycles = r.integer(s, p, "feedback_missing_cycles", c.feedbackMissingCycles, 1, 1000);
-  c.followingErrorCycles = r.integer(s, p, "following_error_cycles", c.followingErrorCycles, 1, 1000);
+  c.heartbeatProducerMs = r.integer(s, p, "heartbeat_producer_ms", c.heartbeatProducerMs, 1, 1000);
+  c.heartbeatTimeoutMs = r.integer(s, p, "heartbeat_timeout_ms", c.heartbeatTimeoutMs, 2, 5000);
+  c.sdoTimeoutMs = r.integer(s, p, "sdo_timeout_ms", c.sdoTimeoutMs, 1, 5000);
+  c.feedbackMissingCycles = r.integer(s, p, "feedback_missing_cycles", c.feedbackMissingCycles, 1, 100);
+  c.followingErrorCycles = r.integer(s, p, "following_error_cycles", c.followingErrorCycles, 1, 100);
   c.enableTimeoutMs = r.integer(s, p, "enable_timeout_ms", c.enableTimeoutMs, 10, 60000);
   c.realtimePriority = r.integer(s, p, "realtime_priority", c.realtimePriority, 0, 99);
   checkTiming(r, p, c);
@@ -186,11 +235,11 @@ CanConfig parseCanConfig(const std::string& text, const std::string& source, con
     a.direction = r.integer(n, np, "direction", 1, -1, 1);
     if (a.direction == 0) r.fail(np + "/direction", "must be 1 or -1, found 0");
     a.offset = r.number(n, np, "offset", 0.0) * toCore;
-    a.followingError = r.positive(n, np, "following_error", angle ? 2.0 : 0.25) * toCore;
+    a.followingError = r.bounded(n, np, "following_error", angle ? 2.0 : 0.25, angle ? 45.0 : 10.0, angle ? "deg" : "in") * toCore;
     // The description is in in/s or deg/s; the defaults are the sim backend's servo.
-    a.maxVelocity = n.contains("max_velocity") ? r.positive(n, np, "max_velocity", 0.0) * toCore
+    a.maxVelocity = n.contains("max_velocity") ? r.bounded(n, np, "max_velocity", 0.0, angle ? 720.0 : 100.0, angle ? "deg/s" : "in/s") * toCore
                                                : (angle ? kServoAngleRateLimit : kServoLengthRateLimit);
-    a.timeConstant = r.positive(n, np, "time_constant_ms", kServoTimeConstant * 1000.0) / 1000.0;
+    a.timeConstant = r.bounded(n, np, "time_constant_ms", kServoTimeConstant * 1000.0, 10000.0, "ms") / 1000.0;
     finishAxis(r, np, m, a);
     byJoint[static_cast<std::size_t>(a.jointIndex)] = a;
   }

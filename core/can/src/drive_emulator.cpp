@@ -66,7 +66,7 @@ class EmulatorBus {
       sp.rateLimit = a.maxVelocity;
       sp.timeConstant = std::max(a.timeConstant, 1e-4);
       // No quantization in the servo: the drive's encoder is the conversion to whole counts.
-      n.servo = ActuatorServo(sp, a.fromCounts(a.toCounts(start[a.jointIndex])));
+      n.servo = ActuatorServo(sp, a.fromCounts(a.measuredCounts(start[a.jointIndex])));
       resetApplication(n);
       resetCommunication(n);
       nodes_.push_back(std::move(n));
@@ -211,7 +211,7 @@ class EmulatorBus {
 
   // CiA 301 "reset application": the manufacturer and device profile areas to defaults.
   void resetApplication(Node& n) {
-    const auto counts = static_cast<std::uint32_t>(n.axis->toCounts(n.servo.position()));
+    const auto counts = static_cast<std::uint32_t>(n.axis->measuredCounts(n.servo.position()));
     def(n, od::kErrorCode, 0, 0, 2, false);
     def(n, od::kControlword, 0, 0, 2, true, true, false);
     def(n, od::kStatusword, 0, 0, 2, false, false, true);
@@ -418,7 +418,7 @@ class EmulatorBus {
     }
     n.servo.setStuck(now < n.stuckUntil);
     n.servo.advanceNs(dtNs);
-    set(n, od::kPositionActual, 0, static_cast<std::uint32_t>(n.axis->toCounts(n.servo.position())));
+    set(n, od::kPositionActual, 0, static_cast<std::uint32_t>(n.axis->measuredCounts(n.servo.position())));
   }
 
   // The actuator's position in counts, not rounded: what the drive's own loop compares.

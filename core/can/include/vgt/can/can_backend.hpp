@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 
 namespace vgt::can {
@@ -36,9 +37,18 @@ class CanBackend final : public Backend {
   // Latches a quick stop (reported as a fault with the reason "quick stop requested"): every
   // drive gets the CiA 402 quick stop command and holds until resetFault().
   void quickStop() override;
-  // Fault reset of the drives, then the enable sequence again with every target set to the
-  // drive's actual position. Returns at once; the state is Connecting until Ready.
+  // Fault reset of the drives, then the enable sequence again. Until fresh, consistent feedback
+  // of that sequence is in, the drives hold the last commanded target; then the target is the
+  // measured position if it lies inside the limits. Returns at once; Connecting until Ready.
   bool resetFault(std::string* error) override;
+
+  // The recovery permission for real joint `joint`: the next connect or fault reset may enable
+  // its drive although it is measured outside the joint's limits. Its targets then start at
+  // the measured position and may only move back towards the range (they never move further
+  // out, and the range they may take shrinks as they move in); commands outside the limits are
+  // accepted for that joint only within that shrinking range. The permission ends by itself
+  // once the joint is back inside its limits. Refused while Ready (docs/can-interface.md).
+  bool permitRecovery(int joint, std::string* error);
 
   // --- Beyond vgt::Backend: tools, tests, diagnostics. Not for the control loop. ---
   const CanConfig& config() const { return config_; }
@@ -70,6 +80,9 @@ class CanBackend final : public Backend {
   std::unique_ptr<SharedIo> io_;
   std::unique_ptr<BusThread> thread_;
   CanMaster* master_ = nullptr;  // lives on thread_
+  // Guards thread_ and master_ against connect/disconnect from another thread. Held only to
+  // post work to the bus thread or to start and end it, never while waiting for an answer.
+  std::mutex lifecycle_;
 };
 
 // What a command line may change in the hardware.can section; empty or 0 keeps the section's.

@@ -29,9 +29,28 @@ struct AxisConfig {
   double maxVelocity = kServoLengthRateLimit;  // core units per second
   double timeConstant = kServoTimeConstant;    // s, first-order lag
 
+  // A target for the drive: to nearest, but never outside [minPosition, maxPosition]: a value
+  // near a limit rounds inward (a whole count inside), and anything beyond is clamped to the
+  // innermost count at that limit. Callers still check limits first; this only guarantees that
+  // the conversion itself cannot carry a target past a limit.
   std::int32_t toCounts(double position) const;
+  // A position as an encoder reports it: to nearest, no limits (the drive emulator's encoder).
+  std::int32_t measuredCounts(double position) const;
   double fromCounts(std::int32_t counts) const;
+  // The counts whose positions lie inside [minPosition, maxPosition]: lo <= hi when the range
+  // holds at least one count.
+  struct CountRange {
+    std::int32_t lo = 0, hi = 0;
+  };
+  CountRange countLimits() const;
+  // One count in core units.
+  double countSize() const { return 1.0 / countsPerUnit; }
 };
+
+// The coarsest count accepted: a count must resolve the limits at least this finely (core
+// units: inches, radians). Coarser encoders are refused at load.
+inline constexpr double kMaxCountLength = 0.001;                  // in
+inline constexpr double kMaxCountAngle = 0.01 * 3.14159265358979323846 / 180.0;  // 0.01 deg in rad
 
 struct CanConfig {
   std::string plugin = "socketcan";   // QCanBus plugin
