@@ -80,7 +80,12 @@ const std::string& privateBus() { return keeper().interface; }
 int privateBusPort() { return keeper().port; }
 
 bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak, bool connect) {
-  rig.manipulator = loadManipulator("sers-6dof");
+  return makeRigOf(rig, "sers-6dof", tweak, connect);
+}
+
+bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<void(CanConfig&)>& tweak, bool connect,
+               const JointVector& start) {
+  rig.manipulator = loadManipulator(manipulator);
   rig.config = defaultCanConfig(*rig.manipulator);
   rig.config.plugin = "virtualcan";
   rig.config.interface = privateBus();
@@ -91,7 +96,7 @@ bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak, bool connec
   // use this value, so they are as strict as before relative to it.
   rig.config.feedbackMissingCycles = kTestFeedbackMissingCycles;
   if (tweak) tweak(rig.config);
-  rig.drives = std::make_unique<DriveEmulator>(rig.config, *rig.manipulator->startReal);
+  rig.drives = std::make_unique<DriveEmulator>(rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
   std::string err;
   if (!rig.drives->start(&err)) {
     ADD_FAILURE() << "drive emulator: " << err;

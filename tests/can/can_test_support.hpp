@@ -36,6 +36,10 @@ struct Rig {
 // sers-6dof on the default CAN configuration, on the private bus; `tweak` may change the
 // configuration before anything starts. Fails the current test (gtest) on error.
 bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak = {}, bool connect = true);
+// The same on a built-in description of choice, with the drives powered up at `start` (the
+// description's start pose if empty).
+bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<void(CanConfig&)>& tweak, bool connect,
+               const JointVector& start = JointVector());
 
 using Clock = std::chrono::steady_clock;
 

@@ -74,7 +74,7 @@ std::string FeedbackCheck::tpdo(int length, std::uint16_t statusword, std::int32
     if (jump > allowed) {
       char b[160];
       const double unit = axis_->angle ? 180.0 / 3.14159265358979323846 : 1.0;
-      std::snprintf(b, sizeof b, "position jumps from %.4f to %.4f %s in %.1f ms (at most %.4f possible)",
+      std::snprintf(b, sizeof b, "position jumps from %.4f to %.4f %s within %.1f ms (at most %.4f possible)",
                     axis_->fromCounts(lastCounts_) * unit, axis_->fromCounts(counts) * unit, axis_->angle ? "deg" : "in",
                     elapsed * 1000.0, allowed * unit / axis_->countsPerUnit);
       return b;
