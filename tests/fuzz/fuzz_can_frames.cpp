@@ -279,6 +279,13 @@ void run(const std::uint8_t* data, std::size_t size) {
         break;
     }
   }
+  if (std::getenv("VGT_FUZZ_VERBOSE")) {
+    // For maintaining the seed corpus: how far an input gets.
+    std::lock_guard lock(io.m);
+    std::fprintf(stderr, "state %d, %llu RPDOs, %llu SYNCs, fault: %s\n", static_cast<int>(io.status.state),
+                 static_cast<unsigned long long>(bus.rpdos), static_cast<unsigned long long>(core.stats().syncs),
+                 io.status.message.c_str());
+  }
   core.close();
 }
 

@@ -505,6 +505,8 @@ void CanMasterCore::close() {
 
 void CanMasterCore::tick(Time now) {
   now_ = now;
+  // The driver runs the SYNC timer only from the NMT start on; a stray tick before is nothing.
+  if (!syncRunning_) return;
   // 1. What the control thread asked for.
   JointVector command;
   bool commandNew = false;
