@@ -1,4 +1,4 @@
-// Each fault of issue 4 section 6, injected in the emulated drives: the backend must react
+// Each fault of docs/can-interface.md section 5, injected in the emulated drives: the backend must react
 // within the detection time plus 3 control periods, hold every axis (quick stop), never
 // command anything outside the limits, say why, and after the reset resume from the measured
 // positions without a jump.
