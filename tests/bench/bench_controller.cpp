@@ -5,6 +5,9 @@
 //  - KdlPinv/KdlPinvNso/<config>: Orocos KDL's JntToJac + ChainIkSolverVel_pinv(_nso) on the
 //    same virtual chain (a KDL chain of its fixed frames and elementary joints; the coupling of
 //    the r and tau columns applied to the joint values);
+//  - ObstacleCap/<config>: Step/<config> with the obstacle objective on and kMaxObstacles
+//    obstacles, one of them within the influence distance (the worst case: every obstacle is
+//    measured 2n + 1 times for the central differences);
 //  - Traditional/sers-8dof: the paper's Eq. 2, a Jacobian of the real truss by central
 //    differences of the real-truss FK (solveTrussNodes for every module).
 // The ratios are printed after the run, from the medians of this same run.
@@ -82,6 +85,48 @@ void stepBench(benchmark::State& state, const std::string& name, LimitMode mode)
     const StepResult& r = f.c->stepCartesian(sign * up, ControlFrame::base(), 0.004);
     benchmark::DoNotOptimize(r.phi.data());
   }
+  f.c->reset(start);
+}
+
+// The step at the obstacle cap. Thirds of spheres, boxes and capsules, all far away but one
+// sphere next to the tip module, so that the objective's differences run every cycle.
+void obstacleCapBench(benchmark::State& state, const std::string& name) {
+  Fixture f = makeFixture(name, LimitMode::Scale);
+  ControllerSettings s = f.c->settings();
+  s.nullspace.obstacles = 1.0;
+  const Eigen::Vector3d tip = f.m->chain(VirtualModel::Exact).forward(f.c->state().phi).translation();
+  s.obstacles.push_back(SphereObstacle{tip + Eigen::Vector3d(0, 0, s.nullspace.obstacleInfluence), 2.0});
+  for (std::size_t k = 1; k < kMaxObstacles; ++k) {
+    const Eigen::Vector3d c(1000.0 + 10.0 * static_cast<double>(k % 32), 10.0 * static_cast<double>((k / 32) % 32), -500.0);
+    switch (k % 3) {
+      case 0: s.obstacles.push_back(SphereObstacle{c, 3.0}); break;
+      case 1: {
+        BoxObstacle b;
+        b.pose.translation() = c;
+        b.halfExtents = Eigen::Vector3d(2.0, 3.0, 4.0);
+        s.obstacles.push_back(b);
+        break;
+      }
+      default: s.obstacles.push_back(CapsuleObstacle{c, c + Eigen::Vector3d(5.0, 0, 0), 1.5}); break;
+    }
+  }
+  if (!f.c->setSettings(s)) {
+    state.SkipWithError("the controller refused kMaxObstacles obstacles");
+    return;
+  }
+  if (!(f.c->obstacleDistance() < s.nullspace.obstacleInfluence)) {
+    state.SkipWithError("no obstacle within the influence distance: the worst case is not measured");
+    return;
+  }
+  const JointVector start = f.c->state().phi;
+  const Twist up = (Twist() << 0.5, -0.3, 2.0, 0, 0.01, 0).finished();
+  long k = 0;
+  for (auto _ : state) {
+    const double sign = ((k++ / 100) % 2) ? -1.0 : 1.0;
+    const StepResult& r = f.c->stepCartesian(sign * up, ControlFrame::base(), 0.004);
+    benchmark::DoNotOptimize(r.phi.data());
+  }
+  state.counters["obstacles"] = static_cast<double>(s.obstacles.size());
   f.c->reset(start);
 }
 
@@ -320,7 +365,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const char* cfg : {"sers-8dof", "hyper-30dof", "chain-100dof"}) {
       const auto step = times_.find(std::string("Step/") + cfg);
       if (step == times_.end()) continue;
-      for (const char* other : {"Sns/", "KdlPinv/", "KdlPinvNso/", "Traditional/"}) {
+      for (const char* other : {"Sns/", "KdlPinv/", "KdlPinvNso/", "Traditional/", "ObstacleCap/"}) {
         const auto o = times_.find(std::string(other) + cfg);
         if (o != times_.end())
           std::printf("  %s%s / Step/%s = %.2f\n", other, cfg, cfg, o->second / step->second);
@@ -346,6 +391,11 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark(("KdlPinvNso/" + c).c_str(),
                                  [c](benchmark::State& s) { kdlBench<KDL::ChainIkSolverVel_pinv_nso>(s, c); })
+        ->Unit(benchmark::kMicrosecond);
+  }
+  for (const char* cfg : {"sers-8dof", "hyper-30dof"}) {
+    const std::string c = cfg;
+    benchmark::RegisterBenchmark(("ObstacleCap/" + c).c_str(), [c](benchmark::State& s) { obstacleCapBench(s, c); })
         ->Unit(benchmark::kMicrosecond);
   }
   benchmark::RegisterBenchmark("Part/Chain/sers-8dof", [](benchmark::State& s) { chainPartBench(s, "sers-8dof"); })

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace vgt {
 
@@ -146,7 +147,9 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
     realCentring_[i] = 1.0 / (half * half);
   }
   saturatedRate_.setZero(nReal_);
-  setSettings(settings);
+  if (!setSettings(settings))
+    throw std::invalid_argument("controller: " + std::to_string(settings.obstacles.size()) + " obstacles, at most " +
+                                std::to_string(kMaxObstacles) + " are allowed");
   JointVector phi = manipulator_.neutralVirtual();
   if (manipulator_.startReal) {
     JointVector p;
@@ -155,12 +158,27 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
   if (reset(phi) != KinematicsStatus::Ok) throw std::invalid_argument("controller: no valid start configuration");
 }
 
-void ResolvedRateController::setSettings(const ControllerSettings& settings) {
+bool ResolvedRateController::setSettings(const ControllerSettings& settings) {
+  if (settings.obstacles.size() > kMaxObstacles) return false;
   settings_ = settings;
+  obstacleBounds_.resize(settings_.obstacles.size());
+  obstacleNear_.assign(settings_.obstacles.size(), 0);
+  for (std::size_t k = 0; k < settings_.obstacles.size(); ++k) {
+    Eigen::Vector4d& b = obstacleBounds_[k];
+    if (const auto* sp = std::get_if<SphereObstacle>(&settings_.obstacles[k])) {
+      b << sp->centre, sp->radius;
+    } else if (const auto* c = std::get_if<CapsuleObstacle>(&settings_.obstacles[k])) {
+      b << 0.5 * (c->a + c->b), 0.5 * (c->b - c->a).norm() + c->radius;
+    } else {
+      const auto& box = std::get<BoxObstacle>(settings_.obstacles[k]);
+      b << box.pose.translation(), box.halfExtents.norm();
+    }
+  }
   chain_ = &manipulator_.chain(settings_.model);
   for (int i = 0; i < nReal_; ++i)
     realSpeed_[i] = manipulator_.realIsAngle(i) ? settings_.motion.realAngularSpeed : settings_.motion.realLinearSpeed;
   if (valid_) evaluateTask();  // the model may have changed: the cached Jacobian with it
+  return true;
 }
 
 KinematicsStatus ResolvedRateController::reset(const JointVector& phi) {
@@ -361,16 +379,18 @@ void ResolvedRateController::nullspaceGradient(JointVector& z) {
   if (ns.obstacles != 0.0 && !settings_.obstacles.empty()) {
     // H = 1/2 sum over members and obstacles of (influence - d)^2 inside the influence
     // distance. Skip the differences when nothing is within reach (the common case).
-    const double h0 = obstacleMeasure(result_.phi, nullptr);
+    // The differences look only at the obstacles near the truss at Phi: the others contribute
+    // nothing at Phi +- h either (see obstacleMeasure).
+    const double h0 = obstacleMeasure(result_.phi, nullptr, ObstacleScan::Mark);
     if (h0 > 0.0) {
       constexpr double h = 1e-6;
       phiTrial_ = result_.phi;
       for (int i = 0; i < n_; ++i) {
         const double keep = phiTrial_[i];
         phiTrial_[i] = keep + h;
-        const double up = obstacleMeasure(phiTrial_, nullptr);
+        const double up = obstacleMeasure(phiTrial_, nullptr, ObstacleScan::Marked);
         phiTrial_[i] = keep - h;
-        const double down = obstacleMeasure(phiTrial_, nullptr);
+        const double down = obstacleMeasure(phiTrial_, nullptr, ObstacleScan::Marked);
         phiTrial_[i] = keep;
         if (std::isfinite(up) && std::isfinite(down)) z[i] -= ns.obstacles * (up - down) / (2.0 * h);
       }
@@ -442,14 +462,35 @@ int ResolvedRateController::trussSegments(const JointVector& phi) {
   return count;
 }
 
-double ResolvedRateController::obstacleMeasure(const JointVector& phi, double* minDistance) {
+double ResolvedRateController::obstacleMeasure(const JointVector& phi, double* minDistance, ObstacleScan scan) {
   const int count = trussSegments(phi);
   if (count < 0) return kInf;
   const double rho = settings_.nullspace.obstacleInfluence;
+  // A pair whose bounding-sphere distance (a lower bound of the true distance) is at least
+  // rho adds nothing to H: the exact distance, the expensive part (golden-section search
+  // for a box), is skipped. Mark remembers the obstacles within rho + kNearMargin of some
+  // member; a difference step of 1e-6 moves no member by more than about 1e-3 in, so the
+  // others add nothing at Phi +- h either, and Marked skips them altogether.
+  constexpr double kNearMargin = 0.1;  // in
+  const std::size_t n = settings_.obstacles.size();
+  if (scan == ObstacleScan::Mark) std::fill(obstacleNear_.begin(), obstacleNear_.end(), std::uint8_t{0});
   double h = 0.0, dmin = kInf;
   for (int s = 0; s < count; ++s) {
-    for (const Obstacle& o : settings_.obstacles) {
-      const double d = distanceToObstacle(o, segA_[static_cast<std::size_t>(s)], segB_[static_cast<std::size_t>(s)]);
+    const Eigen::Vector3d& a = segA_[static_cast<std::size_t>(s)];
+    const Eigen::Vector3d& b = segB_[static_cast<std::size_t>(s)];
+    const Eigen::Vector3d ab = b - a;
+    const double ab2 = ab.squaredNorm();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (scan == ObstacleScan::Marked && !obstacleNear_[k]) continue;
+      if (scan != ObstacleScan::Exact) {
+        const Eigen::Vector3d c = obstacleBounds_[k].head<3>();
+        const double t = ab2 > 0.0 ? std::clamp((c - a).dot(ab) / ab2, 0.0, 1.0) : 0.0;
+        const double bound = (a + t * ab - c).norm() - obstacleBounds_[k][3];
+        if (bound >= rho + kNearMargin) continue;
+        obstacleNear_[k] = 1;
+        if (bound >= rho) continue;
+      }
+      const double d = distanceToObstacle(settings_.obstacles[k], a, b);
       dmin = std::min(dmin, d);
       if (d < rho) h += 0.5 * (rho - d) * (rho - d);
     }

@@ -107,6 +107,15 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
       break;
     case ControlCommand::Kind::MoveTo: {
       const MoveTarget& t = c.target;
+      if (!(t.speed > 0.0 && t.speed <= 1.0)) {
+        // The controller reads a zero profile speed as "its own maximum": a speed of 0 or NaN
+        // must never get that far.
+        r.outcome = ControlOutcome::Failed;
+        r.reason = "the move's speed is outside (0, 1]";
+        phi = controller_.state().phi;
+        real = controller_.state().real;
+        return r;
+      }
       if (c.fresh || !controller_.hasTarget()) {
         // A profile at the waypoint's fraction of the controller's speeds; accelerations are
         // the controller's own (MoveProfile zero fields).

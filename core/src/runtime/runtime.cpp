@@ -23,20 +23,6 @@ std::string_view toString(Mode m) {
   return "?";
 }
 
-std::string_view toString(FaultKind f) {
-  switch (f) {
-    case FaultKind::None: return "none";
-    case FaultKind::EStop: return "E-stop";
-    case FaultKind::Backend: return "backend fault";
-    case FaultKind::FeedbackMissing: return "feedback missing";
-    case FaultKind::FollowingError: return "following error";
-    case FaultKind::ConnectTimeout: return "connect timeout";
-    case FaultKind::Kinematics: return "kinematics";
-    case FaultKind::CommandRefused: return "command refused";
-  }
-  return "?";
-}
-
 std::string_view toString(Severity s) {
   switch (s) {
     case Severity::Info: return "info";
@@ -213,13 +199,14 @@ Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& l
                  RuntimeConfig config)
     : m_(manipulator), backend_(backend), law_(law), clock_(clock),
       virtualClock_(dynamic_cast<VirtualClock*>(const_cast<Clock*>(&clock))), config_(config),
-      periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))) {
+      periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))), supervisor_(manipulator, backend, config_) {
   periodHist_ = std::make_unique<Histogram>(8 * periodNs_);
   execHist_ = std::make_unique<Histogram>(8 * periodNs_);
   recorder_ = std::make_unique<Recorder>(m_, virtualClock_ != nullptr);
   phi_ = m_.neutralVirtual();
   m_.virtualToReal(phi_, realCmd_);
-  lastSent_ = measured_ = syncReal_ = realCmd_;
+  measured_ = reading_ = syncReal_ = realCmd_;
+  supervisor_.arm(realCmd_);
   status_.message.reserve(256);
   RuntimeSnapshot s;
   s.phi = phi_;
@@ -287,6 +274,7 @@ void Runtime::threadMain() {
     cycle();
     next += period;
     const auto now = steady_clock::now();
+    supervisor_.noteCycleEnd(now > next);
     if (now > next) {
       // Late: skip the ticks already missed rather than running a burst of catch-up cycles,
       // which would hand the drives a string of stale set-points.
@@ -300,21 +288,45 @@ void Runtime::threadMain() {
 // ---- commands ---------------------------------------------------------------------------------
 
 void Runtime::post(Request r) {
-  std::shared_ptr<const Program> drop[kRequests + 1];
+  std::shared_ptr<const Program> drop[kRequests + 2];
   {
     std::lock_guard lock(inMutex_);
     // Programs the loop let go of are freed here, on the caller's thread, never in the loop.
     for (std::size_t i = 0; i < retired_.size(); ++i) drop[i] = std::move(retired_[i]);
     if (requestCount_ < kRequests) {
       requests_[requestCount_++] = std::move(r);
-    } else {
-      // Only a caller posting faster than the loop runs gets here; the newest wins the last slot.
-      requests_[kRequests - 1] = std::move(r);
+      return;
+    }
+    // Only a caller posting faster than the loop runs gets here. A Stop or Disable is never
+    // dropped: it takes the last slot, whose request (one that would start or resume
+    // something, or another stop) it supersedes; a Stop behind a Disable adds nothing. Any
+    // other request is dropped, counted, and reported by the loop.
+    Request& last = requests_[kRequests - 1];
+    const bool stopping = r.type == RequestType::Stop || r.type == RequestType::Disable;
+    if (stopping && !(r.type == RequestType::Stop && last.type == RequestType::Disable)) {
+      if (last.type != RequestType::Stop && last.type != RequestType::Disable) ++droppedRequests_;
+      drop[kRequests + 1] = std::move(last.program);
+      last = std::move(r);
+    } else if (!stopping) {
+      ++droppedRequests_;
+      drop[kRequests + 1] = std::move(r.program);
     }
   }
 }
 
+void Runtime::refuse(const char* text) {
+  Request r;
+  r.type = RequestType::Refused;
+  std::snprintf(r.text, sizeof r.text, "%s", text);
+  post(std::move(r));
+}
+
 void Runtime::postJog(const ControlCommand& jog) {
+  char why[120];
+  if (!supervisor_.checkJog(jog, why, sizeof why)) {
+    refuse(why);  // and the deadman is not refreshed: the jog held so far runs out
+    return;
+  }
   {
     std::lock_guard lock(inMutex_);
     jogMailbox_ = jog;
@@ -325,7 +337,7 @@ void Runtime::postJog(const ControlCommand& jog) {
 
 void Runtime::enable() { post({RequestType::Enable, {}, nullptr, 0, false}); }
 void Runtime::disable() { post({RequestType::Disable, {}, nullptr, 0, false}); }
-void Runtime::emergencyStop() { estop_.store(true, std::memory_order_release); }
+void Runtime::emergencyStop() { estopPresses_.fetch_add(1, std::memory_order_acq_rel); }
 void Runtime::resetFault() { post({RequestType::Reset, {}, nullptr, 0, false}); }
 void Runtime::stopMotion() { post({RequestType::Stop, {}, nullptr, 0, false}); }
 
@@ -354,6 +366,11 @@ void Runtime::jogReal(int joint, double rate) {
 void Runtime::deadman() { deadmanNs_.store(clock_.nowNs(), std::memory_order_release); }
 
 void Runtime::moveTo(const MoveTarget& target) {
+  char why[120];
+  if (!supervisor_.checkMoveTarget(target, why, sizeof why)) {
+    refuse(why);
+    return;
+  }
   deadman();
   post({RequestType::MoveTo, target, nullptr, 0, false});
 }
@@ -363,7 +380,14 @@ void Runtime::playProgram(std::shared_ptr<const Program> program, std::size_t fi
   post({RequestType::Play, {}, std::move(program), first, singleStep});
 }
 
-void Runtime::setSpeedOverride(double f) { speedOverride_.store(std::clamp(f, 0.01, 1.0), std::memory_order_relaxed); }
+void Runtime::setSpeedOverride(double f) {
+  char why[120];
+  if (!supervisor_.checkSpeedOverride(f, why, sizeof why)) {
+    refuse(why);
+    return;
+  }
+  speedOverride_.store(std::clamp(f, 0.01, 1.0), std::memory_order_relaxed);
+}
 
 bool Runtime::startRecording(const std::string& path, std::string* error) { return recorder_->start(path, error); }
 void Runtime::stopRecording() { recorder_->stop(); }
@@ -447,6 +471,11 @@ void Runtime::intake() {
   if (!lock.owns_lock()) return;
   for (std::size_t i = 0; i < requestCount_; ++i) pending_[pendingCount_++] = std::move(requests_[i]);
   requestCount_ = 0;
+  if (droppedRequests_ != droppedSeen_) {
+    event(Severity::Warning, EventKind::Refused, "%llu request(s) dropped: posted faster than the loop runs",
+          static_cast<unsigned long long>(droppedRequests_ - droppedSeen_));
+    droppedSeen_ = droppedRequests_;
+  }
   if (jogSerial_ != jogSeen_) {
     const bool same = jog_.kind == jogMailbox_.kind && jog_.joint == jogMailbox_.joint &&
                       jog_.frame.kind == jogMailbox_.frame.kind;
@@ -466,7 +495,7 @@ void Runtime::intake() {
 }
 
 void Runtime::enterFault(FaultKind kind, const char* text) {
-  if (kind == FaultKind::EStop) estopLatched_ = true;
+  enablePending_ = false;
   if (mode_ == Mode::Fault) return;  // the first reason is the one the operator needs
   backend_.quickStop();
   fault_ = kind;
@@ -494,8 +523,7 @@ bool Runtime::resync(const char* why) {
   }
   law_.reset(phi_);
   realCmd_ = syncReal_;
-  lastSent_ = syncReal_;
-  followCount_.fill(0);
+  supervisor_.arm(syncReal_);
   synced_ = true;  // this cycle sends syncReal_ itself, not the law's IK(FK(L))
   return true;
 }
@@ -512,6 +540,14 @@ void Runtime::beginWaypoint() {
   moveTarget_ = program_->target(waypoint_);
   moveFresh_ = true;
   dwelling_ = false;
+  // A program is checked when it is loaded; its targets go through the same input check as
+  // moveTo() all the same, since a program may be built in memory.
+  char why[120];
+  if (!supervisor_.checkMoveTarget(moveTarget_, why, sizeof why)) {
+    event(Severity::Warning, EventKind::Refused, "program stopped at waypoint %zu: %s", waypoint_ + 1, why);
+    finishMotion(nullptr);
+    return;
+  }
   event(Severity::Info, EventKind::Program, "waypoint %zu/%zu \"%s\"", waypoint_ + 1, program_->waypoints.size(),
         program_->waypoints[waypoint_].name.c_str());
 }
@@ -524,14 +560,14 @@ void Runtime::handle(Request& r) {
         event(Severity::Warning, EventKind::Refused, "enable refused: %s; reset the fault first", faultText_);
       } else if (!connected_) {
         event(Severity::Warning, EventKind::Refused, "enable refused: no feedback from the backend yet");
-      } else if (mode_ == Mode::Disabled) {
-        if (resync("enable")) {
-          commandsActive_ = true;
-          setMode(Mode::Enabled);
-        }
+      } else if (mode_ == Mode::Disabled && !enablePending_) {
+        // Completed by finishEnable(), in this cycle if the backend is Ready.
+        enablePending_ = true;
+        enableSinceNs_ = clock_.nowNs();
       }
       break;
     case RequestType::Disable:
+      enablePending_ = false;
       if (mode_ != Mode::Fault) {
         jog_.kind = ControlCommand::Kind::Hold;
         retire(program_);
@@ -541,6 +577,12 @@ void Runtime::handle(Request& r) {
       break;
     case RequestType::Reset:
       if (mode_ != Mode::Fault) break;
+      if (estopLatched_ && (estopCycle_ == cycle_ || estopPresses_.load(std::memory_order_acquire) != estopSeen_)) {
+        // An E-stop latched in this very cycle (or pressed since its start) is not cleared by
+        // a reset that happens to be handled in the same cycle: the operator resets it later.
+        event(Severity::Warning, EventKind::Refused, "reset refused: E-stop pressed in this cycle; reset again");
+        break;
+      }
       {
         // The backend's reset runs with no lock of ours held; its error text is the only
         // allocation on this path, and this path is not a normal cycle.
@@ -550,13 +592,10 @@ void Runtime::handle(Request& r) {
           break;
         }
       }
-      estop_.store(false, std::memory_order_release);
       estopLatched_ = false;
       fault_ = FaultKind::None;
       faultText_[0] = '\0';
-      missedFeedback_ = 0;
-      followCount_.fill(0);
-      resetGrace_ = config_.feedbackMissingCycles;
+      supervisor_.afterReset();
       event(Severity::Info, EventKind::Fault, "fault reset; enable to move");
       setMode(Mode::Disabled);
       break;
@@ -578,6 +617,9 @@ void Runtime::handle(Request& r) {
       paused_ = false;
       jog_.kind = ControlCommand::Kind::Hold;
       setMode(Mode::MovingToTarget);
+      break;
+    case RequestType::Refused:
+      event(Severity::Warning, EventKind::Refused, "%s", r.text);
       break;
     case RequestType::Play:
       if (!motionAllowed) {
@@ -605,59 +647,38 @@ void Runtime::handle(Request& r) {
 
 void Runtime::detectFaults() {
   if (mode_ == Mode::Fault) return;
-  if (resetGrace_ > 0) {
-    // A bus backend may take a cycle or two to report its reset; commands stay off meanwhile.
-    --resetGrace_;
-  } else if (status_.state == BackendState::Fault) {
-    char text[160];
-    std::snprintf(text, sizeof text, "backend fault: %s", status_.message.empty() ? "(no reason given)" : status_.message.c_str());
-    enterFault(FaultKind::Backend, text);
+  SafetyFinding f;
+  if (!supervisor_.supervise(status_, commandsActive_ && haveFeedback_, measured_, f)) enterFault(f.kind, f.text);
+}
+
+void Runtime::finishEnable(bool fresh, std::int64_t nowNs) {
+  if (!enablePending_) return;
+  if (mode_ != Mode::Disabled) {
+    enablePending_ = false;
     return;
   }
-  if (missedFeedback_ >= config_.feedbackMissingCycles) {
-    char text[160];
-    std::snprintf(text, sizeof text, "feedback missing: no new measurement for %d cycles (%.0f ms)", missedFeedback_,
-                  missedFeedback_ * config_.period * 1e3);
-    enterFault(FaultKind::FeedbackMissing, text);
-    return;
-  }
-  if (!commandsActive_ || !haveFeedback_) return;
-  for (int j = 0; j < m_.realDof(); ++j) {
-    const double tol = m_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
-    const double err = lastSent_[j] - measured_[j];
-    auto& n = followCount_[static_cast<std::size_t>(j)];
-    n = std::abs(err) > tol ? n + 1 : 0;
-    if (n >= config_.followingErrorCycles) {
-      const bool a = m_.realIsAngle(j);
-      char text[160];
-      std::snprintf(text, sizeof text, "following error: %s does not follow: commanded %.3f, measured %.3f %s for %d cycles",
-                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), a ? radToDeg(lastSent_[j]) : lastSent_[j],
-                    a ? radToDeg(measured_[j]) : measured_[j], a ? "deg" : "in", n);
-      enterFault(FaultKind::FollowingError, text);
-      return;
+  // The first command is the position measured in this cycle, by a backend that is Ready:
+  // neither a stale sample nor one from a backend still enabling its drives.
+  if (fresh && status_.state == BackendState::Ready) {
+    enablePending_ = false;
+    if (resync("enable")) {
+      commandsActive_ = true;
+      setMode(Mode::Enabled);
     }
+  } else if (nowNs - enableSinceNs_ > static_cast<std::int64_t>(config_.connectTimeout * 1e9)) {
+    enablePending_ = false;
+    const char* state = status_.state == BackendState::Disconnected ? "disconnected"
+                        : status_.state == BackendState::Connecting ? "connecting"
+                        : status_.state == BackendState::Fault      ? "in fault"
+                                                                    : "ready but sent no new measurement";
+    event(Severity::Warning, EventKind::Refused, "enable refused: the backend was not ready within %.1f s (%s)",
+          config_.connectTimeout, state);
   }
 }
 
-bool Runtime::guardCommand() {
-  // The law promises limits and continuity; this checks it again before anything leaves.
-  const double dt = config_.period;
-  for (int j = 0; j < m_.realDof(); ++j) {
-    const double v = realCmd_[j];
-    const double maxStep = (m_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) * dt;
-    const char* why = nullptr;
-    if (!std::isfinite(v)) why = "not a number";
-    else if (v < m_.realMin()[j] || v > m_.realMax()[j]) why = "outside its limits";
-    else if (std::abs(v - lastSent_[j]) > maxStep + 1e-12) why = "a jump";
-    if (why) {
-      char text[160];
-      std::snprintf(text, sizeof text, "command refused: %s = %.4f is %s (last %.4f)",
-                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), v, why, lastSent_[j]);
-      enterFault(FaultKind::CommandRefused, text);
-      return false;
-    }
-  }
-  return true;
+void Runtime::sendCommand() {
+  SafetyFinding f;
+  if (!supervisor_.send(realCmd_, f)) enterFault(f.kind, f.text);
 }
 
 void Runtime::cycle() {
@@ -665,25 +686,42 @@ void Runtime::cycle() {
   const std::int64_t now = clock_.nowNs();
   ++cycle_;
 
-  // 1. Feedback.
-  const bool got = backend_.readMeasured(measured_, status_);
-  if (got && status_.feedbackSequence != lastSequence_) {
-    lastSequence_ = status_.feedbackSequence;
-    missedFeedback_ = 0;
-    haveFeedback_ = true;
-  } else if (connected_) {
-    ++missedFeedback_;
+  // 1. Feedback, into a scratch sample: measured_ only ever holds a sample that passed.
+  const bool got = backend_.readMeasured(reading_, status_);
+
+  // 2. E-stop first: it must not wait behind anything else. Latched with the cycle it was
+  // seen in, so that no reset handled in this same cycle can clear it.
+  const std::uint64_t presses = estopPresses_.load(std::memory_order_acquire);
+  if (presses != estopSeen_) {
+    estopSeen_ = presses;
+    estopLatched_ = true;
+    estopCycle_ = cycle_;
+    enterFault(FaultKind::EStop, "E-stop pressed");
   }
 
-  // 2. E-stop first: it must not wait behind anything else.
-  if (estop_.load(std::memory_order_acquire) && !estopLatched_) enterFault(FaultKind::EStop, "E-stop pressed");
+  // Every sample is checked, in every mode: a NaN or a position outside the limits is a
+  // fault, never a command (nor the end of the following-error check).
+  bool fresh = false;
+  if (got) {
+    SafetyFinding f;
+    if (!supervisor_.checkMeasurement(reading_, f)) {
+      enterFault(f.kind, f.text);
+    } else {
+      measured_ = reading_;
+      if (status_.feedbackSequence != lastSequence_) {
+        lastSequence_ = status_.feedbackSequence;
+        fresh = haveFeedback_ = true;
+      }
+    }
+  }
+  if (connected_) supervisor_.noteFeedback(fresh);
 
   // 3. Commands from the callers.
   intake();
 
   // 4. Connection: the first feedback gives Phi.
   if (connecting_ && !connected_) {
-    if (got && haveFeedback_ && status_.state == BackendState::Ready) {
+    if (fresh && status_.state == BackendState::Ready) {
       connecting_ = false;
       if (resync("connect")) {
         connected_ = true;
@@ -712,6 +750,7 @@ void Runtime::cycle() {
   // 6. Requests, in the order given.
   for (std::size_t i = 0; i < pendingCount_; ++i) handle(pending_[i]);
   pendingCount_ = 0;
+  finishEnable(fresh, now);
 
   // 7. What to do this cycle.
   const std::int64_t deadmanAge = now - deadmanNs_.load(std::memory_order_acquire);
@@ -793,10 +832,7 @@ void Runtime::cycle() {
                       mode_ == Mode::PlayingProgram;
   if (active && commandsActive_ && synced_) {
     synced_ = false;
-    if (guardCommand()) {
-      backend_.writeCommand(realCmd_);
-      lastSent_ = realCmd_;
-    }
+    sendCommand();
   } else if (active && commandsActive_) {
     result_ = law_.step(command_, config_.period, phi_, realCmd_);
     const ControlOutcome out = result_.outcome;
@@ -837,10 +873,7 @@ void Runtime::cycle() {
       finishMotion(nullptr);
     }
     // 9. The last check, then out.
-    if (guardCommand()) {
-      backend_.writeCommand(realCmd_);
-      lastSent_ = realCmd_;
-    }
+    sendCommand();
   }
 
   publish(now);
@@ -849,9 +882,10 @@ void Runtime::cycle() {
   lastCycleNs_ = now;
   const auto exec = std::chrono::duration_cast<std::chrono::nanoseconds>(wallEnd - wallStart).count();
   execHist_->add(exec);
-  if (virtualClock_ && exec > periodNs_) {
+  if (virtualClock_) {
     // In virtual time nobody waits, but a cycle longer than the period would overrun for real.
-    overruns_.fetch_add(1, std::memory_order_relaxed);
+    if (exec > periodNs_) overruns_.fetch_add(1, std::memory_order_relaxed);
+    supervisor_.noteCycleEnd(exec > periodNs_);
   }
   cycles_.fetch_add(1, std::memory_order_relaxed);
 }
@@ -869,7 +903,7 @@ void Runtime::publish(std::int64_t nowNs) {
   s.paused = paused_;
   s.jogActive = mode_ == Mode::Jogging;
   s.phi = phi_;
-  s.realCommanded = lastSent_;
+  s.realCommanded = supervisor_.lastSent();
   s.realMeasured = measured_;
   s.pose = m_.chain(config_.model).forward(phi_);
   s.sigmaMin = result_.sigmaMin;
@@ -884,7 +918,7 @@ void Runtime::publish(std::int64_t nowNs) {
   s.dwelling = dwelling_;
   s.overruns = overruns_.load(std::memory_order_relaxed);
   snapshots_.publish();
-  recorder_->push(s.time, cycle_, mode_, phi_, lastSent_, measured_, s.pose.translation());
+  recorder_->push(s.time, cycle_, mode_, phi_, supervisor_.lastSent(), measured_, s.pose.translation());
 }
 
 }  // namespace vgt

@@ -18,6 +18,7 @@
 #include "vgt/manipulator.hpp"
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -91,8 +92,9 @@ class ResolvedRateController {
   const Manipulator& manipulator() const { return manipulator_; }
   const ControllerSettings& settings() const { return settings_; }
   // Takes effect at the next step; does not move anything (may allocate: call outside the
-  // hard real-time part, or between steps).
-  void setSettings(const ControllerSettings& settings);
+  // hard real-time part, or between steps). Refuses (returns false and keeps the settings it
+  // had) more than kMaxObstacles obstacles: the step would no longer fit the control period.
+  bool setSettings(const ControllerSettings& settings);
 
   // Start from virtual joints Phi (or real joints L, through module forward kinematics). The
   // drift-correction reference becomes the present pose; any target is cancelled. Fails (and
@@ -179,7 +181,11 @@ class ResolvedRateController {
   void nullspaceGradient(JointVector& z);
   double logManipulability(const JointVector& phi);
   int trussSegments(const JointVector& phi);
-  double obstacleMeasure(const JointVector& phi, double* minDistance);
+  // Which obstacles obstacleMeasure() looks at: every one exactly (for the distance), or, in
+  // the step, only those whose bounding sphere comes within reach of a member (Mark: and
+  // remember which they are; Marked: only those remembered).
+  enum class ObstacleScan : std::uint8_t { Exact, Mark, Marked };
+  double obstacleMeasure(const JointVector& phi, double* minDistance, ObstacleScan scan = ObstacleScan::Exact);
   void beginStep();
   const StepResult& invalid();
   Eigen::Matrix3d frameRotation(const ControlFrame& frame) const;
@@ -209,6 +215,10 @@ class ResolvedRateController {
   std::array<std::array<double, 9 * kMaxJoints>, 2> mData_{};
   int current_ = 0;
   std::vector<Eigen::Vector3d> segA_, segB_;  // real truss members, sized once
+  // Per obstacle: a bounding sphere (centre, radius), and whether it is near the truss this
+  // step. Sized by setSettings().
+  std::vector<Eigen::Vector4d> obstacleBounds_;
+  std::vector<std::uint8_t> obstacleNear_;
   JointVector realSpeed_;
   // The joint-limit objective's H = 1/2 sum ((L_i - mid_i) / half_i)^2: mid_i and 1 / half_i^2.
   JointVector realMid_, realCentring_;

@@ -10,6 +10,10 @@
 // picks up with try_lock, so the loop never blocks on a caller. Outputs go the other way
 // without locks held by the loop: a triple-buffered snapshot and a single-producer event ring.
 // The loop does not allocate: fixed-capacity Eigen storage, fixed-size event text.
+//
+// Safety. Every check on what comes in (operator input, measurements, backend state, timing)
+// and on what goes out lives in the SafetySupervisor; its send() is the only path to
+// Backend::writeCommand. See docs/safety.md.
 
 #include "vgt/hardware/backend.hpp"
 #include "vgt/manipulator.hpp"
@@ -17,6 +21,8 @@
 #include "vgt/runtime/control_law.hpp"
 #include "vgt/runtime/lockfree.hpp"
 #include "vgt/runtime/program.hpp"
+#include "vgt/runtime/runtime_config.hpp"
+#include "vgt/runtime/safety_supervisor.hpp"
 
 #include <array>
 #include <atomic>
@@ -40,17 +46,7 @@ enum class Mode : std::uint8_t {
 };
 std::string_view toString(Mode m);
 
-enum class FaultKind : std::uint8_t {
-  None,
-  EStop,            // the operator pressed E-stop
-  Backend,          // the backend reported a fault (heartbeat, EMCY, drive fault, bus error...)
-  FeedbackMissing,  // no new feedback for N cycles
-  FollowingError,   // an actuator does not follow its command
-  ConnectTimeout,   // no feedback after connect
-  Kinematics,       // the measured lengths cannot be assembled (module FK failed)
-  CommandRefused,   // the runtime's own last check refused a command (a bug upstream)
-};
-std::string_view toString(FaultKind f);
+// FaultKind: runtime/safety_supervisor.hpp.
 
 enum class Severity : std::uint8_t { Info, Warning, Error };
 enum class EventKind : std::uint8_t { ModeChange, LimitReached, Singularity, Fault, Deadman, Program, Connection, Refused };
@@ -77,23 +73,7 @@ struct LoopStatistics {
   std::uint64_t droppedEvents = 0, droppedRecords = 0;
 };
 
-struct RuntimeConfig {
-  double period = 1.0 / 250.0;     // s
-  double deadmanTimeout = 0.150;   // s: a motion command not refreshed within this stops
-  double followingErrorLength = 0.25;           // in
-  double followingErrorAngle = degToRad(2.0);   // rad
-  int followingErrorCycles = 10;   // consecutive cycles beyond tolerance before a fault
-  int feedbackMissingCycles = 5;   // consecutive cycles without new feedback before a fault
-  double connectTimeout = 2.0;     // s from connect() to the first feedback
-  // Last line of defence against a jump: no real joint may be commanded to move faster.
-  double maxRealLengthRate = 12.0;             // in/s
-  double maxRealAngleRate = degToRad(180.0);   // rad/s
-  VirtualModel model = VirtualModel::Exact;    // for the pose in the snapshot
-  // Threaded mode: SCHED_FIFO priority (1..99) of the loop thread, so that builds, renderers
-  // and the UI cannot delay its ticks; 0 keeps ordinary scheduling. Best effort: without the
-  // privilege (CAP_SYS_NICE or an rtprio limit) the loop runs on, with a warning event.
-  int realtimePriority = 0;
-};
+// RuntimeConfig: runtime/runtime_config.hpp.
 
 struct RuntimeSnapshot {
   std::uint64_t cycle = 0;
@@ -142,9 +122,13 @@ class Runtime {
   void step(int cycles = 1);
 
   // ---- commands, from any thread ----
+  // Enable waits (up to connectTimeout) for the backend to be Ready and a fresh, valid
+  // measurement; the first command is that measured position.
   void enable();
   void disable();
-  void emergencyStop();   // holds at once (next cycle); latches until resetFault()
+  // Holds at once (next cycle); latches until a resetFault() handled in a later cycle than
+  // the one that latched it. Never queued: it cannot be lost to a full mailbox.
+  void emergencyStop();
   void resetFault();      // clears a fault or E-stop; the mode becomes Disabled
   // Jogs: each call also refreshes the deadman; the GUI repeats it while the button is held.
   void jogCartesian(const Twist& rate, const CommandFrame& frame);
@@ -152,10 +136,13 @@ class Runtime {
   void jogReal(int joint, double rate);
   // Hold-to-run: refresh the deadman of the present motion (jog, move or program).
   void deadman();
-  void stopMotion();      // ends a jog, move or program; stays Enabled
+  void stopMotion();      // ends a jog, move or program; stays Enabled (never lost to a full mailbox)
   void moveTo(const MoveTarget& target);
   void playProgram(std::shared_ptr<const Program> program, std::size_t first = 0, bool singleStep = false);
-  void setSpeedOverride(double fraction);  // clamped to [0.01, 1]
+  void setSpeedOverride(double fraction);  // clamped to [0.01, 1]; NaN is refused
+  // Jogs, moves and overrides outside their range (SafetySupervisor::checkJog/checkMoveTarget)
+  // are not posted: they are refused with a Refused event naming the reason, and a refused
+  // jog or move does not refresh the deadman.
 
   bool startRecording(const std::string& csvPath, std::string* error);
   void stopRecording();
@@ -172,13 +159,16 @@ class Runtime {
   const char* lawName() const { return law_.name(); }
 
  private:
-  enum class RequestType : std::uint8_t { Enable, Disable, Reset, Stop, MoveTo, Play };
+  // Refused: an input the caller's thread refused, reported as an event by the loop (the
+  // event ring has one producer, the loop).
+  enum class RequestType : std::uint8_t { Enable, Disable, Reset, Stop, MoveTo, Play, Refused };
   struct Request {
     RequestType type = RequestType::Stop;
     MoveTarget target;
     std::shared_ptr<const Program> program;
     std::size_t first = 0;
     bool singleStep = false;
+    char text[120] = {};
   };
   static constexpr std::size_t kRequests = 16;
   class Recorder;
@@ -192,12 +182,14 @@ class Runtime {
   void handle(Request& r);
   void detectFaults();
   void enterFault(FaultKind kind, const char* text);
+  void finishEnable(bool fresh, std::int64_t nowNs);
+  void refuse(const char* text);
+  void sendCommand();
   bool resync(const char* why);
   void setMode(Mode m);
   void event(Severity s, EventKind k, const char* fmt, ...) __attribute__((format(printf, 4, 5)));
   void finishMotion(const char* why);
   void beginWaypoint();
-  bool guardCommand();
   void publish(std::int64_t nowNs);
   void retire(std::shared_ptr<const Program>& p);
 
@@ -216,7 +208,8 @@ class Runtime {
   ControlCommand jogMailbox_;
   std::uint64_t jogSerial_ = 0;
   std::array<std::shared_ptr<const Program>, kRequests + 1> retired_{};
-  std::atomic<bool> estop_{false};
+  std::atomic<std::uint64_t> estopPresses_{0};  // emergencyStop() calls, ever
+  std::uint64_t droppedRequests_ = 0;           // under inMutex_
   std::atomic<std::int64_t> deadmanNs_{INT64_MIN / 2};
   std::atomic<double> speedOverride_{1.0};
   std::atomic<bool> stopThread_{false};
@@ -228,6 +221,7 @@ class Runtime {
   SpscRing<Event, 512> events_;
   std::unique_ptr<Histogram> periodHist_, execHist_;
   std::atomic<std::uint64_t> cycles_{0}, overruns_{0};
+  SafetySupervisor supervisor_;
   std::unique_ptr<Recorder> recorder_;
 
   // ---- the loop's own ----
@@ -241,12 +235,13 @@ class Runtime {
   FaultKind fault_ = FaultKind::None;
   char faultText_[160] = {};
   bool estopLatched_ = false;
+  std::uint64_t estopSeen_ = 0, estopCycle_ = 0, droppedSeen_ = 0;
+  bool enablePending_ = false;
+  std::int64_t enableSinceNs_ = 0;
   bool connected_ = false, connecting_ = false, commandsActive_ = false, synced_ = false;
   std::int64_t connectNs_ = 0, lastCycleNs_ = -1;
   std::uint64_t cycle_ = 0, lastSequence_ = 0;
-  int missedFeedback_ = 0, resetGrace_ = 0;
-  std::array<int, kMaxJoints> followCount_{};
-  JointVector phi_, realCmd_, lastSent_, measured_, syncReal_;
+  JointVector phi_, realCmd_, measured_, reading_, syncReal_;  // measured_: the last valid sample
   BackendStatus status_;
   bool haveFeedback_ = false;
   ControlResult result_;

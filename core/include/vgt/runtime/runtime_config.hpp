@@ -1,0 +1,41 @@
+#pragma once
+// What a Runtime is built with: the period, the deadman and every safety threshold. The
+// safety supervisor (runtime/safety_supervisor.hpp) reads the thresholds from here, so each
+// has one source. docs/runtime.md and docs/safety.md give the reasons for the defaults.
+
+#include "vgt/types.hpp"
+
+namespace vgt {
+
+struct RuntimeConfig {
+  double period = 1.0 / 250.0;     // s
+  double deadmanTimeout = 0.150;   // s: a motion command not refreshed within this stops
+  double followingErrorLength = 0.25;           // in
+  double followingErrorAngle = degToRad(2.0);   // rad
+  int followingErrorCycles = 10;   // consecutive cycles beyond tolerance before a fault
+  int feedbackMissingCycles = 5;   // consecutive cycles without new feedback before a fault
+  double connectTimeout = 2.0;     // s from connect() to the first feedback; also how long
+                                   // enable() waits for the backend to be Ready
+  // Last line of defence against a jump: no real joint may be commanded to move faster.
+  double maxRealLengthRate = 12.0;             // in/s
+  double maxRealAngleRate = degToRad(180.0);   // rad/s
+  // A measurement may lie this far outside a joint's [min, max] (an encoder on a joint that
+  // sits on its limit, noise); beyond it the measurement is a fault. Well below the
+  // following-error tolerances, well above an encoder count.
+  double measurementToleranceLength = 0.05;          // in
+  double measurementToleranceAngle = degToRad(0.5);  // rad
+  // Consecutive cycles that end after the next tick was due before the loop faults: a loop
+  // that cannot keep its period hands the drives stale set-points. 0 switches it off.
+  int overrunFaultCycles = 50;
+  // Jog rates above these are refused as caller errors (a law clamps anything below to its
+  // own speed limits): five times the fastest an actuator may be commanded.
+  double maxJogLinearRate = 60.0;              // in/s (Cartesian v, length joints)
+  double maxJogAngularRate = degToRad(900.0);  // rad/s (Cartesian w, angle joints)
+  VirtualModel model = VirtualModel::Exact;    // for the pose in the snapshot
+  // Threaded mode: SCHED_FIFO priority (1..99) of the loop thread, so that builds, renderers
+  // and the UI cannot delay its ticks; 0 keeps ordinary scheduling. Best effort: without the
+  // privilege (CAP_SYS_NICE or an rtprio limit) the loop runs on, with a warning event.
+  int realtimePriority = 0;
+};
+
+}  // namespace vgt

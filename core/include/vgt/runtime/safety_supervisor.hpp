@@ -1,0 +1,107 @@
+#pragma once
+// The runtime's safety checks, gathered in one place (docs/safety.md, "Runtime"):
+// - what comes in from the operator: jog rates, move targets and speeds, the speed override;
+// - what comes in from the backend: every measurement, its freshness, the backend's state,
+//   the following error; and the loop's own timing (sustained overruns);
+// - what goes out: send() is the only path from the runtime to Backend::writeCommand, and it
+//   sends a command only if every joint is finite, inside its [min, max], and no further
+//   from the previous command than its speed limit times the period (plus a rounding
+//   allowance, kCommandRounding). Anything else is a finding: the runtime faults and the
+//   finding's text names the joint and the reason.
+//
+// The input checks are const and read only the manipulator and the configuration, so any
+// thread may call them. Everything else belongs to the loop's thread. Nothing allocates.
+
+#include "vgt/hardware/backend.hpp"
+#include "vgt/manipulator.hpp"
+#include "vgt/runtime/control_law.hpp"
+#include "vgt/runtime/runtime_config.hpp"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+namespace vgt {
+
+enum class FaultKind : std::uint8_t {
+  None,
+  EStop,            // the operator pressed E-stop
+  Backend,          // the backend reported a fault (heartbeat, EMCY, drive fault, bus error...)
+  FeedbackMissing,  // no new feedback for N cycles
+  FollowingError,   // an actuator does not follow its command
+  ConnectTimeout,   // no feedback after connect
+  Kinematics,       // the measured lengths cannot be assembled (module FK failed)
+  CommandRefused,   // the runtime's own last check refused a command (a bug upstream)
+  Measurement,      // a measurement is not finite, of the wrong size, or outside the limits
+  Overrun,          // the loop did not keep its period for overrunFaultCycles cycles
+};
+std::string_view toString(FaultKind f);
+
+// Why a check said no.
+struct SafetyFinding {
+  FaultKind kind = FaultKind::None;
+  int joint = -1;  // real joint index, or -1
+  char text[160] = {};
+};
+
+class SafetySupervisor {
+ public:
+  // The runtime has no encoder counts: a command is compared with the previous one in the
+  // core's continuous units. Its "one count" of the invariant is this floating-point rounding
+  // allowance (in or rad), far finer than any count; the CAN master rounds its counts inward
+  // at the limits on its side.
+  static constexpr double kCommandRounding = 1e-9;
+
+  SafetySupervisor(const Manipulator& manipulator, Backend& backend, const RuntimeConfig& config);
+
+  // ---- operator input, any thread -----------------------------------------------------------
+  // False, with the reason in `why` (e.g. "jog refused: rate of L11 = nan is not finite").
+  bool checkJog(const ControlCommand& jog, char* why, std::size_t n) const;
+  bool checkMoveTarget(const MoveTarget& target, char* why, std::size_t n) const;
+  bool checkSpeedOverride(double fraction, char* why, std::size_t n) const;
+
+  // ---- measurements, the loop ---------------------------------------------------------------
+  // A sample as read from the backend: one finite value per real joint, each inside
+  // [min - tolerance, max + tolerance].
+  bool checkMeasurement(const JointVector& measured, SafetyFinding& f) const;
+  // Once per cycle while connected: whether this cycle brought a new sample.
+  void noteFeedback(bool fresh);
+  // Once per cycle, at its end: whether it ended after the next tick was due.
+  void noteCycleEnd(bool overran);
+  // Once per cycle while connected and not faulted: the backend's state, feedback missing,
+  // the following error (only while commands are active) and sustained overruns.
+  bool supervise(const BackendStatus& status, bool commandsActive, const JointVector& measured, SafetyFinding& f);
+  // After a fault reset: counters cleared, and the backend's own state ignored for
+  // feedbackMissingCycles cycles (a bus backend may take a cycle or two to report its reset).
+  void afterReset();
+
+  // ---- commands, the loop -------------------------------------------------------------------
+  // `hold` (the measured position, clamped into the limits) becomes the previous command: the
+  // first command after this must be within one step of it.
+  void arm(const JointVector& hold);
+  // The one path to Backend::writeCommand: checks `command` and sends it, or sends nothing
+  // and returns false with the finding.
+  bool send(const JointVector& command, SafetyFinding& f);
+  const JointVector& lastSent() const { return lastSent_; }
+  // The largest step joint j may take in one period.
+  double maxStep(int j) const;
+
+  int consecutiveOverruns() const { return overrunStreak_; }
+  int missedFeedback() const { return missedFeedback_; }
+
+ private:
+  // "L11 = 60.000 in" / "theta2 = 95.000 deg" into buf.
+  void describe(char* buf, std::size_t n, int joint, double value) const;
+  double show(int joint, double v) const;
+  const char* unit(int joint) const;
+
+  const Manipulator& m_;
+  Backend& backend_;
+  const RuntimeConfig config_;
+  JointVector lastSent_;
+  std::array<int, kMaxJoints> followCount_{};
+  int missedFeedback_ = 0, resetGrace_ = 0, overrunStreak_ = 0;
+};
+
+}  // namespace vgt

@@ -1,0 +1,276 @@
+#include "vgt/runtime/safety_supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace vgt {
+
+std::string_view toString(FaultKind f) {
+  switch (f) {
+    case FaultKind::None: return "none";
+    case FaultKind::EStop: return "E-stop";
+    case FaultKind::Backend: return "backend fault";
+    case FaultKind::FeedbackMissing: return "feedback missing";
+    case FaultKind::FollowingError: return "following error";
+    case FaultKind::ConnectTimeout: return "connect timeout";
+    case FaultKind::Kinematics: return "kinematics";
+    case FaultKind::CommandRefused: return "command refused";
+    case FaultKind::Measurement: return "measurement";
+    case FaultKind::Overrun: return "overrun";
+  }
+  return "?";
+}
+
+namespace {
+
+void finding(SafetyFinding& f, FaultKind kind, int joint) {
+  f.kind = kind;
+  f.joint = joint;
+}
+
+}  // namespace
+
+SafetySupervisor::SafetySupervisor(const Manipulator& manipulator, Backend& backend, const RuntimeConfig& config)
+    : m_(manipulator), backend_(backend), config_(config) {
+  m_.virtualToReal(m_.neutralVirtual(), lastSent_);
+}
+
+double SafetySupervisor::show(int j, double v) const { return m_.realIsAngle(j) ? radToDeg(v) : v; }
+const char* SafetySupervisor::unit(int j) const { return m_.realIsAngle(j) ? "deg" : "in"; }
+
+void SafetySupervisor::describe(char* buf, std::size_t n, int j, double v) const {
+  std::snprintf(buf, n, "%s = %.3f %s", m_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, v), unit(j));
+}
+
+double SafetySupervisor::maxStep(int j) const {
+  return (m_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) * config_.period;
+}
+
+// ---- operator input ---------------------------------------------------------------------------
+
+bool SafetySupervisor::checkJog(const ControlCommand& c, char* why, std::size_t n) const {
+  switch (c.kind) {
+    case ControlCommand::Kind::Hold:
+    case ControlCommand::Kind::MoveTo:
+      return true;
+    case ControlCommand::Kind::CartesianJog: {
+      if (!c.twist.allFinite()) {
+        std::snprintf(why, n, "jog refused: the Cartesian rate is not finite");
+        return false;
+      }
+      const double v = c.twist.head<3>().norm(), w = c.twist.tail<3>().norm();
+      if (v > config_.maxJogLinearRate) {
+        std::snprintf(why, n, "jog refused: linear rate %.4g in/s is above %.4g in/s", v, config_.maxJogLinearRate);
+        return false;
+      }
+      if (w > config_.maxJogAngularRate) {
+        std::snprintf(why, n, "jog refused: angular rate %.4g deg/s is above %.4g deg/s", radToDeg(w),
+                      radToDeg(config_.maxJogAngularRate));
+        return false;
+      }
+      if (c.frame.kind == FrameKind::User && !c.frame.userInBase.matrix().allFinite()) {
+        std::snprintf(why, n, "jog refused: the user frame is not finite");
+        return false;
+      }
+      return true;
+    }
+    case ControlCommand::Kind::VirtualJog:
+    case ControlCommand::Kind::RealJog: {
+      const bool real = c.kind == ControlCommand::Kind::RealJog;
+      const int dof = real ? m_.realDof() : m_.virtualDof();
+      if (c.joint < 0 || c.joint >= dof) {
+        std::snprintf(why, n, "jog refused: there is no %s joint %d (0 to %d)", real ? "real" : "virtual", c.joint, dof - 1);
+        return false;
+      }
+      const auto k = static_cast<std::size_t>(c.joint);
+      const char* name = real ? m_.realNames()[k].c_str() : m_.virtualNames()[k].c_str();
+      const bool angle = real ? m_.realIsAngle(c.joint) : m_.virtualIsAngle(c.joint);
+      if (!std::isfinite(c.jointRate)) {
+        std::snprintf(why, n, "jog refused: rate of %s = %g is not finite", name, c.jointRate);
+        return false;
+      }
+      const double limit = angle ? config_.maxJogAngularRate : config_.maxJogLinearRate;
+      if (std::abs(c.jointRate) > limit) {
+        std::snprintf(why, n, "jog refused: rate of %s = %.4g %s is above %.4g %s", name,
+                      angle ? radToDeg(c.jointRate) : c.jointRate, angle ? "deg/s" : "in/s",
+                      angle ? radToDeg(limit) : limit, angle ? "deg/s" : "in/s");
+        return false;
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
+bool SafetySupervisor::checkMoveTarget(const MoveTarget& t, char* why, std::size_t n) const {
+  // Written so that NaN fails: a speed of 0 would mean "the controller's default" further in.
+  if (!(t.speed > 0.0 && t.speed <= 1.0)) {
+    std::snprintf(why, n, "move refused: speed %g is outside (0, 1]", t.speed);
+    return false;
+  }
+  switch (t.kind) {
+    case MoveTarget::Kind::Virtual:
+      if (t.joints.size() != m_.virtualDof()) {
+        std::snprintf(why, n, "move refused: %d virtual joints given, the manipulator has %d", static_cast<int>(t.joints.size()),
+                      m_.virtualDof());
+        return false;
+      }
+      for (int j = 0; j < m_.virtualDof(); ++j)
+        if (!std::isfinite(t.joints[j])) {
+          std::snprintf(why, n, "move refused: target %s = %g is not finite", m_.virtualNames()[static_cast<std::size_t>(j)].c_str(),
+                        t.joints[j]);
+          return false;
+        }
+      return true;
+    case MoveTarget::Kind::Real:
+      if (t.joints.size() != m_.realDof()) {
+        std::snprintf(why, n, "move refused: %d real joints given, the manipulator has %d", static_cast<int>(t.joints.size()),
+                      m_.realDof());
+        return false;
+      }
+      for (int j = 0; j < m_.realDof(); ++j) {
+        const double v = t.joints[j];
+        if (!(v >= m_.realMin()[j] && v <= m_.realMax()[j])) {
+          char d[64];
+          describe(d, sizeof d, j, v);
+          std::snprintf(why, n, "move refused: target %s is outside [%.3f, %.3f]", d, show(j, m_.realMin()[j]),
+                        show(j, m_.realMax()[j]));
+          return false;
+        }
+      }
+      return true;
+    case MoveTarget::Kind::Cartesian:
+      if (!t.pose.matrix().allFinite() || (t.frame.kind == FrameKind::User && !t.frame.userInBase.matrix().allFinite())) {
+        std::snprintf(why, n, "move refused: the target pose is not finite");
+        return false;
+      }
+      return true;
+  }
+  return false;
+}
+
+bool SafetySupervisor::checkSpeedOverride(double f, char* why, std::size_t n) const {
+  if (std::isfinite(f)) return true;
+  std::snprintf(why, n, "speed override refused: %g is not a number", f);
+  return false;
+}
+
+// ---- measurements -----------------------------------------------------------------------------
+
+bool SafetySupervisor::checkMeasurement(const JointVector& l, SafetyFinding& f) const {
+  if (l.size() != m_.realDof()) {
+    finding(f, FaultKind::Measurement, -1);
+    std::snprintf(f.text, sizeof f.text, "measurement refused: %d values for %d real joints", static_cast<int>(l.size()),
+                  m_.realDof());
+    return false;
+  }
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const double v = l[j];
+    const double tol = m_.realIsAngle(j) ? config_.measurementToleranceAngle : config_.measurementToleranceLength;
+    if (v >= m_.realMin()[j] - tol && v <= m_.realMax()[j] + tol) continue;  // NaN fails both
+    finding(f, FaultKind::Measurement, j);
+    const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
+    if (!std::isfinite(v))
+      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %g, not a position", name, v);
+    else
+      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %.3f %s, outside [%.3f, %.3f] by more than %.3f", name,
+                    show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]), show(j, tol));
+    return false;
+  }
+  return true;
+}
+
+void SafetySupervisor::noteFeedback(bool fresh) { missedFeedback_ = fresh ? 0 : missedFeedback_ + 1; }
+
+void SafetySupervisor::noteCycleEnd(bool overran) { overrunStreak_ = overran ? overrunStreak_ + 1 : 0; }
+
+void SafetySupervisor::afterReset() {
+  missedFeedback_ = 0;
+  followCount_.fill(0);
+  resetGrace_ = config_.feedbackMissingCycles;
+}
+
+bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActive, const JointVector& measured,
+                                 SafetyFinding& f) {
+  if (config_.overrunFaultCycles > 0 && overrunStreak_ >= config_.overrunFaultCycles) {
+    finding(f, FaultKind::Overrun, -1);
+    std::snprintf(f.text, sizeof f.text, "overrun: %d cycles in a row ended after their next tick (period %.1f ms)",
+                  overrunStreak_, config_.period * 1e3);
+    return false;
+  }
+  if (resetGrace_ > 0) {
+    --resetGrace_;
+  } else if (status.state == BackendState::Fault) {
+    finding(f, FaultKind::Backend, status.faultJoint);
+    std::snprintf(f.text, sizeof f.text, "backend fault: %s", status.message.empty() ? "(no reason given)" : status.message.c_str());
+    return false;
+  }
+  if (missedFeedback_ >= config_.feedbackMissingCycles) {
+    finding(f, FaultKind::FeedbackMissing, -1);
+    std::snprintf(f.text, sizeof f.text, "feedback missing: no new measurement for %d cycles (%.0f ms)", missedFeedback_,
+                  missedFeedback_ * config_.period * 1e3);
+    return false;
+  }
+  if (!commandsActive) {
+    followCount_.fill(0);
+    return true;
+  }
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const double tol = m_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
+    const double err = lastSent_[j] - measured[j];
+    auto& n = followCount_[static_cast<std::size_t>(j)];
+    // Written so that a NaN counts as beyond the tolerance (the measurement check faults on
+    // it first; this does not switch itself off if it ever gets one).
+    n = std::abs(err) <= tol ? 0 : n + 1;
+    if (n >= config_.followingErrorCycles) {
+      finding(f, FaultKind::FollowingError, j);
+      std::snprintf(f.text, sizeof f.text, "following error: %s does not follow: commanded %.3f, measured %.3f %s for %d cycles",
+                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, lastSent_[j]), show(j, measured[j]), unit(j), n);
+      return false;
+    }
+  }
+  return true;
+}
+
+// ---- commands ---------------------------------------------------------------------------------
+
+void SafetySupervisor::arm(const JointVector& hold) {
+  lastSent_ = hold;
+  followCount_.fill(0);
+}
+
+bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
+  if (cmd.size() != m_.realDof() || lastSent_.size() != m_.realDof()) {
+    finding(f, FaultKind::CommandRefused, -1);
+    std::snprintf(f.text, sizeof f.text, "command refused: %d values for %d real joints", static_cast<int>(cmd.size()), m_.realDof());
+    return false;
+  }
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const double v = cmd[j], prev = lastSent_[j];
+    const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
+    if (!std::isfinite(v)) {
+      finding(f, FaultKind::CommandRefused, j);
+      std::snprintf(f.text, sizeof f.text, "command refused: %s = %g is not a number (last %.4f %s)", name, v, show(j, prev), unit(j));
+      return false;
+    }
+    if (v < m_.realMin()[j] || v > m_.realMax()[j]) {
+      finding(f, FaultKind::CommandRefused, j);
+      std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s is outside its limits [%.4f, %.4f]", name, show(j, v), unit(j),
+                    show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));
+      return false;
+    }
+    const double step = std::abs(v - prev), allowed = maxStep(j) + kCommandRounding;
+    if (!(step <= allowed)) {
+      finding(f, FaultKind::CommandRefused, j);
+      std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s is a jump of %.4f from %.4f (at most %.4f per cycle)", name,
+                    show(j, v), unit(j), show(j, step), show(j, prev), show(j, allowed));
+      return false;
+    }
+  }
+  backend_.writeCommand(cmd);
+  lastSent_ = cmd;
+  return true;
+}
+
+}  // namespace vgt
