@@ -66,10 +66,17 @@ ControlResult ResolvedRateLaw::translate(const StepResult& s, bool targetMove) c
   return r;
 }
 
-void ResolvedRateLaw::requestSettings(const ControllerSettings& settings) {
+bool ResolvedRateLaw::requestSettings(const ControllerSettings& settings, std::string* error) {
+  if (settings.obstacles.size() > kMaxObstacles) {
+    if (error)
+      *error = std::to_string(settings.obstacles.size()) + " obstacles refused: at most " + std::to_string(kMaxObstacles) +
+               " fit the control period";
+    return false;
+  }
   std::lock_guard lock(requestMutex_);
   requested_ = settings;
   requestPending_.store(true, std::memory_order_release);
+  return true;
 }
 
 void ResolvedRateLaw::applyRequestedSettings() {

@@ -59,7 +59,8 @@ bool SafetySupervisor::checkJog(const ControlCommand& c, char* why, std::size_t 
         std::snprintf(why, n, "jog refused: the Cartesian rate is not finite");
         return false;
       }
-      const double v = c.twist.head<3>().norm(), w = c.twist.tail<3>().norm();
+      // stableNorm: a component of 1e155 squares to infinity.
+      const double v = c.twist.head<3>().stableNorm(), w = c.twist.tail<3>().stableNorm();
       if (v > config_.maxJogLinearRate) {
         std::snprintf(why, n, "jog refused: linear rate %.4g in/s is above %.4g in/s", v, config_.maxJogLinearRate);
         return false;

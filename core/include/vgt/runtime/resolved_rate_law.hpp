@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <mutex>
+#include <string>
 
 namespace vgt {
 
@@ -33,7 +34,8 @@ class ResolvedRateLaw final : public ControlLaw {
   // the settings take effect at the start of a later step(). The caller copies them in under
   // a mutex the loop only ever try-locks, so the loop never waits; the copy into the
   // controller reuses its storage and allocates only when the obstacle list grows.
-  void requestSettings(const ControllerSettings& settings);
+  // Refuses (false, with the reason in `error`) more than kMaxObstacles obstacles.
+  bool requestSettings(const ControllerSettings& settings, std::string* error = nullptr);
 
  private:
   static ControlFrame toControlFrame(const CommandFrame& f);
