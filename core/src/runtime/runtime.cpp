@@ -583,6 +583,11 @@ void Runtime::handle(Request& r) {
         event(Severity::Warning, EventKind::Refused, "reset refused: E-stop pressed in this cycle; reset again");
         break;
       }
+      if (sampleRefused_[0]) {
+        // The fault's cause is still there in this cycle's sample.
+        event(Severity::Warning, EventKind::Refused, "reset refused: %s", sampleRefused_);
+        break;
+      }
       {
         // The backend's reset runs with no lock of ours held; its error text is the only
         // allocation on this path, and this path is not a normal cycle.
@@ -702,9 +707,11 @@ void Runtime::cycle() {
   // Every sample is checked, in every mode: a NaN or a position outside the limits is a
   // fault, never a command (nor the end of the following-error check).
   bool fresh = false;
+  sampleRefused_[0] = '\0';
   if (got) {
     SafetyFinding f;
     if (!supervisor_.checkMeasurement(reading_, f)) {
+      std::snprintf(sampleRefused_, sizeof sampleRefused_, "%s", f.text);
       enterFault(f.kind, f.text);
     } else {
       measured_ = reading_;

@@ -234,6 +234,7 @@ class Runtime {
   Mode mode_ = Mode::Disabled;
   FaultKind fault_ = FaultKind::None;
   char faultText_[160] = {};
+  char sampleRefused_[160] = {};  // why this cycle's sample was refused, or empty
   bool estopLatched_ = false;
   std::uint64_t estopSeen_ = 0, estopCycle_ = 0, droppedSeen_ = 0;
   bool enablePending_ = false;
