@@ -254,8 +254,8 @@ TEST_F(Safety, AStopIsNotOverwrittenByAFloodOfRequests) {
   runtime->moveTo(t);
   step(5);
   ASSERT_EQ(mode(), Mode::MovingToTarget);
-  for (int i = 0; i < 15; ++i) runtime->moveTo(t);
-  runtime->stopMotion();                             // the 17th request: the mailbox holds 16
+  for (int i = 0; i < 16; ++i) runtime->moveTo(t);  // the mailbox holds 16
+  runtime->stopMotion();                             // the 17th request
   for (int i = 0; i < 20; ++i) runtime->moveTo(t);  // and the flood goes on
   step();
   EXPECT_EQ(mode(), Mode::Enabled);

@@ -10,7 +10,8 @@
 // them all), independently of the runtime's code:
 // - finite and inside [min, max];
 // - within the speed limit times the period (plus 1e-9) of the previous command; the first
-//   command after a pause is the measured position of that cycle, clamped into the limits;
+//   command after a pause is the measured position of that cycle, clamped into the limits,
+//   from a backend that reported Ready in that cycle;
 // - at most one command per cycle, none in a cycle that ends Disabled or in Fault, and one
 //   in every cycle that ends in a moving or holding mode.
 // And, every cycle:
@@ -124,6 +125,7 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
     if (v.empty() && !wroteLastCycle) {
       // The first command after a pause: the position measured in this very cycle.
       if (!backend.lastGot) v = "first command without a sample this cycle";
+      if (backend.lastState != BackendState::Ready) v = "first command from a backend that is not Ready";
       for (int j = 0; v.empty() && j < nReal; ++j)
         if (cmd[j] != std::clamp(backend.lastRead[j], m->realMin()[j], m->realMax()[j]))
           v = "first command " + m->realNames()[static_cast<std::size_t>(j)] + " = " + std::to_string(cmd[j]) +
