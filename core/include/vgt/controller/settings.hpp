@@ -65,7 +65,7 @@ struct NullspaceSettings {
 // Obstacles, all in {B}. The obstacle objective costs every cycle in proportion to their count;
 // this cap keeps the controller step well inside the 4 ms period (docs/safety.md gives the
 // measured step time at the cap). Files and the runtime refuse more.
-inline constexpr std::size_t kMaxObstacles = 1024;
+inline constexpr std::size_t kMaxObstacles = 512;
 struct SphereObstacle {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 1.0;
