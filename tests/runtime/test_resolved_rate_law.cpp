@@ -1,4 +1,4 @@
-// The runtime on the resolved-rate controller of issue 3 (through ResolvedRateLaw): the same
+// The runtime on the resolved-rate controller (through ResolvedRateLaw): the same
 // guarantees as with the simple law.
 #include "runtime_fixture.hpp"
 

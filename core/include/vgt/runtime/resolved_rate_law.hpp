@@ -1,5 +1,5 @@
 #pragma once
-// The runtime's ControlLaw on top of the resolved-rate controller of issue 3
+// The runtime's ControlLaw on top of the resolved-rate controller
 // (vgt/controller/resolved_rate_controller.hpp): DLS, null-space objectives, stop/scale/sns
 // limit handling, drift correction and trapezoidal position control. This is the law the
 // console and vgt-sim use; SimpleRateLaw stays for builds and tests without the controller.
