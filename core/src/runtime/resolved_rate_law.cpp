@@ -66,10 +66,17 @@ ControlResult ResolvedRateLaw::translate(const StepResult& s, bool targetMove) c
   return r;
 }
 
-void ResolvedRateLaw::requestSettings(const ControllerSettings& settings) {
+bool ResolvedRateLaw::requestSettings(const ControllerSettings& settings, std::string* error) {
+  if (settings.obstacles.size() > kMaxObstacles) {
+    if (error)
+      *error = std::to_string(settings.obstacles.size()) + " obstacles refused: at most " + std::to_string(kMaxObstacles) +
+               " fit the control period";
+    return false;
+  }
   std::lock_guard lock(requestMutex_);
   requested_ = settings;
   requestPending_.store(true, std::memory_order_release);
+  return true;
 }
 
 void ResolvedRateLaw::applyRequestedSettings() {
@@ -107,6 +114,15 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
       break;
     case ControlCommand::Kind::MoveTo: {
       const MoveTarget& t = c.target;
+      if (!(t.speed > 0.0 && t.speed <= 1.0)) {
+        // The controller reads a zero profile speed as "its own maximum": a speed of 0 or NaN
+        // must never get that far.
+        r.outcome = ControlOutcome::Failed;
+        r.reason = "the move's speed is outside (0, 1]";
+        phi = controller_.state().phi;
+        real = controller_.state().real;
+        return r;
+      }
       if (c.fresh || !controller_.hasTarget()) {
         // A profile at the waypoint's fraction of the controller's speeds; accelerations are
         // the controller's own (MoveProfile zero fields).
