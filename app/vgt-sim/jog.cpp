@@ -11,6 +11,11 @@
 //   actuators. The jog ends on the runtime's limit/stop event.
 #include "jog.hpp"
 
+#include "cli.hpp"
+#include "jog_checks.hpp"
+
+#include "vgt/atomic_file.hpp"
+
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
 #include "vgt/controller/obstacle_file.hpp"
@@ -25,7 +30,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <limits>
@@ -41,9 +45,8 @@ namespace vgt::cli {
 
 namespace {
 
-struct BadArgument : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// The one option parser of vgt-sim (cli.hpp); every bad option is a UsageError.
+using BadArgument = UsageError;
 
 constexpr const char* kUsage =
     "usage: vgt-sim jog [--config NAME|FILE] [--frame base|tool] [--rate vx,vy,vz,wx,wy,wz]\n"
@@ -62,24 +65,9 @@ constexpr const char* kUsage =
     "CAN: start vgt-drive-sim first with the same --config and interface (docs/can-interface.md).";
 
 double parseNumber(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    throw BadArgument("bad value for " + option + ": '" + text + "' is not a number");
-  }
-  if (used != text.size() || !std::isfinite(v)) throw BadArgument("bad value for " + option + ": '" + text + "' is not a number");
-  return v;
-}
-
-std::vector<double> parseList(const std::string& option, const std::string& text) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(parseNumber(option, item));
-  if (out.empty()) throw BadArgument("bad value for " + option + ": empty list");
-  return out;
+  const std::vector<double> v = parseList(text, option);
+  if (v.size() != 1) throw BadArgument("bad value for " + option + ": expected one number, found '" + text + "'");
+  return v[0];
 }
 
 void parseNullspace(const std::string& text, NullspaceSettings& ns) {
@@ -91,6 +79,7 @@ void parseNullspace(const std::string& text, NullspaceSettings& ns) {
     if (colon == std::string::npos) throw BadArgument("bad value for --nullspace: '" + item + "' (expected NAME:K)");
     const std::string name = item.substr(0, colon);
     const double k = parseNumber("--nullspace " + name, item.substr(colon + 1));
+    checkNullspaceGain(name, k);
     if (name == "ones") ns.ones = k;
     else if (name == "limits") ns.limits = k;
     else if (name == "manip") ns.manipulability = k;
@@ -387,6 +376,7 @@ int runJog(int argc, char** argv) {
   std::vector<double> rate(6, 0.0), realStart, virtualStart;
   bool untilStop = false, haveDuration = false;
   double duration = 0.0, dt = 0.01;
+  long maxSteps = 0;
   NullspaceSettings nullspace;
   // Through the runtime: the backend by name, and the CAN bus of --backend can.
   std::string backendName = "sim", canPlugin, canInterface;
@@ -405,12 +395,12 @@ int runJog(int argc, char** argv) {
         frameName = value();
         if (frameName != "base" && frameName != "tool") throw BadArgument("bad value for --frame: '" + frameName + "' (base or tool)");
       } else if (opt == "--rate") {
-        rate = parseList(opt, value());
+        rate = parseList(value(), opt);
         if (rate.size() != 6) throw BadArgument("bad value for --rate: expected 6 values vx,vy,vz,wx,wy,wz");
+        checkJogRate(rate);
       } else if (opt == "--until-stop") untilStop = true;
       else if (opt == "--duration") {
         duration = parseNumber(opt, value());
-        if (!(duration > 0.0)) throw BadArgument("bad value for --duration: must be positive");
         haveDuration = true;
       } else if (opt == "--limits") {
         limitsName = value();
@@ -421,10 +411,9 @@ int runJog(int argc, char** argv) {
         if (modelName != "paper" && modelName != "exact") throw BadArgument("bad value for --model: '" + modelName + "' (paper or exact)");
       } else if (opt == "--dt") {
         dt = parseNumber(opt, value());
-        if (!(dt > 0.0) || dt > 1.0) throw BadArgument("bad value for --dt: must be in (0, 1] s");
       } else if (opt == "--csv") csvPath = value();
-      else if (opt == "--real") realStart = parseList(opt, value());
-      else if (opt == "--virtual") virtualStart = parseList(opt, value());
+      else if (opt == "--real") realStart = parseList(value(), opt);
+      else if (opt == "--virtual") virtualStart = parseList(value(), opt);
       else if (opt == "--nullspace") parseNullspace(value(), nullspace);
       else if (opt == "--obstacles") obstaclesPath = value();
       else if (opt == "--backend") backendName = value();
@@ -448,6 +437,7 @@ int runJog(int argc, char** argv) {
       } else throw BadArgument("unknown option " + opt);
     }
     if (!untilStop && !haveDuration) throw BadArgument("missing --until-stop or --duration");
+    maxSteps = jogSteps(dt, haveDuration, duration);
     if (!realStart.empty() && !virtualStart.empty()) throw BadArgument("bad value for --virtual: give --real or --virtual, not both");
     // An objective without anything to avoid would silently do nothing.
     if (nullspace.obstacles != 0.0 && obstaclesPath.empty())
@@ -494,9 +484,11 @@ int runJog(int argc, char** argv) {
   ControllerSettings settings = modelName == "paper" ? ControllerSettings::paper() : ControllerSettings{};
   settings.limits.mode = limitsName == "stop" ? LimitMode::Stop : limitsName == "scale" ? LimitMode::Scale : LimitMode::Sns;
   settings.nullspace = nullspace;
+  ObstacleSet obstacleSet;
   if (!obstaclesPath.empty()) {
     try {
-      settings.obstacles = loadObstacles(obstaclesPath);
+      obstacleSet = loadObstacleSet(obstaclesPath);
+      settings.obstacles = obstacleSet.obstacles;
     } catch (const std::exception& e) {
       std::cerr << "vgt-sim jog: bad value for --obstacles: " << e.what() << "\n";
       return 2;
@@ -505,9 +497,7 @@ int runJog(int argc, char** argv) {
 
   Twist command;
   for (int k = 0; k < 6; ++k) command[k] = k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
-  // --until-stop without --duration still ends: after ten simulated minutes.
-  const double tMax = haveDuration ? duration : 600.0;
-  const long maxSteps = static_cast<long>(std::ceil(tMax / dt - 1e-9));
+  // --until-stop without --duration still ends: after ten simulated minutes (jogSteps).
   if (realtime) {
     RuntimeRun run;
     run.backend = backendName;
@@ -539,6 +529,8 @@ int runJog(int argc, char** argv) {
       std::cerr << "vgt-sim jog: bad value for " << (realStart.empty() ? "--virtual" : "--real") << ": " << toString(st) << "\n";
       return 2;
     }
+    const std::string startOption = !realStart.empty() ? "--real" : !virtualStart.empty() ? "--virtual" : "--config";
+    checkJogStart(*m, ctl->state().phi, ctl->state().real, startOption, obstacleSet);
   } catch (const BadArgument& e) {
     std::cerr << "vgt-sim jog: " << e.what() << "\n";
     return 2;
@@ -547,7 +539,17 @@ int runJog(int argc, char** argv) {
     return 1;
   }
 
-  std::ofstream csv;
+  // The recording becomes the file only when the run is over (vgt::AtomicFile): an
+  // interrupted run leaves any earlier recording of that name as it was.
+  std::unique_ptr<AtomicFile> csvFile;
+  std::ostringstream csv;
+  csv.precision(10);
+  const auto flushCsv = [&](bool force) {
+    if (!csvFile || (!force && csv.tellp() < (1 << 16))) return true;
+    const bool ok = csvFile->write(csv.str());
+    csv.str({});
+    return ok;
+  };
   const auto& vn = m->virtualNames();
   const auto& rn = m->realNames();
   auto csvRow = [&](double t, const StepResult& r) {
@@ -555,14 +557,14 @@ int runJog(int argc, char** argv) {
     for (int i = 0; i < m->virtualDof(); ++i) csv << ',' << (m->virtualIsAngle(i) ? radToDeg(r.phi[i]) : r.phi[i]);
     for (int i = 0; i < m->realDof(); ++i) csv << ',' << (m->realIsAngle(i) ? radToDeg(r.real[i]) : r.real[i]);
     csv << ',' << r.pose.translation().x() << ',' << r.pose.translation().y() << ',' << r.pose.translation().z() << '\n';
+    flushCsv(false);
   };
   if (!csvPath.empty()) {
-    csv.open(csvPath);
-    if (!csv) {
-      std::cerr << "vgt-sim jog: bad value for --csv: cannot write '" << csvPath << "'\n";
+    csvFile = std::make_unique<AtomicFile>(csvPath);
+    if (!csvFile->ok()) {
+      std::cerr << "vgt-sim jog: bad value for --csv: " << csvFile->error() << "\n";
       return 2;
     }
-    csv.precision(10);
     // Columns: t, phi.<virtual joint>, L.<real joint>, P.x/y/z; angles in degrees.
     csv << "t";
     for (const auto& n : vn) csv << ",phi." << n;
@@ -572,7 +574,7 @@ int runJog(int argc, char** argv) {
 
   const ControlFrame frame = frameName == "tool" ? ControlFrame::tool() : ControlFrame::base();
   double t = 0.0, travel = 0.0;
-  if (csv.is_open()) csvRow(t, ctl->state());
+  if (csvFile) csvRow(t, ctl->state());
   std::string stopReason = haveDuration ? "duration" : "timeout";
   std::string limit;
   // Over the whole run: how close the truss came to an obstacle.
@@ -585,7 +587,7 @@ int runJog(int argc, char** argv) {
     if (r.moved || !stop) {
       t += dt;
       travel += (r.pose.translation() - before).norm();
-      if (csv.is_open()) csvRow(t, r);
+      if (csvFile) csvRow(t, r);
     }
     if (stop) limit = ctl->limitLabel(r);
     if (!settings.obstacles.empty()) minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
@@ -593,6 +595,10 @@ int runJog(int argc, char** argv) {
       stopReason = toString(r.stopReason);
       break;
     }
+  }
+  if (csvFile && !(flushCsv(true) && csvFile->commit())) {
+    std::cerr << "vgt-sim jog: --csv: " << csvFile->error() << "\n";
+    return 1;
   }
   const StepResult& r = ctl->state();
   nlohmann::json out;

@@ -43,8 +43,11 @@ Limits readLimits(const Reader& r, const json& obj, const std::string& path, con
   const std::string p = path + "/" + key;
   const json& l = r.object(r.member(obj, path, key), p);
   r.onlyKeys(l, p, {"min", "max"});
-  double lo = r.number(l, p, "min"), hi = r.number(l, p, "max");
+  const double bound = angle ? kMaxAngleDeg : kMaxLength;
+  const char* unit = angle ? "deg" : "in";
+  double lo = r.inRange(l, p, "min", -bound, bound, unit), hi = r.inRange(l, p, "max", -bound, bound, unit);
   if (lo > hi) r.fail(p, "limits are inverted: min " + Reader::fmt(lo) + " > max " + Reader::fmt(hi));
+  if (lo == hi) r.fail(p, "the range is empty: min = max = " + Reader::fmt(lo) + " (min < max)");
   if (angle) {
     lo = degToRad(lo);
     hi = degToRad(hi);
@@ -57,10 +60,13 @@ DhRow readDh(const Reader& r, const json& obj, const std::string& path) {
   const json& dh = r.object(r.member(obj, path, "dh"), p);
   r.onlyKeys(dh, p, {"alpha", "a", "theta", "d"});
   DhRow row;
-  row.alpha = degToRad(r.optionalNumber(dh, p, "alpha", 0.0));
-  row.a = r.optionalNumber(dh, p, "a", 0.0);
-  row.theta = degToRad(r.optionalNumber(dh, p, "theta", 0.0));
-  row.d = r.optionalNumber(dh, p, "d", 0.0);
+  const auto value = [&](const char* key, double bound, const char* unit) {
+    return dh.contains(key) ? r.inRange(dh, p, key, -bound, bound, unit) : 0.0;
+  };
+  row.alpha = degToRad(value("alpha", kMaxAngleDeg, "deg"));
+  row.a = value("a", kMaxLength, "in");
+  row.theta = degToRad(value("theta", kMaxAngleDeg, "deg"));
+  row.d = value("d", kMaxLength, "in");
   return row;
 }
 
@@ -69,9 +75,9 @@ Pose readPlacement(const Reader& r, const json& obj, const std::string& path) {
     if (obj.contains("xyz") || obj.contains("rpy")) r.fail(path, "give either dh or xyz/rpy, not both");
     return dhTransform(readDh(r, obj, path));
   }
-  Eigen::Vector3d rpy = r.vector3(obj, path, "rpy");
+  Eigen::Vector3d rpy = r.vector3(obj, path, "rpy", kMaxAngleDeg, "deg");
   for (int k = 0; k < 3; ++k) rpy[k] = degToRad(rpy[k]);
-  return xyzRpyTransform(r.vector3(obj, path, "xyz"), rpy);
+  return xyzRpyTransform(r.vector3(obj, path, "xyz", kMaxLength, "in"), rpy);
 }
 
 void checkDoubleOctahedral(const Reader& r, const std::string& path, const DoubleOctahedralModule& m) {
@@ -130,12 +136,7 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
   r.object(doc, "");
   r.onlyKeys(doc, "", {"format", "version", "name", "description", "units", "chain", "tool", "start", "hardware"});
   if (r.string(doc, "", "format") != "vgt-manipulator") r.fail("/format", "expected \"vgt-manipulator\"");
-  const json& version = r.member(doc, "", "version");
-  if (!version.is_number_integer()) r.fail("/version", std::string("expected an integer, found ") + version.type_name());
-  if (version.get<int>() != kConfigFormatVersion) {
-    r.fail("/version", "unsupported version " + std::to_string(version.get<int>()) + " (this program reads version " +
-                           std::to_string(kConfigFormatVersion) + ")");
-  }
+  r.version(doc, kConfigFormatVersion);
   const std::string name = r.string(doc, "", "name");
   r.inchesAndDegrees(doc);
 
@@ -162,22 +163,23 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
     } else if (type == "double_octahedral") {
       r.onlyKeys(e, p, {"type", "name", "L0", "S", "L", "L_MIN", "L_MAX"});
       DoubleOctahedralParams dp;
-      dp.L0 = r.positive(e, p, "L0");
+      dp.L0 = r.length(e, p, "L0");
       dp.S = r.nonNegative(e, p, "S");
-      dp.L = r.positive(e, p, "L");
-      dp.Lmin = r.positive(e, p, "L_MIN");
-      dp.Lmax = r.positive(e, p, "L_MAX");
-      if (dp.Lmin > dp.Lmax) r.fail(p + "/L_MIN", "limits are inverted: L_MIN " + Reader::fmt(dp.Lmin) + " > L_MAX " + Reader::fmt(dp.Lmax));
+      if (dp.S > kMaxLength) r.fail(p + "/S", "must not exceed " + Reader::fmt(kMaxLength) + " in, found " + Reader::fmt(dp.S));
+      dp.L = r.length(e, p, "L");
+      dp.Lmin = r.length(e, p, "L_MIN");
+      dp.Lmax = r.length(e, p, "L_MAX");
+      if (!(dp.Lmin < dp.Lmax)) r.fail(p + "/L_MIN", "limits are inverted or empty: L_MIN " + Reader::fmt(dp.Lmin) + " >= L_MAX " + Reader::fmt(dp.Lmax));
       auto m = std::make_unique<DoubleOctahedralModule>(ename, ++moduleNumber, dp);
       checkDoubleOctahedral(r, p, *m);
       elements.push_back(std::move(m));
     } else if (type == "planar_truss") {
       r.onlyKeys(e, p, {"type", "name", "L0", "L_MIN", "L_MAX"});
       PlanarTrussParams pp;
-      pp.L0 = r.positive(e, p, "L0");
-      pp.Lmin = r.positive(e, p, "L_MIN");
-      pp.Lmax = r.positive(e, p, "L_MAX");
-      if (pp.Lmin > pp.Lmax) r.fail(p + "/L_MIN", "limits are inverted: L_MIN " + Reader::fmt(pp.Lmin) + " > L_MAX " + Reader::fmt(pp.Lmax));
+      pp.L0 = r.length(e, p, "L0");
+      pp.Lmin = r.length(e, p, "L_MIN");
+      pp.Lmax = r.length(e, p, "L_MAX");
+      if (!(pp.Lmin < pp.Lmax)) r.fail(p + "/L_MIN", "limits are inverted or empty: L_MIN " + Reader::fmt(pp.Lmin) + " >= L_MAX " + Reader::fmt(pp.Lmax));
       checkPlanar(r, p, pp);
       elements.push_back(std::make_unique<PlanarTrussModule>(ename, ++moduleNumber, pp));
     } else {

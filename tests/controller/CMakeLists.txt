@@ -1,18 +1,16 @@
-# Controller tests (issue 3): plain C++, no Qt. The jog subcommand of vgt-sim is compiled in
-# too, so that its argument handling and JSON are tested without the coordinator's main().
+# Controller tests: plain C++, no Qt. The jog subcommand of vgt-sim is linked in too (the
+# vgt_sim_cli library), so that its argument handling and JSON are tested without its main().
 file(GLOB VGT_CONTROLLER_TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
-add_executable(vgt_controller_tests ${VGT_CONTROLLER_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/app/vgt-sim/jog.cpp)
-target_include_directories(vgt_controller_tests PRIVATE ${PROJECT_SOURCE_DIR}/app/vgt-sim)
+add_executable(vgt_controller_tests ${VGT_CONTROLLER_TEST_SOURCES})
 target_compile_definitions(vgt_controller_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vgt_controller_tests PRIVATE vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_link_libraries(vgt_controller_tests PRIVATE vgt_sim_cli vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 vgt_set_warnings(vgt_controller_tests)
 gtest_discover_tests(vgt_controller_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "controller")
 
 # Tools for docs/paper-run.md (not tests): a stand-alone runner of the jog subcommand, the
 # independent feasible-travel search, and the PNG plot of joints against their limits.
-add_executable(vgt-jog tools/jog_main.cpp ${PROJECT_SOURCE_DIR}/app/vgt-sim/jog.cpp)
-target_include_directories(vgt-jog PRIVATE ${PROJECT_SOURCE_DIR}/app/vgt-sim)
-target_link_libraries(vgt-jog PRIVATE vgt::core nlohmann_json::nlohmann_json)
+add_executable(vgt-jog tools/jog_main.cpp)
+target_link_libraries(vgt-jog PRIVATE vgt_sim_cli vgt::core nlohmann_json::nlohmann_json)
 vgt_set_warnings(vgt-jog)
 
 add_executable(vgt-feasible-travel tools/feasible_travel.cpp)

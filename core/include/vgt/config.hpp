@@ -13,6 +13,12 @@ namespace vgt {
 
 inline constexpr int kConfigFormatVersion = 1;
 
+// Plausible magnitudes of the values of a description or an obstacle file: a number outside
+// them is a typo or garbage, not a manipulator. 10 000 in is 254 m, beyond any cell; an angle
+// (a joint limit, a DH angle, a roll-pitch-yaw) lies within one turn either way.
+inline constexpr double kMaxLength = 10000.0;  // in: lengths, offsets, positions, sizes
+inline constexpr double kMaxAngleDeg = 360.0;  // deg
+
 class ConfigError : public std::runtime_error {
  public:
   ConfigError(std::string file, std::string path, std::string reason);

@@ -1,16 +1,13 @@
 #include "vgt/runtime/program.hpp"
 
+#include "../json_reader.hpp"
+#include "vgt/atomic_file.hpp"
+#include "vgt/input_file.hpp"
+
 #include <nlohmann/json.hpp>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
-#include <sstream>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 namespace vgt {
 
@@ -81,11 +78,32 @@ class Reader {
     }
     return q;
   }
-  Eigen::Vector3d vec3(const json& o, const std::string& path, const char* key) const {
+  Eigen::Vector3d vec3(const json& o, const std::string& path, const char* key, double bound, const char* unit) const {
     const json& v = member(o, path, key);
     const std::string p = path + "/" + key;
     if (!v.is_array() || v.size() != 3) fail(p, "expected an array of 3 numbers");
-    return {number(v[0], p + "/0"), number(v[1], p + "/1"), number(v[2], p + "/2")};
+    Eigen::Vector3d out;
+    for (int k = 0; k < 3; ++k) {
+      out[k] = number(v[static_cast<std::size_t>(k)], p + "/" + std::to_string(k));
+      if (std::abs(out[k]) > bound)
+        fail(p + "/" + std::to_string(k), "must lie in [" + fmt(-bound) + ", " + fmt(bound) + "] " + unit + ", found " + fmt(out[k]));
+    }
+    return out;
+  }
+  // Phi and L of one waypoint must describe the same configuration: the move goes to one of
+  // them, the console shows the other.
+  void checkAgree(const JointVector& needed, const JointVector& given, const std::string& path) const {
+    for (int j = 0; j < m_.realDof(); ++j) {
+      const bool a = m_.realIsAngle(j);
+      const double diff = std::abs(needed[j] - given[j]);
+      const double tol = a ? degToRad(kWaypointJointTolerance) : kWaypointJointTolerance;
+      if (!(diff <= tol)) {
+        auto u = [&](double x) { return fmt(a ? radToDeg(x) : x); };
+        fail(path, "the virtual joints need " + m_.realNames()[static_cast<std::size_t>(j)] + " = " + u(needed[j]) +
+                       ", but the real joints give " + u(given[j]) + " (tolerance " + fmt(kWaypointJointTolerance) +
+                       (a ? " deg)" : " in)"));
+      }
+    }
   }
   void checkReal(const JointVector& l, const std::string& path, const char* what) const {
     for (int j = 0; j < m_.realDof(); ++j) {
@@ -119,22 +137,15 @@ const char* targetName(MoveTarget::Kind k) {
 }
 }  // namespace
 
-Program parseProgram(const std::string& text, const std::string& source, const Manipulator& m) {
+namespace {
+Program parseProgramDocument(const std::string& text, const std::string& source, const Manipulator& m) {
   Reader r(source, m);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    r.fail("", std::string("not valid JSON: ") + e.what());
-  }
+  const detail::JsonReader jr(source);
+  const json doc = jr.parse(text);
   if (!doc.is_object()) r.fail("", "expected a JSON object");
   r.onlyKeys(doc, "", {"format", "version", "name", "manipulator", "units", "waypoints"});
   if (r.string(doc, "", "format") != "vgt-program") r.fail("/format", "expected \"vgt-program\"");
-  const json& ver = r.member(doc, "", "version");
-  if (!ver.is_number_integer()) r.fail("/version", "expected an integer");
-  if (ver.get<int>() != kProgramFormatVersion)
-    r.fail("/version", "unsupported version " + std::to_string(ver.get<int>()) + " (this build reads version " +
-                           std::to_string(kProgramFormatVersion) + ")");
+  jr.version(doc, kProgramFormatVersion, "this build reads version ");
   Program p;
   p.name = doc.contains("name") ? r.string(doc, "", "name") : std::string();
   p.manipulator = r.string(doc, "", "manipulator");
@@ -172,13 +183,14 @@ Program parseProgram(const std::string& text, const std::string& source, const M
     if (w.contains("real")) {
       wp.realJoints = r.joints(w["real"], path + "/real", true);
       r.checkReal(*wp.realJoints, path + "/real", "");
+      if (wp.virtualJoints) r.checkAgree(real, *wp.realJoints, path + "/real");
     }
     if (w.contains("pose")) {
       const json& pj = w["pose"];
       if (!pj.is_object()) r.fail(path + "/pose", "expected an object with xyz and rpy");
       r.onlyKeys(pj, path + "/pose", {"xyz", "rpy"});
-      const Eigen::Vector3d xyz = r.vec3(pj, path + "/pose", "xyz");
-      const Eigen::Vector3d rpy = r.vec3(pj, path + "/pose", "rpy");
+      const Eigen::Vector3d xyz = r.vec3(pj, path + "/pose", "xyz", kMaxLength, "in");
+      const Eigen::Vector3d rpy = r.vec3(pj, path + "/pose", "rpy", kMaxAngleDeg, "deg");
       Pose t = Pose::Identity();
       t.translate(xyz);
       t.rotate(Eigen::AngleAxisd(degToRad(rpy.z()), Eigen::Vector3d::UnitZ()) *
@@ -207,23 +219,34 @@ Program parseProgram(const std::string& text, const std::string& source, const M
     }
     if (w.contains("speed")) {
       wp.speed = r.number(w["speed"], path + "/speed");
-      if (!(wp.speed > 0.0 && wp.speed <= 1.0)) r.fail(path + "/speed", "must lie in (0, 1], found " + fmt(wp.speed));
+      if (!(wp.speed >= kMinWaypointSpeed && wp.speed <= 1.0))
+        r.fail(path + "/speed", "must lie in (0, 1], at least " + fmt(kMinWaypointSpeed) + ", found " + fmt(wp.speed));
     }
     if (w.contains("dwell")) {
       wp.dwell = r.number(w["dwell"], path + "/dwell");
       if (wp.dwell < 0.0) r.fail(path + "/dwell", "must not be negative, found " + fmt(wp.dwell));
+      if (wp.dwell > kMaxDwell) r.fail(path + "/dwell", "must not exceed " + fmt(kMaxDwell) + " s, found " + fmt(wp.dwell));
     }
     p.waypoints.push_back(std::move(wp));
   }
   return p;
 }
 
+}  // namespace
+
+Program parseProgram(const std::string& text, const std::string& source, const Manipulator& m) {
+  try {
+    return parseProgramDocument(text, source, m);
+  } catch (const ConfigError& e) {
+    // The core's JSON reader reports syntax, number overflow and version errors.
+    throw ProgramError(e.file(), e.path(), (e.path().empty() ? "not valid JSON: " : "") + e.reason());
+  }
+}
+
 Program loadProgramFile(const std::string& path, const Manipulator& m) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ProgramError(path, "", std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parseProgram(ss.str(), path, m);
+  const InputFile f = readInputFile(path);
+  if (!f.ok()) throw ProgramError(path, "", f.error);
+  return parseProgram(f.text, path, m);
 }
 
 std::string serializeProgram(const Program& p, const Manipulator& m) {
@@ -259,33 +282,8 @@ void saveProgramFile(const Program& p, const Manipulator& m, const std::string& 
   const std::string text = serializeProgram(p, m);
   parseProgram(text, path, m);
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw ProgramError(path, "", std::string("cannot write ") + tmp + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw ProgramError(path, "", std::string("write failed: ") + std::strerror(err));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  // The data must be on disk before the rename makes it the program; otherwise a power cut
-  // could leave an empty file under the old name.
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw ProgramError(path, "", std::string("cannot flush: ") + std::strerror(err));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw ProgramError(path, "", std::string("cannot replace the file: ") + std::strerror(err));
-  }
+  const SaveResult saved = saveFileAtomically(path, text);
+  if (!saved.ok()) throw ProgramError(path, "", saved.error);
 }
 
 Waypoint teachWaypoint(std::string name, const Manipulator& m, const JointVector& phi, const JointVector& real,

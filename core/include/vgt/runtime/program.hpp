@@ -2,8 +2,8 @@
 // Programs: an ordered list of taught waypoints, each with its target (Phi, L and the pose of
 // {P} in {B}, as taught), the move's speed and a dwell time. Stored as JSON (docs/runtime.md,
 // "Program format"): versioned, validated on load with errors that name the file, the JSON
-// path and the reason, and saved atomically (write a temporary file, then rename it over the
-// old one) so that a crash or a full disk never leaves half a program behind.
+// path and the reason, and saved through vgt::saveFileAtomically so that a crash or a full
+// disk never leaves half a program behind.
 //
 // In the file, angles are in degrees and lengths in inches; in memory they are in the core's
 // units (radians, inches).
@@ -19,6 +19,16 @@
 namespace vgt {
 
 inline constexpr int kProgramFormatVersion = 1;
+
+// A waypoint's speed lies in [kMinWaypointSpeed, 1]: slower than a thousandth of the maximum
+// is not a move an operator taught but a typo (1e-300 would take longer than the plant lives).
+inline constexpr double kMinWaypointSpeed = 0.001;
+// The longest dwell at a waypoint, s.
+inline constexpr double kMaxDwell = 3600.0;
+// How far a waypoint's real joints may lie from those its virtual joints need (module inverse
+// kinematics): in inches for lengths, in degrees for angles. A taught waypoint agrees to
+// rounding; a hand-edited one that disagrees is refused.
+inline constexpr double kWaypointJointTolerance = 1e-3;
 
 class ProgramError : public std::runtime_error {
  public:
@@ -38,8 +48,8 @@ struct Waypoint {
   std::optional<Pose> pose;                  // {P} in {B}
   // Which of the three the move goes to; by default the first present of Phi, L, pose.
   MoveTarget::Kind target = MoveTarget::Kind::Virtual;
-  double speed = 0.25;  // fraction of the maximum speed, (0, 1]
-  double dwell = 0.0;   // s, held at the waypoint before the next
+  double speed = 0.25;  // fraction of the maximum speed, [kMinWaypointSpeed, 1]
+  double dwell = 0.0;   // s, held at the waypoint before the next, [0, kMaxDwell]
 };
 
 struct Program {
@@ -52,7 +62,9 @@ struct Program {
 };
 
 // Parse; `source` names the text in errors. Checks joint counts against `manipulator`, that
-// every real joint lies within its limits and that Phi maps to real joints within them.
+// every real joint lies within its limits, that Phi maps to real joints within them and, when
+// a waypoint gives both, to its real joints within kWaypointJointTolerance. The file must be a
+// regular file within kMaxInputFileBytes.
 Program parseProgram(const std::string& text, const std::string& source, const Manipulator& manipulator);
 Program loadProgramFile(const std::string& path, const Manipulator& manipulator);
 std::string serializeProgram(const Program& program, const Manipulator& manipulator);
