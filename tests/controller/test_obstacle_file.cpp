@@ -69,7 +69,7 @@ TEST(ObstacleFile, BadFilesNameTheFieldAndTheReason) {
     ADD_FAILURE() << "no error for a missing file";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.file(), "/nonexistent/obstacles.json");
-    EXPECT_EQ(e.reason(), "cannot open the file");
+    EXPECT_EQ(e.reason(), "cannot open: No such file or directory");
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include "vgt/config.hpp"
 #include "vgt/elements/serial_joint.hpp"
+#include "vgt/input_file.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <functional>
 #include <string>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace {
@@ -281,4 +283,86 @@ TEST(Rpy, RoundTripsThroughTheTransformOfTheFiles) {
     EXPECT_LT((vgt::xyzRpyTransform({0, 0, 0}, vgt::rpyFromRotation(r)).linear() - r).norm(), 1e-12);
     EXPECT_LT((vgt::rpyFromRotation(r) - a).norm(), 1e-9);
   }
+}
+
+// ---- bounded reads, number overflow, versions and plausible magnitudes ----------------------
+
+TEST(ConfigErrors, NumberOverflowNamesTheField) {
+  // nlohmann-json refuses 1e999 with its own out_of_range exception; the reader names the file,
+  // the field and the reason instead.
+  expectConfigError(edited("\"L0\": 36.0", "\"L0\": 1e999"), {"/chain/3/L0", {"out of range", "line 10"}});
+  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, -1e400, 0]"), {"/chain/2/xyz/1", {"out of range"}});
+}
+
+TEST(ConfigErrors, VersionIsComparedAsWritten) {
+  // 4294967297 = 2^32 + 1 would read as 1 through a conversion to a 32-bit int.
+  expectConfigError(edited("\"version\": 1", "\"version\": 4294967297"), {"/version", {"unsupported version 4294967297"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": 18446744073709551617"), {"/version", {"expected an integer"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": -4294967295"), {"/version", {"unsupported version -4294967295"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": 1.0"), {"/version", {"expected an integer"}});
+}
+
+TEST(ConfigErrors, AnglesWithinOneTurn) {
+  expectConfigError(edited("\"min\": -180, \"max\": 180", "\"min\": -1e300, \"max\": 1e300"),
+                    {"/chain/0/limits/min", {"[-360, 360] deg", "-1e+300"}});
+  expectConfigError(edited("\"min\": -180, \"max\": 180", "\"min\": -180, \"max\": 361"), {"/chain/0/limits/max", {"[-360, 360]"}});
+  expectConfigError(edited("\"dh\": {\"alpha\": 90,", "\"dh\": {\"alpha\": 720,"), {"/chain/1/dh/alpha", {"[-360, 360]"}});
+  expectConfigError(edited("\"rpy\": [0, 0, 0]", "\"rpy\": [0, 1e5, 0]"), {"/tool/rpy/1", {"[-360, 360]"}});
+}
+
+TEST(ConfigErrors, LimitsMustLeaveARange) {
+  expectConfigError(edited("\"min\": 1, \"max\": 90", "\"min\": 45, \"max\": 45"), {"/chain/1/limits", {"min < max"}});
+  expectConfigError(edited("\"L_MIN\": 39.0, \"L_MAX\": 55.5", "\"L_MIN\": 55.5, \"L_MAX\": 55.5"), {"/chain/3/L_MIN", {"empty"}});
+}
+
+TEST(ConfigErrors, LengthsAndOffsetsOfAPlausibleMagnitude) {
+  expectConfigError(edited("\"tool\": {\"xyz\": [0, 0, 0]", "\"tool\": {\"xyz\": [1e308, 0, 0]"), {"/tool/xyz/0", {"[-10000, 10000] in"}});
+  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, 0, 2e4]"), {"/chain/2/xyz/2", {"[-10000, 10000]"}});
+  expectConfigError(edited("\"dh\": {\"alpha\": 0, \"a\": 0, \"d\": 0}", "\"dh\": {\"alpha\": 0, \"a\": 0, \"d\": 1e9}"),
+                    {"/chain/0/dh/d", {"[-10000, 10000]"}});
+  expectConfigError(edited("\"L0\": 36.0", "\"L0\": 36e6"), {"/chain/3/L0", {"must not exceed 10000"}});
+  expectConfigError(edited("\"S\": 4.75", "\"S\": 4.75e5"), {"/chain/3/S", {"must not exceed 10000"}});
+}
+
+namespace {
+// Runs `load` with an alarm: a reader that blocks (a FIFO without a writer) or reads without
+// end fails the test instead of hanging it.
+std::string boundedLoadError(const std::string& path) {
+  ::alarm(10);
+  std::string reason = "loaded";
+  try {
+    auto m = loadManipulator(path);
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.file(), path);
+    reason = e.reason();
+  }
+  ::alarm(0);
+  return reason;
+}
+}  // namespace
+
+TEST(ConfigErrors, OnlyARegularFileIsRead) {
+  const std::string fifo = (std::filesystem::temp_directory_path() / ("vgt_test_fifo_" + std::to_string(::getpid()))).string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(boundedLoadError(fifo), "not a regular file (a FIFO)");
+  std::filesystem::remove(fifo);
+  EXPECT_EQ(boundedLoadError("/dev/zero"), "not a regular file (a character device)");
+  EXPECT_EQ(boundedLoadError(std::filesystem::temp_directory_path().string()), "not a regular file (a directory)");
+}
+
+TEST(ConfigErrors, FileLargerThanTheCapIsRefusedUnread) {
+  TempFile f("");
+  std::filesystem::resize_file(f.path(), kMaxInputFileBytes + 1);  // sparse: costs no disk
+  EXPECT_EQ(boundedLoadError(f.path()), "larger than the 4194304-byte limit");
+  std::filesystem::resize_file(f.path(), kMaxInputFileBytes);
+  // At the cap it is read (and then refused as JSON: it is all zero bytes).
+  EXPECT_NE(boundedLoadError(f.path()).find("JSON syntax error"), std::string::npos);
+}
+
+TEST(ConfigErrors, ReadErrorIsReported) {
+  // /proc/self/mem is a regular file whose first page is unmapped: read(2) fails with EIO.
+  const InputFile f = readInputFile("/proc/self/mem");
+  EXPECT_FALSE(f.ok());
+  EXPECT_EQ(f.error, "read error: Input/output error");
+  EXPECT_TRUE(f.text.empty());
 }
