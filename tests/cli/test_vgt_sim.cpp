@@ -7,7 +7,11 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <string>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace {
 
@@ -161,4 +165,118 @@ TEST(VgtSim, RealtimeJogThroughTheRuntimeMatchesVirtualTime) {
   // The virtual-time run keeps its fields, and only those.
   EXPECT_FALSE(jv.contains("backend"));
   EXPECT_FALSE(jv.contains("loop"));
+}
+
+namespace {
+
+// The command under `timeout`: a hang shows as exit code 124, never as a stuck test.
+RunResult runBounded(const std::string& args, int seconds = 30) {
+  return run("--help >/dev/null; timeout " + std::to_string(seconds) + " " + std::string(VGT_SIM_PATH) + " " + args, true);
+}
+
+std::string tempPath(const std::string& name) {
+  return "/tmp/vgt_cli_" + std::to_string(::getpid()) + "_" + name;
+}
+
+}  // namespace
+
+TEST(VgtSimJog, OptionsOutsideTheirRangesFailInBoundedTime) {
+  struct Case {
+    const char* args;
+    const char* says;
+  };
+  const Case cases[] = {
+      // A period this short would need 6e9 steps for --until-stop's ten minutes: a hang.
+      {"jog --dt 1e-7 --until-stop --rate 0,0,1,0,0,0", "bad value for --dt: must be in [0.0001, 1] s, found 1e-07"},
+      // Zero steps, and yet exit 0.
+      {"jog --dt 1e-300 --duration 1 --rate 0,0,1,0,0,0", "bad value for --dt"},
+      {"jog --dt 0.0001 --duration 3000 --rate 0,0,1,0,0,0", "is 3e+07 steps, more than 1000000"},
+      {"jog --duration 1e9 --rate 0,0,1,0,0,0", "bad value for --duration: must be in (0, 3600] s"},
+      {"jog --duration abc --rate 0,0,1,0,0,0", "'abc' is not a number"},
+      {"jog --duration 1,2 --rate 0,0,1,0,0,0", "expected one number"},
+      // Reported a travel of 0 and exit 0.
+      {"jog --rate 0,0,1e155,0,0,0 --duration 1", "the linear rate 1e+155 in/s exceeds the speed limit of 12 in/s"},
+      {"jog --rate 0,0,0,0,0,45 --duration 1", "the angular rate 45 deg/s exceeds the speed limit of 30 deg/s"},
+      {"jog --rate 0,0,nan,0,0,0 --duration 1", "'nan' is not a number"},
+      // Accepted and jogged from L11 = 60 in, beyond its 55.5 in maximum.
+      {"jog --real 0,1,60,45,45,34.62,34.62,34.62 --duration 0.1 --rate 0,0,1,0,0,0",
+       "bad value for --real: L11 = 60, outside its limits [39, 55.5]"},
+      {"jog --virtual 0,1,0,0,29,0,0,20.72 --duration 0.1 --rate 0,0,1,0,0,0", "bad value for --virtual: it needs L11 = 37.2"},
+      {"jog --nullspace ones:-5 --duration 0.1", "the gain must be in [0, 1000], found -5"},
+      {"jog --nullspace limits:1e9 --duration 0.1", "the gain must be in [0, 1000]"},
+      {"jog --csv /nonexistent-dir/run.csv --duration 0.1", "bad value for --csv: /nonexistent-dir/run.csv: cannot create"},
+      {"jog --config /dev/zero --duration 0.1", "not a regular file (a character device)"},
+  };
+  for (const auto& c : cases) {
+    const RunResult r = runBounded(c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.args << " -> " << r.out;
+    EXPECT_NE(r.out.find(c.says), std::string::npos) << c.args << " -> " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << " -> " << r.out;
+  }
+}
+
+TEST(VgtSimJog, TheLimitsThemselvesAreAccepted) {
+  // At the edges of the ranges the run happens: the checks refuse only what is outside.
+  EXPECT_EQ(runBounded("jog --rate 0,0,12,0,0,0 --duration 0.05").exitCode, 0);
+  EXPECT_EQ(runBounded("jog --rate 0,0,0,0,0,30 --duration 0.05").exitCode, 0);
+  EXPECT_EQ(runBounded("jog --real 0,1,55.5,45,45,34.62,34.62,34.62 --duration 0.05 --rate 0,0,-1,0,0,0").exitCode, 0);
+  // A duration shorter than one step runs one step, not none.
+  const RunResult r = runBounded("jog --dt 0.01 --duration 0.001 --rate 0,0,1,0,0,0");
+  ASSERT_EQ(r.exitCode, 0) << r.out;
+  EXPECT_NEAR(nlohmann::json::parse(r.out.substr(r.out.find('{'))).at("t_end").get<double>(), 0.01, 1e-12);
+}
+
+TEST(VgtSimJog, AFifoAsADescriptionIsRefusedNotWaitedFor) {
+  const std::string fifo = tempPath("fifo.json");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const RunResult r = runBounded("jog --config " + fifo + " --duration 0.1", 10);
+  ::unlink(fifo.c_str());
+  EXPECT_EQ(r.exitCode, 2) << r.out;
+  EXPECT_NE(r.out.find(fifo + ": /: not a regular file (a FIFO)"), std::string::npos) << r.out;
+}
+
+TEST(VgtSimJog, AnObstacleHoldingTheStartIsNamed) {
+  // Where the batten L11 runs at the start, from the program's own description of the truss.
+  const RunResult d = run("real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62");
+  ASSERT_EQ(d.exitCode, 0);
+  const auto j = nlohmann::json::parse(d.out);
+  const auto& nodes = j.at("nodes");
+  std::array<double, 3> mid{};
+  bool found = false;
+  for (const auto& mem : nodes.at("members")) {
+    if (mem.value("joint", "") != "L11") continue;
+    const auto& a = nodes.at("positions")[mem.at("a").get<std::size_t>()];
+    const auto& b = nodes.at("positions")[mem.at("b").get<std::size_t>()];
+    for (int k = 0; k < 3; ++k) mid[static_cast<std::size_t>(k)] = 0.5 * (a[k].get<double>() + b[k].get<double>());
+    found = true;
+  }
+  ASSERT_TRUE(found);
+  const std::string cell = tempPath("cell.json");
+  {
+    std::ofstream f(cell);
+    f << R"({"format": "vgt-obstacles", "version": 1, "obstacles": [{"type": "sphere", "name": "drum", "centre": [)" << mid[0]
+      << ", " << mid[1] << ", " << mid[2] << R"(], "radius": 0.5}]})";
+  }
+  const RunResult r = runBounded("jog --rate 0,3,0,0,0,0 --duration 1 --nullspace obstacles:5 --obstacles " + cell);
+  std::remove(cell.c_str());
+  EXPECT_EQ(r.exitCode, 2) << r.out;
+  EXPECT_NE(r.out.find("bad value for --obstacles: obstacle 'drum' holds L11 at the start"), std::string::npos) << r.out;
+}
+
+TEST(VgtSimJog, TheCsvReplacesTheOldRecordingOnlyWhenTheRunIsDone) {
+  const std::string csv = tempPath("run.csv");
+  { std::ofstream(csv) << "old recording\n"; }
+  const RunResult r = runBounded("jog --rate 0,0,1,0,0,0 --duration 0.1 --csv " + csv);
+  ASSERT_EQ(r.exitCode, 0) << r.out;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t,phi.", 0), 0u) << header;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 11);  // t = 0 and ten steps of 0.01 s
+  std::remove(csv.c_str());
+  // No temporary file of it is left in /tmp.
+  const RunResult ls = run("--help >/dev/null; ls -a /tmp | grep -c '^\\.vgt_cli_" + std::to_string(::getpid()) + "_run.csv.tmp-'");
+  EXPECT_EQ(ls.out, "0\n");
 }

@@ -1,6 +1,7 @@
 // Obstacle files for the null-space obstacle objective: what they describe, checked through
 // distances computed by hand, and the errors for bad files.
 #include "vgt/controller/controller.hpp"
+#include "vgt/controller/obstacle_check.hpp"
 #include "vgt/controller/obstacle_file.hpp"
 
 #include <gtest/gtest.h>
@@ -85,4 +86,67 @@ TEST(ObstacleFile, TheShippedExampleLoadsAndClearsTheStartPose) {
   const double d = c.obstacleDistance();
   EXPECT_GT(d, 0.0);
   EXPECT_LT(d, 40.0);
+}
+
+TEST(ObstacleFile, RefusesMoreThanTheCap) {
+  auto many = [](std::size_t n) {
+    std::string list;
+    for (std::size_t i = 0; i < n; ++i)
+      list += std::string(i ? "," : "") + R"({"type": "sphere", "centre": [)" + std::to_string(i) + R"(, 0, 0], "radius": 1})";
+    return file(list);
+  };
+  EXPECT_EQ(parseObstacles(many(kMaxObstacles), "obstacles.json").size(), kMaxObstacles);
+  EXPECT_EQ(errorOf(many(kMaxObstacles + 1)), "/obstacles: " + std::to_string(kMaxObstacles + 1) + " obstacles, more than the " +
+                                                  std::to_string(kMaxObstacles) + " the controller can check every cycle");
+}
+
+TEST(ObstacleFile, ValuesOfAPlausibleMagnitudeOverflowAndVersion) {
+  EXPECT_EQ(errorOf(file(R"({"type": "sphere", "centre": [0, 0, 0], "radius": 1e308})")),
+            "/obstacles/0/radius: must not exceed 10000 in, found 1e+308");
+  EXPECT_EQ(errorOf(file(R"({"type": "sphere", "centre": [0, -1e300, 0], "radius": 1})")),
+            "/obstacles/0/centre/1: must lie in [-10000, 10000] in, found -1e+300");
+  EXPECT_EQ(errorOf(file(R"({"type": "box", "centre": [0, 0, 0], "rpy": [0, 1e4, 0], "half_extents": [1, 1, 1]})")),
+            "/obstacles/0/rpy/1: must lie in [-360, 360] deg, found 10000");
+  EXPECT_EQ(errorOf(file(R"({"type": "capsule", "a": [0, 0, 0], "b": [1, 0, 1e999], "radius": 1})")).rfind(
+                "/obstacles/0/b/2: number out of range", 0),
+            0u);
+  EXPECT_EQ(errorOf(R"({"format": "vgt-obstacles", "version": 4294967297, "obstacles": []})"),
+            "/version: unsupported version 4294967297 (this program reads version 1)");
+}
+
+TEST(ObstacleFile, NamesAreKept) {
+  const ObstacleSet set = parseObstacleSet(
+      file(R"({"type": "sphere", "name": "tank", "centre": [10, 0, 5], "radius": 2},
+              {"type": "capsule", "a": [0, 0, 30], "b": [10, 0, 30], "radius": 1.5})"),
+      "obstacles.json");
+  ASSERT_EQ(set.names.size(), 2u);
+  EXPECT_EQ(set.names[0], "tank");
+  EXPECT_EQ(set.names[1], "obstacle 2");
+}
+
+TEST(ObstacleFile, AnObstacleHoldingTheStartIsNamed) {
+  const auto m = loadManipulator("sers-8dof");
+  JointVector phi;
+  ASSERT_EQ(m->realToVirtual(*m->startReal, phi), KinematicsStatus::Ok);
+  const TrussGeometry g = m->geometry(phi);
+  // The batten L11: a sphere of radius 0.5 around its middle holds it; one 3 in beyond the
+  // tip of the tool holds nothing.
+  const TrussMember* l11 = nullptr;
+  for (const auto& mem : g.members)
+    if (mem.kind == MemberKind::Actuator && m->realNames()[static_cast<std::size_t>(mem.realIndex)] == "L11") l11 = &mem;
+  ASSERT_NE(l11, nullptr);
+  const Eigen::Vector3d mid = 0.5 * (g.nodes[static_cast<std::size_t>(l11->a)] + g.nodes[static_cast<std::size_t>(l11->b)]);
+  ObstacleSet set;
+  set.obstacles = {SphereObstacle{Eigen::Vector3d(0, 0, -500), 1.0}, SphereObstacle{mid, 0.5}};
+  set.names = {"far", "tank"};
+  const auto contacts = obstaclesHoldingTruss(*m, phi, set);
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_EQ(contacts[0].obstacle, 1u);
+  EXPECT_EQ(contacts[0].obstacleName, "tank");
+  EXPECT_LE(contacts[0].distance, -0.5 + 1e-9);  // the member runs through the centre
+  // The batten through the centre is the deepest member; others may cross the sphere too.
+  EXPECT_EQ(contacts[0].member, "L11");
+  EXPECT_EQ(describeContacts(contacts).rfind("obstacle 'tank' holds L11 at the start", 0), 0u) << describeContacts(contacts);
+  // The shipped example cell holds nothing at the start.
+  EXPECT_TRUE(obstaclesHoldingTruss(*m, phi, loadObstacleSet(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json")).empty());
 }
