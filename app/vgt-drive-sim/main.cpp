@@ -13,6 +13,7 @@
 #include <QCoreApplication>
 #include <QTimer>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -36,25 +37,41 @@ struct Spec {
   bool hasCode = false;
 };
 
-int parseNode(const std::string& s, const std::string& opt) {
-  if (s == "all") return 0;
-  try {
-    std::size_t used = 0;
-    const int n = std::stoi(s, &used);
-    if (used == s.size() && n >= 0 && n <= 127) return n;
-  } catch (...) {
-  }
-  die("--" + opt + ": '" + s + "' is not a node id (1..127 or all)");
-}
-
-double parseSeconds(const std::string& s, const std::string& opt) {
+// Every number on this command line is read whole: "abc", "5x", "nan" and "inf" are errors,
+// never a zero or a NaN that slips past a range check.
+double parseNumber(const std::string& s, const std::string& opt, const std::string& what) {
   try {
     std::size_t used = 0;
     const double d = std::stod(s, &used);
-    if (used == s.size() && d >= 0.0) return d;
+    if (used == s.size() && std::isfinite(d)) return d;
   } catch (...) {
   }
-  die("--" + opt + ": '" + s + "' is not a time in seconds");
+  die("--" + opt + ": '" + s + "' is not " + what);
+}
+
+// A whole number in [lo, hi].
+long parseInteger(const std::string& s, const std::string& opt, long lo, long hi, int base = 10) {
+  try {
+    std::size_t used = 0;
+    const long n = std::stol(s, &used, base);
+    if (used == s.size() && n >= lo && n <= hi) return n;
+  } catch (...) {
+  }
+  die("--" + opt + ": '" + s + "' is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+// The longest time any option may name: a day, well inside QTimer's 24.8-day int range.
+constexpr double kMaxSeconds = 86400.0;
+
+int parseNode(const std::string& s, const std::string& opt) {
+  if (s == "all") return 0;
+  return static_cast<int>(parseInteger(s, opt, 0, 127));
+}
+
+double parseSeconds(const std::string& s, const std::string& opt) {
+  const double d = parseNumber(s, opt, "a time in seconds");
+  if (d < 0.0 || d > kMaxSeconds) die("--" + opt + ": " + s + " s is outside [0, 86400] s");
+  return d;
 }
 
 Spec parseSpec(const std::string& text, const std::string& opt, bool withNode) {
@@ -71,23 +88,22 @@ Spec parseSpec(const std::string& text, const std::string& opt, bool withNode) {
     sp.duration = parseSeconds(rest.substr(plus + 1), opt);
     rest = rest.substr(0, plus);
   } else if (colon != std::string::npos) {
-    try {
-      sp.code = static_cast<std::uint16_t>(std::stoul(rest.substr(colon + 1), nullptr, 0));
-      sp.hasCode = true;
-    } catch (...) {
-      die("--" + opt + ": '" + rest.substr(colon + 1) + "' is not an error code (e.g. 0x2310)");
-    }
+    sp.code = static_cast<std::uint16_t>(parseInteger(rest.substr(colon + 1), opt, 0, 0xFFFF, 0));
+    sp.hasCode = true;
     rest = rest.substr(0, colon);
   }
   sp.at = parseSeconds(rest, opt);
   return sp;
 }
 
-// "NODE:VALUE"
-std::pair<int, double> parsePair(const std::string& text, const std::string& opt) {
+// "NODE:VALUE", the value in [0, hi] (`unit` names it in errors).
+std::pair<int, double> parsePair(const std::string& text, const std::string& opt, double hi, const std::string& unit) {
   const auto colon = text.find(':');
   if (colon == std::string::npos) die("--" + opt + ": expected NODE:VALUE, found '" + text + "'");
-  return {parseNode(text.substr(0, colon), opt), parseSeconds(text.substr(colon + 1), opt)};
+  const std::string value = text.substr(colon + 1);
+  const double v = parseNumber(value, opt, "a number");
+  if (!(v >= 0.0 && v <= hi)) die("--" + opt + ": " + value + " is outside [0, " + QString::number(hi).toStdString() + "]" + unit);
+  return {parseNode(text.substr(0, colon), opt), v};
 }
 
 void printBusLoad(const CanConfig& cfg, const std::string& name) {
@@ -162,17 +178,24 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     die(e.what());
   }
-  if (p.isSet(load)) {
-    printBusLoad(cfg, m->name());
-    return 0;
-  }
+  // Every option is checked before anything starts (even --bus-load, which exits at once).
   cfg.plugin = p.value(plugin).toStdString();
   cfg.interface = p.value(interface).toStdString();
   if (p.isSet(bitrate)) {
-    cfg.bitrate = p.value(bitrate).toInt();
+    cfg.bitrate = static_cast<int>(parseInteger(p.value(bitrate).toStdString(), "bitrate", 10000, 1000000));
     cfg.setBitrate = true;
   }
-  if (p.isSet(realtime)) cfg.realtimePriority = p.value(realtime).toInt();
+  if (p.isSet(realtime)) cfg.realtimePriority = static_cast<int>(parseInteger(p.value(realtime).toStdString(), "realtime", 0, 99));
+  double runFor = 0.0;
+  if (p.isSet(duration)) {
+    runFor = parseNumber(p.value(duration).toStdString(), "duration", "a time in seconds");
+    if (!(runFor > 0.0 && runFor <= kMaxSeconds)) die("--duration: must be in (0, 86400] s, found " + p.value(duration).toStdString());
+  }
+  double statusEvery = 0.0;
+  if (p.isSet(status)) {
+    statusEvery = parseNumber(p.value(status).toStdString(), "status", "a time in seconds");
+    if (!(statusEvery >= 0.05 && statusEvery <= 3600.0)) die("--status: must be in [0.05, 3600] s, found " + p.value(status).toStdString());
+  }
 
   JointVector startPos(m->realDof());
   if (m->startReal) startPos = *m->startReal;
@@ -181,57 +204,55 @@ int main(int argc, char** argv) {
     const QStringList parts = p.value(start).split(',');
     if (parts.size() != m->realDof()) die("--start: expected " + std::to_string(m->realDof()) + " values");
     for (int k = 0; k < m->realDof(); ++k) {
-      bool ok = false;
-      double v = parts[k].toDouble(&ok);
-      if (!ok) die("--start: '" + parts[k].toStdString() + "' is not a number");
-      if (m->realIsAngle(k)) v = degToRad(v);
-      if (v < m->realMin()[k] || v > m->realMax()[k]) die("--start: " + m->realNames()[static_cast<std::size_t>(k)] + " is outside its limits");
+      const double shown = parseNumber(parts[k].toStdString(), "start", "a number");
+      const double v = m->realIsAngle(k) ? degToRad(shown) : shown;
+      if (!(v >= m->realMin()[k] && v <= m->realMax()[k])) {
+        const bool a = m->realIsAngle(k);
+        const double lo = a ? radToDeg(m->realMin()[k]) : m->realMin()[k], hi = a ? radToDeg(m->realMax()[k]) : m->realMax()[k];
+        die("--start: " + m->realNames()[static_cast<std::size_t>(k)] + " = " + parts[k].toStdString() + " is outside its limits [" +
+            QString::number(lo).toStdString() + ", " + QString::number(hi).toStdString() + "]");
+      }
       startPos[k] = v;
     }
+  }
+  // The fault options, all read before the drives start.
+  const auto values = [&](const QCommandLineOption& o) {
+    std::vector<std::string> out;
+    for (const auto& v : p.values(o)) out.push_back(v.toStdString());
+    return out;
+  };
+  std::vector<Spec> hbSpecs, faultSpecs, silentSpecs, emcySpecs, stuckSpecs;
+  for (const auto& v : values(hbLoss)) hbSpecs.push_back(parseSpec(v, "heartbeat-loss", true));
+  for (const auto& v : values(driveFault)) faultSpecs.push_back(parseSpec(v, "drive-fault", true));
+  for (const auto& v : values(silentFault)) silentSpecs.push_back(parseSpec(v, "drive-fault-silent", true));
+  for (const auto& v : values(emcy)) emcySpecs.push_back(parseSpec(v, "emcy", true));
+  for (const auto& v : values(stuck)) stuckSpecs.push_back(parseSpec(v, "stuck", true));
+  std::vector<std::pair<int, double>> drops, lates;
+  for (const auto& v : values(drop)) {
+    drops.push_back(parsePair(v, "drop", 1.0, " (a fraction)"));
+  }
+  for (const auto& v : values(late)) {
+    lates.push_back(parsePair(v, "late", 10000.0, " ms"));
+  }
+  std::optional<Spec> silenceSpec;
+  if (p.isSet(silence)) silenceSpec = parseSpec(p.value(silence).toStdString(), "bus-silence", false);
+  if (p.isSet(load)) {
+    printBusLoad(cfg, m->name());
+    return 0;
   }
 
   DriveEmulator drives(cfg, startPos);
   std::string err;
   if (!drives.start(&err)) die(err);
 
-  const auto values = [&](const QCommandLineOption& o) {
-    std::vector<std::string> out;
-    for (const auto& v : p.values(o)) out.push_back(v.toStdString());
-    return out;
-  };
-  for (const auto& v : values(hbLoss)) {
-    const Spec s = parseSpec(v, "heartbeat-loss", true);
-    drives.injectHeartbeatLoss(s.node, s.at, s.duration);
-  }
-  for (const auto& v : values(driveFault)) {
-    const Spec s = parseSpec(v, "drive-fault", true);
-    drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, true);
-  }
-  for (const auto& v : values(silentFault)) {
-    const Spec s = parseSpec(v, "drive-fault-silent", true);
-    drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, false);
-  }
-  for (const auto& v : values(emcy)) {
-    const Spec s = parseSpec(v, "emcy", true);
-    drives.injectEmcy(s.node, s.at, s.hasCode ? s.code : 0x4210);
-  }
-  for (const auto& v : values(stuck)) {
-    const Spec s = parseSpec(v, "stuck", true);
-    drives.injectStuck(s.node, s.at, s.duration);
-  }
-  for (const auto& v : values(drop)) {
-    const auto [n, f] = parsePair(v, "drop");
-    if (f > 1.0) die("--drop: the fraction must be in [0, 1]");
-    drives.setDropTpdo(n, f);
-  }
-  for (const auto& v : values(late)) {
-    const auto [n, d] = parsePair(v, "late");
-    drives.setLateTpdo(n, static_cast<int>(d));
-  }
-  if (p.isSet(silence)) {
-    const Spec s = parseSpec(p.value(silence).toStdString(), "bus-silence", false);
-    drives.injectBusSilence(s.at, s.duration);
-  }
+  for (const Spec& s : hbSpecs) drives.injectHeartbeatLoss(s.node, s.at, s.duration);
+  for (const Spec& s : faultSpecs) drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, true);
+  for (const Spec& s : silentSpecs) drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, false);
+  for (const Spec& s : emcySpecs) drives.injectEmcy(s.node, s.at, s.hasCode ? s.code : 0x4210);
+  for (const Spec& s : stuckSpecs) drives.injectStuck(s.node, s.at, s.duration);
+  for (const auto& [n, f] : drops) drives.setDropTpdo(n, f);
+  for (const auto& [n, d] : lates) drives.setLateTpdo(n, static_cast<int>(d));
+  if (silenceSpec) drives.injectBusSilence(silenceSpec->at, silenceSpec->duration);
 
   std::string ids;
   for (const auto& a : cfg.axes) ids += (ids.empty() ? "" : ", ") + std::to_string(a.nodeId) + "=" + a.joint;
@@ -243,7 +264,6 @@ int main(int argc, char** argv) {
   QTimer watch;
   bool wasEnabled = false;
   double sinceStatus = 0.0;
-  const double statusEvery = p.isSet(status) ? p.value(status).toDouble() : 0.0;
   QObject::connect(&watch, &QTimer::timeout, [&] {
     const bool en = drives.allEnabled();
     if (en != wasEnabled) {
@@ -264,7 +284,7 @@ int main(int argc, char** argv) {
     }
   });
   watch.start(50);
-  if (p.isSet(duration)) QTimer::singleShot(static_cast<int>(p.value(duration).toDouble() * 1000.0), &app, &QCoreApplication::quit);
+  if (p.isSet(duration)) QTimer::singleShot(static_cast<int>(std::lround(runFor * 1000.0)), &app, &QCoreApplication::quit);
   const int rc = app.exec();
   drives.stop();
   return rc;

@@ -5,3 +5,13 @@ target_compile_definitions(vgt_cli_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt
 add_dependencies(vgt_cli_tests vgt-sim)
 vgt_set_warnings(vgt_cli_tests)
 gtest_discover_tests(vgt_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cli")
+
+# vgt-drive-sim is built with Qt (VGT_BUILD_GUI) only; so are the tests of its command line.
+if(VGT_BUILD_GUI AND TARGET vgt-drive-sim)
+  add_executable(vgt_drive_sim_cli_tests test_vgt_drive_sim.cpp)
+  target_link_libraries(vgt_drive_sim_cli_tests PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(vgt_drive_sim_cli_tests PRIVATE VGT_DRIVE_SIM_PATH="$<TARGET_FILE:vgt-drive-sim>")
+  add_dependencies(vgt_drive_sim_cli_tests vgt-drive-sim)
+  vgt_set_warnings(vgt_drive_sim_cli_tests)
+  gtest_discover_tests(vgt_drive_sim_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "cli")
+endif()
