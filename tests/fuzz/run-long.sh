@@ -19,7 +19,6 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 bin=${BUILD_DIR:-$root/build/fuzz}/tests/fuzz
 runs=${RUNS:-1200000}
-jobs=${JOBS:-1}
 names=${*:-description obstacles program can_section}
 out=$bin/long
 mkdir -p "$out"
@@ -32,7 +31,7 @@ for name in $names; do
   start=$(date +%s)
   if ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1} \
      UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-     "$exe" -runs="$runs" -jobs="$jobs" -timeout=5 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+     "$exe" -runs="$runs" -timeout=5 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
        -dict="$here/json.dict" -artifact_prefix="$out/crash-$name-" \
        "$out/$name" "$here/corpus/$name" >"$out/$name.log" 2>&1; then
     result=ok
