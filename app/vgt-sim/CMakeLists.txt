@@ -1,6 +1,6 @@
 # The subcommands of vgt-sim, built once as a library: the program and the controller tests
 # (which drive `jog` without the program's main()) link the same objects.
-add_library(vgt_sim_cli STATIC cli.cpp jog.cpp jog_checks.cpp)
+add_library(vgt_sim_cli STATIC cli.cpp jog.cpp jog_checks.cpp jog_runtime.cpp)
 target_include_directories(vgt_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vgt_sim_cli PUBLIC vgt::core nlohmann_json::nlohmann_json)
 vgt_set_warnings(vgt_sim_cli)

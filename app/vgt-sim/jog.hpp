@@ -1,5 +1,5 @@
 #pragma once
-// `vgt-sim jog`: the paper's Sec. 4.1 simulation, headless (issue 3, Sec. 6). Prints one JSON
+// `vgt-sim jog`: the paper's Sec. 4.1 simulation, headless. Prints one JSON
 // object with t_end, stop_reason, limit, travel and the final virtual, real and pose.
 
 namespace vgt::cli {
