@@ -11,6 +11,11 @@
 //   actuators. The jog ends on the runtime's limit/stop event.
 #include "jog.hpp"
 
+#include "cli.hpp"
+#include "jog_checks.hpp"
+#include "jog_runtime.hpp"
+
+#include "vgt/atomic_file.hpp"
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
 #include "vgt/controller/obstacle_file.hpp"
@@ -25,7 +30,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <limits>
@@ -41,9 +45,8 @@ namespace vgt::cli {
 
 namespace {
 
-struct BadArgument : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// The one option parser of vgt-sim (cli.hpp); every bad option is a UsageError.
+using BadArgument = UsageError;
 
 constexpr const char* kUsage =
     "usage: vgt-sim jog [--config NAME|FILE] [--frame base|tool] [--rate vx,vy,vz,wx,wy,wz]\n"
@@ -52,7 +55,8 @@ constexpr const char* kUsage =
     "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]] [--obstacles FILE]\n"
     "                   [--backend sim|can] [--realtime]\n"
     "                   [--can-plugin NAME] [--can-interface NAME] [--can-bitrate B]\n"
-    "rates in in/s and deg/s; joints in degrees and inches\n"
+    "rates in in/s and deg/s, at most 12 in/s and 30 deg/s; joints in degrees and inches, inside their limits\n"
+    "--dt in [0.0001, 1] s (default 0.01), --duration in (0, 3600] s; a run takes at most 1000000 steps\n"
     "--obstacles FILE: spheres, boxes and capsules in {B} (docs/config-format.md) for the\n"
     "obstacles objective; the output then has the smallest member-obstacle distance.\n"
     "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
@@ -62,24 +66,9 @@ constexpr const char* kUsage =
     "CAN: start vgt-drive-sim first with the same --config and interface (docs/can-interface.md).";
 
 double parseNumber(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    throw BadArgument("bad value for " + option + ": '" + text + "' is not a number");
-  }
-  if (used != text.size() || !std::isfinite(v)) throw BadArgument("bad value for " + option + ": '" + text + "' is not a number");
-  return v;
-}
-
-std::vector<double> parseList(const std::string& option, const std::string& text) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(parseNumber(option, item));
-  if (out.empty()) throw BadArgument("bad value for " + option + ": empty list");
-  return out;
+  const std::vector<double> v = parseList(text, option);
+  if (v.size() != 1) throw BadArgument("bad value for " + option + ": expected one number, found '" + text + "'");
+  return v[0];
 }
 
 void parseNullspace(const std::string& text, NullspaceSettings& ns) {
@@ -91,6 +80,7 @@ void parseNullspace(const std::string& text, NullspaceSettings& ns) {
     if (colon == std::string::npos) throw BadArgument("bad value for --nullspace: '" + item + "' (expected NAME:K)");
     const std::string name = item.substr(0, colon);
     const double k = parseNumber("--nullspace " + name, item.substr(colon + 1));
+    checkNullspaceGain(name, k);
     if (name == "ones") ns.ones = k;
     else if (name == "limits") ns.limits = k;
     else if (name == "manip") ns.manipulability = k;
@@ -110,275 +100,6 @@ JointVector toCore(const std::vector<double>& values, int n, bool (*isAngle)(con
   return v;
 }
 
-bool virtualAngle(const Manipulator& m, int i) { return m.virtualIsAngle(i); }
-bool realAngle(const Manipulator& m, int i) { return m.realIsAngle(i); }
-
-nlohmann::json jointsJson(const JointVector& v, const std::vector<std::string>& names, bool (*isAngle)(const Manipulator&, int),
-                          const Manipulator& m) {
-  nlohmann::json j = nlohmann::json::object();
-  for (int i = 0; i < v.size(); ++i) j[names[static_cast<std::size_t>(i)]] = isAngle(m, i) ? radToDeg(v[i]) : v[i];
-  return j;
-}
-
-nlohmann::json poseJson(const Pose& p) {
-  // Roll-pitch-yaw as in the config format: R = RotZ(yaw) RotY(pitch) RotX(roll).
-  const Eigen::Matrix3d r = p.linear();
-  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-  const double roll = std::atan2(r(2, 1), r(2, 2));
-  const double yaw = std::atan2(r(1, 0), r(0, 0));
-  return {{"x", p.translation().x()}, {"y", p.translation().y()}, {"z", p.translation().z()},
-          {"roll", radToDeg(roll)},   {"pitch", radToDeg(pitch)},  {"yaw", radToDeg(yaw)}};
-}
-
-// ---- the run through vgt::Runtime ------------------------------------------------------------
-
-// What a run through the runtime needs besides the controller's settings.
-struct RuntimeRun {
-  std::string backend, csvPath;
-  BackendOptions options;  // the description, the CAN bus, the period
-  double dt = 0.01;
-  bool untilStop = false, haveDuration = false;
-  long maxSteps = 0;
-  Twist command = Twist::Zero();
-  CommandFrame frame;
-  std::string modelName, limitsName, frameName;
-};
-
-// Sits between the runtime and the resolved-rate law and measures the jog the way the
-// virtual-time run does: t_end counts the steps that moved (a blocked step takes no time),
-// travel sums the path of {P}. Once the run is over (the first stop with --until-stop, or the
-// duration's number of steps) it holds, so that the motion ends on that very cycle and not
-// whenever this program's thread gets to react. It runs on the control thread and allocates
-// nothing; state() may be read from any thread, the rest only after the runtime's thread has
-// been joined.
-class JogMeter final : public ControlLaw {
- public:
-  enum class State : std::uint8_t { Running, Stopped, StepsSpent };
-
-  JogMeter(ResolvedRateLaw& law, long maxSteps, bool untilStop) : law_(law), maxSteps_(maxSteps), untilStop_(untilStop) {}
-
-  const char* name() const override { return law_.name(); }
-  void reset(const JointVector& phi) override { law_.reset(phi); }
-  ControlResult step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) override {
-    if (c.kind != ControlCommand::Kind::CartesianJog || state_.load(std::memory_order_relaxed) != State::Running)
-      return law_.step(hold_, dt, phi, real);
-    const Eigen::Vector3d before = law_.controller().state().pose.translation();
-    const ControlResult r = law_.step(c, dt, phi, real);
-    const StepResult& s = law_.controller().state();
-    const bool stop = s.stopReason != StopReason::None;
-    if (s.moved || !stop) {
-      ++moved_;
-      travel_ += (s.pose.translation() - before).norm();
-    }
-    if (stop) {
-      lastStop_ = s;
-      stopped_ = true;
-    }
-    if (stop && untilStop_) state_.store(State::Stopped, std::memory_order_release);
-    else if (++steps_ >= maxSteps_) state_.store(State::StepsSpent, std::memory_order_release);
-    return r;
-  }
-
-  State state() const { return state_.load(std::memory_order_acquire); }
-  long movedSteps() const { return moved_; }
-  double travel() const { return travel_; }
-  // The last step that stopped (a limit, a singularity), if any.
-  const StepResult* lastStop() const { return stopped_ ? &lastStop_ : nullptr; }
-
- private:
-  ResolvedRateLaw& law_;
-  const ControlCommand hold_{};
-  long maxSteps_, steps_ = 0, moved_ = 0;
-  bool untilStop_, stopped_ = false;
-  double travel_ = 0.0;
-  StepResult lastStop_;
-  std::atomic<State> state_{State::Running};
-};
-
-bool startsWith(std::string_view text, std::string_view prefix) { return text.substr(0, prefix.size()) == prefix; }
-
-nlohmann::json loopJson(const LoopStatistics& st) {
-  return {{"period_ms", st.nominalPeriod * 1e3}, {"cycles", st.cycles},           {"overruns", st.overruns},
-          {"period_p50_ms", st.periodP50 * 1e3}, {"period_p99_ms", st.periodP99 * 1e3}, {"period_max_ms", st.periodMax * 1e3},
-          {"cycle_p50_ms", st.execP50 * 1e3},    {"cycle_p99_ms", st.execP99 * 1e3},    {"cycle_max_ms", st.execMax * 1e3},
-          {"dropped_events", st.droppedEvents}};
-}
-
-// Waits up to `seconds` of wall time for pred(), polling every millisecond or two.
-template <typename Pred>
-bool waitFor(Pred pred, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return true;
-}
-
-int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const ControllerSettings& settings) {
-  // A bus backend configures and enables its drives before the first feedback counts; the
-  // CAN backend bounds that itself (SDO and enable timeouts) and reports why it failed.
-  constexpr double kConnectTimeout = 10.0;
-  // The jog is refreshed as a held button is (the GUI: every 40 to 50 ms), well inside the
-  // runtime's 150 ms deadman.
-  constexpr auto kRefresh = std::chrono::milliseconds(20);
-  // The actuators have settled when their measurement has not changed for this many cycles.
-  constexpr int kSettledCycles = 10;
-  constexpr double kSettleTimeout = 3.0;  // s
-
-  SteadyClock clock;
-  std::string err;
-  // Declared before the runtime, which refers to it and disconnects it when destroyed.
-  std::unique_ptr<Backend> backend = createBackend(a.backend, m, clock, a.options, &err);
-  if (!backend) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << err << "\n";
-    return 1;
-  }
-  ResolvedRateLaw law(m, settings);
-  JogMeter meter(law, a.maxSteps, a.untilStop);
-  RuntimeConfig rc;
-  rc.period = a.dt;
-  rc.model = settings.model;
-  rc.connectTimeout = kConnectTimeout;
-  Runtime rt(m, *backend, meter, clock, rc);
-  if (!a.csvPath.empty() && !rt.startRecording(a.csvPath, &err)) {
-    std::cerr << "vgt-sim jog: bad value for --csv: " << err << "\n";
-    return 2;
-  }
-  const auto fail = [&](const std::string& why) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << why << "\n";
-    rt.stop();
-    return 1;
-  };
-  if (!rt.connect(&err) || !rt.start(&err)) return fail(err);
-
-  RuntimeSnapshot s;
-  const auto modeIs = [&](std::initializer_list<Mode> modes) {
-    rt.snapshot(s);
-    return std::find(modes.begin(), modes.end(), s.mode) != modes.end();
-  };
-  if (!waitFor([&] { return modeIs({Mode::Fault}) || s.connected; }, kConnectTimeout + 1.0) || s.mode == Mode::Fault)
-    return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "no feedback from the backend");
-  rt.enable();
-  if (!waitFor([&] { return modeIs({Mode::Enabled, Mode::Fault}); }, 2.0) || s.mode != Mode::Enabled)
-    return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "enable was not acknowledged");
-
-  // Hold the button until the runtime says the jog is over, or the metered steps run out.
-  std::vector<Event> events;
-  events.reserve(1024);
-  std::string fault, stopEvent;
-  int deadmanReleases = 0;
-  double jogStart = std::numeric_limits<double>::quiet_NaN(), jogEnd = jogStart;
-  const auto wallLimit = std::chrono::steady_clock::now() +
-                         std::chrono::duration<double>(2.0 * static_cast<double>(a.maxSteps) * a.dt + 10.0);
-  for (;;) {
-    // A refused or released jog is pressed again by the next refresh; the meter only counts
-    // cycles that jogged, so a cycle lost to a late refresh does not change the result.
-    rt.jogCartesian(a.command, a.frame);
-    std::this_thread::sleep_for(kRefresh);
-    events.clear();
-    rt.pollEvents(events);
-    for (const Event& e : events) {
-      const std::string_view text = e.message();
-      if (e.kind == EventKind::ModeChange && text == "mode Enabled -> Jogging" && std::isnan(jogStart)) jogStart = e.time;
-      if (e.kind == EventKind::Deadman && startsWith(text, "jog stopped")) ++deadmanReleases;
-      if (e.kind == EventKind::Fault && e.severity == Severity::Error && fault.empty()) fault = std::string(text);
-      // The runtime's own end of the jog: a limit (with --until-stop), or a step that failed.
-      const bool limit = e.kind == EventKind::LimitReached && a.untilStop;
-      const bool failed = e.kind == EventKind::Refused && startsWith(text, "jog stopped");
-      if ((limit || failed) && stopEvent.empty()) {
-        stopEvent = std::string(text);
-        jogEnd = e.time;
-      }
-    }
-    // A stop (State::Stopped) ends the run with the runtime's event, which follows within the
-    // cycle; spent steps end it here: the duration, or --until-stop's ten minutes.
-    if (!fault.empty() || !stopEvent.empty()) break;
-    if (meter.state() == JogMeter::State::StepsSpent) {
-      jogEnd = clock.now();
-      break;
-    }
-    if (std::chrono::steady_clock::now() > wallLimit) {
-      fault = "the jog did not end within its wall-time allowance";
-      break;
-    }
-  }
-  if (std::isnan(jogEnd)) jogEnd = clock.now();
-
-  // Let go, and wait for the actuators to settle before reading where they are.
-  double settleTime = 0.0;
-  if (fault.empty()) {
-    rt.stopMotion();
-    waitFor([&] { return !modeIs({Mode::Jogging}); }, 1.0);
-    const double t0 = clock.now();
-    JointVector last;
-    std::uint64_t lastCycle = 0;
-    int same = 0;
-    waitFor(
-        [&] {
-          rt.snapshot(s);
-          if (s.mode == Mode::Fault) return true;
-          if (s.cycle != lastCycle) {
-            same = s.realMeasured.size() == last.size() && s.realMeasured == last ? same + 1 : 0;
-            last = s.realMeasured;
-            lastCycle = s.cycle;
-          }
-          return same >= kSettledCycles;
-        },
-        kSettleTimeout);
-    settleTime = clock.now() - t0;
-    if (s.mode == Mode::Fault) fault = s.faultText;
-  }
-  rt.snapshot(s);
-  const RuntimeSnapshot end = s;
-  if (fault.empty()) {
-    rt.disable();
-    waitFor([&] { return modeIs({Mode::Disabled, Mode::Fault}); }, 1.0);
-  }
-  rt.stop();
-  rt.stopRecording();
-  // The loop's thread is joined: the meter and the controller may be read from here on.
-
-  const ResolvedRateController& ctl = law.controller();
-  const StepResult& r = ctl.state();
-  std::string stopReason = a.haveDuration ? "duration" : "timeout";
-  if (!fault.empty()) stopReason = "fault";
-  else if (!stopEvent.empty() && meter.lastStop()) stopReason = toString(meter.lastStop()->stopReason);
-  std::string limit;
-  if (meter.lastStop()) limit = ctl.limitLabel(*meter.lastStop());
-
-  nlohmann::json out;
-  out["config"] = m.name();
-  out["model"] = a.modelName;
-  out["limits"] = a.limitsName;
-  out["frame"] = a.frameName;
-  out["dt"] = a.dt;
-  out["t_end"] = static_cast<double>(meter.movedSteps()) * a.dt;
-  out["stop_reason"] = stopReason;
-  out["limit"] = limit.empty() ? nlohmann::json(nullptr) : nlohmann::json(limit);
-  out["travel"] = meter.travel();
-  out["virtual"] = jointsJson(r.phi, m.virtualNames(), virtualAngle, m);
-  // What the actuators report once settled, and what was last sent to them.
-  out["real"] = jointsJson(end.realMeasured, m.realNames(), realAngle, m);
-  out["real_commanded"] = jointsJson(end.realCommanded, m.realNames(), realAngle, m);
-  out["pose"] = poseJson(r.pose);
-  out["sigma_min"] = r.sigmaMin;
-  out["backend"] = a.backend;
-  out["realtime"] = true;
-  // Wall time from the first jogging cycle to the runtime's stop event; t_end is control time.
-  out["wall_t_end"] = std::isnan(jogStart) ? nlohmann::json(nullptr) : nlohmann::json(jogEnd - jogStart);
-  out["settle_time"] = settleTime;
-  out["deadman_releases"] = deadmanReleases;
-  out["loop"] = loopJson(rt.statistics());
-  if (!fault.empty()) out["fault"] = fault;
-  std::cout << out.dump(2) << "\n";
-  if (!fault.empty()) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << fault << "\n";
-    return 1;
-  }
-  return 0;
-}
-
 }  // namespace
 
 int runJog(int argc, char** argv) {
@@ -387,6 +108,7 @@ int runJog(int argc, char** argv) {
   std::vector<double> rate(6, 0.0), realStart, virtualStart;
   bool untilStop = false, haveDuration = false;
   double duration = 0.0, dt = 0.01;
+  long maxSteps = 0;
   NullspaceSettings nullspace;
   // Through the runtime: the backend by name, and the CAN bus of --backend can.
   std::string backendName = "sim", canPlugin, canInterface;
@@ -405,12 +127,12 @@ int runJog(int argc, char** argv) {
         frameName = value();
         if (frameName != "base" && frameName != "tool") throw BadArgument("bad value for --frame: '" + frameName + "' (base or tool)");
       } else if (opt == "--rate") {
-        rate = parseList(opt, value());
+        rate = parseList(value(), opt);
         if (rate.size() != 6) throw BadArgument("bad value for --rate: expected 6 values vx,vy,vz,wx,wy,wz");
+        checkJogRate(rate);
       } else if (opt == "--until-stop") untilStop = true;
       else if (opt == "--duration") {
         duration = parseNumber(opt, value());
-        if (!(duration > 0.0)) throw BadArgument("bad value for --duration: must be positive");
         haveDuration = true;
       } else if (opt == "--limits") {
         limitsName = value();
@@ -421,10 +143,9 @@ int runJog(int argc, char** argv) {
         if (modelName != "paper" && modelName != "exact") throw BadArgument("bad value for --model: '" + modelName + "' (paper or exact)");
       } else if (opt == "--dt") {
         dt = parseNumber(opt, value());
-        if (!(dt > 0.0) || dt > 1.0) throw BadArgument("bad value for --dt: must be in (0, 1] s");
       } else if (opt == "--csv") csvPath = value();
-      else if (opt == "--real") realStart = parseList(opt, value());
-      else if (opt == "--virtual") virtualStart = parseList(opt, value());
+      else if (opt == "--real") realStart = parseList(value(), opt);
+      else if (opt == "--virtual") virtualStart = parseList(value(), opt);
       else if (opt == "--nullspace") parseNullspace(value(), nullspace);
       else if (opt == "--obstacles") obstaclesPath = value();
       else if (opt == "--backend") backendName = value();
@@ -448,6 +169,7 @@ int runJog(int argc, char** argv) {
       } else throw BadArgument("unknown option " + opt);
     }
     if (!untilStop && !haveDuration) throw BadArgument("missing --until-stop or --duration");
+    maxSteps = jogSteps(dt, haveDuration, duration);
     if (!realStart.empty() && !virtualStart.empty()) throw BadArgument("bad value for --virtual: give --real or --virtual, not both");
     // An objective without anything to avoid would silently do nothing.
     if (nullspace.obstacles != 0.0 && obstaclesPath.empty())
@@ -494,9 +216,11 @@ int runJog(int argc, char** argv) {
   ControllerSettings settings = modelName == "paper" ? ControllerSettings::paper() : ControllerSettings{};
   settings.limits.mode = limitsName == "stop" ? LimitMode::Stop : limitsName == "scale" ? LimitMode::Scale : LimitMode::Sns;
   settings.nullspace = nullspace;
+  ObstacleSet obstacleSet;
   if (!obstaclesPath.empty()) {
     try {
-      settings.obstacles = loadObstacles(obstaclesPath);
+      obstacleSet = loadObstacleSet(obstaclesPath);
+      settings.obstacles = obstacleSet.obstacles;
     } catch (const std::exception& e) {
       std::cerr << "vgt-sim jog: bad value for --obstacles: " << e.what() << "\n";
       return 2;
@@ -505,9 +229,7 @@ int runJog(int argc, char** argv) {
 
   Twist command;
   for (int k = 0; k < 6; ++k) command[k] = k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
-  // --until-stop without --duration still ends: after ten simulated minutes.
-  const double tMax = haveDuration ? duration : 600.0;
-  const long maxSteps = static_cast<long>(std::ceil(tMax / dt - 1e-9));
+  // --until-stop without --duration still ends: after ten simulated minutes (jogSteps).
   if (realtime) {
     RuntimeRun run;
     run.backend = backendName;
@@ -539,6 +261,8 @@ int runJog(int argc, char** argv) {
       std::cerr << "vgt-sim jog: bad value for " << (realStart.empty() ? "--virtual" : "--real") << ": " << toString(st) << "\n";
       return 2;
     }
+    const std::string startOption = !realStart.empty() ? "--real" : !virtualStart.empty() ? "--virtual" : "--config";
+    checkJogStart(*m, ctl->state().phi, ctl->state().real, startOption, obstacleSet);
   } catch (const BadArgument& e) {
     std::cerr << "vgt-sim jog: " << e.what() << "\n";
     return 2;
@@ -547,7 +271,17 @@ int runJog(int argc, char** argv) {
     return 1;
   }
 
-  std::ofstream csv;
+  // The recording becomes the file only when the run is over (vgt::AtomicFile): an
+  // interrupted run leaves any earlier recording of that name as it was.
+  std::unique_ptr<AtomicFile> csvFile;
+  std::ostringstream csv;
+  csv.precision(10);
+  const auto flushCsv = [&](bool force) {
+    if (!csvFile || (!force && csv.tellp() < (1 << 16))) return true;
+    const bool ok = csvFile->write(csv.str());
+    csv.str({});
+    return ok;
+  };
   const auto& vn = m->virtualNames();
   const auto& rn = m->realNames();
   auto csvRow = [&](double t, const StepResult& r) {
@@ -555,14 +289,14 @@ int runJog(int argc, char** argv) {
     for (int i = 0; i < m->virtualDof(); ++i) csv << ',' << (m->virtualIsAngle(i) ? radToDeg(r.phi[i]) : r.phi[i]);
     for (int i = 0; i < m->realDof(); ++i) csv << ',' << (m->realIsAngle(i) ? radToDeg(r.real[i]) : r.real[i]);
     csv << ',' << r.pose.translation().x() << ',' << r.pose.translation().y() << ',' << r.pose.translation().z() << '\n';
+    flushCsv(false);
   };
   if (!csvPath.empty()) {
-    csv.open(csvPath);
-    if (!csv) {
-      std::cerr << "vgt-sim jog: bad value for --csv: cannot write '" << csvPath << "'\n";
+    csvFile = std::make_unique<AtomicFile>(csvPath);
+    if (!csvFile->ok()) {
+      std::cerr << "vgt-sim jog: bad value for --csv: " << csvFile->error() << "\n";
       return 2;
     }
-    csv.precision(10);
     // Columns: t, phi.<virtual joint>, L.<real joint>, P.x/y/z; angles in degrees.
     csv << "t";
     for (const auto& n : vn) csv << ",phi." << n;
@@ -572,7 +306,7 @@ int runJog(int argc, char** argv) {
 
   const ControlFrame frame = frameName == "tool" ? ControlFrame::tool() : ControlFrame::base();
   double t = 0.0, travel = 0.0;
-  if (csv.is_open()) csvRow(t, ctl->state());
+  if (csvFile) csvRow(t, ctl->state());
   std::string stopReason = haveDuration ? "duration" : "timeout";
   std::string limit;
   // Over the whole run: how close the truss came to an obstacle.
@@ -585,7 +319,7 @@ int runJog(int argc, char** argv) {
     if (r.moved || !stop) {
       t += dt;
       travel += (r.pose.translation() - before).norm();
-      if (csv.is_open()) csvRow(t, r);
+      if (csvFile) csvRow(t, r);
     }
     if (stop) limit = ctl->limitLabel(r);
     if (!settings.obstacles.empty()) minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
@@ -593,6 +327,10 @@ int runJog(int argc, char** argv) {
       stopReason = toString(r.stopReason);
       break;
     }
+  }
+  if (csvFile && !(flushCsv(true) && csvFile->commit())) {
+    std::cerr << "vgt-sim jog: --csv: " << csvFile->error() << "\n";
+    return 1;
   }
   const StepResult& r = ctl->state();
   nlohmann::json out;
