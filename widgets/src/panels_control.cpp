@@ -8,6 +8,7 @@
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
+#include <QGuiApplication>
 #include <QGridLayout>
 #include <QKeyEvent>
 #include <QLabel>
@@ -17,6 +18,7 @@
 #include <QTabWidget>
 #include <QToolButton>
 #include <QVBoxLayout>
+#include <QWindow>
 
 #include <cmath>
 
@@ -62,10 +64,21 @@ JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleComman
   hint_->setStyleSheet("color: gray");
   lay->addWidget(hint_);
   lay->addStretch(1);
-  // The deadman: a held command is re-sent well within the runtime's 150 ms timeout; if this
-  // stops (release, lost focus, a frozen UI), the runtime stops the motion on its own.
+  // The deadman: a held command is re-sent well within the runtime's 150 ms timeout, but
+  // only while the guard finds its input live; if the re-sends stop (a frozen UI), the
+  // runtime stops the motion on its own.
   refresh_.setInterval(50);
   connect(&refresh_, &QTimer::timeout, this, &JogPanel::tick);
+  connect(&guard_, &HoldGuard::lost, this, &JogPanel::lose);
+  // Space held while the window loses the keyboard is released where this cannot see it:
+  // it counts as released, with or without a jog, and must be pressed here again.
+  connect(qGuiApp, &QGuiApplication::focusWindowChanged, this, [this] {
+    if (!isActiveWindow()) deadmanDown_ = false;
+  });
+  connect(qGuiApp, &QGuiApplication::applicationStateChanged, this, [this](Qt::ApplicationState st) {
+    if (st != Qt::ApplicationActive) deadmanDown_ = false;
+  });
+  connect(qApp, &QApplication::focusChanged, this, [this] { deadmanDown_ = false; });
   qApp->installEventFilter(this);
 }
 
@@ -85,7 +98,7 @@ QWidget* JogPanel::buildCartesianTab() {
       b->setObjectName(QString("jog%1%2").arg(sign > 0 ? "+" : "-", kCartNames[c]));
       b->setMinimumSize(56, 36);
       b->setAutoRepeat(false);
-      connect(b, &QToolButton::pressed, this, [this, c, sign] { beginCartesian(c, sign); });
+      connect(b, &QToolButton::pressed, this, [this, c, sign, b] { beginCartesian(c, sign, b, HoldGuard::Input::Pointer); });
       connect(b, &QToolButton::released, this, &JogPanel::end);
       g->addWidget(b, c, s ? 2 : 0);
       cart_[c][s] = b;
@@ -107,13 +120,15 @@ QWidget* JogPanel::buildJointTab(bool real) {
       b->setText(sign > 0 ? "+" : "−");
       b->setObjectName(QString("%1%2%3").arg(real ? "jogReal" : "jogVirtual", sign > 0 ? "+" : "-").arg(i));
       b->setMinimumSize(40, 28);
-      connect(b, &QToolButton::pressed, this, [this, i, sign, real, angle] {
+      connect(b, &QToolButton::pressed, this, [this, i, sign, real, angle, b] {
         const double inc = increment_.value;
         if (inc <= 0) {
-          begin([this, i, sign, real] { real ? commands_->jogReal(i, sign) : commands_->jogVirtual(i, sign); });
+          begin([this, i, sign, real] { real ? commands_->jogReal(i, sign) : commands_->jogVirtual(i, sign); }, b,
+                HoldGuard::Input::Pointer);
         } else {
           const double d = sign * (angle ? degToRad(inc) : inc);
-          begin([this, i, d, real] { real ? commands_->stepReal(i, d) : commands_->stepVirtual(i, d); });
+          begin([this, i, d, real] { real ? commands_->stepReal(i, d) : commands_->stepVirtual(i, d); }, b,
+                HoldGuard::Input::Pointer);
         }
       });
       connect(b, &QToolButton::released, this, &JogPanel::end);
@@ -124,64 +139,101 @@ QWidget* JogPanel::buildJointTab(bool real) {
   return w;
 }
 
-void JogPanel::beginCartesian(int c, int sign) {
+void JogPanel::beginCartesian(int c, int sign, QWidget* source, HoldGuard::Input input) {
   const double inc = increment_.value;
   if (inc <= 0) {
     Twist t = Twist::Zero();
     t[c] = sign;
-    begin([this, t] { commands_->jogCartesian(t); });
+    begin([this, t] { commands_->jogCartesian(t); }, source, input);
   } else {
     const double d = sign * (c >= 3 ? degToRad(inc) : inc);
-    begin([this, c, d] { commands_->stepCartesian(c, d); });
+    begin([this, c, d] { commands_->stepCartesian(c, d); }, source, input);
   }
 }
 
-void JogPanel::begin(std::function<void()> send) {
+void JogPanel::begin(std::function<void()> send, QWidget* source, HoldGuard::Input input) {
+  if (input == HoldGuard::Input::Pointer) keyComponent_ = -1;
   held_ = std::move(send);
+  guard_.arm(source, input);
   held_();
   refresh_.start();
 }
 
 void JogPanel::end() {
+  keyComponent_ = -1;
   if (!held_) return;
   held_ = nullptr;
   refresh_.stop();
+  guard_.disarm();
   commands_->stopMotion();
 }
 
+void JogPanel::lose(const QString& why) {
+  deadmanDown_ = false;
+  keyComponent_ = -1;
+  if (!held_) return;
+  held_ = nullptr;
+  refresh_.stop();
+  guard_.disarm();
+  commands_->holdLost(tr("jog stopped: %1").arg(why).toStdString());
+}
+
 void JogPanel::tick() {
-  if (held_) held_();
+  if (!held_) return;
+  QString why = guard_.check();
+  if (why.isEmpty() && keyComponent_ >= 0 && !cart_[keyComponent_][keySign_ > 0 ? 1 : 0]->isEnabled())
+    why = tr("control disabled");
+  if (!why.isEmpty()) {
+    lose(why);
+    return;
+  }
+  held_();
 }
 
 bool JogPanel::eventFilter(QObject* o, QEvent* e) {
   if (e->type() != QEvent::KeyPress && e->type() != QEvent::KeyRelease) return QWidget::eventFilter(o, e);
-  // Only keys aimed at this window (not at a text field of a dialog).
-  if (!isVisible() || (window() && !window()->isActiveWindow() && QApplication::activeWindow())) return false;
-  if (qobject_cast<QLineEdit*>(QApplication::focusWidget())) return false;
   auto* k = static_cast<QKeyEvent*>(e);
-  if (k->isAutoRepeat()) return k->key() == kDeadmanKey || keyComponent_ >= 0;
   const bool press = e->type() == QEvent::KeyPress;
-  if (k->key() == kDeadmanKey) {
-    deadmanDown_ = press;
-    if (!press) {  // releasing the deadman stops everything at once
-      keyComponent_ = -1;
-      end();
+  const bool deadman = k->key() == kDeadmanKey;
+  int comp = -1, sign = 0;
+  for (int c = 0; c < 6 && !sign; ++c) {
+    sign = k->key() == kKeysPlus[c] ? 1 : (k->key() == kKeysMinus[c] ? -1 : 0);
+    if (sign) comp = c;
+  }
+  if (!deadman && !sign) return false;
+  const bool heldKey = keyComponent_ >= 0 && (deadman || (comp == keyComponent_ && sign == keySign_));
+  // An auto-repeat (X11 sends it as a release and a press) shows that a key is still down;
+  // it never starts anything: Space must have been pressed, not repeated, in this window.
+  if (k->isAutoRepeat()) {
+    if (heldKey) guard_.touch();
+    return deadman ? deadmanDown_ || isVisible() : heldKey;
+  }
+  // A release ends what it held, whichever window or widget it is aimed at.
+  if (!press) {
+    if (deadman) {  // releasing the deadman stops everything at once
+      const bool was = deadmanDown_;
+      deadmanDown_ = false;
+      if (keyComponent_ >= 0) end();
+      return was;
     }
+    if (heldKey) {
+      end();
+      return true;
+    }
+    return false;
+  }
+  // Presses only from this window while it has the keyboard, and not aimed at a text field.
+  if (!isVisible() || !isActiveWindow() || qobject_cast<QLineEdit*>(QApplication::focusWidget())) return false;
+  if (deadman) {
+    deadmanDown_ = true;
+    if (keyComponent_ >= 0) guard_.touch();
     return true;
   }
-  for (int c = 0; c < 6; ++c) {
-    const int sign = k->key() == kKeysPlus[c] ? 1 : (k->key() == kKeysMinus[c] ? -1 : 0);
-    if (!sign) continue;
-    if (press && deadmanDown_ && cart_[c][sign > 0 ? 1 : 0]->isEnabled()) {
-      keyComponent_ = c;
-      beginCartesian(c, sign);
-      return true;
-    }
-    if (!press && keyComponent_ == c) {
-      keyComponent_ = -1;
-      end();
-      return true;
-    }
+  if (deadmanDown_ && cart_[comp][sign > 0 ? 1 : 0]->isEnabled()) {
+    keyComponent_ = comp;
+    keySign_ = sign;
+    beginCartesian(comp, sign, this, HoldGuard::Input::Keys);
+    return true;
   }
   return false;
 }

@@ -203,14 +203,15 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, C
 
   auto* row2 = new QHBoxLayout();
   auto* go = button(row2, tr("Go to (hold)"), "wpGoTo", tr("Hold to move to the selected waypoint; release to stop"));
-  connect(go, &QPushButton::pressed, this, [this] { beginGoTo(currentRow()); });
+  connect(go, &QPushButton::pressed, this, [this, go] { beginGoTo(currentRow(), go); });
   connect(go, &QPushButton::released, this, &WaypointsPanel::endHold);
   auto* play = button(row2, tr("Play (hold)"), "wpPlay", tr("Hold to play the program from the selected waypoint; release to pause"));
-  connect(play, &QPushButton::pressed, this, [this] { beginPlay(false); });
+  connect(play, &QPushButton::pressed, this, [this, play] { beginPlay(false, play); });
   connect(play, &QPushButton::released, this, &WaypointsPanel::endHold);
   auto* step = button(row2, tr("Step (hold)"), "wpStep", tr("Hold to go to the selected waypoint, then select the next"));
-  connect(step, &QPushButton::pressed, this, [this] { beginPlay(true); });
+  connect(step, &QPushButton::pressed, this, [this, step] { beginPlay(true, step); });
   connect(step, &QPushButton::released, this, &WaypointsPanel::endHold);
+  for (QPushButton* b : {go, play, step}) b->setFocusPolicy(Qt::NoFocus);
   lay->addLayout(row2);
 
   auto* form = new QFormLayout();
@@ -255,6 +256,7 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, C
   lay->addWidget(status_);
   refresh_.setInterval(50);
   connect(&refresh_, &QTimer::timeout, this, &WaypointsPanel::tick);
+  connect(&guard_, &HoldGuard::lost, this, &WaypointsPanel::loseHold);
   refreshList();
 }
 
@@ -380,25 +382,38 @@ bool WaypointsPanel::maybeKeepChanges() {
   return false;
 }
 
-void WaypointsPanel::beginGoTo(int r) {
+void WaypointsPanel::beginGoTo(int r, QWidget* by) {
   if (r < 0 || r >= static_cast<int>(program_.waypoints.size())) return;
   commands_->moveTo(program_.target(static_cast<std::size_t>(r)));
   holding_ = true;
+  playing_ = false;
+  guard_.arm(by ? by : this, HoldGuard::Input::Pointer);
   refresh_.start();
 }
 
-void WaypointsPanel::beginPlay(bool single) {
+void WaypointsPanel::beginPlay(bool single, QWidget* by) {
   if (program_.waypoints.empty()) return;
   // The runtime plays its own copy: editing the list meanwhile cannot change what moves.
   commands_->playProgram(std::make_shared<const Program>(program_), std::max(0, currentRow()), single);
   holding_ = true;
+  playing_ = true;
+  guard_.arm(by ? by : this, HoldGuard::Input::Pointer);
   refresh_.start();
+}
+
+void WaypointsPanel::loseHold(const QString& why) {
+  if (!holding_) return;
+  holding_ = false;
+  refresh_.stop();
+  guard_.disarm();
+  commands_->holdLost((playing_ ? tr("program stopped: %1") : tr("go to stopped: %1")).arg(why).toStdString());
 }
 
 void WaypointsPanel::endHold() {
   if (!holding_) return;
   holding_ = false;
   refresh_.stop();
+  guard_.disarm();
   commands_->stopMotion();
   // After a single step, select the next waypoint so the next press goes on.
   if (state_.stopReason == "step done" && currentRow() + 1 < static_cast<int>(program_.waypoints.size()))
@@ -406,7 +421,12 @@ void WaypointsPanel::endHold() {
 }
 
 void WaypointsPanel::tick() {
-  if (holding_) commands_->refreshHold();
+  if (!holding_) return;
+  if (const QString why = guard_.check(); !why.isEmpty()) {
+    loseHold(why);
+    return;
+  }
+  commands_->refreshHold();
 }
 
 void WaypointsPanel::refreshList() {

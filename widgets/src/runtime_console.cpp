@@ -450,4 +450,10 @@ void RuntimeConsole::stopMotion() {
   d_->runtime->stopMotion();
 }
 
+void RuntimeConsole::holdLost(const std::string& why) {
+  stopMotion();
+  d_->note(Severity::Warning, why, d_->clock->now());
+  d_->stopReason = why;  // the runtime's "stopped by the operator" then leaves it standing
+}
+
 }  // namespace vgt::gui

@@ -26,11 +26,11 @@ const char* toString(ConsoleMode m);
 enum class Severity { Info, Warning, Fault };
 const char* toString(Severity s);
 
-// Limit handling of the resolved-rate loop (issue 3, Sec. 4).
+// Limit handling of the resolved-rate loop.
 enum class LimitMode { Stop, Scale, Sns };
 const char* toString(LimitMode m);
 
-// Null-space objectives (issue 3, Sec. 3). Only one at a time from the toolbar.
+// Null-space objectives. Only one at a time from the toolbar.
 enum class NullSpaceObjective { None, Ones, Limits, Manipulability, Obstacles };
 const char* toString(NullSpaceObjective o);
 
@@ -139,9 +139,13 @@ class ConsoleCommands {
   virtual void refreshHold() = 0;
   // Stop any motion now (release of a hold-to-run control).
   virtual void stopMotion() = 0;
+  // Stop any motion now because the input that held it stopped being live (the window lost
+  // the focus, the button was hidden; HoldGuard). `why` is for the operator: it goes to the
+  // event log and becomes the stop reason.
+  virtual void holdLost(const std::string& why) = 0;
 };
 
-inline constexpr double kDeadmanTimeout = 0.150;  // s, as the runtime's default (issue 4)
+inline constexpr double kDeadmanTimeout = 0.150;  // s, as the runtime's default
 
 class ConsoleBackend : public ConsoleCommands {
  public:

@@ -5,6 +5,7 @@
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
+#include "vgt/widgets/hold_guard.hpp"
 
 #include <QDockWidget>
 #include <QPointer>
@@ -63,7 +64,8 @@ struct JogIncrement {
 };
 
 // The jog dock: Cartesian, virtual-joint and real-actuator tabs of hold-to-move buttons, and
-// keyboard jogging while the deadman key is held.
+// keyboard jogging while the deadman key is held. A held jog is re-sent only while its
+// HoldGuard finds the input live; when it is not, the jog stops and the event log says why.
 class JogPanel : public QWidget {
   Q_OBJECT
  public:
@@ -72,9 +74,12 @@ class JogPanel : public QWidget {
   void setState(const ConsoleState& state);
   void setIncrement(JogIncrement inc) { increment_ = inc; }
   JogIncrement increment() const { return increment_; }
-  // Re-send the held command (the timer calls it every 50 ms; tests call it in virtual time).
+  // Re-send the held command if its input is still live, else stop it (the timer calls it
+  // every 50 ms; tests call it in virtual time).
   void tick();
   bool holding() const { return static_cast<bool>(held_); }
+  bool deadmanDown() const { return deadmanDown_; }
+  HoldGuard& holdGuard() { return guard_; }
   // Key that must be held for keyboard jogging (the deadman).
   static constexpr int kDeadmanKey = Qt::Key_Space;
   QToolButton* cartesianButton(int component, int sign) const;
@@ -83,9 +88,11 @@ class JogPanel : public QWidget {
   bool eventFilter(QObject* o, QEvent* e) override;
 
  private:
-  void begin(std::function<void()> send);
+  void begin(std::function<void()> send, QWidget* source, HoldGuard::Input input);
   void end();
-  void beginCartesian(int component, int sign);
+  // The input stopped being live: stop, and Space must be pressed again.
+  void lose(const QString& why);
+  void beginCartesian(int component, int sign, QWidget* source, HoldGuard::Input input);
   QWidget* buildCartesianTab();
   QWidget* buildJointTab(bool real);
 
@@ -94,8 +101,10 @@ class JogPanel : public QWidget {
   JogIncrement increment_;
   std::function<void()> held_;
   QTimer refresh_;
-  bool deadmanDown_ = false;
-  int keyComponent_ = -1;
+  HoldGuard guard_;
+  bool deadmanDown_ = false;  // Space pressed in this window and not released or lost since
+  int keyComponent_ = -1;     // the Cartesian component the keys jog, -1 if none
+  int keySign_ = 0;
   QToolButton* cart_[6][2] = {};
   QLabel* unfollowed_ = nullptr;
   QLabel* hint_ = nullptr;
@@ -151,11 +160,14 @@ class WaypointsPanel : public QWidget {
   bool maybeKeepChanges();
   int currentRow() const;
   void setCurrentRow(int row);
-  // Hold-to-run: begin/stop going to the current waypoint or playing; tick() re-arms.
-  void beginGoTo(int row);
-  void beginPlay(bool singleStep);
+  // Hold-to-run: begin/stop going to the current waypoint or playing; tick() re-arms while
+  // the HoldGuard finds the button (`by`, or this panel) still held. The buttons take no
+  // keyboard focus: Space is the jog deadman, and a hold must come from the pointer.
+  void beginGoTo(int row, QWidget* by = nullptr);
+  void beginPlay(bool singleStep, QWidget* by = nullptr);
   void endHold();
   void tick();
+  HoldGuard& holdGuard() { return guard_; }
 
  signals:
   void waypointsChanged(const std::vector<vgt::Pose>& poses);
@@ -171,8 +183,11 @@ class WaypointsPanel : public QWidget {
   ConsoleState state_;
   QString file_;
   bool dirty_ = false;
+  void loseHold(const QString& why);
   bool holding_ = false;
+  bool playing_ = false;
   QTimer refresh_;
+  HoldGuard guard_;
   QListWidget* list_ = nullptr;
   QDoubleSpinBox* speed_ = nullptr;
   QDoubleSpinBox* dwell_ = nullptr;

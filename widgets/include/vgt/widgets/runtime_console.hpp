@@ -93,6 +93,7 @@ class RuntimeConsole final : public ConsoleBackend {
   void playProgram(std::shared_ptr<const Program> program, int fromIndex, bool singleStep) override;
   void refreshHold() override;
   void stopMotion() override;
+  void holdLost(const std::string& why) override;
 
  private:
   struct Impl;
