@@ -4,6 +4,7 @@
 // so every run is the same). Positions are checked against the core's kinematics computed
 // here, independently of what the console reports.
 #include "console_app.hpp"
+#include "console_fixture.hpp"
 #include "gui_test_support.hpp"
 
 #include "vgt/hardware/sim_backend.hpp"
@@ -32,95 +33,7 @@
 using namespace vgt;
 using namespace vgt::gui;
 
-namespace {
-
-class Console : public ::testing::Test {
- protected:
-  void SetUp() override {
-    QSettings().clear();  // the default layout, not one a previous run saved
-    session.manipulator = test::sers();
-    session.backend = test::virtualConsole(session.manipulator);
-    ASSERT_TRUE(session.backend);
-    rc = session.backend.get();
-    window = std::make_unique<MainWindow>(session, static_cast<int>(TrussView::Renderer::Painter));
-    window->resize(1280, 800);
-    window->show();
-    window->waypoints()->confirm = [this] { return choice; };
-    run(0.05);
-  }
-  void TearDown() override {
-    if (window) window->waypoints()->confirm = [] { return WaypointsPanel::Choice::Discard; };
-    window.reset();
-  }
-
-  // Advance virtual time, re-arming held controls the way their 50 ms timers do, and check
-  // on every snapshot that no real joint was ever commanded outside its limits.
-  void run(double seconds, bool refresh = true) {
-    for (double t = 0; t < seconds - 1e-9; t += 0.02) {
-      if (refresh) {
-        window->jogPanel()->tick();
-        window->waypoints()->tick();
-      }
-      rc->advance(0.02);
-      window->hub()->pump();
-      if (refresh) QCoreApplication::processEvents();
-      const ConsoleState& s = state();
-      for (int j = 0; j < m().realDof(); ++j) {
-        ASSERT_GE(s.realCommanded[j], m().realMin()[j] - 1e-9) << m().realNames()[static_cast<std::size_t>(j)];
-        ASSERT_LE(s.realCommanded[j], m().realMax()[j] + 1e-9) << m().realNames()[static_cast<std::size_t>(j)];
-      }
-    }
-  }
-  const Manipulator& m() const { return *session.manipulator; }
-  const ConsoleState& state() const { return window->hub()->state(); }
-  Eigen::Vector3d p() const { return state().toolInBase.translation(); }
-  // {P} by the core's forward kinematics of Phi, and of the measured lengths (module FK).
-  Eigen::Vector3d fk(const JointVector& phi) const { return m().chain(VirtualModel::Exact).forward(phi).translation(); }
-  Eigen::Vector3d measuredP() const {
-    JointVector phi;
-    EXPECT_EQ(m().realToVirtual(state().realMeasured, phi, &state().phi), KinematicsStatus::Ok);
-    return fk(phi);
-  }
-  JointVector ik(const JointVector& phi) const {
-    JointVector real;
-    EXPECT_EQ(m().virtualToReal(phi, real), KinematicsStatus::Ok);
-    return real;
-  }
-  QToolButton* button(const char* name) const { return window->findChild<QToolButton*>(name); }
-  QPushButton* push(const char* name) const { return window->findChild<QPushButton*>(name); }
-  void enableAt100() {
-    window->findChild<QSpinBox*>("override")->setValue(100);
-    window->consoleToolBar()->enableAction()->trigger();
-    run(0.05);
-    ASSERT_EQ(state().mode, ConsoleMode::Enabled);
-  }
-  bool logged(const std::string& text) const {
-    for (const auto& e : state().events)
-      if (e.text.find(text) != std::string::npos) return true;
-    return false;
-  }
-  // Hold a waypoint button (go to, play) until the console says `reason`, then let go.
-  void holdUntil(const char* name, const std::string& reason) {
-    QPushButton* b = push(name);
-    QTest::mousePress(b, Qt::LeftButton);
-    for (int i = 0; i < 600 && state().stopReason != reason; ++i) run(0.1);
-    QTest::mouseRelease(b, Qt::LeftButton);
-    run(0.3);
-  }
-  void jog(const char* name, double seconds) {
-    QTest::mousePress(button(name), Qt::LeftButton);
-    run(seconds);
-    QTest::mouseRelease(button(name), Qt::LeftButton);
-    run(0.1);
-  }
-
-  Session session;
-  RuntimeConsole* rc = nullptr;
-  std::unique_ptr<MainWindow> window;
-  WaypointsPanel::Choice choice = WaypointsPanel::Choice::Cancel;
-};
-
-}  // namespace
+using test::Console;
 
 TEST_F(Console, PressingPlusZMovesToolUpAndReleaseStops) {
   enableAt100();

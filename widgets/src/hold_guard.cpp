@@ -12,7 +12,7 @@ namespace vgt::gui {
 
 HoldGuard::HoldGuard(QObject* parent) : QObject(parent) {
   connect(qGuiApp, &QGuiApplication::applicationStateChanged, this, [this](Qt::ApplicationState s) {
-    if (s != Qt::ApplicationActive) lose(tr("application inactive"));
+    if (s != Qt::ApplicationActive) lose(tr("window lost focus (the console is no longer the active application)"));
   });
   // Emitted after QApplication has moved its active window, so isActiveWindow() is current.
   connect(qGuiApp, &QGuiApplication::focusWindowChanged, this, [this] {
@@ -81,7 +81,7 @@ QString HoldGuard::check() const {
   if (!source_->isEnabled()) return tr("control disabled");
   if (input_ == Input::Pointer)
     if (const auto* b = qobject_cast<const QAbstractButton*>(source_.data()); b && !b->isDown()) return tr("button no longer held");
-  if (QGuiApplication::applicationState() != Qt::ApplicationActive) return tr("application inactive");
+  if (QGuiApplication::applicationState() != Qt::ApplicationActive) return tr("window lost focus (the console is no longer the active application)");
   if (!source_->isActiveWindow()) return tr("window lost focus");
   const qint64 quiet = now() - lastInput_;
   if (input_ == Input::Keys && quiet > kKeyQuietMs)
