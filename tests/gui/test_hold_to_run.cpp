@@ -235,7 +235,9 @@ TEST_F(HoldToRun, HidingOrDisablingTheHeldButtonStops) {
 TEST_F(HoldToRun, FocusLossStopsAGoToHold) {
   enableAt100();
   window->waypoints()->teach("start");
+  const Eigen::Vector3d start = p();
   jog("jog+z", 1.0);
+  window->findChild<QSpinBox*>("override")->setValue(10);  // the way back takes seconds
   window->waypoints()->setCurrentRow(0);
   // The Waypoints dock shares its place with the Jog dock: show it.
   window->findChild<QDockWidget*>("dockWaypoints")->raise();
@@ -249,6 +251,17 @@ TEST_F(HoldToRun, FocusLossStopsAGoToHold) {
   EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
   expectStoppedAndStill("go to stopped: window lost focus");
   QTest::mouseRelease(go, Qt::LeftButton);
+  // The same when only the deactivation is seen (the button kept no keyboard focus to lose).
+  focusConsole();
+  QTest::mousePress(go, Qt::LeftButton);
+  run(0.2);
+  ASSERT_EQ(rs().mode, Mode::MovingToTarget);
+  QEvent deactivate(QEvent::WindowDeactivate);
+  QApplication::sendEvent(window.get(), &deactivate);
+  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  expectStoppedAndStill("go to stopped: window lost focus");
+  QTest::mouseRelease(go, Qt::LeftButton);
+  EXPECT_GT((p() - start).norm(), 1.0) << "arrived: nothing was tested";
 }
 
 // A key whose release never arrives (and that the window system does not repeat) stops
