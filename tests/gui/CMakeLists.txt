@@ -27,6 +27,16 @@ target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
 
+# The console's runtime adapter in its threaded mode (no Qt event loop, no display): the
+# runtime's loop and connector threads against the UI thread's calls. Label tsan-console: the
+# tsan preset's build runs it under ThreadSanitizer (tsan.supp: Qt is not instrumented).
+add_executable(vgt_console_thread_tests test_runtime_console_threads.cpp)
+target_link_libraries(vgt_console_thread_tests PRIVATE vgt::widgets vgt::core GTest::gtest GTest::gtest_main)
+vgt_set_warnings(vgt_console_thread_tests)
+set(VGT_CONSOLE_TSAN "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+gtest_discover_tests(vgt_console_thread_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "gui;tsan-console" TIMEOUT 300 ENVIRONMENT "${VGT_CONSOLE_TSAN};${VGT_GUI_LSAN}")
+
 vgt_gui_test(vgt_gui_render_tests test_render3d.cpp)
 target_compile_definitions(vgt_gui_render_tests PRIVATE VGT_GUI_PLATFORM="xcb")
 find_program(XVFB_RUN xvfb-run)
