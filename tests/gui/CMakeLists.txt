@@ -33,9 +33,11 @@ gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
 add_executable(vgt_console_thread_tests test_runtime_console_threads.cpp)
 target_link_libraries(vgt_console_thread_tests PRIVATE vgt::widgets vgt::core GTest::gtest GTest::gtest_main)
 vgt_set_warnings(vgt_console_thread_tests)
-set(VGT_CONSOLE_TSAN "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
-gtest_discover_tests(vgt_console_thread_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "gui;tsan-console" TIMEOUT 300 ENVIRONMENT "${VGT_CONSOLE_TSAN};${VGT_GUI_LSAN}")
+# One ctest entry for the whole binary: gtest_discover_tests would split the list-valued
+# LABELS and ENVIRONMENT below into separate properties.
+add_test(NAME gui.console_threads COMMAND vgt_console_thread_tests)
+set_tests_properties(gui.console_threads PROPERTIES LABELS "gui;tsan-console" TIMEOUT 300
+  ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp;${VGT_GUI_LSAN}")
 
 vgt_gui_test(vgt_gui_render_tests test_render3d.cpp)
 target_compile_definitions(vgt_gui_render_tests PRIVATE VGT_GUI_PLATFORM="xcb")
