@@ -232,6 +232,20 @@ TEST_F(HoldToRun, HidingOrDisablingTheHeldButtonStops) {
   QTest::mouseRelease(joint, Qt::LeftButton);
 }
 
+// The button's own state says it is up, though no release signal came (set by code, or a
+// press Qt abandoned): the next refresh finds it and stops.
+TEST_F(HoldToRun, AButtonNoLongerDownStopsAtTheNextRefresh) {
+  enableAt100();
+  QToolButton* plusZ = button("jog+z");
+  QTest::mousePress(plusZ, Qt::LeftButton);
+  run(0.3);
+  expectJogging();
+  plusZ->setDown(false);  // emits nothing
+  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  expectStoppedAndStill("jog stopped: button no longer held");
+  QTest::mouseRelease(plusZ, Qt::LeftButton);
+}
+
 TEST_F(HoldToRun, FocusLossStopsAGoToHold) {
   enableAt100();
   window->waypoints()->teach("start");
