@@ -35,7 +35,13 @@ struct Attack {
   // A rig on `manipulator` whose tap is listening before the master connects.
   bool setUp(const std::string& manipulator = "sers-6dof", bool connect = true,
              const std::function<void(CanConfig&)>& tweak = {}) {
-    if (!makeRigOf(rig, manipulator, tweak, false)) return false;
+    // These tests are about what the master believes, not about detection times: a longer
+    // missing-feedback window keeps a loaded machine's stalls from ending them early.
+    const auto relaxed = [&](CanConfig& c) {
+      c.feedbackMissingCycles = 12;
+      if (tweak) tweak(c);
+    };
+    if (!makeRigOf(rig, manipulator, relaxed, false)) return false;
     tap = std::make_unique<BusTap>(rig.config.interface);
     std::string err;
     if (!tap->start(&err)) {

@@ -22,7 +22,7 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
   JointVector start = *m->startReal;
   const int l11 = m->realIndex("L11");
   start[l11] = 60.7;
-  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", {}, false, start));
+  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
   BusTap tap(rig.config.interface);
   std::string err;
   ASSERT_TRUE(tap.start(&err)) << err;
@@ -47,7 +47,7 @@ TEST(CanRecovery, WithThePermissionOnlyMotionBackTowardsTheRange) {
   JointVector start = *m->startReal;
   const int l11 = m->realIndex("L11");
   start[l11] = 60.7;
-  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", {}, false, start));
+  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
   const AxisConfig& axis = rig.config.axes[static_cast<std::size_t>(l11)];
   BusTap tap(rig.config.interface);
   std::string err;

@@ -4,6 +4,7 @@
 #include <QMetaObject>
 
 #include <cstdlib>
+#include <memory>
 #include <mutex>
 
 #include <dirent.h>
@@ -14,7 +15,33 @@
 #include <sys/stat.h>
 #include <sched.h>
 
+// Qt is not built with ThreadSanitizer: the mutexes and atomics inside QMetaObject::invokeMethod
+// are invisible to it, so every hand-over through post()/call() would look like a race. Under
+// TSan the hand-over is announced explicitly: release before the work is queued, acquire when
+// it runs (and the same back for call()'s return). Real races in our code are still reported.
+#if defined(__SANITIZE_THREAD__)
+#define VGT_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define VGT_TSAN 1
+#endif
+#endif
+#ifdef VGT_TSAN
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+#endif
+
 namespace vgt::can {
+
+namespace {
+#ifdef VGT_TSAN
+void handOver(void* key) { __tsan_release(key); }
+void takeOver(void* key) { __tsan_acquire(key); }
+#else
+void handOver(void*) {}
+void takeOver(void*) {}
+#endif
+}  // namespace
 
 void ensureQtApplication() {
   static std::once_flag once;
@@ -79,7 +106,15 @@ bool BusThread::setRealtimePriority(int priority) const {
 }
 
 void BusThread::post(std::function<void()> fn) const {
-  QMetaObject::invokeMethod(context_, std::move(fn), Qt::QueuedConnection);
+  auto task = std::make_shared<std::function<void()>>(std::move(fn));
+  handOver(task.get());
+  QMetaObject::invokeMethod(
+      context_,
+      [task] {
+        takeOver(task.get());
+        (*task)();
+      },
+      Qt::QueuedConnection);
 }
 
 void BusThread::call(const std::function<void()>& fn) const {
@@ -87,7 +122,17 @@ void BusThread::call(const std::function<void()>& fn) const {
     fn();
     return;
   }
-  QMetaObject::invokeMethod(context_, fn, Qt::BlockingQueuedConnection);
+  int key = 0;
+  handOver(&key);
+  QMetaObject::invokeMethod(
+      context_,
+      [&] {
+        takeOver(&key);
+        fn();
+        handOver(&key);
+      },
+      Qt::BlockingQueuedConnection);
+  takeOver(&key);
 }
 
 }  // namespace vgt::can
