@@ -12,5 +12,13 @@ endif()
 add_dependencies(vgt_can_tests vgt-sim)
 target_compile_definitions(vgt_can_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt-sim>")
 vgt_set_warnings(vgt_can_tests)
+# Qt and GLib are not built with TSan: tsan.supp names the reports that run through their
+# internals only. The timing bounds of the tests widen by kTimingSlack (can_test_support.hpp).
+# (One value per property: gtest_discover_tests splits lists.)
+set(VGT_CAN_TSAN_ENV "TSAN_OPTIONS=unset:")
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=thread")
+  target_compile_definitions(vgt_can_tests PRIVATE VGT_TSAN_BUILD=1)
+  set(VGT_CAN_TSAN_ENV "TSAN_OPTIONS=set:halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+endif()
 gtest_discover_tests(vgt_can_tests DISCOVERY_TIMEOUT 60
-  PROPERTIES LABELS "can" TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
+  PROPERTIES LABELS "can" TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen" ENVIRONMENT_MODIFICATION "${VGT_CAN_TSAN_ENV}")

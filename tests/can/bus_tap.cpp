@@ -1,5 +1,7 @@
 #include "bus_tap.hpp"
 
+#include "can_test_support.hpp"
+
 #include "vgt/can/bus_thread.hpp"
 #include "vgt/can/can_config.hpp"
 #include "vgt/can/canopen.hpp"
@@ -14,7 +16,10 @@
 
 namespace vgt::can::test {
 
-BusTap::BusTap(const std::string& interface) : interface_(interface), thread_(std::make_unique<BusThread>("vgt-test-tap")) {}
+BusTap::BusTap(const std::string& interface) : interface_(interface), thread_(std::make_unique<BusThread>("vgt-test-tap")) {
+  // As the bus threads it listens to: it must see every frame and answer right after a SYNC.
+  if (testRealtimePriority() > 0) thread_->setRealtimePriority(testRealtimePriority());
+}
 
 BusTap::~BusTap() {
   thread_->call([this] {

@@ -41,8 +41,15 @@ int freePort() {
 namespace {
 // The tests measure reaction times of a few milliseconds on a shared 2-core machine; the bus
 // threads (server, master, drives) run SCHED_FIFO where allowed. They sleep most of the time.
+// Not under ThreadSanitizer: there they are busy several times as long, and SCHED_FIFO threads
+// that no longer sleep starve every other thread of the test (the listener, the loop).
+#ifdef VGT_TSAN_BUILD
+constexpr int kTestRealtimePriority = 0;
+#else
 constexpr int kTestRealtimePriority = 10;
+#endif
 }  // namespace
+int testRealtimePriority() { return kTestRealtimePriority; }
 const int kTestFeedbackMissingCycles = 5;
 namespace {
 
@@ -54,7 +61,7 @@ struct Keeper {
     // The plugin reports every client at info level; the tests' output is about the tests.
     QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
     // Every frame passes through the server: on a loaded machine it must not wait for a core.
-    thread.setRealtimePriority(kTestRealtimePriority);
+    if (kTestRealtimePriority > 0) thread.setRealtimePriority(kTestRealtimePriority);
     port = freePort();
     interface = "tcp://127.0.0.1:" + std::to_string(port) + "/can0";
     // The first device of the process starts the server, on this thread, which never ends
@@ -96,6 +103,13 @@ bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<voi
   // use this value, so they are as strict as before relative to it.
   rig.config.feedbackMissingCycles = kTestFeedbackMissingCycles;
   if (tweak) tweak(rig.config);
+#ifdef VGT_TSAN_BUILD
+  // Every frame is several times slower under ThreadSanitizer: the supervision windows widen
+  // with it (the detection-time checks use the configured values).
+  rig.config.sdoTimeoutMs *= 3;
+  rig.config.heartbeatTimeoutMs *= 3;
+  rig.config.feedbackMissingCycles *= 3;
+#endif
   rig.drives = std::make_unique<DriveEmulator>(rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
   std::string err;
   if (!rig.drives->start(&err)) {

@@ -24,6 +24,15 @@ const std::string& privateBus();
 int privateBusPort();
 // A port that is free now (for a bus hosted by another process).
 int freePort();
+// Under ThreadSanitizer every frame costs several times as long: latency bounds (not the
+// safety assertions) widen by this factor.
+#ifdef VGT_TSAN_BUILD
+inline constexpr double kTimingSlack = 3.0;
+#else
+inline constexpr double kTimingSlack = 1.0;
+#endif
+// SCHED_FIFO priority of the tests' bus threads (0: normal scheduling).
+int testRealtimePriority();
 // The rig's feedback_missing_cycles (see makeRig for why it is not the default 3).
 extern const int kTestFeedbackMissingCycles;
 

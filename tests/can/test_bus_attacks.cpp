@@ -77,11 +77,11 @@ struct Attack {
     }
   }
   // After the fault every RPDO of every node carries one and the same target: the last one
-  // commanded before it, never the spoofed feedback.
+  // commanded before it, never the spoofed feedback. The fault shows on the bus as the first
+  // RPDO with the quick stop controlword; the listener sees the frames in bus order, so no
+  // timing is involved (under a sanitizer the bus lags by tens of milliseconds).
   void expectHoldsTheLastTarget(double spoofed, int spoofedNode) const {
     std::this_thread::sleep_for(std::chrono::milliseconds(60));
-    const auto fault = rig.backend->faultTime();
-    ASSERT_NE(fault, Clock::time_point{});
     const auto frames = tap->frames();
     for (const auto& a : rig.config.axes) {
       std::vector<double> after;
@@ -90,13 +90,13 @@ struct Attack {
         if (f.id != cobRpdo1(a.nodeId) || f.payload.size() != 6) continue;
         const auto* d = reinterpret_cast<const std::uint8_t*>(f.payload.constData());
         const double p = a.fromCounts(static_cast<std::int32_t>(readLe(d + 2, 4)));
-        if (f.time < fault) before = p;
-        else if (f.time > fault + std::chrono::milliseconds(20)) after.push_back(p);
+        if (!after.empty() || readLe(d, 2) == cw::kQuickStop) after.push_back(p);
+        else before = p;
       }
-      ASSERT_GE(after.size(), 3u) << "node " << a.nodeId << ": no RPDOs after the fault";
+      ASSERT_GE(after.size(), 3u) << "node " << a.nodeId << ": no quick stop RPDOs after the fault";
       for (double p : after) EXPECT_EQ(p, after.front()) << "node " << a.nodeId << " got a new target during the fault";
       if (!std::isnan(before)) {
-        EXPECT_LE(std::abs(after.front() - before), a.maxVelocity * kPeriod * 2 + 1e-9) << "node " << a.nodeId;
+        EXPECT_LE(std::abs(after.front() - before), a.maxVelocity * kPeriod + 1e-9) << "node " << a.nodeId;
       }
       if (a.nodeId == spoofedNode) {
         EXPECT_GT(std::abs(after.front() - spoofed), 0.1) << "the spoofed position became the target";
@@ -270,8 +270,18 @@ TEST(CanBusAttack, EmcyFloodFaultsOnceNamingTheNodeAndHolds) {
   const QByteArray emcy("\x10\x42\x08\x00\x00\x00\x00\x00", 8);  // 0x4210 over-temperature
   a.tap->setReaction(afterEverySync(0.2, [&] { return Frames(20, TapFrame{cobEmcy(l21.nodeId), emcy, {}}); }));
   const auto r = a.jog(1.5);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // The flood goes on during the fault.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   a.tap->clearReaction();
+  // Until the flood has drained from the bus (it lags under a sanitizer).
+  const auto quietSince = [&] {
+    Clock::time_point last{};
+    for (const auto& f : a.tap->frames())
+      if (f.id == cobEmcy(l21.nodeId)) last = f.time;
+    return last;
+  };
+  for (int i = 0; i < 100 && Clock::now() - quietSince() < std::chrono::milliseconds(100); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   EXPECT_GT(a.tap->sent(), 200u);
   expectFaultNames(r, a, "L21", l21.nodeId);
   EXPECT_EQ(r.status.fault, BackendFault::Emergency);
@@ -342,6 +352,9 @@ TEST(CanBusAttack, SpoofDuringTheFaultResetNeverBecomesTheTarget) {
   std::this_thread::sleep_for(std::chrono::milliseconds(40));
   const double spoof = l11.maxPosition + 10.0;
   a.tap->setReaction(afterEverySync(0.0, [&] { return Frames{tpdo1(l11.nodeId, statusword(DriveState::SwitchOnDisabled), countsOf(l11, spoof))}; }));
+  // The spoof is on the bus before the reset, and stays for the whole enable sequence.
+  for (int i = 0; i < 200 && a.tap->sent() < 10; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_GE(a.tap->sent(), 10u);
   std::string err;
   ASSERT_TRUE(a.rig.backend->resetFault(&err)) << err;
   const bool ready = a.rig.backend->waitReady(2500, &err);

@@ -101,7 +101,7 @@ TEST(CanCsp, TracksARampThroughSyncAndPdos) {
   });
   ASSERT_FALSE(r.faulted) << r.status.message;
   // While moving: lag of the servo (20 ms) plus the SYNC/PDO pipeline (a few periods).
-  EXPECT_LT(worst, 0.1);
+  EXPECT_LT(worst, 0.1 * kTimingSlack);
   EXPECT_GT(worst, 0.0);
   // At rest: within one encoder count of the final command.
   EXPECT_NEAR(r.lastMeasured[0], start[0] + 1.0, 2e-4);

@@ -113,7 +113,7 @@ void runFaultCase(Rig& rig, const Expectation& e, const std::function<void()>& i
   ASSERT_NE(injected, Clock::time_point{}) << "the injection never took effect";
   const double latency = ms(rig.backend->faultTime() - injected);
   EXPECT_GE(latency, 0.0);
-  EXPECT_LE(latency, e.detectionMs + 3 * kPeriod * 1000.0) << r.status.message;
+  EXPECT_LE(latency, (e.detectionMs + 3 * kPeriod * 1000.0) * kTimingSlack) << r.status.message;
   expectHoldsStill(rig, hearsUs);
   expectWithinLimits(rig);
   clear();

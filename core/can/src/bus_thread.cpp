@@ -4,6 +4,8 @@
 #include <QMetaObject>
 
 #include <cstdlib>
+#include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 
@@ -15,32 +17,38 @@
 #include <sys/stat.h>
 #include <sched.h>
 
-// Qt is not built with ThreadSanitizer: the mutexes and atomics inside QMetaObject::invokeMethod
-// are invisible to it, so every hand-over through post()/call() would look like a race. Under
-// TSan the hand-over is announced explicitly: release before the work is queued, acquire when
-// it runs (and the same back for call()'s return). Real races in our code are still reported.
-#if defined(__SANITIZE_THREAD__)
-#define VGT_TSAN 1
-#elif defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define VGT_TSAN 1
-#endif
-#endif
-#ifdef VGT_TSAN
-extern "C" void __tsan_acquire(void* addr);
-extern "C" void __tsan_release(void* addr);
-#endif
-
 namespace vgt::can {
 
 namespace {
-#ifdef VGT_TSAN
-void handOver(void* key) { __tsan_release(key); }
-void takeOver(void* key) { __tsan_acquire(key); }
-#else
-void handOver(void*) {}
-void takeOver(void*) {}
-#endif
+
+// Work handed to a bus thread waits here, under a std::mutex, not inside Qt's event: Qt is not
+// built with ThreadSanitizer, so the mutex and atomics of its event queue are invisible to it,
+// and a functor handed over inside the event would look like a race. The event itself carries
+// a lambda without captures (nothing to read), which drains the thread's queue.
+struct Queues {
+  std::mutex m;
+  std::map<const QThread*, std::deque<std::function<void()>>> pending;
+};
+Queues& queues() {
+  static Queues q;
+  return q;
+}
+
+void drainCurrentThread() {
+  const QThread* self = QThread::currentThread();
+  for (;;) {
+    std::function<void()> fn;
+    {
+      std::lock_guard lock(queues().m);
+      auto it = queues().pending.find(self);
+      if (it == queues().pending.end() || it->second.empty()) return;
+      fn = std::move(it->second.front());
+      it->second.pop_front();
+    }
+    fn();
+  }
+}
+
 }  // namespace
 
 void ensureQtApplication() {
@@ -73,6 +81,10 @@ BusThread::~BusThread() {
   thread_->quit();
   thread_->wait();
   delete ctx;
+  // Work posted after the end is dropped, as Qt drops the events of a finished thread; a later
+  // thread at the same address must not inherit it.
+  std::lock_guard lock(queues().m);
+  queues().pending.erase(thread_.get());
 }
 
 void disableNagleOnProcessSockets() {
@@ -106,15 +118,11 @@ bool BusThread::setRealtimePriority(int priority) const {
 }
 
 void BusThread::post(std::function<void()> fn) const {
-  auto task = std::make_shared<std::function<void()>>(std::move(fn));
-  handOver(task.get());
-  QMetaObject::invokeMethod(
-      context_,
-      [task] {
-        takeOver(task.get());
-        (*task)();
-      },
-      Qt::QueuedConnection);
+  {
+    std::lock_guard lock(queues().m);
+    queues().pending[thread_.get()].push_back(std::move(fn));
+  }
+  QMetaObject::invokeMethod(context_, [] { drainCurrentThread(); }, Qt::QueuedConnection);
 }
 
 void BusThread::call(const std::function<void()>& fn) const {
@@ -122,17 +130,14 @@ void BusThread::call(const std::function<void()>& fn) const {
     fn();
     return;
   }
-  int key = 0;
-  handOver(&key);
-  QMetaObject::invokeMethod(
-      context_,
-      [&] {
-        takeOver(&key);
-        fn();
-        handOver(&key);
-      },
-      Qt::BlockingQueuedConnection);
-  takeOver(&key);
+  {
+    std::lock_guard lock(queues().m);
+    queues().pending[thread_.get()].push_back([&fn] { fn(); });
+  }
+  QMetaObject::invokeMethod(context_, [] { drainCurrentThread(); }, Qt::BlockingQueuedConnection);
+  // The drain took the queue's mutex after fn ran: taking it here orders what fn wrote
+  // before what this thread reads next, for ThreadSanitizer as for the hardware.
+  std::lock_guard lock(queues().m);
 }
 
 }  // namespace vgt::can

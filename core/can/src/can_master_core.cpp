@@ -29,8 +29,6 @@ double msBetween(CanMasterCore::Time a, CanMasterCore::Time b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// Consecutive SYNC ticks more than two periods apart that are a fault of their own.
-constexpr int kLateTicksFault = 5;
 
 }  // namespace
 
@@ -657,7 +655,9 @@ void CanMasterCore::supervise(Time now, bool late) {
     if (n.missingCycles >= cfg_.feedbackMissingCycles) ++missingAll;
   }
   if (latched_) return;
-  if (lateRun_ >= kLateTicksFault) {
+  // As many late ticks in a row as make missing feedback a fault: the drives have gone as long
+  // without a fresh set-point.
+  if (lateRun_ >= cfg_.feedbackMissingCycles) {
     latch(BackendFault::Other, -1,
           "the bus thread is late: " + std::to_string(lateRun_) + " SYNC ticks in a row more than two periods apart (longest gap " +
               fixed(stats_.maxSyncGapMs, 0) + " ms)",

@@ -14,6 +14,7 @@ constexpr double kToleranceCounts = 2.0;
 // second producer (a single late-then-prompt pair is one extra).
 constexpr double kHeartbeatRateMargin = 1.5;
 constexpr std::uint64_t kHeartbeatSlack = 3;
+constexpr std::uint64_t kTpdoSurplus = 3;
 }  // namespace
 
 void FeedbackCheck::configure(const AxisConfig& axis, double periodSeconds, int heartbeatProducerMs) {
@@ -53,9 +54,10 @@ std::string FeedbackCheck::tpdo(int length, std::uint16_t statusword, std::int32
   if (length != kTpdoLength) {
     return "TPDO1 of " + std::to_string(length) + " bytes (mapped: " + std::to_string(kTpdoLength) + ")";
   }
-  // One TPDO1 per SYNC from one node (transmission type 1); a surplus of two cannot be jitter.
+  // One TPDO1 per SYNC from one node (transmission type 1). Up to kTpdoSurplus may be answers
+  // to SYNCs from before restart() still on their way; a second node adds one every SYNC.
   ++tpdos_;
-  if (tpdos_ > syncsSent - syncsAtRestart_ + 1) {
+  if (tpdos_ > syncsSent - syncsAtRestart_ + kTpdoSurplus) {
     return std::to_string(tpdos_) + " TPDOs for " + std::to_string(syncsSent - syncsAtRestart_) +
            " SYNCs: a second node answers with this id";
   }
