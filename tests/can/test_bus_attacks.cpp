@@ -394,7 +394,8 @@ TEST(CanBusAttack, SpoofedPositionAnswerDuringConnectIsNeverATarget) {
     const auto r = a.jog(0.3);
     EXPECT_FALSE(r.faulted) << r.status.message;
   }
-  a.expectEveryTargetInsideTheLimits();
+  // Refused at the configuration, nothing was ever sent: the check is then only that.
+  a.expectEveryTargetInsideTheLimits(ready);
   for (const auto& n : a.rig.drives->snapshot()) {
     if (n.nodeId == l11.nodeId) {
       EXPECT_LT(n.position, l11.maxPosition);
