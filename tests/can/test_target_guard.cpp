@@ -1,6 +1,7 @@
 // The pieces of the master's safety without a bus: the target guard, feedback acceptance, the
 // inward rounding of targets to counts, and the ranges of the hardware.can section.
 
+#include "vgt/can/can_backend.hpp"
 #include "vgt/can/can_config.hpp"
 #include "vgt/can/canopen.hpp"
 #include "vgt/can/feedback_check.hpp"
@@ -232,4 +233,18 @@ TEST(CanConfigRanges, EveryTimingAndWindowValueIsRangeChecked) {
   EXPECT_EQ(errorOf(R"("heartbeat_timeout_ms": 100000, )"), "/hardware/can/heartbeat_timeout_ms: must be in [2, 5000], found 100000");
   EXPECT_EQ(errorOf(R"("sdo_timeout_ms": 0, )"), "/hardware/can/sdo_timeout_ms: must be in [1, 5000], found 0");
   EXPECT_EQ(errorOf(R"("enable_timeout_ms": 1, )"), "/hardware/can/enable_timeout_ms: must be in [10, 60000], found 1");
+}
+
+TEST(CanConfigRanges, ARateOverriddenOutsideTheRangeIsRefusedAtConnect) {
+  // The command line may override control_rate_hz after the section was checked.
+  const auto m = loadManipulator("sers-6dof");
+  for (double rate : {1e6, 5.0, std::nan("")}) {
+    CanConfig c = defaultCanConfig(*m);
+    c.plugin = "virtualcan";
+    c.controlRateHz = rate;
+    CanBackend b(c);
+    std::string err;
+    EXPECT_FALSE(b.connect(&err)) << rate;
+    EXPECT_NE(err.find("outside [10, 1000] Hz"), std::string::npos) << err;
+  }
 }

@@ -79,6 +79,11 @@ bool CanBackend::connect(std::string* error) {
     if (error) *error = "the CAN configuration has no drives";
     return false;
   }
+  // A command line may override the section's rate: the same range as the section's.
+  if (!(config_.controlRateHz >= 10.0 && config_.controlRateHz <= 1000.0)) {
+    if (error) *error = "control rate " + fmt(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz";
+    return false;
+  }
   const BusLoad load = busLoad(static_cast<int>(config_.axes.size()), config_.controlRateHz, config_.bitrate,
                                config_.heartbeatProducerMs);
   // virtualcan has no bitrate; on a real bus a load over 100 % cannot work at all.
