@@ -4,6 +4,9 @@
 #include <QMetaObject>
 
 #include <cstdlib>
+#include <deque>
+#include <map>
+#include <memory>
 #include <mutex>
 
 #include <dirent.h>
@@ -15,6 +18,38 @@
 #include <sched.h>
 
 namespace vgt::can {
+
+namespace {
+
+// Work handed to a bus thread waits here, under a std::mutex, not inside Qt's event: Qt is not
+// built with ThreadSanitizer, so the mutex and atomics of its event queue are invisible to it,
+// and a functor handed over inside the event would look like a race. The event itself carries
+// a lambda without captures (nothing to read), which drains the thread's queue.
+struct Queues {
+  std::mutex m;
+  std::map<const QThread*, std::deque<std::function<void()>>> pending;
+};
+Queues& queues() {
+  static Queues q;
+  return q;
+}
+
+void drainCurrentThread() {
+  const QThread* self = QThread::currentThread();
+  for (;;) {
+    std::function<void()> fn;
+    {
+      std::lock_guard lock(queues().m);
+      auto it = queues().pending.find(self);
+      if (it == queues().pending.end() || it->second.empty()) return;
+      fn = std::move(it->second.front());
+      it->second.pop_front();
+    }
+    fn();
+  }
+}
+
+}  // namespace
 
 void ensureQtApplication() {
   static std::once_flag once;
@@ -46,6 +81,10 @@ BusThread::~BusThread() {
   thread_->quit();
   thread_->wait();
   delete ctx;
+  // Work posted after the end is dropped, as Qt drops the events of a finished thread; a later
+  // thread at the same address must not inherit it.
+  std::lock_guard lock(queues().m);
+  queues().pending.erase(thread_.get());
 }
 
 void disableNagleOnProcessSockets() {
@@ -79,7 +118,11 @@ bool BusThread::setRealtimePriority(int priority) const {
 }
 
 void BusThread::post(std::function<void()> fn) const {
-  QMetaObject::invokeMethod(context_, std::move(fn), Qt::QueuedConnection);
+  {
+    std::lock_guard lock(queues().m);
+    queues().pending[thread_.get()].push_back(std::move(fn));
+  }
+  QMetaObject::invokeMethod(context_, [] { drainCurrentThread(); }, Qt::QueuedConnection);
 }
 
 void BusThread::call(const std::function<void()>& fn) const {
@@ -87,7 +130,14 @@ void BusThread::call(const std::function<void()>& fn) const {
     fn();
     return;
   }
-  QMetaObject::invokeMethod(context_, fn, Qt::BlockingQueuedConnection);
+  {
+    std::lock_guard lock(queues().m);
+    queues().pending[thread_.get()].push_back([&fn] { fn(); });
+  }
+  QMetaObject::invokeMethod(context_, [] { drainCurrentThread(); }, Qt::BlockingQueuedConnection);
+  // The drain took the queue's mutex after fn ran: taking it here orders what fn wrote
+  // before what this thread reads next, for ThreadSanitizer as for the hardware.
+  std::lock_guard lock(queues().m);
 }
 
 }  // namespace vgt::can
