@@ -1,5 +1,8 @@
 #include "vgt/runtime/runtime.hpp"
 
+#include "cycle_recorder.hpp"
+#include "loop_histogram.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
@@ -45,153 +48,6 @@ std::string_view toString(EventKind k) {
   }
   return "?";
 }
-
-// ---------------------------------------------------------------------------------------------
-// Loop statistics: histograms of 1 us bins, written by the loop with relaxed atomic increments
-// and read by anyone. Percentiles are computed on the reader's side, so the loop pays one
-// increment per cycle.
-class Runtime::Histogram {
- public:
-  explicit Histogram(std::int64_t maxNs) : bins_(static_cast<std::size_t>(maxNs / 1000 + 2)), counts_(new std::atomic<std::uint32_t>[bins_]) {
-    for (std::size_t i = 0; i < bins_; ++i) counts_[i].store(0, std::memory_order_relaxed);
-  }
-  void add(std::int64_t ns) {
-    const auto bin = std::min<std::size_t>(static_cast<std::size_t>(std::max<std::int64_t>(ns, 0) / 1000), bins_ - 1);
-    counts_[bin].fetch_add(1, std::memory_order_relaxed);
-    std::int64_t prev = max_.load(std::memory_order_relaxed);
-    while (ns > prev && !max_.compare_exchange_weak(prev, ns, std::memory_order_relaxed)) {
-    }
-    total_.fetch_add(1, std::memory_order_relaxed);
-  }
-  // Upper edge of the bin holding quantile q, s.
-  double quantile(double q) const {
-    const std::uint64_t n = total_.load(std::memory_order_relaxed);
-    if (n == 0) return 0.0;
-    const auto want = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n)));
-    std::uint64_t seen = 0;
-    for (std::size_t i = 0; i < bins_; ++i) {
-      seen += counts_[i].load(std::memory_order_relaxed);
-      if (seen >= want) return std::min(static_cast<double>(i + 1) * 1e-6, max());
-    }
-    return max();
-  }
-  double max() const { return static_cast<double>(max_.load(std::memory_order_relaxed)) * 1e-9; }
-
- private:
-  std::size_t bins_;
-  std::unique_ptr<std::atomic<std::uint32_t>[]> counts_;
-  std::atomic<std::int64_t> max_{0};
-  std::atomic<std::uint64_t> total_{0};
-};
-
-// ---------------------------------------------------------------------------------------------
-// CSV recording. The loop copies one row per cycle into a preallocated ring (no allocation, no
-// file I/O in the cycle); a writer thread formats and writes the rows. Each row carries the
-// session number so that a row pushed while a recording was being stopped is never written
-// into the next recording.
-class Runtime::Recorder {
- public:
-  Recorder(const Manipulator& m, bool waitWhenFull)
-      : m_(m), width_(3 + m.virtualDof() + 2 * m.realDof() + 3), data_(kRows * width_), wait_(waitWhenFull) {}
-  ~Recorder() { stop(); }
-
-  bool start(const std::string& path, std::string* error) {
-    stop();
-    file_ = std::fopen(path.c_str(), "w");
-    if (!file_) {
-      if (error) *error = "cannot open " + path + " for writing: " + std::strerror(errno);
-      return false;
-    }
-    std::fprintf(file_, "t,cycle,mode");
-    for (const auto& n : m_.virtualNames()) std::fprintf(file_, ",%s", n.c_str());
-    for (const auto& n : m_.realNames()) std::fprintf(file_, ",%s_cmd", n.c_str());
-    for (const auto& n : m_.realNames()) std::fprintf(file_, ",%s_meas", n.c_str());
-    std::fprintf(file_, ",x,y,z\n");
-    const std::uint32_t s = session_.load(std::memory_order_relaxed) + 1;
-    session_.store(s, std::memory_order_relaxed);
-    quit_.store(false, std::memory_order_relaxed);
-    // The loop starts pushing only once the writer knows the session.
-    writer_ = std::thread([this, s] { run(s); });
-    active_.store(s, std::memory_order_release);
-    return true;
-  }
-
-  void stop() {
-    active_.store(0, std::memory_order_release);
-    if (writer_.joinable()) {
-      quit_.store(true, std::memory_order_release);
-      writer_.join();
-    }
-    if (file_) {
-      std::fclose(file_);
-      file_ = nullptr;
-    }
-  }
-
-  // The loop's side.
-  void push(double t, std::uint64_t cycle, Mode mode, const JointVector& phi, const JointVector& cmd,
-            const JointVector& meas, const Eigen::Vector3d& p) {
-    const std::uint32_t s = active_.load(std::memory_order_acquire);
-    if (s == 0) return;
-    const std::uint64_t h = head_.load(std::memory_order_relaxed);
-    while (h - tail_.load(std::memory_order_acquire) >= kRows) {
-      // Real time drops the row; virtual time may wait, nobody depends on its wall speed.
-      if (!wait_) {
-        dropped_.fetch_add(1, std::memory_order_relaxed);
-        return;
-      }
-      std::this_thread::yield();
-    }
-    sessions_[h % kRows] = s;
-    double* row = data_.data() + (h % kRows) * width_;
-    std::size_t k = 0;
-    row[k++] = t;
-    row[k++] = static_cast<double>(cycle);
-    row[k++] = static_cast<double>(static_cast<int>(mode));
-    for (int i = 0; i < m_.virtualDof(); ++i) row[k++] = phi.size() > i ? phi[i] : 0.0;
-    for (int i = 0; i < m_.realDof(); ++i) row[k++] = cmd.size() > i ? cmd[i] : 0.0;
-    for (int i = 0; i < m_.realDof(); ++i) row[k++] = meas.size() > i ? meas[i] : 0.0;
-    row[k++] = p.x();
-    row[k++] = p.y();
-    row[k++] = p.z();
-    head_.store(h + 1, std::memory_order_release);
-  }
-  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
-
- private:
-  static constexpr std::size_t kRows = 1024;
-
-  void run(std::uint32_t session) {
-    for (;;) {
-      const bool quitting = quit_.load(std::memory_order_acquire);
-      std::uint64_t t = tail_.load(std::memory_order_relaxed);
-      const std::uint64_t h = head_.load(std::memory_order_acquire);
-      for (; t < h; ++t) {
-        if (sessions_[t % kRows] == session) {
-          const double* row = data_.data() + (t % kRows) * width_;
-          std::fprintf(file_, "%.6f,%.0f,%.0f", row[0], row[1], row[2]);
-          for (std::size_t k = 3; k < width_; ++k) std::fprintf(file_, ",%.9g", row[k]);
-          std::fputc('\n', file_);
-        }
-        tail_.store(t + 1, std::memory_order_release);
-      }
-      if (quitting) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    std::fflush(file_);
-  }
-
-  const Manipulator& m_;
-  std::size_t width_;
-  std::vector<double> data_;
-  std::array<std::uint32_t, kRows> sessions_{};
-  bool wait_;
-  std::atomic<std::uint64_t> head_{0}, tail_{0}, dropped_{0};
-  std::atomic<std::uint32_t> session_{0}, active_{0};
-  std::atomic<bool> quit_{false};
-  std::thread writer_;
-  std::FILE* file_ = nullptr;
-};
 
 // ---------------------------------------------------------------------------------------------
 
@@ -274,7 +130,6 @@ void Runtime::threadMain() {
     cycle();
     next += period;
     const auto now = steady_clock::now();
-    supervisor_.noteCycleEnd(now > next);
     if (now > next) {
       // Late: skip the ticks already missed rather than running a burst of catch-up cycles,
       // which would hand the drives a string of stale set-points.
@@ -889,11 +744,11 @@ void Runtime::cycle() {
   lastCycleNs_ = now;
   const auto exec = std::chrono::duration_cast<std::chrono::nanoseconds>(wallEnd - wallStart).count();
   execHist_->add(exec);
-  if (virtualClock_) {
-    // In virtual time nobody waits, but a cycle longer than the period would overrun for real.
-    if (exec > periodNs_) overruns_.fetch_add(1, std::memory_order_relaxed);
-    supervisor_.noteCycleEnd(exec > periodNs_);
-  }
+  // In virtual time nobody waits, but a cycle longer than the period would overrun for real.
+  if (virtualClock_ && exec > periodNs_) overruns_.fetch_add(1, std::memory_order_relaxed);
+  // The fault is about the loop's own work not fitting the period, in either mode; a late
+  // wake-up by the host's scheduler is an overrun in the statistics, not this fault.
+  supervisor_.noteCycleEnd(exec > periodNs_);
   cycles_.fetch_add(1, std::memory_order_relaxed);
 }
 

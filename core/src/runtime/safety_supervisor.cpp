@@ -196,7 +196,7 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
                                  SafetyFinding& f) {
   if (config_.overrunFaultCycles > 0 && overrunStreak_ >= config_.overrunFaultCycles) {
     finding(f, FaultKind::Overrun, -1);
-    std::snprintf(f.text, sizeof f.text, "overrun: %d cycles in a row ended after their next tick (period %.1f ms)",
+    std::snprintf(f.text, sizeof f.text, "overrun: %d cycles in a row took longer than the period (%.1f ms)",
                   overrunStreak_, config_.period * 1e3);
     return false;
   }

@@ -24,9 +24,10 @@ struct RuntimeConfig {
   // following-error tolerances, well above an encoder count.
   double measurementToleranceLength = 0.05;          // in
   double measurementToleranceAngle = degToRad(0.5);  // rad
-  // Consecutive cycles that end after the next tick was due before the loop faults: a loop
-  // that cannot keep its period hands the drives stale set-points. 0 switches it off.
-  int overrunFaultCycles = 50;
+  // Consecutive cycles whose own work takes longer than the period before the loop faults: a
+  // loop that cannot keep its period hands the drives stale set-points. (A late wake-up by
+  // the host's scheduler counts in the statistics only.) 0 switches it off.
+  int overrunFaultCycles = 25;
   // Jog rates above these are refused as caller errors (a law clamps anything below to its
   // own speed limits): five times the fastest an actuator may be commanded.
   double maxJogLinearRate = 60.0;              // in/s (Cartesian v, length joints)

@@ -67,7 +67,7 @@ class SafetySupervisor {
   bool checkMeasurement(const JointVector& measured, SafetyFinding& f) const;
   // Once per cycle while connected: whether this cycle brought a new sample.
   void noteFeedback(bool fresh);
-  // Once per cycle, at its end: whether it ended after the next tick was due.
+  // Once per cycle, at its end: whether its work took longer than the period.
   void noteCycleEnd(bool overran);
   // Once per cycle while connected and not faulted: the backend's state, feedback missing,
   // the following error (only while commands are active) and sustained overruns.
