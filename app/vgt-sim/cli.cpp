@@ -65,7 +65,8 @@ std::vector<double> parseList(const std::string& text, const std::string& what) 
     }
     out.push_back(v);
   }
-  if (out.empty()) throw UsageError("option '" + what + "' needs a comma-separated list of numbers");
+  // getline drops an empty last item: "1,2," would read as "1,2".
+  if (out.empty() || text.back() == ',') throw UsageError("option '" + what + "' needs a comma-separated list of numbers");
   return out;
 }
 

@@ -194,6 +194,7 @@ TEST(VgtSimJog, OptionsOutsideTheirRangesFailInBoundedTime) {
       {"jog --duration 1e9 --rate 0,0,1,0,0,0", "bad value for --duration: must be in (0, 3600] s"},
       {"jog --duration abc --rate 0,0,1,0,0,0", "'abc' is not a number"},
       {"jog --duration 1,2 --rate 0,0,1,0,0,0", "expected one number"},
+      {"jog --duration 1 --rate 0,0,1,0,0,0,", "needs a comma-separated list of numbers"},
       // Reported a travel of 0 and exit 0.
       {"jog --rate 0,0,1e155,0,0,0 --duration 1", "the linear rate 1e+155 in/s exceeds the speed limit of 12 in/s"},
       {"jog --rate 0,0,0,0,0,45 --duration 1", "the angular rate 45 deg/s exceeds the speed limit of 30 deg/s"},
