@@ -1,7 +1,7 @@
 #pragma once
 // `vgt-sim jog` through vgt::Runtime (--backend can, or --realtime): the runtime's control
 // thread at the period --dt, a backend made by name, the deadman held as an operator holds
-// the button. Split from jog.cpp, which parses the options and runs the virtual-time jog.
+// the button. jog.cpp parses the options and runs the virtual-time jog.
 #include "vgt/controller/controller.hpp"
 #include "vgt/manipulator.hpp"
 #include "vgt/runtime/backend_registry.hpp"

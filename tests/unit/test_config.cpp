@@ -1,4 +1,4 @@
-// Manipulator description format (issue 2, section 2): every kind of bad file is reported with
+// Manipulator description format: every kind of bad file is reported with
 // the file, the JSON pointer of the offending field and a reason a person can act on; the
 // built-in descriptions and files on disk load.
 
@@ -214,7 +214,7 @@ TEST(ConfigErrors, MissingFileNamesTheFile) {
 }
 
 TEST(Config, AllBuiltInsLoad) {
-  // The four descriptions issue 2 asks for, with their joint counts: 2 serial joints + 2
+  // The four built-in descriptions, with their joint counts: 2 serial joints + 2
   // modules of 3; 2 modules; 4 planar modules; 10 modules.
   struct Want {
     const char* name;

@@ -1,4 +1,4 @@
-// Exactness (issue 2, section 5): the `exact` virtual model puts {P} where the real truss puts
+// Exactness: the `exact` virtual model puts {P} where the real truss puts
 // it, checked against the independent 18-constraint truss solver; the real node geometry has
 // the design member lengths; and the `paper` model's worst error over the SERS workspace is
 // measured and reported.

@@ -1,4 +1,4 @@
-// Module kinematics (issue 2, section 4): the Sec. 4.1 numbers, round trips between virtual
+// Module kinematics: the Sec. 4.1 numbers, round trips between virtual
 // and real joints across the workspace of every built-in config, the module IK Jacobian, and a
 // clean failure for lengths that cannot be assembled.
 

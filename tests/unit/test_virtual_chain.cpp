@@ -1,4 +1,4 @@
-// Virtual serial kinematics (issue 2, section 3): the SERS chain is Table 1 as printed, and the
+// Virtual serial kinematics: the SERS chain is Table 1 as printed, and the
 // analytic Jacobian of every built-in chain, in {B} and in {P} (Eq. 4), agrees with central
 // finite differences of the forward kinematics.
 
