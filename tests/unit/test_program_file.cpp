@@ -89,18 +89,19 @@ TEST_F(ProgramFile, PosesOfAPlausibleMagnitude) {
 
 TEST_F(ProgramFile, VirtualAndRealJointsMustAgree) {
   EXPECT_EQ(errorOf(program(R"("virtual": )" + virtualText + ", " + real)), "no error");
+  EXPECT_EQ(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0.04, 1, 45, 45, 45, 34.62, 34.62, 34.62])")), "no error");
   // L21 half an inch off: the virtual joints need 45, the real joints say 45.5.
   const std::string off = R"("real": [0, 1, 45, 45.5, 45, 34.62, 34.62, 34.62])";
   const std::string e = errorOf(program(R"("virtual": )" + virtualText + ", " + off));
   EXPECT_EQ(e.rfind("/waypoints/0/real: the virtual joints need L21 = 45", 0), 0u) << e;
-  EXPECT_NE(e.find("the real joints give 45.5 (tolerance 0.001 in)"), std::string::npos) << e;
+  EXPECT_NE(e.find("the real joints give 45.5 (tolerance 0.05 in)"), std::string::npos) << e;
   // Just inside the tolerance is accepted, just outside refused: the stated tolerance holds.
-  EXPECT_EQ(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0, 1, 45, 45.0009, 45, 34.62, 34.62, 34.62])")),
+  EXPECT_EQ(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0, 1, 45, 45.049, 45, 34.62, 34.62, 34.62])")),
             "no error");
-  EXPECT_NE(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0, 1, 45, 45.0011, 45, 34.62, 34.62, 34.62])")),
+  EXPECT_NE(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0, 1, 45, 45.051, 45, 34.62, 34.62, 34.62])")),
             "no error");
-  // An angle: theta1 off by 0.01 deg against a tolerance of 0.001 deg.
-  EXPECT_NE(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0.01, 1, 45, 45, 45, 34.62, 34.62, 34.62])"))
+  // An angle: theta1 off by 0.06 deg against a tolerance of 0.05 deg.
+  EXPECT_NE(errorOf(program(R"("virtual": )" + virtualText + R"(, "real": [0.06, 1, 45, 45, 45, 34.62, 34.62, 34.62])"))
                 .find("theta1"),
             std::string::npos);
 }

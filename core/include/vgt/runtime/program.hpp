@@ -27,8 +27,10 @@ inline constexpr double kMinWaypointSpeed = 0.001;
 inline constexpr double kMaxDwell = 3600.0;
 // How far a waypoint's real joints may lie from those its virtual joints need (module inverse
 // kinematics): in inches for lengths, in degrees for angles. A taught waypoint agrees to
-// rounding; a hand-edited one that disagrees is refused.
-inline constexpr double kWaypointJointTolerance = 1e-3;
+// rounding, and a file written by hand with two decimals (Phi of 26.64 for 26.6449) to about
+// 0.02 in; a waypoint whose two halves describe different configurations is refused. The
+// tolerance is a fifth of the default following-error window of a length drive (0.25 in).
+inline constexpr double kWaypointJointTolerance = 0.05;
 
 class ProgramError : public std::runtime_error {
  public:
