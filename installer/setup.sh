@@ -4,7 +4,7 @@
 #
 #   bash installer/setup.sh deps    only install the packages
 #   bash installer/setup.sh run     packages, release build, then start the console on the simulated SERS
-#   bash installer/setup.sh test    packages, then the whole suite: release, ASan+UBSan, and TSan (runtime)
+#   bash installer/setup.sh test    packages, then the whole suite: release, ASan+UBSan, TSan, and the fuzzers
 #
 # Works as root or as a user with sudo. Every package comes from Debian 12.
 set -euo pipefail
@@ -74,11 +74,12 @@ run_tests() {
   echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
   build asan
   ctest --preset asan -j "$JOBS" || status=1
-  if [ -f tests/runtime/CMakeLists.txt ]; then
-    echo "== ThreadSanitizer build (runtime tests) =="
-    build tsan vgt_runtime_tests
-    ctest --preset tsan -j "$JOBS" || status=1
-  fi
+  echo "== ThreadSanitizer build (runtime, CAN backend, the console's runtime adapter) =="
+  build tsan vgt_runtime_tests vgt_can_tests vgt_console_thread_tests
+  ctest --preset tsan -j "$JOBS" || status=1
+  echo "== libFuzzer harnesses (clang-14, ASan + UBSan), a short fixed budget each =="
+  build fuzz vgt_fuzzers
+  ctest --preset fuzz -j "$JOBS" || status=1
   return $status
 }
 

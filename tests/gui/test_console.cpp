@@ -7,6 +7,7 @@
 #include "console_fixture.hpp"
 #include "gui_test_support.hpp"
 
+#include "vgt/atomic_file.hpp"
 #include "vgt/hardware/sim_backend.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/widgets/panels.hpp"
@@ -28,6 +29,7 @@
 #include <QTest>
 #include <QToolButton>
 
+#include <cerrno>
 #include <fstream>
 
 using namespace vgt;
@@ -353,11 +355,14 @@ TEST_F(Console, SaveLoadAndMalformedPrograms) {
   EXPECT_FALSE(other.dirty());
 
   // A save that fails leaves the saved file as it was (atomic: the old file is replaced only
-  // by a complete new one). Here the temporary file cannot be created: a directory has its name.
+  // by a complete new one). Here the disk fills up while the new content is written.
   wp->rename(0, "start");
   ASSERT_TRUE(wp->dirty());
-  ASSERT_TRUE(QDir().mkpath(path + ".tmp." + QString::number(QCoreApplication::applicationPid())));
-  EXPECT_FALSE(wp->save(path, &err));
+  vgt::detail::setSaveFaultHook([](vgt::detail::SaveStep step) { return step == vgt::detail::SaveStep::Write ? ENOSPC : 0; });
+  const bool savedNow = wp->save(path, &err);
+  vgt::detail::setSaveFaultHook(nullptr);
+  EXPECT_FALSE(savedNow);
+  EXPECT_NE(err.indexOf("No space left"), -1) << err.toStdString();
   EXPECT_NE(err.indexOf("prog.json"), -1) << err.toStdString();
   EXPECT_TRUE(wp->dirty());  // still unsaved: nothing pretends otherwise
   EXPECT_EQ(bytes(path), onDisk);
