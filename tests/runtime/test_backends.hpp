@@ -45,6 +45,7 @@ class CorruptingBackend final : public Backend {
     sim_.quickStop();
   }
   bool resetFault(std::string* error) override { return sim_.resetFault(error); }
+  bool permitRecovery(int joint, std::string* error) override { return sim_.permitRecovery(joint, error); }
 
   // Applied to every sample before the runtime sees it; empty: none.
   std::function<void(JointVector&)> corrupt;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 namespace vgt {
 
@@ -98,7 +99,7 @@ void SimBackend::writeCommand(const JointVector& commanded) {
     return;
   }
   for (int j = 0; j < m_.realDof(); ++j) {
-    if (!(commanded[j] >= m_.realMin()[j] && commanded[j] <= m_.realMax()[j])) {
+    if (!(commanded[j] >= m_.realMin()[j] && commanded[j] <= m_.realMax()[j]) && !recoveryAdmitsLocked(j, commanded[j])) {
       ++refused_;
       otherFault_ = true;
       char buf[160];
@@ -110,6 +111,14 @@ void SimBackend::writeCommand(const JointVector& commanded) {
     }
   }
   lastCommand_ = commanded;
+  if (recovery_ >= 0) {
+    const auto k = static_cast<std::size_t>(recovery_);
+    const double v = commanded[recovery_], x = servos_[k].position();
+    if (v < m_.realMin()[recovery_] || v > m_.realMax()[recovery_])
+      recoveryBound_ = v;
+    else if (x >= m_.realMin()[recovery_] && x <= m_.realMax()[recovery_])
+      recovery_ = -1;  // commanded and standing inside: used up
+  }
   // A faulted or quick-stopped drive holds where it is and ignores targets.
   if (quickStop_ || driveFault_ >= 0 || otherFault_) return;
   for (int j = 0; j < m_.realDof(); ++j) servos_[static_cast<std::size_t>(j)].setTarget(commanded[j]);
@@ -129,6 +138,33 @@ bool SimBackend::resetFault(std::string*) {
   quickStop_ = false;
   faultMessage_.clear();
   holdAllLocked();
+  return true;
+}
+
+bool SimBackend::recoveryAdmitsLocked(int j, double v) const {
+  if (j != recovery_ || !std::isfinite(v)) return false;
+  if (v > m_.realMax()[j]) return recoveryBound_ > m_.realMax()[j] && v <= recoveryBound_;
+  return recoveryBound_ < m_.realMin()[j] && v >= recoveryBound_;
+}
+
+bool SimBackend::permitRecovery(int joint, std::string* error) {
+  std::lock_guard lock(mutex_);
+  advanceLocked(clock_.nowNs());
+  if (joint < 0 || joint >= m_.realDof()) {
+    if (error) *error = "there is no real joint " + std::to_string(joint);
+    return false;
+  }
+  const auto k = static_cast<std::size_t>(joint);
+  const double x = servos_[k].position();
+  const bool above = x > m_.realMax()[joint], below = x < m_.realMin()[joint];
+  if (!above && !below) {
+    if (error) *error = m_.realNames()[k] + " is inside its limits";
+    return false;
+  }
+  // One encoder count outwards: the position as measured may read that much further out.
+  const double count = std::max(m_.realIsAngle(joint) ? o_.angleQuantum : o_.lengthQuantum, 1e-9);
+  recovery_ = joint;
+  recoveryBound_ = above ? x + count : x - count;
   return true;
 }
 

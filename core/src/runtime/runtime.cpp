@@ -195,6 +195,12 @@ void Runtime::disable() { post({RequestType::Disable, {}, nullptr, 0, false}); }
 void Runtime::emergencyStop() { estopPresses_.fetch_add(1, std::memory_order_acq_rel); }
 void Runtime::resetFault() { post({RequestType::Reset, {}, nullptr, 0, false}); }
 void Runtime::stopMotion() { post({RequestType::Stop, {}, nullptr, 0, false}); }
+void Runtime::permitRecovery(int joint) {
+  Request r;
+  r.type = RequestType::Recover;
+  r.joint = joint;
+  post(std::move(r));
+}
 
 void Runtime::jogCartesian(const Twist& rate, const CommandFrame& frame) {
   ControlCommand c;
@@ -366,8 +372,10 @@ void Runtime::enterFault(FaultKind kind, const char* text) {
 bool Runtime::resync(const char* why) {
   // Phi from the measured lengths by module FK (the paper's Sec. 4.1 start), and the first
   // command is the measured position itself: whatever the model says, nothing jumps.
+  // A joint under a recovery permission starts where it stands: clamping it would be the jump.
   syncReal_ = measured_;
-  for (int j = 0; j < m_.realDof(); ++j) syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
+  for (int j = 0; j < m_.realDof(); ++j)
+    if (j != supervisor_.recoveryJoint()) syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
   int failed = -1;
   if (m_.realToVirtual(syncReal_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
     char text[160];
@@ -465,9 +473,13 @@ void Runtime::handle(Request& r) {
       // The operator let go: a jog refused while it was held is over now, not only once its
       // deadman runs out, so that the next press (say, right after enable) is a new jog.
       jog_.kind = ControlCommand::Kind::Hold;
-      jogRefusedReported_ = false;
+      jogRefusedReported_ = recoveryRefusedReported_ = false;
+      break;
+    case RequestType::Recover:
+      handleRecover(r.joint);
       break;
     case RequestType::MoveTo:
+      if (recoveryRefuses(nullptr)) break;
       if (!motionAllowed) {
         event(Severity::Warning, EventKind::Refused, "move refused in mode %s", toString(mode_).data());
         break;
@@ -482,6 +494,10 @@ void Runtime::handle(Request& r) {
       event(Severity::Warning, EventKind::Refused, "%s", r.text);
       break;
     case RequestType::Play:
+      if (recoveryRefuses(nullptr)) {
+        retire(r.program);
+        break;
+      }
       if (!motionAllowed) {
         event(Severity::Warning, EventKind::Refused, "program refused in mode %s", toString(mode_).data());
         retire(r.program);
@@ -548,6 +564,7 @@ void Runtime::cycle() {
 
   // 1. Feedback, into a scratch sample: measured_ only ever holds a sample that passed.
   const bool got = backend_.readMeasured(reading_, status_);
+  if (got) haveReading_ = reading_.size() == m_.realDof();
 
   // 2. E-stop first: it must not wait behind anything else. Latched with the cycle it was
   // seen in, so that no reset handled in this same cycle can clear it.
@@ -577,6 +594,7 @@ void Runtime::cycle() {
     }
   }
   if (connected_) supervisor_.noteFeedback(fresh);
+  checkRecoveryDone(fresh);
 
   // 3. Commands from the callers.
   intake();
@@ -621,7 +639,17 @@ void Runtime::cycle() {
   command_.fresh = false;
   command_.scale = speedOverride_.load(std::memory_order_relaxed);
 
-  const bool jogWanted = jog_.kind != ControlCommand::Kind::Hold && held;
+  bool jogWanted = jog_.kind != ControlCommand::Kind::Hold && held;
+  if (!held) recoveryRefusedReported_ = false;
+  // During a recovery only its joint's jog toward the range moves; any other jog is refused
+  // (once per press) and, if it replaced a recovery jog that was running, ends it.
+  if (jogWanted && recoveryRefuses(&jog_)) {
+    jogWanted = false;
+    if (mode_ == Mode::Jogging) {
+      jog_.kind = ControlCommand::Kind::Hold;
+      finishMotion(nullptr);
+    }
+  }
   // A jog refused once (in Fault, Disabled, during a move) stays refused until it is let go:
   // a button still held through a reset and enable must not start moving by itself.
   if (jogWanted && mode_ == Mode::Enabled && !jogRefusedReported_) {
@@ -695,6 +723,10 @@ void Runtime::cycle() {
   if (active && commandsActive_ && synced_) {
     synced_ = false;
     sendCommand();
+  } else if (active && commandsActive_ && supervisor_.recoveryJoint() >= 0) {
+    // The laws keep every joint inside its limits, so they cannot drive one back from
+    // outside: the recovery moves that one joint itself, and holds the others.
+    if (stepRecoveryJog()) sendCommand();
   } else if (active && commandsActive_) {
     result_ = law_.step(command_, config_.period, phi_, realCmd_);
     const ControlOutcome out = result_.outcome;
@@ -775,6 +807,7 @@ void Runtime::publish(std::int64_t nowNs) {
   s.limitAtMax = limitAtMax_;
   s.unfollowable = result_.unfollowable;
   s.speedOverride = speedOverride_.load(std::memory_order_relaxed);
+  s.recoveryJoint = supervisor_.recoveryJoint();
   s.programIndex = program_ ? static_cast<int>(waypoint_) : -1;
   s.programSize = program_ ? static_cast<int>(program_->waypoints.size()) : 0;
   s.dwelling = dwelling_;

@@ -168,15 +168,18 @@ bool SafetySupervisor::checkMeasurement(const JointVector& l, SafetyFinding& f) 
   }
   for (int j = 0; j < m_.realDof(); ++j) {
     const double v = l[j];
-    const double tol = m_.realIsAngle(j) ? config_.measurementToleranceAngle : config_.measurementToleranceLength;
+    const bool recovering = j == recovery_;
+    const double tol = recovering ? (m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength)
+                                  : (m_.realIsAngle(j) ? config_.measurementToleranceAngle : config_.measurementToleranceLength);
     if (v >= m_.realMin()[j] - tol && v <= m_.realMax()[j] + tol) continue;  // NaN fails both
     finding(f, FaultKind::Measurement, j);
     const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
     if (!std::isfinite(v))
       std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %g, not a position", name, v);
     else
-      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %.3f %s, outside [%.3f, %.3f] by more than %.3f", name,
-                    show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]), show(j, tol));
+      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %.3f %s, outside [%.3f, %.3f] by more than %.3f%s", name,
+                    show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]), show(j, tol),
+                    recovering ? " (the recovery margin)" : "");
     return false;
   }
   return true;
@@ -234,6 +237,50 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
   return true;
 }
 
+// ---- recovery ---------------------------------------------------------------------------------
+
+const char* SafetySupervisor::name(int j) const {
+  return j >= 0 && j < m_.realDof() ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?";
+}
+
+bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) const {
+  if (j < 0 || j >= m_.realDof()) {
+    std::snprintf(why, n, "recovery refused: there is no real joint %d (0 to %d)", j, m_.realDof() - 1);
+    return false;
+  }
+  const double lo = m_.realMin()[j], hi = m_.realMax()[j];
+  if (!std::isfinite(v)) {
+    std::snprintf(why, n, "recovery refused: %s measured %g, not a position", name(j), v);
+    return false;
+  }
+  if (v >= lo && v <= hi) {
+    std::snprintf(why, n, "recovery refused: %s measured %.3f %s is inside its limits [%.3f, %.3f]", name(j), show(j, v), unit(j),
+                  show(j, lo), show(j, hi));
+    return false;
+  }
+  const double margin = m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+  if (v < lo - margin || v > hi + margin) {
+    std::snprintf(why, n, "recovery refused: %s measured %.3f %s is more than %.3f outside [%.3f, %.3f]: check its encoder", name(j),
+                  show(j, v), unit(j), show(j, margin), show(j, lo), show(j, hi));
+    return false;
+  }
+  return true;
+}
+
+bool SafetySupervisor::recoveryAdmits(const ControlCommand& c, double measured) const {
+  if (recovery_ < 0 || c.kind != ControlCommand::Kind::RealJog || c.joint != recovery_) return false;
+  if (measured > m_.realMax()[recovery_]) return c.jointRate < 0.0;
+  if (measured < m_.realMin()[recovery_]) return c.jointRate > 0.0;
+  return false;  // inside: the recovery is about to end; the jog starts again under the law
+}
+
+bool SafetySupervisor::recoveryDone(double measured, bool commandsActive) const {
+  if (recovery_ < 0) return false;
+  const double lo = m_.realMin()[recovery_], hi = m_.realMax()[recovery_];
+  const double last = lastSent_.size() > recovery_ ? lastSent_[recovery_] : measured;
+  return measured >= lo && measured <= hi && (!commandsActive || (last >= lo && last <= hi));
+}
+
 // ---- commands ---------------------------------------------------------------------------------
 
 void SafetySupervisor::arm(const JointVector& hold) {
@@ -255,7 +302,17 @@ bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
       std::snprintf(f.text, sizeof f.text, "command refused: %s = %g is not a number (last %.4f %s)", name, v, show(j, prev), unit(j));
       return false;
     }
-    if (v < m_.realMin()[j] || v > m_.realMax()[j]) {
+    // During a recovery its joint may be commanded outside [min, max], but only on the side
+    // it came from and never further out than the previous command: monotonically inward.
+    const bool inward = j == recovery_ && ((v > m_.realMax()[j] && prev > m_.realMax()[j] && v <= prev) ||
+                                           (v < m_.realMin()[j] && prev < m_.realMin()[j] && v >= prev));
+    if ((v < m_.realMin()[j] || v > m_.realMax()[j]) && j == recovery_ && !inward) {
+      finding(f, FaultKind::CommandRefused, j);
+      std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s moves away from its limits [%.4f, %.4f] during recovery (last %.4f)",
+                    name, show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]), show(j, prev));
+      return false;
+    }
+    if ((v < m_.realMin()[j] || v > m_.realMax()[j]) && !inward) {
       finding(f, FaultKind::CommandRefused, j);
       std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s is outside its limits [%.4f, %.4f]", name, show(j, v), unit(j),
                     show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));

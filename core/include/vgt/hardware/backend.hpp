@@ -58,6 +58,16 @@ class Backend {
   virtual void quickStop() = 0;
   // Clear a latched fault; the runtime re-syncs commands to the measured positions after.
   virtual bool resetFault(std::string* error) = 0;
+  // The recovery permission for real joint `joint`, which stands outside its limits: the next
+  // enable (connect or fault reset) enables that drive anyway, and its commands may then lie
+  // outside the limits as long as each is no further out than the one before, until the joint
+  // is back inside (docs/safety.md, "Recovery"). A backend that cannot enforce that on its
+  // side refuses, which is this default.
+  virtual bool permitRecovery(int joint, std::string* error) {
+    (void)joint;
+    if (error) *error = "this backend has no recovery permission";
+    return false;
+  }
 };
 
 }  // namespace vgt

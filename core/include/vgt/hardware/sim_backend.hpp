@@ -50,6 +50,11 @@ class SimBackend final : public Backend {
   void writeCommand(const JointVector& commanded) override;
   void quickStop() override;
   bool resetFault(std::string* error) override;
+  // Like a drive with a recovery permission: refused unless the joint stands outside its
+  // limits. Until it is back inside, a command outside the limits for that joint is accepted
+  // only if it lies between the last one accepted (at first: the position, one encoder count
+  // outwards) and the range; anything else is refused as above.
+  bool permitRecovery(int joint, std::string* error) override;
 
   // Fault injection; any thread. A stuck actuator and lost feedback last until cleared; a
   // drive fault latches until resetFault(), like a real drive's.
@@ -68,6 +73,7 @@ class SimBackend final : public Backend {
  private:
   void advanceLocked(std::int64_t nowNs);
   void holdAllLocked();
+  bool recoveryAdmitsLocked(int joint, double v) const;
 
   const Manipulator& m_;
   const Clock& clock_;
@@ -84,6 +90,8 @@ class SimBackend final : public Backend {
   bool otherFault_ = false;
   bool quickStop_ = false;
   int refused_ = 0;
+  int recovery_ = -1;          // the joint with the recovery permission, or -1
+  double recoveryBound_ = 0.0; // its command may lie between this and the range
   std::uint64_t sequence_ = 0, commands_ = 0;
   std::string faultMessage_;
 };

@@ -96,6 +96,7 @@ struct RuntimeSnapshot {
   bool limitAtMax = false;
   Twist unfollowable = Twist::Zero();
   double speedOverride = 1.0;
+  int recoveryJoint = -1;     // real joint with the recovery permission, or -1
   int programIndex = -1;      // waypoint being played, or -1
   int programSize = 0;
   bool dwelling = false;
@@ -140,6 +141,15 @@ class Runtime {
   void moveTo(const MoveTarget& target);
   void playProgram(std::shared_ptr<const Program> program, std::size_t first = 0, bool singleStep = false);
   void setSpeedOverride(double fraction);  // clamped to [0.01, 1]; NaN is refused
+  // The recovery permission for real joint `joint`, measured outside its limits (after a
+  // mechanical intervention, or a drive that drifted out): accepted only in Fault or
+  // Disabled, for a joint whose latest reading lies outside [min, max] by no more than the
+  // recovery margin, and only if the backend grants it too; otherwise a Refused event says
+  // why. While it holds, that joint's reading may lie outside its limits, only a jogReal() of
+  // that joint toward its range moves anything (its commands may lie outside the limits, each
+  // no further out than the one before), and every other motion is refused. It ends by
+  // itself once the joint is measured (and commanded) inside its limits. docs/runtime.md.
+  void permitRecovery(int joint);
   // Jogs, moves and overrides outside their range (SafetySupervisor::checkJog/checkMoveTarget)
   // are not posted: they are refused with a Refused event naming the reason, and a refused
   // jog or move does not refresh the deadman.
@@ -161,7 +171,7 @@ class Runtime {
  private:
   // Refused: an input the caller's thread refused, reported as an event by the loop (the
   // event ring has one producer, the loop).
-  enum class RequestType : std::uint8_t { Enable, Disable, Reset, Stop, MoveTo, Play, Refused };
+  enum class RequestType : std::uint8_t { Enable, Disable, Reset, Stop, MoveTo, Play, Refused, Recover };
   struct Request {
     RequestType type = RequestType::Stop;
     MoveTarget target;
@@ -169,6 +179,7 @@ class Runtime {
     std::size_t first = 0;
     bool singleStep = false;
     char text[120] = {};
+    int joint = -1;  // Recover
   };
   static constexpr std::size_t kRequests = 16;
   class Recorder;
@@ -185,6 +196,11 @@ class Runtime {
   void finishEnable(bool fresh, std::int64_t nowNs);
   void refuse(const char* text);
   void sendCommand();
+  // Recovery (runtime_recovery.cpp).
+  void handleRecover(int joint);
+  bool recoveryRefuses(const ControlCommand* jog);  // nullptr: a move or program
+  bool stepRecoveryJog();
+  void checkRecoveryDone(bool fresh);
   bool resync(const char* why);
   void setMode(Mode m);
   void event(Severity s, EventKind k, const char* fmt, ...) __attribute__((format(printf, 4, 5)));
@@ -245,6 +261,8 @@ class Runtime {
   JointVector phi_, realCmd_, measured_, reading_, syncReal_;  // measured_: the last valid sample
   BackendStatus status_;
   bool haveFeedback_ = false;
+  bool haveReading_ = false;            // reading_ holds a sample of the right size
+  bool recoveryRefusedReported_ = false;  // this press was already told "recovery: only ..."
   ControlResult result_;
   int limitJoint_ = -1;
   bool limitAtMax_ = false, singular_ = false;

@@ -24,6 +24,15 @@ struct RuntimeConfig {
   // following-error tolerances, well above an encoder count.
   double measurementToleranceLength = 0.05;          // in
   double measurementToleranceAngle = degToRad(0.5);  // rad
+  // Recovery (docs/safety.md, "Recovery"): a joint with the recovery permission may be
+  // measured outside its [min, max] by at most this much; beyond it the reading is taken for
+  // a broken encoder, not a joint to drive back, and faults as usual. Its recovery jog runs
+  // at most at these rates, well below the laws' own speed limits: the operator is
+  // overriding a limit and should see every inch of it.
+  double recoveryMarginLength = 12.0;           // in
+  double recoveryMarginAngle = degToRad(30.0);  // rad
+  double recoveryLengthRate = 0.5;              // in/s
+  double recoveryAngleRate = degToRad(5.0);     // rad/s
   // Consecutive cycles whose own work takes longer than the period before the loop faults: a
   // loop that cannot keep its period hands the drives stale set-points. (A late wake-up by
   // the host's scheduler counts in the statistics only.) 0 switches it off.

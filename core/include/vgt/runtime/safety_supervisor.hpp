@@ -76,6 +76,27 @@ class SafetySupervisor {
   // feedbackMissingCycles cycles (a bus backend may take a cycle or two to report its reset).
   void afterReset();
 
+  // ---- recovery, the loop -------------------------------------------------------------------
+  // A recovery permission for one real joint that stands outside its limits. While it holds,
+  // checkMeasurement() accepts that joint within [min - margin, max + margin]
+  // (RuntimeConfig::recoveryMargin*), and send() accepts a command for it outside [min, max]
+  // only on the same side as the previous command and no further out than it. Every other
+  // joint keeps its limits.
+  // Whether `measured` (joint j's latest reading) allows a recovery: a real joint, finite,
+  // outside [min, max] and within the margin. False with the reason.
+  bool recoverable(int joint, double measured, char* why, std::size_t n) const;
+  void beginRecovery(int joint) { recovery_ = joint; }
+  void endRecovery() { recovery_ = -1; }
+  int recoveryJoint() const { return recovery_; }
+  // A motion command a recovery admits: a real-joint jog of that joint, toward its range from
+  // where it is measured.
+  bool recoveryAdmits(const ControlCommand& c, double measured) const;
+  // Whether the recovery is over: the joint is measured inside its limits and, if commands
+  // are being sent, the last one is inside too.
+  bool recoveryDone(double measured, bool commandsActive) const;
+  // "L11 (outside [39.000, 55.500] in)" style: the joint's name.
+  const char* name(int joint) const;
+
   // ---- commands, the loop -------------------------------------------------------------------
   // `hold` (the measured position, clamped into the limits) becomes the previous command: the
   // first command after this must be within one step of it.
@@ -102,6 +123,7 @@ class SafetySupervisor {
   JointVector lastSent_;
   std::array<int, kMaxJoints> followCount_{};
   int missedFeedback_ = 0, resetGrace_ = 0, overrunStreak_ = 0;
+  int recovery_ = -1;  // the real joint with the recovery permission, or -1
 };
 
 }  // namespace vgt

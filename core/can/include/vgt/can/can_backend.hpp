@@ -48,7 +48,7 @@ class CanBackend final : public Backend {
   // out, and the range they may take shrinks as they move in); commands outside the limits are
   // accepted for that joint only within that shrinking range. The permission ends by itself
   // once the joint is back inside its limits. Refused while Ready (docs/can-interface.md).
-  bool permitRecovery(int joint, std::string* error);
+  bool permitRecovery(int joint, std::string* error) override;
 
   // --- Beyond vgt::Backend: tools, tests, diagnostics. Not for the control loop. ---
   const CanConfig& config() const { return config_; }

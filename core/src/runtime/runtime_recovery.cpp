@@ -1,0 +1,132 @@
+// The runtime's side of a recovery permission (docs/safety.md, "Recovery"): granting it,
+// gating motion while it holds, moving the one joint back toward its range, and ending it.
+// The checks themselves (what may be measured and commanded) are the SafetySupervisor's.
+#include "vgt/runtime/runtime.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+namespace vgt {
+
+namespace {
+
+struct Shown {
+  double lo, hi;
+  const char* unit;
+};
+
+Shown limitsOf(const Manipulator& m, int j) {
+  const bool a = m.realIsAngle(j);
+  return {a ? radToDeg(m.realMin()[j]) : m.realMin()[j], a ? radToDeg(m.realMax()[j]) : m.realMax()[j], a ? "deg" : "in"};
+}
+
+}  // namespace
+
+void Runtime::handleRecover(int joint) {
+  if (mode_ != Mode::Fault && mode_ != Mode::Disabled) {
+    event(Severity::Warning, EventKind::Refused, "recovery refused in mode %s: only in Fault or Disabled", toString(mode_).data());
+    return;
+  }
+  if (joint < 0 || joint >= m_.realDof()) {
+    event(Severity::Warning, EventKind::Refused, "recovery refused: there is no real joint %d (0 to %d)", joint, m_.realDof() - 1);
+    return;
+  }
+  if (!haveReading_) {
+    event(Severity::Warning, EventKind::Refused, "recovery refused: no measurement from the backend yet");
+    return;
+  }
+  const int current = supervisor_.recoveryJoint();
+  if (current >= 0 && current != joint) {
+    event(Severity::Warning, EventKind::Refused, "recovery refused: %s is recovering; one joint at a time", supervisor_.name(current));
+    return;
+  }
+  char why[160];
+  // The latest reading, refused or not: a joint outside its limits faults the measurement
+  // check, so measured_ never holds it.
+  if (!supervisor_.recoverable(joint, reading_[joint], why, sizeof why)) {
+    event(Severity::Warning, EventKind::Refused, "%s", why);
+    return;
+  }
+  {
+    // The backend enforces the same on its side. Its error text is the only allocation on
+    // this path, which is an operator's request, not a normal cycle.
+    std::string err;
+    if (!backend_.permitRecovery(joint, &err)) {
+      event(Severity::Warning, EventKind::Refused, "recovery refused by the %s backend: %s", backend_.name().c_str(), err.c_str());
+      return;
+    }
+  }
+  supervisor_.beginRecovery(joint);
+  recoveryRefusedReported_ = false;
+  // A connect that timed out on the refused readings waits again: they are accepted now.
+  if (!connected_) {
+    connecting_ = true;
+    connectNs_ = clock_.nowNs();
+  }
+  const Shown l = limitsOf(m_, joint);
+  event(Severity::Warning, EventKind::Fault,
+        "recovery permitted: %s may move only toward its limits [%.3f, %.3f] %s; reset the fault, enable and jog %s",
+        supervisor_.name(joint), l.lo, l.hi, l.unit, supervisor_.name(joint));
+}
+
+bool Runtime::recoveryRefuses(const ControlCommand* jog) {
+  const int j = supervisor_.recoveryJoint();
+  if (j < 0) return false;
+  if (jog && supervisor_.recoveryAdmits(*jog, measured_[j])) return false;
+  // A held jog is told once per press; a move or program each time it is asked for.
+  if (!jog || !recoveryRefusedReported_)
+    event(Severity::Warning, EventKind::Refused, "recovery: only %s toward its range", supervisor_.name(j));
+  if (jog) recoveryRefusedReported_ = true;
+  return true;
+}
+
+bool Runtime::stepRecoveryJog() {
+  const int j = supervisor_.recoveryJoint();
+  realCmd_ = supervisor_.lastSent();
+  result_ = ControlResult{};
+  result_.outcome = ControlOutcome::Held;
+  limitJoint_ = -1;
+  if (mode_ != Mode::Jogging || command_.kind != ControlCommand::Kind::RealJog || command_.joint != j) return true;
+  const double cap = m_.realIsAngle(j) ? config_.recoveryAngleRate : config_.recoveryLengthRate;
+  const double rate = std::clamp(command_.jointRate * std::clamp(command_.scale, 0.0, 1.0), -cap, cap);
+  double x = realCmd_[j] + rate * config_.period;
+  // Inward only (recoveryAdmits checked the sign); never on through the far limit.
+  x = rate < 0.0 ? std::max(x, m_.realMin()[j]) : std::min(x, m_.realMax()[j]);
+  realCmd_[j] = x;
+  result_.outcome = ControlOutcome::Ok;
+  int failed = -1;
+  if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
+    char text[160];
+    std::snprintf(text, sizeof text, "recovery: module FK failed for %s at %s = %.3f",
+                  failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?", supervisor_.name(j), x);
+    enterFault(FaultKind::Kinematics, text);
+    return false;
+  }
+  return true;
+}
+
+void Runtime::checkRecoveryDone(bool fresh) {
+  const int j = supervisor_.recoveryJoint();
+  if (j < 0 || !fresh || !supervisor_.recoveryDone(measured_[j], commandsActive_)) return;
+  supervisor_.endRecovery();
+  recoveryRefusedReported_ = false;
+  event(Severity::Info, EventKind::Fault, "%s back inside its limits: recovery ended", supervisor_.name(j));
+  if (!commandsActive_) return;  // enable re-syncs to the measurement
+  // The law takes over from the last command, which is inside the limits; the next cycle
+  // sends that command itself, so nothing jumps.
+  realCmd_ = supervisor_.lastSent();
+  int failed = -1;
+  if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
+    char text[160];
+    std::snprintf(text, sizeof text, "recovery ended: module FK failed for %s",
+                  failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
+    enterFault(FaultKind::Kinematics, text);
+    return;
+  }
+  law_.reset(phi_);
+  synced_ = true;
+  jogFresh_ = true;
+}
+
+}  // namespace vgt
