@@ -76,6 +76,41 @@ TEST_P(CycleAllocations, NoneWhileJoggingHoldingAndMoving) {
   EXPECT_EQ(total, 0);
 }
 
+TEST_P(CycleAllocations, NoneWhileRecoveringAJointFromOutsideItsLimits) {
+  // L11 (index 2) stands at 57 in, max 55.5: the permission is granted outside the count (an
+  // operator's request may allocate its error text); the recovery jog, the refused jogs and
+  // the end of the recovery are counted.
+  SimBackendOptions o;
+  JointVector start = *loadManipulator("sers-8dof")->startReal;
+  start[2] = 57.0;
+  o.start = start;
+  build(o);
+  runtime->step(3);
+  runtime->permitRecovery(2);
+  runtime->step();
+  runtime->resetFault();
+  runtime->step(2);
+  runtime->enable();
+  runtime->step();
+  ASSERT_EQ(runtime->snapshot().mode, Mode::Enabled);
+  ASSERT_EQ(runtime->snapshot().recoveryJoint, 2);
+  long total = 0;
+  for (int i = 0; i < 5; ++i) {
+    runtime->jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished(), {});  // refused
+    total += countedSteps(10);
+  }
+  runtime->stopMotion();
+  total += countedSteps(1);
+  for (int i = 0; i < 120 && runtime->snapshot().recoveryJoint >= 0; ++i) {
+    runtime->jogReal(2, -1.0);
+    total += countedSteps(10);
+  }
+  EXPECT_EQ(runtime->snapshot().recoveryJoint, -1);
+  total += countedSteps(60);
+  EXPECT_NE(runtime->snapshot().mode, Mode::Fault) << runtime->snapshot().faultText;
+  EXPECT_EQ(total, 0);
+}
+
 TEST(CycleAllocationsCheck, TheCounterCounts) {
   // The check above can fail: an allocation under counting is seen.
   // The pointer goes through a volatile so that the optimizer cannot elide the new/delete pair.
