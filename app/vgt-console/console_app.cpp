@@ -189,7 +189,9 @@ bool waitForConnection(Session& session, const StartOptions& o, QString* error) 
   QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
     if (virtualTime) rc.advance(rc.options().runtime.period);
     if (!rc.snapshot(s)) return;
-    if (s.connected) {
+    if (s.connected || s.recoverableJoint >= 0) {
+      // A joint measured outside its limits is a fault of the main window, which offers its
+      // recovery; refusing to start would leave the operator no way to give it.
       ok = true;
     } else if (!s.connectError.empty()) {
       why = QString::fromStdString(s.connectError);

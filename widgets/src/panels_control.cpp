@@ -463,7 +463,10 @@ ConsoleStatus::ConsoleStatus(QStatusBar* bar) : QObject(bar) {
 
 void ConsoleStatus::setState(const ConsoleState& s) {
   backend_->setText(QString("Backend: %1 (%2)").arg(QString::fromStdString(s.backend), QString::fromStdString(s.backendState)));
-  mode_->setText(QString("Mode: %1").arg(toString(s.mode)));
+  const bool recovering = s.recoveryJoint >= 0;
+  mode_->setText(recovering ? QString("Mode: %1 | RECOVERY %2").arg(toString(s.mode), QString::fromStdString(s.recoveryName))
+                            : QString("Mode: %1").arg(toString(s.mode)));
+  mode_->setStyleSheet(recovering ? "background: #ffb000; font-weight: bold" : "");
   const bool fault = s.mode == ConsoleMode::Fault;
   fault_->setText(fault ? QString("FAULT: %1").arg(QString::fromStdString(s.faultReason)) : QString("No fault"));
   fault_->setStyleSheet(fault ? "background: #d01010; color: white; font-weight: bold" : "");

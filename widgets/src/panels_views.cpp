@@ -478,8 +478,27 @@ EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent) : QWidg
   reset_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
   connect(ack_, &QPushButton::clicked, this, [this] { commands_->acknowledge(0); });
   connect(reset_, &QPushButton::clicked, this, [this] { commands_->reset(); });
+  // Only while a joint stands outside its limits; hidden, it takes no room.
+  recover_ = new QPushButton(this);
+  recover_->setObjectName("recoverJoint");
+  recover_->setStyleSheet("QPushButton { background: #ffb000; font-weight: bold; }");
+  recover_->setVisible(false);
+  confirmRecovery = [this](const QString& joint) {
+    return QMessageBox::warning(this, tr("Recover %1").arg(joint),
+                                tr("%1 stands outside its limits. The recovery permission overrides them for %1 only: "
+                                   "after reset and enable, only a jog of %1 back toward its range moves, slowly, and "
+                                   "every other motion is refused until it is back inside.\n\nWatch the joint while you "
+                                   "jog it. Give the permission?")
+                                    .arg(joint),
+                                QMessageBox::Yes | QMessageBox::No, QMessageBox::No) == QMessageBox::Yes;
+  };
+  connect(recover_, &QPushButton::clicked, this, [this] {
+    const int joint = recoverable_;
+    if (joint >= 0 && confirmRecovery && confirmRecovery(recover_->property("joint").toString())) commands_->permitRecovery(joint);
+  });
   row->addWidget(ack_);
   row->addWidget(reset_);
+  row->addWidget(recover_);
   row->addStretch(1);
   lay->addLayout(row);
   reset_->setEnabled(false);
@@ -493,6 +512,14 @@ void EventLogPanel::setState(const ConsoleState& s) {
   for (const auto& e : s.events) unacked += e.acknowledged ? 0 : 1;
   const std::uint64_t last = s.events.empty() ? 0 : s.events.back().id;
   reset_->setEnabled(s.mode == ConsoleMode::Fault && unacked == 0);
+  if (s.recoverableJoint != recoverable_) {
+    recoverable_ = s.recoverableJoint;
+    const QString joint = QString::fromStdString(s.recoverableName);
+    recover_->setProperty("joint", joint);
+    recover_->setText(tr("Recover %1 toward its range…").arg(joint));
+    recover_->setToolTip(tr("%1 is measured outside its limits: allow only a jog of %1 back toward its range").arg(joint));
+    recover_->setVisible(recoverable_ >= 0);
+  }
   ack_->setEnabled(unacked > 0);
   if (last == lastId_ && unacked == lastUnacked_) return;
   lastId_ = last;

@@ -295,6 +295,11 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.estopLatched = r.estop;
   s.faultReason = r.mode == Mode::Fault ? std::string(r.faultText) : std::string();
   s.stopReason = d_->stopReason;
+  auto realName = [&m](int j) { return j >= 0 && j < m.realDof() ? m.realNames()[static_cast<std::size_t>(j)] : std::string(); };
+  s.recoverableJoint = r.recoverableJoint;
+  s.recoveryJoint = r.recoveryJoint;
+  s.recoverableName = realName(r.recoverableJoint);
+  s.recoveryName = realName(r.recoveryJoint);
   s.phi = r.phi;
   s.realCommanded = r.realCommanded;
   s.realMeasured = r.realMeasured;
@@ -350,6 +355,8 @@ void RuntimeConsole::reset() {
     }
   d_->runtime->resetFault();
 }
+
+void RuntimeConsole::permitRecovery(int joint) { d_->runtime->permitRecovery(joint); }
 
 void RuntimeConsole::setSpeedOverride(double f) { d_->runtime->setSpeedOverride(f); }
 

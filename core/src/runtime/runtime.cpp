@@ -460,6 +460,12 @@ void Runtime::handle(Request& r) {
           break;
         }
       }
+      // A bus backend that faulted while connecting on a drive outside its limits enables it
+      // under the recovery permission at this reset: the connection is waited for again.
+      if (!connected_ && supervisor_.recoveryJoint() >= 0) {
+        connecting_ = true;
+        connectNs_ = clock_.nowNs();
+      }
       estopLatched_ = false;
       fault_ = FaultKind::None;
       faultText_[0] = '\0';
@@ -808,6 +814,9 @@ void Runtime::publish(std::int64_t nowNs) {
   s.unfollowable = result_.unfollowable;
   s.speedOverride = speedOverride_.load(std::memory_order_relaxed);
   s.recoveryJoint = supervisor_.recoveryJoint();
+  s.recoverableJoint = (mode_ == Mode::Fault || mode_ == Mode::Disabled) && haveReading_ && s.recoveryJoint < 0
+                           ? supervisor_.recoverableJoint(reading_)
+                           : -1;
   s.programIndex = program_ ? static_cast<int>(waypoint_) : -1;
   s.programSize = program_ ? static_cast<int>(program_->waypoints.size()) : 0;
   s.dwelling = dwelling_;

@@ -267,6 +267,16 @@ bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) co
   return true;
 }
 
+int SafetySupervisor::recoverableJoint(const JointVector& l) const {
+  if (l.size() != m_.realDof()) return -1;
+  for (int j = 0; j < m_.realDof(); ++j) {
+    const double v = l[j], lo = m_.realMin()[j], hi = m_.realMax()[j];
+    const double margin = m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+    if ((v < lo && v >= lo - margin) || (v > hi && v <= hi + margin)) return j;
+  }
+  return -1;
+}
+
 bool SafetySupervisor::recoveryAdmits(const ControlCommand& c, double measured) const {
   if (recovery_ < 0 || c.kind != ControlCommand::Kind::RealJog || c.joint != recovery_) return false;
   if (measured > m_.realMax()[recovery_]) return c.jointRate < 0.0;

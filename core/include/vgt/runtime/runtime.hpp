@@ -97,6 +97,9 @@ struct RuntimeSnapshot {
   Twist unfollowable = Twist::Zero();
   double speedOverride = 1.0;
   int recoveryJoint = -1;     // real joint with the recovery permission, or -1
+  // A real joint permitRecovery() would accept now (Fault or Disabled, no recovery yet, its
+  // latest reading outside its limits within the recovery margin), or -1.
+  int recoverableJoint = -1;
   int programIndex = -1;      // waypoint being played, or -1
   int programSize = 0;
   bool dwelling = false;

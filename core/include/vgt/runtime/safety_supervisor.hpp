@@ -85,6 +85,9 @@ class SafetySupervisor {
   // Whether `measured` (joint j's latest reading) allows a recovery: a real joint, finite,
   // outside [min, max] and within the margin. False with the reason.
   bool recoverable(int joint, double measured, char* why, std::size_t n) const;
+  // The first joint of `reading` for which recoverable() would hold, or -1 (no text: cheap
+  // enough for every cycle).
+  int recoverableJoint(const JointVector& reading) const;
   void beginRecovery(int joint) { recovery_ = joint; }
   void endRecovery() { recovery_ = -1; }
   int recoveryJoint() const { return recovery_; }

@@ -76,6 +76,10 @@ struct ConsoleState {
   bool estopLatched = false;
   std::string faultReason;  // why the console is in Fault, empty otherwise
   std::string stopReason;   // why the last motion stopped, e.g. "L32 min"
+  // Recovery of a real joint that stands outside its limits (docs/user-guide.md, "Recovery"):
+  // the joint the operator may give the permission for now, and the one recovering; -1: none.
+  int recoverableJoint = -1, recoveryJoint = -1;
+  std::string recoverableName, recoveryName;
 
   JointVector phi;            // virtual joints
   JointVector phiMin, phiMax;  // range of each virtual joint allowed by the real limits, others held
@@ -115,6 +119,9 @@ class ConsoleCommands {
   virtual void estop() = 0;
   virtual void acknowledge(std::uint64_t eventId) = 0;  // 0: all
   virtual void reset() = 0;
+  // The recovery permission for a real joint measured outside its limits (a deliberate
+  // override: the view asks the operator to confirm first). Refusals come back as events.
+  virtual void permitRecovery(int realJoint) = 0;
 
   virtual void setSpeedOverride(double fraction) = 0;
   virtual void setJogFrame(const JogFrame& frame) = 0;

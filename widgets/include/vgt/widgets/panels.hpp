@@ -195,7 +195,9 @@ class WaypointsPanel : public QWidget {
   bool updatingList_ = false;
 };
 
-// Time, severity and text; faults are acknowledged, then reset.
+// Time, severity and text; faults are acknowledged, then reset. When a real joint stands
+// outside its limits, a "Recover L11 toward its range…" button (hidden otherwise) gives the
+// recovery permission after the operator confirms it.
 class EventLogPanel : public QWidget {
   Q_OBJECT
  public:
@@ -203,12 +205,17 @@ class EventLogPanel : public QWidget {
   void setState(const ConsoleState& state);
   int rowCount() const;
   bool resetEnabled() const;
+  // Asked before the permission is given, with the joint's name: a message box by default;
+  // tests replace it.
+  std::function<bool(const QString& joint)> confirmRecovery;
 
  private:
   ConsoleCommands* commands_;
   QTableWidget* table_ = nullptr;
   QPushButton* ack_ = nullptr;
   QPushButton* reset_ = nullptr;
+  QPushButton* recover_ = nullptr;
+  int recoverable_ = -1;
   std::uint64_t lastId_ = 0;
   std::size_t lastUnacked_ = ~std::size_t{0};
 };

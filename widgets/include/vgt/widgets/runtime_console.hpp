@@ -78,6 +78,7 @@ class RuntimeConsole final : public ConsoleBackend {
   void estop() override;
   void acknowledge(std::uint64_t eventId) override;
   void reset() override;
+  void permitRecovery(int realJoint) override;
   void setSpeedOverride(double fraction) override;
   void setJogFrame(const JogFrame& frame) override;
   void setLimitMode(LimitMode mode) override;
