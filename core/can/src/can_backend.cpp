@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <future>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -209,9 +210,13 @@ bool CanBackend::resetFault(std::string* error) {
     // again if the cause persists.
     std::lock_guard lock(io_->m);
     if (io_->status.state != BackendState::Fault) return true;  // nothing to reset
+    // A quick stop asked for this fault is done: the latch holds every axis. Left pending (a
+    // fault while configuring, before any SYNC tick took it), it would fault the new sequence.
+    io_->quickStopRequested = false;
     io_->status.state = BackendState::Connecting;
     io_->status.fault = BackendFault::None;
     io_->status.faultJoint = -1;
+    io_->status.faultPosition = std::numeric_limits<double>::quiet_NaN();
     io_->status.message.clear();
   }
   CanMaster* m = master_;

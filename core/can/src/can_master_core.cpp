@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 namespace vgt::can {
@@ -107,7 +108,7 @@ bool CanMasterCore::rebaseTarget(Node& n, Time now) {
   const bool inside = n.actual >= limits.lo && n.actual <= limits.hi;
   const bool recovery = !inside && recoveryPermitted(n);
   if (!inside && !recovery) {
-    latch(BackendFault::Other, n.axis->jointIndex, outsideMessage(n, pos) + ": not enabled (" + who(n) + ")", now);
+    latchOutside(n, pos, outsideMessage(n, pos) + ": not enabled (" + who(n) + ")", now);
     return false;
   }
   std::string why;
@@ -327,6 +328,7 @@ void CanMasterCore::beginEnable(Time now) {
     io_.refused = false;
     io_.status.fault = BackendFault::None;
     io_.status.faultJoint = -1;
+    io_.status.faultPosition = std::numeric_limits<double>::quiet_NaN();
     io_.status.message.clear();
   }
   setState(BackendState::Connecting);
@@ -343,6 +345,7 @@ void CanMasterCore::latch(BackendFault f, int joint, const std::string& message,
     io_.status.state = BackendState::Fault;
     io_.status.fault = f;
     io_.status.faultJoint = joint;
+    io_.status.faultPosition = std::numeric_limits<double>::quiet_NaN();
     io_.status.message = message;
     io_.faultTime = now;
   }
@@ -350,6 +353,14 @@ void CanMasterCore::latch(BackendFault f, int joint, const std::string& message,
   if (connected_ && syncRunning_)
     for (auto& n : nodes_)
       if (guard_.hasLast(n.index)) sendRpdo(n, cw::kQuickStop, guard_.last(n.index));
+}
+
+void CanMasterCore::latchOutside(const Node& n, double pos, const std::string& message, Time now) {
+  const bool first = !latched_;
+  latch(BackendFault::Other, n.axis->jointIndex, message, now);
+  if (!first) return;
+  std::lock_guard lock(io_.m);
+  io_.status.faultPosition = pos;  // the reading a recovery permission is judged by
 }
 
 void CanMasterCore::setState(BackendState s) {

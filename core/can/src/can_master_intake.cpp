@@ -106,7 +106,7 @@ void CanMasterCore::onTpdo(Node& n, const std::uint8_t* d, int len, Time now) {
   } else if (phase_ == Phase::Running) {
     const double slack = n.axis->followingError;
     if (!guard_.recovering(n.index) && (pos < n.axis->minPosition - slack || pos > n.axis->maxPosition + slack)) {
-      latch(BackendFault::Other, n.axis->jointIndex, outsideMessage(n, pos) + " (" + who(n) + ")", now);
+      latchOutside(n, pos, outsideMessage(n, pos) + " (" + who(n) + ")", now);
     } else if (n.state == DriveState::Fault || n.state == DriveState::FaultReactionActive) {
       latch(BackendFault::DriveFault, n.axis->jointIndex,
             who(n) + ": drive in " + driveStateName(n.state) + " state (statusword " + hex(statusword, 4) + ")" +

@@ -814,9 +814,7 @@ void Runtime::publish(std::int64_t nowNs) {
   s.unfollowable = result_.unfollowable;
   s.speedOverride = speedOverride_.load(std::memory_order_relaxed);
   s.recoveryJoint = supervisor_.recoveryJoint();
-  s.recoverableJoint = (mode_ == Mode::Fault || mode_ == Mode::Disabled) && haveReading_ && s.recoveryJoint < 0
-                           ? supervisor_.recoverableJoint(reading_)
-                           : -1;
+  s.recoverableJoint = recoverableJoint();
   s.programIndex = program_ ? static_cast<int>(waypoint_) : -1;
   s.programSize = program_ ? static_cast<int>(program_->waypoints.size()) : 0;
   s.dwelling = dwelling_;

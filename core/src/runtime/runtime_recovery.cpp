@@ -4,7 +4,9 @@
 #include "vgt/runtime/runtime.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace vgt {
@@ -32,8 +34,12 @@ void Runtime::handleRecover(int joint) {
     event(Severity::Warning, EventKind::Refused, "recovery refused: there is no real joint %d (0 to %d)", joint, m_.realDof() - 1);
     return;
   }
-  if (!haveReading_) {
-    event(Severity::Warning, EventKind::Refused, "recovery refused: no measurement from the backend yet");
+  // The latest reading, refused or not: a joint outside its limits faults the measurement
+  // check, so measured_ never holds it. A bus backend that failed on that drive before it
+  // delivered a full sample gives the position with its fault instead.
+  const double reading = latestReading(joint);
+  if (!std::isfinite(reading) && !haveReading_) {
+    event(Severity::Warning, EventKind::Refused, "recovery refused: no measurement of %s from the backend yet", supervisor_.name(joint));
     return;
   }
   const int current = supervisor_.recoveryJoint();
@@ -42,9 +48,7 @@ void Runtime::handleRecover(int joint) {
     return;
   }
   char why[160];
-  // The latest reading, refused or not: a joint outside its limits faults the measurement
-  // check, so measured_ never holds it.
-  if (!supervisor_.recoverable(joint, reading_[joint], why, sizeof why)) {
+  if (!supervisor_.recoverable(joint, reading, why, sizeof why)) {
     event(Severity::Warning, EventKind::Refused, "%s", why);
     return;
   }
@@ -68,6 +72,19 @@ void Runtime::handleRecover(int joint) {
   event(Severity::Warning, EventKind::Fault,
         "recovery permitted: %s may move only toward its limits [%.3f, %.3f] %s; reset the fault, enable and jog %s",
         supervisor_.name(joint), l.lo, l.hi, l.unit, supervisor_.name(joint));
+}
+
+double Runtime::latestReading(int joint) const {
+  if (haveReading_) return reading_[joint];
+  if (status_.state == BackendState::Fault && status_.faultJoint == joint) return status_.faultPosition;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+int Runtime::recoverableJoint() const {
+  if ((mode_ != Mode::Fault && mode_ != Mode::Disabled) || supervisor_.recoveryJoint() >= 0) return -1;
+  if (haveReading_) return supervisor_.recoverableJoint(reading_);
+  const int j = status_.state == BackendState::Fault ? status_.faultJoint : -1;
+  return j >= 0 && j < m_.realDof() && supervisor_.outsideWithinMargin(j, status_.faultPosition) ? j : -1;
 }
 
 bool Runtime::recoveryRefuses(const ControlCommand* jog) {

@@ -269,12 +269,15 @@ bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) co
 
 int SafetySupervisor::recoverableJoint(const JointVector& l) const {
   if (l.size() != m_.realDof()) return -1;
-  for (int j = 0; j < m_.realDof(); ++j) {
-    const double v = l[j], lo = m_.realMin()[j], hi = m_.realMax()[j];
-    const double margin = m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
-    if ((v < lo && v >= lo - margin) || (v > hi && v <= hi + margin)) return j;
-  }
+  for (int j = 0; j < m_.realDof(); ++j)
+    if (outsideWithinMargin(j, l[j])) return j;
   return -1;
+}
+
+bool SafetySupervisor::outsideWithinMargin(int j, double v) const {
+  const double lo = m_.realMin()[j], hi = m_.realMax()[j];
+  const double margin = m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+  return (v < lo && v >= lo - margin) || (v > hi && v <= hi + margin);  // NaN fails both
 }
 
 bool SafetySupervisor::recoveryAdmits(const ControlCommand& c, double measured) const {

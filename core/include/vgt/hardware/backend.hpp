@@ -9,6 +9,7 @@
 #include "vgt/types.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace vgt {
@@ -38,6 +39,10 @@ struct BackendStatus {
   std::uint64_t feedbackSequence = 0;  // increases with every new feedback sample
   // A short, operator-readable reason, e.g. "node 5 (L31): heartbeat lost for 120 ms".
   std::string message;
+  // For a fault about faultJoint's position (measured outside its limits), that position in
+  // core units; NaN otherwise. A bus backend may fail before it delivers a full sample (a
+  // drive found outside its limits while it is configured): this is then the only reading.
+  double faultPosition = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Backend {

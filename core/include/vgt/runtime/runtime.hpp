@@ -201,6 +201,8 @@ class Runtime {
   void sendCommand();
   // Recovery (runtime_recovery.cpp).
   void handleRecover(int joint);
+  double latestReading(int joint) const;  // NaN if none
+  int recoverableJoint() const;
   bool recoveryRefuses(const ControlCommand* jog);  // nullptr: a move or program
   bool stepRecoveryJog();
   void checkRecoveryDone(bool fresh);

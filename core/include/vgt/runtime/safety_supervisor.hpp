@@ -88,6 +88,8 @@ class SafetySupervisor {
   // The first joint of `reading` for which recoverable() would hold, or -1 (no text: cheap
   // enough for every cycle).
   int recoverableJoint(const JointVector& reading) const;
+  // Joint j's value v is finite, outside [min, max] and within the recovery margin.
+  bool outsideWithinMargin(int j, double v) const;
   void beginRecovery(int joint) { recovery_ = joint; }
   void endRecovery() { recovery_ = -1; }
   int recoveryJoint() const { return recovery_; }

@@ -110,6 +110,9 @@ class CanMasterCore {
   void startNodes(Time now);
   void beginEnable(Time now);
   void latch(BackendFault f, int joint, const std::string& message, Time now);
+  // The latch for a drive measured outside its limits: also publishes that position
+  // (BackendStatus::faultPosition).
+  void latchOutside(const Node& n, double pos, const std::string& message, Time now);
   void setState(BackendState s);
   void applyCommand(const JointVector& cmd);
   void chaseCommand();
