@@ -47,6 +47,11 @@ class RecoveryConsole : public ::testing::Test {
     ASSERT_TRUE(session.backend) << err;
     rc = session.backend.get();
     rc->connect();
+    // The start-up opens the main window for a joint outside its limits: it does not count
+    // as a failed connection, or the operator could never give the permission.
+    StartOptions so;
+    QString why;
+    ASSERT_TRUE(waitForConnection(session, so, &why)) << why.toStdString();
     window = std::make_unique<MainWindow>(session, static_cast<int>(TrussView::Renderer::Painter));
     window->resize(1280, 800);
     window->show();
