@@ -9,6 +9,7 @@
 #include "vgt/types.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace vgt {
@@ -38,6 +39,10 @@ struct BackendStatus {
   std::uint64_t feedbackSequence = 0;  // increases with every new feedback sample
   // A short, operator-readable reason, e.g. "node 5 (L31): heartbeat lost for 120 ms".
   std::string message;
+  // For a fault about faultJoint's position (measured outside its limits), that position in
+  // core units; NaN otherwise. A bus backend may fail before it delivers a full sample (a
+  // drive found outside its limits while it is configured): this is then the only reading.
+  double faultPosition = std::numeric_limits<double>::quiet_NaN();
 };
 
 class Backend {
@@ -58,6 +63,16 @@ class Backend {
   virtual void quickStop() = 0;
   // Clear a latched fault; the runtime re-syncs commands to the measured positions after.
   virtual bool resetFault(std::string* error) = 0;
+  // The recovery permission for real joint `joint`, which stands outside its limits: the next
+  // enable (connect or fault reset) enables that drive anyway, and its commands may then lie
+  // outside the limits as long as each is no further out than the one before, until the joint
+  // is back inside (docs/safety.md, "Recovery"). A backend that cannot enforce that on its
+  // side refuses, which is this default.
+  virtual bool permitRecovery(int joint, std::string* error) {
+    (void)joint;
+    if (error) *error = "this backend has no recovery permission";
+    return false;
+  }
 };
 
 }  // namespace vgt
