@@ -216,7 +216,8 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
     waitFor([&] { return modeIs({Mode::Disabled, Mode::Fault}); }, 1.0);
   }
   rt.stop();
-  rt.stopRecording();
+  std::string recordingError;
+  const bool recorded = rt.stopRecording(&recordingError);
   // The loop's thread is joined: the meter and the controller may be read from here on.
 
   const ResolvedRateController& ctl = law.controller();
@@ -254,6 +255,10 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
   std::cout << out.dump(2) << "\n";
   if (!fault.empty()) {
     std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << fault << "\n";
+    return 1;
+  }
+  if (!recorded) {
+    std::cerr << "vgt-sim jog: --csv: " << recordingError << "\n";
     return 1;
   }
   return 0;

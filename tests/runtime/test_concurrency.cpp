@@ -2,10 +2,15 @@
 // Run under ThreadSanitizer by the tsan preset.
 #include "runtime_fixture.hpp"
 
+#include "vgt/atomic_file.hpp"
+
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <thread>
 
 #include <pthread.h>
@@ -294,6 +299,45 @@ TEST_F(RuntimeFixture, RecordsEveryCycleToCsv) {
   EXPECT_EQ(rows, 300U + first);
   EXPECT_EQ(runtime->statistics().droppedRecords, 0U);
   std::filesystem::remove(path);
+}
+
+namespace {
+std::string readAll(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+TEST_F(RuntimeFixture, ARecordingReplacesAnOlderFileOnlyWhenItStopsAndAFailedOneKeepsIt) {
+  const auto dir = std::filesystem::temp_directory_path() / ("vgt-record-atomic-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "run.csv";
+  { std::ofstream(path) << "an earlier recording\n"; }
+  std::string err;
+  ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
+  connectAndEnable();
+  step(50);
+  // Still recording: the name holds the earlier file, whole.
+  EXPECT_EQ(readAll(path), "an earlier recording\n");
+  ASSERT_TRUE(runtime->stopRecording(&err)) << err;
+  const std::string first = readAll(path);
+  EXPECT_EQ(first.rfind("t,cycle,mode,", 0), 0U);
+  EXPECT_GT(std::count(first.begin(), first.end(), '\n'), 50);
+
+  // The rename fails: the recording is reported lost and the file of that name is kept.
+  ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
+  step(20);
+  vgt::detail::setSaveFaultHook([](vgt::detail::SaveStep s) { return s == vgt::detail::SaveStep::Rename ? EIO : 0; });
+  err.clear();
+  const bool stopped = runtime->stopRecording(&err);
+  vgt::detail::setSaveFaultHook(nullptr);
+  EXPECT_FALSE(stopped);
+  EXPECT_NE(err.find("run.csv"), std::string::npos) << err;
+  EXPECT_EQ(readAll(path), first);
+  // And nothing is left behind next to it.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

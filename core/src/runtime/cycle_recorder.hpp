@@ -1,12 +1,12 @@
 #pragma once
 // Inside the runtime only (core/src/runtime): the CSV recording of the cycles.
+#include "vgt/atomic_file.hpp"
 #include "vgt/runtime/runtime.hpp"
 
 #include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -16,7 +16,8 @@ namespace vgt {
 // CSV recording. The loop copies one row per cycle into a preallocated ring (no allocation, no
 // file I/O in the cycle); a writer thread formats and writes the rows. Each row carries the
 // session number so that a row pushed while a recording was being stopped is never written
-// into the next recording.
+// into the next recording. The file is an AtomicFile: it appears under its name only when the
+// recording stops, so an earlier recording of that name survives a crash or a full disk whole.
 class Runtime::Recorder {
  public:
   Recorder(const Manipulator& m, bool waitWhenFull)
@@ -25,16 +26,17 @@ class Runtime::Recorder {
 
   bool start(const std::string& path, std::string* error) {
     stop();
-    file_ = std::fopen(path.c_str(), "w");
-    if (!file_) {
-      if (error) *error = "cannot open " + path + " for writing: " + std::strerror(errno);
+    file_ = std::make_unique<AtomicFile>(path);
+    std::string header = "t,cycle,mode";
+    for (const auto& n : m_.virtualNames()) header += "," + n;
+    for (const auto& n : m_.realNames()) header += "," + n + "_cmd";
+    for (const auto& n : m_.realNames()) header += "," + n + "_meas";
+    header += ",x,y,z\n";
+    if (!file_->write(header)) {
+      if (error) *error = file_->error();
+      file_.reset();
       return false;
     }
-    std::fprintf(file_, "t,cycle,mode");
-    for (const auto& n : m_.virtualNames()) std::fprintf(file_, ",%s", n.c_str());
-    for (const auto& n : m_.realNames()) std::fprintf(file_, ",%s_cmd", n.c_str());
-    for (const auto& n : m_.realNames()) std::fprintf(file_, ",%s_meas", n.c_str());
-    std::fprintf(file_, ",x,y,z\n");
     const std::uint32_t s = session_.load(std::memory_order_relaxed) + 1;
     session_.store(s, std::memory_order_relaxed);
     quit_.store(false, std::memory_order_relaxed);
@@ -44,16 +46,19 @@ class Runtime::Recorder {
     return true;
   }
 
-  void stop() {
+  // Ends the recording and puts the file in place; false (with the reason) if any write, the
+  // sync or the rename failed, and then the file of that name is as it was before.
+  bool stop(std::string* error = nullptr) {
     active_.store(0, std::memory_order_release);
     if (writer_.joinable()) {
       quit_.store(true, std::memory_order_release);
       writer_.join();
     }
-    if (file_) {
-      std::fclose(file_);
-      file_ = nullptr;
-    }
+    if (!file_) return true;
+    const bool ok = file_->commit();
+    if (!ok && error) *error = file_->error();
+    file_.reset();
+    return ok;
   }
 
   // The loop's side.
@@ -88,8 +93,11 @@ class Runtime::Recorder {
 
  private:
   static constexpr std::size_t kRows = 1024;
+  static constexpr std::size_t kFlushBytes = 1 << 16;
 
   void run(std::uint32_t session) {
+    std::string text;
+    char field[64];
     for (;;) {
       const bool quitting = quit_.load(std::memory_order_acquire);
       std::uint64_t t = tail_.load(std::memory_order_relaxed);
@@ -97,16 +105,24 @@ class Runtime::Recorder {
       for (; t < h; ++t) {
         if (sessions_[t % kRows] == session) {
           const double* row = data_.data() + (t % kRows) * width_;
-          std::fprintf(file_, "%.6f,%.0f,%.0f", row[0], row[1], row[2]);
-          for (std::size_t k = 3; k < width_; ++k) std::fprintf(file_, ",%.9g", row[k]);
-          std::fputc('\n', file_);
+          std::snprintf(field, sizeof field, "%.6f,%.0f,%.0f", row[0], row[1], row[2]);
+          text += field;
+          for (std::size_t k = 3; k < width_; ++k) {
+            std::snprintf(field, sizeof field, ",%.9g", row[k]);
+            text += field;
+          }
+          text += '\n';
         }
         tail_.store(t + 1, std::memory_order_release);
+      }
+      // After a failed write the AtomicFile refuses the rest and stop() reports it.
+      if (!text.empty() && (quitting || text.size() >= kFlushBytes)) {
+        file_->write(text);
+        text.clear();
       }
       if (quitting) break;
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::fflush(file_);
   }
 
   const Manipulator& m_;
@@ -118,7 +134,7 @@ class Runtime::Recorder {
   std::atomic<std::uint32_t> session_{0}, active_{0};
   std::atomic<bool> quit_{false};
   std::thread writer_;
-  std::FILE* file_ = nullptr;
+  std::unique_ptr<AtomicFile> file_;
 };
 
 }  // namespace vgt

@@ -251,7 +251,7 @@ void Runtime::setSpeedOverride(double f) {
 }
 
 bool Runtime::startRecording(const std::string& path, std::string* error) { return recorder_->start(path, error); }
-void Runtime::stopRecording() { recorder_->stop(); }
+bool Runtime::stopRecording(std::string* error) { return recorder_->stop(error); }
 
 // ---- outputs ----------------------------------------------------------------------------------
 

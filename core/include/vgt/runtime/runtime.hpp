@@ -158,7 +158,9 @@ class Runtime {
   // jog or move does not refresh the deadman.
 
   bool startRecording(const std::string& csvPath, std::string* error);
-  void stopRecording();
+  // The recording appears under its name only here (an atomic save: docs/safety.md); false,
+  // with the reason, if it could not be written, and then an older file of that name is kept.
+  bool stopRecording(std::string* error = nullptr);
 
   // ---- outputs, from any thread ----
   RuntimeSnapshot snapshot() const;
