@@ -105,8 +105,9 @@ bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<voi
   if (tweak) tweak(rig.config);
 #ifdef VGT_TSAN_BUILD
   // Every frame is several times slower under ThreadSanitizer: the supervision windows widen
-  // with it (the detection-time checks use the configured values).
-  rig.config.sdoTimeoutMs *= 3;
+  // with it (the detection-time checks use the configured values). A fresh machine, busy with
+  // other builds, once left a configuration SDO unanswered for 300 ms under TSan.
+  rig.config.sdoTimeoutMs *= 10;
   rig.config.heartbeatTimeoutMs *= 3;
   rig.config.feedbackMissingCycles *= 3;
 #endif
