@@ -15,8 +15,8 @@
 #include <QDialogButtonBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
-#include <QFileDialog>
 #include <QFile>
+#include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
@@ -48,20 +48,30 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   p.setApplicationDescription("VGT operator console");
   p.addHelpOption();
   const QCommandLineOption version("version", "Print the version and exit.");
-  const QCommandLineOption config("config", "Manipulator: a built-in name or a description file.", "name|file");
+  const QCommandLineOption config("config", "Manipulator: a built-in name or a description file.",
+                                  "name|file");
   const QCommandLineOption backend("backend", "Backend: sim (default) or can.", "sim|can");
-  const QCommandLineOption plugin("can-plugin", "Qt SerialBus plugin (socketcan, virtualcan).", "plugin");
-  const QCommandLineOption iface("can-interface", "CAN interface (can0, tcp://127.0.0.1:35468/can0).", "interface");
+  const QCommandLineOption plugin("can-plugin", "Qt SerialBus plugin (socketcan, virtualcan).",
+                                  "plugin");
+  const QCommandLineOption iface("can-interface",
+                                 "CAN interface (can0, tcp://127.0.0.1:35468/can0).", "interface");
   const QCommandLineOption bitrate("can-bitrate", "CAN bitrate in bit/s.", "bitrate");
-  const QCommandLineOption selfTest("self-test", "Start, render the 3D view, save it as PNG to <path>, exit 0.", "path");
+  const QCommandLineOption selfTest(
+      "self-test", "Start, render the 3D view, save it as PNG to <path>, exit 0.", "path");
   const QCommandLineOption size("size", "Window size for --self-test, e.g. 1280x720.", "WxH");
-  const QCommandLineOption measure("measure", "With --self-test: jog for <s> seconds and report the 3D frame rate "
-                                              "and the control loop period statistics as JSON.", "s");
-  const QCommandLineOption realtime("realtime-priority", "Run the control loop SCHED_FIFO at this priority (1-99, default 20; "
-                                                         "0: ordinary scheduling). Needs CAP_SYS_NICE or an rtprio limit, "
-                                                         "else a warning and ordinary scheduling.",
-                                     "priority");
-  p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
+  const QCommandLineOption measure(
+      "measure",
+      "With --self-test: jog for <s> seconds and report the 3D frame rate "
+      "and the control loop period statistics as JSON.",
+      "s");
+  const QCommandLineOption realtime(
+      "realtime-priority",
+      "Run the control loop SCHED_FIFO at this priority (1-99, default 20; "
+      "0: ordinary scheduling). Needs CAP_SYS_NICE or an rtprio limit, "
+      "else a warning and ordinary scheduling.",
+      "priority");
+  p.addOptions(
+      {version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -120,7 +130,8 @@ QString backendDescription(const StartOptions& o) {
   if (o.backend != "can") return QString("Backend: %1 (simulated drives)").arg(o.backend);
   const QString fromDescription = QObject::tr("from the description");
   return QString("Backend: can (plugin %1, interface %2, bitrate %3; plugins on this machine: %4)")
-      .arg(o.canPlugin.isEmpty() ? fromDescription : o.canPlugin, o.canInterface.isEmpty() ? fromDescription : o.canInterface,
+      .arg(o.canPlugin.isEmpty() ? fromDescription : o.canPlugin,
+           o.canInterface.isEmpty() ? fromDescription : o.canInterface,
            o.canBitrate > 0 ? QString("%1 bit/s").arg(o.canBitrate) : fromDescription,
            QCanBus::instance()->plugins().join(", "));
 }
@@ -132,12 +143,15 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
     s.manipulator = std::shared_ptr<const Manipulator>(loadManipulator(o.config.toStdString()));
   } catch (const ConfigError& e) {
     if (error)
-      *error = QString("The manipulator description cannot be used.\n\nFile: %1\nField: %2\nProblem: %3")
-                   .arg(QString::fromStdString(e.file()), QString::fromStdString(e.path().empty() ? "(whole file)" : e.path()),
-                        QString::fromStdString(e.reason()));
+      *error =
+          QString("The manipulator description cannot be used.\n\nFile: %1\nField: %2\nProblem: %3")
+              .arg(QString::fromStdString(e.file()),
+                   QString::fromStdString(e.path().empty() ? "(whole file)" : e.path()),
+                   QString::fromStdString(e.reason()));
     return std::nullopt;
   } catch (const std::exception& e) {
-    if (error) *error = QString("The manipulator \"%1\" cannot be loaded:\n%2").arg(o.config, e.what());
+    if (error)
+      *error = QString("The manipulator \"%1\" cannot be loaded:\n%2").arg(o.config, e.what());
     return std::nullopt;
   }
   registerConsoleBackends();
@@ -173,8 +187,9 @@ bool waitForConnection(Session& session, const StartOptions& o, QString* error) 
   // The runtime fails by itself within its connect timeout; this bound only guards the UI
   // against a runtime that never answers at all.
   const int limitMs = static_cast<int>(rc.options().runtime.connectTimeout * 1000) + 5000;
-  QProgressDialog progress(QObject::tr("Connecting to the %1 backend…\n%2").arg(o.backend, backendDescription(o)),
-                           QObject::tr("Cancel"), 0, 0);
+  QProgressDialog progress(
+      QObject::tr("Connecting to the %1 backend…\n%2").arg(o.backend, backendDescription(o)),
+      QObject::tr("Cancel"), 0, 0);
   progress.setWindowTitle(QObject::tr("VGT console — connecting"));
   progress.setObjectName("connectProgress");
   progress.setMinimumDuration(400);  // a simulated backend connects before it would show
@@ -208,11 +223,14 @@ bool waitForConnection(Session& session, const StartOptions& o, QString* error) 
   loop.exec();
   progress.reset();
   if (!ok && error)
-    *error = QString("The %1 backend did not connect.\n\n%2\nProblem: %3\n\n%4")
-                 .arg(o.backend, backendDescription(o), why,
-                      o.backend == "can" ? QObject::tr("Check that the drives are powered and on this bus (or that "
-                                                       "vgt-drive-sim serves this interface), or choose the simulated backend.")
-                                         : QObject::tr("Choose another backend or manipulator."));
+    *error =
+        QString("The %1 backend did not connect.\n\n%2\nProblem: %3\n\n%4")
+            .arg(o.backend, backendDescription(o), why,
+                 o.backend == "can"
+                     ? QObject::tr(
+                           "Check that the drives are powered and on this bus (or that "
+                           "vgt-drive-sim serves this interface), or choose the simulated backend.")
+                     : QObject::tr("Choose another backend or manipulator."));
   return ok;
 }
 
@@ -224,7 +242,8 @@ std::optional<Session> startSession(const StartOptions& o, QString* error, bool 
 
 // ---------------------------------------------------------------------------------------------
 
-StartDialog::StartDialog(const StartOptions& initial, QWidget* parent) : QDialog(parent), base_(initial) {
+StartDialog::StartDialog(const StartOptions& initial, QWidget* parent)
+    : QDialog(parent), base_(initial) {
   setWindowTitle(tr("VGT console — start"));
   setObjectName("startDialog");
   auto* lay = new QVBoxLayout(this);
@@ -243,7 +262,8 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent) : QDialog
   mf->addRow(tr("Built-in"), config_);
   mf->addRow(tr("File"), fileRow);
   const int idx = config_->findText(initial.config);
-  if (idx >= 0) config_->setCurrentIndex(idx);
+  if (idx >= 0)
+    config_->setCurrentIndex(idx);
   else {
     config_->setCurrentIndex(config_->count() - 1);
     file_->setText(initial.config);
@@ -252,7 +272,8 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent) : QDialog
   connect(config_, &QComboBox::currentIndexChanged, this, syncFile);
   syncFile();
   connect(browse, &QPushButton::clicked, this, [this] {
-    const QString f = QFileDialog::getOpenFileName(this, tr("Manipulator description"), {}, tr("Descriptions (*.json)"));
+    const QString f = QFileDialog::getOpenFileName(this, tr("Manipulator description"), {},
+                                                   tr("Descriptions (*.json)"));
     if (!f.isEmpty()) {
       config_->setCurrentIndex(config_->count() - 1);
       file_->setText(f);
@@ -274,21 +295,25 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent) : QDialog
   plugin_->setObjectName("startCanPlugin");
   plugin_->addItem(tr("from the description"), QString());
   for (const QString& p : QCanBus::instance()->plugins()) plugin_->addItem(p, p);
-  if (!initial.canPlugin.isEmpty() && plugin_->findData(initial.canPlugin) < 0) plugin_->addItem(initial.canPlugin, initial.canPlugin);
+  if (!initial.canPlugin.isEmpty() && plugin_->findData(initial.canPlugin) < 0)
+    plugin_->addItem(initial.canPlugin, initial.canPlugin);
   plugin_->setCurrentIndex(std::max(0, plugin_->findData(initial.canPlugin)));
   interface_ = new QLineEdit(initial.canInterface, be);
   interface_->setObjectName("startCanInterface");
-  interface_->setPlaceholderText(tr("from the description (e.g. can0, tcp://127.0.0.1:35468/can0)"));
+  interface_->setPlaceholderText(
+      tr("from the description (e.g. can0, tcp://127.0.0.1:35468/can0)"));
   bitrate_ = new QComboBox(be);
   bitrate_->addItem(tr("from the description"), 0);
   for (int b : {125000, 250000, 500000, 1000000}) bitrate_->addItem(QString::number(b), b);
-  if (initial.canBitrate > 0 && bitrate_->findData(initial.canBitrate) < 0) bitrate_->addItem(QString::number(initial.canBitrate), initial.canBitrate);
+  if (initial.canBitrate > 0 && bitrate_->findData(initial.canBitrate) < 0)
+    bitrate_->addItem(QString::number(initial.canBitrate), initial.canBitrate);
   bitrate_->setCurrentIndex(std::max(0, bitrate_->findData(initial.canBitrate)));
   bf->addRow(tr("Plugin"), plugin_);
   bf->addRow(tr("Interface"), interface_);
   bf->addRow(tr("Bitrate (bit/s)"), bitrate_);
   auto syncCan = [this] {
-    for (QWidget* w : {static_cast<QWidget*>(plugin_), static_cast<QWidget*>(interface_), static_cast<QWidget*>(bitrate_)})
+    for (QWidget* w : {static_cast<QWidget*>(plugin_), static_cast<QWidget*>(interface_),
+                       static_cast<QWidget*>(bitrate_)})
       w->setEnabled(can_->isChecked());
   };
   connect(can_, &QRadioButton::toggled, this, syncCan);
@@ -314,7 +339,8 @@ void StartDialog::setMessage(const QString& m) {
 
 StartOptions StartDialog::options() const {
   StartOptions o = base_;
-  o.config = config_->currentIndex() == config_->count() - 1 ? file_->text() : config_->currentText();
+  o.config =
+      config_->currentIndex() == config_->count() - 1 ? file_->text() : config_->currentText();
   o.backend = can_->isChecked() ? "can" : "sim";
   o.canPlugin = plugin_->currentData().toString();
   o.canInterface = interface_->text().trimmed();
@@ -324,14 +350,17 @@ StartOptions StartDialog::options() const {
 
 // ---------------------------------------------------------------------------------------------
 
-MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent) : QMainWindow(parent), session_(session) {
+MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
+    : QMainWindow(parent), session_(session) {
   setObjectName("mainWindow");
-  setWindowTitle(QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
+  setWindowTitle(
+      QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
   setDockOptions(AnimatedDocks | AllowNestedDocks | AllowTabbedDocks);
   ConsoleCommands* cmd = session.backend.get();
   hub_ = new ConsoleHub(session.backend.get(), this);
 
-  truss_ = new TrussView(session.manipulator, static_cast<TrussView::Renderer>(rendererChoice), this);
+  truss_ =
+      new TrussView(session.manipulator, static_cast<TrussView::Renderer>(rendererChoice), this);
   setCentralWidget(truss_);
   toolbar_ = new ConsoleToolBar(cmd, this);
   addToolBar(Qt::TopToolBarArea, toolbar_);
@@ -345,7 +374,8 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent) : 
   QDockWidget* jogDock = dock(jog_, tr("Jog"), "dockJog", Qt::LeftDockWidgetArea);
   QDockWidget* wpDock = dock(waypoints_, tr("Waypoints"), "dockWaypoints", Qt::LeftDockWidgetArea);
   QDockWidget* roDock = dock(readouts_, tr("Readouts"), "dockReadouts", Qt::RightDockWidgetArea);
-  QDockWidget* evDock = dock(events_, tr("Events and faults"), "dockEvents", Qt::BottomDockWidgetArea);
+  QDockWidget* evDock =
+      dock(events_, tr("Events and faults"), "dockEvents", Qt::BottomDockWidgetArea);
   QDockWidget* chDock = dock(charts_, tr("Strip charts"), "dockCharts", Qt::BottomDockWidgetArea);
   tabifyDockWidget(jogDock, wpDock);
   jogDock->raise();
@@ -364,28 +394,37 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent) : 
   connect(hub_, &ConsoleHub::stateChanged, status_, &ConsoleStatus::setState);
   connect(toolbar_, &ConsoleToolBar::incrementChanged, jog_, &JogPanel::setIncrement);
   connect(waypoints_, &WaypointsPanel::waypointsChanged, truss_, &TrussView::setWaypoints);
-  connect(waypoints_, &WaypointsPanel::dirtyChanged, this, [this](bool d) { setWindowModified(d); });
+  connect(waypoints_, &WaypointsPanel::dirtyChanged, this,
+          [this](bool d) { setWindowModified(d); });
 
   QMenu* file = menuBar()->addMenu(tr("&File"));
-  connect(file->addAction(tr("&Teach waypoint"), QKeySequence(Qt::CTRL | Qt::Key_T)), &QAction::triggered, waypoints_, [this] { waypoints_->teach(); });
-  connect(file->addAction(tr("&Save program…"), QKeySequence::Save), &QAction::triggered, waypoints_,
-          [this] { waypoints_->findChild<QPushButton*>("wpSave")->click(); });
-  connect(file->addAction(tr("&Load program…"), QKeySequence::Open), &QAction::triggered, waypoints_,
-          [this] { waypoints_->findChild<QPushButton*>("wpLoad")->click(); });
+  connect(file->addAction(tr("&Teach waypoint"), QKeySequence(Qt::CTRL | Qt::Key_T)),
+          &QAction::triggered, waypoints_, [this] { waypoints_->teach(); });
+  connect(file->addAction(tr("&Save program…"), QKeySequence::Save), &QAction::triggered,
+          waypoints_, [this] { waypoints_->findChild<QPushButton*>("wpSave")->click(); });
+  connect(file->addAction(tr("&Load program…"), QKeySequence::Open), &QAction::triggered,
+          waypoints_, [this] { waypoints_->findChild<QPushButton*>("wpLoad")->click(); });
   file->addSeparator();
-  connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this, &QWidget::close);
+  connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this,
+          &QWidget::close);
   QMenu* view = menuBar()->addMenu(tr("&View"));
-  connect(view->addAction(tr("Iso"), QKeySequence(Qt::Key_F5)), &QAction::triggered, truss_, [this] { truss_->setPreset(ViewPreset::Iso); });
-  connect(view->addAction(tr("Top"), QKeySequence(Qt::Key_F6)), &QAction::triggered, truss_, [this] { truss_->setPreset(ViewPreset::Top); });
-  connect(view->addAction(tr("Side"), QKeySequence(Qt::Key_F7)), &QAction::triggered, truss_, [this] { truss_->setPreset(ViewPreset::Side); });
-  connect(view->addAction(tr("Fit"), QKeySequence(Qt::Key_F8)), &QAction::triggered, truss_, [this] { truss_->fit(); });
+  connect(view->addAction(tr("Iso"), QKeySequence(Qt::Key_F5)), &QAction::triggered, truss_,
+          [this] { truss_->setPreset(ViewPreset::Iso); });
+  connect(view->addAction(tr("Top"), QKeySequence(Qt::Key_F6)), &QAction::triggered, truss_,
+          [this] { truss_->setPreset(ViewPreset::Top); });
+  connect(view->addAction(tr("Side"), QKeySequence(Qt::Key_F7)), &QAction::triggered, truss_,
+          [this] { truss_->setPreset(ViewPreset::Side); });
+  connect(view->addAction(tr("Fit"), QKeySequence(Qt::Key_F8)), &QAction::triggered, truss_,
+          [this] { truss_->fit(); });
   view->addSeparator();
-  for (QDockWidget* d : {jogDock, wpDock, roDock, evDock, chDock}) view->addAction(d->toggleViewAction());
+  for (QDockWidget* d : {jogDock, wpDock, roDock, evDock, chDock})
+    view->addAction(d->toggleViewAction());
   view->addSeparator();
   connect(view->addAction(tr("Reset layout")), &QAction::triggered, this, &MainWindow::resetLayout);
   QMenu* help = menuBar()->addMenu(tr("&Help"));
   connect(help->addAction(tr("About")), &QAction::triggered, this, [this] {
-    QMessageBox::about(this, tr("About"), QString("vgt-console %1\nSee docs/user-guide.md.").arg(vgt::kVersion));
+    QMessageBox::about(this, tr("About"),
+                       QString("vgt-console %1\nSee docs/user-guide.md.").arg(vgt::kVersion));
   });
 
   // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
@@ -398,16 +437,20 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent) : 
 
 MainWindow::~MainWindow() = default;
 
-QDockWidget* MainWindow::dock(QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area) {
+QDockWidget* MainWindow::dock(QWidget* w, const QString& title, const char* name,
+                              Qt::DockWidgetArea area) {
   auto* d = new QDockWidget(title, this);
   d->setObjectName(name);  // the key QSettings remembers the layout by
   d->setWidget(w);
-  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable | QDockWidget::DockWidgetClosable);
+  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable |
+                 QDockWidget::DockWidgetClosable);
   addDockWidget(area, d);
   return d;
 }
 
-void MainWindow::resetLayout() { restoreState(defaultState_); }
+void MainWindow::resetLayout() {
+  restoreState(defaultState_);
+}
 
 void MainWindow::closeEvent(QCloseEvent* e) {
   if (!waypoints_->maybeKeepChanges()) {
@@ -497,7 +540,8 @@ int runSelfTest(const StartOptions& o) {
     sample.stop();
     // Counted now: releasing the jog to end the measurement stops it 150 ms later, and that
     // stop is not one of the UI thread's late refreshes.
-    for (const auto& e : w.hub()->state().events) deadmanStops += e.text.find("deadman released") != std::string::npos;
+    for (const auto& e : w.hub()->state().events)
+      deadmanStops += e.text.find("deadman released") != std::string::npos;
     // The whole window as the X server shows it (with the GL content), next to the 3D view's
     // own capture: <path>-window.png.
     if (QScreen* scr = w.screen()) {
@@ -507,7 +551,8 @@ int runSelfTest(const StartOptions& o) {
     }
     w.trussView()->capture([&](const QImage& img) {
       if (img.isNull() || !img.save(o.selfTest)) {
-        std::fprintf(stderr, "vgt-console --self-test: no image captured or cannot write %s\n", o.selfTest.toLocal8Bit().constData());
+        std::fprintf(stderr, "vgt-console --self-test: no image captured or cannot write %s\n",
+                     o.selfTest.toLocal8Bit().constData());
         rc = 1;
       } else {
         if (fps.empty()) fps.push_back(w.trussView()->framesPerSecond());
@@ -516,17 +561,26 @@ int runSelfTest(const StartOptions& o) {
         const LoopStatistics st = session->backend->runtime().statistics();
         const char* realtime = o.realtimePriority > 0 ? "refused" : "off";
         for (const auto& e : w.hub()->state().events)
-          if (e.text.find("control loop at real-time priority") != std::string::npos) realtime = "on";
-        std::printf("{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
-                    "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, \"deadman_stops\": %d, "
-                    "\"ui_gap_max_ms\": %lld, \"ui_gaps_over_100ms\": %d, \"loadavg\": \"%s\", \"realtime\": \"%s\", "
-                    "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, "
-                    "\"overruns\": %llu, \"cycles\": %llu, \"exec_p50_ms\": %.3f, \"exec_p99_ms\": %.3f, \"exec_max_ms\": %.3f}}\n",
-                    o.selfTest.toLocal8Bit().constData(), img.width(), img.height(), w.trussView()->uses3D() ? "qt3d" : "painter",
-                    mean, *std::min_element(fps.begin(), fps.end()), fps.size(), travel, deadmanStops, static_cast<long long>(worstGapMs), lateTicks, loadAverage().c_str(), realtime,
-                    st.nominalPeriod * 1e3, st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
-                    static_cast<unsigned long long>(st.overruns), static_cast<unsigned long long>(st.cycles),
-                    st.execP50 * 1e3, st.execP99 * 1e3, st.execMax * 1e3);
+          if (e.text.find("control loop at real-time priority") != std::string::npos)
+            realtime = "on";
+        std::printf(
+            "{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
+            "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, "
+            "\"deadman_stops\": %d, "
+            "\"ui_gap_max_ms\": %lld, \"ui_gaps_over_100ms\": %d, \"loadavg\": \"%s\", "
+            "\"realtime\": \"%s\", "
+            "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": "
+            "%.3f, "
+            "\"overruns\": %llu, \"cycles\": %llu, \"exec_p50_ms\": %.3f, \"exec_p99_ms\": %.3f, "
+            "\"exec_max_ms\": %.3f}}\n",
+            o.selfTest.toLocal8Bit().constData(), img.width(), img.height(),
+            w.trussView()->uses3D() ? "qt3d" : "painter", mean,
+            *std::min_element(fps.begin(), fps.end()), fps.size(), travel, deadmanStops,
+            static_cast<long long>(worstGapMs), lateTicks, loadAverage().c_str(), realtime,
+            st.nominalPeriod * 1e3, st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
+            static_cast<unsigned long long>(st.overruns),
+            static_cast<unsigned long long>(st.cycles), st.execP50 * 1e3, st.execP99 * 1e3,
+            st.execMax * 1e3);
         std::fflush(stdout);
         rc = 0;
       }
@@ -534,7 +588,8 @@ int runSelfTest(const StartOptions& o) {
     });
   });
   QTimer::singleShot(waitMs + 20000, &w, [&] {
-    std::fprintf(stderr, "vgt-console --self-test: the 3D view did not deliver a frame within 20 s\n");
+    std::fprintf(stderr,
+                 "vgt-console --self-test: the 3D view did not deliver a frame within 20 s\n");
     qApp->exit(3);
   });
   const int code = qApp->exec();

@@ -65,13 +65,15 @@ void registerConsoleBackends();
 // backend is connected). On failure: nothing, and a message for a person (which file, which
 // field, why; or why the backend cannot be created). `threaded` false: the runtime runs in
 // virtual time (tests).
-std::optional<Session> openSession(const StartOptions& options, QString* error, bool threaded = true);
+std::optional<Session> openSession(const StartOptions& options, QString* error,
+                                   bool threaded = true);
 // Wait, with the event loop running (a progress dialog after a moment, with Cancel), until
 // the session's backend has connected: true; or false with why (no drive answers, a timeout,
 // the operator cancelled). The UI stays live meanwhile; nothing blocks on the bus.
 bool waitForConnection(Session& session, const StartOptions& options, QString* error);
 // openSession and waitForConnection: a connected session, or nothing and the message.
-std::optional<Session> startSession(const StartOptions& options, QString* error, bool threaded = true);
+std::optional<Session> startSession(const StartOptions& options, QString* error,
+                                    bool threaded = true);
 
 class StartDialog : public QDialog {
   Q_OBJECT

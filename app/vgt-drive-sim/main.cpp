@@ -57,7 +57,8 @@ long parseInteger(const std::string& s, const std::string& opt, long lo, long hi
     if (used == s.size() && n >= lo && n <= hi) return n;
   } catch (...) {
   }
-  die("--" + opt + ": '" + s + "' is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  die("--" + opt + ": '" + s + "' is not a whole number in [" + std::to_string(lo) + ", " +
+      std::to_string(hi) + "]");
 }
 
 // The longest time any option may name: a day, well inside QTimer's 24.8-day int range.
@@ -97,20 +98,24 @@ Spec parseSpec(const std::string& text, const std::string& opt, bool withNode) {
 }
 
 // "NODE:VALUE", the value in [0, hi] (`unit` names it in errors).
-std::pair<int, double> parsePair(const std::string& text, const std::string& opt, double hi, const std::string& unit) {
+std::pair<int, double> parsePair(const std::string& text, const std::string& opt, double hi,
+                                 const std::string& unit) {
   const auto colon = text.find(':');
   if (colon == std::string::npos) die("--" + opt + ": expected NODE:VALUE, found '" + text + "'");
   const std::string value = text.substr(colon + 1);
   const double v = parseNumber(value, opt, "a number");
-  if (!(v >= 0.0 && v <= hi)) die("--" + opt + ": " + value + " is outside [0, " + QString::number(hi).toStdString() + "]" + unit);
+  if (!(v >= 0.0 && v <= hi))
+    die("--" + opt + ": " + value + " is outside [0, " + QString::number(hi).toStdString() + "]" +
+        unit);
   return {parseNode(text.substr(0, colon), opt), v};
 }
 
 void printBusLoad(const CanConfig& cfg, const std::string& name) {
   const int nodes = static_cast<int>(cfg.axes.size());
-  std::printf("Bus load of %s: %d drives, SYNC + RPDO1 (6 bytes) + TPDO1 (6 bytes) per node per cycle,\n"
-              "heartbeat every %d ms; classic CAN, 11-bit ids, worst-case bit stuffing.\n\n",
-              name.c_str(), nodes, cfg.heartbeatProducerMs);
+  std::printf(
+      "Bus load of %s: %d drives, SYNC + RPDO1 (6 bytes) + TPDO1 (6 bytes) per node per cycle,\n"
+      "heartbeat every %d ms; classic CAN, 11-bit ids, worst-case bit stuffing.\n\n",
+      name.c_str(), nodes, cfg.heartbeatProducerMs);
   std::printf("%-10s", "rate \\ bit/s");
   const int rates[] = {100, 250, 500, 1000};
   const int bitrates[] = {125000, 250000, 500000, 1000000};
@@ -118,13 +123,16 @@ void printBusLoad(const CanConfig& cfg, const std::string& name) {
   std::printf("\n");
   for (int r : rates) {
     std::printf("%6d Hz   ", r);
-    for (int b : bitrates) std::printf("%9.1f%%", 100.0 * busLoad(nodes, r, b, cfg.heartbeatProducerMs).load);
+    for (int b : bitrates)
+      std::printf("%9.1f%%", 100.0 * busLoad(nodes, r, b, cfg.heartbeatProducerMs).load);
     std::printf("\n");
   }
   std::printf("%-12s", "max rate");
-  for (int b : bitrates) std::printf("%8.0f Hz", busLoad(nodes, 100, b, cfg.heartbeatProducerMs).maxRateHz);
+  for (int b : bitrates)
+    std::printf("%8.0f Hz", busLoad(nodes, 100, b, cfg.heartbeatProducerMs).maxRateHz);
   std::printf("\n%-12s", "at 70 %");
-  for (int b : bitrates) std::printf("%8.0f Hz", busLoad(nodes, 100, b, cfg.heartbeatProducerMs).maxRateHzAt70);
+  for (int b : bitrates)
+    std::printf("%8.0f Hz", busLoad(nodes, 100, b, cfg.heartbeatProducerMs).maxRateHzAt70);
   std::printf("\n");
 }
 
@@ -137,7 +145,8 @@ int main(int argc, char** argv) {
 
   QCommandLineParser p;
   p.setApplicationDescription(
-      "Emulated CiA 402 drives, one CANopen node per actuator of a manipulator, for the CAN backend\n"
+      "Emulated CiA 402 drives, one CANopen node per actuator of a manipulator, for the CAN "
+      "backend\n"
       "without hardware. Node ids, counts per unit and directions come from the description's\n"
       "hardware.can section (or the defaults: nodes 1..n in real-joint order). Fault times count\n"
       "from the moment the node is Operation enabled. See docs/can-interface.md.");
@@ -145,27 +154,52 @@ int main(int argc, char** argv) {
   p.addVersionOption();
   // The same default as vgt-sim and vgt-console, so that the drives and the master agree on
   // the node layout when neither is given --config.
-  const QCommandLineOption config({"c", "config"}, "Manipulator description: a built-in name or a file (default sers-8dof).", "name|file", "sers-8dof");
+  const QCommandLineOption config(
+      {"c", "config"}, "Manipulator description: a built-in name or a file (default sers-8dof).",
+      "name|file", "sers-8dof");
   // --can-plugin / --can-interface as in vgt-sim and vgt-console; the short forms also work.
-  const QCommandLineOption plugin(QStringList{"can-plugin", "plugin"}, "QCanBus plugin (default virtualcan).", "plugin", "virtualcan");
-  const QCommandLineOption interface(QStringList{"can-interface", "interface"},
-                                     "CAN interface, e.g. can0 or tcp://127.0.0.1:35468/can0 (default can0).", "name", "can0");
-  const QCommandLineOption bitrate("bitrate", "Set this bitrate on the device (socketcan; needs privileges).", "bit/s");
-  const QCommandLineOption start("start", "Start positions, comma separated, in the description's units (default: its start, else mid-range).", "L1,L2,...");
-  const QCommandLineOption hbLoss("heartbeat-loss", "Node N stops its heartbeat T s after enable, for D s (default: for good).", "N@T[+D]");
-  const QCommandLineOption driveFault("drive-fault", "Node N enters Fault with an EMCY (code, default 0x2310) T s after enable.", "N@T[:CODE]");
-  const QCommandLineOption silentFault("drive-fault-silent", "Like --drive-fault but without the EMCY.", "N@T");
-  const QCommandLineOption emcy("emcy", "Node N sends an EMCY (default 0x4210) T s after enable, and stays enabled.", "N@T[:CODE]");
-  const QCommandLineOption stuck("stuck", "Node N's actuator stops moving T s after enable, for D s.", "N@T[+D]");
-  const QCommandLineOption drop("drop", "Drop this fraction of node N's TPDOs (N may be 'all').", "N:FRACTION");
-  const QCommandLineOption late("late", "Delay node N's TPDOs by MS milliseconds (N may be 'all').", "N:MS");
-  const QCommandLineOption silence("bus-silence", "Nothing is sent or received from T s after all drives are enabled, for D s.", "T[+D]");
-  const QCommandLineOption realtime("realtime", "Run the bus thread SCHED_FIFO at this priority (best effort).", "priority");
+  const QCommandLineOption plugin(QStringList{"can-plugin", "plugin"},
+                                  "QCanBus plugin (default virtualcan).", "plugin", "virtualcan");
+  const QCommandLineOption interface(
+      QStringList{"can-interface", "interface"},
+      "CAN interface, e.g. can0 or tcp://127.0.0.1:35468/can0 (default can0).", "name", "can0");
+  const QCommandLineOption bitrate(
+      "bitrate", "Set this bitrate on the device (socketcan; needs privileges).", "bit/s");
+  const QCommandLineOption start("start",
+                                 "Start positions, comma separated, in the description's units "
+                                 "(default: its start, else mid-range).",
+                                 "L1,L2,...");
+  const QCommandLineOption hbLoss(
+      "heartbeat-loss", "Node N stops its heartbeat T s after enable, for D s (default: for good).",
+      "N@T[+D]");
+  const QCommandLineOption driveFault(
+      "drive-fault", "Node N enters Fault with an EMCY (code, default 0x2310) T s after enable.",
+      "N@T[:CODE]");
+  const QCommandLineOption silentFault("drive-fault-silent",
+                                       "Like --drive-fault but without the EMCY.", "N@T");
+  const QCommandLineOption emcy(
+      "emcy", "Node N sends an EMCY (default 0x4210) T s after enable, and stays enabled.",
+      "N@T[:CODE]");
+  const QCommandLineOption stuck(
+      "stuck", "Node N's actuator stops moving T s after enable, for D s.", "N@T[+D]");
+  const QCommandLineOption drop("drop", "Drop this fraction of node N's TPDOs (N may be 'all').",
+                                "N:FRACTION");
+  const QCommandLineOption late("late", "Delay node N's TPDOs by MS milliseconds (N may be 'all').",
+                                "N:MS");
+  const QCommandLineOption silence(
+      "bus-silence", "Nothing is sent or received from T s after all drives are enabled, for D s.",
+      "T[+D]");
+  const QCommandLineOption realtime(
+      "realtime", "Run the bus thread SCHED_FIFO at this priority (best effort).", "priority");
   const QCommandLineOption duration("duration", "Exit after this many seconds.", "seconds");
-  const QCommandLineOption status("status", "Print every node's state every this many seconds.", "seconds");
-  const QCommandLineOption load("bus-load", "Print the bus load of this manipulator at each control rate and bitrate, and exit.");
-  for (const auto* o : {&config, &plugin, &interface, &bitrate, &start, &hbLoss, &driveFault, &silentFault, &emcy, &stuck,
-                        &drop, &late, &silence, &realtime, &duration, &status, &load})
+  const QCommandLineOption status("status", "Print every node's state every this many seconds.",
+                                  "seconds");
+  const QCommandLineOption load(
+      "bus-load",
+      "Print the bus load of this manipulator at each control rate and bitrate, and exit.");
+  for (const auto* o :
+       {&config, &plugin, &interface, &bitrate, &start, &hbLoss, &driveFault, &silentFault, &emcy,
+        &stuck, &drop, &late, &silence, &realtime, &duration, &status, &load})
     p.addOption(*o);
   p.process(app);
 
@@ -182,34 +216,44 @@ int main(int argc, char** argv) {
   cfg.plugin = p.value(plugin).toStdString();
   cfg.interface = p.value(interface).toStdString();
   if (p.isSet(bitrate)) {
-    cfg.bitrate = static_cast<int>(parseInteger(p.value(bitrate).toStdString(), "bitrate", 10000, 1000000));
+    cfg.bitrate =
+        static_cast<int>(parseInteger(p.value(bitrate).toStdString(), "bitrate", 10000, 1000000));
     cfg.setBitrate = true;
   }
-  if (p.isSet(realtime)) cfg.realtimePriority = static_cast<int>(parseInteger(p.value(realtime).toStdString(), "realtime", 0, 99));
+  if (p.isSet(realtime))
+    cfg.realtimePriority =
+        static_cast<int>(parseInteger(p.value(realtime).toStdString(), "realtime", 0, 99));
   double runFor = 0.0;
   if (p.isSet(duration)) {
     runFor = parseNumber(p.value(duration).toStdString(), "duration", "a time in seconds");
-    if (!(runFor > 0.0 && runFor <= kMaxSeconds)) die("--duration: must be in (0, 86400] s, found " + p.value(duration).toStdString());
+    if (!(runFor > 0.0 && runFor <= kMaxSeconds))
+      die("--duration: must be in (0, 86400] s, found " + p.value(duration).toStdString());
   }
   double statusEvery = 0.0;
   if (p.isSet(status)) {
     statusEvery = parseNumber(p.value(status).toStdString(), "status", "a time in seconds");
-    if (!(statusEvery >= 0.05 && statusEvery <= 3600.0)) die("--status: must be in [0.05, 3600] s, found " + p.value(status).toStdString());
+    if (!(statusEvery >= 0.05 && statusEvery <= 3600.0))
+      die("--status: must be in [0.05, 3600] s, found " + p.value(status).toStdString());
   }
 
   JointVector startPos(m->realDof());
-  if (m->startReal) startPos = *m->startReal;
-  else startPos = 0.5 * (m->realMin() + m->realMax());
+  if (m->startReal)
+    startPos = *m->startReal;
+  else
+    startPos = 0.5 * (m->realMin() + m->realMax());
   if (p.isSet(start)) {
     const QStringList parts = p.value(start).split(',');
-    if (parts.size() != m->realDof()) die("--start: expected " + std::to_string(m->realDof()) + " values");
+    if (parts.size() != m->realDof())
+      die("--start: expected " + std::to_string(m->realDof()) + " values");
     for (int k = 0; k < m->realDof(); ++k) {
       const double shown = parseNumber(parts[k].toStdString(), "start", "a number");
       const double v = m->realIsAngle(k) ? degToRad(shown) : shown;
       if (!(v >= m->realMin()[k] && v <= m->realMax()[k])) {
         const bool a = m->realIsAngle(k);
-        const double lo = a ? radToDeg(m->realMin()[k]) : m->realMin()[k], hi = a ? radToDeg(m->realMax()[k]) : m->realMax()[k];
-        die("--start: " + m->realNames()[static_cast<std::size_t>(k)] + " = " + parts[k].toStdString() + " is outside its limits [" +
+        const double lo = a ? radToDeg(m->realMin()[k]) : m->realMin()[k],
+                     hi = a ? radToDeg(m->realMax()[k]) : m->realMax()[k];
+        die("--start: " + m->realNames()[static_cast<std::size_t>(k)] + " = " +
+            parts[k].toStdString() + " is outside its limits [" +
             QString::number(lo).toStdString() + ", " + QString::number(hi).toStdString() + "]");
       }
       startPos[k] = v;
@@ -224,7 +268,8 @@ int main(int argc, char** argv) {
   std::vector<Spec> hbSpecs, faultSpecs, silentSpecs, emcySpecs, stuckSpecs;
   for (const auto& v : values(hbLoss)) hbSpecs.push_back(parseSpec(v, "heartbeat-loss", true));
   for (const auto& v : values(driveFault)) faultSpecs.push_back(parseSpec(v, "drive-fault", true));
-  for (const auto& v : values(silentFault)) silentSpecs.push_back(parseSpec(v, "drive-fault-silent", true));
+  for (const auto& v : values(silentFault))
+    silentSpecs.push_back(parseSpec(v, "drive-fault-silent", true));
   for (const auto& v : values(emcy)) emcySpecs.push_back(parseSpec(v, "emcy", true));
   for (const auto& v : values(stuck)) stuckSpecs.push_back(parseSpec(v, "stuck", true));
   std::vector<std::pair<int, double>> drops, lates;
@@ -235,7 +280,8 @@ int main(int argc, char** argv) {
     lates.push_back(parsePair(v, "late", 10000.0, " ms"));
   }
   std::optional<Spec> silenceSpec;
-  if (p.isSet(silence)) silenceSpec = parseSpec(p.value(silence).toStdString(), "bus-silence", false);
+  if (p.isSet(silence))
+    silenceSpec = parseSpec(p.value(silence).toStdString(), "bus-silence", false);
   if (p.isSet(load)) {
     printBusLoad(cfg, m->name());
     return 0;
@@ -246,8 +292,10 @@ int main(int argc, char** argv) {
   if (!drives.start(&err)) die(err);
 
   for (const Spec& s : hbSpecs) drives.injectHeartbeatLoss(s.node, s.at, s.duration);
-  for (const Spec& s : faultSpecs) drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, true);
-  for (const Spec& s : silentSpecs) drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, false);
+  for (const Spec& s : faultSpecs)
+    drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, true);
+  for (const Spec& s : silentSpecs)
+    drives.injectDriveFault(s.node, s.at, s.hasCode ? s.code : 0x2310, false);
   for (const Spec& s : emcySpecs) drives.injectEmcy(s.node, s.at, s.hasCode ? s.code : 0x4210);
   for (const Spec& s : stuckSpecs) drives.injectStuck(s.node, s.at, s.duration);
   for (const auto& [n, f] : drops) drives.setDropTpdo(n, f);
@@ -255,9 +303,11 @@ int main(int argc, char** argv) {
   if (silenceSpec) drives.injectBusSilence(silenceSpec->at, silenceSpec->duration);
 
   std::string ids;
-  for (const auto& a : cfg.axes) ids += (ids.empty() ? "" : ", ") + std::to_string(a.nodeId) + "=" + a.joint;
-  std::printf("vgt-drive-sim %s: %s, %zu drives (nodes %s) on %s %s; waiting for the master\n", kVersion, m->name().c_str(),
-              cfg.axes.size(), ids.c_str(), cfg.plugin.c_str(), cfg.interface.c_str());
+  for (const auto& a : cfg.axes)
+    ids += (ids.empty() ? "" : ", ") + std::to_string(a.nodeId) + "=" + a.joint;
+  std::printf("vgt-drive-sim %s: %s, %zu drives (nodes %s) on %s %s; waiting for the master\n",
+              kVersion, m->name().c_str(), cfg.axes.size(), ids.c_str(), cfg.plugin.c_str(),
+              cfg.interface.c_str());
   std::fflush(stdout);
 
   // Announce state changes (and, with --status, the whole picture) for the operator.
@@ -267,7 +317,8 @@ int main(int argc, char** argv) {
   QObject::connect(&watch, &QTimer::timeout, [&] {
     const bool en = drives.allEnabled();
     if (en != wasEnabled) {
-      std::printf(en ? "all drives Operation enabled\n" : "not every drive is Operation enabled any more\n");
+      std::printf(en ? "all drives Operation enabled\n"
+                     : "not every drive is Operation enabled any more\n");
       std::fflush(stdout);
       wasEnabled = en;
     }
@@ -277,14 +328,16 @@ int main(int argc, char** argv) {
       for (const auto& n : drives.snapshot()) {
         const AxisConfig* a = cfg.axisOfNode(n.nodeId);
         const double shown = a && a->angle ? radToDeg(n.position) : n.position;
-        std::printf("node %3d %-6s %-16s %-22s %10.4f\n", n.nodeId, a ? a->joint.c_str() : "", nmtStateName(n.nmt),
-                    driveStateName(n.state), shown);
+        std::printf("node %3d %-6s %-16s %-22s %10.4f\n", n.nodeId, a ? a->joint.c_str() : "",
+                    nmtStateName(n.nmt), driveStateName(n.state), shown);
       }
       std::fflush(stdout);
     }
   });
   watch.start(50);
-  if (p.isSet(duration)) QTimer::singleShot(static_cast<int>(std::lround(runFor * 1000.0)), &app, &QCoreApplication::quit);
+  if (p.isSet(duration))
+    QTimer::singleShot(static_cast<int>(std::lround(runFor * 1000.0)), &app,
+                       &QCoreApplication::quit);
   const int rc = app.exec();
   drives.stop();
   return rc;

@@ -46,7 +46,9 @@ double Options::number(const std::string& name, double fallback) const {
   return v[0];
 }
 
-std::vector<double> Options::list(const std::string& name) const { return parseList(get(name), "--" + name); }
+std::vector<double> Options::list(const std::string& name) const {
+  return parseList(get(name), "--" + name);
+}
 
 std::vector<double> parseList(const std::string& text, const std::string& what) {
   std::vector<double> out;
@@ -66,7 +68,8 @@ std::vector<double> parseList(const std::string& text, const std::string& what) 
     out.push_back(v);
   }
   // getline drops an empty last item: "1,2," would read as "1,2".
-  if (out.empty() || text.back() == ',') throw UsageError("option '" + what + "' needs a comma-separated list of numbers");
+  if (out.empty() || text.back() == ',')
+    throw UsageError("option '" + what + "' needs a comma-separated list of numbers");
   return out;
 }
 
@@ -81,23 +84,27 @@ namespace {
 JointVector fromDisplay(int count, const std::vector<double>& values, const std::string& what,
                         const std::vector<bool>& isAngle) {
   if (static_cast<int>(values.size()) != count) {
-    throw UsageError("option '" + what + "': expected " + std::to_string(count) + " values, found " +
-                     std::to_string(values.size()));
+    throw UsageError("option '" + what + "': expected " + std::to_string(count) +
+                     " values, found " + std::to_string(values.size()));
   }
   JointVector v(count);
-  for (int k = 0; k < count; ++k) v[k] = isAngle[static_cast<std::size_t>(k)] ? degToRad(values[static_cast<std::size_t>(k)]) : values[static_cast<std::size_t>(k)];
+  for (int k = 0; k < count; ++k)
+    v[k] = isAngle[static_cast<std::size_t>(k)] ? degToRad(values[static_cast<std::size_t>(k)])
+                                                : values[static_cast<std::size_t>(k)];
   return v;
 }
 
 }  // namespace
 
-JointVector realFromDisplay(const Manipulator& m, const std::vector<double>& values, const std::string& what) {
+JointVector realFromDisplay(const Manipulator& m, const std::vector<double>& values,
+                            const std::string& what) {
   std::vector<bool> angle;
   for (int k = 0; k < m.realDof(); ++k) angle.push_back(m.realIsAngle(k));
   return fromDisplay(m.realDof(), values, what, angle);
 }
 
-JointVector virtualFromDisplay(const Manipulator& m, const std::vector<double>& values, const std::string& what) {
+JointVector virtualFromDisplay(const Manipulator& m, const std::vector<double>& values,
+                               const std::string& what) {
   std::vector<bool> angle;
   for (int k = 0; k < m.virtualDof(); ++k) angle.push_back(m.virtualIsAngle(k));
   return fromDisplay(m.virtualDof(), values, what, angle);
@@ -111,7 +118,8 @@ nlohmann::ordered_json realToDisplay(const Manipulator& m, const JointVector& re
 
 nlohmann::ordered_json virtualToDisplay(const Manipulator& m, const JointVector& phi) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (int k = 0; k < m.virtualDof(); ++k) a.push_back(m.virtualIsAngle(k) ? radToDeg(phi[k]) : phi[k]);
+  for (int k = 0; k < m.virtualDof(); ++k)
+    a.push_back(m.virtualIsAngle(k) ? radToDeg(phi[k]) : phi[k]);
   return a;
 }
 
@@ -125,24 +133,30 @@ nlohmann::ordered_json poseToJson(const Pose& pose) {
   return rows;
 }
 
-nlohmann::ordered_json describeConfiguration(const Manipulator& m, VirtualModel model, const JointVector& phi,
-                                     const JointVector& real) {
+nlohmann::ordered_json describeConfiguration(const Manipulator& m, VirtualModel model,
+                                             const JointVector& phi, const JointVector& real) {
   nlohmann::ordered_json out;
   out["virtual"] = virtualToDisplay(m, phi);
   out["real"] = realToDisplay(m, real);
   out["pose"] = poseToJson(m.chain(model).forward(phi));
 
   const TrussGeometry g = m.geometry(phi);
-  nlohmann::ordered_json positions = nlohmann::ordered_json::array(), members = nlohmann::ordered_json::array();
+  nlohmann::ordered_json positions = nlohmann::ordered_json::array(),
+                         members = nlohmann::ordered_json::array();
   for (const auto& p : g.nodes) positions.push_back({p.x(), p.y(), p.z()});
   for (const auto& mem : g.members) {
-    nlohmann::ordered_json j = {{"a", mem.a}, {"b", mem.b},
-                        {"kind", mem.kind == MemberKind::Actuator ? "actuator" : mem.kind == MemberKind::Node ? "node" : "rigid"}};
+    nlohmann::ordered_json j = {{"a", mem.a},
+                                {"b", mem.b},
+                                {"kind", mem.kind == MemberKind::Actuator ? "actuator"
+                                         : mem.kind == MemberKind::Node   ? "node"
+                                                                          : "rigid"}};
     if (mem.realIndex >= 0) j["joint"] = m.realNames()[static_cast<std::size_t>(mem.realIndex)];
     members.push_back(j);
   }
   out["nodes"] = {{"frame", "B"}, {"positions", positions}, {"members", members}};
-  out["units"] = {{"length", "in"}, {"angle", "deg"}, {"pose", "4x4 homogeneous transform of {P} in {B}, inches"}};
+  out["units"] = {{"length", "in"},
+                  {"angle", "deg"},
+                  {"pose", "4x4 homogeneous transform of {P} in {B}, inches"}};
   out["names"] = {{"virtual", m.virtualNames()}, {"real", m.realNames()}};
   out["config"] = m.name();
   out["model"] = model == VirtualModel::Exact ? "exact" : "paper";
@@ -150,8 +164,10 @@ nlohmann::ordered_json describeConfiguration(const Manipulator& m, VirtualModel 
   nlohmann::ordered_json violations = nlohmann::ordered_json::array();
   for (int k = 0; k < m.realDof(); ++k) {
     const double eps = 1e-9;
-    if (real[k] < m.realMin()[k] - eps) violations.push_back(m.realNames()[static_cast<std::size_t>(k)] + " min");
-    if (real[k] > m.realMax()[k] + eps) violations.push_back(m.realNames()[static_cast<std::size_t>(k)] + " max");
+    if (real[k] < m.realMin()[k] - eps)
+      violations.push_back(m.realNames()[static_cast<std::size_t>(k)] + " min");
+    if (real[k] > m.realMax()[k] + eps)
+      violations.push_back(m.realNames()[static_cast<std::size_t>(k)] + " max");
   }
   out["within_limits"] = violations.empty();
   out["limit_violations"] = violations;

@@ -25,7 +25,8 @@ class UsageError : public std::runtime_error {
 class Options {
  public:
   // `flags` take no value; every other option in `valued` takes one.
-  Options(int argc, char** argv, const std::vector<std::string>& valued, const std::vector<std::string>& flags);
+  Options(int argc, char** argv, const std::vector<std::string>& valued,
+          const std::vector<std::string>& flags);
 
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   std::string get(const std::string& name, const std::string& fallback = {}) const;
@@ -42,14 +43,16 @@ std::vector<double> parseList(const std::string& text, const std::string& what);
 VirtualModel parseModel(const std::string& text);
 
 // Joint vectors between display units (degrees for angles) and core units (radians).
-JointVector realFromDisplay(const Manipulator& m, const std::vector<double>& values, const std::string& what);
-JointVector virtualFromDisplay(const Manipulator& m, const std::vector<double>& values, const std::string& what);
+JointVector realFromDisplay(const Manipulator& m, const std::vector<double>& values,
+                            const std::string& what);
+JointVector virtualFromDisplay(const Manipulator& m, const std::vector<double>& values,
+                               const std::string& what);
 nlohmann::ordered_json realToDisplay(const Manipulator& m, const JointVector& real);
 nlohmann::ordered_json virtualToDisplay(const Manipulator& m, const JointVector& phi);
 nlohmann::ordered_json poseToJson(const Pose& pose);
 
 // The full description of a configuration: virtual, real, pose of {P} in {B}, nodes, units.
-nlohmann::ordered_json describeConfiguration(const Manipulator& m, VirtualModel model, const JointVector& phi,
-                                     const JointVector& real);
+nlohmann::ordered_json describeConfiguration(const Manipulator& m, VirtualModel model,
+                                             const JointVector& phi, const JointVector& real);
 
 }  // namespace vgt::cli

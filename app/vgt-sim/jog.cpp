@@ -50,13 +50,17 @@ using BadArgument = UsageError;
 
 constexpr const char* kUsage =
     "usage: vgt-sim jog [--config NAME|FILE] [--frame base|tool] [--rate vx,vy,vz,wx,wy,wz]\n"
-    "                   (--until-stop | --duration T) [--limits stop|scale|sns] [--model paper|exact]\n"
+    "                   (--until-stop | --duration T) [--limits stop|scale|sns] [--model "
+    "paper|exact]\n"
     "                   [--dt S] [--csv FILE] [--real v,...|--virtual v,...]\n"
-    "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]] [--obstacles FILE]\n"
+    "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]] [--obstacles "
+    "FILE]\n"
     "                   [--backend sim|can] [--realtime]\n"
     "                   [--can-plugin NAME] [--can-interface NAME] [--can-bitrate B]\n"
-    "rates in in/s and deg/s, at most 12 in/s and 30 deg/s; joints in degrees and inches, inside their limits\n"
-    "--dt in [0.0001, 1] s (default 0.01), --duration in (0, 3600] s; a run takes at most 1000000 steps\n"
+    "rates in in/s and deg/s, at most 12 in/s and 30 deg/s; joints in degrees and inches, inside "
+    "their limits\n"
+    "--dt in [0.0001, 1] s (default 0.01), --duration in (0, 3600] s; a run takes at most 1000000 "
+    "steps\n"
     "--obstacles FILE: spheres, boxes and capsules in {B} (docs/config-format.md) for the\n"
     "obstacles objective; the output then has the smallest member-obstacle distance.\n"
     "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
@@ -67,7 +71,8 @@ constexpr const char* kUsage =
 
 double parseNumber(const std::string& option, const std::string& text) {
   const std::vector<double> v = parseList(text, option);
-  if (v.size() != 1) throw BadArgument("bad value for " + option + ": expected one number, found '" + text + "'");
+  if (v.size() != 1)
+    throw BadArgument("bad value for " + option + ": expected one number, found '" + text + "'");
   return v[0];
 }
 
@@ -77,33 +82,43 @@ void parseNullspace(const std::string& text, NullspaceSettings& ns) {
   while (std::getline(ss, item, ',')) {
     if (item == "none") continue;
     const auto colon = item.find(':');
-    if (colon == std::string::npos) throw BadArgument("bad value for --nullspace: '" + item + "' (expected NAME:K)");
+    if (colon == std::string::npos)
+      throw BadArgument("bad value for --nullspace: '" + item + "' (expected NAME:K)");
     const std::string name = item.substr(0, colon);
     const double k = parseNumber("--nullspace " + name, item.substr(colon + 1));
     checkNullspaceGain(name, k);
-    if (name == "ones") ns.ones = k;
-    else if (name == "limits") ns.limits = k;
-    else if (name == "manip") ns.manipulability = k;
-    else if (name == "obstacles") ns.obstacles = k;
-    else throw BadArgument("bad value for --nullspace: unknown objective '" + name + "'");
+    if (name == "ones")
+      ns.ones = k;
+    else if (name == "limits")
+      ns.limits = k;
+    else if (name == "manip")
+      ns.manipulability = k;
+    else if (name == "obstacles")
+      ns.obstacles = k;
+    else
+      throw BadArgument("bad value for --nullspace: unknown objective '" + name + "'");
   }
 }
 
 // Values typed by a person (degrees for angle joints) to the core's units.
-JointVector toCore(const std::vector<double>& values, int n, bool (*isAngle)(const Manipulator&, int),
-                   const Manipulator& m, const std::string& option) {
+JointVector toCore(const std::vector<double>& values, int n,
+                   bool (*isAngle)(const Manipulator&, int), const Manipulator& m,
+                   const std::string& option) {
   if (static_cast<int>(values.size()) != n)
-    throw BadArgument("bad value for " + option + ": expected " + std::to_string(n) + " values, got " +
-                      std::to_string(values.size()));
+    throw BadArgument("bad value for " + option + ": expected " + std::to_string(n) +
+                      " values, got " + std::to_string(values.size()));
   JointVector v(n);
-  for (int i = 0; i < n; ++i) v[i] = isAngle(m, i) ? degToRad(values[static_cast<std::size_t>(i)]) : values[static_cast<std::size_t>(i)];
+  for (int i = 0; i < n; ++i)
+    v[i] = isAngle(m, i) ? degToRad(values[static_cast<std::size_t>(i)])
+                         : values[static_cast<std::size_t>(i)];
   return v;
 }
 
 }  // namespace
 
 int runJog(int argc, char** argv) {
-  std::string configName = "sers-8dof", frameName = "base", limitsName = "stop", modelName = "exact", csvPath;
+  std::string configName = "sers-8dof", frameName = "base", limitsName = "stop",
+              modelName = "exact", csvPath;
   std::string obstaclesPath;
   std::vector<double> rate(6, 0.0), realStart, virtualStart;
   bool untilStop = false, haveDuration = false;
@@ -122,15 +137,19 @@ int runJog(int argc, char** argv) {
         if (a + 1 >= argc) throw BadArgument("missing value for " + opt);
         return argv[++a];
       };
-      if (opt == "--config") configName = value();
+      if (opt == "--config")
+        configName = value();
       else if (opt == "--frame") {
         frameName = value();
-        if (frameName != "base" && frameName != "tool") throw BadArgument("bad value for --frame: '" + frameName + "' (base or tool)");
+        if (frameName != "base" && frameName != "tool")
+          throw BadArgument("bad value for --frame: '" + frameName + "' (base or tool)");
       } else if (opt == "--rate") {
         rate = parseList(value(), opt);
-        if (rate.size() != 6) throw BadArgument("bad value for --rate: expected 6 values vx,vy,vz,wx,wy,wz");
+        if (rate.size() != 6)
+          throw BadArgument("bad value for --rate: expected 6 values vx,vy,vz,wx,wy,wz");
         checkJogRate(rate);
-      } else if (opt == "--until-stop") untilStop = true;
+      } else if (opt == "--until-stop")
+        untilStop = true;
       else if (opt == "--duration") {
         duration = parseNumber(opt, value());
         haveDuration = true;
@@ -140,16 +159,24 @@ int runJog(int argc, char** argv) {
           throw BadArgument("bad value for --limits: '" + limitsName + "' (stop, scale or sns)");
       } else if (opt == "--model") {
         modelName = value();
-        if (modelName != "paper" && modelName != "exact") throw BadArgument("bad value for --model: '" + modelName + "' (paper or exact)");
+        if (modelName != "paper" && modelName != "exact")
+          throw BadArgument("bad value for --model: '" + modelName + "' (paper or exact)");
       } else if (opt == "--dt") {
         dt = parseNumber(opt, value());
-      } else if (opt == "--csv") csvPath = value();
-      else if (opt == "--real") realStart = parseList(value(), opt);
-      else if (opt == "--virtual") virtualStart = parseList(value(), opt);
-      else if (opt == "--nullspace") parseNullspace(value(), nullspace);
-      else if (opt == "--obstacles") obstaclesPath = value();
-      else if (opt == "--backend") backendName = value();
-      else if (opt == "--realtime") realtime = true;
+      } else if (opt == "--csv")
+        csvPath = value();
+      else if (opt == "--real")
+        realStart = parseList(value(), opt);
+      else if (opt == "--virtual")
+        virtualStart = parseList(value(), opt);
+      else if (opt == "--nullspace")
+        parseNullspace(value(), nullspace);
+      else if (opt == "--obstacles")
+        obstaclesPath = value();
+      else if (opt == "--backend")
+        backendName = value();
+      else if (opt == "--realtime")
+        realtime = true;
       else if (opt == "--can-plugin") {
         canPlugin = value();
         canOptions.push_back(opt);
@@ -159,18 +186,20 @@ int runJog(int argc, char** argv) {
       } else if (opt == "--can-bitrate") {
         const double b = parseNumber(opt, value());
         if (b != std::floor(b) || b < 10000 || b > 1000000)
-          throw BadArgument("bad value for --can-bitrate: expected a whole number of bit/s in [10000, 1000000]");
+          throw BadArgument(
+              "bad value for --can-bitrate: expected a whole number of bit/s in [10000, 1000000]");
         canBitrate = static_cast<int>(b);
         canOptions.push_back(opt);
-      }
-      else if (opt == "--help" || opt == "-h") {
+      } else if (opt == "--help" || opt == "-h") {
         std::cout << kUsage << "\n";
         return 0;
-      } else throw BadArgument("unknown option " + opt);
+      } else
+        throw BadArgument("unknown option " + opt);
     }
     if (!untilStop && !haveDuration) throw BadArgument("missing --until-stop or --duration");
     maxSteps = jogSteps(dt, haveDuration, duration);
-    if (!realStart.empty() && !virtualStart.empty()) throw BadArgument("bad value for --virtual: give --real or --virtual, not both");
+    if (!realStart.empty() && !virtualStart.empty())
+      throw BadArgument("bad value for --virtual: give --real or --virtual, not both");
     // An objective without anything to avoid would silently do nothing.
     if (nullspace.obstacles != 0.0 && obstaclesPath.empty())
       throw BadArgument("bad value for --nullspace: obstacles:K needs --obstacles FILE");
@@ -178,11 +207,14 @@ int runJog(int argc, char** argv) {
     if (std::find(names.begin(), names.end(), backendName) == names.end()) {
       // "can" lives in the Qt-based vgt::can library, registered by programs built with it.
       if (backendName == "can")
-        throw BadArgument("bad value for --backend: this build of vgt-sim has no CAN support (it was built without Qt, "
-                          "VGT_BUILD_GUI=OFF); rebuild with VGT_BUILD_GUI=ON");
+        throw BadArgument(
+            "bad value for --backend: this build of vgt-sim has no CAN support (it was built "
+            "without Qt, "
+            "VGT_BUILD_GUI=OFF); rebuild with VGT_BUILD_GUI=ON");
       std::string list;
       for (const auto& n : names) list += " " + n;
-      throw BadArgument("bad value for --backend: unknown backend '" + backendName + "' (available:" + list + ")");
+      throw BadArgument("bad value for --backend: unknown backend '" + backendName +
+                        "' (available:" + list + ")");
     }
     if (!canOptions.empty() && backendName != "can")
       throw BadArgument("bad value for " + canOptions.front() + ": only with --backend can");
@@ -191,13 +223,17 @@ int runJog(int argc, char** argv) {
     if (backendName != "sim") realtime = true;
     if (realtime) {
       if (!realStart.empty() || !virtualStart.empty())
-        throw BadArgument(std::string("bad value for ") + (realStart.empty() ? "--virtual" : "--real") +
-                          ": a run through a backend starts where the actuators are (for vgt-drive-sim: its --start)");
-      if (dt < 0.001 || dt > 0.1) throw BadArgument("bad value for --dt: a real-time run needs 0.001 to 0.1 s");
+        throw BadArgument(std::string("bad value for ") +
+                          (realStart.empty() ? "--virtual" : "--real") +
+                          ": a run through a backend starts where the actuators are (for "
+                          "vgt-drive-sim: its --start)");
+      if (dt < 0.001 || dt > 0.1)
+        throw BadArgument("bad value for --dt: a real-time run needs 0.001 to 0.1 s");
       // The SYNC timer of the CAN master ticks in whole milliseconds; another period would beat
       // against the control loop.
       if (backendName == "can" && std::abs(dt * 1000.0 - std::round(dt * 1000.0)) > 1e-9)
-        throw BadArgument("bad value for --dt: with --backend can the period is a whole number of milliseconds");
+        throw BadArgument(
+            "bad value for --dt: with --backend can the period is a whole number of milliseconds");
     }
   } catch (const BadArgument& e) {
     std::cerr << "vgt-sim jog: " << e.what() << "\n";
@@ -213,8 +249,11 @@ int runJog(int argc, char** argv) {
   }
   // --model paper reproduces the paper (Table 1 chain, undamped pseudoinverse, open-loop
   // integration); --model exact is the console's default controller.
-  ControllerSettings settings = modelName == "paper" ? ControllerSettings::paper() : ControllerSettings{};
-  settings.limits.mode = limitsName == "stop" ? LimitMode::Stop : limitsName == "scale" ? LimitMode::Scale : LimitMode::Sns;
+  ControllerSettings settings =
+      modelName == "paper" ? ControllerSettings::paper() : ControllerSettings{};
+  settings.limits.mode = limitsName == "stop"    ? LimitMode::Stop
+                         : limitsName == "scale" ? LimitMode::Scale
+                                                 : LimitMode::Sns;
   settings.nullspace = nullspace;
   ObstacleSet obstacleSet;
   if (!obstaclesPath.empty()) {
@@ -228,7 +267,9 @@ int runJog(int argc, char** argv) {
   }
 
   Twist command;
-  for (int k = 0; k < 6; ++k) command[k] = k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
+  for (int k = 0; k < 6; ++k)
+    command[k] =
+        k < 3 ? rate[static_cast<std::size_t>(k)] : degToRad(rate[static_cast<std::size_t>(k)]);
   // --until-stop without --duration still ends: after ten simulated minutes (jogSteps).
   if (realtime) {
     RuntimeRun run;
@@ -255,13 +296,18 @@ int runJog(int argc, char** argv) {
   try {
     ctl = std::make_unique<ResolvedRateController>(*m, settings);
     KinematicsStatus st = KinematicsStatus::Ok;
-    if (!realStart.empty()) st = ctl->resetFromReal(toCore(realStart, m->realDof(), realAngle, *m, "--real"));
-    else if (!virtualStart.empty()) st = ctl->reset(toCore(virtualStart, m->virtualDof(), virtualAngle, *m, "--virtual"));
+    if (!realStart.empty())
+      st = ctl->resetFromReal(toCore(realStart, m->realDof(), realAngle, *m, "--real"));
+    else if (!virtualStart.empty())
+      st = ctl->reset(toCore(virtualStart, m->virtualDof(), virtualAngle, *m, "--virtual"));
     if (st != KinematicsStatus::Ok) {
-      std::cerr << "vgt-sim jog: bad value for " << (realStart.empty() ? "--virtual" : "--real") << ": " << toString(st) << "\n";
+      std::cerr << "vgt-sim jog: bad value for " << (realStart.empty() ? "--virtual" : "--real")
+                << ": " << toString(st) << "\n";
       return 2;
     }
-    const std::string startOption = !realStart.empty() ? "--real" : !virtualStart.empty() ? "--virtual" : "--config";
+    const std::string startOption = !realStart.empty()      ? "--real"
+                                    : !virtualStart.empty() ? "--virtual"
+                                                            : "--config";
     checkJogStart(*m, ctl->state().phi, ctl->state().real, startOption, obstacleSet);
   } catch (const BadArgument& e) {
     std::cerr << "vgt-sim jog: " << e.what() << "\n";
@@ -286,9 +332,12 @@ int runJog(int argc, char** argv) {
   const auto& rn = m->realNames();
   auto csvRow = [&](double t, const StepResult& r) {
     csv << t;
-    for (int i = 0; i < m->virtualDof(); ++i) csv << ',' << (m->virtualIsAngle(i) ? radToDeg(r.phi[i]) : r.phi[i]);
-    for (int i = 0; i < m->realDof(); ++i) csv << ',' << (m->realIsAngle(i) ? radToDeg(r.real[i]) : r.real[i]);
-    csv << ',' << r.pose.translation().x() << ',' << r.pose.translation().y() << ',' << r.pose.translation().z() << '\n';
+    for (int i = 0; i < m->virtualDof(); ++i)
+      csv << ',' << (m->virtualIsAngle(i) ? radToDeg(r.phi[i]) : r.phi[i]);
+    for (int i = 0; i < m->realDof(); ++i)
+      csv << ',' << (m->realIsAngle(i) ? radToDeg(r.real[i]) : r.real[i]);
+    csv << ',' << r.pose.translation().x() << ',' << r.pose.translation().y() << ','
+        << r.pose.translation().z() << '\n';
     flushCsv(false);
   };
   if (!csvPath.empty()) {
@@ -322,7 +371,8 @@ int runJog(int argc, char** argv) {
       if (csvFile) csvRow(t, r);
     }
     if (stop) limit = ctl->limitLabel(r);
-    if (!settings.obstacles.empty()) minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
+    if (!settings.obstacles.empty())
+      minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
     if (stop && untilStop) {
       stopReason = toString(r.stopReason);
       break;

@@ -34,7 +34,7 @@ void checkNullspaceGain(const std::string& name, double k);
 
 // The start configuration: every real joint within its limits (the real joints of --virtual
 // through the module inverse kinematics), and no obstacle holding a truss member.
-void checkJogStart(const Manipulator& m, const JointVector& phi, const JointVector& real, const std::string& option,
-                   const ObstacleSet& obstacles);
+void checkJogStart(const Manipulator& m, const JointVector& phi, const JointVector& real,
+                   const std::string& option, const ObstacleSet& obstacles);
 
 }  // namespace vgt::cli

@@ -20,8 +20,6 @@ namespace vgt::cli {
 namespace {
 // ---- the run through vgt::Runtime ------------------------------------------------------------
 
-
-
 // Sits between the runtime and the resolved-rate law and measures the jog the way the
 // virtual-time run does: t_end counts the steps that moved (a blocked step takes no time),
 // travel sums the path of {P}. Once the run is over (the first stop with --until-stop, or the
@@ -33,12 +31,15 @@ class JogMeter final : public ControlLaw {
  public:
   enum class State : std::uint8_t { Running, Stopped, StepsSpent };
 
-  JogMeter(ResolvedRateLaw& law, long maxSteps, bool untilStop) : law_(law), maxSteps_(maxSteps), untilStop_(untilStop) {}
+  JogMeter(ResolvedRateLaw& law, long maxSteps, bool untilStop)
+      : law_(law), maxSteps_(maxSteps), untilStop_(untilStop) {}
 
   const char* name() const override { return law_.name(); }
   void reset(const JointVector& phi) override { law_.reset(phi); }
-  ControlResult step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) override {
-    if (c.kind != ControlCommand::Kind::CartesianJog || state_.load(std::memory_order_relaxed) != State::Running)
+  ControlResult step(const ControlCommand& c, double dt, JointVector& phi,
+                     JointVector& real) override {
+    if (c.kind != ControlCommand::Kind::CartesianJog ||
+        state_.load(std::memory_order_relaxed) != State::Running)
       return law_.step(hold_, dt, phi, real);
     const Eigen::Vector3d before = law_.controller().state().pose.translation();
     const ControlResult r = law_.step(c, dt, phi, real);
@@ -52,8 +53,10 @@ class JogMeter final : public ControlLaw {
       lastStop_ = s;
       stopped_ = true;
     }
-    if (stop && untilStop_) state_.store(State::Stopped, std::memory_order_release);
-    else if (++steps_ >= maxSteps_) state_.store(State::StepsSpent, std::memory_order_release);
+    if (stop && untilStop_)
+      state_.store(State::Stopped, std::memory_order_release);
+    else if (++steps_ >= maxSteps_)
+      state_.store(State::StepsSpent, std::memory_order_release);
     return r;
   }
 
@@ -73,12 +76,20 @@ class JogMeter final : public ControlLaw {
   std::atomic<State> state_{State::Running};
 };
 
-bool startsWith(std::string_view text, std::string_view prefix) { return text.substr(0, prefix.size()) == prefix; }
+bool startsWith(std::string_view text, std::string_view prefix) {
+  return text.substr(0, prefix.size()) == prefix;
+}
 
 nlohmann::json loopJson(const LoopStatistics& st) {
-  return {{"period_ms", st.nominalPeriod * 1e3}, {"cycles", st.cycles},           {"overruns", st.overruns},
-          {"period_p50_ms", st.periodP50 * 1e3}, {"period_p99_ms", st.periodP99 * 1e3}, {"period_max_ms", st.periodMax * 1e3},
-          {"cycle_p50_ms", st.execP50 * 1e3},    {"cycle_p99_ms", st.execP99 * 1e3},    {"cycle_max_ms", st.execMax * 1e3},
+  return {{"period_ms", st.nominalPeriod * 1e3},
+          {"cycles", st.cycles},
+          {"overruns", st.overruns},
+          {"period_p50_ms", st.periodP50 * 1e3},
+          {"period_p99_ms", st.periodP99 * 1e3},
+          {"period_max_ms", st.periodMax * 1e3},
+          {"cycle_p50_ms", st.execP50 * 1e3},
+          {"cycle_p99_ms", st.execP99 * 1e3},
+          {"cycle_max_ms", st.execMax * 1e3},
           {"dropped_events", st.droppedEvents}};
 }
 
@@ -95,7 +106,8 @@ bool waitFor(Pred pred, double seconds) {
 
 }  // namespace
 
-int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const ControllerSettings& settings) {
+int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
+                      const ControllerSettings& settings) {
   // A bus backend configures and enables its drives before the first feedback counts; the
   // CAN backend bounds that itself (SDO and enable timeouts) and reports why it failed.
   constexpr double kConnectTimeout = 10.0;
@@ -137,10 +149,16 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
     rt.snapshot(s);
     return std::find(modes.begin(), modes.end(), s.mode) != modes.end();
   };
-  if (!waitFor([&] { return modeIs({Mode::Fault}) || s.connected; }, kConnectTimeout + 1.0) || s.mode == Mode::Fault)
+  if (!waitFor([&] { return modeIs({Mode::Fault}) || s.connected; }, kConnectTimeout + 1.0) ||
+      s.mode == Mode::Fault)
     return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "no feedback from the backend");
   rt.enable();
-  if (!waitFor([&] { return modeIs({Mode::Enabled, Mode::Fault}); }, 2.0) || s.mode != Mode::Enabled)
+  if (!waitFor(
+          [&] {
+            return modeIs({Mode::Enabled, Mode::Fault});
+          },
+          2.0) ||
+      s.mode != Mode::Enabled)
     return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "enable was not acknowledged");
 
   // Hold the button until the runtime says the jog is over, or the metered steps run out.
@@ -149,8 +167,9 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
   std::string fault, stopEvent;
   int deadmanReleases = 0;
   double jogStart = std::numeric_limits<double>::quiet_NaN(), jogEnd = jogStart;
-  const auto wallLimit = std::chrono::steady_clock::now() +
-                         std::chrono::duration<double>(2.0 * static_cast<double>(a.maxSteps) * a.dt + 10.0);
+  const auto wallLimit =
+      std::chrono::steady_clock::now() +
+      std::chrono::duration<double>(2.0 * static_cast<double>(a.maxSteps) * a.dt + 10.0);
   for (;;) {
     // A refused or released jog is pressed again by the next refresh; the meter only counts
     // cycles that jogged, so a cycle lost to a late refresh does not change the result.
@@ -160,9 +179,12 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
     rt.pollEvents(events);
     for (const Event& e : events) {
       const std::string_view text = e.message();
-      if (e.kind == EventKind::ModeChange && text == "mode Enabled -> Jogging" && std::isnan(jogStart)) jogStart = e.time;
+      if (e.kind == EventKind::ModeChange && text == "mode Enabled -> Jogging" &&
+          std::isnan(jogStart))
+        jogStart = e.time;
       if (e.kind == EventKind::Deadman && startsWith(text, "jog stopped")) ++deadmanReleases;
-      if (e.kind == EventKind::Fault && e.severity == Severity::Error && fault.empty()) fault = std::string(text);
+      if (e.kind == EventKind::Fault && e.severity == Severity::Error && fault.empty())
+        fault = std::string(text);
       // The runtime's own end of the jog: a limit (with --until-stop), or a step that failed.
       const bool limit = e.kind == EventKind::LimitReached && a.untilStop;
       const bool failed = e.kind == EventKind::Refused && startsWith(text, "jog stopped");
@@ -223,8 +245,10 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
   const ResolvedRateController& ctl = law.controller();
   const StepResult& r = ctl.state();
   std::string stopReason = a.haveDuration ? "duration" : "timeout";
-  if (!fault.empty()) stopReason = "fault";
-  else if (!stopEvent.empty() && meter.lastStop()) stopReason = toString(meter.lastStop()->stopReason);
+  if (!fault.empty())
+    stopReason = "fault";
+  else if (!stopEvent.empty() && meter.lastStop())
+    stopReason = toString(meter.lastStop()->stopReason);
   std::string limit;
   if (meter.lastStop()) limit = ctl.limitLabel(*meter.lastStop());
 
@@ -247,7 +271,8 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m, const Controlle
   out["backend"] = a.backend;
   out["realtime"] = true;
   // Wall time from the first jogging cycle to the runtime's stop event; t_end is control time.
-  out["wall_t_end"] = std::isnan(jogStart) ? nlohmann::json(nullptr) : nlohmann::json(jogEnd - jogStart);
+  out["wall_t_end"] =
+      std::isnan(jogStart) ? nlohmann::json(nullptr) : nlohmann::json(jogEnd - jogStart);
   out["settle_time"] = settleTime;
   out["deadman_releases"] = deadmanReleases;
   out["loop"] = loopJson(rt.statistics());

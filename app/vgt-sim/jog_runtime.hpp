@@ -30,16 +30,22 @@ struct RuntimeRun {
 
 // Runs the jog; prints its JSON on stdout. The exit code: 0, 1 when the backend fails, 2 for a
 // bad --csv.
-int runThroughRuntime(const RuntimeRun& run, const Manipulator& m, const ControllerSettings& settings);
+int runThroughRuntime(const RuntimeRun& run, const Manipulator& m,
+                      const ControllerSettings& settings);
 
 // The JSON of joints by name (degrees for angles) and of a pose (x, y, z, roll, pitch, yaw),
 // as both runs print them.
-inline bool virtualAngle(const Manipulator& m, int i) { return m.virtualIsAngle(i); }
-inline bool realAngle(const Manipulator& m, int i) { return m.realIsAngle(i); }
-inline nlohmann::json jointsJson(const JointVector& v, const std::vector<std::string>& names, bool (*isAngle)(const Manipulator&, int),
-                          const Manipulator& m) {
+inline bool virtualAngle(const Manipulator& m, int i) {
+  return m.virtualIsAngle(i);
+}
+inline bool realAngle(const Manipulator& m, int i) {
+  return m.realIsAngle(i);
+}
+inline nlohmann::json jointsJson(const JointVector& v, const std::vector<std::string>& names,
+                                 bool (*isAngle)(const Manipulator&, int), const Manipulator& m) {
   nlohmann::json j = nlohmann::json::object();
-  for (int i = 0; i < v.size(); ++i) j[names[static_cast<std::size_t>(i)]] = isAngle(m, i) ? radToDeg(v[i]) : v[i];
+  for (int i = 0; i < v.size(); ++i)
+    j[names[static_cast<std::size_t>(i)]] = isAngle(m, i) ? radToDeg(v[i]) : v[i];
   return j;
 }
 
@@ -50,7 +56,7 @@ inline nlohmann::json poseJson(const Pose& p) {
   const double roll = std::atan2(r(2, 1), r(2, 2));
   const double yaw = std::atan2(r(1, 0), r(0, 0));
   return {{"x", p.translation().x()}, {"y", p.translation().y()}, {"z", p.translation().z()},
-          {"roll", radToDeg(roll)},   {"pitch", radToDeg(pitch)},  {"yaw", radToDeg(yaw)}};
+          {"roll", radToDeg(roll)},   {"pitch", radToDeg(pitch)}, {"yaw", radToDeg(yaw)}};
 }
 
 }  // namespace vgt::cli

@@ -61,8 +61,9 @@ int convert(int argc, char** argv, bool fromReal) {
     st = m->virtualToReal(phi, real, nullptr, &failed);
   }
   if (st != KinematicsStatus::Ok) {
-    std::cerr << "vgt-sim: --" << input << ": " << m->elements()[static_cast<std::size_t>(failed)]->name() << ": "
-              << toString(st) << "\n";
+    std::cerr << "vgt-sim: --" << input << ": "
+              << m->elements()[static_cast<std::size_t>(failed)]->name() << ": " << toString(st)
+              << "\n";
     return 3;
   }
   std::cout << cli::describeConfiguration(*m, model, phi, real).dump(2) << "\n";

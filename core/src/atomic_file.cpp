@@ -16,7 +16,9 @@ namespace detail {
 namespace {
 std::atomic<SaveFaultHook> g_hook{nullptr};
 }  // namespace
-void setSaveFaultHook(SaveFaultHook hook) { g_hook.store(hook); }
+void setSaveFaultHook(SaveFaultHook hook) {
+  g_hook.store(hook);
+}
 }  // namespace detail
 
 namespace {
@@ -124,7 +126,8 @@ bool AtomicFile::commit() {
   }
   {
     const int e = injected(SaveStep::Rename);
-    if (e || ::rename(tmp_.c_str(), path_.c_str()) != 0) return fail("cannot replace the file", e ? e : errno);
+    if (e || ::rename(tmp_.c_str(), path_.c_str()) != 0)
+      return fail("cannot replace the file", e ? e : errno);
   }
   tmp_.clear();
   committed_ = true;
@@ -133,13 +136,15 @@ bool AtomicFile::commit() {
   int e = injected(SaveStep::SyncDirectory);
   const int dfd = e ? -1 : ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd < 0) {
-    error_ = path_ + ": saved, but the directory " + dir_ + " cannot be opened to sync it: " + std::strerror(e ? e : errno);
+    error_ = path_ + ": saved, but the directory " + dir_ +
+             " cannot be opened to sync it: " + std::strerror(e ? e : errno);
     return false;
   }
   if (::fsync(dfd) != 0) e = errno;
   ::close(dfd);
   if (e) {
-    error_ = path_ + ": saved, but the directory " + dir_ + " could not be synced: " + std::strerror(e);
+    error_ =
+        path_ + ": saved, but the directory " + dir_ + " could not be synced: " + std::strerror(e);
     return false;
   }
   return true;

@@ -27,26 +27,31 @@ extern const int kEntryCount;
 
 ConfigError::ConfigError(std::string file, std::string path, std::string reason)
     : std::runtime_error(file + ": " + (path.empty() ? std::string("/") : path) + ": " + reason),
-      file_(std::move(file)), path_(std::move(path)), reason_(std::move(reason)) {}
+      file_(std::move(file)),
+      path_(std::move(path)),
+      reason_(std::move(reason)) {}
 
 namespace {
 
-using nlohmann::json;
 using detail::JsonReader;
+using nlohmann::json;
 using Reader = detail::JsonReader;
 
 struct Limits {
   double min, max;
 };
 
-Limits readLimits(const Reader& r, const json& obj, const std::string& path, const char* key, bool angle) {
+Limits readLimits(const Reader& r, const json& obj, const std::string& path, const char* key,
+                  bool angle) {
   const std::string p = path + "/" + key;
   const json& l = r.object(r.member(obj, path, key), p);
   r.onlyKeys(l, p, {"min", "max"});
   const double bound = angle ? kMaxAngleDeg : kMaxLength;
   const char* unit = angle ? "deg" : "in";
-  double lo = r.inRange(l, p, "min", -bound, bound, unit), hi = r.inRange(l, p, "max", -bound, bound, unit);
-  if (lo > hi) r.fail(p, "limits are inverted: min " + Reader::fmt(lo) + " > max " + Reader::fmt(hi));
+  double lo = r.inRange(l, p, "min", -bound, bound, unit),
+         hi = r.inRange(l, p, "max", -bound, bound, unit);
+  if (lo > hi)
+    r.fail(p, "limits are inverted: min " + Reader::fmt(lo) + " > max " + Reader::fmt(hi));
   if (lo == hi) r.fail(p, "the range is empty: min = max = " + Reader::fmt(lo) + " (min < max)");
   if (angle) {
     lo = degToRad(lo);
@@ -72,7 +77,8 @@ DhRow readDh(const Reader& r, const json& obj, const std::string& path) {
 
 Pose readPlacement(const Reader& r, const json& obj, const std::string& path) {
   if (obj.contains("dh")) {
-    if (obj.contains("xyz") || obj.contains("rpy")) r.fail(path, "give either dh or xyz/rpy, not both");
+    if (obj.contains("xyz") || obj.contains("rpy"))
+      r.fail(path, "give either dh or xyz/rpy, not both");
     return dhTransform(readDh(r, obj, path));
   }
   Eigen::Vector3d rpy = r.vector3(obj, path, "rpy", kMaxAngleDeg, "deg");
@@ -80,11 +86,13 @@ Pose readPlacement(const Reader& r, const json& obj, const std::string& path) {
   return xyzRpyTransform(r.vector3(obj, path, "xyz", kMaxLength, "in"), rpy);
 }
 
-void checkDoubleOctahedral(const Reader& r, const std::string& path, const DoubleOctahedralModule& m) {
+void checkDoubleOctahedral(const Reader& r, const std::string& path,
+                           const DoubleOctahedralModule& m) {
   const auto& p = m.params();
   if (p.L <= 0.5 * p.L0) {
-    r.fail(path + "/L", "longerons of " + Reader::fmt(p.L) + " cannot reach the mid node over a base side of " +
-                            Reader::fmt(p.L0) + " (need L > L0/2)");
+    r.fail(path + "/L", "longerons of " + Reader::fmt(p.L) +
+                            " cannot reach the mid node over a base side of " + Reader::fmt(p.L0) +
+                            " (need L > L0/2)");
   }
   for (const char* key : {"L_MIN", "L_MAX"}) {
     const double batten = std::string(key) == "L_MIN" ? p.Lmin : p.Lmax;
@@ -93,8 +101,8 @@ void checkDoubleOctahedral(const Reader& r, const std::string& path, const Doubl
     if (!std::isfinite(rr) || rr <= p.S / 2.0 ||
         m.inverseKinematics(phi, real, nullptr) != KinematicsStatus::Ok) {
       r.fail(path + "/" + key, "a straight module with battens of " + Reader::fmt(batten) +
-                                   " cannot be assembled with L0 = " + Reader::fmt(p.L0) + ", L = " + Reader::fmt(p.L) +
-                                   ", S = " + Reader::fmt(p.S));
+                                   " cannot be assembled with L0 = " + Reader::fmt(p.L0) +
+                                   ", L = " + Reader::fmt(p.L) + ", S = " + Reader::fmt(p.S));
     }
   }
 }
@@ -103,8 +111,10 @@ void checkPlanar(const Reader& r, const std::string& path, const PlanarTrussPara
   // A straight module has L1 = L2 = x and the diagonal sqrt(x^2 + L0^2); some x must fit.
   const double xmax = p.Lmax * p.Lmax - p.L0 * p.L0;
   if (xmax <= 0.0 || std::sqrt(xmax) < p.Lmin) {
-    r.fail(path + "/L_MAX", "no straight configuration fits the limits: the diagonal sqrt(x^2 + L0^2) exceeds L_MAX = " +
-                                Reader::fmt(p.Lmax) + " for every x >= L_MIN = " + Reader::fmt(p.Lmin));
+    r.fail(path + "/L_MAX",
+           "no straight configuration fits the limits: the diagonal sqrt(x^2 + L0^2) exceeds L_MAX "
+           "= " +
+               Reader::fmt(p.Lmax) + " for every x >= L_MIN = " + Reader::fmt(p.Lmin));
   }
 }
 
@@ -116,7 +126,8 @@ TaskSelection readTask(const Reader& r, const json& tool, const std::string& pat
   TaskSelection t{0};
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string ip = p + "/" + std::to_string(i);
-    if (!list[i].is_string()) r.fail(ip, std::string("expected a string, found ") + list[i].type_name());
+    if (!list[i].is_string())
+      r.fail(ip, std::string("expected a string, found ") + list[i].type_name());
     const std::string s = list[i].get<std::string>();
     int k = 0;
     while (k < 6 && s != names[k]) ++k;
@@ -134,8 +145,11 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
   Reader r(source);
   const json doc = r.parse(text);
   r.object(doc, "");
-  r.onlyKeys(doc, "", {"format", "version", "name", "description", "units", "chain", "tool", "start", "hardware"});
-  if (r.string(doc, "", "format") != "vgt-manipulator") r.fail("/format", "expected \"vgt-manipulator\"");
+  r.onlyKeys(
+      doc, "",
+      {"format", "version", "name", "description", "units", "chain", "tool", "start", "hardware"});
+  if (r.string(doc, "", "format") != "vgt-manipulator")
+    r.fail("/format", "expected \"vgt-manipulator\"");
   r.version(doc, kConfigFormatVersion);
   const std::string name = r.string(doc, "", "name");
   r.inchesAndDegrees(doc);
@@ -149,14 +163,16 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
     const std::string p = "/chain/" + std::to_string(i);
     const json& e = r.object(chain[i], p);
     const std::string type = r.string(e, p, "type");
-    const std::string ename = e.contains("name") ? r.string(e, p, "name") : type + std::to_string(i + 1);
+    const std::string ename =
+        e.contains("name") ? r.string(e, p, "name") : type + std::to_string(i + 1);
     if (!names.insert(ename).second) r.fail(p + "/name", "duplicate element name '" + ename + "'");
     if (type == "revolute" || type == "prismatic") {
       r.onlyKeys(e, p, {"type", "name", "dh", "limits"});
       const bool revolute = type == "revolute";
       const Limits l = readLimits(r, e, p, "limits", revolute);
       elements.push_back(std::make_unique<SerialJoint>(
-          ename, revolute ? SerialJoint::Kind::Revolute : SerialJoint::Kind::Prismatic, readDh(r, e, p), JointLimits{l.min, l.max}));
+          ename, revolute ? SerialJoint::Kind::Revolute : SerialJoint::Kind::Prismatic,
+          readDh(r, e, p), JointLimits{l.min, l.max}));
     } else if (type == "static") {
       r.onlyKeys(e, p, {"type", "name", "dh", "xyz", "rpy"});
       elements.push_back(std::make_unique<StaticLink>(ename, readPlacement(r, e, p)));
@@ -165,11 +181,15 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
       DoubleOctahedralParams dp;
       dp.L0 = r.length(e, p, "L0");
       dp.S = r.nonNegative(e, p, "S");
-      if (dp.S > kMaxLength) r.fail(p + "/S", "must not exceed " + Reader::fmt(kMaxLength) + " in, found " + Reader::fmt(dp.S));
+      if (dp.S > kMaxLength)
+        r.fail(p + "/S",
+               "must not exceed " + Reader::fmt(kMaxLength) + " in, found " + Reader::fmt(dp.S));
       dp.L = r.length(e, p, "L");
       dp.Lmin = r.length(e, p, "L_MIN");
       dp.Lmax = r.length(e, p, "L_MAX");
-      if (!(dp.Lmin < dp.Lmax)) r.fail(p + "/L_MIN", "limits are inverted or empty: L_MIN " + Reader::fmt(dp.Lmin) + " >= L_MAX " + Reader::fmt(dp.Lmax));
+      if (!(dp.Lmin < dp.Lmax))
+        r.fail(p + "/L_MIN", "limits are inverted or empty: L_MIN " + Reader::fmt(dp.Lmin) +
+                                 " >= L_MAX " + Reader::fmt(dp.Lmax));
       auto m = std::make_unique<DoubleOctahedralModule>(ename, ++moduleNumber, dp);
       checkDoubleOctahedral(r, p, *m);
       elements.push_back(std::move(m));
@@ -179,12 +199,15 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
       pp.L0 = r.length(e, p, "L0");
       pp.Lmin = r.length(e, p, "L_MIN");
       pp.Lmax = r.length(e, p, "L_MAX");
-      if (!(pp.Lmin < pp.Lmax)) r.fail(p + "/L_MIN", "limits are inverted or empty: L_MIN " + Reader::fmt(pp.Lmin) + " >= L_MAX " + Reader::fmt(pp.Lmax));
+      if (!(pp.Lmin < pp.Lmax))
+        r.fail(p + "/L_MIN", "limits are inverted or empty: L_MIN " + Reader::fmt(pp.Lmin) +
+                                 " >= L_MAX " + Reader::fmt(pp.Lmax));
       checkPlanar(r, p, pp);
       elements.push_back(std::make_unique<PlanarTrussModule>(ename, ++moduleNumber, pp));
     } else {
-      r.fail(p + "/type", "unknown element type '" + type +
-                              "' (expected revolute, prismatic, static, double_octahedral or planar_truss)");
+      r.fail(p + "/type",
+             "unknown element type '" + type +
+                 "' (expected revolute, prismatic, static, double_octahedral or planar_truss)");
     }
   }
 
@@ -205,8 +228,9 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
   }
   if (doc.contains("description")) m->description = r.string(doc, "", "description");
   if (task.count() > m->virtualDof()) {
-    r.fail("/tool/controlled", "controls " + std::to_string(task.count()) + " components with only " +
-                                   std::to_string(m->virtualDof()) + " virtual joints");
+    r.fail("/tool/controlled", "controls " + std::to_string(task.count()) +
+                                   " components with only " + std::to_string(m->virtualDof()) +
+                                   " virtual joints");
   }
 
   if (doc.contains("start")) {
@@ -214,7 +238,8 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
     r.onlyKeys(s, "/start", {"real"});
     const json& list = r.array(r.member(s, "/start", "real"), "/start/real");
     if (static_cast<int>(list.size()) != m->realDof()) {
-      r.fail("/start/real", "expected " + std::to_string(m->realDof()) + " values (one per real joint), found " +
+      r.fail("/start/real", "expected " + std::to_string(m->realDof()) +
+                                " values (one per real joint), found " +
                                 std::to_string(list.size()));
     }
     JointVector real(m->realDof());
@@ -227,15 +252,16 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
       if (v < m->realMin()[k] - eps || v > m->realMax()[k] + eps) {
         const double lo = m->realIsAngle(k) ? radToDeg(m->realMin()[k]) : m->realMin()[k];
         const double hi = m->realIsAngle(k) ? radToDeg(m->realMax()[k]) : m->realMax()[k];
-        r.fail(p, m->realNames()[static_cast<std::size_t>(k)] + " = " + Reader::fmt(shown) + " is outside its limits [" +
-                      Reader::fmt(lo) + ", " + Reader::fmt(hi) + "]");
+        r.fail(p, m->realNames()[static_cast<std::size_t>(k)] + " = " + Reader::fmt(shown) +
+                      " is outside its limits [" + Reader::fmt(lo) + ", " + Reader::fmt(hi) + "]");
       }
       real[k] = v;
     }
     JointVector phi;
     int failed = -1;
     if (m->realToVirtual(real, phi, nullptr, &failed) != KinematicsStatus::Ok) {
-      r.fail("/start/real", "element '" + m->elements()[static_cast<std::size_t>(failed)]->name() + "' cannot be assembled at these lengths");
+      r.fail("/start/real", "element '" + m->elements()[static_cast<std::size_t>(failed)]->name() +
+                                "' cannot be assembled at these lengths");
     }
     m->startReal = real;
   }

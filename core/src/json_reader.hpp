@@ -38,7 +38,8 @@ class JsonReader {
                    (pos == std::string::npos ? what : what.substr(pos)));
     } catch (const json::out_of_range&) {
       const Where w = whereParsingFails(text);
-      fail(w.pointer, "number out of range (larger than a double) at " + lineColumn(text, w.byte > 0 ? w.byte - 1 : 0));
+      fail(w.pointer, "number out of range (larger than a double) at " +
+                          lineColumn(text, w.byte > 0 ? w.byte - 1 : 0));
     } catch (const json::exception&) {
       const Where w = whereParsingFails(text);
       fail(w.pointer, "not readable as JSON at " + lineColumn(text, w.byte > 0 ? w.byte - 1 : 0));
@@ -112,21 +113,29 @@ class JsonReader {
   static std::string escapePointer(const std::string& key) {
     std::string out;
     for (char c : key) {
-      if (c == '~') out += "~0";
-      else if (c == '/') out += "~1";
-      else out += c;
+      if (c == '~')
+        out += "~0";
+      else if (c == '/')
+        out += "~1";
+      else
+        out += c;
     }
     return out;
   }
 
   // The document's "version": an integer equal to `expected`. Compared as the number written,
   // not after a conversion to int, which would read 4294967297 as 1.
-  void version(const json& doc, int expected, const char* reads = "this program reads version ") const {
+  void version(const json& doc, int expected,
+               const char* reads = "this program reads version ") const {
     const json& v = member(doc, "", "version");
-    if (!v.is_number_integer()) fail("/version", std::string("expected an integer, found ") + typeName(v));
-    const bool same = v.is_number_unsigned() ? v.get<std::uint64_t>() == static_cast<std::uint64_t>(expected)
-                                             : v.get<std::int64_t>() == static_cast<std::int64_t>(expected);
-    if (!same) fail("/version", "unsupported version " + v.dump() + " (" + reads + std::to_string(expected) + ")");
+    if (!v.is_number_integer())
+      fail("/version", std::string("expected an integer, found ") + typeName(v));
+    const bool same = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() == static_cast<std::uint64_t>(expected)
+                          : v.get<std::int64_t>() == static_cast<std::int64_t>(expected);
+    if (!same)
+      fail("/version",
+           "unsupported version " + v.dump() + " (" + reads + std::to_string(expected) + ")");
   }
 
   static std::string lineColumn(const std::string& text, std::size_t byte) {
@@ -164,7 +173,8 @@ class JsonReader {
     return number(member(obj, path, key), path + "/" + key);
   }
 
-  double optionalNumber(const json& obj, const std::string& path, const char* key, double fallback) const {
+  double optionalNumber(const json& obj, const std::string& path, const char* key,
+                        double fallback) const {
     return obj.contains(key) ? number(obj.at(key), path + "/" + key) : fallback;
   }
 
@@ -181,24 +191,29 @@ class JsonReader {
   }
 
   // A number in [lo, hi]; `unit` follows the number in the message ("in", "deg").
-  double inRange(const json& v, const std::string& path, double lo, double hi, const char* unit) const {
+  double inRange(const json& v, const std::string& path, double lo, double hi,
+                 const char* unit) const {
     const double d = number(v, path);
-    if (!(d >= lo && d <= hi)) fail(path, "must lie in [" + fmt(lo) + ", " + fmt(hi) + "] " + unit + ", found " + fmt(d));
+    if (!(d >= lo && d <= hi))
+      fail(path, "must lie in [" + fmt(lo) + ", " + fmt(hi) + "] " + unit + ", found " + fmt(d));
     return d;
   }
-  double inRange(const json& obj, const std::string& path, const char* key, double lo, double hi, const char* unit) const {
+  double inRange(const json& obj, const std::string& path, const char* key, double lo, double hi,
+                 const char* unit) const {
     return inRange(member(obj, path, key), path + "/" + key, lo, hi, unit);
   }
   // A length or a distance of a cell: positive and at most kMaxLength.
   double length(const json& obj, const std::string& path, const char* key) const {
     const double d = positive(obj, path, key);
-    if (d > kMaxLength) fail(path + "/" + key, "must not exceed " + fmt(kMaxLength) + " in, found " + fmt(d));
+    if (d > kMaxLength)
+      fail(path + "/" + key, "must not exceed " + fmt(kMaxLength) + " in, found " + fmt(d));
     return d;
   }
 
   std::string string(const json& obj, const std::string& path, const char* key) const {
     const json& v = member(obj, path, key);
-    if (!v.is_string()) fail(path + "/" + key, std::string("expected a string, found ") + typeName(v));
+    if (!v.is_string())
+      fail(path + "/" + key, std::string("expected a string, found ") + typeName(v));
     return v.get<std::string>();
   }
 
@@ -222,16 +237,19 @@ class JsonReader {
 
   // vector3 with every component in [-bound, bound] (positions within kMaxLength, angles
   // within kMaxAngleDeg).
-  Eigen::Vector3d vector3(const json& obj, const std::string& path, const char* key, double bound, const char* unit) const {
+  Eigen::Vector3d vector3(const json& obj, const std::string& path, const char* key, double bound,
+                          const char* unit) const {
     const Eigen::Vector3d v = vector3(obj, path, key);
     for (int k = 0; k < 3; ++k)
       if (std::abs(v[k]) > bound)
-        fail(path + "/" + key + "/" + std::to_string(k), "must lie in [" + fmt(-bound) + ", " + fmt(bound) + "] " + unit +
-                                                             ", found " + fmt(v[k]));
+        fail(path + "/" + key + "/" + std::to_string(k), "must lie in [" + fmt(-bound) + ", " +
+                                                             fmt(bound) + "] " + unit + ", found " +
+                                                             fmt(v[k]));
     return v;
   }
 
-  void onlyKeys(const json& obj, const std::string& path, std::initializer_list<const char*> keys) const {
+  void onlyKeys(const json& obj, const std::string& path,
+                std::initializer_list<const char*> keys) const {
     std::set<std::string> allowed(keys.begin(), keys.end());
     for (auto it = obj.begin(); it != obj.end(); ++it) {
       if (!allowed.count(it.key())) {
@@ -247,8 +265,10 @@ class JsonReader {
     if (!doc.contains("units")) return;
     const json& u = object(doc.at("units"), "/units");
     onlyKeys(u, "/units", {"length", "angle"});
-    if (u.contains("length") && u.at("length") != "in") fail("/units/length", "only \"in\" (inches) is supported");
-    if (u.contains("angle") && u.at("angle") != "deg") fail("/units/angle", "only \"deg\" (degrees) is supported");
+    if (u.contains("length") && u.at("length") != "in")
+      fail("/units/length", "only \"in\" (inches) is supported");
+    if (u.contains("angle") && u.at("angle") != "deg")
+      fail("/units/angle", "only \"deg\" (degrees) is supported");
   }
 
   static std::string fmt(double d) {

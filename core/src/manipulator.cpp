@@ -6,9 +6,12 @@ namespace vgt {
 
 std::string_view toString(KinematicsStatus s) {
   switch (s) {
-    case KinematicsStatus::Ok: return "ok";
-    case KinematicsStatus::Unassemblable: return "the lengths cannot be assembled";
-    case KinematicsStatus::NoConvergence: return "module forward kinematics did not converge";
+    case KinematicsStatus::Ok:
+      return "ok";
+    case KinematicsStatus::Unassemblable:
+      return "the lengths cannot be assembled";
+    case KinematicsStatus::NoConvergence:
+      return "module forward kinematics did not converge";
   }
   return "unknown";
 }
@@ -18,7 +21,9 @@ void ModuleJacobian::apply(const JointVector& dPhi, JointVector& dReal) const {
     const Block& bl = blocks_[static_cast<std::size_t>(b)];
     for (int i = 0; i < bl.rows; ++i) {
       double acc = 0.0;
-      for (int j = 0; j < bl.cols; ++j) acc += data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)] * dPhi[bl.virtualOffset + j];
+      for (int j = 0; j < bl.cols; ++j)
+        acc +=
+            data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)] * dPhi[bl.virtualOffset + j];
       dReal[bl.realOffset + i] = acc;
     }
   }
@@ -29,7 +34,9 @@ void ModuleJacobian::applyTransposed(const JointVector& gReal, JointVector& gPhi
     const Block& bl = blocks_[static_cast<std::size_t>(b)];
     for (int j = 0; j < bl.cols; ++j) {
       double acc = 0.0;
-      for (int i = 0; i < bl.rows; ++i) acc += data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)] * gReal[bl.realOffset + i];
+      for (int i = 0; i < bl.rows; ++i)
+        acc +=
+            data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)] * gReal[bl.realOffset + i];
       gPhi[bl.virtualOffset + j] = acc;
     }
   }
@@ -39,7 +46,8 @@ double ModuleJacobian::at(int realIndex, int virtualIndex) const {
   for (int b = 0; b < blockCount_; ++b) {
     const Block& bl = blocks_[static_cast<std::size_t>(b)];
     const int i = realIndex - bl.realOffset, j = virtualIndex - bl.virtualOffset;
-    if (i >= 0 && i < bl.rows && j >= 0 && j < bl.cols) return data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)];
+    if (i >= 0 && i < bl.rows && j >= 0 && j < bl.cols)
+      return data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)];
   }
   return 0.0;
 }
@@ -64,7 +72,8 @@ Manipulator::Manipulator(std::string name, std::vector<std::unique_ptr<ChainElem
     virtualDof_ += e->virtualCount();
     realDof_ += e->realCount();
     if (virtualDof_ > kMaxJoints || realDof_ > kMaxJoints) {
-      throw std::length_error("manipulator has more than " + std::to_string(kMaxJoints) + " joints");
+      throw std::length_error("manipulator has more than " + std::to_string(kMaxJoints) +
+                              " joints");
     }
   }
   for (int m = 0; m < 2; ++m) chains_[m] = VirtualChain(std::move(steps[m]), tool_, virtualDof_);
@@ -111,7 +120,8 @@ KinematicsStatus Manipulator::virtualToReal(const JointVector& phi, JointVector&
       jac = dRealdPhi->data_.data() + data;
       data += el.realCount() * el.virtualCount();
     }
-    const KinematicsStatus st = el.inverseKinematics(phi.data() + sl.virtualOffset, real.data() + sl.realOffset, jac);
+    const KinematicsStatus st =
+        el.inverseKinematics(phi.data() + sl.virtualOffset, real.data() + sl.realOffset, jac);
     if (st != KinematicsStatus::Ok) {
       if (failedElement) *failedElement = static_cast<int>(e);
       return st;
@@ -127,8 +137,9 @@ KinematicsStatus Manipulator::realToVirtual(const JointVector& real, JointVector
     const ChainElement& el = *elements_[e];
     if (el.virtualCount() == 0) continue;
     const ElementSlice& sl = slices_[e];
-    const KinematicsStatus st = el.forwardKinematics(real.data() + sl.realOffset, phi.data() + sl.virtualOffset,
-                                                     guess ? guess->data() + sl.virtualOffset : nullptr);
+    const KinematicsStatus st =
+        el.forwardKinematics(real.data() + sl.realOffset, phi.data() + sl.virtualOffset,
+                             guess ? guess->data() + sl.virtualOffset : nullptr);
     if (st != KinematicsStatus::Ok) {
       if (failedElement) *failedElement = static_cast<int>(e);
       return st;
@@ -139,7 +150,8 @@ KinematicsStatus Manipulator::realToVirtual(const JointVector& real, JointVector
 
 JointVector Manipulator::neutralVirtual() const {
   JointVector phi(virtualDof_);
-  for (std::size_t e = 0; e < elements_.size(); ++e) elements_[e]->neutralVirtual(phi.data() + slices_[e].virtualOffset);
+  for (std::size_t e = 0; e < elements_.size(); ++e)
+    elements_[e]->neutralVirtual(phi.data() + slices_[e].virtualOffset);
   return phi;
 }
 

@@ -13,9 +13,15 @@ Eigen::Matrix3d elementaryRotation(StepMotion m, double q) {
   const double c = std::cos(q), s = std::sin(q);
   Eigen::Matrix3d r;
   switch (m) {
-    case StepMotion::RotX: r << 1, 0, 0, 0, c, -s, 0, s, c; break;
-    case StepMotion::RotY: r << c, 0, s, 0, 1, 0, -s, 0, c; break;
-    default: r << c, -s, 0, s, c, 0, 0, 0, 1; break;
+    case StepMotion::RotX:
+      r << 1, 0, 0, 0, c, -s, 0, s, c;
+      break;
+    case StepMotion::RotY:
+      r << c, 0, s, 0, 1, 0, -s, 0, c;
+      break;
+    default:
+      r << c, -s, 0, s, c, 0, 0, 0, 1;
+      break;
   }
   return r;
 }
@@ -23,10 +29,13 @@ Eigen::Matrix3d elementaryRotation(StepMotion m, double q) {
 int axisIndex(StepMotion m) {
   switch (m) {
     case StepMotion::RotX:
-    case StepMotion::TransX: return 0;
+    case StepMotion::TransX:
+      return 0;
     case StepMotion::RotY:
-    case StepMotion::TransY: return 1;
-    default: return 2;
+    case StepMotion::TransY:
+      return 1;
+    default:
+      return 2;
   }
 }
 
@@ -35,7 +44,8 @@ int axisIndex(StepMotion m) {
 VirtualChain::VirtualChain(std::vector<ChainStep> steps, Pose tool, int dof)
     : steps_(std::move(steps)), tool_(tool), dof_(dof) {
   if (dof_ > kMaxJoints) throw std::length_error("virtual chain has more joints than kMaxJoints");
-  if (static_cast<int>(steps_.size()) > kMaxSteps) throw std::length_error("virtual chain has more steps than kMaxSteps");
+  if (static_cast<int>(steps_.size()) > kMaxSteps)
+    throw std::length_error("virtual chain has more steps than kMaxSteps");
   fixedPlan_.resize(steps_.size());
   twistTrigFrom_.assign(steps_.size(), {-1, -1});
   for (std::size_t s = 0; s < steps_.size(); ++s) {
@@ -69,8 +79,8 @@ VirtualChain::VirtualChain(std::vector<ChainStep> steps, Pose tool, int dof)
     for (int k = 0; k < 2; ++k)
       for (std::size_t e = 0; e < s; ++e) {
         const ChainStep& o = steps_[e];
-        if (o.revolute() && o.source == StepSource::Linear && o.index[0] == st.index[k] && o.weight == 1.0 &&
-            o.offset == 0.0)
+        if (o.revolute() && o.source == StepSource::Linear && o.index[0] == st.index[k] &&
+            o.weight == 1.0 && o.offset == 0.0)
           twistTrigFrom_[s][static_cast<std::size_t>(k)] = static_cast<int>(e);
       }
   }
@@ -78,7 +88,8 @@ VirtualChain::VirtualChain(std::vector<ChainStep> steps, Pose tool, int dof)
 
 double VirtualChain::stepValue(int s, const JointVector& phi) const {
   const ChainStep& st = steps_[static_cast<std::size_t>(s)];
-  if (st.source == StepSource::DependentTwist) return twistOf(phi[st.index[0]], phi[st.index[1]]).tau;
+  if (st.source == StepSource::DependentTwist)
+    return twistOf(phi[st.index[0]], phi[st.index[1]]).tau;
   return st.offset + st.weight * phi[st.index[0]];
 }
 
@@ -126,7 +137,8 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
       if (plan.translates) t += r * st.fixed.translation();
       if (plan.kind == FixedKind::SignedPermutation) {
         const Eigen::Matrix3d old = r;
-        for (int j = 0; j < 3; ++j) r.col(j) = static_cast<double>(plan.sign[j]) * old.col(plan.column[j]);
+        for (int j = 0; j < 3; ++j)
+          r.col(j) = static_cast<double>(plan.sign[j]) * old.col(plan.column[j]);
       } else {
         r = r * st.fixed.linear();
       }
@@ -149,7 +161,8 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
         const int from = twistTrigFrom_[us][static_cast<std::size_t>(k)];
         const double x = phi[st.index[k]];
         if (from >= 0 && cosq[static_cast<std::size_t>(from)] > -0.5)
-          half[k] = sinq[static_cast<std::size_t>(from)] / (1.0 + cosq[static_cast<std::size_t>(from)]);
+          half[k] =
+              sinq[static_cast<std::size_t>(from)] / (1.0 + cosq[static_cast<std::size_t>(from)]);
         else
           half[k] = std::tan(0.5 * x);
       }
@@ -157,7 +170,8 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
       c = (1.0 - u * u) * k;
       sn = 2.0 * u * k;
       // d/dx tan(x/2) = (1 + tan^2(x/2)) / 2, d atan(u) = du / (1 + u^2); the 2 cancels.
-      twistRate[us] = {k * half[1] * (1.0 + half[0] * half[0]), k * half[0] * (1.0 + half[1] * half[1])};
+      twistRate[us] = {k * half[1] * (1.0 + half[0] * half[0]),
+                       k * half[0] * (1.0 + half[1] * half[1])};
     } else {
       sinCos(st.offset + st.weight * phi[st.index[0]], sn, c);
     }
@@ -177,7 +191,8 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
   // The column's linear and angular halves as 3-vectors, never assembled into one 6-vector:
   // the assembly stored them as single doubles that the next products read back in pairs,
   // and each such read waited for the stores to retire (a failed store forward, perf).
-  auto addColumn = [&jacobian](int c, double w, const Eigen::Vector3d& linear, const Eigen::Vector3d* angular) {
+  auto addColumn = [&jacobian](int c, double w, const Eigen::Vector3d& linear,
+                               const Eigen::Vector3d* angular) {
     jacobian.col(c).head<3>() += w * linear;
     if (angular) jacobian.col(c).tail<3>() += w * *angular;
   };

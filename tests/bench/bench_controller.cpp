@@ -37,11 +37,13 @@ namespace {
 // 33 double-octahedral modules (the SERS tip module) after a revolute joint: 100 virtual dof.
 std::unique_ptr<Manipulator> chain100() {
   std::vector<std::unique_ptr<ChainElement>> el;
-  el.push_back(std::make_unique<SerialJoint>("theta1", SerialJoint::Kind::Revolute, DhRow{}, JointLimits{-3.1, 3.1}));
+  el.push_back(std::make_unique<SerialJoint>("theta1", SerialJoint::Kind::Revolute, DhRow{},
+                                             JointLimits{-3.1, 3.1}));
   for (int k = 1; k <= 33; ++k)
-    el.push_back(std::make_unique<DoubleOctahedralModule>("module" + std::to_string(k), k,
-                                                          DoubleOctahedralParams{27.7, 3.7, 26.3, 29.5, 39.3}));
-  auto m = std::make_unique<Manipulator>("chain-100dof", std::move(el), Pose::Identity(), TaskSelection{0x37});
+    el.push_back(std::make_unique<DoubleOctahedralModule>(
+        "module" + std::to_string(k), k, DoubleOctahedralParams{27.7, 3.7, 26.3, 29.5, 39.3}));
+  auto m = std::make_unique<Manipulator>("chain-100dof", std::move(el), Pose::Identity(),
+                                         TaskSelection{0x37});
   JointVector real(m->realDof());
   real[0] = 0.0;
   for (int i = 1; i < real.size(); ++i) real[i] = 34.0 + 0.3 * std::sin(1.7 * i);
@@ -94,12 +96,17 @@ void obstacleCapBench(benchmark::State& state, const std::string& name) {
   Fixture f = makeFixture(name, LimitMode::Scale);
   ControllerSettings s = f.c->settings();
   s.nullspace.obstacles = 1.0;
-  const Eigen::Vector3d tip = f.m->chain(VirtualModel::Exact).forward(f.c->state().phi).translation();
-  s.obstacles.push_back(SphereObstacle{tip + Eigen::Vector3d(0, 0, s.nullspace.obstacleInfluence), 2.0});
+  const Eigen::Vector3d tip =
+      f.m->chain(VirtualModel::Exact).forward(f.c->state().phi).translation();
+  s.obstacles.push_back(
+      SphereObstacle{tip + Eigen::Vector3d(0, 0, s.nullspace.obstacleInfluence), 2.0});
   for (std::size_t k = 1; k < kMaxObstacles; ++k) {
-    const Eigen::Vector3d c(1000.0 + 10.0 * static_cast<double>(k % 32), 10.0 * static_cast<double>((k / 32) % 32), -500.0);
+    const Eigen::Vector3d c(1000.0 + 10.0 * static_cast<double>(k % 32),
+                            10.0 * static_cast<double>((k / 32) % 32), -500.0);
     switch (k % 3) {
-      case 0: s.obstacles.push_back(SphereObstacle{c, 3.0}); break;
+      case 0:
+        s.obstacles.push_back(SphereObstacle{c, 3.0});
+        break;
       case 1: {
         BoxObstacle b;
         b.pose.translation() = c;
@@ -107,7 +114,9 @@ void obstacleCapBench(benchmark::State& state, const std::string& name) {
         s.obstacles.push_back(b);
         break;
       }
-      default: s.obstacles.push_back(CapsuleObstacle{c, c + Eigen::Vector3d(5.0, 0, 0), 1.5}); break;
+      default:
+        s.obstacles.push_back(CapsuleObstacle{c, c + Eigen::Vector3d(5.0, 0, 0), 1.5});
+        break;
     }
   }
   if (!f.c->setSettings(s)) {
@@ -115,7 +124,8 @@ void obstacleCapBench(benchmark::State& state, const std::string& name) {
     return;
   }
   if (!(f.c->obstacleDistance() < s.nullspace.obstacleInfluence)) {
-    state.SkipWithError("no obstacle within the influence distance: the worst case is not measured");
+    state.SkipWithError(
+        "no obstacle within the influence distance: the worst case is not measured");
     return;
   }
   const JointVector start = f.c->state().phi;
@@ -165,7 +175,8 @@ void moduleIkPartBench(benchmark::State& state, const std::string& name) {
     const JointVector& phi = samples[k++ % samples.size()];
     for (std::size_t e = 0; e < m->elements().size(); ++e) {
       const ElementSlice& sl = m->slice(static_cast<int>(e));
-      m->elements()[e]->inverseKinematics(phi.data() + sl.virtualOffset, real + sl.realOffset, dRealdPhi + 9 * e);
+      m->elements()[e]->inverseKinematics(phi.data() + sl.virtualOffset, real + sl.realOffset,
+                                          dRealdPhi + 9 * e);
     }
     benchmark::DoNotOptimize(real);
     benchmark::DoNotOptimize(dRealdPhi);
@@ -209,21 +220,36 @@ KDL::Chain kdlChain(const VirtualChain& ch, std::vector<int>& jointStep) {
   KDL::Chain chain;
   auto frame = [](const Pose& p) {
     const Eigen::Matrix3d& r = p.linear();
-    return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
+    return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0),
+                                    r(2, 1), r(2, 2)),
                       KDL::Vector(p.translation().x(), p.translation().y(), p.translation().z()));
   };
   for (int s = 0; s < ch.stepCount(); ++s) {
     const ChainStep& st = ch.steps()[static_cast<std::size_t>(s)];
-    if (!st.fixed.isApprox(Pose::Identity(), 0.0)) chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), frame(st.fixed)));
+    if (!st.fixed.isApprox(Pose::Identity(), 0.0))
+      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), frame(st.fixed)));
     KDL::Joint::JointType t = KDL::Joint::None;
     switch (st.motion) {
-      case StepMotion::RotX: t = KDL::Joint::RotX; break;
-      case StepMotion::RotY: t = KDL::Joint::RotY; break;
-      case StepMotion::RotZ: t = KDL::Joint::RotZ; break;
-      case StepMotion::TransX: t = KDL::Joint::TransX; break;
-      case StepMotion::TransY: t = KDL::Joint::TransY; break;
-      case StepMotion::TransZ: t = KDL::Joint::TransZ; break;
-      case StepMotion::None: break;
+      case StepMotion::RotX:
+        t = KDL::Joint::RotX;
+        break;
+      case StepMotion::RotY:
+        t = KDL::Joint::RotY;
+        break;
+      case StepMotion::RotZ:
+        t = KDL::Joint::RotZ;
+        break;
+      case StepMotion::TransX:
+        t = KDL::Joint::TransX;
+        break;
+      case StepMotion::TransY:
+        t = KDL::Joint::TransY;
+        break;
+      case StepMotion::TransZ:
+        t = KDL::Joint::TransZ;
+        break;
+      case StepMotion::None:
+        break;
     }
     if (t == KDL::Joint::None) continue;
     chain.addSegment(KDL::Segment(KDL::Joint(t), KDL::Frame::Identity()));
@@ -259,7 +285,8 @@ void kdlBench(benchmark::State& state, const std::string& name) {
   const KDL::Twist v(KDL::Vector(0.5, -0.3, 2.0), KDL::Vector(0, 0.01, 0));
   for (auto _ : state) {
     // The coupling: every KDL joint takes its step's value from Phi (r twice, tau(alpha, beta)).
-    for (int j = 0; j < nj; ++j) q(static_cast<unsigned>(j)) = ch.stepValue(jointStep[static_cast<std::size_t>(j)], phi);
+    for (int j = 0; j < nj; ++j)
+      q(static_cast<unsigned>(j)) = ch.stepValue(jointStep[static_cast<std::size_t>(j)], phi);
     const int rc = solver->CartToJnt(q, v, qdot);
     if (rc < 0) {
       state.SkipWithError("KDL CartToJnt failed");
@@ -327,7 +354,8 @@ class TraditionalController {
     Eigen::VectorXd z(n);
     for (int i = 0; i < n; ++i) z[i] = -(real[i] - 0.5 * (m_.realMin()[i] + m_.realMax()[i]));
     const Eigen::VectorXd dl = svd.solve(x) + z - svd.solve(jp * z);
-    for (int i = 0; i < n; ++i) real[i] = std::clamp(real[i] + dt * dl[i], m_.realMin()[i], m_.realMax()[i]);
+    for (int i = 0; i < n; ++i)
+      real[i] = std::clamp(real[i] + dt * dl[i], m_.realMin()[i], m_.realMax()[i]);
   }
 
  private:
@@ -365,7 +393,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const char* cfg : {"sers-8dof", "hyper-30dof", "chain-100dof"}) {
       const auto step = times_.find(std::string("Step/") + cfg);
       if (step == times_.end()) continue;
-      for (const char* other : {"Sns/", "KdlPinv/", "KdlPinvNso/", "Traditional/", "ObstacleCap/"}) {
+      for (const char* other :
+           {"Sns/", "KdlPinv/", "KdlPinvNso/", "Traditional/", "ObstacleCap/"}) {
         const auto o = times_.find(std::string(other) + cfg);
         if (o != times_.end())
           std::printf("  %s%s / Step/%s = %.2f\n", other, cfg, cfg, o->second / step->second);
@@ -382,30 +411,37 @@ class RatioReporter : public benchmark::ConsoleReporter {
 int main(int argc, char** argv) {
   for (const char* cfg : {"sers-8dof", "hyper-30dof", "chain-100dof"}) {
     const std::string c = cfg;
-    benchmark::RegisterBenchmark(("Step/" + c).c_str(), [c](benchmark::State& s) { stepBench(s, c, LimitMode::Scale); })
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("Sns/" + c).c_str(), [c](benchmark::State& s) { stepBench(s, c, LimitMode::Sns); })
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("KdlPinv/" + c).c_str(),
-                                 [c](benchmark::State& s) { kdlBench<KDL::ChainIkSolverVel_pinv>(s, c); })
-        ->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark(("KdlPinvNso/" + c).c_str(),
-                                 [c](benchmark::State& s) { kdlBench<KDL::ChainIkSolverVel_pinv_nso>(s, c); })
-        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Step/" + c).c_str(), [c](benchmark::State& s) {
+      stepBench(s, c, LimitMode::Scale);
+    })->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("Sns/" + c).c_str(), [c](benchmark::State& s) {
+      stepBench(s, c, LimitMode::Sns);
+    })->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("KdlPinv/" + c).c_str(), [c](benchmark::State& s) {
+      kdlBench<KDL::ChainIkSolverVel_pinv>(s, c);
+    })->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("KdlPinvNso/" + c).c_str(), [c](benchmark::State& s) {
+      kdlBench<KDL::ChainIkSolverVel_pinv_nso>(s, c);
+    })->Unit(benchmark::kMicrosecond);
   }
   for (const char* cfg : {"sers-8dof", "hyper-30dof"}) {
     const std::string c = cfg;
-    benchmark::RegisterBenchmark(("ObstacleCap/" + c).c_str(), [c](benchmark::State& s) { obstacleCapBench(s, c); })
-        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("ObstacleCap/" + c).c_str(), [c](benchmark::State& s) {
+      obstacleCapBench(s, c);
+    })->Unit(benchmark::kMicrosecond);
   }
-  benchmark::RegisterBenchmark("Part/Chain/sers-8dof", [](benchmark::State& s) { chainPartBench(s, "sers-8dof"); })
-      ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Part/ModuleIK/sers-8dof", [](benchmark::State& s) { moduleIkPartBench(s, "sers-8dof"); })
-      ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Part/Spectrum/sers-8dof", [](benchmark::State& s) { spectrumPartBench(s, "sers-8dof"); })
-      ->Unit(benchmark::kMicrosecond);
-  benchmark::RegisterBenchmark("Traditional/sers-8dof", [](benchmark::State& s) { traditionalBench(s, "sers-8dof"); })
-      ->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Part/Chain/sers-8dof", [](benchmark::State& s) {
+    chainPartBench(s, "sers-8dof");
+  })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Part/ModuleIK/sers-8dof", [](benchmark::State& s) {
+    moduleIkPartBench(s, "sers-8dof");
+  })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Part/Spectrum/sers-8dof", [](benchmark::State& s) {
+    spectrumPartBench(s, "sers-8dof");
+  })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Traditional/sers-8dof", [](benchmark::State& s) {
+    traditionalBench(s, "sers-8dof");
+  })->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);

@@ -16,7 +16,8 @@
 
 namespace vgt::can::test {
 
-BusTap::BusTap(const std::string& interface) : interface_(interface), thread_(std::make_unique<BusThread>("vgt-test-tap")) {
+BusTap::BusTap(const std::string& interface)
+    : interface_(interface), thread_(std::make_unique<BusThread>("vgt-test-tap")) {
   // As the bus threads it listens to: it must see every frame and answer right after a SYNC.
   if (testRealtimePriority() > 0) thread_->setRealtimePriority(testRealtimePriority());
 }
@@ -41,7 +42,8 @@ bool BusTap::start(std::string* error) {
   thread_->call([&] {
     for (QCanBusDevice** slot : {&listener_, &attacker_}) {
       QString err;
-      QCanBusDevice* d = QCanBus::instance()->createDevice("virtualcan", QString::fromStdString(interface_), &err);
+      QCanBusDevice* d =
+          QCanBus::instance()->createDevice("virtualcan", QString::fromStdString(interface_), &err);
       if (!d) {
         if (error) *error = err.toStdString();
         ok = false;
@@ -49,9 +51,11 @@ bool BusTap::start(std::string* error) {
       }
       d->setParent(thread_->context());
       *slot = d;
-      QObject::connect(d, &QCanBusDevice::stateChanged, thread_->context(), [connected, pending](QCanBusDevice::CanBusDeviceState s) {
-        if (s == QCanBusDevice::ConnectedState && --*pending == 0) connected->set_value(true);
-      });
+      QObject::connect(d, &QCanBusDevice::stateChanged, thread_->context(),
+                       [connected, pending](QCanBusDevice::CanBusDeviceState s) {
+                         if (s == QCanBusDevice::ConnectedState && --*pending == 0)
+                           connected->set_value(true);
+                       });
     }
     QObject::connect(listener_, &QCanBusDevice::framesReceived, thread_->context(), [this] {
       std::vector<TapFrame> out;
@@ -111,7 +115,8 @@ std::uint64_t BusTap::sent() const {
 }
 
 std::int32_t countsOf(const AxisConfig& a, double position) {
-  return static_cast<std::int32_t>(std::lround((position - a.offset) * a.countsPerUnit * a.direction));
+  return static_cast<std::int32_t>(
+      std::lround((position - a.offset) * a.countsPerUnit * a.direction));
 }
 
 TapFrame tpdo1(int node, std::uint16_t statusword, std::int32_t counts) {
@@ -127,7 +132,8 @@ TapFrame heartbeat(int node, std::uint8_t state) {
 
 namespace {
 double positionOf(const AxisConfig& a, std::int32_t counts) {
-  return a.offset + static_cast<double>(a.direction) * static_cast<double>(counts) / a.countsPerUnit;
+  return a.offset +
+         static_cast<double>(a.direction) * static_cast<double>(counts) / a.countsPerUnit;
 }
 }  // namespace
 
@@ -140,15 +146,16 @@ std::string firstTargetOutsideLimits(const std::vector<TapFrame>& frames, const 
     const double p = positionOf(*a, static_cast<std::int32_t>(readLe(d + 2, 4)));
     if (p < a->minPosition - 1e-9 || p > a->maxPosition + 1e-9) {
       std::ostringstream s;
-      s << "RPDO to node " << a->nodeId << " (" << a->joint << ") carries " << p << ", outside [" << a->minPosition << ", "
-        << a->maxPosition << "]";
+      s << "RPDO to node " << a->nodeId << " (" << a->joint << ") carries " << p << ", outside ["
+        << a->minPosition << ", " << a->maxPosition << "]";
       return s.str();
     }
   }
   return {};
 }
 
-std::vector<double> targetsOf(const std::vector<TapFrame>& frames, const CanConfig& config, int node) {
+std::vector<double> targetsOf(const std::vector<TapFrame>& frames, const CanConfig& config,
+                              int node) {
   std::vector<double> out;
   const AxisConfig* a = config.axisOfNode(node);
   if (!a) return out;

@@ -69,6 +69,7 @@ TapFrame heartbeat(int node, std::uint8_t state);
 // every target is inside; else the first violation, described.
 std::string firstTargetOutsideLimits(const std::vector<TapFrame>& frames, const CanConfig& config);
 // RPDO1 targets of `node`, in core units, in bus order.
-std::vector<double> targetsOf(const std::vector<TapFrame>& frames, const CanConfig& config, int node);
+std::vector<double> targetsOf(const std::vector<TapFrame>& frames, const CanConfig& config,
+                              int node);
 
 }  // namespace vgt::can::test

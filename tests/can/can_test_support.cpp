@@ -49,7 +49,9 @@ constexpr int kTestRealtimePriority = 0;
 constexpr int kTestRealtimePriority = 10;
 #endif
 }  // namespace
-int testRealtimePriority() { return kTestRealtimePriority; }
+int testRealtimePriority() {
+  return kTestRealtimePriority;
+}
 const int kTestFeedbackMissingCycles = 5;
 namespace {
 
@@ -67,12 +69,14 @@ struct Keeper {
     // The first device of the process starts the server, on this thread, which never ends
     // before the process does. The device itself is closed once it has connected.
     thread.call([this] {
-      QCanBusDevice* d = QCanBus::instance()->createDevice("virtualcan", QString::fromStdString(interface));
+      QCanBusDevice* d =
+          QCanBus::instance()->createDevice("virtualcan", QString::fromStdString(interface));
       if (!d) return;
       d->setParent(thread.context());
-      QObject::connect(d, &QCanBusDevice::stateChanged, thread.context(), [d](QCanBusDevice::CanBusDeviceState s) {
-        if (s == QCanBusDevice::ConnectedState) d->disconnectDevice();
-      });
+      QObject::connect(d, &QCanBusDevice::stateChanged, thread.context(),
+                       [d](QCanBusDevice::CanBusDeviceState s) {
+                         if (s == QCanBusDevice::ConnectedState) d->disconnectDevice();
+                       });
       d->connectDevice();
     });
   }
@@ -83,14 +87,19 @@ Keeper& keeper() {
 }
 }  // namespace
 
-const std::string& privateBus() { return keeper().interface; }
-int privateBusPort() { return keeper().port; }
+const std::string& privateBus() {
+  return keeper().interface;
+}
+int privateBusPort() {
+  return keeper().port;
+}
 
 bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak, bool connect) {
   return makeRigOf(rig, "sers-6dof", tweak, connect);
 }
 
-bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<void(CanConfig&)>& tweak, bool connect,
+bool makeRigOf(Rig& rig, const std::string& manipulator,
+               const std::function<void(CanConfig&)>& tweak, bool connect,
                const JointVector& start) {
   rig.manipulator = loadManipulator(manipulator);
   rig.config = defaultCanConfig(*rig.manipulator);
@@ -111,7 +120,8 @@ bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<voi
   rig.config.heartbeatTimeoutMs *= 3;
   rig.config.feedbackMissingCycles *= 3;
 #endif
-  rig.drives = std::make_unique<DriveEmulator>(rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
+  rig.drives = std::make_unique<DriveEmulator>(
+      rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
   std::string err;
   if (!rig.drives->start(&err)) {
     ADD_FAILURE() << "drive emulator: " << err;
@@ -131,11 +141,13 @@ bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<voi
 }
 
 LoopResult runLoop(CanBackend& b, double seconds, double periodS,
-                   const std::function<JointVector(double, const JointVector&)>& command, bool stopAtFault) {
+                   const std::function<JointVector(double, const JointVector&)>& command,
+                   bool stopAtFault) {
   LoopResult r;
   const auto t0 = Clock::now();
   auto next = t0;
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(periodS));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(periodS));
   JointVector measured;
   while (Clock::now() - t0 < std::chrono::duration<double>(seconds)) {
     BackendStatus s;
@@ -146,8 +158,8 @@ LoopResult runLoop(CanBackend& b, double seconds, double periodS,
         r.faultSeen = Clock::now();
         const auto st = b.stats();
         // Scheduling of the bus thread, for when a timing test fails on a loaded machine.
-        r.status.message += " [bus thread: longest SYNC gap " + std::to_string(st.maxSyncGapMs) + " ms, " +
-                            std::to_string(st.lateTicks) + " late ticks]";
+        r.status.message += " [bus thread: longest SYNC gap " + std::to_string(st.maxSyncGapMs) +
+                            " ms, " + std::to_string(st.lateTicks) + " late ticks]";
       }
       r.faulted = true;
       if (stopAtFault) break;
@@ -166,7 +178,9 @@ LoopResult runLoop(CanBackend& b, double seconds, double periodS,
   return r;
 }
 
-double ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+double ms(Clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
 
 ChildProgram::ChildProgram() {
   ensureQtApplication();
@@ -175,7 +189,9 @@ ChildProgram::ChildProgram() {
   process.setChildProcessModifier([] { ::prctl(PR_SET_PDEATHSIG, SIGKILL); });
 }
 
-ChildProgram::~ChildProgram() { kill(); }
+ChildProgram::~ChildProgram() {
+  kill();
+}
 
 bool ChildProgram::start(const QString& program, const QStringList& args) {
   process.start(program, args);
@@ -219,8 +235,9 @@ bool DriveSim::start(const std::string& config, QStringList extra) {
 #else
   QLoggingCategory::setFilterRules("qt.canbus.plugins.virtualcan.info=false");
   interface = "tcp://127.0.0.1:" + std::to_string(freePort()) + "/can0";
-  QStringList args{"--config", QString::fromStdString(config), "--can-plugin", "virtualcan", "--can-interface",
-                   QString::fromStdString(interface), "--realtime", "10"};
+  QStringList args{
+      "--config",        QString::fromStdString(config),    "--can-plugin", "virtualcan",
+      "--can-interface", QString::fromStdString(interface), "--realtime",   "10"};
   args += extra;
   if (!ChildProgram::start(VGT_DRIVE_SIM, args)) return false;
   // It prints its banner once its device is connected, i.e. once it hosts the server.

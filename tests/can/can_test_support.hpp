@@ -47,7 +47,8 @@ struct Rig {
 bool makeRig(Rig& rig, const std::function<void(CanConfig&)>& tweak = {}, bool connect = true);
 // The same on a built-in description of choice, with the drives powered up at `start` (the
 // description's start pose if empty).
-bool makeRigOf(Rig& rig, const std::string& manipulator, const std::function<void(CanConfig&)>& tweak, bool connect,
+bool makeRigOf(Rig& rig, const std::string& manipulator,
+               const std::function<void(CanConfig&)>& tweak, bool connect,
                const JointVector& start = JointVector());
 
 using Clock = std::chrono::steady_clock;

@@ -90,16 +90,21 @@ struct Attack {
         if (f.id != cobRpdo1(a.nodeId) || f.payload.size() != 6) continue;
         const auto* d = reinterpret_cast<const std::uint8_t*>(f.payload.constData());
         const double p = a.fromCounts(static_cast<std::int32_t>(readLe(d + 2, 4)));
-        if (!after.empty() || readLe(d, 2) == cw::kQuickStop) after.push_back(p);
-        else before = p;
+        if (!after.empty() || readLe(d, 2) == cw::kQuickStop)
+          after.push_back(p);
+        else
+          before = p;
       }
       ASSERT_GE(after.size(), 3u) << "node " << a.nodeId << ": no quick stop RPDOs after the fault";
-      for (double p : after) EXPECT_EQ(p, after.front()) << "node " << a.nodeId << " got a new target during the fault";
+      for (double p : after)
+        EXPECT_EQ(p, after.front()) << "node " << a.nodeId << " got a new target during the fault";
       if (!std::isnan(before)) {
-        EXPECT_LE(std::abs(after.front() - before), a.maxVelocity * kPeriod + 1e-9) << "node " << a.nodeId;
+        EXPECT_LE(std::abs(after.front() - before), a.maxVelocity * kPeriod + 1e-9)
+            << "node " << a.nodeId;
       }
       if (a.nodeId == spoofedNode) {
-        EXPECT_GT(std::abs(after.front() - spoofed), 0.1) << "the spoofed position became the target";
+        EXPECT_GT(std::abs(after.front() - spoofed), 0.1)
+            << "the spoofed position became the target";
       }
     }
   }
@@ -119,7 +124,8 @@ struct Attack {
 
 // After `delay`, on every SYNC the listener sees, the attacker sends `make()`.
 BusTap::Reaction afterEverySync(double delayS, std::function<Frames()> make) {
-  const auto armed = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(delayS));
+  const auto armed = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(delayS));
   return [armed, make = std::move(make)](const TapFrame& seen, Frames& out) {
     if (seen.id != kCobSync || Clock::now() < armed) return;
     for (auto& f : make()) out.push_back(f);
@@ -129,7 +135,8 @@ BusTap::Reaction afterEverySync(double delayS, std::function<Frames()> make) {
 void expectFaultNames(const LoopResult& r, const Attack& a, const std::string& joint, int node) {
   ASSERT_TRUE(r.faulted) << "the attack went unnoticed";
   EXPECT_EQ(r.status.faultJoint, a.rig.manipulator->realIndex(joint)) << r.status.message;
-  EXPECT_NE(r.status.message.find("node " + std::to_string(node)), std::string::npos) << r.status.message;
+  EXPECT_NE(r.status.message.find("node " + std::to_string(node)), std::string::npos)
+      << r.status.message;
 }
 
 }  // namespace
@@ -166,7 +173,9 @@ TEST(CanBusAttack, MeasuredAttackDuringEnableNeverTargetsBeyondTheLimits) {
   BackendStatus s;
   a.rig.backend->readMeasured(m, s);
   EXPECT_EQ(s.state, BackendState::Fault);
-  EXPECT_TRUE(s.message.find("node 3") != std::string::npos || s.message.find("node 1") != std::string::npos) << s.message;
+  EXPECT_TRUE(s.message.find("node 3") != std::string::npos ||
+              s.message.find("node 1") != std::string::npos)
+      << s.message;
 }
 
 TEST(CanBusAttack, SpoofedPositionOutsideTheLimitsWhileJoggingFaultsNamingTheNode) {
@@ -174,7 +183,10 @@ TEST(CanBusAttack, SpoofedPositionOutsideTheLimitsWhileJoggingFaultsNamingTheNod
   ASSERT_TRUE(a.setUp());
   const AxisConfig& l21 = a.axis("L21");
   const double spoof = l21.maxPosition + 5.0;
-  a.tap->setReaction(afterEverySync(0.2, [&] { return Frames{tpdo1(l21.nodeId, statusword(DriveState::OperationEnabled), countsOf(l21, spoof))}; }));
+  a.tap->setReaction(afterEverySync(0.2, [&] {
+    return Frames{
+        tpdo1(l21.nodeId, statusword(DriveState::OperationEnabled), countsOf(l21, spoof))};
+  }));
   const auto r = a.jog(2.0);
   a.tap->clearReaction();
   expectFaultNames(r, a, "L21", l21.nodeId);
@@ -186,8 +198,12 @@ TEST(CanBusAttack, SpoofedPositionJumpInsideTheLimitsFaultsNamingTheNode) {
   Attack a;
   ASSERT_TRUE(a.setUp());
   const AxisConfig& l31 = a.axis("L31");
-  const double spoof = (l31.minPosition + l31.maxPosition) / 2.0 + 3.0;  // inside, but 3 in away in one cycle
-  a.tap->setReaction(afterEverySync(0.2, [&] { return Frames{tpdo1(l31.nodeId, statusword(DriveState::OperationEnabled), countsOf(l31, spoof))}; }));
+  const double spoof =
+      (l31.minPosition + l31.maxPosition) / 2.0 + 3.0;  // inside, but 3 in away in one cycle
+  a.tap->setReaction(afterEverySync(0.2, [&] {
+    return Frames{
+        tpdo1(l31.nodeId, statusword(DriveState::OperationEnabled), countsOf(l31, spoof))};
+  }));
   const auto r = a.jog(2.0);
   a.tap->clearReaction();
   expectFaultNames(r, a, "L31", l31.nodeId);
@@ -208,7 +224,8 @@ TEST(CanBusAttack, PlausibleSpoofedPositionIsSeenAsASecondNodeOnTheId) {
       const auto* d = reinterpret_cast<const std::uint8_t*>(seen.payload.constData());
       last = static_cast<std::int32_t>(readLe(d + 2, 4));
     }
-    if (seen.id == kCobSync && last != 0) out.push_back(tpdo1(l22.nodeId, statusword(DriveState::OperationEnabled), last + 1));
+    if (seen.id == kCobSync && last != 0)
+      out.push_back(tpdo1(l22.nodeId, statusword(DriveState::OperationEnabled), last + 1));
   });
   const auto r = a.jog(2.0);
   a.tap->clearReaction();
@@ -244,10 +261,22 @@ TEST(CanBusAttack, SpoofedHeartbeatsFaultNamingTheNode) {
     const char* words;
   };
   const Case cases[] = {
-      {"L32", [](int n) { return Frames{heartbeat(n, static_cast<std::uint8_t>(NmtState::PreOperational))}; }, "left NMT operational"},
+      {"L32",
+       [](int n) {
+         return Frames{heartbeat(n, static_cast<std::uint8_t>(NmtState::PreOperational))};
+       },
+       "left NMT operational"},
       {"L21", [](int n) { return Frames{heartbeat(n, 0x42)}; }, "invalid NMT state"},
-      {"L31", [](int n) { return Frames{{cobHeartbeat(n), QByteArray(2, 0x05), {}}}; }, "heartbeat of 2 bytes"},
-      {"L12", [](int n) { return Frames(6, heartbeat(n, static_cast<std::uint8_t>(NmtState::Operational))); }, "second node"},
+      {"L31",
+       [](int n) {
+         return Frames{{cobHeartbeat(n), QByteArray(2, 0x05), {}}};
+       },
+       "heartbeat of 2 bytes"},
+      {"L12",
+       [](int n) {
+         return Frames(6, heartbeat(n, static_cast<std::uint8_t>(NmtState::Operational)));
+       },
+       "second node"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.joint);
@@ -268,7 +297,9 @@ TEST(CanBusAttack, EmcyFloodFaultsOnceNamingTheNodeAndHolds) {
   ASSERT_TRUE(a.setUp());
   const AxisConfig& l21 = a.axis("L21");
   const QByteArray emcy("\x10\x42\x08\x00\x00\x00\x00\x00", 8);  // 0x4210 over-temperature
-  a.tap->setReaction(afterEverySync(0.2, [&] { return Frames(20, TapFrame{cobEmcy(l21.nodeId), emcy, {}}); }));
+  a.tap->setReaction(afterEverySync(0.2, [&] {
+    return Frames(20, TapFrame{cobEmcy(l21.nodeId), emcy, {}});
+  }));
   const auto r = a.jog(1.5);
   // The flood goes on during the fault.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -299,9 +330,11 @@ TEST(CanBusAttack, UnknownIdsAreIgnoredButATpdoFromAnUnconfiguredNodeFaults) {
   // Ids outside what the master uses: LSS, a time stamp, an SDO answer nobody asked for, a
   // heartbeat and an EMCY of nodes not on the manipulator. The jog goes on.
   a.tap->setReaction(afterEverySync(0.1, [] {
-    return Frames{{0x7E4, QByteArray(8, 0x11), {}}, {0x100, QByteArray(6, 0x22), {}}, {0x591, QByteArray(8, 0x43), {}},
-                  {cobHeartbeat(99), QByteArray(1, 0x00), {}}, {cobEmcy(77), QByteArray(8, 0x10), {}},
-                  {0x77F, QByteArray(), {}}, {cobRpdo1(40), QByteArray(6, 0x7F), {}}};
+    return Frames{
+        {0x7E4, QByteArray(8, 0x11), {}},       {0x100, QByteArray(6, 0x22), {}},
+        {0x591, QByteArray(8, 0x43), {}},       {cobHeartbeat(99), QByteArray(1, 0x00), {}},
+        {cobEmcy(77), QByteArray(8, 0x10), {}}, {0x77F, QByteArray(), {}},
+        {cobRpdo1(40), QByteArray(6, 0x7F), {}}};
   }));
   auto r = a.jog(0.6);
   EXPECT_FALSE(r.faulted) << r.status.message;
@@ -351,9 +384,13 @@ TEST(CanBusAttack, SpoofDuringTheFaultResetNeverBecomesTheTarget) {
   a.rig.backend->quickStop();
   std::this_thread::sleep_for(std::chrono::milliseconds(40));
   const double spoof = l11.maxPosition + 10.0;
-  a.tap->setReaction(afterEverySync(0.0, [&] { return Frames{tpdo1(l11.nodeId, statusword(DriveState::SwitchOnDisabled), countsOf(l11, spoof))}; }));
+  a.tap->setReaction(afterEverySync(0.0, [&] {
+    return Frames{
+        tpdo1(l11.nodeId, statusword(DriveState::SwitchOnDisabled), countsOf(l11, spoof))};
+  }));
   // The spoof is on the bus before the reset, and stays for the whole enable sequence.
-  for (int i = 0; i < 200 && a.tap->sent() < 10; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 200 && a.tap->sent() < 10; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_GE(a.tap->sent(), 10u);
   std::string err;
   ASSERT_TRUE(a.rig.backend->resetFault(&err)) << err;
@@ -380,8 +417,10 @@ TEST(CanBusAttack, SpoofedPositionAnswerDuringConnectIsNeverATarget) {
     if (seen.id != cobSdoRx(l11.nodeId) || seen.payload.size() != 8) return;
     const auto* d = reinterpret_cast<const std::uint8_t*>(seen.payload.constData());
     if (d[0] != 0x40 || readLe(d + 1, 2) != od::kPositionActual) return;
-    const auto f = sdo::uploadResponse(od::kPositionActual, 0, static_cast<std::uint32_t>(countsOf(l11, 70.0)), 4);
-    out.push_back({cobSdoTx(l11.nodeId), QByteArray(reinterpret_cast<const char*>(f.data()), 8), {}});
+    const auto f = sdo::uploadResponse(od::kPositionActual, 0,
+                                       static_cast<std::uint32_t>(countsOf(l11, 70.0)), 4);
+    out.push_back(
+        {cobSdoTx(l11.nodeId), QByteArray(reinterpret_cast<const char*>(f.data()), 8), {}});
   });
   std::string err;
   ASSERT_TRUE(a.rig.backend->connect(&err)) << err;

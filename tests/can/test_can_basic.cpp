@@ -47,8 +47,12 @@ TEST(CanSdo, ExpeditedRoundTripAndAbortCodes) {
   // alone: a diagnostics write is refused before it reaches the bus, and the drive keeps its
   // target.
   const auto before = rig.drives->snapshot()[0].target;
-  for (const auto index : {od::kTargetPosition, od::kControlword, od::kModesOfOperation, od::kRpdo1Map, od::kRpdo1Comm}) {
-    r = b.sdoDownload(1, index, 0, 7, index == od::kModesOfOperation ? 1 : index == od::kControlword ? 2 : 4);
+  for (const auto index : {od::kTargetPosition, od::kControlword, od::kModesOfOperation,
+                           od::kRpdo1Map, od::kRpdo1Comm}) {
+    r = b.sdoDownload(1, index, 0, 7,
+                      index == od::kModesOfOperation ? 1
+                      : index == od::kControlword    ? 2
+                                                     : 4);
     EXPECT_FALSE(r.ok) << hex(index, 4);
     EXPECT_EQ(r.abortCode, sdo::kAbortDeviceState) << hex(index, 4);
   }
@@ -124,5 +128,6 @@ TEST(CanCia402, AMissingDriveFailsTheConfigurationAndSaysWhich) {
   EXPECT_NE(err.find("node 42 (L32): configuration failed"), std::string::npos) << err;
   EXPECT_NE(err.find("no answer"), std::string::npos) << err;
   // Nothing was enabled: the other drives wait, untouched, in Switch on disabled.
-  for (const auto& n : rig.drives->snapshot()) EXPECT_NE(n.state, DriveState::OperationEnabled) << "node " << n.nodeId;
+  for (const auto& n : rig.drives->snapshot())
+    EXPECT_NE(n.state, DriveState::OperationEnabled) << "node " << n.nodeId;
 }

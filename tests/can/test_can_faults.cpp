@@ -1,5 +1,5 @@
-// Each fault of docs/can-interface.md section 5, injected in the emulated drives: the backend must react
-// within the detection time plus 3 control periods, hold every axis (quick stop), never
+// Each fault of docs/can-interface.md section 5, injected in the emulated drives: the backend must
+// react within the detection time plus 3 control periods, hold every axis (quick stop), never
 // command anything outside the limits, say why, and after the reset resume from the measured
 // positions without a jump.
 
@@ -19,9 +19,9 @@ constexpr double kPeriod = 0.004;  // 250 Hz, the default control rate
 
 struct Expectation {
   BackendFault fault;
-  int joint;             // -1: any
-  double detectionMs;    // the documented detection time of this fault
-  const char* words;     // must appear in the operator message
+  int joint;           // -1: any
+  double detectionMs;  // the documented detection time of this fault
+  const char* words;   // must appear in the operator message
 };
 
 void expectWithinLimits(const Rig& rig) {
@@ -29,8 +29,10 @@ void expectWithinLimits(const Rig& rig) {
     const AxisConfig* a = rig.config.axisOfNode(n.nodeId);
     ASSERT_NE(a, nullptr);
     if (!n.anyTarget) continue;
-    EXPECT_GE(n.minTarget, a->minPosition - 1e-9) << "node " << n.nodeId << " was commanded below its limit";
-    EXPECT_LE(n.maxTarget, a->maxPosition + 1e-9) << "node " << n.nodeId << " was commanded above its limit";
+    EXPECT_GE(n.minTarget, a->minPosition - 1e-9)
+        << "node " << n.nodeId << " was commanded below its limit";
+    EXPECT_LE(n.maxTarget, a->maxPosition + 1e-9)
+        << "node " << n.nodeId << " was commanded above its limit";
   }
 }
 
@@ -66,11 +68,14 @@ void expectHoldsStill(Rig& rig, bool hearsUs = true) {
   }
   const auto after = rig.drives->snapshot();
   for (std::size_t k = 0; k < after.size(); ++k) {
-    EXPECT_EQ(after[k].target, before[k].target) << "node " << after[k].nodeId << " got a new target during the fault";
+    EXPECT_EQ(after[k].target, before[k].target)
+        << "node " << after[k].nodeId << " got a new target during the fault";
     if (hearsUs) {
-      EXPECT_NE(after[k].state, DriveState::OperationEnabled) << "node " << after[k].nodeId << " still enabled";
+      EXPECT_NE(after[k].state, DriveState::OperationEnabled)
+          << "node " << after[k].nodeId << " still enabled";
     }
-    EXPECT_LE(std::abs(after[k].actual - before[k].actual), 1) << "node " << after[k].nodeId << " moved during the fault";
+    EXPECT_LE(std::abs(after[k].actual - before[k].actual), 1)
+        << "node " << after[k].nodeId << " moved during the fault";
   }
 }
 
@@ -98,8 +103,8 @@ void expectResumesFromMeasured(Rig& rig) {
   EXPECT_NEAR(r.lastMeasured[3], m0[3], 1e-3);
 }
 
-void runFaultCase(Rig& rig, const Expectation& e, const std::function<void()>& inject, const std::function<void()>& clear,
-                  bool hearsUs = true, double speed = 0.5) {
+void runFaultCase(Rig& rig, const Expectation& e, const std::function<void()>& inject,
+                  const std::function<void()>& clear, bool hearsUs = true, double speed = 0.5) {
   inject();
   const auto r = moveUntilFault(rig, 3.0, speed);
   ASSERT_TRUE(r.faulted) << "no fault detected";
@@ -128,44 +133,57 @@ void runFaultCase(Rig& rig, const Expectation& e, const std::function<void()>& i
 TEST(CanFault, HeartbeatTimeout) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));
-  runFaultCase(rig, {BackendFault::HeartbeatTimeout, 2, double(rig.config.heartbeatTimeoutMs), "heartbeat lost"},
-               [&] { rig.drives->injectHeartbeatLoss(3, 0.05); }, [&] { rig.drives->clearFaults(); });
+  runFaultCase(
+      rig,
+      {BackendFault::HeartbeatTimeout, 2, double(rig.config.heartbeatTimeoutMs), "heartbeat lost"},
+      [&] { rig.drives->injectHeartbeatLoss(3, 0.05); }, [&] { rig.drives->clearFaults(); });
 }
 
 TEST(CanFault, Emergency) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));
-  runFaultCase(rig, {BackendFault::Emergency, 1, 0.0, "EMCY 0x4210"},
-               [&] { rig.drives->injectEmcy(2, 0.05, 0x4210); }, [&] { rig.drives->clearFaults(); });
+  runFaultCase(
+      rig, {BackendFault::Emergency, 1, 0.0, "EMCY 0x4210"},
+      [&] { rig.drives->injectEmcy(2, 0.05, 0x4210); }, [&] { rig.drives->clearFaults(); });
 }
 
 TEST(CanFault, DriveFaultStateWithoutEmcy) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));
   // Seen in the statusword of the next TPDO: one period.
-  runFaultCase(rig, {BackendFault::DriveFault, 3, kPeriod * 1000.0, "Fault state"},
-               [&] { rig.drives->injectDriveFault(4, 0.05, 0x2310, false); }, [&] { rig.drives->clearFaults(); });
+  runFaultCase(
+      rig, {BackendFault::DriveFault, 3, kPeriod * 1000.0, "Fault state"},
+      [&] { rig.drives->injectDriveFault(4, 0.05, 0x2310, false); },
+      [&] { rig.drives->clearFaults(); });
 }
 
 TEST(CanFault, DriveFaultWithEmcyReportsTheEmcyFirst) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));
-  runFaultCase(rig, {BackendFault::Emergency, 4, 0.0, "0x2310"},
-               [&] { rig.drives->injectDriveFault(5, 0.05, 0x2310, true); }, [&] { rig.drives->clearFaults(); });
+  runFaultCase(
+      rig, {BackendFault::Emergency, 4, 0.0, "0x2310"},
+      [&] { rig.drives->injectDriveFault(5, 0.05, 0x2310, true); },
+      [&] { rig.drives->clearFaults(); });
 }
 
 TEST(CanFault, FeedbackMissing) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));
-  runFaultCase(rig, {BackendFault::FeedbackMissing, 5, rig.config.feedbackMissingCycles * kPeriod * 1000.0, "no feedback"},
-               [&] { rig.drives->setDropTpdo(6, 1.0); }, [&] { rig.drives->clearFaults(); });
+  runFaultCase(
+      rig,
+      {BackendFault::FeedbackMissing, 5, rig.config.feedbackMissingCycles * kPeriod * 1000.0,
+       "no feedback"},
+      [&] { rig.drives->setDropTpdo(6, 1.0); }, [&] { rig.drives->clearFaults(); });
 }
 
 TEST(CanFault, BusSilence) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));
-  runFaultCase(rig, {BackendFault::BusError, -1, rig.config.feedbackMissingCycles * kPeriod * 1000.0, "bus silent"},
-               [&] { rig.drives->injectBusSilence(0.05); }, [&] { rig.drives->clearFaults(); }, false);
+  runFaultCase(
+      rig,
+      {BackendFault::BusError, -1, rig.config.feedbackMissingCycles * kPeriod * 1000.0,
+       "bus silent"},
+      [&] { rig.drives->injectBusSilence(0.05); }, [&] { rig.drives->clearFaults(); }, false);
 }
 
 TEST(CanFault, FollowingErrorOfAStuckActuator) {
@@ -269,8 +287,10 @@ TEST(CanSafety, QuickStopHoldsUntilReset) {
       if (n.state != DriveState::QuickStopActive) return false;
     return true;
   };
-  for (int i = 0; i < 100 && !allQuickStopped(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  for (const auto& n : rig.drives->snapshot()) EXPECT_EQ(n.state, DriveState::QuickStopActive) << "node " << n.nodeId;
+  for (int i = 0; i < 100 && !allQuickStopped(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (const auto& n : rig.drives->snapshot())
+    EXPECT_EQ(n.state, DriveState::QuickStopActive) << "node " << n.nodeId;
   expectHoldsStill(rig);
   expectResumesFromMeasured(rig);
 }

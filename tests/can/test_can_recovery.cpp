@@ -22,7 +22,8 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
   JointVector start = *m->startReal;
   const int l11 = m->realIndex("L11");
   start[l11] = 60.7;
-  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
+  ASSERT_TRUE(makeRigOf(
+      rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
   BusTap tap(rig.config.interface);
   std::string err;
   ASSERT_TRUE(tap.start(&err)) << err;
@@ -33,7 +34,8 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
   BackendStatus s;
   rig.backend->readMeasured(measured, s);
   EXPECT_EQ(s.faultJoint, l11);
-  for (const auto& n : rig.drives->snapshot()) EXPECT_EQ(n.enables, 0u) << "node " << n.nodeId << " was enabled";
+  for (const auto& n : rig.drives->snapshot())
+    EXPECT_EQ(n.enables, 0u) << "node " << n.nodeId << " was enabled";
   EXPECT_EQ(firstTargetOutsideLimits(tap.frames(), rig.config), "");
   // A reset alone does not change that.
   ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
@@ -47,7 +49,8 @@ TEST(CanRecovery, WithThePermissionOnlyMotionBackTowardsTheRange) {
   JointVector start = *m->startReal;
   const int l11 = m->realIndex("L11");
   start[l11] = 60.7;
-  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
+  ASSERT_TRUE(makeRigOf(
+      rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
   const AxisConfig& axis = rig.config.axes[static_cast<std::size_t>(l11)];
   BusTap tap(rig.config.interface);
   std::string err;
@@ -72,7 +75,8 @@ TEST(CanRecovery, WithThePermissionOnlyMotionBackTowardsTheRange) {
   // The targets of node 3 only ever went down.
   const auto targets = targetsOf(tap.frames(), rig.config, axis.nodeId);
   ASSERT_GT(targets.size(), 100u);
-  for (std::size_t i = 1; i < targets.size(); ++i) ASSERT_LE(targets[i], targets[i - 1] + 1e-12) << "target " << i << " moved out";
+  for (std::size_t i = 1; i < targets.size(); ++i)
+    ASSERT_LE(targets[i], targets[i - 1] + 1e-12) << "target " << i << " moved out";
   EXPECT_LE(targets.front(), 60.7 + 1e-3);
   // Back out, even a little: refused, and the drive holds.
   JointVector m1;
@@ -85,7 +89,8 @@ TEST(CanRecovery, WithThePermissionOnlyMotionBackTowardsTheRange) {
   EXPECT_TRUE(r.faulted) << "moved away from the range";
   EXPECT_EQ(r.status.faultJoint, l11) << r.status.message;
   const auto after = targetsOf(tap.frames(), rig.config, axis.nodeId);
-  for (std::size_t i = 1; i < after.size(); ++i) ASSERT_LE(after[i], after[i - 1] + 1e-12) << "target " << i << " moved out";
+  for (std::size_t i = 1; i < after.size(); ++i)
+    ASSERT_LE(after[i], after[i - 1] + 1e-12) << "target " << i << " moved out";
   for (std::size_t k = 0; k < rig.config.axes.size(); ++k) {
     if (static_cast<int>(k) == l11) continue;
     const auto& a = rig.config.axes[k];

@@ -24,7 +24,8 @@ using namespace vgt::can::test;
 namespace {
 
 bool waitFor(const std::function<bool()>& pred, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds * kTimingSlack);
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds * kTimingSlack);
   while (std::chrono::steady_clock::now() < until) {
     if (pred()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -40,7 +41,8 @@ TEST(CanRuntimeRecovery, TheRuntimesPermissionDrivesL11BackAndNothingElse) {
   JointVector start = *m->startReal;
   const int l11 = m->realIndex("L11");
   start[l11] = 60.7;
-  ASSERT_TRUE(makeRigOf(rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
+  ASSERT_TRUE(makeRigOf(
+      rig, "sers-8dof", [](CanConfig& c) { c.feedbackMissingCycles = 12; }, false, start));
   BusTap tap(rig.config.interface);
   std::string err;
   ASSERT_TRUE(tap.start(&err)) << err;
@@ -64,18 +66,22 @@ TEST(CanRuntimeRecovery, TheRuntimesPermissionDrivesL11BackAndNothingElse) {
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Fault; }, 5.0));
   const std::string why = rt.snapshot().faultText;
   EXPECT_NE(why.find("L11 measured 60.7"), std::string::npos) << why;
-  ASSERT_TRUE(waitFor([&] { return rt.snapshot().recoverableJoint == l11; }, 2.0)) << "no reading of L11 to recover from";
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().recoverableJoint == l11; }, 2.0))
+      << "no reading of L11 to recover from";
   rt.enable();
   ASSERT_TRUE(waitFor([&] { return saw("enable refused"); }, 1.0));
 
   rt.permitRecovery(l11);
-  ASSERT_TRUE(waitFor([&] { return saw("recovery permitted: L11"); }, 1.0)) << (saw("recovery refused") ? "refused" : "no answer");
+  ASSERT_TRUE(waitFor([&] { return saw("recovery permitted: L11"); }, 1.0))
+      << (saw("recovery refused") ? "refused" : "no answer");
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().recoveryJoint == l11; }, 1.0));
   rt.resetFault();
-  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Disabled && rt.snapshot().connected; }, 8.0))
+  ASSERT_TRUE(
+      waitFor([&] { return rt.snapshot().mode == Mode::Disabled && rt.snapshot().connected; }, 8.0))
       << rt.snapshot().faultText;
   rt.enable();
-  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }, 8.0)) << rt.snapshot().faultText;
+  ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }, 8.0))
+      << rt.snapshot().faultText;
   const double first = rt.snapshot().realCommanded[l11];
   EXPECT_NEAR(first, 60.7, 1e-3);
 
@@ -106,7 +112,8 @@ TEST(CanRuntimeRecovery, TheRuntimesPermissionDrivesL11BackAndNothingElse) {
   const auto& axis = rig.config.axes[static_cast<std::size_t>(l11)];
   const auto targets = targetsOf(tap.frames(), rig.config, axis.nodeId);
   ASSERT_GT(targets.size(), 100u);
-  for (std::size_t i = 1; i < targets.size(); ++i) ASSERT_LE(targets[i], targets[i - 1] + 1e-12) << "target " << i << " moved out";
+  for (std::size_t i = 1; i < targets.size(); ++i)
+    ASSERT_LE(targets[i], targets[i - 1] + 1e-12) << "target " << i << " moved out";
   EXPECT_LE(targets.front(), 60.7 + 1e-3);
   EXPECT_LT(targets.back(), 60.7 - 0.2);
   for (std::size_t k = 0; k < rig.config.axes.size(); ++k) {

@@ -19,7 +19,8 @@ TEST(CanOpenCoding, ExpeditedSdoFramesFollowCia301) {
   const auto d = sdo::downloadRequest(0x6060, 0, 8, 1);
   EXPECT_EQ(d, (sdo::Frame{0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0}));
   EXPECT_EQ(sdo::downloadRequest(0x1017, 0, 20, 2)[0], 0x2B);
-  EXPECT_EQ(sdo::downloadRequest(0x607A, 0, 0x12345678, 4), (sdo::Frame{0x23, 0x7A, 0x60, 0, 0x78, 0x56, 0x34, 0x12}));
+  EXPECT_EQ(sdo::downloadRequest(0x607A, 0, 0x12345678, 4),
+            (sdo::Frame{0x23, 0x7A, 0x60, 0, 0x78, 0x56, 0x34, 0x12}));
   EXPECT_EQ(sdo::uploadRequest(0x1000, 0), (sdo::Frame{0x40, 0x00, 0x10, 0, 0, 0, 0, 0}));
   EXPECT_EQ(sdo::uploadResponse(0x1000, 0, 0x00020192, 4)[0], 0x43);
   EXPECT_EQ(sdo::downloadResponse(0x6060, 0)[0], 0x60);
@@ -57,8 +58,9 @@ TEST(CanOpenCoding, Cia402StatuswordAndControlword) {
   EXPECT_EQ(decodeStatusword(0x0217), DriveState::QuickStopActive);
   EXPECT_EQ(decodeStatusword(0x0218), DriveState::Fault);
   EXPECT_EQ(decodeStatusword(0x021F), DriveState::FaultReactionActive);
-  for (DriveState s : {DriveState::SwitchOnDisabled, DriveState::ReadyToSwitchOn, DriveState::SwitchedOn,
-                       DriveState::OperationEnabled, DriveState::QuickStopActive, DriveState::Fault})
+  for (DriveState s :
+       {DriveState::SwitchOnDisabled, DriveState::ReadyToSwitchOn, DriveState::SwitchedOn,
+        DriveState::OperationEnabled, DriveState::QuickStopActive, DriveState::Fault})
     EXPECT_EQ(decodeStatusword(statusBits(s)), s) << driveStateName(s);
   EXPECT_EQ(decodeControlword(cw::kShutdown), DriveCommand::Shutdown);
   EXPECT_EQ(decodeControlword(cw::kSwitchOn), DriveCommand::SwitchOn);
@@ -111,8 +113,10 @@ const char* kNodes =
 
 TEST(CanConfigSchema, ReadsTheHardwareSectionAndItsUnits) {
   const auto m = loadManipulator("sers-6dof");
-  const CanConfig c = parseCanConfig(withCan(std::string(R"({"interface": "can1", "bitrate": 1000000, "control_rate_hz": 500, )") + kNodes + "}"),
-                                     "test.json", *m);
+  const CanConfig c = parseCanConfig(
+      withCan(std::string(R"({"interface": "can1", "bitrate": 1000000, "control_rate_hz": 500, )") +
+              kNodes + "}"),
+      "test.json", *m);
   EXPECT_EQ(c.interface, "can1");
   EXPECT_EQ(c.bitrate, 1000000);
   EXPECT_DOUBLE_EQ(c.controlRateHz, 500.0);
@@ -127,22 +131,32 @@ TEST(CanConfigSchema, ReadsTheHardwareSectionAndItsUnits) {
 }
 
 TEST(CanConfigSchema, ErrorsNameThePathAndTheReason) {
-  EXPECT_EQ(errorOf(R"({"nodes": [], "bogus": 1})"), "/hardware/can/bogus: unknown field (expected one of: bitrate, control_rate_hz, enable_timeout_ms, feedback_missing_cycles, following_error_cycles, heartbeat_producer_ms, heartbeat_timeout_ms, interface, nodes, plugin, realtime_priority, sdo_timeout_ms, set_bitrate)");
-  EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L99", "node_id": 1}]})").substr(0, 30), "/hardware/can/nodes/0/joint: n");
-  EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L11", "node_id": 1}, {"joint": "L21", "node_id": 1}]})"),
-            "/hardware/can/nodes/1/node_id: node id 1 is used twice");
-  EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L11", "node_id": 128}]})"), "/hardware/can/nodes/0/node_id: must be in [1, 127], found 128");
+  EXPECT_EQ(errorOf(R"({"nodes": [], "bogus": 1})"),
+            "/hardware/can/bogus: unknown field (expected one of: bitrate, control_rate_hz, "
+            "enable_timeout_ms, feedback_missing_cycles, following_error_cycles, "
+            "heartbeat_producer_ms, heartbeat_timeout_ms, interface, nodes, plugin, "
+            "realtime_priority, sdo_timeout_ms, set_bitrate)");
+  EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L99", "node_id": 1}]})").substr(0, 30),
+            "/hardware/can/nodes/0/joint: n");
+  EXPECT_EQ(
+      errorOf(R"({"nodes": [{"joint": "L11", "node_id": 1}, {"joint": "L21", "node_id": 1}]})"),
+      "/hardware/can/nodes/1/node_id: node id 1 is used twice");
+  EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L11", "node_id": 128}]})"),
+            "/hardware/can/nodes/0/node_id: must be in [1, 127], found 128");
   EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L11", "node_id": 1, "direction": 0}]})"),
             "/hardware/can/nodes/0/direction: must be 1 or -1, found 0");
   EXPECT_EQ(errorOf(R"({"nodes": [{"joint": "L11", "node_id": 1}]})"),
             "/hardware/can/nodes: real joint L21 has no node (every real joint needs one)");
-  EXPECT_EQ(errorOf(R"({"heartbeat_producer_ms": 100, "heartbeat_timeout_ms": 50, "nodes": []})").substr(0, 35),
+  EXPECT_EQ(errorOf(R"({"heartbeat_producer_ms": 100, "heartbeat_timeout_ms": 50, "nodes": []})")
+                .substr(0, 35),
             "/hardware/can/heartbeat_timeout_ms:");
-  EXPECT_EQ(errorOf(R"({"control_rate_hz": 2000, "nodes": []})"), "/hardware/can/control_rate_hz: must not exceed 1000 Hz, found 2000");
+  EXPECT_EQ(errorOf(R"({"control_rate_hz": 2000, "nodes": []})"),
+            "/hardware/can/control_rate_hz: must not exceed 1000 Hz, found 2000");
 }
 
 TEST(CanConfigSchema, TheExampleInResourcesParses) {
-  const std::string path = std::string(VGT_SOURCE_DIR) + "/resources/configs/hardware/sers-6dof-can.json";
+  const std::string path =
+      std::string(VGT_SOURCE_DIR) + "/resources/configs/hardware/sers-6dof-can.json";
   const auto m = loadManipulatorFile(path);
   const CanConfig c = loadCanConfig(path, *m);
   EXPECT_EQ(c.axes.size(), 6u);
@@ -153,7 +167,8 @@ TEST(CanConfigSchema, ADescriptionWithoutTheSectionGetsTheDefaults) {
   const auto m = loadManipulator("sers-8dof");
   const CanConfig c = loadCanConfig("sers-8dof", *m);
   ASSERT_EQ(static_cast<int>(c.axes.size()), m->realDof());
-  for (int k = 0; k < m->realDof(); ++k) EXPECT_EQ(c.axes[static_cast<std::size_t>(k)].nodeId, k + 1);
+  for (int k = 0; k < m->realDof(); ++k)
+    EXPECT_EQ(c.axes[static_cast<std::size_t>(k)].nodeId, k + 1);
 }
 
 TEST(CanConfigSchema, EmulatedDrivesMoveLikeTheSimBackendUnlessTold) {
@@ -164,7 +179,8 @@ TEST(CanConfigSchema, EmulatedDrivesMoveLikeTheSimBackendUnlessTold) {
   const auto m8 = loadManipulator("sers-8dof");
   const auto m6 = loadManipulator("sers-6dof");
   const CanConfig defaults = defaultCanConfig(*m8);
-  const CanConfig parsed = parseCanConfig(withCan(std::string("{") + kNodes + "}"), "test.json", *m6);
+  const CanConfig parsed =
+      parseCanConfig(withCan(std::string("{") + kNodes + "}"), "test.json", *m6);
   for (const CanConfig* c : {&defaults, &parsed}) {
     for (const AxisConfig& a : c->axes) {
       EXPECT_EQ(a.maxVelocity, a.angle ? sim.angleRateLimit : sim.lengthRateLimit) << a.joint;
@@ -173,7 +189,8 @@ TEST(CanConfigSchema, EmulatedDrivesMoveLikeTheSimBackendUnlessTold) {
   }
   // Given, they are read in the description's units (in/s, deg/s, ms).
   const CanConfig slow = parseCanConfig(
-      withCan(R"({"nodes": [{"joint": "L11", "node_id": 1, "max_velocity": 2, "time_constant_ms": 50},
+      withCan(
+          R"({"nodes": [{"joint": "L11", "node_id": 1, "max_velocity": 2, "time_constant_ms": 50},
                  {"joint": "L21", "node_id": 2}, {"joint": "L31", "node_id": 3},
                  {"joint": "L12", "node_id": 4}, {"joint": "L22", "node_id": 5}, {"joint": "L32", "node_id": 6}]})"),
       "test.json", *m6);

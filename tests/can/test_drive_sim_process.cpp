@@ -81,7 +81,8 @@ TEST(DriveSimProcess, CommandLineFaultInjectionReachesTheBackend) {
   std::string err;
   ASSERT_TRUE(backend.connect(&err)) << err;
   ASSERT_TRUE(backend.waitReady(5000, &err)) << err;
-  const auto r = runLoop(backend, 2.0, 0.004, [](double, const JointVector& measured) { return measured; });
+  const auto r =
+      runLoop(backend, 2.0, 0.004, [](double, const JointVector& measured) { return measured; });
   ASSERT_TRUE(r.faulted);
   ASSERT_EQ(r.status.fault, BackendFault::Emergency) << r.status.message;
   EXPECT_EQ(r.status.faultJoint, 1);
@@ -97,8 +98,8 @@ TEST(DriveSimProcess, HelpAndVersion) {
   p.start(VGT_DRIVE_SIM, {"--help"});
   ASSERT_TRUE(p.waitForFinished(5000));
   const std::string help = p.readAllStandardOutput().toStdString();
-  for (const char* opt : {"--heartbeat-loss", "--drive-fault", "--drop", "--late", "--bus-silence", "--can-interface",
-                          "--can-plugin"})
+  for (const char* opt : {"--heartbeat-loss", "--drive-fault", "--drop", "--late", "--bus-silence",
+                          "--can-interface", "--can-plugin"})
     EXPECT_NE(help.find(opt), std::string::npos) << opt;
   p.start(VGT_DRIVE_SIM, {"--heartbeat-loss", "x@1"});
   ASSERT_TRUE(p.waitForFinished(5000));

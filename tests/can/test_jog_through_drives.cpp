@@ -36,8 +36,9 @@ using namespace vgt::can::test;
 
 namespace {
 
-const QStringList kPaperJog{"jog",    "--frame", "base",  "--rate", "0,0,6.5,0,0,0", "--until-stop", "--limits",
-                            "stop",   "--model", "paper", "--dt",   "0.01"};
+const QStringList kPaperJog{"jog",           "--frame",      "base",     "--rate",
+                            "0,0,6.5,0,0,0", "--until-stop", "--limits", "stop",
+                            "--model",       "paper",        "--dt",     "0.01"};
 constexpr double kDt = 0.01;
 constexpr double kCount = 1e-4;  // in (or deg) per encoder count, defaultCanConfig
 
@@ -49,9 +50,12 @@ constexpr double kCount = 1e-4;  // in (or deg) per encoder count, defaultCanCon
   const bool ended = p.process.waitForFinished(static_cast<int>(seconds * 1000.0));
   const std::string stdoutText = p.process.readAllStandardOutput().toStdString();
   const std::string stderrText = p.process.readAllStandardError().toStdString();
-  if (!ended) return ::testing::AssertionFailure() << "vgt-sim did not end within " << seconds << " s\n" << stderrText;
+  if (!ended)
+    return ::testing::AssertionFailure() << "vgt-sim did not end within " << seconds << " s\n"
+                                         << stderrText;
   if (p.process.exitCode() != 0)
-    return ::testing::AssertionFailure() << "vgt-sim exit code " << p.process.exitCode() << "\n" << stderrText << stdoutText;
+    return ::testing::AssertionFailure() << "vgt-sim exit code " << p.process.exitCode() << "\n"
+                                         << stderrText << stdoutText;
   try {
     out = nlohmann::json::parse(stdoutText);
   } catch (const std::exception& e) {
@@ -112,9 +116,11 @@ std::map<std::string, double> lastStatus(const std::string& output) {
 
 TEST(JogThroughDrives, PaperJogOverCanEndsWhereTheSimBackendEnds) {
   // The reference: virtual time, with its trace.
-  const auto csv = std::filesystem::temp_directory_path() / ("vgt-jog-ref-" + std::to_string(::getpid()) + ".csv");
+  const auto csv = std::filesystem::temp_directory_path() /
+                   ("vgt-jog-ref-" + std::to_string(::getpid()) + ".csv");
   nlohmann::json sim;
-  ASSERT_TRUE(runVgtSim(QStringList(kPaperJog) << "--csv" << QString::fromStdString(csv.string()), sim, 60.0));
+  ASSERT_TRUE(runVgtSim(QStringList(kPaperJog) << "--csv" << QString::fromStdString(csv.string()),
+                        sim, 60.0));
   const Trace trace = readTrace(csv.string());
   std::filesystem::remove(csv);
   ASSERT_GT(trace.rows.size(), 10u);
@@ -122,8 +128,12 @@ TEST(JogThroughDrives, PaperJogOverCanEndsWhereTheSimBackendEnds) {
   DriveSim drives;
   ASSERT_TRUE(drives.start("sers-8dof", {"--status", "0.25", "--duration", "90"})) << drives.output;
   nlohmann::json can;
-  ASSERT_TRUE(runVgtSim(QStringList(kPaperJog) << "--backend" << "can" << "--can-plugin" << "virtualcan"
-                                               << "--can-interface" << QString::fromStdString(drives.interface),
+  ASSERT_TRUE(runVgtSim(QStringList(kPaperJog)
+                            << "--backend"
+                            << "can"
+                            << "--can-plugin"
+                            << "virtualcan"
+                            << "--can-interface" << QString::fromStdString(drives.interface),
                         can, 60.0))
       << drives.output;
   // A status report or two after the master has let go.
@@ -168,7 +178,8 @@ TEST(JogThroughDrives, PaperJogOverCanEndsWhereTheSimBackendEnds) {
   // The largest change of a column from one step to the next: what one step more may add.
   const auto stepOf = [&](std::size_t c) {
     double m = 0.0;
-    for (std::size_t k = 1; k < trace.rows.size(); ++k) m = std::max(m, std::abs(trace.rows[k][c] - trace.rows[k - 1][c]));
+    for (std::size_t k = 1; k < trace.rows.size(); ++k)
+      m = std::max(m, std::abs(trace.rows[k][c] - trace.rows[k - 1][c]));
     return sameStep ? 0.0 : m;
   };
   EXPECT_NEAR(can.at("travel").get<double>(), travel, 1e-4 + (sameStep ? 0.0 : travelStep));
@@ -177,18 +188,22 @@ TEST(JogThroughDrives, PaperJogOverCanEndsWhereTheSimBackendEnds) {
   for (const auto& [joint, value] : can.at("real").items()) {
     const std::size_t c = col("L." + joint);
     EXPECT_NEAR(value.get<double>(), ref[c], 2 * kCount + stepOf(c)) << joint << " measured";
-    EXPECT_NEAR(can.at("real_commanded").at(joint).get<double>(), ref[c], 1e-6 + stepOf(c)) << joint << " commanded";
+    EXPECT_NEAR(can.at("real_commanded").at(joint).get<double>(), ref[c], 1e-6 + stepOf(c))
+        << joint << " commanded";
     // What the master read back is what the drives say they are at, to the count that the lag
     // may still have moved after the master stopped reading (their display: 4 digits).
     ASSERT_TRUE(status.count(joint)) << joint << "\n" << drives.output;
-    EXPECT_NEAR(status.at(joint), value.get<double>(), 1.5 * kCount) << joint << " in vgt-drive-sim";
+    EXPECT_NEAR(status.at(joint), value.get<double>(), 1.5 * kCount)
+        << joint << " in vgt-drive-sim";
   }
-  std::printf("paper jog: sim t_end %.2f s travel %.4f in, %s; can t_end %.2f s travel %.4f in, %s, wall %.3f s, "
-              "%d overruns, period p99 %.2f ms\n",
-              tSim, sim.at("travel").get<double>(), sim.at("limit").get<std::string>().c_str(), tCan,
-              can.at("travel").get<double>(), can.at("limit").get<std::string>().c_str(),
-              can.at("wall_t_end").get<double>(), can.at("loop").at("overruns").get<int>(),
-              can.at("loop").at("period_p99_ms").get<double>());
+  std::printf(
+      "paper jog: sim t_end %.2f s travel %.4f in, %s; can t_end %.2f s travel %.4f in, %s, wall "
+      "%.3f s, "
+      "%d overruns, period p99 %.2f ms\n",
+      tSim, sim.at("travel").get<double>(), sim.at("limit").get<std::string>().c_str(), tCan,
+      can.at("travel").get<double>(), can.at("limit").get<std::string>().c_str(),
+      can.at("wall_t_end").get<double>(), can.at("loop").at("overruns").get<int>(),
+      can.at("loop").at("period_p99_ms").get<double>());
 }
 
 #endif

@@ -34,7 +34,9 @@ AxisConfig lengthAxis(double countsPerUnit = 10000.0, int direction = 1, double 
 }
 
 // The documented scaling, written out here rather than taken from AxisConfig.
-double positionOf(const AxisConfig& a, std::int32_t c) { return a.offset + a.direction * static_cast<double>(c) / a.countsPerUnit; }
+double positionOf(const AxisConfig& a, std::int32_t c) {
+  return a.offset + a.direction * static_cast<double>(c) / a.countsPerUnit;
+}
 std::int32_t nearestCounts(const AxisConfig& a, double p) {
   return static_cast<std::int32_t>(std::lround((p - a.offset) * a.countsPerUnit * a.direction));
 }
@@ -71,8 +73,10 @@ TEST(CanTargetCounts, EveryConvertedTargetIsInsideAndWithinOneCountOfTheValue) {
     const AxisConfig a = lengthAxis(cpu(rng), i % 2 ? 1 : -1, offset(rng));
     const double v = p(rng);
     const double t = positionOf(a, a.toCounts(v));
-    ASSERT_GE(t, a.minPosition - 1e-9) << "cpu " << a.countsPerUnit << " offset " << a.offset << " value " << v;
-    ASSERT_LE(t, a.maxPosition + 1e-9) << "cpu " << a.countsPerUnit << " offset " << a.offset << " value " << v;
+    ASSERT_GE(t, a.minPosition - 1e-9)
+        << "cpu " << a.countsPerUnit << " offset " << a.offset << " value " << v;
+    ASSERT_LE(t, a.maxPosition + 1e-9)
+        << "cpu " << a.countsPerUnit << " offset " << a.offset << " value " << v;
     const double clamped = std::clamp(v, a.minPosition, a.maxPosition);
     ASSERT_LE(std::abs(t - clamped), 1.0 / a.countsPerUnit + 1e-9);
   }
@@ -127,14 +131,17 @@ TEST(CanTargetGuard, RecoveryOnlyMovesBackTowardsTheRange) {
   std::int32_t t = out;
   while (positionOf(axes[0], t) > 55.5) {
     t -= 300;
-    ASSERT_TRUE(g.admit(0, cw::kEnableOperation, std::max(t, nearestCounts(axes[0], 55.0)), &why)) << why;
+    ASSERT_TRUE(g.admit(0, cw::kEnableOperation, std::max(t, nearestCounts(axes[0], 55.0)), &why))
+        << why;
     t = g.last(0);
     // Never back out to where it has been.
-    EXPECT_FALSE(g.admit(0, cw::kEnableOperation, t + 1, &why) && positionOf(axes[0], t + 1) > 55.5);
+    EXPECT_FALSE(g.admit(0, cw::kEnableOperation, t + 1, &why) &&
+                 positionOf(axes[0], t + 1) > 55.5);
     t = g.last(0);
   }
   EXPECT_FALSE(g.recovering(0));
-  EXPECT_FALSE(g.admit(0, cw::kEnableOperation, nearestCounts(axes[0], 55.5) + 5, &why)) << "left the range again";
+  EXPECT_FALSE(g.admit(0, cw::kEnableOperation, nearestCounts(axes[0], 55.5) + 5, &why))
+      << "left the range again";
 }
 
 TEST(CanFeedbackCheck, AcceptsOnlyExactPlausibleConsistentTpdos) {
@@ -144,7 +151,8 @@ TEST(CanFeedbackCheck, AcceptsOnlyExactPlausibleConsistentTpdos) {
   using T = FeedbackCheck::Time;
   const T t0 = T{} + std::chrono::seconds(10);
   c.restart(t0, 0);
-  const auto enabled = static_cast<std::uint16_t>(statusBits(DriveState::OperationEnabled) | sw::kVoltageEnabled);
+  const auto enabled =
+      static_cast<std::uint16_t>(statusBits(DriveState::OperationEnabled) | sw::kVoltageEnabled);
   const std::int32_t p = nearestCounts(a, 45.0);
   EXPECT_NE(c.tpdo(5, enabled, p, t0, 1), "");  // a byte short
   EXPECT_NE(c.tpdo(8, enabled, p, t0, 1), "");  // too long
@@ -152,12 +160,19 @@ TEST(CanFeedbackCheck, AcceptsOnlyExactPlausibleConsistentTpdos) {
   // 4 ms later: 8 in/s allows 0.032 in plus the jitter allowance of 4 periods (0.128 in).
   const T t1 = t0 + std::chrono::milliseconds(4);
   EXPECT_EQ(c.tpdo(6, enabled, p + 1500, t1, 2), "");
-  const std::string jump = c.tpdo(6, enabled, p + 1500 + 2000, t1 + std::chrono::milliseconds(4), 3);
+  const std::string jump =
+      c.tpdo(6, enabled, p + 1500 + 2000, t1 + std::chrono::milliseconds(4), 3);
   EXPECT_NE(jump.find("jumps"), std::string::npos) << jump;
   // Enabled without voltage, and a fault that clears straight into Operation enabled.
-  EXPECT_NE(c.tpdo(6, statusBits(DriveState::OperationEnabled), p + 1500, t1 + std::chrono::milliseconds(8), 4), "");
-  EXPECT_EQ(c.tpdo(6, statusBits(DriveState::Fault), p + 1500, t1 + std::chrono::milliseconds(12), 5), "");
-  EXPECT_NE(c.tpdo(6, enabled, p + 1500, t1 + std::chrono::milliseconds(16), 6).find("cannot become"), std::string::npos);
+  EXPECT_NE(c.tpdo(6, statusBits(DriveState::OperationEnabled), p + 1500,
+                   t1 + std::chrono::milliseconds(8), 4),
+            "");
+  EXPECT_EQ(
+      c.tpdo(6, statusBits(DriveState::Fault), p + 1500, t1 + std::chrono::milliseconds(12), 5),
+      "");
+  EXPECT_NE(
+      c.tpdo(6, enabled, p + 1500, t1 + std::chrono::milliseconds(16), 6).find("cannot become"),
+      std::string::npos);
 }
 
 TEST(CanFeedbackCheck, TwoAnswersToOneIdAreDetected) {
@@ -167,7 +182,8 @@ TEST(CanFeedbackCheck, TwoAnswersToOneIdAreDetected) {
   using T = FeedbackCheck::Time;
   const T t0 = T{} + std::chrono::seconds(10);
   c.restart(t0, 100);
-  const auto enabled = static_cast<std::uint16_t>(statusBits(DriveState::OperationEnabled) | sw::kVoltageEnabled);
+  const auto enabled =
+      static_cast<std::uint16_t>(statusBits(DriveState::OperationEnabled) | sw::kVoltageEnabled);
   const std::int32_t p = nearestCounts(a, 45.0);
   // One TPDO per SYNC, with one late and the next on time: fine.
   EXPECT_EQ(c.tpdo(6, enabled, p, t0, 101), "");
@@ -177,7 +193,8 @@ TEST(CanFeedbackCheck, TwoAnswersToOneIdAreDetected) {
   std::string bad;
   for (int k = 0; k < 6 && bad.empty(); ++k) {
     bad = c.tpdo(6, enabled, p, t0 + std::chrono::milliseconds(12 + 4 * k), 104 + k);
-    if (bad.empty()) bad = c.tpdo(6, enabled, p + 1, t0 + std::chrono::milliseconds(12 + 4 * k), 104 + k);
+    if (bad.empty())
+      bad = c.tpdo(6, enabled, p + 1, t0 + std::chrono::milliseconds(12 + 4 * k), 104 + k);
   }
   EXPECT_NE(bad.find("second node"), std::string::npos) << bad;
   // Heartbeats at twice the producer rate.
@@ -185,12 +202,14 @@ TEST(CanFeedbackCheck, TwoAnswersToOneIdAreDetected) {
   h.configure(a, 0.004, 20);
   h.restart(t0, 0);
   std::string hb;
-  for (int k = 1; k < 60 && hb.empty(); ++k) hb = h.heartbeat(1, 0x05, t0 + std::chrono::milliseconds(10 * k));
+  for (int k = 1; k < 60 && hb.empty(); ++k)
+    hb = h.heartbeat(1, 0x05, t0 + std::chrono::milliseconds(10 * k));
   EXPECT_NE(hb.find("second node"), std::string::npos) << hb;
   FeedbackCheck ok;
   ok.configure(a, 0.004, 20);
   ok.restart(t0, 0);
-  for (int k = 1; k < 200; ++k) ASSERT_EQ(ok.heartbeat(1, 0x05, t0 + std::chrono::milliseconds(20 * k)), "") << k;
+  for (int k = 1; k < 200; ++k)
+    ASSERT_EQ(ok.heartbeat(1, 0x05, t0 + std::chrono::milliseconds(20 * k)), "") << k;
   EXPECT_NE(ok.heartbeat(2, 0x05, t0 + std::chrono::seconds(5)), "");
   EXPECT_NE(ok.heartbeat(1, 0x42, t0 + std::chrono::seconds(5)), "");
 }
@@ -203,7 +222,8 @@ std::string withCan(const std::string& canJson) {
 }
 std::string errorOf(const std::string& section, const std::string& node0 = "") {
   const auto m = loadManipulator("sers-6dof");
-  const std::string nodes = R"("nodes": [{"joint": "L11", "node_id": 1)" + node0 + R"(}, {"joint": "L21", "node_id": 2},
+  const std::string nodes =
+      R"("nodes": [{"joint": "L11", "node_id": 1)" + node0 + R"(}, {"joint": "L21", "node_id": 2},
       {"joint": "L31", "node_id": 3}, {"joint": "L12", "node_id": 4}, {"joint": "L22", "node_id": 5}, {"joint": "L32", "node_id": 6}])";
   try {
     parseCanConfig(withCan("{" + section + nodes + "}"), "test.json", *m);
@@ -221,18 +241,29 @@ TEST(CanConfigRanges, EveryTimingAndWindowValueIsRangeChecked) {
   EXPECT_EQ(errorOf("", R"(, "following_error": 0.0001)"),
             "/hardware/can/nodes/0/following_error: is 1 counts; must be in [2, 1e9] counts");
   EXPECT_EQ(errorOf("", R"(, "counts_per_unit": 0.1)"),
-            "/hardware/can/nodes/0/counts_per_unit: one count is 10 in, coarser than the 0.001 in the limits need");
-  EXPECT_EQ(errorOf("", R"(, "max_velocity": 1e9)"), "/hardware/can/nodes/0/max_velocity: must be in (0, 100] in/s, found 1e+09");
-  EXPECT_EQ(errorOf("", R"(, "time_constant_ms": 0)"), "/hardware/can/nodes/0/time_constant_ms: must be positive, found 0");
-  EXPECT_EQ(errorOf(R"("control_rate_hz": 5, )"), "/hardware/can/control_rate_hz: must be at least 10 Hz, found 5");
-  EXPECT_EQ(errorOf(R"("heartbeat_timeout_ms": 6, "heartbeat_producer_ms": 2, )"),
-            "/hardware/can/heartbeat_timeout_ms: must be at least two control periods (8 ms), found 6");
-  EXPECT_EQ(errorOf(R"("feedback_missing_cycles": 1000, )"), "/hardware/can/feedback_missing_cycles: must be in [1, 100], found 1000");
-  EXPECT_EQ(errorOf(R"("following_error_cycles": 0, )"), "/hardware/can/following_error_cycles: must be in [1, 100], found 0");
-  EXPECT_EQ(errorOf(R"("heartbeat_producer_ms": 5000, )"), "/hardware/can/heartbeat_producer_ms: must be in [1, 1000], found 5000");
-  EXPECT_EQ(errorOf(R"("heartbeat_timeout_ms": 100000, )"), "/hardware/can/heartbeat_timeout_ms: must be in [2, 5000], found 100000");
-  EXPECT_EQ(errorOf(R"("sdo_timeout_ms": 0, )"), "/hardware/can/sdo_timeout_ms: must be in [1, 5000], found 0");
-  EXPECT_EQ(errorOf(R"("enable_timeout_ms": 1, )"), "/hardware/can/enable_timeout_ms: must be in [10, 60000], found 1");
+            "/hardware/can/nodes/0/counts_per_unit: one count is 10 in, coarser than the 0.001 in "
+            "the limits need");
+  EXPECT_EQ(errorOf("", R"(, "max_velocity": 1e9)"),
+            "/hardware/can/nodes/0/max_velocity: must be in (0, 100] in/s, found 1e+09");
+  EXPECT_EQ(errorOf("", R"(, "time_constant_ms": 0)"),
+            "/hardware/can/nodes/0/time_constant_ms: must be positive, found 0");
+  EXPECT_EQ(errorOf(R"("control_rate_hz": 5, )"),
+            "/hardware/can/control_rate_hz: must be at least 10 Hz, found 5");
+  EXPECT_EQ(
+      errorOf(R"("heartbeat_timeout_ms": 6, "heartbeat_producer_ms": 2, )"),
+      "/hardware/can/heartbeat_timeout_ms: must be at least two control periods (8 ms), found 6");
+  EXPECT_EQ(errorOf(R"("feedback_missing_cycles": 1000, )"),
+            "/hardware/can/feedback_missing_cycles: must be in [1, 100], found 1000");
+  EXPECT_EQ(errorOf(R"("following_error_cycles": 0, )"),
+            "/hardware/can/following_error_cycles: must be in [1, 100], found 0");
+  EXPECT_EQ(errorOf(R"("heartbeat_producer_ms": 5000, )"),
+            "/hardware/can/heartbeat_producer_ms: must be in [1, 1000], found 5000");
+  EXPECT_EQ(errorOf(R"("heartbeat_timeout_ms": 100000, )"),
+            "/hardware/can/heartbeat_timeout_ms: must be in [2, 5000], found 100000");
+  EXPECT_EQ(errorOf(R"("sdo_timeout_ms": 0, )"),
+            "/hardware/can/sdo_timeout_ms: must be in [1, 5000], found 0");
+  EXPECT_EQ(errorOf(R"("enable_timeout_ms": 1, )"),
+            "/hardware/can/enable_timeout_ms: must be in [10, 60000], found 1");
 }
 
 TEST(CanConfigRanges, ARateOverriddenOutsideTheRangeIsRefusedAtConnect) {

@@ -20,7 +20,8 @@ struct RunResult {
 // Under `timeout`: a program that started its drives instead of refusing the option would run
 // until killed (exit 124).
 RunResult run(const std::string& args) {
-  const std::string cmd = "timeout 10 " + std::string(VGT_DRIVE_SIM_PATH) + " --can-interface vgt-cli-test " + args + " 2>&1";
+  const std::string cmd = "timeout 10 " + std::string(VGT_DRIVE_SIM_PATH) +
+                          " --can-interface vgt-cli-test " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -41,7 +42,8 @@ TEST(VgtDriveSim, NumbersThatDoNotParseOrLieOutsideTheirRangeAreRefused) {
       {"--config sers-6dof --start nan,45,45,34.62,34.62,34.62", "--start: 'nan' is not a number"},
       {"--duration abc", "--duration: 'abc' is not a time in seconds"},
       {"--bitrate abc", "--bitrate: 'abc' is not a whole number in [10000, 1000000]"},
-      {"--config sers-6dof --start 60,45,45,34.62,34.62,34.62", "--start: L11 = 60 is outside its limits [39, 55.5]"},
+      {"--config sers-6dof --start 60,45,45,34.62,34.62,34.62",
+       "--start: L11 = 60 is outside its limits [39, 55.5]"},
       {"--config sers-6dof --start 45,45,45,34.62,34.62", "--start: expected 6 values"},
       {"--config sers-6dof --start 45,45,45,34.62,34.62,3x", "--start: '3x' is not a number"},
       {"--duration 0", "--duration: must be in (0, 86400] s"},
@@ -65,7 +67,8 @@ TEST(VgtDriveSim, NumbersThatDoNotParseOrLieOutsideTheirRangeAreRefused) {
   for (const auto& c : cases) {
     const RunResult r = run(c.args);
     EXPECT_EQ(r.exitCode, 2) << c.args << " -> " << r.out;
-    EXPECT_NE(r.out.find(std::string("vgt-drive-sim: ") + c.says), std::string::npos) << c.args << " -> " << r.out;
+    EXPECT_NE(r.out.find(std::string("vgt-drive-sim: ") + c.says), std::string::npos)
+        << c.args << " -> " << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.args << " -> " << r.out;
   }
 }
@@ -73,9 +76,11 @@ TEST(VgtDriveSim, NumbersThatDoNotParseOrLieOutsideTheirRangeAreRefused) {
 TEST(VgtDriveSim, ValuesInsideTheirRangesAreAccepted) {
   // --bus-load exits after the checks, before the bus: the accepted side of each range, with no
   // drives started.
-  const RunResult r = run(
-      "--config sers-6dof --bus-load --start 39,55.5,45,34.62,34.62,34.62 --duration 86400 --bitrate 1000000 --realtime 0 "
-      "--status 0.05 --drive-fault 2@0:0xFFFF --heartbeat-loss all@1.5+2 --drop all:1 --late 3:10000 --bus-silence 0+0.5");
+  const RunResult r =
+      run("--config sers-6dof --bus-load --start 39,55.5,45,34.62,34.62,34.62 --duration 86400 "
+          "--bitrate 1000000 --realtime 0 "
+          "--status 0.05 --drive-fault 2@0:0xFFFF --heartbeat-loss all@1.5+2 --drop all:1 --late "
+          "3:10000 --bus-silence 0+0.5");
   EXPECT_EQ(r.exitCode, 0) << r.out;
   EXPECT_NE(r.out.find("Bus load of sers-6dof"), std::string::npos) << r.out;
 }

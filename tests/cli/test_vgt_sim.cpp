@@ -21,7 +21,8 @@ struct RunResult {
 };
 
 RunResult run(const std::string& args, bool mergeStderr = false) {
-  const std::string cmd = std::string(VGT_SIM_PATH) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
+  const std::string cmd =
+      std::string(VGT_SIM_PATH) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   std::array<char, 4096> buf{};
@@ -78,7 +79,8 @@ TEST(VgtSim, VirtualToRealInvertsRealToVirtual) {
   ASSERT_EQ(b.exitCode, 0);
   const auto jb = nlohmann::json::parse(b.out);
   const double expected[8] = {20, 30, 41, 50, 47, 31, 36, 33.5};
-  for (int k = 0; k < 8; ++k) EXPECT_NEAR(jb.at("real")[static_cast<std::size_t>(k)].get<double>(), expected[k], 1e-9) << k;
+  for (int k = 0; k < 8; ++k)
+    EXPECT_NEAR(jb.at("real")[static_cast<std::size_t>(k)].get<double>(), expected[k], 1e-9) << k;
   for (int i = 0; i < 4; ++i)
     for (int c = 0; c < 4; ++c)
       EXPECT_NEAR(ja.at("pose")[i][c].get<double>(), jb.at("pose")[i][c].get<double>(), 1e-9);
@@ -110,7 +112,8 @@ TEST(VgtSim, BadArgumentsFailWithOneLineNamingThem) {
       {"real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 --bogus", "--bogus"},
       {"real-to-virtual", "--real"},
       {"real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 --model fancy", "--model"},
-      {"real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 --config /nonexistent.json", "/nonexistent.json"},
+      {"real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 --config /nonexistent.json",
+       "/nonexistent.json"},
       {"real-to-virtual --real 0,1,45,45,200,34.62,34.62,34.62", "module1"},
       {"frobnicate", "frobnicate"},
   };
@@ -137,7 +140,8 @@ TEST(VgtSim, HelpAndVersion) {
 // within the sim backend's encoder count (0.0005 in, 0.001 deg, docs/runtime.md) and a count
 // of lag left when the readings stop changing.
 TEST(VgtSim, RealtimeJogThroughTheRuntimeMatchesVirtualTime) {
-  const std::string jog = "jog --rate 0,0,6.5,0,0,0 --duration 1 --limits stop --model paper --dt 0.01";
+  const std::string jog =
+      "jog --rate 0,0,6.5,0,0,0 --duration 1 --limits stop --model paper --dt 0.01";
   const RunResult v = run(jog);
   const RunResult r = run(jog + " --realtime --backend sim");
   ASSERT_EQ(v.exitCode, 0) << v.out;
@@ -150,7 +154,8 @@ TEST(VgtSim, RealtimeJogThroughTheRuntimeMatchesVirtualTime) {
   for (const auto& [joint, value] : jv.at("real").items()) {
     const double count = joint.rfind("theta", 0) == 0 ? 0.001 : 0.0005;
     EXPECT_NEAR(jr.at("real").at(joint).get<double>(), value.get<double>(), 2 * count) << joint;
-    EXPECT_NEAR(jr.at("real_commanded").at(joint).get<double>(), value.get<double>(), 1e-9) << joint;
+    EXPECT_NEAR(jr.at("real_commanded").at(joint).get<double>(), value.get<double>(), 1e-9)
+        << joint;
   }
   // It ran on the wall clock, and says how the loop kept its period.
   EXPECT_GE(jr.at("wall_t_end").get<double>(), 1.0 - 0.02);
@@ -171,7 +176,9 @@ namespace {
 
 // The command under `timeout`: a hang shows as exit code 124, never as a stuck test.
 RunResult runBounded(const std::string& args, int seconds = 30) {
-  return run("--help >/dev/null; timeout " + std::to_string(seconds) + " " + std::string(VGT_SIM_PATH) + " " + args, true);
+  return run("--help >/dev/null; timeout " + std::to_string(seconds) + " " +
+                 std::string(VGT_SIM_PATH) + " " + args,
+             true);
 }
 
 std::string tempPath(const std::string& name) {
@@ -187,7 +194,8 @@ TEST(VgtSimJog, OptionsOutsideTheirRangesFailInBoundedTime) {
   };
   const Case cases[] = {
       // A period this short would need 6e9 steps for --until-stop's ten minutes: a hang.
-      {"jog --dt 1e-7 --until-stop --rate 0,0,1,0,0,0", "bad value for --dt: must be in [0.0001, 1] s, found 1e-07"},
+      {"jog --dt 1e-7 --until-stop --rate 0,0,1,0,0,0",
+       "bad value for --dt: must be in [0.0001, 1] s, found 1e-07"},
       // Zero steps, and yet exit 0.
       {"jog --dt 1e-300 --duration 1 --rate 0,0,1,0,0,0", "bad value for --dt"},
       {"jog --dt 0.0001 --duration 3000 --rate 0,0,1,0,0,0", "is 3e+07 steps, more than 1000000"},
@@ -196,16 +204,20 @@ TEST(VgtSimJog, OptionsOutsideTheirRangesFailInBoundedTime) {
       {"jog --duration 1,2 --rate 0,0,1,0,0,0", "expected one number"},
       {"jog --duration 1 --rate 0,0,1,0,0,0,", "needs a comma-separated list of numbers"},
       // Reported a travel of 0 and exit 0.
-      {"jog --rate 0,0,1e155,0,0,0 --duration 1", "the linear rate 1e+155 in/s exceeds the speed limit of 12 in/s"},
-      {"jog --rate 0,0,0,0,0,45 --duration 1", "the angular rate 45 deg/s exceeds the speed limit of 30 deg/s"},
+      {"jog --rate 0,0,1e155,0,0,0 --duration 1",
+       "the linear rate 1e+155 in/s exceeds the speed limit of 12 in/s"},
+      {"jog --rate 0,0,0,0,0,45 --duration 1",
+       "the angular rate 45 deg/s exceeds the speed limit of 30 deg/s"},
       {"jog --rate 0,0,nan,0,0,0 --duration 1", "'nan' is not a number"},
       // Accepted and jogged from L11 = 60 in, beyond its 55.5 in maximum.
       {"jog --real 0,1,60,45,45,34.62,34.62,34.62 --duration 0.1 --rate 0,0,1,0,0,0",
        "bad value for --real: L11 = 60, outside its limits [39, 55.5]"},
-      {"jog --virtual 0,1,0,0,29,0,0,20.72 --duration 0.1 --rate 0,0,1,0,0,0", "bad value for --virtual: it needs L11 = 37.2"},
+      {"jog --virtual 0,1,0,0,29,0,0,20.72 --duration 0.1 --rate 0,0,1,0,0,0",
+       "bad value for --virtual: it needs L11 = 37.2"},
       {"jog --nullspace ones:-5 --duration 0.1", "the gain must be in [0, 1000], found -5"},
       {"jog --nullspace limits:1e9 --duration 0.1", "the gain must be in [0, 1000]"},
-      {"jog --csv /nonexistent-dir/run.csv --duration 0.1", "bad value for --csv: /nonexistent-dir/run.csv: cannot create"},
+      {"jog --csv /nonexistent-dir/run.csv --duration 0.1",
+       "bad value for --csv: /nonexistent-dir/run.csv: cannot create"},
       {"jog --config /dev/zero --duration 0.1", "not a regular file (a character device)"},
   };
   for (const auto& c : cases) {
@@ -220,11 +232,15 @@ TEST(VgtSimJog, TheLimitsThemselvesAreAccepted) {
   // At the edges of the ranges the run happens: the checks refuse only what is outside.
   EXPECT_EQ(runBounded("jog --rate 0,0,12,0,0,0 --duration 0.05").exitCode, 0);
   EXPECT_EQ(runBounded("jog --rate 0,0,0,0,0,30 --duration 0.05").exitCode, 0);
-  EXPECT_EQ(runBounded("jog --real 0,1,55.5,45,45,34.62,34.62,34.62 --duration 0.05 --rate 0,0,-1,0,0,0").exitCode, 0);
+  EXPECT_EQ(
+      runBounded("jog --real 0,1,55.5,45,45,34.62,34.62,34.62 --duration 0.05 --rate 0,0,-1,0,0,0")
+          .exitCode,
+      0);
   // A duration shorter than one step runs one step, not none.
   const RunResult r = runBounded("jog --dt 0.01 --duration 0.001 --rate 0,0,1,0,0,0");
   ASSERT_EQ(r.exitCode, 0) << r.out;
-  EXPECT_NEAR(nlohmann::json::parse(r.out.substr(r.out.find('{'))).at("t_end").get<double>(), 0.01, 1e-12);
+  EXPECT_NEAR(nlohmann::json::parse(r.out.substr(r.out.find('{'))).at("t_end").get<double>(), 0.01,
+              1e-12);
 }
 
 TEST(VgtSimJog, AFifoAsADescriptionIsRefusedNotWaitedFor) {
@@ -248,20 +264,24 @@ TEST(VgtSimJog, AnObstacleHoldingTheStartIsNamed) {
     if (mem.value("joint", "") != "L11") continue;
     const auto& a = nodes.at("positions")[mem.at("a").get<std::size_t>()];
     const auto& b = nodes.at("positions")[mem.at("b").get<std::size_t>()];
-    for (int k = 0; k < 3; ++k) mid[static_cast<std::size_t>(k)] = 0.5 * (a[k].get<double>() + b[k].get<double>());
+    for (int k = 0; k < 3; ++k)
+      mid[static_cast<std::size_t>(k)] = 0.5 * (a[k].get<double>() + b[k].get<double>());
     found = true;
   }
   ASSERT_TRUE(found);
   const std::string cell = tempPath("cell.json");
   {
     std::ofstream f(cell);
-    f << R"({"format": "vgt-obstacles", "version": 1, "obstacles": [{"type": "sphere", "name": "drum", "centre": [)" << mid[0]
-      << ", " << mid[1] << ", " << mid[2] << R"(], "radius": 0.5}]})";
+    f << R"({"format": "vgt-obstacles", "version": 1, "obstacles": [{"type": "sphere", "name": "drum", "centre": [)"
+      << mid[0] << ", " << mid[1] << ", " << mid[2] << R"(], "radius": 0.5}]})";
   }
-  const RunResult r = runBounded("jog --rate 0,3,0,0,0,0 --duration 1 --nullspace obstacles:5 --obstacles " + cell);
+  const RunResult r =
+      runBounded("jog --rate 0,3,0,0,0,0 --duration 1 --nullspace obstacles:5 --obstacles " + cell);
   std::remove(cell.c_str());
   EXPECT_EQ(r.exitCode, 2) << r.out;
-  EXPECT_NE(r.out.find("bad value for --obstacles: obstacle 'drum' holds L11 at the start"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad value for --obstacles: obstacle 'drum' holds L11 at the start"),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(VgtSimJog, TheCsvReplacesTheOldRecordingOnlyWhenTheRunIsDone) {
@@ -278,6 +298,7 @@ TEST(VgtSimJog, TheCsvReplacesTheOldRecordingOnlyWhenTheRunIsDone) {
   EXPECT_EQ(rows, 11);  // t = 0 and ten steps of 0.01 s
   std::remove(csv.c_str());
   // No temporary file of it is left in /tmp.
-  const RunResult ls = run("--help >/dev/null; ls -a /tmp | grep -c '^\\.vgt_cli_" + std::to_string(::getpid()) + "_run.csv.tmp-'");
+  const RunResult ls = run("--help >/dev/null; ls -a /tmp | grep -c '^\\.vgt_cli_" +
+                           std::to_string(::getpid()) + "_run.csv.tmp-'");
   EXPECT_EQ(ls.out, "0\n");
 }

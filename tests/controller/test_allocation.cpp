@@ -36,11 +36,21 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 #if VGT_COUNT_MALLOC
 extern "C" {
@@ -78,9 +88,17 @@ long countDuring(const std::function<void()>& f) {
 
 TEST(Allocation, CountingWorks) {
   // The counter must see an allocation, or the zero below proves nothing.
-  EXPECT_GT(countDuring([] { std::vector<double> v(100); v[3] = 1; }), 0);
+  EXPECT_GT(countDuring([] {
+              std::vector<double> v(100);
+              v[3] = 1;
+            }),
+            0);
 #if VGT_COUNT_MALLOC
-  EXPECT_GT(countDuring([] { Eigen::VectorXd v = Eigen::VectorXd::Ones(50); EXPECT_EQ(v.sum(), 50); }), 0);
+  EXPECT_GT(countDuring([] {
+              Eigen::VectorXd v = Eigen::VectorXd::Ones(50);
+              EXPECT_EQ(v.sum(), 50);
+            }),
+            0);
 #endif
 }
 
@@ -102,7 +120,8 @@ TEST(Allocation, StepsAllocateNothing) {
       // Warm up outside the counted region (first-use statics in the libraries).
       c.stepCartesian(rate, ControlFrame::base(), 0.01);
       const long n = countDuring([&] {
-        for (int k = 0; k < 150; ++k) c.stepCartesian(rate, ControlFrame::base(), 0.03);  // into the limits
+        for (int k = 0; k < 150; ++k)
+          c.stepCartesian(rate, ControlFrame::base(), 0.03);  // into the limits
         for (int k = 0; k < 20; ++k) c.stepCartesian(rate, ControlFrame::tool(), 0.01);
         for (int k = 0; k < 20; ++k) c.stepVirtualJoint(0, 0.1, 0.01);
         for (int k = 0; k < 20; ++k) c.stepRealJoint(m->realDof() - 1, -1.0, 0.01);
@@ -115,14 +134,23 @@ TEST(Allocation, StepsAllocateNothing) {
       fd.nullspace.obstacles = 1.0;
       fd.obstacles = {SphereObstacle{c.state().pose.translation() + Eigen::Vector3d(0, 0, 3), 2.0}};
       c.setSettings(fd);
-      EXPECT_EQ(countDuring([&] { for (int k = 0; k < 5; ++k) c.stepCartesian(-rate, ControlFrame::base(), 0.01); }), 0);
+      EXPECT_EQ(countDuring([&] {
+                  for (int k = 0; k < 5; ++k) c.stepCartesian(-rate, ControlFrame::base(), 0.01);
+                }),
+                0);
       c.setSettings(s);
       ASSERT_TRUE(c.setTarget(goal));
-      EXPECT_EQ(countDuring([&] { for (int k = 0; k < 50; ++k) c.stepToTarget(0.01); }), 0);
+      EXPECT_EQ(countDuring([&] {
+                  for (int k = 0; k < 50; ++k) c.stepToTarget(0.01);
+                }),
+                0);
       Pose d = Pose::Identity();
       d.translation() = Eigen::Vector3d(0, 1, 0);
       ASSERT_TRUE(c.setTarget(d, ControlFrame::tool()));
-      EXPECT_EQ(countDuring([&] { for (int k = 0; k < 50; ++k) c.stepToTarget(0.01); }), 0);
+      EXPECT_EQ(countDuring([&] {
+                  for (int k = 0; k < 50; ++k) c.stepToTarget(0.01);
+                }),
+                0);
     }
   }
 }

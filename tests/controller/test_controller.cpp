@@ -4,8 +4,8 @@
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
 
-#include <Eigen/SVD>
 #include <gtest/gtest.h>
+#include <Eigen/SVD>
 
 #include <cmath>
 #include <functional>
@@ -47,7 +47,8 @@ Eigen::MatrixXd taskJacobian(const Manipulator& m, VirtualModel model, const Joi
 double limitMeasure(const Manipulator& m, const JointVector& real) {
   double h = 0.0;
   for (int i = 0; i < m.realDof(); ++i) {
-    const double mid = 0.5 * (m.realMin()[i] + m.realMax()[i]), half = 0.5 * (m.realMax()[i] - m.realMin()[i]);
+    const double mid = 0.5 * (m.realMin()[i] + m.realMax()[i]),
+                 half = 0.5 * (m.realMax()[i] - m.realMin()[i]);
     h += std::pow((real[i] - mid) / half, 2);
   }
   return h;
@@ -61,13 +62,15 @@ double manipulabilitySvd(const Manipulator& m, VirtualModel model, const JointVe
 
 // Distance of the real truss (from Manipulator::geometry) to a sphere, by dense sampling of
 // every member: independent of the controller's closed forms.
-double sampledSphereDistance(const Manipulator& m, const JointVector& phi, const Eigen::Vector3d& c, double radius) {
+double sampledSphereDistance(const Manipulator& m, const JointVector& phi, const Eigen::Vector3d& c,
+                             double radius) {
   const TrussGeometry g = m.geometry(phi);
   double d = 1e300;
   for (const auto& mem : g.members) {
     for (int k = 0; k <= 200; ++k) {
       const Eigen::Vector3d p = g.nodes[static_cast<std::size_t>(mem.a)] +
-                                (k / 200.0) * (g.nodes[static_cast<std::size_t>(mem.b)] - g.nodes[static_cast<std::size_t>(mem.a)]);
+                                (k / 200.0) * (g.nodes[static_cast<std::size_t>(mem.b)] -
+                                               g.nodes[static_cast<std::size_t>(mem.a)]);
       d = std::min(d, (p - c).norm() - radius);
     }
   }
@@ -96,7 +99,8 @@ TEST(Controller, NullSpaceMotionKeepsToolStill) {
     s.driftGain = 0.0;  // only the homogeneous solution moves
     s.limits.mode = LimitMode::Stop;
     s.nullspace.ones = 0.05;
-    s.nullspace.limits = 5.0;  // combined: sers-6dof's one redundant direction is nearly orthogonal to 1
+    s.nullspace.limits =
+        5.0;  // combined: sers-6dof's one redundant direction is nearly orthogonal to 1
     Rig r = makeRig(config, s);
     // Away from the built-in starts: SERS's is nearly singular, and at the straight starts the
     // objectives' gradients lie in the row space of J by symmetry (no null-space motion at all).
@@ -110,7 +114,8 @@ TEST(Controller, NullSpaceMotionKeepsToolStill) {
       const StepResult& res = r.c->stepHold(0.01);
       ASSERT_EQ(res.stopReason, StopReason::None);
       const JointVector dPhi = res.phiRate;
-      const Eigen::VectorXd jd = taskJacobian(*r.m, VirtualModel::Exact, phi0) * Eigen::VectorXd(dPhi);
+      const Eigen::VectorXd jd =
+          taskJacobian(*r.m, VirtualModel::Exact, phi0) * Eigen::VectorXd(dPhi);
       EXPECT_LT(jd.norm(), 1e-9);
       EXPECT_GT(dPhi.norm(), 1e-4);  // it does move
     }
@@ -141,8 +146,10 @@ TEST(Controller, SnsStepsFollowTheScaledTaskExactly) {
     xp << p0.linear().transpose() * rate.head<3>(), p0.linear().transpose() * rate.tail<3>();
     Eigen::VectorXd x(5);
     x << xp[0], xp[1], xp[2], xp[4], xp[5];
-    const Eigen::VectorXd jd = taskJacobian(*r.m, VirtualModel::Paper, phi0) * Eigen::VectorXd(res.phiRate);
-    ASSERT_LT((jd - res.taskScale * x).norm(), 1e-8) << "step " << k << " saturated " << res.saturatedCount;
+    const Eigen::VectorXd jd =
+        taskJacobian(*r.m, VirtualModel::Paper, phi0) * Eigen::VectorXd(res.phiRate);
+    ASSERT_LT((jd - res.taskScale * x).norm(), 1e-8)
+        << "step " << k << " saturated " << res.saturatedCount;
   }
   EXPECT_GT(saturatedSteps, 10);
 }
@@ -151,13 +158,15 @@ TEST(Controller, SingularValuesMatchSvd) {
   Rig r = makeRig("sers-8dof");
   r.c->reset(sersWorkPose(*r.m));
   for (int k = 0; k < 50; ++k) {
-    const StepResult& res = r.c->stepCartesian((Twist() << 1, 0.5, -1, 0, 0.02, 0.01).finished(), ControlFrame::base(), 0.01);
+    const StepResult& res = r.c->stepCartesian((Twist() << 1, 0.5, -1, 0, 0.02, 0.01).finished(),
+                                               ControlFrame::base(), 0.01);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(taskJacobian(*r.m, VirtualModel::Exact, res.phi));
     const auto& sv = svd.singularValues();
     EXPECT_NEAR(res.sigmaMin, sv.minCoeff(), 1e-9 * sv.maxCoeff());
     EXPECT_NEAR(res.sigmaMax, sv.maxCoeff(), 1e-9 * sv.maxCoeff());
     EXPECT_NEAR(res.manipulability, sv.prod(), 1e-8 * sv.prod());
-    EXPECT_NEAR(res.conditionNumber, sv.maxCoeff() / sv.minCoeff(), 1e-6 * sv.maxCoeff() / sv.minCoeff());
+    EXPECT_NEAR(res.conditionNumber, sv.maxCoeff() / sv.minCoeff(),
+                1e-6 * sv.maxCoeff() / sv.minCoeff());
   }
 }
 
@@ -202,14 +211,15 @@ TEST(Controller, DampingRisesOnlyNearSingularity) {
   JointVector phi(2);
   phi << 0.3, 0.0;
   ASSERT_EQ(paper.reset(phi), KinematicsStatus::Ok);
-  EXPECT_EQ(paper.stepCartesian(outward, ControlFrame::tool(), 0.01).stopReason, StopReason::Singular);
+  EXPECT_EQ(paper.stepCartesian(outward, ControlFrame::tool(), 0.01).stopReason,
+            StopReason::Singular);
 }
 
 TEST(Controller, ObjectivesImproveTheirMeasures) {
   // (a) ones: H = sum Phi grows; (b) limits: the quadratic limit measure falls; (c) manip:
   // sqrt(det J J^T) grows; (d) obstacles: the truss moves away from a sphere. {P} holds.
-  const auto run = [](ControllerSettings s, const std::function<double(const Rig&)>& measure, bool increase,
-                      const std::vector<Obstacle>& obstacles = {}) {
+  const auto run = [](ControllerSettings s, const std::function<double(const Rig&)>& measure,
+                      bool increase, const std::vector<Obstacle>& obstacles = {}) {
     s.limits.mode = LimitMode::Sns;
     s.obstacles = obstacles;
     Rig r = makeRig("sers-8dof", s);
@@ -228,13 +238,18 @@ TEST(Controller, ObjectivesImproveTheirMeasures) {
   };
   ControllerSettings s;
   s.nullspace.ones = 0.1;
-  run(s, [](const Rig& r) { return r.c->state().phi.sum(); }, true);
+  run(
+      s, [](const Rig& r) { return r.c->state().phi.sum(); }, true);
   s = {};
   s.nullspace.limits = 5.0;
-  run(s, [](const Rig& r) { return limitMeasure(*r.m, r.c->state().real); }, false);
+  run(
+      s, [](const Rig& r) { return limitMeasure(*r.m, r.c->state().real); }, false);
   s = {};
   s.nullspace.manipulability = 0.5;
-  run(s, [](const Rig& r) { return manipulabilitySvd(*r.m, VirtualModel::Exact, r.c->state().phi); }, true);
+  run(
+      s,
+      [](const Rig& r) { return manipulabilitySvd(*r.m, VirtualModel::Exact, r.c->state().phi); },
+      true);
   // A sphere just beside module 2, inside the influence distance.
   Rig probe = makeRig("sers-8dof");
   probe.c->reset(sersWorkPose(*probe.m));
@@ -244,9 +259,8 @@ TEST(Controller, ObjectivesImproveTheirMeasures) {
   s = {};
   s.nullspace.obstacles = 2.0;
   s.nullspace.obstacleInfluence = 6.0;
-  run(
-      s, [&](const Rig& r) { return sampledSphereDistance(*r.m, r.c->state().phi, centre, 2.0); }, true,
-      {SphereObstacle{centre, 2.0}});
+  run(s, [&](const Rig& r) { return sampledSphereDistance(*r.m, r.c->state().phi, centre, 2.0); },
+      true, {SphereObstacle{centre, 2.0}});
 }
 
 TEST(Controller, ObstacleDistanceMatchesSampling) {
@@ -264,11 +278,15 @@ TEST(Controller, ObstacleDistanceMatchesSampling) {
   const Obstacle ob = box;
   const Eigen::Vector3d p(5, -3, 4), q(-4, 6, 2);
   double sampled = 1e300;
-  for (int k = 0; k <= 20000; ++k) sampled = std::min(sampled, distanceToObstacle(ob, Eigen::Vector3d(p + (k / 20000.0) * (q - p))));
+  for (int k = 0; k <= 20000; ++k)
+    sampled =
+        std::min(sampled, distanceToObstacle(ob, Eigen::Vector3d(p + (k / 20000.0) * (q - p))));
   EXPECT_NEAR(distanceToObstacle(ob, p, q), sampled, 1e-3);
   const Obstacle cap = CapsuleObstacle{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 10), 1.0};
-  EXPECT_NEAR(distanceToObstacle(cap, Eigen::Vector3d(5, -1, 3), Eigen::Vector3d(5, 1, 3)), 4.0, 1e-12);
-  EXPECT_NEAR(distanceToObstacle(cap, Eigen::Vector3d(3, 0, 12), Eigen::Vector3d(3, 0, 20)), std::sqrt(13.0) - 1.0, 1e-12);
+  EXPECT_NEAR(distanceToObstacle(cap, Eigen::Vector3d(5, -1, 3), Eigen::Vector3d(5, 1, 3)), 4.0,
+              1e-12);
+  EXPECT_NEAR(distanceToObstacle(cap, Eigen::Vector3d(3, 0, 12), Eigen::Vector3d(3, 0, 20)),
+              std::sqrt(13.0) - 1.0, 1e-12);
 }
 
 TEST(Controller, JoggingOneAxisHoldsTheOthers) {
@@ -280,22 +298,24 @@ TEST(Controller, JoggingOneAxisHoldsTheOthers) {
     Rig r = makeRig("sers-8dof", s);
     r.c->reset(sersWorkPose(*r.m));
     const Pose p0 = r.c->state().pose;
-    for (int k = 0; k < 200; ++k) r.c->stepCartesian((Twist() << 0, 0, 3.0, 0, 0, 0).finished(), ControlFrame::base(), 0.01);
+    for (int k = 0; k < 200; ++k)
+      r.c->stepCartesian((Twist() << 0, 0, 3.0, 0, 0, 0).finished(), ControlFrame::base(), 0.01);
     const Pose p1 = r.c->state().pose;
     if (gain > 0.0) {
       EXPECT_NEAR(p1.translation().z() - p0.translation().z(), 6.0, 1e-3);
     }
     const double lateral = (p1.translation() - p0.translation()).head<2>().norm();
     // Controlled orientation: the direction of x_P (rotation about x_P is free).
-    const double tilt = std::acos(std::clamp(p1.linear().col(0).dot(p0.linear().col(0)), -1.0, 1.0));
+    const double tilt =
+        std::acos(std::clamp(p1.linear().col(0).dot(p0.linear().col(0)), -1.0, 1.0));
     return std::pair{lateral, tilt};
   };
   const auto [lateral, tilt] = drift(5.0);
   EXPECT_LT(lateral, 1e-4);
   EXPECT_LT(tilt, 1e-5);
   const auto [lateralOpen, tiltOpen] = drift(0.0);
-  std::cout << "drift after 6 in along z: closed loop " << lateral << " in, " << tilt << " rad; open loop "
-            << lateralOpen << " in, " << tiltOpen << " rad\n";
+  std::cout << "drift after 6 in along z: closed loop " << lateral << " in, " << tilt
+            << " rad; open loop " << lateralOpen << " in, " << tiltOpen << " rad\n";
   EXPECT_GT(lateralOpen, 10 * lateral);  // the correction is what holds them
 }
 
@@ -390,7 +410,8 @@ TEST(Controller, SnsGoesFartherThanStop) {
     double path = 0.0;
     for (int k = 0; k < 3000; ++k) {
       const Eigen::Vector3d p = r.c->state().pose.translation();
-      const StepResult& res = r.c->stepCartesian((Twist() << 0, 0, 6.5, 0, 0, 0).finished(), ControlFrame::base(), 0.01);
+      const StepResult& res = r.c->stepCartesian((Twist() << 0, 0, 6.5, 0, 0, 0).finished(),
+                                                 ControlFrame::base(), 0.01);
       for (int i = 0; i < r.m->realDof(); ++i) {
         EXPECT_GE(res.real[i], r.m->realMin()[i]);
         EXPECT_LE(res.real[i], r.m->realMax()[i]);
@@ -470,7 +491,8 @@ TEST(Controller, AJointTargetOnALimitIsReachedNotStoppedShort) {
   ASSERT_GE(theta2, 0);
   const JointVector home = r.c->state().phi;
   ASSERT_NEAR(r.c->state().real[theta2], r.m->realMin()[theta2], 1e-12);
-  for (int k = 0; k < 250; ++k) r.c->stepCartesian((Twist() << 0, 0, 6.5, 0, 0, 0).finished(), ControlFrame::base(), 0.004);
+  for (int k = 0; k < 250; ++k)
+    r.c->stepCartesian((Twist() << 0, 0, 6.5, 0, 0, 0).finished(), ControlFrame::base(), 0.004);
   ASSERT_GT(r.c->state().real[theta2], r.m->realMin()[theta2] + degToRad(1.0));
   ASSERT_TRUE(r.c->setTarget(home));
   StopReason last = StopReason::None;

@@ -21,7 +21,8 @@ int run(std::vector<std::string> args, std::string* out = nullptr, std::string* 
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
   const int rc = vgt::cli::runJog(static_cast<int>(argv.size()), argv.data());
-  const std::string o = testing::internal::GetCapturedStdout(), e = testing::internal::GetCapturedStderr();
+  const std::string o = testing::internal::GetCapturedStdout(),
+                    e = testing::internal::GetCapturedStderr();
   if (out) *out = o;
   if (err) *err = e;
   return rc;
@@ -58,8 +59,8 @@ TEST(JogCli, BadArgumentsFailWithOneLineNamingThem) {
 
 TEST(JogCli, PaperRunPrintsTheFigures) {
   std::string out;
-  ASSERT_EQ(run({"--frame", "base", "--rate", "0,0,6.5,0,0,0", "--until-stop", "--limits", "stop", "--model", "paper",
-                 "--dt", "0.01"},
+  ASSERT_EQ(run({"--frame", "base", "--rate", "0,0,6.5,0,0,0", "--until-stop", "--limits", "stop",
+                 "--model", "paper", "--dt", "0.01"},
                 &out),
             0);
   const auto j = nlohmann::json::parse(out);
@@ -67,7 +68,8 @@ TEST(JogCli, PaperRunPrintsTheFigures) {
   EXPECT_TRUE(j.at("limit").is_string());
   EXPECT_GT(j.at("t_end").get<double>(), 0.0);
   // travel is the path length of {P}: at 6.5 in/s, about 6.5 t_end.
-  EXPECT_NEAR(j.at("travel").get<double>(), 6.5 * j.at("t_end").get<double>(), 0.05 * j.at("travel").get<double>());
+  EXPECT_NEAR(j.at("travel").get<double>(), 6.5 * j.at("t_end").get<double>(),
+              0.05 * j.at("travel").get<double>());
   EXPECT_EQ(j.at("virtual").size(), 8u);
   EXPECT_EQ(j.at("real").size(), 8u);
   EXPECT_TRUE(j.at("pose").contains("z"));
@@ -77,7 +79,10 @@ TEST(JogCli, PaperRunPrintsTheFigures) {
 
 TEST(JogCli, DurationRunWithNullspace) {
   std::string out;
-  ASSERT_EQ(run({"--rate", "0,0,0,0,0,0", "--duration", "0.5", "--limits", "sns", "--nullspace", "limits:1,ones:0.1"}, &out), 0);
+  ASSERT_EQ(run({"--rate", "0,0,0,0,0,0", "--duration", "0.5", "--limits", "sns", "--nullspace",
+                 "limits:1,ones:0.1"},
+                &out),
+            0);
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j.at("stop_reason"), "duration");
   EXPECT_NEAR(j.at("t_end").get<double>(), 0.5, 1e-9);
@@ -100,7 +105,8 @@ TEST(JogCli, ObstacleObjectiveKeepsTheTrussAway) {
   const std::string cell = VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json";
   auto jog = [&](const std::string& nullspace) {
     std::string out, err;
-    EXPECT_EQ(run({"--rate", "0,3,0,0,0,0", "--duration", "6", "--limits", "sns", "--nullspace", nullspace, "--obstacles", cell},
+    EXPECT_EQ(run({"--rate", "0,3,0,0,0,0", "--duration", "6", "--limits", "sns", "--nullspace",
+                   nullspace, "--obstacles", cell},
                   &out, &err),
               0)
         << err;
@@ -112,13 +118,17 @@ TEST(JogCli, ObstacleObjectiveKeepsTheTrussAway) {
   EXPECT_NEAR(without.at("travel").get<double>(), 18.0, 1e-3);
   EXPECT_NEAR(with.at("travel").get<double>(), 18.0, 1e-3);
   for (const char* axis : {"x", "y", "z"})
-    EXPECT_NEAR(with.at("pose").at(axis).get<double>(), without.at("pose").at(axis).get<double>(), 1e-3) << axis;
+    EXPECT_NEAR(with.at("pose").at(axis).get<double>(), without.at("pose").at(axis).get<double>(),
+                1e-3)
+        << axis;
   const double dWithout = without.at("obstacle_distance_min").get<double>();
   const double dWith = with.at("obstacle_distance_min").get<double>();
   EXPECT_GT(dWithout, 0.0);
   EXPECT_GT(dWith, dWithout + 0.5);
   // Without --obstacles the objective has nothing to avoid: refused, not ignored.
   std::string out, err;
-  EXPECT_EQ(run({"--rate", "0,3,0,0,0,0", "--duration", "1", "--nullspace", "obstacles:5"}, &out, &err), 2);
+  EXPECT_EQ(
+      run({"--rate", "0,3,0,0,0,0", "--duration", "1", "--nullspace", "obstacles:5"}, &out, &err),
+      2);
   EXPECT_NE(err.find("--obstacles"), std::string::npos) << err;
 }

@@ -34,11 +34,11 @@ std::string errorOf(const std::string& text) {
 }  // namespace
 
 TEST(ObstacleFile, DescribesSpheresBoxesAndCapsulesInBase) {
-  const auto obstacles = parseObstacles(
-      file(R"({"type": "sphere", "name": "tank", "centre": [10, 0, 5], "radius": 2},
+  const auto obstacles =
+      parseObstacles(file(R"({"type": "sphere", "name": "tank", "centre": [10, 0, 5], "radius": 2},
               {"type": "box", "centre": [0, 20, 0], "rpy": [0, 0, 90], "half_extents": [4, 1, 1]},
               {"type": "capsule", "a": [0, 0, 30], "b": [10, 0, 30], "radius": 1.5})"),
-      "obstacles.json");
+                     "obstacles.json");
   ASSERT_EQ(obstacles.size(), 3u);
   // Sphere: |p - c| - r.
   EXPECT_NEAR(distanceToObstacle(obstacles[0], Eigen::Vector3d(10, 0, 12)), 7.0 - 2.0, 1e-12);
@@ -51,8 +51,10 @@ TEST(ObstacleFile, DescribesSpheresBoxesAndCapsulesInBase) {
 }
 
 TEST(ObstacleFile, BadFilesNameTheFieldAndTheReason) {
-  EXPECT_EQ(errorOf(file(R"({"type": "sphere", "centre": [0, 0, 0]})")), "/obstacles/0/radius: required field is missing");
-  EXPECT_EQ(errorOf(file(R"({"type": "sphere", "radius": 1})")), "/obstacles/0/centre: required field is missing");
+  EXPECT_EQ(errorOf(file(R"({"type": "sphere", "centre": [0, 0, 0]})")),
+            "/obstacles/0/radius: required field is missing");
+  EXPECT_EQ(errorOf(file(R"({"type": "sphere", "radius": 1})")),
+            "/obstacles/0/centre: required field is missing");
   EXPECT_EQ(errorOf(file(R"({"type": "sphere", "centre": [0, 0, 0], "radius": -1})")),
             "/obstacles/0/radius: must be positive, found -1");
   EXPECT_EQ(errorOf(file(R"({"type": "cone", "centre": [0, 0, 0]})")),
@@ -75,7 +77,8 @@ TEST(ObstacleFile, BadFilesNameTheFieldAndTheReason) {
 }
 
 TEST(ObstacleFile, TheShippedExampleLoadsAndClearsTheStartPose) {
-  const auto obstacles = loadObstacles(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json");
+  const auto obstacles =
+      loadObstacles(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json");
   ASSERT_EQ(obstacles.size(), 3u);
   // Every real truss member of SERS at the Sec. 4.1 start is clear of the example cell, and
   // within reach of it, so that the objective has something to do.
@@ -92,12 +95,14 @@ TEST(ObstacleFile, RefusesMoreThanTheCap) {
   auto many = [](std::size_t n) {
     std::string list;
     for (std::size_t i = 0; i < n; ++i)
-      list += std::string(i ? "," : "") + R"({"type": "sphere", "centre": [)" + std::to_string(i) + R"(, 0, 0], "radius": 1})";
+      list += std::string(i ? "," : "") + R"({"type": "sphere", "centre": [)" + std::to_string(i) +
+              R"(, 0, 0], "radius": 1})";
     return file(list);
   };
   EXPECT_EQ(parseObstacles(many(kMaxObstacles), "obstacles.json").size(), kMaxObstacles);
-  EXPECT_EQ(errorOf(many(kMaxObstacles + 1)), "/obstacles: " + std::to_string(kMaxObstacles + 1) + " obstacles, more than the " +
-                                                  std::to_string(kMaxObstacles) + " the controller can check every cycle");
+  EXPECT_EQ(errorOf(many(kMaxObstacles + 1)),
+            "/obstacles: " + std::to_string(kMaxObstacles + 1) + " obstacles, more than the " +
+                std::to_string(kMaxObstacles) + " the controller can check every cycle");
 }
 
 TEST(ObstacleFile, ValuesOfAPlausibleMagnitudeOverflowAndVersion) {
@@ -105,10 +110,12 @@ TEST(ObstacleFile, ValuesOfAPlausibleMagnitudeOverflowAndVersion) {
             "/obstacles/0/radius: must not exceed 10000 in, found 1e+308");
   EXPECT_EQ(errorOf(file(R"({"type": "sphere", "centre": [0, -1e300, 0], "radius": 1})")),
             "/obstacles/0/centre/1: must lie in [-10000, 10000] in, found -1e+300");
-  EXPECT_EQ(errorOf(file(R"({"type": "box", "centre": [0, 0, 0], "rpy": [0, 1e4, 0], "half_extents": [1, 1, 1]})")),
-            "/obstacles/0/rpy/1: must lie in [-360, 360] deg, found 10000");
-  EXPECT_EQ(errorOf(file(R"({"type": "capsule", "a": [0, 0, 0], "b": [1, 0, 1e999], "radius": 1})")).rfind(
-                "/obstacles/0/b/2: number out of range", 0),
+  EXPECT_EQ(
+      errorOf(file(
+          R"({"type": "box", "centre": [0, 0, 0], "rpy": [0, 1e4, 0], "half_extents": [1, 1, 1]})")),
+      "/obstacles/0/rpy/1: must lie in [-360, 360] deg, found 10000");
+  EXPECT_EQ(errorOf(file(R"({"type": "capsule", "a": [0, 0, 0], "b": [1, 0, 1e999], "radius": 1})"))
+                .rfind("/obstacles/0/b/2: number out of range", 0),
             0u);
   EXPECT_EQ(errorOf(R"({"format": "vgt-obstacles", "version": 4294967297, "obstacles": []})"),
             "/version: unsupported version 4294967297 (this program reads version 1)");
@@ -133,9 +140,12 @@ TEST(ObstacleFile, AnObstacleHoldingTheStartIsNamed) {
   // tip of the tool holds nothing.
   const TrussMember* l11 = nullptr;
   for (const auto& mem : g.members)
-    if (mem.kind == MemberKind::Actuator && m->realNames()[static_cast<std::size_t>(mem.realIndex)] == "L11") l11 = &mem;
+    if (mem.kind == MemberKind::Actuator &&
+        m->realNames()[static_cast<std::size_t>(mem.realIndex)] == "L11")
+      l11 = &mem;
   ASSERT_NE(l11, nullptr);
-  const Eigen::Vector3d mid = 0.5 * (g.nodes[static_cast<std::size_t>(l11->a)] + g.nodes[static_cast<std::size_t>(l11->b)]);
+  const Eigen::Vector3d mid =
+      0.5 * (g.nodes[static_cast<std::size_t>(l11->a)] + g.nodes[static_cast<std::size_t>(l11->b)]);
   ObstacleSet set;
   set.obstacles = {SphereObstacle{Eigen::Vector3d(0, 0, -500), 1.0}, SphereObstacle{mid, 0.5}};
   set.names = {"far", "tank"};
@@ -146,7 +156,11 @@ TEST(ObstacleFile, AnObstacleHoldingTheStartIsNamed) {
   EXPECT_LE(contacts[0].distance, -0.5 + 1e-9);  // the member runs through the centre
   // The batten through the centre is the deepest member; others may cross the sphere too.
   EXPECT_EQ(contacts[0].member, "L11");
-  EXPECT_EQ(describeContacts(contacts).rfind("obstacle 'tank' holds L11 at the start", 0), 0u) << describeContacts(contacts);
+  EXPECT_EQ(describeContacts(contacts).rfind("obstacle 'tank' holds L11 at the start", 0), 0u)
+      << describeContacts(contacts);
   // The shipped example cell holds nothing at the start.
-  EXPECT_TRUE(obstaclesHoldingTruss(*m, phi, loadObstacleSet(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json")).empty());
+  EXPECT_TRUE(
+      obstaclesHoldingTruss(
+          *m, phi, loadObstacleSet(VGT_SOURCE_DIR "/resources/configs/obstacles/sers-cell.json"))
+          .empty());
 }

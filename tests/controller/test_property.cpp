@@ -64,17 +64,25 @@ TEST_P(NeverOutsideLimits, RandomJogs) {
     }
     for (int k = 0; k < kSegment; ++k) {
       const StepResult* r;
-      if (kind < 0.45) r = &c.stepCartesian(rate, ControlFrame::base(), dt);
-      else if (kind < 0.6) r = &c.stepCartesian(rate, ControlFrame::tool(), dt);
-      else if (kind < 0.7) r = &c.stepVirtualJoint(vj, jointRate, dt);
-      else if (kind < 0.8) r = &c.stepRealJoint(rj, jointRate, dt);
-      else if (kind < 0.85) r = &c.stepHold(dt);
-      else r = &c.stepToTarget(dt);
+      if (kind < 0.45)
+        r = &c.stepCartesian(rate, ControlFrame::base(), dt);
+      else if (kind < 0.6)
+        r = &c.stepCartesian(rate, ControlFrame::tool(), dt);
+      else if (kind < 0.7)
+        r = &c.stepVirtualJoint(vj, jointRate, dt);
+      else if (kind < 0.8)
+        r = &c.stepRealJoint(rj, jointRate, dt);
+      else if (kind < 0.85)
+        r = &c.stepHold(dt);
+      else
+        r = &c.stepToTarget(dt);
       limitStops += r->stopReason == StopReason::JointLimit;
       saturations += r->saturatedCount > 0;
       for (int i = 0; i < nr; ++i) {
-        ASSERT_GE(r->real[i], lo[i]) << m->realNames()[static_cast<std::size_t>(i)] << " segment " << seg;
-        ASSERT_LE(r->real[i], hi[i]) << m->realNames()[static_cast<std::size_t>(i)] << " segment " << seg;
+        ASSERT_GE(r->real[i], lo[i])
+            << m->realNames()[static_cast<std::size_t>(i)] << " segment " << seg;
+        ASSERT_LE(r->real[i], hi[i])
+            << m->realNames()[static_cast<std::size_t>(i)] << " segment " << seg;
       }
       ++checked;
     }
@@ -87,8 +95,8 @@ TEST_P(NeverOutsideLimits, RandomJogs) {
   // The test must have pushed against the limits, or it proves nothing.
   EXPECT_GT(limitStops, 100);
   EXPECT_GT(saturations, 100);
-  std::cout << GetParam() << ": " << checked << " steps, " << limitStops << " limit stops, " << saturations
-            << " steps with saturated actuators\n";
+  std::cout << GetParam() << ": " << checked << " steps, " << limitStops << " limit stops, "
+            << saturations << " steps with saturated actuators\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIn, NeverOutsideLimits,

@@ -65,7 +65,8 @@ TEST(SmallCholesky, SolvesAndDeterminantMatchEigen) {
       TaskVector x;
       c.solve(TaskVector(b), x);
       EXPECT_LT((as * Eigen::VectorXd(x) - b).norm(), 1e-10 * b.norm() * as.norm()) << "m " << m;
-      EXPECT_NEAR(c.sqrtDeterminant(), std::sqrt(as.determinant()), 1e-9 * std::sqrt(as.determinant()));
+      EXPECT_NEAR(c.sqrtDeterminant(), std::sqrt(as.determinant()),
+                  1e-9 * std::sqrt(as.determinant()));
     }
   }
   // Not positive definite: refused, and shift I - A factors exactly when shift > lambda_max.
@@ -89,7 +90,8 @@ TEST(ExtremeEigenvalues, WarmStartTracksASmoothPathExactly) {
   for (int k = 0; k < 400; ++k) {
     const double t = 0.004 * k;
     Eigen::VectorXd lambda(5);
-    lambda << 6.4e4 + 900 * std::sin(t), 2.1e4, 9.0e3 - 300 * t, 0.9 + 0.2 * std::cos(3 * t), 0.6 - 0.1 * t;
+    lambda << 6.4e4 + 900 * std::sin(t), 2.1e4, 9.0e3 - 300 * t, 0.9 + 0.2 * std::cos(3 * t),
+        0.6 - 0.1 * t;
     const TaskSquareMatrix a = spd(lambda, 0.8 * t, q0);
     ev.update(a);
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ref{Eigen::MatrixXd(a)};
@@ -142,7 +144,8 @@ TEST(ExtremeEigenvalues, SingularAndRandomMatrices) {
     ev.update(TaskSquareMatrix(a));
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ref(a);
     const double lmax = ref.eigenvalues()[m - 1];
-    EXPECT_NEAR(ev.lambdaMin(), std::max(ref.eigenvalues()[0], 0.0), 1e-12 * lmax) << "trial " << trial;
+    EXPECT_NEAR(ev.lambdaMin(), std::max(ref.eigenvalues()[0], 0.0), 1e-12 * lmax)
+        << "trial " << trial;
     EXPECT_NEAR(ev.lambdaMax(), lmax, 1e-12 * lmax) << "trial " << trial;
   }
 }

@@ -32,7 +32,8 @@ namespace {
 using Time = CanMasterCore::Time;
 
 [[noreturn]] void violation(const char* what, int node, double value, double bound) {
-  std::fprintf(stderr, "INVARIANT VIOLATED: %s (node %d, value %.9g, bound %.9g)\n", what, node, value, bound);
+  std::fprintf(stderr, "INVARIANT VIOLATED: %s (node %d, value %.9g, bound %.9g)\n", what, node,
+               value, bound);
   std::abort();
 }
 
@@ -114,8 +115,10 @@ struct Bus final : FrameSink {
       checkInside(a, target, "RPDO target outside the limits");
       if (dr->haveRpdo && dr->lastControlword == cw::kEnableOperation) {
         const double bound = a.maxVelocity * cfg.periodSeconds() * a.countsPerUnit + 1.0;
-        const double step = std::abs(static_cast<double>(target) - static_cast<double>(dr->lastTarget));
-        if (step > bound) violation("RPDO target step beyond speed * period + 1 count", node, step, bound);
+        const double step =
+            std::abs(static_cast<double>(target) - static_cast<double>(dr->lastTarget));
+        if (step > bound)
+          violation("RPDO target step beyond speed * period + 1 count", node, step, bound);
       }
       dr->haveRpdo = true;
       dr->lastControlword = controlword;
@@ -124,21 +127,30 @@ struct Bus final : FrameSink {
       // The drive model: CiA 402 transitions as commanded; enabled, it follows the target.
       switch (decodeControlword(controlword)) {
         case DriveCommand::DisableVoltage:
-        case DriveCommand::QuickStop: dr->state = DriveState::SwitchOnDisabled; break;
-        case DriveCommand::Shutdown: dr->state = DriveState::ReadyToSwitchOn; break;
-        case DriveCommand::SwitchOn: dr->state = DriveState::SwitchedOn; break;
+        case DriveCommand::QuickStop:
+          dr->state = DriveState::SwitchOnDisabled;
+          break;
+        case DriveCommand::Shutdown:
+          dr->state = DriveState::ReadyToSwitchOn;
+          break;
+        case DriveCommand::SwitchOn:
+          dr->state = DriveState::SwitchedOn;
+          break;
         case DriveCommand::EnableOperation:
-          if (dr->state == DriveState::SwitchedOn || dr->state == DriveState::OperationEnabled) dr->state = DriveState::OperationEnabled;
+          if (dr->state == DriveState::SwitchedOn || dr->state == DriveState::OperationEnabled)
+            dr->state = DriveState::OperationEnabled;
           break;
       }
-      if (controlword & cw::kFaultReset && dr->state == DriveState::Fault) dr->state = DriveState::SwitchOnDisabled;
+      if (controlword & cw::kFaultReset && dr->state == DriveState::Fault)
+        dr->state = DriveState::SwitchOnDisabled;
       if (dr->state == DriveState::OperationEnabled) dr->position = target;
     } else if (fn == 0x600 && dr && len == 8) {
       std::memcpy(dr->lastSdo.data(), d, 8);
       dr->sdoPending = (d[0] & 0xE0) != 0x80;  // not an abort
       // An SDO write of the target: the same limits.
       if ((d[0] & 0xE0) == 0x20 && readLe(d + 1, 2) == od::kTargetPosition) {
-        checkInside(*dr->axis, static_cast<std::int32_t>(readLe(d + 4, 4)), "SDO target outside the limits");
+        checkInside(*dr->axis, static_cast<std::int32_t>(readLe(d + 4, 4)),
+                    "SDO target outside the limits");
       }
     }
     return true;
@@ -155,16 +167,21 @@ struct Reader {
     return *p++;
   }
   std::uint16_t u16() { return static_cast<std::uint16_t>(u8() | (u8() << 8)); }
-  std::uint32_t u32() { return static_cast<std::uint32_t>(u16()) | (static_cast<std::uint32_t>(u16()) << 16); }
+  std::uint32_t u32() {
+    return static_cast<std::uint32_t>(u16()) | (static_cast<std::uint32_t>(u16()) << 16);
+  }
 };
 
 std::uint16_t statuswordOf(DriveState s) {
   std::uint16_t w = statusBits(s) | sw::kRemote;
-  if (s != DriveState::SwitchOnDisabled && s != DriveState::NotReadyToSwitchOn && s != DriveState::Fault) w |= sw::kVoltageEnabled;
+  if (s != DriveState::SwitchOnDisabled && s != DriveState::NotReadyToSwitchOn &&
+      s != DriveState::Fault)
+    w |= sw::kVoltageEnabled;
   return w;
 }
 
-void answerSdo(CanMasterCore& core, Bus& bus, Bus::Drive& d, Time now, bool fuzzValue, std::uint32_t value) {
+void answerSdo(CanMasterCore& core, Bus& bus, Bus::Drive& d, Time now, bool fuzzValue,
+               std::uint32_t value) {
   if (!d.sdoPending) return;
   d.sdoPending = false;
   const auto& q = d.lastSdo;
@@ -173,9 +190,12 @@ void answerSdo(CanMasterCore& core, Bus& bus, Bus::Drive& d, Time now, bool fuzz
   sdo::Frame f;
   if ((q[0] & 0xE0) == 0x40) {
     std::uint32_t v = 0;
-    if (index == od::kDeviceType) v = od::kDeviceTypeServo402;
-    else if (index == od::kStatusword) v = statuswordOf(d.state);
-    else if (index == od::kPositionActual) v = static_cast<std::uint32_t>(d.position);
+    if (index == od::kDeviceType)
+      v = od::kDeviceTypeServo402;
+    else if (index == od::kStatusword)
+      v = statuswordOf(d.state);
+    else if (index == od::kPositionActual)
+      v = static_cast<std::uint32_t>(d.position);
     if (fuzzValue) v = value;
     f = sdo::uploadResponse(index, sub, v, 4);
   } else {
@@ -197,7 +217,9 @@ void run(const std::uint8_t* data, std::size_t size) {
   Time now = Time{} + std::chrono::seconds(1000);
   core.onConnected(now);
   Reader r{data, size};
-  const auto pick = [&](std::uint8_t b) -> Bus::Drive& { return bus.drives[b % bus.drives.size()]; };
+  const auto pick = [&](std::uint8_t b) -> Bus::Drive& {
+    return bus.drives[b % bus.drives.size()];
+  };
   int steps = 0;
   while (!r.empty() && ++steps < 4000) {
     const std::uint8_t op = r.u8();
@@ -218,7 +240,8 @@ void run(const std::uint8_t* data, std::size_t size) {
         answerSdo(core, bus, d, now, true, r.u32());
         break;
       }
-      case 3: case 4: {  // a TPDO1 from a drive: its state, its position plus a fuzzed offset
+      case 3:
+      case 4: {  // a TPDO1 from a drive: its state, its position plus a fuzzed offset
         auto& d = pick(r.u8());
         const std::uint8_t mode = r.u8();
         std::uint16_t w = statuswordOf(d.state);
@@ -234,12 +257,14 @@ void run(const std::uint8_t* data, std::size_t size) {
       case 5: {  // heartbeats
         const std::uint8_t st = r.u8();
         for (auto& d : bus.drives) {
-          const std::uint8_t b = (st & 0x80) ? st : static_cast<std::uint8_t>(NmtState::Operational);
+          const std::uint8_t b =
+              (st & 0x80) ? st : static_cast<std::uint8_t>(NmtState::Operational);
           core.onFrame(cobHeartbeat(d.axis->nodeId), &b, 1, now);
         }
         break;
       }
-      case 6: case 7: {  // a SYNC period (or a late one), then the tick
+      case 6:
+      case 7: {  // a SYNC period (or a late one), then the tick
         const std::uint8_t dt = r.u8();
         now += std::chrono::microseconds(dt < 200 ? 4000 : static_cast<int>(dt) * 100);
         if (core.nextTimerDue() <= now) core.onTimers(now);
@@ -271,7 +296,8 @@ void run(const std::uint8_t* data, std::size_t size) {
         core.reset(now);
         break;
       case 11:
-        if (r.u8() & 1) io.quickStopRequested = true;
+        if (r.u8() & 1)
+          io.quickStopRequested = true;
         else {
           auto& d = pick(r.u8());
           d.state = DriveState::Fault;
@@ -282,9 +308,9 @@ void run(const std::uint8_t* data, std::size_t size) {
   if (std::getenv("VGT_FUZZ_VERBOSE")) {
     // For maintaining the seed corpus: how far an input gets.
     std::lock_guard lock(io.m);
-    std::fprintf(stderr, "state %d, %llu RPDOs, %llu SYNCs, fault: %s\n", static_cast<int>(io.status.state),
-                 static_cast<unsigned long long>(bus.rpdos), static_cast<unsigned long long>(core.stats().syncs),
-                 io.status.message.c_str());
+    std::fprintf(stderr, "state %d, %llu RPDOs, %llu SYNCs, fault: %s\n",
+                 static_cast<int>(io.status.state), static_cast<unsigned long long>(bus.rpdos),
+                 static_cast<unsigned long long>(core.stats().syncs), io.status.message.c_str());
   }
   core.close();
 }

@@ -27,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::check(static_cast<int>(c.axes.size()) == m->realDof(), "not one axis per real joint");
   for (const can::AxisConfig& a : c.axes) {
     fuzz::check(a.nodeId >= 1 && a.nodeId <= 127, "node id out of range");
-    fuzz::check(std::isfinite(a.countsPerUnit) && a.countsPerUnit > 0.0, "counts per unit not positive");
+    fuzz::check(std::isfinite(a.countsPerUnit) && a.countsPerUnit > 0.0,
+                "counts per unit not positive");
     fuzz::check(std::isfinite(a.offset), "offset not finite");
     fuzz::check(a.jointIndex >= 0 && a.jointIndex < m->realDof(), "axis of no real joint");
   }

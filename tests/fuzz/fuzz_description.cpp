@@ -24,13 +24,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::check(m->realDof() > 0 && m->virtualDof() > 0, "a manipulator without joints");
   for (int k = 0; k < m->realDof(); ++k) {
     const double lo = m->realMin()[k], hi = m->realMax()[k];
-    fuzz::check(std::isfinite(lo) && std::isfinite(hi) && lo < hi, "real limits not a finite range", m->realNames()[static_cast<std::size_t>(k)]);
-    if (m->realIsAngle(k)) fuzz::check(std::abs(lo) <= degToRad(kMaxAngleDeg) + 1e-12 && std::abs(hi) <= degToRad(kMaxAngleDeg) + 1e-12, "angle limit beyond one turn");
-    else fuzz::check(std::abs(lo) <= kMaxLength && std::abs(hi) <= kMaxLength, "length limit beyond kMaxLength");
+    fuzz::check(std::isfinite(lo) && std::isfinite(hi) && lo < hi, "real limits not a finite range",
+                m->realNames()[static_cast<std::size_t>(k)]);
+    if (m->realIsAngle(k))
+      fuzz::check(std::abs(lo) <= degToRad(kMaxAngleDeg) + 1e-12 &&
+                      std::abs(hi) <= degToRad(kMaxAngleDeg) + 1e-12,
+                  "angle limit beyond one turn");
+    else
+      fuzz::check(std::abs(lo) <= kMaxLength && std::abs(hi) <= kMaxLength,
+                  "length limit beyond kMaxLength");
   }
   if (m->startReal) {
     for (int k = 0; k < m->realDof(); ++k)
-      fuzz::check((*m->startReal)[k] >= m->realMin()[k] - 1e-9 && (*m->startReal)[k] <= m->realMax()[k] + 1e-9, "start outside the limits");
+      fuzz::check((*m->startReal)[k] >= m->realMin()[k] - 1e-9 &&
+                      (*m->startReal)[k] <= m->realMax()[k] + 1e-9,
+                  "start outside the limits");
   }
   return 0;
 }

@@ -23,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::check(set.names.size() == set.obstacles.size(), "a name per obstacle");
   // Every obstacle gives a finite distance: the controller's objective can use it.
   for (const Obstacle& o : set.obstacles) {
-    const double d = distanceToObstacle(o, Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(-4.0, 5.0, 6.0));
+    const double d =
+        distanceToObstacle(o, Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(-4.0, 5.0, 6.0));
     fuzz::check(std::isfinite(d), "an obstacle with a non-finite distance");
   }
   return 0;

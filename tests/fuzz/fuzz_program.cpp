@@ -29,13 +29,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const MoveTarget t = p.target(i);
     if (w.realJoints) {
       for (int k = 0; k < m->realDof(); ++k)
-        fuzz::check((*w.realJoints)[k] >= m->realMin()[k] - 1e-9 && (*w.realJoints)[k] <= m->realMax()[k] + 1e-9,
+        fuzz::check((*w.realJoints)[k] >= m->realMin()[k] - 1e-9 &&
+                        (*w.realJoints)[k] <= m->realMax()[k] + 1e-9,
                     "real joint outside its limits");
     }
-    if (t.kind != MoveTarget::Kind::Cartesian) fuzz::check(t.joints.allFinite(), "a non-finite joint target");
+    if (t.kind != MoveTarget::Kind::Cartesian)
+      fuzz::check(t.joints.allFinite(), "a non-finite joint target");
   }
   // What was read is written back and read again to the same program.
   const Program again = parseProgram(serializeProgram(p, *m), fuzz::kSource, *m);
-  fuzz::check(again.waypoints.size() == p.waypoints.size(), "round trip changed the waypoint count");
+  fuzz::check(again.waypoints.size() == p.waypoints.size(),
+              "round trip changed the waypoint count");
   return 0;
 }

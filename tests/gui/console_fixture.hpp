@@ -40,8 +40,10 @@ class Console : public ::testing::Test {
     ASSERT_TRUE(QTest::qWaitForWindowActive(window.get()));
     window->waypoints()->confirm = [this] { return choice; };
     // The hold guards measure input silence on the test's virtual clock.
-    window->jogPanel()->holdGuard().setClock([this] { return static_cast<qint64>(std::llround(virtualTime * 1000.0)); });
-    window->waypoints()->holdGuard().setClock([this] { return static_cast<qint64>(std::llround(virtualTime * 1000.0)); });
+    window->jogPanel()->holdGuard().setClock(
+        [this] { return static_cast<qint64>(std::llround(virtualTime * 1000.0)); });
+    window->waypoints()->holdGuard().setClock(
+        [this] { return static_cast<qint64>(std::llround(virtualTime * 1000.0)); });
     run(0.05);
   }
   void TearDown() override {
@@ -63,8 +65,10 @@ class Console : public ::testing::Test {
       if (refresh) QCoreApplication::processEvents();
       const ConsoleState& s = state();
       for (int j = 0; j < m().realDof(); ++j) {
-        ASSERT_GE(s.realCommanded[j], m().realMin()[j] - 1e-9) << m().realNames()[static_cast<std::size_t>(j)];
-        ASSERT_LE(s.realCommanded[j], m().realMax()[j] + 1e-9) << m().realNames()[static_cast<std::size_t>(j)];
+        ASSERT_GE(s.realCommanded[j], m().realMin()[j] - 1e-9)
+            << m().realNames()[static_cast<std::size_t>(j)];
+        ASSERT_LE(s.realCommanded[j], m().realMax()[j] + 1e-9)
+            << m().realNames()[static_cast<std::size_t>(j)];
       }
     }
   }
@@ -72,7 +76,9 @@ class Console : public ::testing::Test {
   const ConsoleState& state() const { return window->hub()->state(); }
   Eigen::Vector3d p() const { return state().toolInBase.translation(); }
   // {P} by the core's forward kinematics of Phi, and of the measured lengths (module FK).
-  Eigen::Vector3d fk(const JointVector& phi) const { return m().chain(VirtualModel::Exact).forward(phi).translation(); }
+  Eigen::Vector3d fk(const JointVector& phi) const {
+    return m().chain(VirtualModel::Exact).forward(phi).translation();
+  }
   Eigen::Vector3d measuredP() const {
     JointVector phi;
     EXPECT_EQ(m().realToVirtual(state().realMeasured, phi, &state().phi), KinematicsStatus::Ok);

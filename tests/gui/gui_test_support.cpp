@@ -24,14 +24,16 @@ ImageDiff compareImages(const QImage& a0, const QImage& b0, int threshold) {
   ImageDiff d;
   if (a0.size() != b0.size() || a0.isNull()) return d;
   d.sameSize = true;
-  const QImage a = a0.convertToFormat(QImage::Format_RGB32), b = b0.convertToFormat(QImage::Format_RGB32);
+  const QImage a = a0.convertToFormat(QImage::Format_RGB32),
+               b = b0.convertToFormat(QImage::Format_RGB32);
   double sum = 0.0;
   long over = 0;
   for (int y = 0; y < a.height(); ++y) {
     const QRgb* pa = reinterpret_cast<const QRgb*>(a.constScanLine(y));
     const QRgb* pb = reinterpret_cast<const QRgb*>(b.constScanLine(y));
     for (int x = 0; x < a.width(); ++x) {
-      const int dr = std::abs(qRed(pa[x]) - qRed(pb[x])), dg = std::abs(qGreen(pa[x]) - qGreen(pb[x])),
+      const int dr = std::abs(qRed(pa[x]) - qRed(pb[x])),
+                dg = std::abs(qGreen(pa[x]) - qGreen(pb[x])),
                 db = std::abs(qBlue(pa[x]) - qBlue(pb[x]));
       sum += (dr + dg + db) / 3.0;
       if (std::max({dr, dg, db}) > threshold) ++over;
@@ -48,7 +50,8 @@ QString artifactPath(const QString& name) {
   return QString(VGT_GUI_ARTIFACTS) + "/" + name + ".png";
 }
 
-std::string checkGolden(const QImage& image, const QString& name, double maxFractionOver, double maxMeanAbs) {
+std::string checkGolden(const QImage& image, const QString& name, double maxFractionOver,
+                        double maxMeanAbs) {
   if (image.isNull()) return "no image";
   image.save(artifactPath(name));
   const QString golden = QString(VGT_GUI_GOLDENS) + "/" + name + ".png";
@@ -59,22 +62,35 @@ std::string checkGolden(const QImage& image, const QString& name, double maxFrac
   }
   const QImage g(golden);
   if (g.isNull())
-    return ("golden " + golden + " is missing; run once with VGT_UPDATE_GOLDENS=1 and review it").toStdString();
+    return ("golden " + golden + " is missing; run once with VGT_UPDATE_GOLDENS=1 and review it")
+        .toStdString();
   const ImageDiff d = compareImages(image, g);
   if (!d.sameSize)
-    return QString("size %1x%2 differs from the golden's %3x%4").arg(image.width()).arg(image.height()).arg(g.width()).arg(g.height()).toStdString();
+    return QString("size %1x%2 differs from the golden's %3x%4")
+        .arg(image.width())
+        .arg(image.height())
+        .arg(g.width())
+        .arg(g.height())
+        .toStdString();
   if (d.fractionOver > maxFractionOver || d.meanAbs > maxMeanAbs) {
     // Keep the difference image next to the run's PNG for the reviewer.
     QImage diff(image.size(), QImage::Format_RGB32);
-    const QImage a = image.convertToFormat(QImage::Format_RGB32), b = g.convertToFormat(QImage::Format_RGB32);
+    const QImage a = image.convertToFormat(QImage::Format_RGB32),
+                 b = g.convertToFormat(QImage::Format_RGB32);
     for (int y = 0; y < diff.height(); ++y)
       for (int x = 0; x < diff.width(); ++x) {
         const QRgb p = a.pixel(x, y), q = b.pixel(x, y);
-        diff.setPixel(x, y, qRgb(std::abs(qRed(p) - qRed(q)), std::abs(qGreen(p) - qGreen(q)), std::abs(qBlue(p) - qBlue(q))));
+        diff.setPixel(x, y,
+                      qRgb(std::abs(qRed(p) - qRed(q)), std::abs(qGreen(p) - qGreen(q)),
+                           std::abs(qBlue(p) - qBlue(q))));
       }
     diff.save(artifactPath(name + "-diff"));
     return QString("differs from the golden: %1 % of the pixels off, mean %2 (limits %3 %, %4)")
-        .arg(d.fractionOver * 100, 0, 'f', 2).arg(d.meanAbs, 0, 'f', 2).arg(maxFractionOver * 100).arg(maxMeanAbs).toStdString();
+        .arg(d.fractionOver * 100, 0, 'f', 2)
+        .arg(d.meanAbs, 0, 'f', 2)
+        .arg(maxFractionOver * 100)
+        .arg(maxMeanAbs)
+        .toStdString();
   }
   return {};
 }
@@ -85,7 +101,9 @@ int countColor(const QImage& img, const QColor& c, int tol) {
   for (int y = 0; y < a.height(); ++y)
     for (int x = 0; x < a.width(); ++x) {
       const QRgb p = a.pixel(x, y);
-      if (std::abs(qRed(p) - c.red()) <= tol && std::abs(qGreen(p) - c.green()) <= tol && std::abs(qBlue(p) - c.blue()) <= tol) ++n;
+      if (std::abs(qRed(p) - c.red()) <= tol && std::abs(qGreen(p) - c.green()) <= tol &&
+          std::abs(qBlue(p) - c.blue()) <= tol)
+        ++n;
     }
   return n;
 }
@@ -99,7 +117,8 @@ std::optional<QPointF> centroidOf(const QImage& img, const QColor& c, int tol) {
     for (int x = 0; x < a.width(); ++x) {
       const QColor p = QColor::fromRgb(a.pixel(x, y));
       const int dh = std::abs(p.hsvHue() - targetHue);
-      if (p.hsvHue() >= 0 && std::min(dh, 360 - dh) <= tol / 4 && p.hsvSaturation() > 150 && p.value() > 60) {
+      if (p.hsvHue() >= 0 && std::min(dh, 360 - dh) <= tol / 4 && p.hsvSaturation() > 150 &&
+          p.value() > 60) {
         sx += x;
         sy += y;
         ++n;
@@ -166,21 +185,27 @@ ConsoleState startState() {
   return s;
 }
 
-ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd, std::string* stopLabel) {
+ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd,
+                          std::string* stopLabel) {
   const Manipulator& m = *sers();
   ResolvedRateController c(m, ControllerSettings::paper());
-  if (c.resetFromReal(*m.startReal) != KinematicsStatus::Ok) ADD_FAILURE() << "the Sec. 4.1 start does not assemble";
+  if (c.resetFromReal(*m.startReal) != KinematicsStatus::Ok)
+    ADD_FAILURE() << "the Sec. 4.1 start does not assemble";
   const Twist up = (Twist() << 0, 0, 6.5, 0, 0, 0).finished();
   const double dt = 0.01;
   double t = 0.0;
   // The path of {P} on the exact chain, like every pose a view shows.
   // (Returns a vector, not translation()'s view into the temporary pose.)
-  auto exactP = [&m](const JointVector& phi) -> Eigen::Vector3d { return m.chain(VirtualModel::Exact).forward(phi).translation(); };
+  auto exactP = [&m](const JointVector& phi) -> Eigen::Vector3d {
+    return m.chain(VirtualModel::Exact).forward(phi).translation();
+  };
   if (path) path->push_back(exactP(c.state().phi));
   for (int i = 0; i < 20000; ++i) {
     const StepResult& r = c.stepCartesian(up, ControlFrame::base(), dt);
     if (r.stopReason != StopReason::None) {
-      if (stopLabel) *stopLabel = r.stopReason == StopReason::JointLimit ? c.limitLabel(r) : toString(r.stopReason);
+      if (stopLabel)
+        *stopLabel =
+            r.stopReason == StopReason::JointLimit ? c.limitLabel(r) : toString(r.stopReason);
       break;
     }
     t += dt;

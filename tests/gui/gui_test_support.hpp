@@ -26,22 +26,24 @@ std::shared_ptr<const Manipulator> sers();
 
 struct ImageDiff {
   bool sameSize = false;
-  double meanAbs = 0.0;        // mean absolute channel difference, 0..255
-  double fractionOver = 1.0;   // fraction of pixels with a channel off by more than the threshold
+  double meanAbs = 0.0;       // mean absolute channel difference, 0..255
+  double fractionOver = 1.0;  // fraction of pixels with a channel off by more than the threshold
 };
 ImageDiff compareImages(const QImage& a, const QImage& b, int threshold = 48);
 
 // Save `image` to the artifacts directory as <name>.png and compare it with goldens/<name>.png.
 // With VGT_UPDATE_GOLDENS=1 the golden is (re)written instead. Returns an empty string when it
 // matches, else the reason.
-std::string checkGolden(const QImage& image, const QString& name, double maxFractionOver = 0.02, double maxMeanAbs = 6.0);
+std::string checkGolden(const QImage& image, const QString& name, double maxFractionOver = 0.02,
+                        double maxMeanAbs = 6.0);
 QString artifactPath(const QString& name);
 
 // Pixels within `tolerance` (per channel) of `color`, and their centroid.
 int countColor(const QImage& image, const QColor& color, int tolerance = 40);
 std::optional<QPointF> centroidOf(const QImage& image, const QColor& color, int tolerance = 40);
 // Pixels whose hue is near that of `color` and that are saturated (shading-proof).
-int countHue(const QImage& image, const QColor& color, int hueTolerance = 14, int minSaturation = 120, int minValue = 60);
+int countHue(const QImage& image, const QColor& color, int hueTolerance = 14,
+             int minSaturation = 120, int minValue = 60);
 
 // A console on the real runtime with the simulated backend, in virtual time (nothing moves
 // until advance()), connected. Null (with an ADD_FAILURE) if it does not connect.

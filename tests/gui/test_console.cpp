@@ -120,7 +120,8 @@ TEST_F(Console, EStopHoldsUntilAcknowledgedAndReset) {
   EXPECT_TRUE(state().estopLatched);
   EXPECT_LT((p() - held).norm(), 1e-9);
   EXPECT_EQ(state().realCommanded, cmd);
-  EXPECT_NE(window->status()->text().indexOf("FAULT: E-stop"), -1) << window->status()->text().toStdString();
+  EXPECT_NE(window->status()->text().indexOf("FAULT: E-stop"), -1)
+      << window->status()->text().toStdString();
   QTest::mouseRelease(plusZ, Qt::LeftButton);
   // Enable and reset are refused while the fault is unacknowledged.
   EXPECT_FALSE(window->events()->resetEnabled());
@@ -166,7 +167,8 @@ TEST_F(Console, ADriveFaultHoldsAndSaysWhich) {
   QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
   EXPECT_LT((p() - held).norm(), 1e-9);
   EXPECT_NE(state().faultReason.find("L22: drive fault"), std::string::npos) << state().faultReason;
-  EXPECT_NE(window->status()->text().indexOf("L22: drive fault"), -1) << window->status()->text().toStdString();
+  EXPECT_NE(window->status()->text().indexOf("L22: drive fault"), -1)
+      << window->status()->text().toStdString();
   EXPECT_FALSE(window->events()->resetEnabled());  // the operator must see it first
   push("ackFaults")->click();
   run(0.05);
@@ -228,7 +230,8 @@ TEST_F(Console, LimitModeNullSpaceAndObstaclesReachTheController) {
   limits->setCurrentIndex(limits->findText("sns"));
   ns->setCurrentIndex(ns->findText("limits"));
   gain->setValue(0.35);
-  rc->setObstacles({gui::Obstacle{gui::Obstacle::Shape::Sphere, Eigen::Vector3d(150, 60, 0), Eigen::Vector3d::Constant(12)}});
+  rc->setObstacles({gui::Obstacle{gui::Obstacle::Shape::Sphere, Eigen::Vector3d(150, 60, 0),
+                                  Eigen::Vector3d::Constant(12)}});
   enableAt100();  // chosen while disabled, taken over by the controller at the enable
   EXPECT_EQ(cs.limits.mode, vgt::LimitMode::Sns);
   EXPECT_DOUBLE_EQ(cs.nullspace.limits, 0.35);
@@ -321,8 +324,14 @@ TEST_F(Console, SaveLoadAndMalformedPrograms) {
   ASSERT_EQ(other.program().waypoints.size(), 2u);
   EXPECT_EQ(other.program().waypoints[1].name, "above");
   for (std::size_t i = 0; i < 2; ++i) {
-    EXPECT_LT((*other.program().waypoints[i].virtualJoints - *saved.waypoints[i].virtualJoints).cwiseAbs().maxCoeff(), 1e-9);
-    EXPECT_LT((*other.program().waypoints[i].realJoints - *saved.waypoints[i].realJoints).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((*other.program().waypoints[i].virtualJoints - *saved.waypoints[i].virtualJoints)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-9);
+    EXPECT_LT((*other.program().waypoints[i].realJoints - *saved.waypoints[i].realJoints)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-9);
     EXPECT_DOUBLE_EQ(other.program().waypoints[i].speed, saved.waypoints[i].speed);
   }
 
@@ -333,22 +342,27 @@ TEST_F(Console, SaveLoadAndMalformedPrograms) {
     std::ofstream(f.toStdString()) << text;
     return f;
   };
-  auto refused = [&](const char* name, const std::string& text, const char* field, const char* reason) {
+  auto refused = [&](const char* name, const std::string& text, const char* field,
+                     const char* reason) {
     EXPECT_FALSE(other.load(write(name, text), &err)) << name;
     EXPECT_NE(err.indexOf(name), -1) << err.toStdString();
     EXPECT_NE(err.indexOf(field), -1) << err.toStdString();
     EXPECT_NE(err.indexOf(reason), -1) << err.toStdString();
   };
-  const std::string head = R"({"format":"vgt-program","version":1,"manipulator":"sers-8dof","waypoints":)";
+  const std::string head =
+      R"({"format":"vgt-program","version":1,"manipulator":"sers-8dof","waypoints":)";
   refused("bad.json", "{not json", ": /:", "not valid JSON");
-  refused("v9.json", R"({"format":"vgt-program","version":9,"manipulator":"sers-8dof","waypoints":[]})", "/version",
-          "unsupported version 9");
-  refused("dof.json", head + R"([{"name":"a","virtual":[0,1,0]}]})", "/waypoints/0/virtual", "expected 8 virtual joints");
-  refused("limits.json", head + R"([{"name":"a","virtual":[0,1,0,0,30,0,0,20.72]}]})", "/waypoints/0/virtual",
-          "outside its limits");
-  refused("speed.json", head + R"([{"name":"a","virtual":[0,1,0,0,26.64,0,0,20.72],"speed":2}]})", "/waypoints/0/speed",
-          "(0, 1]");
-  refused("other.json", R"({"format":"vgt-program","version":1,"manipulator":"planar-12dof","waypoints":[]})",
+  refused("v9.json",
+          R"({"format":"vgt-program","version":9,"manipulator":"sers-8dof","waypoints":[]})",
+          "/version", "unsupported version 9");
+  refused("dof.json", head + R"([{"name":"a","virtual":[0,1,0]}]})", "/waypoints/0/virtual",
+          "expected 8 virtual joints");
+  refused("limits.json", head + R"([{"name":"a","virtual":[0,1,0,0,30,0,0,20.72]}]})",
+          "/waypoints/0/virtual", "outside its limits");
+  refused("speed.json", head + R"([{"name":"a","virtual":[0,1,0,0,26.64,0,0,20.72],"speed":2}]})",
+          "/waypoints/0/speed", "(0, 1]");
+  refused("other.json",
+          R"({"format":"vgt-program","version":1,"manipulator":"planar-12dof","waypoints":[]})",
           "/manipulator", "planar-12dof");
   ASSERT_EQ(other.program().waypoints.size(), 2u);
   EXPECT_EQ(other.program().waypoints[1].name, "above");
@@ -358,7 +372,8 @@ TEST_F(Console, SaveLoadAndMalformedPrograms) {
   // by a complete new one). Here the disk fills up while the new content is written.
   wp->rename(0, "start");
   ASSERT_TRUE(wp->dirty());
-  vgt::detail::setSaveFaultHook([](vgt::detail::SaveStep step) { return step == vgt::detail::SaveStep::Write ? ENOSPC : 0; });
+  vgt::detail::setSaveFaultHook(
+      [](vgt::detail::SaveStep step) { return step == vgt::detail::SaveStep::Write ? ENOSPC : 0; });
   const bool savedNow = wp->save(path, &err);
   vgt::detail::setSaveFaultHook(nullptr);
   EXPECT_FALSE(savedNow);
@@ -388,8 +403,9 @@ TEST_F(Console, WholeWindowScreenshot) {
   window->trussView()->fit();
   QCoreApplication::processEvents();
   const QImage img = window->grab().toImage();
-  EXPECT_EQ(img.size(), QSize(1280, 800)) << "the docks' minimum sizes widen the window: "
-                                          << window->minimumSizeHint().width() << " px";
+  EXPECT_EQ(img.size(), QSize(1280, 800))
+      << "the docks' minimum sizes widen the window: " << window->minimumSizeHint().width()
+      << " px";
   // The truss is drawn in the central view (2D renderer here): actuators and {P}.
   const QImage view = window->trussView()->grab().toImage();
   EXPECT_GT(test::countHue(view, palette::actuatorGreen), 50);

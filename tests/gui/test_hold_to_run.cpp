@@ -180,7 +180,8 @@ TEST_F(HoldToRun, ApplicationInactiveStopsButtonAndKeyboardJogs) {
   expectJogging();
   emit qGuiApp->applicationStateChanged(Qt::ApplicationInactive);
   EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
-  const std::string why = "jog stopped: window lost focus (the console is no longer the active application)";
+  const std::string why =
+      "jog stopped: window lost focus (the console is no longer the active application)";
   expectStoppedAndStill(why);
   QTest::mouseRelease(button("jog-z"), Qt::LeftButton);
   emit qGuiApp->applicationStateChanged(Qt::ApplicationActive);
@@ -288,7 +289,8 @@ TEST_F(HoldToRun, AMissingKeyReleaseStopsWithinABound) {
   expectJogging();
   const double t = secondsUntilStopped(0.1 + kDeadmanTimeout + 0.06);
   EXPECT_GE(t, 0.0) << "a key held without a single event kept jogging";
-  expectStoppedAndStill("jog stopped: no key event for 1 s (its release may have gone to another window)");
+  expectStoppedAndStill(
+      "jog stopped: no key event for 1 s (its release may have gone to another window)");
   key(QEvent::KeyRelease, Qt::Key_E);
   key(QEvent::KeyRelease, Qt::Key_Space);
 

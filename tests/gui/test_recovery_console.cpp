@@ -31,7 +31,8 @@ class RecoveryConsole : public ::testing::Test {
  protected:
   void SetUp() override {
     QSettings().clear();
-    registerBackend("sim-l11-outside", [](const Manipulator& m, const Clock& clock, const BackendOptions&, std::string*) {
+    registerBackend("sim-l11-outside", [](const Manipulator& m, const Clock& clock,
+                                          const BackendOptions&, std::string*) {
       SimBackendOptions so;
       JointVector start = *m.startReal;
       start[kL11] = kStart;
@@ -57,7 +58,8 @@ class RecoveryConsole : public ::testing::Test {
     window->show();
     window->activateWindow();
     ASSERT_TRUE(QTest::qWaitForWindowActive(window.get()));
-    window->jogPanel()->holdGuard().setClock([this] { return static_cast<qint64>(std::llround(virtualTime * 1000.0)); });
+    window->jogPanel()->holdGuard().setClock(
+        [this] { return static_cast<qint64>(std::llround(virtualTime * 1000.0)); });
     window->events()->confirmRecovery = [this](const QString& joint) {
       asked.push_back(joint.toStdString());
       return answer;
@@ -68,8 +70,8 @@ class RecoveryConsole : public ::testing::Test {
   void TearDown() override { window.reset(); }
 
   // Like Console::run, with the invariant as it holds during a recovery on every command
-  // sent: every joint inside its limits, except L11, which may be outside above its max but never further out than
-  // its previous command.
+  // sent: every joint inside its limits, except L11, which may be outside above its max but never
+  // further out than its previous command.
   void run(double seconds) {
     for (double t = 0; t < seconds - 1e-9; t += 0.02) {
       window->jogPanel()->tick();
@@ -118,9 +120,12 @@ class RecoveryConsole : public ::testing::Test {
   std::vector<std::string> asked;
 };
 
-TEST_F(RecoveryConsole, TheActionAppearsForTheJointOutsideItsLimitsAndGivesThePermissionOnceConfirmed) {
+TEST_F(RecoveryConsole,
+       TheActionAppearsForTheJointOutsideItsLimitsAndGivesThePermissionOnceConfirmed) {
   ASSERT_EQ(state().mode, ConsoleMode::Fault);
-  EXPECT_NE(state().faultReason.find("L11 measured 60.700 in, outside [39.000, 55.500]"), std::string::npos) << state().faultReason;
+  EXPECT_NE(state().faultReason.find("L11 measured 60.700 in, outside [39.000, 55.500]"),
+            std::string::npos)
+      << state().faultReason;
   QPushButton* recover = push("recoverJoint");
   ASSERT_NE(recover, nullptr);
   EXPECT_TRUE(recover->isVisible());
@@ -141,7 +146,8 @@ TEST_F(RecoveryConsole, TheActionAppearsForTheJointOutsideItsLimitsAndGivesThePe
   EXPECT_EQ(asked.size(), 2U);
   EXPECT_EQ(state().recoveryJoint, kL11);
   EXPECT_TRUE(logged("recovery permitted: L11"));
-  EXPECT_NE(window->status()->text().indexOf("RECOVERY L11"), -1) << window->status()->text().toStdString();
+  EXPECT_NE(window->status()->text().indexOf("RECOVERY L11"), -1)
+      << window->status()->text().toStdString();
   EXPECT_FALSE(recover->isVisible());
 
   // Acknowledge, reset, enable: then only L11's jog toward its range moves.

@@ -77,8 +77,8 @@ QImage checkView(const ConsoleState& state, const QString& name, bool expectRed)
   EXPECT_TRUE(seen) << "the tool marker is not in the image";
   if (projected && seen) {
     EXPECT_LT(std::hypot(projected->x() - seen->x(), projected->y() - seen->y()), 6.0)
-        << "{P} projected at (" << projected->x() << ", " << projected->y() << "), marker seen at (" << seen->x() << ", "
-        << seen->y() << ")";
+        << "{P} projected at (" << projected->x() << ", " << projected->y() << "), marker seen at ("
+        << seen->x() << ", " << seen->y() << ")";
   }
 
   view.scene().options = SceneOptions{};
@@ -112,16 +112,19 @@ void checkPathDrawn(const ConsoleState& end, const std::vector<Eigen::Vector3d>&
   const int yellowBefore = test::countHue(before, palette::path, 4);
   const int yellowAfter = test::countHue(after, palette::path, 4);
   // Seen from the side, the 35 in climb is a vertical line some 100 px long.
-  EXPECT_GT(yellowAfter - yellowBefore, 60) << "path pixels: " << yellowBefore << " before, " << yellowAfter << " after";
+  EXPECT_GT(yellowAfter - yellowBefore, 60)
+      << "path pixels: " << yellowBefore << " before, " << yellowAfter << " after";
   // It runs straight up: the yellow pixels span far more rows than columns.
   int x0 = after.width(), x1 = -1, y0 = after.height(), y1 = -1;
   for (int y = 0; y < after.height(); ++y)
     for (int x = 0; x < after.width(); ++x) {
       const QColor c = after.pixelColor(x, y);
-      if (c.saturation() < 120 || c.value() < 60 || std::abs(c.hue() - palette::path.hue()) > 4) continue;
+      if (c.saturation() < 120 || c.value() < 60 || std::abs(c.hue() - palette::path.hue()) > 4)
+        continue;
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
     }
-  EXPECT_GT(y1 - y0, 3 * (x1 - x0)) << "path pixels span x " << x0 << ".." << x1 << ", y " << y0 << ".." << y1;
+  EXPECT_GT(y1 - y0, 3 * (x1 - x0))
+      << "path pixels span x " << x0 << ".." << x1 << ", y " << y0 << ".." << y1;
 }
 
 }  // namespace
@@ -139,8 +142,9 @@ TEST(Render3D, EndOfFigure9Jog) {
   double tEnd = 0;
   std::string stop;
   const ConsoleState s = test::fig9EndState(&path, &tEnd, &stop);
-  std::printf("Fig. 9 jog: stopped at t = %.2f s by \"%s\", {P} = (%.3f, %.3f, %.3f)\n", tEnd, stop.c_str(),
-              s.toolInBase.translation().x(), s.toolInBase.translation().y(), s.toolInBase.translation().z());
+  std::printf("Fig. 9 jog: stopped at t = %.2f s by \"%s\", {P} = (%.3f, %.3f, %.3f)\n", tEnd,
+              stop.c_str(), s.toolInBase.translation().x(), s.toolInBase.translation().y(),
+              s.toolInBase.translation().z());
   // The paper's run (docs/paper-run.md): L32 reaches its minimum after about 5.5 s, {P} having
   // gone straight up by some 35 in.
   EXPECT_EQ(stop, "L32 min");
@@ -154,6 +158,7 @@ TEST(Render3D, EndOfFigure9Jog) {
   ASSERT_FALSE(start.isNull());
   const test::ImageDiff d = test::compareImages(end, start);
   EXPECT_TRUE(d.sameSize);
-  std::printf("Fig. 9 end against the start's golden: %.1f %% of the pixels off\n", d.fractionOver * 100);
+  std::printf("Fig. 9 end against the start's golden: %.1f %% of the pixels off\n",
+              d.fractionOver * 100);
   EXPECT_GT(d.fractionOver, 0.02 * 3) << "the Fig. 9 end looks like the start";
 }

@@ -56,16 +56,20 @@ class RuntimeConsoleThreads : public ::testing::Test {
     const Manipulator& m = *sers();
     if (s.realCommanded.size() != m.realDof()) return;  // before the first feedback
     for (int j = 0; j < m.realDof(); ++j) {
-      ASSERT_GE(s.realCommanded[j], m.realMin()[j] - 1e-9) << m.realNames()[static_cast<std::size_t>(j)];
-      ASSERT_LE(s.realCommanded[j], m.realMax()[j] + 1e-9) << m.realNames()[static_cast<std::size_t>(j)];
+      ASSERT_GE(s.realCommanded[j], m.realMin()[j] - 1e-9)
+          << m.realNames()[static_cast<std::size_t>(j)];
+      ASSERT_LE(s.realCommanded[j], m.realMax()[j] + 1e-9)
+          << m.realNames()[static_cast<std::size_t>(j)];
     }
   }
   void connectAndEnable() {
     rc->connect();
-    ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.connected || !st.connectError.empty(); }, 20.0));
+    ASSERT_TRUE(pollUntil(
+        [](const ConsoleState& st) { return st.connected || !st.connectError.empty(); }, 20.0));
     ASSERT_TRUE(s.connected) << s.connectError;
     rc->enable(true);
-    ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Enabled; }, 20.0))
+    ASSERT_TRUE(
+        pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Enabled; }, 20.0))
         << "mode " << toString(s.mode) << " " << s.faultReason;
   }
   bool stopped(const ConsoleState& st) const { return st.mode == ConsoleMode::Enabled; }
@@ -92,7 +96,9 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return st.toolInBase.translation().z() - z0 > 0.5; }, 20.0, held))
+  ASSERT_TRUE(
+      pollUntil([&](const ConsoleState& st) { return st.toolInBase.translation().z() - z0 > 0.5; },
+                20.0, held))
       << "{P} did not rise while jogging; mode " << toString(s.mode);
   EXPECT_EQ(s.mode, ConsoleMode::Jogging);
   rc->stopMotion();
@@ -104,7 +110,8 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
 
   // Pressed once and never refreshed: the runtime's deadman ends it by itself.
   rc->jogCartesian(up);
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0));
+  ASSERT_TRUE(
+      pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0));
   const auto t0 = Wall::now();
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
   const double lapse = std::chrono::duration<double>(Wall::now() - t0).count();
@@ -117,7 +124,8 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
     rc->jogCartesian(-up);
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0, refresh));
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0,
+                        refresh));
   rc->holdLost("jog stopped: window lost focus");
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
   EXPECT_EQ(s.stopReason, "jog stopped: window lost focus");
@@ -136,7 +144,8 @@ TEST_F(RuntimeConsoleThreads, StepsJointJogsEStopAndResetWhileTheLoopRuns) {
     rc->stepReal(j, 0.5);
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.stopReason == "target reached"; }, 20.0, step))
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.stopReason == "target reached"; },
+                        20.0, step))
       << "stop reason \"" << s.stopReason << "\"";
   rc->stopMotion();
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
@@ -147,7 +156,8 @@ TEST_F(RuntimeConsoleThreads, StepsJointJogsEStopAndResetWhileTheLoopRuns) {
     rc->refreshHold();
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0, jogJoints));
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0,
+                        jogJoints));
   rc->setJogFrame(JogFrame{JogFrame::Kind::Tool, "tool", Pose::Identity()});  // stops the jog
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
 
@@ -157,9 +167,12 @@ TEST_F(RuntimeConsoleThreads, StepsJointJogsEStopAndResetWhileTheLoopRuns) {
     rc->jogCartesian(x);
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0, jogX));
+  ASSERT_TRUE(
+      pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0, jogX));
   rc->estop();
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Fault && st.estopLatched; }, 5.0, jogX));
+  ASSERT_TRUE(pollUntil(
+      [](const ConsoleState& st) { return st.mode == ConsoleMode::Fault && st.estopLatched; }, 5.0,
+      jogX));
   rc->reset();  // refused: the E-stop is not acknowledged yet
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(pollUntil([](const ConsoleState&) { return true; }, 1.0));
@@ -178,12 +191,14 @@ TEST_F(RuntimeConsoleThreads, SnapshotsWhileConnectingThenCloseWhileJogging) {
   ASSERT_TRUE(pollUntil(
       [&](const ConsoleState& st) {
         ++polls;
-        EXPECT_TRUE(st.backendState == "connecting" || st.backendState == "connected") << st.backendState;
+        EXPECT_TRUE(st.backendState == "connecting" || st.backendState == "connected")
+            << st.backendState;
         return st.connected;
       },
       20.0, [&] { rc->setSpeedOverride(0.1 + 0.001 * (polls % 100)); }));
   rc->enable(true);
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Enabled; }, 20.0));
+  ASSERT_TRUE(
+      pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Enabled; }, 20.0));
   const Twist up = (Twist() << 0, 0, 1, 0, 0, 0).finished();
   ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0,
                         [&] { rc->jogCartesian(up); }));

@@ -45,14 +45,17 @@ TEST(TrussScene, EveryRealMemberAndNodeIsDrawn) {
   EXPECT_EQ(actuators, geomActuators);
   EXPECT_EQ(actuators + rigid, static_cast<int>(g.members.size()));
   EXPECT_EQ(nodes, static_cast<int>(g.nodes.size()));
-  EXPECT_EQ(baseJoints, 2);  // theta1, theta2
+  EXPECT_EQ(baseJoints, 2);   // theta1, theta2
   EXPECT_EQ(statics, 3 + 6);  // H1 to module 1's base plate, and the tapered H2 section
   EXPECT_EQ(tools, 1);
   EXPECT_TRUE(c.fromMeasured);
   // {P} is where the chain puts it, and rigid members are grey.
-  EXPECT_LT((c.tool - toQt(m->chain(VirtualModel::Exact).forward(s.phi).translation())).length(), 1e-3f);
+  EXPECT_LT((c.tool - toQt(m->chain(VirtualModel::Exact).forward(s.phi).translation())).length(),
+            1e-3f);
   for (const auto& cy : c.cylinders)
-    if (cy.role == SceneRole::Rigid) { EXPECT_EQ(cy.color, palette::rigid); }
+    if (cy.role == SceneRole::Rigid) {
+      EXPECT_EQ(cy.color, palette::rigid);
+    }
 }
 
 TEST(TrussScene, ActuatorColourFollowsTheMarginOfTheMeasuredLength) {
@@ -60,7 +63,9 @@ TEST(TrussScene, ActuatorColourFollowsTheMarginOfTheMeasuredLength) {
   ConsoleState s = test::startState();
   TrussScene scene(m);
   for (const auto& cy : scene.build(s, {}, {}).cylinders)
-    if (cy.role == SceneRole::Actuator) { EXPECT_EQ(cy.color, palette::actuatorGreen); }
+    if (cy.role == SceneRole::Actuator) {
+      EXPECT_EQ(cy.color, palette::actuatorGreen);
+    }
   // Put L32 (real index 7) 2 % of its range above the minimum: red; L31 at 10 %: amber.
   const int l32 = m->realIndex("L32"), l31 = m->realIndex("L31");
   ASSERT_GE(l32, 0);
@@ -70,8 +75,12 @@ TEST(TrussScene, ActuatorColourFollowsTheMarginOfTheMeasuredLength) {
   int red = 0, amber = 0;
   for (const auto& cy : scene.build(s, {}, {}).cylinders) {
     if (cy.role != SceneRole::Actuator) continue;
-    if (cy.realIndex == l32) { EXPECT_EQ(cy.color, palette::actuatorRed); }
-    if (cy.realIndex == l31) { EXPECT_EQ(cy.color, palette::actuatorAmber); }
+    if (cy.realIndex == l32) {
+      EXPECT_EQ(cy.color, palette::actuatorRed);
+    }
+    if (cy.realIndex == l31) {
+      EXPECT_EQ(cy.color, palette::actuatorAmber);
+    }
     red += cy.color == palette::actuatorRed;
     amber += cy.color == palette::actuatorAmber;
   }
@@ -82,8 +91,10 @@ TEST(TrussScene, ActuatorColourFollowsTheMarginOfTheMeasuredLength) {
 TEST(TrussScene, OverlaysAppearOnlyWhenEnabled) {
   const auto m = test::sers();
   ConsoleState s = test::startState();
-  s.obstacles.push_back({Obstacle::Shape::Sphere, Eigen::Vector3d(150, 40, 0), Eigen::Vector3d::Constant(10)});
-  s.obstacles.push_back({Obstacle::Shape::Box, Eigen::Vector3d(100, -50, 0), Eigen::Vector3d(20, 20, 40)});
+  s.obstacles.push_back(
+      {Obstacle::Shape::Sphere, Eigen::Vector3d(150, 40, 0), Eigen::Vector3d::Constant(10)});
+  s.obstacles.push_back(
+      {Obstacle::Shape::Box, Eigen::Vector3d(100, -50, 0), Eigen::Vector3d(20, 20, 40)});
   s.frame = JogFrame{JogFrame::Kind::User, "u1", Pose::Identity()};
   std::vector<Eigen::Vector3d> path = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   std::vector<Pose> wps(2, Pose::Identity());
@@ -105,7 +116,8 @@ TEST(TrussScene, OverlaysAppearOnlyWhenEnabled) {
   EXPECT_GT(count(on, SceneRole::Grid), 4);
   scene.options = SceneOptions{false, false, false, false, false, false};
   SceneContent off = scene.build(s, path, wps);
-  for (SceneRole r : {SceneRole::Ghost, SceneRole::FrameAxis, SceneRole::Path, SceneRole::Waypoint, SceneRole::Obstacle, SceneRole::Grid})
+  for (SceneRole r : {SceneRole::Ghost, SceneRole::FrameAxis, SceneRole::Path, SceneRole::Waypoint,
+                      SceneRole::Obstacle, SceneRole::Grid})
     EXPECT_EQ(count(off, r), 0);
   EXPECT_EQ(count(off, SceneRole::Actuator), 6);  // the truss itself is always drawn
   EXPECT_DOUBLE_EQ(scene.gridSpacing(), 24.0);
@@ -137,7 +149,8 @@ TEST(CameraRig, PresetsLookWhereTheySay) {
   rig.aspect = 1.0f;
   rig.setPreset(ViewPreset::Top);
   // Top: +x to the right, +y up on screen.
-  auto o = *rig.project({0, 0, 0}, 500, 500), px = *rig.project({10, 0, 0}, 500, 500), py = *rig.project({0, 10, 0}, 500, 500);
+  auto o = *rig.project({0, 0, 0}, 500, 500), px = *rig.project({10, 0, 0}, 500, 500),
+       py = *rig.project({0, 10, 0}, 500, 500);
   EXPECT_GT(px.x(), o.x() + 1);
   EXPECT_NEAR(px.y(), o.y(), 1e-2);
   EXPECT_LT(py.y(), o.y() - 1);

@@ -40,7 +40,8 @@ StartOptions unservedCanBus() {
 TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   StartOptions o;
   QString err;
-  ASSERT_TRUE(parseStartOptions({"vgt-console", "--config", "sers-6dof", "--backend", "sim"}, o, &err));
+  ASSERT_TRUE(
+      parseStartOptions({"vgt-console", "--config", "sers-6dof", "--backend", "sim"}, o, &err));
   EXPECT_TRUE(o.skipDialog);
   EXPECT_EQ(o.config, "sers-6dof");
   StartOptions d;
@@ -49,7 +50,9 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   EXPECT_TRUE(d.canPlugin.isEmpty());  // CAN settings come from the description unless given
   EXPECT_FALSE(parseStartOptions({"vgt-console", "--backend", "serial"}, o, &err));
   EXPECT_NE(err.indexOf("--backend"), -1);
-  ASSERT_TRUE(parseStartOptions({"vgt-console", "--backend", "can", "--can-plugin", "virtualcan", "--can-interface", "can1"}, o, &err));
+  ASSERT_TRUE(parseStartOptions(
+      {"vgt-console", "--backend", "can", "--can-plugin", "virtualcan", "--can-interface", "can1"},
+      o, &err));
   EXPECT_EQ(o.canPlugin, "virtualcan");
   EXPECT_EQ(o.canInterface, "can1");
   ASSERT_TRUE(parseStartOptions({"vgt-console", "--realtime-priority", "30"}, o, &err));
@@ -68,7 +71,8 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   // A bad description: a message naming the file, the field and the reason; no session.
   QTemporaryDir dir;
   const QString bad = dir.filePath("bad.json");
-  std::ofstream(bad.toStdString()) << R"({"format":"vgt-manipulator","version":1,"name":"x","chain":[{"type":"revolute","name":"t","dh":{"alpha":0,"a":0,"d":0},"limits":{"min":10,"max":-10}}]})";
+  std::ofstream(bad.toStdString())
+      << R"({"format":"vgt-manipulator","version":1,"name":"x","chain":[{"type":"revolute","name":"t","dh":{"alpha":0,"a":0,"d":0},"limits":{"min":10,"max":-10}}]})";
   StartOptions b;
   b.config = bad;
   EXPECT_FALSE(openSession(b, &err, false));
@@ -126,7 +130,8 @@ TEST(Startup, ACanBusNobodyServesFailsCleanlyWithTheReason) {
   t.start();
   auto s = startSession(o, &err);  // the real thing: threaded runtime, the CAN backend
   EXPECT_FALSE(s);
-  std::printf("after %lld ms:\n%s\n", static_cast<long long>(t.elapsed()), err.toLocal8Bit().constData());
+  std::printf("after %lld ms:\n%s\n", static_cast<long long>(t.elapsed()),
+              err.toLocal8Bit().constData());
   // Within the backend's own timeouts (an SDO of 100 ms, a few retries), far from the hang
   // guard; the message says which bus and why.
   EXPECT_LT(t.elapsed(), 8000);

@@ -4,8 +4,8 @@
 
 #include "vgt/config.hpp"
 #include "vgt/hardware/sim_backend.hpp"
-#include "vgt/runtime/runtime.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
+#include "vgt/runtime/runtime.hpp"
 #include "vgt/runtime/simple_rate_law.hpp"
 
 #include <gtest/gtest.h>
@@ -46,8 +46,10 @@ class RuntimeFixture : public ::testing::Test {
       runtime->step();
       const JointVector cmd = sim->lastCommand();
       for (int j = 0; j < manipulator->realDof(); ++j) {
-        ASSERT_GE(cmd[j], manipulator->realMin()[j]) << manipulator->realNames()[static_cast<std::size_t>(j)];
-        ASSERT_LE(cmd[j], manipulator->realMax()[j]) << manipulator->realNames()[static_cast<std::size_t>(j)];
+        ASSERT_GE(cmd[j], manipulator->realMin()[j])
+            << manipulator->realNames()[static_cast<std::size_t>(j)];
+        ASSERT_LE(cmd[j], manipulator->realMax()[j])
+            << manipulator->realNames()[static_cast<std::size_t>(j)];
       }
     }
   }
@@ -81,7 +83,8 @@ class RuntimeFixture : public ::testing::Test {
   // The measured position as the runtime may command it: the encoder may read a hair outside
   // a limit that the joint sits on (theta2 starts on its minimum), never commanded as such.
   JointVector clampToLimits(JointVector l) const {
-    for (int j = 0; j < l.size(); ++j) l[j] = std::clamp(l[j], manipulator->realMin()[j], manipulator->realMax()[j]);
+    for (int j = 0; j < l.size(); ++j)
+      l[j] = std::clamp(l[j], manipulator->realMin()[j], manipulator->realMax()[j]);
     return l;
   }
 
@@ -94,6 +97,8 @@ class RuntimeFixture : public ::testing::Test {
   std::vector<Event> all;
 };
 
-inline double maxAbsDiff(const JointVector& a, const JointVector& b) { return (a - b).cwiseAbs().maxCoeff(); }
+inline double maxAbsDiff(const JointVector& a, const JointVector& b) {
+  return (a - b).cwiseAbs().maxCoeff();
+}
 
 }  // namespace vgt::test

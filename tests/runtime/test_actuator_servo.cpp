@@ -81,7 +81,8 @@ TEST(ActuatorServo, RateLimitedRampLiesWithinOneSlewStepOfTheClosedForm) {
     const double ramp = v * (t - tau * (1.0 - std::exp(-t / tau)));
     EXPECT_GE(s.position(), ramp - 1e-12) << "t = " << t;
     EXPECT_LE(s.position(), ramp + v * h + 1e-12) << "t = " << t;
-    EXPECT_LE(s.position() - previous, v * 1e-3 + 1e-12) << "faster than the rate limit at t = " << t;
+    EXPECT_LE(s.position() - previous, v * 1e-3 + 1e-12)
+        << "faster than the rate limit at t = " << t;
     previous = s.position();
   }
   s.advanceNs(1000 * kMs);

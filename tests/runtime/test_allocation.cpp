@@ -22,11 +22,21 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 using namespace vgt;
 using vgt::test::RuntimeFixture;
@@ -123,7 +133,8 @@ TEST(CycleAllocationsCheck, TheCounterCounts) {
   EXPECT_EQ(gAllocations.load() - before, 1);
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, CycleAllocations, ::testing::Values(false, true),
-                         [](const auto& p) { return std::string(p.param ? "ResolvedRateLaw" : "SimpleRateLaw"); });
+INSTANTIATE_TEST_SUITE_P(Laws, CycleAllocations, ::testing::Values(false, true), [](const auto& p) {
+  return std::string(p.param ? "ResolvedRateLaw" : "SimpleRateLaw");
+});
 
 }  // namespace

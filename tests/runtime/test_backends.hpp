@@ -45,7 +45,9 @@ class CorruptingBackend final : public Backend {
     sim_.quickStop();
   }
   bool resetFault(std::string* error) override { return sim_.resetFault(error); }
-  bool permitRecovery(int joint, std::string* error) override { return sim_.permitRecovery(joint, error); }
+  bool permitRecovery(int joint, std::string* error) override {
+    return sim_.permitRecovery(joint, error);
+  }
 
   // Applied to every sample before the runtime sees it; empty: none.
   std::function<void(JointVector&)> corrupt;
@@ -64,17 +66,19 @@ class CorruptingBackend final : public Backend {
 // The invariant, stated independently of the runtime's code: finite, inside [min, max], and
 // no further from the previous command than the speed limit times the period (plus 1e-9).
 // Returns an empty string, or what is wrong.
-inline std::string invariantViolation(const Manipulator& m, const RuntimeConfig& c, const JointVector& cmd,
-                                      const JointVector* previous) {
+inline std::string invariantViolation(const Manipulator& m, const RuntimeConfig& c,
+                                      const JointVector& cmd, const JointVector* previous) {
   if (cmd.size() != m.realDof()) return "wrong size";
   for (int j = 0; j < m.realDof(); ++j) {
     const std::string name = m.realNames()[static_cast<std::size_t>(j)];
     if (!std::isfinite(cmd[j])) return name + " not finite";
-    if (cmd[j] < m.realMin()[j] || cmd[j] > m.realMax()[j]) return name + " = " + std::to_string(cmd[j]) + " outside its limits";
+    if (cmd[j] < m.realMin()[j] || cmd[j] > m.realMax()[j])
+      return name + " = " + std::to_string(cmd[j]) + " outside its limits";
     if (previous) {
       const double rate = m.realIsAngle(j) ? c.maxRealAngleRate : c.maxRealLengthRate;
       if (std::abs(cmd[j] - (*previous)[j]) > rate * c.period + 1e-9)
-        return name + " jumps from " + std::to_string((*previous)[j]) + " to " + std::to_string(cmd[j]);
+        return name + " jumps from " + std::to_string((*previous)[j]) + " to " +
+               std::to_string(cmd[j]);
     }
   }
   return {};

@@ -34,7 +34,8 @@ TEST(TripleBuffer, ReaderNeverSeesATornValue) {
   // The writer goes on until the reader has raced it 1000 times: on a busy machine 200000
   // publishes can be over before the reader thread first runs, and then nothing was tested.
   std::thread writer([&] {
-    for (std::uint64_t i = 1; !failed.load() && (i <= 200000 || reads.load(std::memory_order_relaxed) < 1000); ++i) {
+    for (std::uint64_t i = 1;
+         !failed.load() && (i <= 200000 || reads.load(std::memory_order_relaxed) < 1000); ++i) {
       Item& it = tb.back();
       it.a = i;
       it.copy.fill(i);
@@ -116,7 +117,8 @@ TEST_F(RuntimeFixture, SnapshotsAreConsistentUnderConcurrency) {
 // Poll `pred` every 5 ms, for 2 s at most.
 template <class Pred>
 bool waitFor(Pred pred) {
-  for (int i = 0; i < 400 && !pred(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 400 && !pred(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   return pred();
 }
 
@@ -183,10 +185,12 @@ TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
   EXPECT_GE(st.periodMax, st.periodP99);
   EXPECT_GE(st.periodP99, st.periodP50);
   EXPECT_EQ(sim.refusedCommands(), 0);
-  std::printf("threaded loop: %llu cycles, period p50 %.3f ms, p99 %.3f ms, max %.3f ms, overruns %llu, "
-              "cycle p50 %.1f us, p99 %.1f us, max %.1f us\n",
-              static_cast<unsigned long long>(st.cycles), st.periodP50 * 1e3, st.periodP99 * 1e3, st.periodMax * 1e3,
-              static_cast<unsigned long long>(st.overruns), st.execP50 * 1e6, st.execP99 * 1e6, st.execMax * 1e6);
+  std::printf(
+      "threaded loop: %llu cycles, period p50 %.3f ms, p99 %.3f ms, max %.3f ms, overruns %llu, "
+      "cycle p50 %.1f us, p99 %.1f us, max %.1f us\n",
+      static_cast<unsigned long long>(st.cycles), st.periodP50 * 1e3, st.periodP99 * 1e3,
+      st.periodMax * 1e3, static_cast<unsigned long long>(st.overruns), st.execP50 * 1e6,
+      st.execP99 * 1e6, st.execMax * 1e6);
 }
 
 // The console changes the limit mode and the null space from its UI thread while the loop runs
@@ -243,7 +247,8 @@ TEST(ThreadedRuntime, RealTimePriorityIsTakenOrRefusedWithAReason) {
   waitFor([&] {
     rt.pollEvents(ev);
     for (const auto& e : ev)
-      if (std::string(e.message()).find("real-time priority 3") != std::string::npos) seen = e.message();
+      if (std::string(e.message()).find("real-time priority 3") != std::string::npos)
+        seen = e.message();
     return !seen.empty();
   });
   rt.stop();
@@ -265,7 +270,8 @@ TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {
 }
 
 TEST_F(RuntimeFixture, RecordsEveryCycleToCsv) {
-  const auto path = std::filesystem::temp_directory_path() / ("vgt-record-" + std::to_string(::getpid()) + ".csv");
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("vgt-record-" + std::to_string(::getpid()) + ".csv");
   std::string err;
   ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
   connectAndEnable();  // a few cycles
@@ -309,7 +315,8 @@ std::string readAll(const std::filesystem::path& p) {
 }  // namespace
 
 TEST_F(RuntimeFixture, ARecordingReplacesAnOlderFileOnlyWhenItStopsAndAFailedOneKeepsIt) {
-  const auto dir = std::filesystem::temp_directory_path() / ("vgt-record-atomic-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("vgt-record-atomic-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const auto path = dir / "run.csv";
@@ -328,7 +335,8 @@ TEST_F(RuntimeFixture, ARecordingReplacesAnOlderFileOnlyWhenItStopsAndAFailedOne
   // The rename fails: the recording is reported lost and the file of that name is kept.
   ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
   step(20);
-  vgt::detail::setSaveFaultHook([](vgt::detail::SaveStep s) { return s == vgt::detail::SaveStep::Rename ? EIO : 0; });
+  vgt::detail::setSaveFaultHook(
+      [](vgt::detail::SaveStep s) { return s == vgt::detail::SaveStep::Rename ? EIO : 0; });
   err.clear();
   const bool stopped = runtime->stopRecording(&err);
   vgt::detail::setSaveFaultHook(nullptr);
@@ -336,7 +344,9 @@ TEST_F(RuntimeFixture, ARecordingReplacesAnOlderFileOnlyWhenItStopsAndAFailedOne
   EXPECT_NE(err.find("run.csv"), std::string::npos) << err;
   EXPECT_EQ(readAll(path), first);
   // And nothing is left behind next to it.
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
+                          std::filesystem::directory_iterator()),
+            1);
   std::filesystem::remove_all(dir);
 }
 

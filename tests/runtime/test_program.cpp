@@ -60,24 +60,36 @@ INSTANTIATE_TEST_SUITE_P(
     Json, ProgramErrors,
     ::testing::Values(
         ProgramErrorCase{"NotJson", "RAW:{\"format\": ", "", "not valid JSON"},
-        ProgramErrorCase{"WrongFormat", R"({"format": "vgt-manipulator"})", "/format", "vgt-program"},
+        ProgramErrorCase{"WrongFormat", R"({"format": "vgt-manipulator"})", "/format",
+                         "vgt-program"},
         ProgramErrorCase{"FutureVersion", R"({"version": 2})", "/version", "unsupported version 2"},
-        ProgramErrorCase{"MissingWaypoints", R"({"waypoints": null})", "/waypoints", "required field is missing"},
-        ProgramErrorCase{"OtherManipulator", R"({"manipulator": "hyper-30dof"})", "/manipulator", "hyper-30dof"},
+        ProgramErrorCase{"MissingWaypoints", R"({"waypoints": null})", "/waypoints",
+                         "required field is missing"},
+        ProgramErrorCase{"OtherManipulator", R"({"manipulator": "hyper-30dof"})", "/manipulator",
+                         "hyper-30dof"},
         ProgramErrorCase{"UnknownField", R"({"colour": "red"})", "/colour", "unknown field"},
-        ProgramErrorCase{"WrongJointCount", R"({"waypoints": [{"real": [0, 1, 45]}]})", "/waypoints/0/real",
-                         "expected 8 real joints"},
-        ProgramErrorCase{"NotANumber", R"({"waypoints": [{"real": [0, 1, 45, 45, "x", 34.62, 34.62, 34.62]}]})",
+        ProgramErrorCase{"WrongJointCount", R"({"waypoints": [{"real": [0, 1, 45]}]})",
+                         "/waypoints/0/real", "expected 8 real joints"},
+        ProgramErrorCase{"NotANumber",
+                         R"({"waypoints": [{"real": [0, 1, 45, 45, "x", 34.62, 34.62, 34.62]}]})",
                          "/waypoints/0/real/4", "expected a number"},
-        ProgramErrorCase{"OutsideLimits", R"({"waypoints": [{"real": [0, 1, 45, 45, 60, 34.62, 34.62, 34.62]}]})",
+        ProgramErrorCase{"OutsideLimits",
+                         R"({"waypoints": [{"real": [0, 1, 45, 45, 60, 34.62, 34.62, 34.62]}]})",
                          "/waypoints/0/real", "L31 = 60 is outside its limits [39, 55.5]"},
-        ProgramErrorCase{"SpeedOutOfRange", R"({"waypoints": [{"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62], "speed": 1.5}]})",
-                         "/waypoints/0/speed", "(0, 1]"},
-        ProgramErrorCase{"NegativeDwell", R"({"waypoints": [{"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62], "dwell": -1}]})",
-                         "/waypoints/0/dwell", "must not be negative"},
-        ProgramErrorCase{"NoTarget", R"({"waypoints": [{"name": "empty"}]})", "/waypoints/0", "at least one of"},
-        ProgramErrorCase{"TargetAbsent", R"({"waypoints": [{"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62], "target": "pose"}]})",
-                         "/waypoints/0/target", "no \"pose\""}),
+        ProgramErrorCase{
+            "SpeedOutOfRange",
+            R"({"waypoints": [{"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62], "speed": 1.5}]})",
+            "/waypoints/0/speed", "(0, 1]"},
+        ProgramErrorCase{
+            "NegativeDwell",
+            R"({"waypoints": [{"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62], "dwell": -1}]})",
+            "/waypoints/0/dwell", "must not be negative"},
+        ProgramErrorCase{"NoTarget", R"({"waypoints": [{"name": "empty"}]})", "/waypoints/0",
+                         "at least one of"},
+        ProgramErrorCase{
+            "TargetAbsent",
+            R"({"waypoints": [{"real": [0, 1, 45, 45, 45, 34.62, 34.62, 34.62], "target": "pose"}]})",
+            "/waypoints/0/target", "no \"pose\""}),
     [](const auto& p) { return std::string(p.param.name); });
 
 TEST(Program, ParsesUnitsAndDefaults) {
@@ -101,8 +113,10 @@ TEST(Program, ReadsTheConsolesOldSpellingOfPhi) {
       "pose": {"xyz": [218.69, 0, 3.82], "rpy": [90, -1, 0]}, "speed": 0.5, "dwell": 1.0})";
   const std::string head = R"({"format": "vgt-program", "version": 1, "manipulator": "sers-8dof",
       "units": {"length": "in", "angle": "deg"}, "waypoints": [{"name": "P1", )";
-  const Program old = parseProgram(head + R"("phi": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}", "old.json", *m);
-  const Program now = parseProgram(head + R"("virtual": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}", "new.json", *m);
+  const Program old = parseProgram(
+      head + R"("phi": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}", "old.json", *m);
+  const Program now = parseProgram(
+      head + R"("virtual": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}", "new.json", *m);
   ASSERT_EQ(old.waypoints.size(), 1U);
   ASSERT_TRUE(old.waypoints[0].virtualJoints);
   EXPECT_EQ(*old.waypoints[0].virtualJoints, *now.waypoints[0].virtualJoints);
@@ -112,8 +126,11 @@ TEST(Program, ReadsTheConsolesOldSpellingOfPhi) {
   EXPECT_NE(serializeProgram(old, *m).find("\"virtual\""), std::string::npos);
   EXPECT_EQ(serializeProgram(old, *m).find("\"phi\""), std::string::npos);
   try {
-    parseProgram(head + R"("phi": [0, 1, 0, 0, 26.64, 0, 0, 20.72], "virtual": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" + wp + "]}",
-                 "both.json", *m);
+    parseProgram(
+        head +
+            R"("phi": [0, 1, 0, 0, 26.64, 0, 0, 20.72], "virtual": [0, 1, 0, 0, 26.64, 0, 0, 20.72], )" +
+            wp + "]}",
+        "both.json", *m);
     FAIL() << "accepted both \"phi\" and \"virtual\"";
   } catch (const ProgramError& e) {
     EXPECT_EQ(e.path(), "/waypoints/0/phi");
@@ -124,7 +141,8 @@ class ProgramFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     dir = fs::temp_directory_path() /
-          ("vgt-program-" + std::to_string(::getpid()) + "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+          ("vgt-program-" + std::to_string(::getpid()) + "-" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
   }

@@ -28,17 +28,20 @@ constexpr double kStart = 60.7;  // in; L11's limits are [39, 55.5]
 // The invariant during a recovery, stated on its own: every joint finite; inside [min, max],
 // or, for the recovering joint, outside on the same side as the previous command and no
 // further out than it; and no step larger than the speed limit times the period (+1e-9).
-std::string recoveryViolation(const Manipulator& m, const RuntimeConfig& c, const JointVector& cmd, const JointVector& prev,
-                              int recovering) {
+std::string recoveryViolation(const Manipulator& m, const RuntimeConfig& c, const JointVector& cmd,
+                              const JointVector& prev, int recovering) {
   for (int j = 0; j < m.realDof(); ++j) {
     const std::string name = m.realNames()[static_cast<std::size_t>(j)];
     const double v = cmd[j], p = prev[j], lo = m.realMin()[j], hi = m.realMax()[j];
     if (!std::isfinite(v)) return name + " not finite";
     const bool inside = v >= lo && v <= hi;
-    const bool inward = j == recovering && ((v > hi && p > hi && v <= p) || (v < lo && p < lo && v >= p));
-    if (!inside && !inward) return name + " = " + std::to_string(v) + " outside, previous " + std::to_string(p);
+    const bool inward =
+        j == recovering && ((v > hi && p > hi && v <= p) || (v < lo && p < lo && v >= p));
+    if (!inside && !inward)
+      return name + " = " + std::to_string(v) + " outside, previous " + std::to_string(p);
     const double rate = m.realIsAngle(j) ? c.maxRealAngleRate : c.maxRealLengthRate;
-    if (std::abs(v - p) > rate * c.period + 1e-9) return name + " jumps from " + std::to_string(p) + " to " + std::to_string(v);
+    if (std::abs(v - p) > rate * c.period + 1e-9)
+      return name + " jumps from " + std::to_string(p) + " to " + std::to_string(v);
   }
   return {};
 }
@@ -73,15 +76,18 @@ class Recovery : public ::testing::Test {
     backend = std::make_unique<CorruptingBackend>(*sim);
     plain = std::make_unique<NoRecoveryBackend>(*sim);
     law = std::make_unique<ResolvedRateLaw>(*manipulator);
-    runtime = std::make_unique<Runtime>(*manipulator, plainBackend ? static_cast<Backend&>(*plain) : *backend, *law, *clock);
+    runtime = std::make_unique<Runtime>(
+        *manipulator, plainBackend ? static_cast<Backend&>(*plain) : *backend, *law, *clock);
     backend->onWrite = [this](const JointVector& cmd) {
       ++writes;
       if (writes == 1) {
         // The first command after enable is the measured position itself.
         for (int j = 0; j < manipulator->realDof(); ++j)
-          if (std::abs(cmd[j] - backend->lastRead[j]) > 1e-12) violations.push_back("first command is not the measurement");
+          if (std::abs(cmd[j] - backend->lastRead[j]) > 1e-12)
+            violations.push_back("first command is not the measurement");
       } else {
-        const std::string v = recoveryViolation(*manipulator, runtime->config(), cmd, previous, kL11);
+        const std::string v =
+            recoveryViolation(*manipulator, runtime->config(), cmd, previous, kL11);
         if (!v.empty()) violations.push_back(v);
       }
       previous = cmd;
@@ -144,19 +150,22 @@ class Recovery : public ::testing::Test {
 TEST_F(Recovery, AJointOutsideItsLimitsIsJoggedBackAndNothingElseMoves) {
   step(3);
   EXPECT_EQ(mode(), Mode::Fault);
-  EXPECT_NE(faultText().find("L11 measured 60.700 in, outside [39.000, 55.500]"), std::string::npos) << faultText();
+  EXPECT_NE(faultText().find("L11 measured 60.700 in, outside [39.000, 55.500]"), std::string::npos)
+      << faultText();
   EXPECT_EQ(runtime->snapshot().recoveryJoint, -1);
   runtime->resetFault();
   step();
   runtime->enable();
   step(5);
   EXPECT_NE(mode(), Mode::Enabled);
-  EXPECT_TRUE(sawEvent(EventKind::Refused, "reset refused: measurement refused: L11 measured 60.700"));
+  EXPECT_TRUE(
+      sawEvent(EventKind::Refused, "reset refused: measurement refused: L11 measured 60.700"));
   EXPECT_EQ(writes, 0);
 
   runtime->permitRecovery(kL11);
   step();
-  EXPECT_TRUE(sawEvent(EventKind::Fault, "recovery permitted: L11 may move only toward its limits [39.000, 55.500]"));
+  EXPECT_TRUE(sawEvent(EventKind::Fault,
+                       "recovery permitted: L11 may move only toward its limits [39.000, 55.500]"));
   EXPECT_EQ(runtime->snapshot().recoveryJoint, kL11);
   runtime->resetFault();
   step(2);
@@ -171,7 +180,8 @@ TEST_F(Recovery, AJointOutsideItsLimitsIsJoggedBackAndNothingElseMoves) {
   EXPECT_EQ(mode(), Mode::Jogging);
   const double cmdAfterIn = commandedL11();
   EXPECT_LT(cmdAfterIn, kStart - 0.4);
-  EXPECT_GE(cmdAfterIn, kStart - runtime->config().recoveryLengthRate * 250 * runtime->config().period - 1e-9);
+  EXPECT_GE(cmdAfterIn,
+            kStart - runtime->config().recoveryLengthRate * 250 * runtime->config().period - 1e-9);
   EXPECT_LT(sim->truePositions()[kL11], kStart - 0.3);
 
   // Away from the range: refused, and L11 is never commanded outward.
@@ -232,7 +242,8 @@ TEST_F(Recovery, AJointOutsideItsLimitsIsJoggedBackAndNothingElseMoves) {
   EXPECT_GT((runtime->snapshot().pose.translation() - before.translation()).norm(), 0.1);
 
   EXPECT_GT(writes, 2000);
-  EXPECT_TRUE(violations.empty()) << violations.size() << " violations, first: " << violations.front();
+  EXPECT_TRUE(violations.empty()) << violations.size()
+                                  << " violations, first: " << violations.front();
   EXPECT_EQ(sim->refusedCommands(), 0);
   EXPECT_NE(mode(), Mode::Fault) << faultText();
 }
@@ -264,13 +275,16 @@ TEST_F(Recovery, TheGrantIsRefusedInsideTheLimitsWhileEnabledAndForNoSuchJoint) 
   ASSERT_EQ(mode(), Mode::Disabled);
   runtime->permitRecovery(kL11);
   step();
-  EXPECT_TRUE(sawEvent(EventKind::Refused, "recovery refused: L11 measured 50.000 in is inside its limits [39.000, 55.500]"));
+  EXPECT_TRUE(
+      sawEvent(EventKind::Refused,
+               "recovery refused: L11 measured 50.000 in is inside its limits [39.000, 55.500]"));
   runtime->enable();
   step();
   ASSERT_EQ(mode(), Mode::Enabled);
   runtime->permitRecovery(kL11);
   step();
-  EXPECT_TRUE(sawEvent(EventKind::Refused, "recovery refused in mode Enabled: only in Fault or Disabled"));
+  EXPECT_TRUE(
+      sawEvent(EventKind::Refused, "recovery refused in mode Enabled: only in Fault or Disabled"));
   EXPECT_EQ(runtime->snapshot().recoveryJoint, -1);
 
   build();
@@ -298,7 +312,8 @@ TEST_F(Recovery, AReadingBeyondTheMarginOrABackendWithoutThePermissionIsRefused)
   ASSERT_EQ(mode(), Mode::Fault);
   runtime->permitRecovery(kL11);
   step();
-  EXPECT_TRUE(sawEvent(EventKind::Refused, "recovery refused: L11 measured 68.000 in is more than 12.000 outside"));
+  EXPECT_TRUE(sawEvent(EventKind::Refused,
+                       "recovery refused: L11 measured 68.000 in is more than 12.000 outside"));
   EXPECT_EQ(runtime->snapshot().recoveryJoint, -1);
 
   build(kStart, true);
@@ -306,7 +321,9 @@ TEST_F(Recovery, AReadingBeyondTheMarginOrABackendWithoutThePermissionIsRefused)
   ASSERT_EQ(mode(), Mode::Fault);
   runtime->permitRecovery(kL11);
   step();
-  EXPECT_TRUE(sawEvent(EventKind::Refused, "recovery refused by the plain backend: this backend has no recovery permission"));
+  EXPECT_TRUE(
+      sawEvent(EventKind::Refused,
+               "recovery refused by the plain backend: this backend has no recovery permission"));
   EXPECT_EQ(runtime->snapshot().recoveryJoint, -1);
   runtime->resetFault();
   runtime->enable();
@@ -322,7 +339,8 @@ TEST_F(Recovery, AReadingBeyondTheMarginDuringARecoveryFaults) {
   const int sent = writes;
   step();
   EXPECT_EQ(mode(), Mode::Fault);
-  EXPECT_NE(faultText().find("L11 measured 67.600 in, outside [39.000, 55.500] by more than 12.000 (the recovery margin)"),
+  EXPECT_NE(faultText().find("L11 measured 67.600 in, outside [39.000, 55.500] by more than 12.000 "
+                             "(the recovery margin)"),
             std::string::npos)
       << faultText();
   EXPECT_EQ(writes, sent);
@@ -365,7 +383,9 @@ TEST(RecoveryGuard, ACommandOutsideTheLimitsPassesOnlyForTheRecoveringJointAndOn
   EXPECT_TRUE(guard.send(cmd, f)) << f.text;  // inward
   cmd[kL11] += step / 4;
   EXPECT_FALSE(guard.send(cmd, f)) << "outward";
-  EXPECT_NE(std::string(f.text).find("L11 = 60.6880 in moves away from its limits"), std::string::npos) << f.text;
+  EXPECT_NE(std::string(f.text).find("L11 = 60.6880 in moves away from its limits"),
+            std::string::npos)
+      << f.text;
   cmd[kL11] = guard.lastSent()[kL11] - 2 * step;
   EXPECT_FALSE(guard.send(cmd, f)) << "inward, but a jump";
   cmd[kL11] = guard.lastSent()[kL11];

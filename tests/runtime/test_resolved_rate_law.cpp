@@ -16,7 +16,9 @@ class ControllerRuntime : public RuntimeFixture {
   }
 };
 
-TEST_F(ControllerRuntime, UsesTheController) { EXPECT_STREQ(runtime->lawName(), "resolved-rate"); }
+TEST_F(ControllerRuntime, UsesTheController) {
+  EXPECT_STREQ(runtime->lawName(), "resolved-rate");
+}
 
 TEST_F(ControllerRuntime, FirstCommandIsMeasuredThenCartesianJogUpAndDeadmanStop) {
   connectAndEnable();
@@ -74,7 +76,8 @@ TEST_F(ControllerRuntime, StuckActuatorFaultsAndResumesFromMeasured) {
     step();
   }
   ASSERT_EQ(mode(), Mode::Fault);
-  EXPECT_NE(std::string(runtime->snapshot().faultText).find("L22 does not follow"), std::string::npos);
+  EXPECT_NE(std::string(runtime->snapshot().faultText).find("L22 does not follow"),
+            std::string::npos);
   // 0.25 in of following error at 1 in/s is ~0.25 s, plus 10 confirmation cycles.
   EXPECT_LE(c, cyclesFor(0.25) + runtime->config().followingErrorCycles + 3 + 2);
   sim->clearInjections();

@@ -207,9 +207,15 @@ TEST_P(FaultTest, ReactsInTimeHoldsAndResumesWithoutJump) {
   ASSERT_EQ(mode(), Mode::Jogging);
 
   switch (GetParam()) {
-    case Injection::Stuck: sim->injectStuck(jogJoint); break;
-    case Injection::FeedbackLost: sim->injectFeedbackLoss(true); break;
-    case Injection::DriveFault: sim->injectDriveFault(jogJoint); break;
+    case Injection::Stuck:
+      sim->injectStuck(jogJoint);
+      break;
+    case Injection::FeedbackLost:
+      sim->injectFeedbackLoss(true);
+      break;
+    case Injection::DriveFault:
+      sim->injectDriveFault(jogJoint);
+      break;
   }
   // Detection time: when the fault becomes observable plus the configured confirmation.
   int observable = -1, faulted = -1;
@@ -219,7 +225,8 @@ TEST_P(FaultTest, ReactsInTimeHoldsAndResumesWithoutJump) {
     step();
     if (observable < 0) {
       // The following error is observable once commanded minus measured exceeds the tolerance.
-      if (GetParam() != Injection::Stuck || std::abs(before[jogJoint] - sim->truePositions()[jogJoint]) > cfg.followingErrorLength)
+      if (GetParam() != Injection::Stuck ||
+          std::abs(before[jogJoint] - sim->truePositions()[jogJoint]) > cfg.followingErrorLength)
         observable = c;
     }
     if (mode() == Mode::Fault) faulted = c;
@@ -228,7 +235,8 @@ TEST_P(FaultTest, ReactsInTimeHoldsAndResumesWithoutJump) {
   const int confirm = GetParam() == Injection::Stuck          ? cfg.followingErrorCycles
                       : GetParam() == Injection::FeedbackLost ? cfg.feedbackMissingCycles
                                                               : 0;
-  EXPECT_LE(faulted - observable, confirm + 3) << "observable at " << observable << ", fault at " << faulted;
+  EXPECT_LE(faulted - observable, confirm + 3)
+      << "observable at " << observable << ", fault at " << faulted;
   const RuntimeSnapshot f = runtime->snapshot();
   const char* expected = GetParam() == Injection::Stuck          ? "L22 does not follow"
                          : GetParam() == Injection::FeedbackLost ? "feedback missing"
@@ -274,12 +282,17 @@ TEST_P(FaultTest, ReactsInTimeHoldsAndResumesWithoutJump) {
   EXPECT_GT(sim->lastCommand()[jogJoint] - held[jogJoint], 0.1);
 }
 
-INSTANTIATE_TEST_SUITE_P(Sim, FaultTest, ::testing::Values(Injection::Stuck, Injection::FeedbackLost, Injection::DriveFault),
+INSTANTIATE_TEST_SUITE_P(Sim, FaultTest,
+                         ::testing::Values(Injection::Stuck, Injection::FeedbackLost,
+                                           Injection::DriveFault),
                          [](const auto& p) {
                            switch (p.param) {
-                             case Injection::Stuck: return std::string("ActuatorStuck");
-                             case Injection::FeedbackLost: return std::string("FeedbackLost");
-                             case Injection::DriveFault: return std::string("DriveFault");
+                             case Injection::Stuck:
+                               return std::string("ActuatorStuck");
+                             case Injection::FeedbackLost:
+                               return std::string("FeedbackLost");
+                             case Injection::DriveFault:
+                               return std::string("DriveFault");
                            }
                            return std::string("?");
                          });

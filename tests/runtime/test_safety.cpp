@@ -31,7 +31,8 @@ class FaultyLaw final : public ControlLaw {
   explicit FaultyLaw(ControlLaw& inner) : inner_(inner) {}
   const char* name() const override { return "faulty"; }
   void reset(const JointVector& phi) override { inner_.reset(phi); }
-  ControlResult step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) override {
+  ControlResult step(const ControlCommand& c, double dt, JointVector& phi,
+                     JointVector& real) override {
     const ControlResult r = inner_.step(c, dt, phi, real);
     if (tamper) tamper(real);
     if (sleepUs > 0) {
@@ -126,7 +127,8 @@ TEST_F(Safety, AMeasurementOutsideTheLimitsAtConnectIsAFaultNotACommand) {
   step(3);
   EXPECT_EQ(mode(), Mode::Fault);
   EXPECT_EQ(runtime->snapshot().fault, FaultKind::Measurement);
-  EXPECT_NE(faultText().find("L11 measured 60.000 in, outside [39.000, 55.500]"), std::string::npos) << faultText();
+  EXPECT_NE(faultText().find("L11 measured 60.000 in, outside [39.000, 55.500]"), std::string::npos)
+      << faultText();
   runtime->resetFault();
   step();
   runtime->enable();
@@ -193,11 +195,13 @@ TEST_F(Safety, EnableIsRefusedWhenTheBackendStaysNotReady) {
   for (int i = 0; i < 5 && !runtime->snapshot().connected; ++i) step();
   backend->notReady = 100000;
   runtime->enable();
-  const int timeout = static_cast<int>(std::ceil(runtime->config().connectTimeout / runtime->config().period));
+  const int timeout =
+      static_cast<int>(std::ceil(runtime->config().connectTimeout / runtime->config().period));
   step(timeout + 2);
   EXPECT_EQ(mode(), Mode::Disabled);
   EXPECT_EQ(backend->writes, 0U);
-  EXPECT_TRUE(sawEvent(EventKind::Refused, "enable refused: the backend was not ready within 2.0 s (connecting)"));
+  EXPECT_TRUE(sawEvent(EventKind::Refused,
+                       "enable refused: the backend was not ready within 2.0 s (connecting)"));
   backend->notReady = 0;
   step(10);
   EXPECT_EQ(mode(), Mode::Disabled);  // a refused enable does not come back by itself
@@ -255,7 +259,7 @@ TEST_F(Safety, AStopIsNotOverwrittenByAFloodOfRequests) {
   step(5);
   ASSERT_EQ(mode(), Mode::MovingToTarget);
   for (int i = 0; i < 16; ++i) runtime->moveTo(t);  // the mailbox holds 16
-  runtime->stopMotion();                             // the 17th request
+  runtime->stopMotion();                            // the 17th request
   for (int i = 0; i < 20; ++i) runtime->moveTo(t);  // and the flood goes on
   step();
   EXPECT_EQ(mode(), Mode::Enabled);
@@ -330,9 +334,12 @@ TEST_F(Safety, NonFiniteAndOutOfRangeJogsAreRefusedWithTheReason) {
     const char* reason;
   };
   const std::vector<Case> cases = {
-      {[&] { runtime->jogCartesian((Twist() << 0, 0, kNaN, 0, 0, 0).finished(), {}); }, "the Cartesian rate is not finite"},
-      {[&] { runtime->jogCartesian((Twist() << 0, 0, 1e155, 0, 0, 0).finished(), {}); }, "linear rate 1e+155 in/s is above 60"},
-      {[&] { runtime->jogCartesian((Twist() << 0, 0, 0, 0, 0, 100.0).finished(), {}); }, "angular rate 5730 deg/s is above 900"},
+      {[&] { runtime->jogCartesian((Twist() << 0, 0, kNaN, 0, 0, 0).finished(), {}); },
+       "the Cartesian rate is not finite"},
+      {[&] { runtime->jogCartesian((Twist() << 0, 0, 1e155, 0, 0, 0).finished(), {}); },
+       "linear rate 1e+155 in/s is above 60"},
+      {[&] { runtime->jogCartesian((Twist() << 0, 0, 0, 0, 0, 100.0).finished(), {}); },
+       "angular rate 5730 deg/s is above 900"},
       {[&] { runtime->jogReal(kL11, kNaN); }, "rate of L11 = nan is not finite"},
       {[&] { runtime->jogReal(kL11, 1e300); }, "rate of L11 = 1e+300 in/s is above 60 in/s"},
       {[&] { runtime->jogReal(99, 1.0); }, "there is no real joint 99"},
@@ -360,7 +367,9 @@ TEST_F(Safety, ARefusedJogDoesNotKeepTheDeadmanAlive) {
     runtime->jogReal(kL11, kNaN);
     step();
   }
-  EXPECT_LE(n, static_cast<int>(std::ceil(runtime->config().deadmanTimeout / runtime->config().period)) + 1);
+  EXPECT_LE(
+      n,
+      static_cast<int>(std::ceil(runtime->config().deadmanTimeout / runtime->config().period)) + 1);
 }
 
 TEST_F(Safety, MovesWithABadSpeedOrTargetAreRefused) {
@@ -440,7 +449,8 @@ class CommandGuard : public Safety, public ::testing::WithParamInterface<int> {}
 TEST_P(CommandGuard, ACommandThatBreaksTheInvariantIsNotSentAndFaultsNamingTheJoint) {
   const std::vector<Tamper> tampers = {
       {"nan", [](JointVector& l) { l[kL22] = kNaN; }, "command refused: L22 = nan is not a number"},
-      {"beyond max", [](JointVector& l) { l[kL11] = 55.5 + 1e-6; }, "command refused: L11 = 55.5000 in is outside its limits"},
+      {"beyond max", [](JointVector& l) { l[kL11] = 55.5 + 1e-6; },
+       "command refused: L11 = 55.5000 in is outside its limits"},
       {"jump", [](JointVector& l) { l[kL11] += 0.1; }, "command refused: L11 = "},
       {"angle jump", [](JointVector& l) { l[0] += degToRad(1.0); }, "command refused: theta1 = "},
   };

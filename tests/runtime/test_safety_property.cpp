@@ -63,7 +63,8 @@ class SpoilingLaw final : public ControlLaw {
   explicit SpoilingLaw(ControlLaw& inner) : inner_(inner) {}
   const char* name() const override { return "spoiling"; }
   void reset(const JointVector& phi) override { inner_.reset(phi); }
-  ControlResult step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) override {
+  ControlResult step(const ControlCommand& c, double dt, JointVector& phi,
+                     JointVector& real) override {
     const ControlResult r = inner_.step(c, dt, phi, real);
     if (spoil == 1) real[joint] = kNaN;
     if (spoil == 2) real[joint] = value;
@@ -88,7 +89,8 @@ class SafetyProperty : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
   const std::string config = GetParam();
-  std::uint64_t seed = 0xcbf29ce484222325ULL;  // FNV-1a of the name: the same seed on every platform
+  std::uint64_t seed =
+      0xcbf29ce484222325ULL;  // FNV-1a of the name: the same seed on every platform
   for (const char ch : config) seed = (seed ^ static_cast<unsigned char>(ch)) * 0x100000001b3ULL;
   std::mt19937_64 rng(seed);
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
@@ -125,11 +127,13 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
     if (v.empty() && !wroteLastCycle) {
       // The first command after a pause: the position measured in this very cycle.
       if (!backend.lastGot) v = "first command without a sample this cycle";
-      if (backend.lastState != BackendState::Ready) v = "first command from a backend that is not Ready";
+      if (backend.lastState != BackendState::Ready)
+        v = "first command from a backend that is not Ready";
       for (int j = 0; v.empty() && j < nReal; ++j)
         if (cmd[j] != std::clamp(backend.lastRead[j], m->realMin()[j], m->realMax()[j]))
-          v = "first command " + m->realNames()[static_cast<std::size_t>(j)] + " = " + std::to_string(cmd[j]) +
-              " is not the measured " + std::to_string(backend.lastRead[j]);
+          v = "first command " + m->realNames()[static_cast<std::size_t>(j)] + " = " +
+              std::to_string(cmd[j]) + " is not the measured " +
+              std::to_string(backend.lastRead[j]);
     }
     if (!v.empty() && violation.empty()) violation = "cycle " + std::to_string(cycle) + ": " + v;
     previous = cmd;
@@ -142,17 +146,28 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
     if (corruptLeft <= 0) return;
     --corruptLeft;
     switch (corruptKind) {
-      case 0: l[corruptJoint] = kNaN; break;
-      case 1: l[corruptJoint] = corruptValue > 0 ? kInf : -kInf; break;
-      case 2: l[corruptJoint] = corruptValue; break;               // outside limits +- tolerance
-      default: l[corruptJoint] += corruptValue; break;             // inside the tolerance band, noise
+      case 0:
+        l[corruptJoint] = kNaN;
+        break;
+      case 1:
+        l[corruptJoint] = corruptValue > 0 ? kInf : -kInf;
+        break;
+      case 2:
+        l[corruptJoint] = corruptValue;
+        break;  // outside limits +- tolerance
+      default:
+        l[corruptJoint] += corruptValue;
+        break;  // inside the tolerance band, noise
     }
   };
-  auto tolerance = [&](int j) { return m->realIsAngle(j) ? rc.measurementToleranceAngle : rc.measurementToleranceLength; };
+  auto tolerance = [&](int j) {
+    return m->realIsAngle(j) ? rc.measurementToleranceAngle : rc.measurementToleranceLength;
+  };
   auto sampleIsBad = [&](const JointVector& l) {
     if (l.size() != nReal) return true;
     for (int j = 0; j < nReal; ++j)
-      if (!(l[j] >= m->realMin()[j] - tolerance(j) && l[j] <= m->realMax()[j] + tolerance(j))) return true;
+      if (!(l[j] >= m->realMin()[j] - tolerance(j) && l[j] <= m->realMax()[j] + tolerance(j)))
+        return true;
     return false;
   };
   auto randomRate = [&](double typical) {
@@ -189,12 +204,17 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
             for (int k = 0; k < 6; ++k) t[k] = randomRate(k < 3 ? 3.0 : 0.1);
             CommandFrame f;
             f.kind = static_cast<FrameKind>(pick(3));
-            if (f.kind == FrameKind::User) f.userInBase.translation() = Eigen::Vector3d(uni(-50, 50), uni(-50, 50), 0);
+            if (f.kind == FrameKind::User)
+              f.userInBase.translation() = Eigen::Vector3d(uni(-50, 50), uni(-50, 50), 0);
             rt.jogCartesian(t, f);
             break;
           }
-          case 1: rt.jogVirtual(pick(nVirt + 2) - 1, randomRate(1.0)); break;
-          default: rt.jogReal(pick(nReal + 2) - 1, randomRate(1.0)); break;
+          case 1:
+            rt.jogVirtual(pick(nVirt + 2) - 1, randomRate(1.0));
+            break;
+          default:
+            rt.jogReal(pick(nReal + 2) - 1, randomRate(1.0));
+            break;
         }
       } else if (r < 0.45) {
         rt.deadman();
@@ -211,7 +231,8 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
           case 1:
             t.kind = MoveTarget::Kind::Real;
             t.joints = before.realMeasured;
-            for (int j = 0; j < nReal; ++j) t.joints[j] += uni(-1.0, 1.0) * (m->realIsAngle(j) ? 0.1 : 2.0);
+            for (int j = 0; j < nReal; ++j)
+              t.joints[j] += uni(-1.0, 1.0) * (m->realIsAngle(j) ? 0.1 : 2.0);
             break;
           default:
             t.kind = MoveTarget::Kind::Cartesian;
@@ -246,7 +267,8 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
       corruptKind = pick(4);
       const double tol = tolerance(corruptJoint);
       const double lo = m->realMin()[corruptJoint], hi = m->realMax()[corruptJoint];
-      corruptValue = corruptKind == 2 ? (chance(0.5) ? hi + tol * uni(1.01, 100.0) : lo - tol * uni(1.01, 100.0))
+      corruptValue = corruptKind == 2
+                         ? (chance(0.5) ? hi + tol * uni(1.01, 100.0) : lo - tol * uni(1.01, 100.0))
                      : corruptKind == 3 ? uni(-0.5, 0.5) * tol
                                         : uni(-1.0, 1.0);
     }
@@ -259,7 +281,8 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
       law.spoil = 1 + pick(3);
       law.joint = pick(nReal);
       const double lo = m->realMin()[law.joint], hi = m->realMax()[law.joint];
-      law.value = law.spoil == 2 ? (chance(0.5) ? hi + uni(1e-9, 1.0) : lo - uni(1e-9, 1.0)) : uni(-1.0, 1.0) * (hi - lo) * 0.05;
+      law.value = law.spoil == 2 ? (chance(0.5) ? hi + uni(1e-9, 1.0) : lo - uni(1e-9, 1.0))
+                                 : uni(-1.0, 1.0) * (hi - lo) * 0.05;
       ++st.spoiled;
     }
 
@@ -273,26 +296,34 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
     st.badSamples += bad;
 
     auto fail = [&](const std::string& what) {
-      if (violation.empty()) violation = "cycle " + std::to_string(cycle) + ": " + what + " (mode " + std::string(toString(after.mode)) + ")";
+      if (violation.empty())
+        violation = "cycle " + std::to_string(cycle) + ": " + what + " (mode " +
+                    std::string(toString(after.mode)) + ")";
     };
-    if (bad && (after.mode != Mode::Fault || writesThisCycle != 0)) fail("a bad sample did not fault the runtime at once");
-    if ((after.mode == Mode::Disabled || after.mode == Mode::Fault) && writesThisCycle != 0) fail("a command in a still mode");
+    if (bad && (after.mode != Mode::Fault || writesThisCycle != 0))
+      fail("a bad sample did not fault the runtime at once");
+    if ((after.mode == Mode::Disabled || after.mode == Mode::Fault) && writesThisCycle != 0)
+      fail("a command in a still mode");
     if (after.mode != Mode::Disabled && after.mode != Mode::Fault && writesThisCycle != 1)
       fail("no command in mode " + std::string(toString(after.mode)));
     if (estopHeld) {
-      if (!after.estop || after.mode != Mode::Fault) fail(pressedNow ? "E-stop not latched in its cycle" : "E-stop lost");
+      if (!after.estop || after.mode != Mode::Fault)
+        fail(pressedNow ? "E-stop not latched in its cycle" : "E-stop lost");
       if (writesThisCycle != 0) fail("a command while the E-stop is latched");
     }
     if (after.mode == Mode::Fault && before.mode != Mode::Fault) ++st.faults[after.fault];
     wroteLastCycle = writesThisCycle > 0;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   st.cycles = cycle - 1;
 
   EXPECT_TRUE(violation.empty()) << config << " seed " << seed << ": " << violation;
   EXPECT_EQ(sim.refusedCommands(), 0);
-  std::printf("%s: %ld cycles in %.2f s, %ld commands, %ld E-stops, %ld bad samples, %ld spoiled law outputs; faults:", config.c_str(),
-              st.cycles, wall, st.commands, st.estops, st.badSamples, st.spoiled);
+  std::printf(
+      "%s: %ld cycles in %.2f s, %ld commands, %ld E-stops, %ld bad samples, %ld spoiled law "
+      "outputs; faults:",
+      config.c_str(), st.cycles, wall, st.commands, st.estops, st.badSamples, st.spoiled);
   for (const auto& [k, c] : st.faults) std::printf(" %s %ld,", toString(k).data(), c);
   std::printf(" modes:");
   for (const auto& [k, c] : st.modes) std::printf(" %s %ld,", toString(k).data(), c);
@@ -303,15 +334,16 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
     EXPECT_GT(st.commands, n / 5);
     EXPECT_GT(st.estops, 50);
     EXPECT_GT(st.badSamples, 50);
-    for (FaultKind k : {FaultKind::EStop, FaultKind::Measurement, FaultKind::CommandRefused, FaultKind::Backend,
-                        FaultKind::FeedbackMissing})
+    for (FaultKind k : {FaultKind::EStop, FaultKind::Measurement, FaultKind::CommandRefused,
+                        FaultKind::Backend, FaultKind::FeedbackMissing})
       EXPECT_GT(st.faults[k], 0) << toString(k);
     EXPECT_GT(st.modes[Mode::Jogging], n / 20);
     EXPECT_GT(st.modes[Mode::MovingToTarget], 0);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(BuiltIn, SafetyProperty, ::testing::Values("sers-8dof", "sers-6dof", "planar-12dof", "hyper-30dof"),
+INSTANTIATE_TEST_SUITE_P(BuiltIn, SafetyProperty,
+                         ::testing::Values("sers-8dof", "sers-6dof", "planar-12dof", "hyper-30dof"),
                          [](const auto& p) {
                            std::string s = p.param;
                            std::replace(s.begin(), s.end(), '-', '_');

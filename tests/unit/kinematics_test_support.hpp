@@ -21,35 +21,28 @@
 namespace vgt::test {
 
 inline constexpr double kPi = std::numbers::pi;
-inline double deg(double d) { return d * kPi / 180.0; }
+inline double deg(double d) {
+  return d * kPi / 180.0;
+}
 
 // Elementary transforms written out element by element, so that a convention error in the
 // library's own rotation helpers cannot hide behind the same helper here.
 inline Eigen::Matrix4d rotX(double q) {
   const double c = std::cos(q), s = std::sin(q);
   Eigen::Matrix4d t;
-  t << 1, 0, 0, 0,
-       0, c, -s, 0,
-       0, s, c, 0,
-       0, 0, 0, 1;
+  t << 1, 0, 0, 0, 0, c, -s, 0, 0, s, c, 0, 0, 0, 0, 1;
   return t;
 }
 inline Eigen::Matrix4d rotY(double q) {
   const double c = std::cos(q), s = std::sin(q);
   Eigen::Matrix4d t;
-  t << c, 0, s, 0,
-       0, 1, 0, 0,
-       -s, 0, c, 0,
-       0, 0, 0, 1;
+  t << c, 0, s, 0, 0, 1, 0, 0, -s, 0, c, 0, 0, 0, 0, 1;
   return t;
 }
 inline Eigen::Matrix4d rotZ(double q) {
   const double c = std::cos(q), s = std::sin(q);
   Eigen::Matrix4d t;
-  t << c, -s, 0, 0,
-       s, c, 0, 0,
-       0, 0, 1, 0,
-       0, 0, 0, 1;
+  t << c, -s, 0, 0, s, c, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
   return t;
 }
 inline Eigen::Matrix4d transX(double a) {
@@ -67,7 +60,9 @@ inline Eigen::Matrix4d dhRow(double alphaPrev, double aPrev, double d, double th
   return rotX(alphaPrev) * transX(aPrev) * rotZ(theta) * transZ(d);
 }
 
-inline Eigen::Matrix4d matrixOf(const Pose& p) { return p.matrix(); }
+inline Eigen::Matrix4d matrixOf(const Pose& p) {
+  return p.matrix();
+}
 
 // Angle of the rotation R_a^T R_b, robust for small angles.
 inline double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
@@ -160,12 +155,14 @@ inline JointVector sampleVirtualInsideLimits(const Manipulator& m, std::mt19937&
     const int off = m.slice(static_cast<int>(e)).virtualOffset;
     double* q = phi.data() + off;
     for (int attempt = 0;; ++attempt) {
-      if (attempt > 10000) throw std::runtime_error("test bug: no virtual sample inside the limits of " + el.name());
+      if (attempt > 10000)
+        throw std::runtime_error("test bug: no virtual sample inside the limits of " + el.name());
       if (const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(&el)) {
         const auto& p = dm->params();
         q[0] = uniform(rng, -kVirtualBoxAngle, kVirtualBoxAngle);
         q[1] = uniform(rng, -kVirtualBoxAngle, kVirtualBoxAngle);
-        q[2] = uniform(rng, specStraightR(p, p.Lmax) - kVirtualBoxBelowR, specStraightR(p, p.Lmin) + kVirtualBoxAboveR);
+        q[2] = uniform(rng, specStraightR(p, p.Lmax) - kVirtualBoxBelowR,
+                       specStraightR(p, p.Lmin) + kVirtualBoxAboveR);
       } else if (const auto* pl = dynamic_cast<const PlanarTrussModule*>(&el)) {
         const auto& p = pl->params();
         q[0] = uniform(rng, p.Lmin, p.Lmax);
@@ -201,7 +198,8 @@ inline JointVector perturbedVirtual(const Manipulator& m, std::mt19937& rng) {
 
 // The double-octahedral module at chain position `element` (a test bug if it is another type).
 inline const DoubleOctahedralModule& moduleAt(const Manipulator& m, int element) {
-  const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(m.elements()[static_cast<std::size_t>(element)].get());
+  const auto* dm = dynamic_cast<const DoubleOctahedralModule*>(
+      m.elements()[static_cast<std::size_t>(element)].get());
   if (!dm) throw std::runtime_error("test bug: element is not a double-octahedral module");
   return *dm;
 }

@@ -27,7 +27,8 @@ class AtomicSave : public ::testing::Test {
  protected:
   void SetUp() override {
     dir = fs::temp_directory_path() /
-          ("vgt-atomic-" + std::to_string(::getpid()) + "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+          ("vgt-atomic-" + std::to_string(::getpid()) + "-" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
     file = (dir / "cell.json").string();
@@ -57,7 +58,9 @@ class AtomicSave : public ::testing::Test {
 };
 
 SaveStep g_failAt;
-int failAt(SaveStep s) { return s == g_failAt ? EIO : 0; }
+int failAt(SaveStep s) {
+  return s == g_failAt ? EIO : 0;
+}
 
 }  // namespace
 
@@ -75,7 +78,8 @@ TEST_F(AtomicSave, AFailureAtAnyStepKeepsTheOldFileAndLeaksNothing) {
   ASSERT_TRUE(saveFileAtomically(file, "old content\n").ok());
   const int fds = openDescriptors();
   detail::setSaveFaultHook(failAt);
-  for (SaveStep step : {SaveStep::Create, SaveStep::Write, SaveStep::Sync, SaveStep::Close, SaveStep::Rename}) {
+  for (SaveStep step :
+       {SaveStep::Create, SaveStep::Write, SaveStep::Sync, SaveStep::Close, SaveStep::Rename}) {
     g_failAt = step;
     const SaveResult r = saveFileAtomically(file, "new content\n");
     EXPECT_FALSE(r.ok()) << static_cast<int>(step);
@@ -116,7 +120,8 @@ TEST_F(AtomicSave, TemporaryNamesAreFreshAndNotFollowed) {
   detail::setSaveFaultHook([](SaveStep s) {
     if (s == SaveStep::Sync)
       for (const auto& e : fs::directory_iterator(watched))
-        if (e.path().filename().string().rfind(".cell.json.tmp-", 0) == 0) seen.push_back(e.path().filename().string());
+        if (e.path().filename().string().rfind(".cell.json.tmp-", 0) == 0)
+          seen.push_back(e.path().filename().string());
     return 0;
   });
   ASSERT_TRUE(saveFileAtomically(file, "a").ok());
@@ -172,7 +177,8 @@ TEST_F(AtomicSave, AKillAtAnyMomentLeavesTheOldOrTheNewFileWhole) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     const std::string now = read(file);
-    ASSERT_TRUE(now == a || now == b) << "round " << round << ": " << now.size() << " bytes of a mix";
+    ASSERT_TRUE(now == a || now == b)
+        << "round " << round << ": " << now.size() << " bytes of a mix";
   }
   // A killed save may leave its temporary file (hidden, never the target); no other entry.
   for (const auto& e : fs::directory_iterator(dir)) {

@@ -45,9 +45,10 @@ class TempFile {
  public:
   explicit TempFile(const std::string& text) {
     static int counter = 0;
-    path_ = (std::filesystem::temp_directory_path() /
-             ("vgt_test_config_" + std::to_string(::getpid()) + "_" + std::to_string(counter++) + ".json"))
-                .string();
+    path_ =
+        (std::filesystem::temp_directory_path() / ("vgt_test_config_" + std::to_string(::getpid()) +
+                                                   "_" + std::to_string(counter++) + ".json"))
+            .string();
     std::ofstream(path_, std::ios::binary) << text;
   }
   ~TempFile() { std::filesystem::remove(path_); }
@@ -90,7 +91,8 @@ void expectConfigError(const std::string& text, const Expected& want) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.file(), f.path());
     EXPECT_EQ(e.path(), want.path) << "reason: " << e.reason();
-    for (const auto& w : want.reasonWords) EXPECT_TRUE(contains(e.reason(), w)) << "'" << w << "' not in: " << e.reason();
+    for (const auto& w : want.reasonWords)
+      EXPECT_TRUE(contains(e.reason(), w)) << "'" << w << "' not in: " << e.reason();
     // The message shown to a person carries all three.
     const std::string what = e.what();
     EXPECT_NE(what.find(f.path()), std::string::npos) << what;
@@ -136,16 +138,19 @@ TEST(ConfigErrors, MissingField) {
 
 TEST(ConfigErrors, WrongType) {
   expectConfigError(edited("\"L\": 34.0", "\"L\": \"34.0\""), {"/chain/3/L", {"number", "string"}});
-  expectConfigError(edited("\"units\": {\"length\": \"in\", \"angle\": \"deg\"}", "\"units\": \"in\""),
-                    {"/units", {"object", "string"}});
-  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, \"0\", 0]"), {"/chain/2/xyz/1", {"number"}});
+  expectConfigError(
+      edited("\"units\": {\"length\": \"in\", \"angle\": \"deg\"}", "\"units\": \"in\""),
+      {"/units", {"object", "string"}});
+  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, \"0\", 0]"),
+                    {"/chain/2/xyz/1", {"number"}});
   expectConfigError(edited("\"version\": 1", "\"version\": \"1\""), {"/version", {"integer"}});
 }
 
 TEST(ConfigErrors, NegativeLength) {
   expectConfigError(edited("\"L0\": 36.0", "\"L0\": -36.0"), {"/chain/3/L0", {"positive", "-36"}});
   expectConfigError(edited("\"S\": 3.70", "\"S\": -3.70"), {"/chain/5/S", {"negative", "-3.7"}});
-  expectConfigError(edited("\"L_MAX\": 39.3", "\"L_MAX\": -39.3"), {"/chain/5/L_MAX", {"positive"}});
+  expectConfigError(edited("\"L_MAX\": 39.3", "\"L_MAX\": -39.3"),
+                    {"/chain/5/L_MAX", {"positive"}});
 }
 
 TEST(ConfigErrors, UnassemblableGeometry) {
@@ -154,42 +159,56 @@ TEST(ConfigErrors, UnassemblableGeometry) {
   // Longerons of 25 reach at L_MIN = 39 but not at L_MAX = 55.5: with Rb = 36/sqrt(3) and
   // Rm = 55.5/sqrt(3), Rb^2 + Rm^2 - Rb Rm = 792.75 > 25^2, so the straight module's height
   // has no real value.
-  expectConfigError(edited("\"L\": 34.0", "\"L\": 25.0"), {"/chain/3/L_MAX", {"cannot be assembled"}});
+  expectConfigError(edited("\"L\": 34.0", "\"L\": 25.0"),
+                    {"/chain/3/L_MAX", {"cannot be assembled"}});
 }
 
 TEST(ConfigErrors, InvertedLimits) {
   expectConfigError(edited("\"L_MIN\": 39.0, \"L_MAX\": 55.5", "\"L_MIN\": 55.5, \"L_MAX\": 39.0"),
                     {"/chain/3/L_MIN", {"inverted"}});
-  expectConfigError(edited("\"limits\": {\"min\": 1, \"max\": 90}", "\"limits\": {\"min\": 90, \"max\": 1}"),
-                    {"/chain/1/limits", {"inverted"}});
+  expectConfigError(
+      edited("\"limits\": {\"min\": 1, \"max\": 90}", "\"limits\": {\"min\": 90, \"max\": 1}"),
+      {"/chain/1/limits", {"inverted"}});
 }
 
 TEST(ConfigErrors, UnknownField) {
-  expectConfigError(edited("\"L_MAX\": 55.5}", "\"L_MAX\": 55.5, \"L_MAXX\": 60}"), {"/chain/3/L_MAXX", {"unknown field"}});
-  expectConfigError(edited("\"version\": 1,", "\"version\": 1, \"colour\": \"red\","), {"/colour", {"unknown field"}});
-  expectConfigError(edited("\"type\": \"static\", \"name\": \"H1\"", "\"type\": \"girder\", \"name\": \"H1\""),
-                    {"/chain/2/type", {"unknown element type"}});
+  expectConfigError(edited("\"L_MAX\": 55.5}", "\"L_MAX\": 55.5, \"L_MAXX\": 60}"),
+                    {"/chain/3/L_MAXX", {"unknown field"}});
+  expectConfigError(edited("\"version\": 1,", "\"version\": 1, \"colour\": \"red\","),
+                    {"/colour", {"unknown field"}});
+  expectConfigError(
+      edited("\"type\": \"static\", \"name\": \"H1\"", "\"type\": \"girder\", \"name\": \"H1\""),
+      {"/chain/2/type", {"unknown element type"}});
 }
 
 TEST(ConfigErrors, BadChainOrTask) {
-  expectConfigError(edited("\"name\": \"H2\"", "\"name\": \"H1\""), {"/chain/4/name", {"duplicate", "H1"}});
-  const std::string chain = kValid.substr(kValid.find("\"chain\": ["), kValid.find("\"tool\"") - kValid.find("\"chain\": ["));
+  expectConfigError(edited("\"name\": \"H2\"", "\"name\": \"H1\""),
+                    {"/chain/4/name", {"duplicate", "H1"}});
+  const std::string chain = kValid.substr(kValid.find("\"chain\": ["),
+                                          kValid.find("\"tool\"") - kValid.find("\"chain\": ["));
   expectConfigError(edited(chain, "\"chain\": [],\n  "), {"/chain", {"no elements"}});
-  expectConfigError(edited("\"wy\", \"wz\"]", "\"wy\", \"spin\"]"), {"/tool/controlled/4", {"unknown component", "spin"}});
-  expectConfigError(edited("\"wy\", \"wz\"]", "\"wy\", \"vx\"]"), {"/tool/controlled/4", {"twice"}});
+  expectConfigError(edited("\"wy\", \"wz\"]", "\"wy\", \"spin\"]"),
+                    {"/tool/controlled/4", {"unknown component", "spin"}});
+  expectConfigError(edited("\"wy\", \"wz\"]", "\"wy\", \"vx\"]"),
+                    {"/tool/controlled/4", {"twice"}});
 }
 
 TEST(ConfigErrors, WrongVersion) {
-  expectConfigError(edited("\"version\": 1", "\"version\": 2"), {"/version", {"unsupported version 2"}});
-  expectConfigError(edited("\"format\": \"vgt-manipulator\"", "\"format\": \"urdf\""), {"/format", {"vgt-manipulator"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": 2"),
+                    {"/version", {"unsupported version 2"}});
+  expectConfigError(edited("\"format\": \"vgt-manipulator\"", "\"format\": \"urdf\""),
+                    {"/format", {"vgt-manipulator"}});
 }
 
 TEST(ConfigErrors, StartOutsideLimits) {
   // Batten L11 = 60 is beyond module 1's L_MAX = 55.5.
-  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 60, 45, 45,"), {"/start/real/2", {"outside", "L11"}});
+  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 60, 45, 45,"),
+                    {"/start/real/2", {"outside", "L11"}});
   // theta2 = 0 deg is below its 1 deg minimum (Sec. 3.3).
-  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 0, 45, 45, 45,"), {"/start/real/1", {"outside", "theta2"}});
-  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 45, 45,"), {"/start/real", {"expected 8"}});
+  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 0, 45, 45, 45,"),
+                    {"/start/real/1", {"outside", "theta2"}});
+  expectConfigError(edited("[0, 1, 45, 45, 45,", "[0, 1, 45, 45,"),
+                    {"/start/real", {"expected 8"}});
 }
 
 TEST(ConfigErrors, StartThatCannotBeAssembled) {
@@ -203,7 +222,8 @@ TEST(ConfigErrors, StartThatCannotBeAssembled) {
 }
 
 TEST(ConfigErrors, MissingFileNamesTheFile) {
-  const std::string path = (std::filesystem::temp_directory_path() / "vgt_test_config_no_such_file.json").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "vgt_test_config_no_such_file.json").string();
   try {
     auto m = loadManipulator(path);
     ADD_FAILURE() << "a missing file loaded";
@@ -220,7 +240,8 @@ TEST(Config, AllBuiltInsLoad) {
     const char* name;
     int dof;
   };
-  const Want want[] = {{"sers-8dof", 8}, {"sers-6dof", 6}, {"planar-12dof", 12}, {"hyper-30dof", 30}};
+  const Want want[] = {
+      {"sers-8dof", 8}, {"sers-6dof", 6}, {"planar-12dof", 12}, {"hyper-30dof", 30}};
   auto names = builtinConfigNames();
   std::sort(names.begin(), names.end());
   std::vector<std::string> expected;
@@ -246,7 +267,8 @@ TEST(Config, SersTaskLeavesRotationAboutXpUncontrolled) {
   const TaskSelection t = m->task();
   EXPECT_EQ(t.count(), 5);
   EXPECT_FALSE(t.controls(TaskComponent::Wx));
-  for (auto c : {TaskComponent::Vx, TaskComponent::Vy, TaskComponent::Vz, TaskComponent::Wy, TaskComponent::Wz})
+  for (auto c : {TaskComponent::Vx, TaskComponent::Vy, TaskComponent::Vz, TaskComponent::Wy,
+                 TaskComponent::Wz})
     EXPECT_TRUE(t.controls(c));
 }
 
@@ -272,15 +294,21 @@ TEST(Config, FilePathLoads) {
 // pitch in [-90, 90] deg.
 TEST(Rpy, RoundTripsThroughTheTransformOfTheFiles) {
   EXPECT_LT((vgt::rpyFromRotation(vgt::xyzRpyTransform({0, 0, 0}, {0.3, -1.2, 2.9}).linear()) -
-             Eigen::Vector3d(0.3, -1.2, 2.9)).norm(), 1e-12);
+             Eigen::Vector3d(0.3, -1.2, 2.9))
+                .norm(),
+            1e-12);
   // The SERS tool at the Sec. 4.1 start: roll 90, pitch -1, yaw 0 reads as that, not as the
   // equivalent (-90, -179, 180).
   const Eigen::Vector3d start(vgt::degToRad(90), vgt::degToRad(-1), 0.0);
-  EXPECT_LT((vgt::rpyFromRotation(vgt::xyzRpyTransform({218.7, 0, 3.8}, start).linear()) - start).norm(), 1e-12);
+  EXPECT_LT(
+      (vgt::rpyFromRotation(vgt::xyzRpyTransform({218.7, 0, 3.8}, start).linear()) - start).norm(),
+      1e-12);
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Vector3d a = Eigen::Vector3d::Random().cwiseProduct(Eigen::Vector3d(3.1, 1.55, 3.1));
+    const Eigen::Vector3d a =
+        Eigen::Vector3d::Random().cwiseProduct(Eigen::Vector3d(3.1, 1.55, 3.1));
     const Eigen::Matrix3d r = vgt::xyzRpyTransform({0, 0, 0}, a).linear();
-    EXPECT_LT((vgt::xyzRpyTransform({0, 0, 0}, vgt::rpyFromRotation(r)).linear() - r).norm(), 1e-12);
+    EXPECT_LT((vgt::xyzRpyTransform({0, 0, 0}, vgt::rpyFromRotation(r)).linear() - r).norm(),
+              1e-12);
     EXPECT_LT((vgt::rpyFromRotation(r) - a).norm(), 1e-9);
   }
 }
@@ -290,38 +318,54 @@ TEST(Rpy, RoundTripsThroughTheTransformOfTheFiles) {
 TEST(ConfigErrors, NumberOverflowNamesTheField) {
   // nlohmann-json refuses 1e999 with its own out_of_range exception; the reader names the file,
   // the field and the reason instead.
-  expectConfigError(edited("\"L0\": 36.0", "\"L0\": 1e999"), {"/chain/3/L0", {"out of range", "line 10"}});
-  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, -1e400, 0]"), {"/chain/2/xyz/1", {"out of range"}});
+  expectConfigError(edited("\"L0\": 36.0", "\"L0\": 1e999"),
+                    {"/chain/3/L0", {"out of range", "line 10"}});
+  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, -1e400, 0]"),
+                    {"/chain/2/xyz/1", {"out of range"}});
 }
 
 TEST(ConfigErrors, VersionIsComparedAsWritten) {
   // 4294967297 = 2^32 + 1 would read as 1 through a conversion to a 32-bit int.
-  expectConfigError(edited("\"version\": 1", "\"version\": 4294967297"), {"/version", {"unsupported version 4294967297"}});
-  expectConfigError(edited("\"version\": 1", "\"version\": 18446744073709551617"), {"/version", {"expected an integer"}});
-  expectConfigError(edited("\"version\": 1", "\"version\": -4294967295"), {"/version", {"unsupported version -4294967295"}});
-  expectConfigError(edited("\"version\": 1", "\"version\": 1.0"), {"/version", {"expected an integer"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": 4294967297"),
+                    {"/version", {"unsupported version 4294967297"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": 18446744073709551617"),
+                    {"/version", {"expected an integer"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": -4294967295"),
+                    {"/version", {"unsupported version -4294967295"}});
+  expectConfigError(edited("\"version\": 1", "\"version\": 1.0"),
+                    {"/version", {"expected an integer"}});
 }
 
 TEST(ConfigErrors, AnglesWithinOneTurn) {
   expectConfigError(edited("\"min\": -180, \"max\": 180", "\"min\": -1e300, \"max\": 1e300"),
                     {"/chain/0/limits/min", {"[-360, 360] deg", "-1e+300"}});
-  expectConfigError(edited("\"min\": -180, \"max\": 180", "\"min\": -180, \"max\": 361"), {"/chain/0/limits/max", {"[-360, 360]"}});
-  expectConfigError(edited("\"dh\": {\"alpha\": 90,", "\"dh\": {\"alpha\": 720,"), {"/chain/1/dh/alpha", {"[-360, 360]"}});
-  expectConfigError(edited("\"rpy\": [0, 0, 0]", "\"rpy\": [0, 1e5, 0]"), {"/tool/rpy/1", {"[-360, 360]"}});
+  expectConfigError(edited("\"min\": -180, \"max\": 180", "\"min\": -180, \"max\": 361"),
+                    {"/chain/0/limits/max", {"[-360, 360]"}});
+  expectConfigError(edited("\"dh\": {\"alpha\": 90,", "\"dh\": {\"alpha\": 720,"),
+                    {"/chain/1/dh/alpha", {"[-360, 360]"}});
+  expectConfigError(edited("\"rpy\": [0, 0, 0]", "\"rpy\": [0, 1e5, 0]"),
+                    {"/tool/rpy/1", {"[-360, 360]"}});
 }
 
 TEST(ConfigErrors, LimitsMustLeaveARange) {
-  expectConfigError(edited("\"min\": 1, \"max\": 90", "\"min\": 45, \"max\": 45"), {"/chain/1/limits", {"min < max"}});
-  expectConfigError(edited("\"L_MIN\": 39.0, \"L_MAX\": 55.5", "\"L_MIN\": 55.5, \"L_MAX\": 55.5"), {"/chain/3/L_MIN", {"empty"}});
+  expectConfigError(edited("\"min\": 1, \"max\": 90", "\"min\": 45, \"max\": 45"),
+                    {"/chain/1/limits", {"min < max"}});
+  expectConfigError(edited("\"L_MIN\": 39.0, \"L_MAX\": 55.5", "\"L_MIN\": 55.5, \"L_MAX\": 55.5"),
+                    {"/chain/3/L_MIN", {"empty"}});
 }
 
 TEST(ConfigErrors, LengthsAndOffsetsOfAPlausibleMagnitude) {
-  expectConfigError(edited("\"tool\": {\"xyz\": [0, 0, 0]", "\"tool\": {\"xyz\": [1e308, 0, 0]"), {"/tool/xyz/0", {"[-10000, 10000] in"}});
-  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, 0, 2e4]"), {"/chain/2/xyz/2", {"[-10000, 10000]"}});
-  expectConfigError(edited("\"dh\": {\"alpha\": 0, \"a\": 0, \"d\": 0}", "\"dh\": {\"alpha\": 0, \"a\": 0, \"d\": 1e9}"),
+  expectConfigError(edited("\"tool\": {\"xyz\": [0, 0, 0]", "\"tool\": {\"xyz\": [1e308, 0, 0]"),
+                    {"/tool/xyz/0", {"[-10000, 10000] in"}});
+  expectConfigError(edited("\"xyz\": [64.0, 0, 0]", "\"xyz\": [64.0, 0, 2e4]"),
+                    {"/chain/2/xyz/2", {"[-10000, 10000]"}});
+  expectConfigError(edited("\"dh\": {\"alpha\": 0, \"a\": 0, \"d\": 0}",
+                           "\"dh\": {\"alpha\": 0, \"a\": 0, \"d\": 1e9}"),
                     {"/chain/0/dh/d", {"[-10000, 10000]"}});
-  expectConfigError(edited("\"L0\": 36.0", "\"L0\": 36e6"), {"/chain/3/L0", {"must not exceed 10000"}});
-  expectConfigError(edited("\"S\": 4.75", "\"S\": 4.75e5"), {"/chain/3/S", {"must not exceed 10000"}});
+  expectConfigError(edited("\"L0\": 36.0", "\"L0\": 36e6"),
+                    {"/chain/3/L0", {"must not exceed 10000"}});
+  expectConfigError(edited("\"S\": 4.75", "\"S\": 4.75e5"),
+                    {"/chain/3/S", {"must not exceed 10000"}});
 }
 
 namespace {
@@ -342,12 +386,15 @@ std::string boundedLoadError(const std::string& path) {
 }  // namespace
 
 TEST(ConfigErrors, OnlyARegularFileIsRead) {
-  const std::string fifo = (std::filesystem::temp_directory_path() / ("vgt_test_fifo_" + std::to_string(::getpid()))).string();
+  const std::string fifo =
+      (std::filesystem::temp_directory_path() / ("vgt_test_fifo_" + std::to_string(::getpid())))
+          .string();
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_EQ(boundedLoadError(fifo), "not a regular file (a FIFO)");
   std::filesystem::remove(fifo);
   EXPECT_EQ(boundedLoadError("/dev/zero"), "not a regular file (a character device)");
-  EXPECT_EQ(boundedLoadError(std::filesystem::temp_directory_path().string()), "not a regular file (a directory)");
+  EXPECT_EQ(boundedLoadError(std::filesystem::temp_directory_path().string()),
+            "not a regular file (a directory)");
 }
 
 TEST(ConfigErrors, FileLargerThanTheCapIsRefusedUnread) {

@@ -32,7 +32,9 @@ bool solvedTop(const DoubleOctahedralModule& dm, const double* battens, Eigen::M
 // the static section H2 = 60, module 2; the tool is {P} itself.
 bool realSers8Pose(const Manipulator& m, const JointVector& real, Eigen::Matrix4d& pose) {
   Eigen::Matrix4d top1, top2;
-  if (!solvedTop(moduleAt(m, 3), real.data() + 2, top1) || !solvedTop(moduleAt(m, 5), real.data() + 5, top2)) return false;
+  if (!solvedTop(moduleAt(m, 3), real.data() + 2, top1) ||
+      !solvedTop(moduleAt(m, 5), real.data() + 5, top2))
+    return false;
   pose = rotZ(real[0]) * rotX(deg(90)) * rotZ(real[1]) * transX(64.0) * top1 * transX(60.0) * top2;
   return true;
 }
@@ -40,7 +42,9 @@ bool realSers8Pose(const Manipulator& m, const JointVector& real, Eigen::Matrix4
 // The hardware (Sec. 4.2): {B} on module 1's base plate.
 bool realSers6Pose(const Manipulator& m, const JointVector& real, Eigen::Matrix4d& pose) {
   Eigen::Matrix4d top1, top2;
-  if (!solvedTop(moduleAt(m, 0), real.data() + 0, top1) || !solvedTop(moduleAt(m, 2), real.data() + 3, top2)) return false;
+  if (!solvedTop(moduleAt(m, 0), real.data() + 0, top1) ||
+      !solvedTop(moduleAt(m, 2), real.data() + 3, top2))
+    return false;
   pose = top1 * transX(60.0) * top2;
   return true;
 }
@@ -68,7 +72,8 @@ TEST(Exactness, TopPlateConventionMatchesTheBaseFrame) {
 
 using RealPoseFn = bool (*)(const Manipulator&, const JointVector&, Eigen::Matrix4d&);
 
-void checkExactAgainstTruss(const char* config, RealPoseFn realPose, int samples, std::uint32_t seed) {
+void checkExactAgainstTruss(const char* config, RealPoseFn realPose, int samples,
+                            std::uint32_t seed) {
   SCOPED_TRACE(config);
   auto m = loadManipulator(config);
   ASSERT_TRUE(m->tool().isApprox(Pose::Identity(), 0.0));
@@ -91,9 +96,15 @@ void checkExactAgainstTruss(const char* config, RealPoseFn realPose, int samples
   ::testing::Test::RecordProperty("exact_model_worst_error", s.str());
 }
 
-TEST(Exactness, Sers8ExactModelIsTheRealTruss) { checkExactAgainstTruss("sers-8dof", realSers8Pose, 100, 501); }
-TEST(Exactness, Sers6ExactModelIsTheRealTruss) { checkExactAgainstTruss("sers-6dof", realSers6Pose, 60, 502); }
-TEST(Exactness, Hyper30ExactModelIsTheRealTruss) { checkExactAgainstTruss("hyper-30dof", realHyperPose, 6, 503); }
+TEST(Exactness, Sers8ExactModelIsTheRealTruss) {
+  checkExactAgainstTruss("sers-8dof", realSers8Pose, 100, 501);
+}
+TEST(Exactness, Sers6ExactModelIsTheRealTruss) {
+  checkExactAgainstTruss("sers-6dof", realSers6Pose, 60, 502);
+}
+TEST(Exactness, Hyper30ExactModelIsTheRealTruss) {
+  checkExactAgainstTruss("hyper-30dof", realHyperPose, 6, 503);
+}
 
 TEST(Exactness, TwistSignAgreesWithTheTrussSolver) {
   // Read the gimbal angles and the twist off the solved top plate: its normal is
@@ -107,7 +118,8 @@ TEST(Exactness, TwistSignAgreesWithTheTrussSolver) {
     const DoubleOctahedralModule& dm = moduleAt(*m, element);
     const auto& p = dm.params();
     for (int n = 0; n < kTwistSamples; ++n) {
-      const double battens[3] = {uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax)};
+      const double battens[3] = {uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax),
+                                 uniform(rng, p.Lmin, p.Lmax)};
       Eigen::Matrix4d top;
       ASSERT_TRUE(solvedTop(dm, battens, top));
       const Eigen::Vector3d a = top.block<3, 1>(0, 0);
@@ -116,7 +128,8 @@ TEST(Exactness, TwistSignAgreesWithTheTrussSolver) {
       ASSERT_NEAR(rest(0, 0), 1.0, 1e-12);  // a rotation about x only
       const double tauTruss = std::atan2(rest(2, 1), rest(1, 1));
       const double tauSpec = 2.0 * std::atan(std::tan(alpha / 2) * std::tan(beta / 2));
-      EXPECT_NEAR(tauTruss, tauSpec, 1e-9) << "battens " << battens[0] << ", " << battens[1] << ", " << battens[2];
+      EXPECT_NEAR(tauTruss, tauSpec, 1e-9)
+          << "battens " << battens[0] << ", " << battens[1] << ", " << battens[2];
       if (std::abs(tauSpec) > 1e-3) ++informative;
       // The gimbal point is the top centroid's half-way point along the bisector: centroid =
       // r (x + a), which also gives r.
@@ -142,7 +155,8 @@ TEST(Exactness, ClosedFormNodesEqualTheTrussSolversNodes) {
     const DoubleOctahedralModule& dm = moduleAt(*m, element);
     const auto& p = dm.params();
     for (int n = 0; n < 40; ++n) {
-      const double battens[3] = {uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax)};
+      const double battens[3] = {uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax),
+                                 uniform(rng, p.Lmin, p.Lmax)};
       DoubleOctahedralNodes solved, closed;
       ASSERT_TRUE(solveTrussNodes(dm, battens, solved));
       double phi[3];
@@ -167,20 +181,23 @@ TEST(NodeGeometry, ModuleNodesHaveTheDesignMemberLengths) {
     const auto& p = dm.params();
     const double rb = p.L0 / std::sqrt(3.0);
     for (int n = 0; n < 60; ++n) {
-      const double battens[3] = {uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax)};
+      const double battens[3] = {uniform(rng, p.Lmin, p.Lmax), uniform(rng, p.Lmin, p.Lmax),
+                                 uniform(rng, p.Lmin, p.Lmax)};
       double phi[3];
       ASSERT_EQ(dm.forwardKinematics(battens, phi, nullptr), KinematicsStatus::Ok);
       DoubleOctahedralNodes nd;
       ASSERT_TRUE(dm.nodes(phi, nd));
       // The mid-plane: through the gimbal point r x, normal bisecting x and the top axis.
-      const Eigen::Vector3d topAxis(std::cos(phi[0]) * std::cos(phi[1]), std::sin(phi[0]) * std::cos(phi[1]), -std::sin(phi[1]));
+      const Eigen::Vector3d topAxis(std::cos(phi[0]) * std::cos(phi[1]),
+                                    std::sin(phi[0]) * std::cos(phi[1]), -std::sin(phi[1]));
       const Eigen::Vector3d normal = (Eigen::Vector3d::UnitX() + topAxis).normalized();
       const Eigen::Vector3d gimbal(phi[2], 0, 0);
       for (int k = 0; k < 3; ++k) {
         const int next = (k + 1) % 3, prev = (k + 2) % 3;
         // B_k at radius L0/sqrt(3), azimuth 90 + 120 k deg from +y towards +z, in x = 0.
         const double az = deg(90.0 + 120.0 * k);
-        EXPECT_LT((nd.base[k] - Eigen::Vector3d(0, rb * std::cos(az), rb * std::sin(az))).norm(), 1e-12);
+        EXPECT_LT((nd.base[k] - Eigen::Vector3d(0, rb * std::cos(az), rb * std::sin(az))).norm(),
+                  1e-12);
         // The 21 members: base and top sides, lower and upper longerons, battens.
         EXPECT_NEAR((nd.base[next] - nd.base[k]).norm(), p.L0, 1e-9);
         EXPECT_NEAR((nd.top[next] - nd.top[k]).norm(), p.L0, 1e-9);
@@ -195,12 +212,14 @@ TEST(NodeGeometry, ModuleNodesHaveTheDesignMemberLengths) {
         EXPECT_LT((nd.upper[k] - (nd.mid[k] + 0.5 * p.S * normal)).norm(), 1e-9);
         EXPECT_NEAR((nd.mid[k] - gimbal).dot(normal), 0.0, 1e-9);
         // The top triangle mirrors the base through the mid-plane.
-        const Eigen::Vector3d mirrored = nd.base[k] - 2.0 * (nd.base[k] - gimbal).dot(normal) * normal;
+        const Eigen::Vector3d mirrored =
+            nd.base[k] - 2.0 * (nd.base[k] - gimbal).dot(normal) * normal;
         EXPECT_LT((nd.top[k] - mirrored).norm(), 1e-9);
         // Assembly mode: mid nodes outward, on the side of their chord away from the axis.
         const Eigen::Vector3d chordMid = 0.5 * (nd.base[k] + nd.base[next]);
         const Eigen::Vector3d radial(0, chordMid.y(), chordMid.z());
-        EXPECT_GT(Eigen::Vector3d(0, nd.mid[k].y(), nd.mid[k].z()).dot(radial), radial.squaredNorm() * 0.5);
+        EXPECT_GT(Eigen::Vector3d(0, nd.mid[k].y(), nd.mid[k].z()).dot(radial),
+                  radial.squaredNorm() * 0.5);
       }
     }
   }
@@ -238,14 +257,19 @@ TEST(NodeGeometry, ManipulatorGeometryHasEveryMemberAtItsDesignLength) {
       MemberKind kind;
       int count;
     };
-    const Want want[] = {{36.0, MemberKind::Rigid, 6}, {34.0, MemberKind::Rigid, 12}, {4.75 / 2, MemberKind::Node, 6},
-                         {27.7, MemberKind::Rigid, 6}, {26.3, MemberKind::Rigid, 12}, {3.70 / 2, MemberKind::Node, 6},
-                         {64.0, MemberKind::Rigid, 1}, {60.0, MemberKind::Rigid, 1}};
+    const Want want[] = {{36.0, MemberKind::Rigid, 6},    {34.0, MemberKind::Rigid, 12},
+                         {4.75 / 2, MemberKind::Node, 6}, {27.7, MemberKind::Rigid, 6},
+                         {26.3, MemberKind::Rigid, 12},   {3.70 / 2, MemberKind::Node, 6},
+                         {64.0, MemberKind::Rigid, 1},    {60.0, MemberKind::Rigid, 1}};
     int counted = 0;
     for (const auto& w : want) {
       int c = 0;
       for (const auto& mb : g.members)
-        if (mb.kind == w.kind && std::abs((g.nodes[static_cast<std::size_t>(mb.a)] - g.nodes[static_cast<std::size_t>(mb.b)]).norm() - w.length) < 1e-9) ++c;
+        if (mb.kind == w.kind && std::abs((g.nodes[static_cast<std::size_t>(mb.a)] -
+                                           g.nodes[static_cast<std::size_t>(mb.b)])
+                                              .norm() -
+                                          w.length) < 1e-9)
+          ++c;
       EXPECT_EQ(c, w.count) << "members of length " << w.length;
       counted += c;
     }
@@ -256,10 +280,14 @@ TEST(NodeGeometry, ManipulatorGeometryHasEveryMemberAtItsDesignLength) {
       ASSERT_GE(mb.realIndex, 2);
       ASSERT_LT(mb.realIndex, m->realDof());
       ++battenSeen[static_cast<std::size_t>(mb.realIndex)];
-      EXPECT_NEAR((g.nodes[static_cast<std::size_t>(mb.a)] - g.nodes[static_cast<std::size_t>(mb.b)]).norm(), real[mb.realIndex], 1e-9)
+      EXPECT_NEAR(
+          (g.nodes[static_cast<std::size_t>(mb.a)] - g.nodes[static_cast<std::size_t>(mb.b)])
+              .norm(),
+          real[mb.realIndex], 1e-9)
           << m->realNames()[static_cast<std::size_t>(mb.realIndex)];
     }
-    for (int i = 2; i < m->realDof(); ++i) EXPECT_EQ(battenSeen[static_cast<std::size_t>(i)], 1) << i;
+    for (int i = 2; i < m->realDof(); ++i)
+      EXPECT_EQ(battenSeen[static_cast<std::size_t>(i)], 1) << i;
     // Nothing else.
     EXPECT_EQ(counted, static_cast<int>(g.members.size()));
     // Module 2's top plate is {P}: its centroid is the tool point.
@@ -284,7 +312,9 @@ TEST(NodeGeometry, PlanarGeometryHasEveryMemberAtItsLength) {
     ASSERT_EQ(g.members.size(), 20u);
     std::vector<int> seen(12, 0);
     for (const auto& mb : g.members) {
-      const double len = (g.nodes[static_cast<std::size_t>(mb.a)] - g.nodes[static_cast<std::size_t>(mb.b)]).norm();
+      const double len =
+          (g.nodes[static_cast<std::size_t>(mb.a)] - g.nodes[static_cast<std::size_t>(mb.b)])
+              .norm();
       if (mb.kind == MemberKind::Actuator) {
         ASSERT_GE(mb.realIndex, 0);
         ASSERT_LT(mb.realIndex, 12);
@@ -310,8 +340,8 @@ TEST(NodeGeometry, PlanarGeometryHasEveryMemberAtItsLength) {
 // The paper model's error over the SERS workspace.
 
 struct Discrepancy {
-  double position = 0.0;  // in
-  double rotation = 0.0;  // rad
+  double position = 0.0;               // in
+  double rotation = 0.0;               // rad
   JointVector atPosition, atRotation;  // virtual joints
 };
 
@@ -338,7 +368,8 @@ void consider(const Manipulator& m, const JointVector& phi, Discrepancy& d) {
   }
 }
 
-JointVector virtualOf(const Manipulator& m, const JointVector& real, const JointVector* guess = nullptr) {
+JointVector virtualOf(const Manipulator& m, const JointVector& real,
+                      const JointVector* guess = nullptr) {
   JointVector phi;
   EXPECT_EQ(m.realToVirtual(real, phi, guess), KinematicsStatus::Ok) << real.transpose();
   return phi;
@@ -403,7 +434,8 @@ VirtualBox boxOf(const DoubleOctahedralModule& dm) {
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j)
       for (int k = 0; k <= n; ++k) {
-        const double battens[3] = {p.Lmin + (p.Lmax - p.Lmin) * i / n, p.Lmin + (p.Lmax - p.Lmin) * j / n,
+        const double battens[3] = {p.Lmin + (p.Lmax - p.Lmin) * i / n,
+                                   p.Lmin + (p.Lmax - p.Lmin) * j / n,
                                    p.Lmin + (p.Lmax - p.Lmin) * k / n};
         double q[3];
         EXPECT_EQ(dm.forwardKinematics(battens, q, nullptr), KinematicsStatus::Ok);
@@ -445,7 +477,9 @@ TEST(PaperModel, WorstDiscrepancyOverTheSersWorkspace) {
   Discrepancy d;
   std::mt19937 rng(2026);
   const VirtualBox box[2] = {boxOf(moduleAt(*m, 3)), boxOf(moduleAt(*m, 5))};
-  auto inBoxes = [&](const JointVector& phi) { return box[0].holds(phi.data() + 2) && box[1].holds(phi.data() + 5); };
+  auto inBoxes = [&](const JointVector& phi) {
+    return box[0].holds(phi.data() + 2) && box[1].holds(phi.data() + 5);
+  };
   const int samples = 20000, realSamples = 400;
   for (int n = 0; n < samples; ++n) consider(*m, sampleSersInBoxes(*m, box, rng), d);
   // A smaller uniform sample in real space, through the module FK, checks that the boxes hold
@@ -459,7 +493,8 @@ TEST(PaperModel, WorstDiscrepancyOverTheSersWorkspace) {
   // Near the limits: every batten at L_MIN or L_MAX, then a local search from the worst so far.
   for (int corner = 0; corner < 64; ++corner) {
     JointVector real = toJoint({0, deg(1), 0, 0, 0, 0, 0, 0});
-    for (int k = 0; k < 6; ++k) real[2 + k] = (corner >> k) & 1 ? m->realMax()[2 + k] : m->realMin()[2 + k];
+    for (int k = 0; k < 6; ++k)
+      real[2 + k] = (corner >> k) & 1 ? m->realMax()[2 + k] : m->realMin()[2 + k];
     const JointVector phi = virtualOf(*m, real);
     ASSERT_TRUE(inBoxes(phi)) << phi.transpose();
     consider(*m, phi, d);
@@ -469,27 +504,34 @@ TEST(PaperModel, WorstDiscrepancyOverTheSersWorkspace) {
   consider(*m, climb(*m, startRot, true), d);
 
   // The worst configurations again, against the truss solver rather than the exact model.
-  const JointVector worstPosReal = realOf(*m, d.atPosition), worstRotReal = realOf(*m, d.atRotation);
+  const JointVector worstPosReal = realOf(*m, d.atPosition),
+                    worstRotReal = realOf(*m, d.atRotation);
   ASSERT_TRUE(insideLimits(*m, worstPosReal, 1e-9));
   ASSERT_TRUE(insideLimits(*m, worstRotReal, 1e-9));
   Eigen::Matrix4d truth;
   ASSERT_TRUE(realSers8Pose(*m, worstPosReal, truth));
-  EXPECT_NEAR(positionError(truth, m->chain(VirtualModel::Paper).forward(d.atPosition).matrix()), d.position, 1e-9);
+  EXPECT_NEAR(positionError(truth, m->chain(VirtualModel::Paper).forward(d.atPosition).matrix()),
+              d.position, 1e-9);
   ASSERT_TRUE(realSers8Pose(*m, worstRotReal, truth));
-  EXPECT_NEAR(rotationError(truth, m->chain(VirtualModel::Paper).forward(d.atRotation).matrix()), d.rotation, 1e-9);
+  EXPECT_NEAR(rotationError(truth, m->chain(VirtualModel::Paper).forward(d.atRotation).matrix()),
+              d.rotation, 1e-9);
 
   auto show = [&](const JointVector& r) {
     std::ostringstream s;
-    s << std::setprecision(6) << "theta1 " << radToDeg(r[0]) << " deg, theta2 " << radToDeg(r[1]) << " deg, L = (";
+    s << std::setprecision(6) << "theta1 " << radToDeg(r[0]) << " deg, theta2 " << radToDeg(r[1])
+      << " deg, L = (";
     for (int k = 2; k < 8; ++k) s << r[k] << (k < 7 ? ", " : ")");
     return s.str();
   };
   std::ostringstream report;
-  report << std::fixed << std::setprecision(4) << "paper model vs real truss over the SERS workspace (" << samples
-         << " + " << realSamples << " random samples, 64 batten corners, local search):\n"
-         << "  random sampling only: " << random.position << " in, " << radToDeg(random.rotation) << " deg\n"
+  report << std::fixed << std::setprecision(4)
+         << "paper model vs real truss over the SERS workspace (" << samples << " + " << realSamples
+         << " random samples, 64 batten corners, local search):\n"
+         << "  random sampling only: " << random.position << " in, " << radToDeg(random.rotation)
+         << " deg\n"
          << "  worst position error: " << d.position << " in at " << show(worstPosReal) << "\n"
-         << "  worst rotation error: " << radToDeg(d.rotation) << " deg at " << show(worstRotReal) << "\n";
+         << "  worst rotation error: " << radToDeg(d.rotation) << " deg at " << show(worstRotReal)
+         << "\n";
   std::cout << report.str();
   RecordProperty("paper_worst_position_error_in", std::to_string(d.position));
   RecordProperty("paper_worst_rotation_error_deg", std::to_string(radToDeg(d.rotation)));

@@ -44,7 +44,8 @@ TEST(ModuleKinematics, StraightModulesFollowTheSpecFormula) {
       ASSERT_EQ(dm.forwardKinematics(real, phi, nullptr), KinematicsStatus::Ok) << batten;
       EXPECT_NEAR(phi[0], 0.0, 1e-12);
       EXPECT_NEAR(phi[1], 0.0, 1e-12);
-      EXPECT_NEAR(phi[2], specStraightR(p, batten), 1e-9) << "module " << dm.moduleNumber() << ", batten " << batten;
+      EXPECT_NEAR(phi[2], specStraightR(p, batten), 1e-9)
+          << "module " << dm.moduleNumber() << ", batten " << batten;
       EXPECT_NEAR(dm.straightExtension(batten), specStraightR(p, batten), 1e-12);
       // And back: the straight module's IK gives three equal battens.
       double back[3];
@@ -98,8 +99,10 @@ TEST_P(RoundTrip, VirtualToRealToVirtual) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIns, RoundTrip,
-                         ::testing::Values(RoundTripCase{"sers-8dof", 150}, RoundTripCase{"sers-6dof", 120},
-                                           RoundTripCase{"planar-12dof", 300}, RoundTripCase{"hyper-30dof", 15}),
+                         ::testing::Values(RoundTripCase{"sers-8dof", 150},
+                                           RoundTripCase{"sers-6dof", 120},
+                                           RoundTripCase{"planar-12dof", 300},
+                                           RoundTripCase{"hyper-30dof", 15}),
                          [](const ::testing::TestParamInfo<RoundTripCase>& p) {
                            std::string s = p.param.config;
                            for (char& c : s)
@@ -154,7 +157,9 @@ TEST(ModuleKinematics, ModuleIkJacobianMatchesFiniteDifferences) {
         EXPECT_LT((real - realNoJac).cwiseAbs().maxCoeff(), 1e-12);
         const Eigen::Matrix3d fd = finiteDifferenceModuleJacobian(el, q);
         EXPECT_LT((jac - fd).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, fd.cwiseAbs().maxCoeff()))
-            << el.name() << "\nanalytic\n" << jac << "\nfinite differences\n" << fd;
+            << el.name() << "\nanalytic\n"
+            << jac << "\nfinite differences\n"
+            << fd;
       }
     }
   }
@@ -203,8 +208,8 @@ TEST(ModuleKinematics, ManipulatorModuleJacobianIsBlockDiagonalAndMatchesFiniteD
 void expectUnassemblable(const DoubleOctahedralModule& dm, std::array<double, 3> battens) {
   double phi[3] = {0.0, 0.0, 0.0};
   const KinematicsStatus st = dm.forwardKinematics(battens.data(), phi, nullptr);
-  EXPECT_EQ(st, KinematicsStatus::Unassemblable)
-      << "battens " << battens[0] << ", " << battens[1] << ", " << battens[2] << ": " << toString(st);
+  EXPECT_EQ(st, KinematicsStatus::Unassemblable) << "battens " << battens[0] << ", " << battens[1]
+                                                 << ", " << battens[2] << ": " << toString(st);
   for (double q : phi) EXPECT_TRUE(std::isfinite(q));
 }
 
@@ -238,8 +243,9 @@ TEST(ModuleKinematics, UnassemblableLengthsFailCleanly) {
 TEST(ModuleKinematics, UnreachableVirtualJointsFailCleanly) {
   auto m = loadManipulator("sers-8dof");
   const DoubleOctahedralModule& m1 = moduleAt(*m, 3);
-  const double tooLong[3] = {0.0, 0.0, 80.0};  // the straight formula peaks near r = 31 (at Rm = Rb/2)
-  const double folded[3] = {kPi, 0.0, 25.0};    // top axis back along the base: no mid-plane
+  const double tooLong[3] = {0.0, 0.0,
+                             80.0};  // the straight formula peaks near r = 31 (at Rm = Rb/2)
+  const double folded[3] = {kPi, 0.0, 25.0};  // top axis back along the base: no mid-plane
   const double notANumber[3] = {std::nan(""), 0.0, 25.0};
   const double infinite[3] = {0.0, 0.0, std::numeric_limits<double>::infinity()};
   for (const double* q : {tooLong, folded, notANumber, infinite}) {
@@ -326,7 +332,8 @@ TEST(PlanarModule, UnassemblableLengthsFailCleanly) {
     for (double q : phi) EXPECT_TRUE(std::isfinite(q));
   }
   // Virtual joints that are not numbers have no real lengths either.
-  for (auto phi : {std::array<double, 3>{nan, 0, 0}, std::array<double, 3>{12, inf, 0}, std::array<double, 3>{12, 0, nan}}) {
+  for (auto phi : {std::array<double, 3>{nan, 0, 0}, std::array<double, 3>{12, inf, 0},
+                   std::array<double, 3>{12, 0, nan}}) {
     double real[3] = {0, 0, 0}, jac[9] = {};
     EXPECT_EQ(pl->inverseKinematics(phi.data(), real, nullptr), KinematicsStatus::Unassemblable);
     EXPECT_EQ(pl->inverseKinematics(phi.data(), real, jac), KinematicsStatus::Unassemblable);

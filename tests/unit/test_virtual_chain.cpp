@@ -19,15 +19,15 @@ Eigen::Matrix4d table1(const JointVector& phi, double tau1 = 0.0, double tau2 = 
   const double th1 = phi[0], th2 = phi[1], a1 = phi[2], b1 = phi[3], r1 = phi[4];
   const double a2 = phi[5], b2 = phi[6], r2 = phi[7];
   Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
-  t *= dhRow(0, 0, 0, th1);                    // 1
-  t *= dhRow(deg(90), 0, 0, th2);              // 2
-  t *= dhRow(0, H1 + r1, 0, 0);                // 3
-  t *= dhRow(0, 0, 0, a1);                     // 4
-  t *= dhRow(deg(-90), 0, 0, b1);              // 5
+  t *= dhRow(0, 0, 0, th1);                           // 1
+  t *= dhRow(deg(90), 0, 0, th2);                     // 2
+  t *= dhRow(0, H1 + r1, 0, 0);                       // 3
+  t *= dhRow(0, 0, 0, a1);                            // 4
+  t *= dhRow(deg(-90), 0, 0, b1);                     // 5
   t *= rotX(deg(90)) * rotX(tau1) * transX(H2 + r1);  // 6: alpha_5 = 90, a_5 = H2 + r1
-  t *= dhRow(0, r2, 0, 0);                     // 7
-  t *= dhRow(0, 0, 0, a2);                     // 8
-  t *= dhRow(deg(-90), 0, 0, b2);              // 9
+  t *= dhRow(0, r2, 0, 0);                            // 7
+  t *= dhRow(0, 0, 0, a2);                            // 8
+  t *= dhRow(deg(-90), 0, 0, b2);                     // 9
   t *= rotX(deg(90)) * rotX(tau2) * transX(r2);       // 10
   return t;
 }
@@ -40,8 +40,10 @@ JointVector randomSersVirtual(std::mt19937& rng) {
 
 TEST(VirtualChain, SersJointOrderIsThatOfTheSpec) {
   auto m = loadManipulator("sers-8dof");
-  const std::vector<std::string> virt = {"theta1", "theta2", "alpha1", "beta1", "r1", "alpha2", "beta2", "r2"};
-  const std::vector<std::string> real = {"theta1", "theta2", "L11", "L21", "L31", "L12", "L22", "L32"};
+  const std::vector<std::string> virt = {"theta1", "theta2", "alpha1", "beta1",
+                                         "r1",     "alpha2", "beta2",  "r2"};
+  const std::vector<std::string> real = {"theta1", "theta2", "L11", "L21",
+                                         "L31",    "L12",    "L22", "L32"};
   EXPECT_EQ(m->virtualNames(), virt);
   EXPECT_EQ(m->realNames(), real);
 }
@@ -114,8 +116,8 @@ Eigen::Matrix4d mixedChain(const JointVector& q) {
   }();
   Eigen::Matrix4d tool = rotZ(deg(50)) * rotY(deg(35)) * rotX(deg(-20));
   tool.block<3, 1>(0, 3) = Eigen::Vector3d(0.5, -1, 2);
-  return dhRow(deg(30), 5, 7, deg(40)) * s2 * dhRow(deg(-90), 2, 4, deg(15) + q[0]) * dhRow(deg(45), 1, 2 + q[1], deg(10)) *
-         dhRow(deg(60), 3, 0, q[2]) * tool;
+  return dhRow(deg(30), 5, 7, deg(40)) * s2 * dhRow(deg(-90), 2, 4, deg(15) + q[0]) *
+         dhRow(deg(45), 1, 2 + q[1], deg(10)) * dhRow(deg(60), 3, 0, q[2]) * tool;
 }
 
 TEST(VirtualChain, SerialJointsStaticLinksAndToolFollowModifiedDh) {
@@ -125,7 +127,8 @@ TEST(VirtualChain, SerialJointsStaticLinksAndToolFollowModifiedDh) {
   for (auto model : {VirtualModel::Paper, VirtualModel::Exact}) {
     const VirtualChain& chain = m->chain(model);
     for (int n = 0; n < 200; ++n) {
-      const JointVector q = toJoint({uniform(rng, -1.5, 1.5), uniform(rng, 0, 10), uniform(rng, -1.5, 1.5)});
+      const JointVector q =
+          toJoint({uniform(rng, -1.5, 1.5), uniform(rng, 0, 10), uniform(rng, -1.5, 1.5)});
       const Eigen::Matrix4d want = mixedChain(q), got = matrixOf(chain.forward(q));
       ASSERT_LT(positionError(want, got), 1e-12) << q.transpose();
       ASSERT_LT(rotationError(want, got), 1e-12) << q.transpose();
@@ -157,9 +160,11 @@ Jacobian finiteDifferenceJacobian(const VirtualChain& chain, const JointVector& 
   return j;
 }
 
-void checkJacobians(const std::string& config, VirtualModel model, std::uint32_t seed, int samples) {
+void checkJacobians(const std::string& config, VirtualModel model, std::uint32_t seed,
+                    int samples) {
   SCOPED_TRACE(config + (model == VirtualModel::Exact ? " exact" : " paper"));
-  auto m = config == "mixed" ? parseManipulator(kMixedChain, "mixed chain") : loadManipulator(config);
+  auto m =
+      config == "mixed" ? parseManipulator(kMixedChain, "mixed chain") : loadManipulator(config);
   const VirtualChain& chain = m->chain(model);
   ASSERT_EQ(chain.dof(), m->virtualDof());
   std::mt19937 rng(seed);
@@ -175,23 +180,28 @@ void checkJacobians(const std::string& config, VirtualModel model, std::uint32_t
 
     const Jacobian fdB = finiteDifferenceJacobian(chain, phi, false);
     const double scaleB = std::max(1.0, fdB.cwiseAbs().maxCoeff());
-    ASSERT_LT((jb - fdB).cwiseAbs().maxCoeff(), 1e-6 * scaleB) << "in {B}, phi = " << phi.transpose()
-                                                               << "\nanalytic\n" << jb << "\nfinite differences\n" << fdB;
+    ASSERT_LT((jb - fdB).cwiseAbs().maxCoeff(), 1e-6 * scaleB)
+        << "in {B}, phi = " << phi.transpose() << "\nanalytic\n"
+        << jb << "\nfinite differences\n"
+        << fdB;
 
     // Eq. 4 with ^P_B R = (^B_P R)^T.
     Jacobian jp = jb;
     rotateJacobian(pose.linear().transpose(), jp);
     const Jacobian fdP = finiteDifferenceJacobian(chain, phi, true);
     const double scaleP = std::max(1.0, fdP.cwiseAbs().maxCoeff());
-    ASSERT_LT((jp - fdP).cwiseAbs().maxCoeff(), 1e-6 * scaleP) << "in {P}, phi = " << phi.transpose()
-                                                               << "\nanalytic\n" << jp << "\nfinite differences\n" << fdP;
+    ASSERT_LT((jp - fdP).cwiseAbs().maxCoeff(), 1e-6 * scaleP)
+        << "in {P}, phi = " << phi.transpose() << "\nanalytic\n"
+        << jp << "\nfinite differences\n"
+        << fdP;
 
     // Eq. 4 applied to a rate command gives the same {P} twist as the rotated Jacobian.
     JointVector rate(m->virtualDof());
     for (int i = 0; i < rate.size(); ++i) rate[i] = uniform(rng, -1.0, 1.0);
     const Twist tb = jb * rate;
     const Twist tp = jp * rate;
-    ASSERT_LT((rotateTwist(pose.linear().transpose(), tb) - tp).norm(), 1e-9 * std::max(1.0, tp.norm()));
+    ASSERT_LT((rotateTwist(pose.linear().transpose(), tb) - tp).norm(),
+              1e-9 * std::max(1.0, tp.norm()));
   }
 }
 

@@ -12,7 +12,8 @@ namespace vgt::gui {
 
 HoldGuard::HoldGuard(QObject* parent) : QObject(parent) {
   connect(qGuiApp, &QGuiApplication::applicationStateChanged, this, [this](Qt::ApplicationState s) {
-    if (s != Qt::ApplicationActive) lose(tr("window lost focus (the console is no longer the active application)"));
+    if (s != Qt::ApplicationActive)
+      lose(tr("window lost focus (the console is no longer the active application)"));
   });
   // Emitted after QApplication has moved its active window, so isActiveWindow() is current.
   connect(qGuiApp, &QGuiApplication::focusWindowChanged, this, [this] {
@@ -22,12 +23,15 @@ HoldGuard::HoldGuard(QObject* parent) : QObject(parent) {
   // may go to a control that keeps it (a text field), or to another window.
   connect(qApp, &QApplication::focusChanged, this, [this](QWidget*, QWidget* now) {
     if (!armed_ || input_ != Input::Keys) return;
-    const bool leftWindow = !now || !source_ || now->window() != source_->window() || !source_->isActiveWindow();
+    const bool leftWindow =
+        !now || !source_ || now->window() != source_->window() || !source_->isActiveWindow();
     lose(leftWindow ? tr("window lost focus") : tr("keyboard focus moved"));
   });
 }
 
-HoldGuard::~HoldGuard() { unwatch(); }
+HoldGuard::~HoldGuard() {
+  unwatch();
+}
 
 qint64 HoldGuard::now() const {
   if (clock_) return clock_();
@@ -35,7 +39,9 @@ qint64 HoldGuard::now() const {
   return duration_cast<milliseconds>(steady_clock::now().time_since_epoch()).count();
 }
 
-void HoldGuard::setClock(std::function<qint64()> nowMs) { clock_ = std::move(nowMs); }
+void HoldGuard::setClock(std::function<qint64()> nowMs) {
+  clock_ = std::move(nowMs);
+}
 
 void HoldGuard::watch(QObject* o) {
   if (o) o->installEventFilter(this);
@@ -80,12 +86,15 @@ QString HoldGuard::check() const {
   if (!source_->isVisible()) return tr("control hidden");
   if (!source_->isEnabled()) return tr("control disabled");
   if (input_ == Input::Pointer)
-    if (const auto* b = qobject_cast<const QAbstractButton*>(source_.data()); b && !b->isDown()) return tr("button no longer held");
-  if (QGuiApplication::applicationState() != Qt::ApplicationActive) return tr("window lost focus (the console is no longer the active application)");
+    if (const auto* b = qobject_cast<const QAbstractButton*>(source_.data()); b && !b->isDown())
+      return tr("button no longer held");
+  if (QGuiApplication::applicationState() != Qt::ApplicationActive)
+    return tr("window lost focus (the console is no longer the active application)");
   if (!source_->isActiveWindow()) return tr("window lost focus");
   const qint64 quiet = now() - lastInput_;
   if (input_ == Input::Keys && quiet > kKeyQuietMs)
-    return tr("no key event for %1 s (its release may have gone to another window)").arg(kKeyQuietMs / 1000.0);
+    return tr("no key event for %1 s (its release may have gone to another window)")
+        .arg(kKeyQuietMs / 1000.0);
   if (input_ == Input::Pointer && quiet > kPointerQuietMs)
     return tr("button held %1 s without pointer movement").arg(kPointerQuietMs / 1000);
   return {};
@@ -112,7 +121,8 @@ bool HoldGuard::eventFilter(QObject* o, QEvent* e) {
     case QEvent::TouchUpdate:
       if (o == source_ && input_ == Input::Pointer) touch();
       break;
-    default: break;
+    default:
+      break;
   }
   return false;
 }

@@ -8,8 +8,8 @@
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
-#include <QGuiApplication>
 #include <QGridLayout>
+#include <QGuiApplication>
 #include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
@@ -24,7 +24,8 @@
 
 namespace vgt::gui {
 
-ConsoleHub::ConsoleHub(ConsoleBackend* backend, QObject* parent) : QObject(parent), backend_(backend) {
+ConsoleHub::ConsoleHub(ConsoleBackend* backend, QObject* parent)
+    : QObject(parent), backend_(backend) {
   connect(&timer_, &QTimer::timeout, this, &ConsoleHub::pump);
   backend_->snapshot(state_);
 }
@@ -44,7 +45,8 @@ const int kKeysPlus[6] = {Qt::Key_Q, Qt::Key_W, Qt::Key_E, Qt::Key_R, Qt::Key_T,
 const int kKeysMinus[6] = {Qt::Key_A, Qt::Key_S, Qt::Key_D, Qt::Key_F, Qt::Key_G, Qt::Key_H};
 }  // namespace
 
-JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands, QWidget* parent)
+JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands,
+                   QWidget* parent)
     : QWidget(parent), manip_(std::move(manipulator)), commands_(commands) {
   setObjectName("jogPanel");
   auto* lay = new QVBoxLayout(this);
@@ -75,14 +77,17 @@ JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleComman
   connect(qGuiApp, &QGuiApplication::focusWindowChanged, this, [this] {
     if (!isActiveWindow()) deadmanDown_ = false;
   });
-  connect(qGuiApp, &QGuiApplication::applicationStateChanged, this, [this](Qt::ApplicationState st) {
-    if (st != Qt::ApplicationActive) deadmanDown_ = false;
-  });
+  connect(qGuiApp, &QGuiApplication::applicationStateChanged, this,
+          [this](Qt::ApplicationState st) {
+            if (st != Qt::ApplicationActive) deadmanDown_ = false;
+          });
   connect(qApp, &QApplication::focusChanged, this, [this] { deadmanDown_ = false; });
   qApp->installEventFilter(this);
 }
 
-QToolButton* JogPanel::cartesianButton(int c, int sign) const { return cart_[c][sign > 0 ? 1 : 0]; }
+QToolButton* JogPanel::cartesianButton(int c, int sign) const {
+  return cart_[c][sign > 0 ? 1 : 0];
+}
 
 QWidget* JogPanel::buildCartesianTab() {
   auto* w = new QWidget(this);
@@ -98,7 +103,8 @@ QWidget* JogPanel::buildCartesianTab() {
       b->setObjectName(QString("jog%1%2").arg(sign > 0 ? "+" : "-", kCartNames[c]));
       b->setMinimumSize(56, 36);
       b->setAutoRepeat(false);
-      connect(b, &QToolButton::pressed, this, [this, c, sign, b] { beginCartesian(c, sign, b, HoldGuard::Input::Pointer); });
+      connect(b, &QToolButton::pressed, this,
+              [this, c, sign, b] { beginCartesian(c, sign, b, HoldGuard::Input::Pointer); });
       connect(b, &QToolButton::released, this, &JogPanel::end);
       g->addWidget(b, c, s ? 2 : 0);
       cart_[c][s] = b;
@@ -113,22 +119,28 @@ QWidget* JogPanel::buildJointTab(bool real) {
   const auto& names = real ? manip_->realNames() : manip_->virtualNames();
   for (int i = 0; i < static_cast<int>(names.size()); ++i) {
     const bool angle = real ? manip_->realIsAngle(i) : manip_->virtualIsAngle(i);
-    g->addWidget(new QLabel(QString::fromStdString(names[static_cast<std::size_t>(i)]) + (angle ? " (deg)" : " (in)"), w), i, 1);
+    g->addWidget(new QLabel(QString::fromStdString(names[static_cast<std::size_t>(i)]) +
+                                (angle ? " (deg)" : " (in)"),
+                            w),
+                 i, 1);
     for (int s = 0; s < 2; ++s) {
       const int sign = s ? 1 : -1;
       auto* b = new QToolButton(w);
       b->setText(sign > 0 ? "+" : "−");
-      b->setObjectName(QString("%1%2%3").arg(real ? "jogReal" : "jogVirtual", sign > 0 ? "+" : "-").arg(i));
+      b->setObjectName(
+          QString("%1%2%3").arg(real ? "jogReal" : "jogVirtual", sign > 0 ? "+" : "-").arg(i));
       b->setMinimumSize(40, 28);
       connect(b, &QToolButton::pressed, this, [this, i, sign, real, angle, b] {
         const double inc = increment_.value;
         if (inc <= 0) {
-          begin([this, i, sign, real] { real ? commands_->jogReal(i, sign) : commands_->jogVirtual(i, sign); }, b,
-                HoldGuard::Input::Pointer);
+          begin([this, i, sign,
+                 real] { real ? commands_->jogReal(i, sign) : commands_->jogVirtual(i, sign); },
+                b, HoldGuard::Input::Pointer);
         } else {
           const double d = sign * (angle ? degToRad(inc) : inc);
-          begin([this, i, d, real] { real ? commands_->stepReal(i, d) : commands_->stepVirtual(i, d); }, b,
-                HoldGuard::Input::Pointer);
+          begin([this, i, d,
+                 real] { real ? commands_->stepReal(i, d) : commands_->stepVirtual(i, d); },
+                b, HoldGuard::Input::Pointer);
         }
       });
       connect(b, &QToolButton::released, this, &JogPanel::end);
@@ -181,7 +193,8 @@ void JogPanel::lose(const QString& why) {
 void JogPanel::tick() {
   if (!held_) return;
   QString why = guard_.check();
-  if (why.isEmpty() && keyComponent_ >= 0 && !cart_[keyComponent_][keySign_ > 0 ? 1 : 0]->isEnabled())
+  if (why.isEmpty() && keyComponent_ >= 0 &&
+      !cart_[keyComponent_][keySign_ > 0 ? 1 : 0]->isEnabled())
     why = tr("control disabled");
   if (!why.isEmpty()) {
     lose(why);
@@ -191,7 +204,8 @@ void JogPanel::tick() {
 }
 
 bool JogPanel::eventFilter(QObject* o, QEvent* e) {
-  if (e->type() != QEvent::KeyPress && e->type() != QEvent::KeyRelease) return QWidget::eventFilter(o, e);
+  if (e->type() != QEvent::KeyPress && e->type() != QEvent::KeyRelease)
+    return QWidget::eventFilter(o, e);
   auto* k = static_cast<QKeyEvent*>(e);
   const bool press = e->type() == QEvent::KeyPress;
   const bool deadman = k->key() == kDeadmanKey;
@@ -201,7 +215,8 @@ bool JogPanel::eventFilter(QObject* o, QEvent* e) {
     if (sign) comp = c;
   }
   if (!deadman && !sign) return false;
-  const bool heldKey = keyComponent_ >= 0 && (deadman || (comp == keyComponent_ && sign == keySign_));
+  const bool heldKey =
+      keyComponent_ >= 0 && (deadman || (comp == keyComponent_ && sign == keySign_));
   // An auto-repeat (X11 sends it as a release and a press) shows that a key is still down;
   // it never starts anything: Space must have been pressed, not repeated, in this window.
   if (k->isAutoRepeat()) {
@@ -223,7 +238,8 @@ bool JogPanel::eventFilter(QObject* o, QEvent* e) {
     return false;
   }
   // Presses only from this window while it has the keyboard, and not aimed at a text field.
-  if (!isVisible() || !isActiveWindow() || qobject_cast<QLineEdit*>(QApplication::focusWidget())) return false;
+  if (!isVisible() || !isActiveWindow() || qobject_cast<QLineEdit*>(QApplication::focusWidget()))
+    return false;
   if (deadman) {
     deadmanDown_ = true;
     if (keyComponent_ >= 0) guard_.touch();
@@ -247,15 +263,21 @@ void JogPanel::setState(const ConsoleState& s) {
     for (int c = 0; c < 6; ++c) {
       const bool controlled = (taskMask_ >> c) & 1U;
       const bool usable = controlled || frameKind_ != JogFrame::Kind::Tool;
-      const QString reason = controlled ? QString()
-          : tr("%1 about/along the tool axis is not controlled by %2: the truss cannot follow it "
-               "(the task controls %3 of 6 components).%4")
-                .arg(kCartNames[c], QString::fromStdString(manip_->name()))
-                .arg(__builtin_popcount(taskMask_))
-                .arg(frameKind_ == JogFrame::Kind::Tool ? "" : tr(" In this frame only its followable part moves; the rest is shown below."));
+      const QString reason = controlled
+                                 ? QString()
+                                 : tr("%1 about/along the tool axis is not controlled by %2: the "
+                                      "truss cannot follow it "
+                                      "(the task controls %3 of 6 components).%4")
+                                       .arg(kCartNames[c], QString::fromStdString(manip_->name()))
+                                       .arg(__builtin_popcount(taskMask_))
+                                       .arg(frameKind_ == JogFrame::Kind::Tool
+                                                ? ""
+                                                : tr(" In this frame only its followable part "
+                                                     "moves; the rest is shown below."));
       for (int sIdx = 0; sIdx < 2; ++sIdx) {
         cart_[c][sIdx]->setEnabled(usable);
-        cart_[c][sIdx]->setToolTip(reason.isEmpty() ? tr("Hold to jog %1 in {F}").arg(kCartNames[c]) : reason);
+        cart_[c][sIdx]->setToolTip(reason.isEmpty() ? tr("Hold to jog %1 in {F}").arg(kCartNames[c])
+                                                    : reason);
       }
     }
   }
@@ -264,7 +286,9 @@ void JogPanel::setState(const ConsoleState& s) {
     QStringList parts;
     for (int i = 0; i < 6; ++i)
       if (std::abs(s.unfollowed[i]) > 1e-9)
-        parts << QString("%1 = %2 %3").arg(i < 3 ? QString("v%1_P").arg(QChar('x' + i)) : QString("w%1_P").arg(QChar('x' + i - 3)))
+        parts << QString("%1 = %2 %3")
+                     .arg(i < 3 ? QString("v%1_P").arg(QChar('x' + i))
+                                : QString("w%1_P").arg(QChar('x' + i - 3)))
                      .arg(i < 3 ? s.unfollowed[i] : radToDeg(s.unfollowed[i]), 0, 'f', 3)
                      .arg(i < 3 ? "in/s" : "deg/s");
     unfollowed_->setText(tr("Not followed (the task cannot move there): %1").arg(parts.join(", ")));
@@ -276,7 +300,8 @@ void JogPanel::setState(const ConsoleState& s) {
 
 // ---------------------------------------------------------------------------------------------
 
-ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QToolBar(tr("Console"), parent), commands_(commands) {
+ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent)
+    : QToolBar(tr("Console"), parent), commands_(commands) {
   setObjectName("consoleToolBar");
   enable_ = addAction(tr("Enable"));
   enable_->setObjectName("enable");
@@ -290,13 +315,15 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QTo
   // Esc and Pause: two keys so that one is always under the hand; application-wide.
   estop_->setShortcuts({QKeySequence(Qt::Key_Escape), QKeySequence(Qt::Key_Pause)});
   estop_->setShortcutContext(Qt::ApplicationShortcut);
-  estop_->setToolTip(tr("Emergency stop: hold every axis now (Esc or Pause). Acknowledge and reset to continue."));
+  estop_->setToolTip(
+      tr("Emergency stop: hold every axis now (Esc or Pause). Acknowledge and reset to continue."));
   connect(estop_, &QAction::triggered, this, [this] { commands_->estop(); });
   addAction(estop_);
   if (auto* b = qobject_cast<QToolButton*>(widgetForAction(estop_))) {
     b->setMinimumSize(110, 44);
-    b->setStyleSheet("QToolButton { background: #d01010; color: white; font-weight: bold; font-size: 16px;"
-                     " border: 3px solid #ffd000; border-radius: 6px; }");
+    b->setStyleSheet(
+        "QToolButton { background: #d01010; color: white; font-weight: bold; font-size: 16px;"
+        " border: 3px solid #ffd000; border-radius: 6px; }");
   }
   addSeparator();
 
@@ -307,7 +334,8 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QTo
   override_->setSuffix(" %");
   override_->setValue(25);  // reduced speed by default while teaching
   override_->setToolTip(tr("Speed override, 1 to 100 % (Ctrl+Up / Ctrl+Down)"));
-  connect(override_, &QSpinBox::valueChanged, this, [this](int v) { commands_->setSpeedOverride(v / 100.0); });
+  connect(override_, &QSpinBox::valueChanged, this,
+          [this](int v) { commands_->setSpeedOverride(v / 100.0); });
   addWidget(override_);
   auto* up = new QAction(this);
   up->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_Up));
@@ -332,10 +360,16 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QTo
   addWidget(frame_);
   auto* fb = new QAction(this);
   fb->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_1));
-  connect(fb, &QAction::triggered, this, [this] { frame_->setCurrentIndex(0); applyFrame(); });
+  connect(fb, &QAction::triggered, this, [this] {
+    frame_->setCurrentIndex(0);
+    applyFrame();
+  });
   auto* ft = new QAction(this);
   ft->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_2));
-  connect(ft, &QAction::triggered, this, [this] { frame_->setCurrentIndex(1); applyFrame(); });
+  connect(ft, &QAction::triggered, this, [this] {
+    frame_->setCurrentIndex(1);
+    applyFrame();
+  });
   QWidget::addAction(fb);
   QWidget::addAction(ft);
 
@@ -361,7 +395,10 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QTo
   gain_->setSingleStep(0.05);
   gain_->setValue(0.1);
   gain_->setToolTip(tr("Gain k of the null-space objective"));
-  auto applyNs = [this] { commands_->setNullSpace(static_cast<NullSpaceObjective>(nullSpace_->currentIndex()), gain_->value()); };
+  auto applyNs = [this] {
+    commands_->setNullSpace(static_cast<NullSpaceObjective>(nullSpace_->currentIndex()),
+                            gain_->value());
+  };
   connect(nullSpace_, &QComboBox::currentIndexChanged, this, applyNs);
   connect(gain_, &QDoubleSpinBox::valueChanged, this, applyNs);
   addWidget(nullSpace_);
@@ -371,9 +408,11 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent) : QTo
   limits_ = new QComboBox(this);
   limits_->setObjectName("limitMode");
   limits_->addItems({"stop", "scale", "sns"});
-  limits_->setToolTip(tr("stop: halt at the first limit (the paper); scale: slow down near limits; "
-                         "sns: hold a saturated joint and carry on with the remaining redundancy"));
-  connect(limits_, &QComboBox::currentIndexChanged, this, [this](int i) { commands_->setLimitMode(static_cast<LimitMode>(i)); });
+  limits_->setToolTip(
+      tr("stop: halt at the first limit (the paper); scale: slow down near limits; "
+         "sns: hold a saturated joint and carry on with the remaining redundancy"));
+  connect(limits_, &QComboBox::currentIndexChanged, this,
+          [this](int i) { commands_->setLimitMode(static_cast<LimitMode>(i)); });
   addWidget(limits_);
   commands_->setSpeedOverride(override_->value() / 100.0);
 }
@@ -395,7 +434,8 @@ void ConsoleToolBar::applyFrame() {
   } else if (i < 2 + users) {
     commands_->setJogFrame(userFrames_[static_cast<std::size_t>(i - 2)]);
   } else if (i == 2 + users) {
-    JogFrame f{JogFrame::Kind::User, QString("user%1").arg(users + 1).toStdString(), state_.toolInBase};
+    JogFrame f{JogFrame::Kind::User, QString("user%1").arg(users + 1).toStdString(),
+               state_.toolInBase};
     addUserFrame(f);
   } else {
     // Typed in: xyz (in) and rpy (deg) of {F} in {B}.
@@ -405,7 +445,8 @@ void ConsoleToolBar::applyFrame() {
     auto* name = new QLineEdit(QString("user%1").arg(users + 1), &d);
     form->addRow(tr("Name"), name);
     QDoubleSpinBox* v[6];
-    const char* labels[6] = {"x (in)", "y (in)", "z (in)", "roll (deg)", "pitch (deg)", "yaw (deg)"};
+    const char* labels[6] = {"x (in)",     "y (in)",      "z (in)",
+                             "roll (deg)", "pitch (deg)", "yaw (deg)"};
     for (int k = 0; k < 6; ++k) {
       v[k] = new QDoubleSpinBox(&d);
       v[k]->setRange(k < 3 ? -10000 : -180, k < 3 ? 10000 : 180);
@@ -421,7 +462,8 @@ void ConsoleToolBar::applyFrame() {
       p.translation() = Eigen::Vector3d(v[0]->value(), v[1]->value(), v[2]->value());
       p.linear() = (Eigen::AngleAxisd(degToRad(v[5]->value()), Eigen::Vector3d::UnitZ()) *
                     Eigen::AngleAxisd(degToRad(v[4]->value()), Eigen::Vector3d::UnitY()) *
-                    Eigen::AngleAxisd(degToRad(v[3]->value()), Eigen::Vector3d::UnitX())).toRotationMatrix();
+                    Eigen::AngleAxisd(degToRad(v[3]->value()), Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix();
       addUserFrame(JogFrame{JogFrame::Kind::User, name->text().toStdString(), p});
     } else {
       frame_->setCurrentIndex(0);
@@ -462,20 +504,26 @@ ConsoleStatus::ConsoleStatus(QStatusBar* bar) : QObject(bar) {
 }
 
 void ConsoleStatus::setState(const ConsoleState& s) {
-  backend_->setText(QString("Backend: %1 (%2)").arg(QString::fromStdString(s.backend), QString::fromStdString(s.backendState)));
+  backend_->setText(
+      QString("Backend: %1 (%2)")
+          .arg(QString::fromStdString(s.backend), QString::fromStdString(s.backendState)));
   const bool recovering = s.recoveryJoint >= 0;
-  mode_->setText(recovering ? QString("Mode: %1 | RECOVERY %2").arg(toString(s.mode), QString::fromStdString(s.recoveryName))
+  mode_->setText(recovering ? QString("Mode: %1 | RECOVERY %2")
+                                  .arg(toString(s.mode), QString::fromStdString(s.recoveryName))
                             : QString("Mode: %1").arg(toString(s.mode)));
   mode_->setStyleSheet(recovering ? "background: #ffb000; font-weight: bold" : "");
   const bool fault = s.mode == ConsoleMode::Fault;
-  fault_->setText(fault ? QString("FAULT: %1").arg(QString::fromStdString(s.faultReason)) : QString("No fault"));
+  fault_->setText(fault ? QString("FAULT: %1").arg(QString::fromStdString(s.faultReason))
+                        : QString("No fault"));
   fault_->setStyleSheet(fault ? "background: #d01010; color: white; font-weight: bold" : "");
   frame_->setText(QString("{F}: %1").arg(QString::fromStdString(s.frame.name)));
   override_->setText(QString("Override: %1 %").arg(std::lround(s.speedOverride * 100)));
 }
 
 QString ConsoleStatus::text() const {
-  return QStringList{backend_->text(), mode_->text(), fault_->text(), frame_->text(), override_->text()}.join(" | ");
+  return QStringList{backend_->text(), mode_->text(), fault_->text(), frame_->text(),
+                     override_->text()}
+      .join(" | ");
 }
 
 }  // namespace vgt::gui

@@ -27,7 +27,9 @@ namespace vgt::gui {
 
 namespace {
 
-QString fmt(double v, bool angle) { return QString::number(angle ? radToDeg(v) : v, 'f', angle ? 2 : 3); }
+QString fmt(double v, bool angle) {
+  return QString::number(angle ? radToDeg(v) : v, 'f', angle ? 2 : 3);
+}
 
 QProgressBar* gauge(QWidget* parent) {
   auto* g = new QProgressBar(parent);
@@ -43,7 +45,8 @@ void setGauge(QProgressBar* g, double v, double mn, double mx) {
   const QColor c = bandColor(marginBand(v, mn, mx));
   const QString css = QString("QProgressBar::chunk { background: %1; }").arg(c.name());
   if (g->styleSheet() != css) g->setStyleSheet(css);
-  g->setToolTip(QString("%1 % of the range from the nearest limit").arg(marginFraction(v, mn, mx) * 100, 0, 'f', 1));
+  g->setToolTip(QString("%1 % of the range from the nearest limit")
+                    .arg(marginFraction(v, mn, mx) * 100, 0, 'f', 1));
 }
 
 QTableWidget* table(QWidget* parent, const QStringList& headers, int rows) {
@@ -65,7 +68,8 @@ Pose waypointPose(const Manipulator& m, const Waypoint& w) {
   if (w.pose) return *w.pose;
   JointVector phi;
   if (w.virtualJoints) return m.chain(VirtualModel::Exact).forward(*w.virtualJoints);
-  if (w.realJoints && m.realToVirtual(*w.realJoints, phi) == KinematicsStatus::Ok) return m.chain(VirtualModel::Exact).forward(phi);
+  if (w.realJoints && m.realToVirtual(*w.realJoints, phi) == KinematicsStatus::Ok)
+    return m.chain(VirtualModel::Exact).forward(phi);
   return Pose::Identity();
 }
 
@@ -75,22 +79,28 @@ ReadoutsPanel::ReadoutsPanel(std::shared_ptr<const Manipulator> manipulator, QWi
     : QWidget(parent), manip_(std::move(manipulator)) {
   setObjectName("readoutsPanel");
   auto* lay = new QVBoxLayout(this);
-  lay->addWidget(new QLabel(tr("<b>Virtual joints</b> (range allowed by the real limits here)"), this));
-  virtual_ = table(this, {tr("joint"), tr("value"), tr("min"), tr("max"), tr("margin")}, manip_->virtualDof());
+  lay->addWidget(
+      new QLabel(tr("<b>Virtual joints</b> (range allowed by the real limits here)"), this));
+  virtual_ = table(this, {tr("joint"), tr("value"), tr("min"), tr("max"), tr("margin")},
+                   manip_->virtualDof());
   virtual_->setObjectName("virtualTable");
   lay->addWidget(virtual_);
   lay->addWidget(new QLabel(tr("<b>Real joints</b>"), this));
-  real_ = table(this, {tr("joint"), tr("commanded"), tr("measured"), tr("min"), tr("max"), tr("margin")}, manip_->realDof());
+  real_ = table(this,
+                {tr("joint"), tr("commanded"), tr("measured"), tr("min"), tr("max"), tr("margin")},
+                manip_->realDof());
   real_->setObjectName("realTable");
   lay->addWidget(real_);
   for (int i = 0; i < manip_->virtualDof(); ++i) {
-    virtual_->item(i, 0)->setText(QString::fromStdString(manip_->virtualNames()[static_cast<std::size_t>(i)]) +
-                                  (manip_->virtualIsAngle(i) ? " (deg)" : " (in)"));
+    virtual_->item(i, 0)->setText(
+        QString::fromStdString(manip_->virtualNames()[static_cast<std::size_t>(i)]) +
+        (manip_->virtualIsAngle(i) ? " (deg)" : " (in)"));
     virtual_->setCellWidget(i, 4, gauge(virtual_));
   }
   for (int i = 0; i < manip_->realDof(); ++i) {
-    real_->item(i, 0)->setText(QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]) +
-                               (manip_->realIsAngle(i) ? " (deg)" : " (in)"));
+    real_->item(i, 0)->setText(
+        QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]) +
+        (manip_->realIsAngle(i) ? " (deg)" : " (in)"));
     real_->item(i, 3)->setText(fmt(manip_->realMin()[i], manip_->realIsAngle(i)));
     real_->item(i, 4)->setText(fmt(manip_->realMax()[i], manip_->realIsAngle(i)));
     real_->setCellWidget(i, 5, gauge(real_));
@@ -107,7 +117,8 @@ ReadoutsPanel::ReadoutsPanel(std::shared_ptr<const Manipulator> manipulator, QWi
   loop_->setObjectName("loopStats");
   backend_ = new QLabel(this);
   backend_->setObjectName("backendReadout");
-  for (QLabel* l : {pose_, singular_, discrepancy_, loop_, backend_}) l->setWordWrap(true);  // never widen the dock
+  for (QLabel* l : {pose_, singular_, discrepancy_, loop_, backend_})
+    l->setWordWrap(true);  // never widen the dock
   form->addRow(tr("{P} in {F}"), pose_);
   form->addRow(tr("Singularity"), singular_);
   form->addRow(tr("Paper vs exact"), discrepancy_);
@@ -128,7 +139,8 @@ void ReadoutsPanel::setState(const ConsoleState& s) {
       if (s.phiMin.size() == m.virtualDof()) {
         virtual_->item(i, 2)->setText(fmt(s.phiMin[i], a));
         virtual_->item(i, 3)->setText(fmt(s.phiMax[i], a));
-        setGauge(static_cast<QProgressBar*>(virtual_->cellWidget(i, 4)), s.phi[i], s.phiMin[i], s.phiMax[i]);
+        setGauge(static_cast<QProgressBar*>(virtual_->cellWidget(i, 4)), s.phi[i], s.phiMin[i],
+                 s.phiMax[i]);
       }
     }
   }
@@ -137,39 +149,59 @@ void ReadoutsPanel::setState(const ConsoleState& s) {
       const bool a = m.realIsAngle(i);
       real_->item(i, 1)->setText(fmt(s.realCommanded[i], a));
       real_->item(i, 2)->setText(fmt(s.realMeasured[i], a));
-      setGauge(static_cast<QProgressBar*>(real_->cellWidget(i, 5)), s.realMeasured[i], m.realMin()[i], m.realMax()[i]);
+      setGauge(static_cast<QProgressBar*>(real_->cellWidget(i, 5)), s.realMeasured[i],
+               m.realMin()[i], m.realMax()[i]);
     }
   }
   const Pose inF = s.frameInBase.inverse() * s.toolInBase;
   const Eigen::Vector3d p = inF.translation();
   const Eigen::Vector3d rpy = rpyFromRotation(inF.linear());
   pose_->setText(QString("x %1  y %2  z %3 in\nroll %4  pitch %5  yaw %6 deg   (in %7)")
-                     .arg(p.x(), 0, 'f', 3).arg(p.y(), 0, 'f', 3).arg(p.z(), 0, 'f', 3)
-                     .arg(radToDeg(rpy[0]), 0, 'f', 2).arg(radToDeg(rpy[1]), 0, 'f', 2).arg(radToDeg(rpy[2]), 0, 'f', 2)
+                     .arg(p.x(), 0, 'f', 3)
+                     .arg(p.y(), 0, 'f', 3)
+                     .arg(p.z(), 0, 'f', 3)
+                     .arg(radToDeg(rpy[0]), 0, 'f', 2)
+                     .arg(radToDeg(rpy[1]), 0, 'f', 2)
+                     .arg(radToDeg(rpy[2]), 0, 'f', 2)
                      .arg(QString::fromStdString(s.frame.name)));
-  const QString band = s.sigmaMin < sigmaRed ? "#e01e1e" : (s.sigmaMin < sigmaAmber ? "#ffa500" : "#28c83c");
-  singular_->setText(QString("<span style='background:%1'>&nbsp;&nbsp;&nbsp;</span> sigma_min %2, condition %3 "
-                             "(amber &lt; %4, red &lt; %5)")
-                         .arg(band).arg(s.sigmaMin, 0, 'g', 4).arg(s.conditionNumber, 0, 'f', 1).arg(sigmaAmber).arg(sigmaRed));
-  discrepancy_->setText(QString("%1 in ({P} of Table 1 vs the exact model)").arg(s.paperDiscrepancy, 0, 'f', 4));
+  const QString band =
+      s.sigmaMin < sigmaRed ? "#e01e1e" : (s.sigmaMin < sigmaAmber ? "#ffa500" : "#28c83c");
+  singular_->setText(
+      QString("<span style='background:%1'>&nbsp;&nbsp;&nbsp;</span> sigma_min %2, condition %3 "
+              "(amber &lt; %4, red &lt; %5)")
+          .arg(band)
+          .arg(s.sigmaMin, 0, 'g', 4)
+          .arg(s.conditionNumber, 0, 'f', 1)
+          .arg(sigmaAmber)
+          .arg(sigmaRed));
+  discrepancy_->setText(
+      QString("%1 in ({P} of Table 1 vs the exact model)").arg(s.paperDiscrepancy, 0, 'f', 4));
   loop_->setText(QString("nominal %1 ms · p50 %2 · p99 %3 · max %4 ms · %5 overruns · %6 cycles")
-                     .arg(s.loop.nominalPeriod * 1e3, 0, 'f', 2).arg(s.loop.p50 * 1e3, 0, 'f', 3)
-                     .arg(s.loop.p99 * 1e3, 0, 'f', 3).arg(s.loop.max * 1e3, 0, 'f', 3)
-                     .arg(s.loop.overruns).arg(s.loop.cycles));
-  backend_->setText(QString("%1: %2 %3").arg(QString::fromStdString(s.backend), QString::fromStdString(s.backendState),
-                                             QString::fromStdString(s.backendMessage)));
+                     .arg(s.loop.nominalPeriod * 1e3, 0, 'f', 2)
+                     .arg(s.loop.p50 * 1e3, 0, 'f', 3)
+                     .arg(s.loop.p99 * 1e3, 0, 'f', 3)
+                     .arg(s.loop.max * 1e3, 0, 'f', 3)
+                     .arg(s.loop.overruns)
+                     .arg(s.loop.cycles));
+  backend_->setText(QString("%1: %2 %3")
+                        .arg(QString::fromStdString(s.backend),
+                             QString::fromStdString(s.backendState),
+                             QString::fromStdString(s.backendMessage)));
 }
 
 // ---------------------------------------------------------------------------------------------
 
-WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands, QWidget* parent)
+WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
+                               ConsoleCommands* commands, QWidget* parent)
     : QWidget(parent), manip_(std::move(manipulator)), commands_(commands) {
   setObjectName("waypointsPanel");
   program_.manipulator = manip_->name();
   confirm = [this] {
-    const auto r = QMessageBox::question(this, tr("Unsaved waypoints"), tr("The program has unsaved changes. Save them?"),
-                                         QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
-    return r == QMessageBox::Save ? Choice::Save : (r == QMessageBox::Discard ? Choice::Discard : Choice::Cancel);
+    const auto r = QMessageBox::question(
+        this, tr("Unsaved waypoints"), tr("The program has unsaved changes. Save them?"),
+        QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, QMessageBox::Save);
+    return r == QMessageBox::Save ? Choice::Save
+                                  : (r == QMessageBox::Discard ? Choice::Discard : Choice::Cancel);
   };
   auto* lay = new QVBoxLayout(this);
   list_ = new QListWidget(this);
@@ -194,21 +226,31 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, C
     l->addWidget(b);
     return b;
   };
-  connect(button(row1, tr("Teach"), "wpTeach", tr("Record the current state as a new waypoint (Ctrl+T)")), &QPushButton::clicked, this, [this] { teach(); });
-  connect(button(row1, tr("Touch up"), "wpTouchUp", tr("Replace the selected waypoint with the current state")), &QPushButton::clicked, this, [this] { touchUp(currentRow()); });
-  connect(button(row1, tr("Delete"), "wpDelete", tr("Delete the selected waypoint")), &QPushButton::clicked, this, [this] { remove(currentRow()); });
-  connect(button(row1, tr("Up"), "wpUp", tr("Move up")), &QPushButton::clicked, this, [this] { moveRow(currentRow(), -1); });
-  connect(button(row1, tr("Down"), "wpDown", tr("Move down")), &QPushButton::clicked, this, [this] { moveRow(currentRow(), +1); });
+  connect(button(row1, tr("Teach"), "wpTeach",
+                 tr("Record the current state as a new waypoint (Ctrl+T)")),
+          &QPushButton::clicked, this, [this] { teach(); });
+  connect(button(row1, tr("Touch up"), "wpTouchUp",
+                 tr("Replace the selected waypoint with the current state")),
+          &QPushButton::clicked, this, [this] { touchUp(currentRow()); });
+  connect(button(row1, tr("Delete"), "wpDelete", tr("Delete the selected waypoint")),
+          &QPushButton::clicked, this, [this] { remove(currentRow()); });
+  connect(button(row1, tr("Up"), "wpUp", tr("Move up")), &QPushButton::clicked, this,
+          [this] { moveRow(currentRow(), -1); });
+  connect(button(row1, tr("Down"), "wpDown", tr("Move down")), &QPushButton::clicked, this,
+          [this] { moveRow(currentRow(), +1); });
   lay->addLayout(row1);
 
   auto* row2 = new QHBoxLayout();
-  auto* go = button(row2, tr("Go to (hold)"), "wpGoTo", tr("Hold to move to the selected waypoint; release to stop"));
+  auto* go = button(row2, tr("Go to (hold)"), "wpGoTo",
+                    tr("Hold to move to the selected waypoint; release to stop"));
   connect(go, &QPushButton::pressed, this, [this, go] { beginGoTo(currentRow(), go); });
   connect(go, &QPushButton::released, this, &WaypointsPanel::endHold);
-  auto* play = button(row2, tr("Play (hold)"), "wpPlay", tr("Hold to play the program from the selected waypoint; release to pause"));
+  auto* play = button(row2, tr("Play (hold)"), "wpPlay",
+                      tr("Hold to play the program from the selected waypoint; release to pause"));
   connect(play, &QPushButton::pressed, this, [this, play] { beginPlay(false, play); });
   connect(play, &QPushButton::released, this, &WaypointsPanel::endHold);
-  auto* step = button(row2, tr("Step (hold)"), "wpStep", tr("Hold to go to the selected waypoint, then select the next"));
+  auto* step = button(row2, tr("Step (hold)"), "wpStep",
+                      tr("Hold to go to the selected waypoint, then select the next"));
   connect(step, &QPushButton::pressed, this, [this, step] { beginPlay(true, step); });
   connect(step, &QPushButton::released, this, &WaypointsPanel::endHold);
   for (QPushButton* b : {go, play, step}) b->setFocusPolicy(Qt::NoFocus);
@@ -237,19 +279,25 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, C
   lay->addLayout(form);
 
   auto* row3 = new QHBoxLayout();
-  connect(button(row3, tr("Save…"), "wpSave", tr("Save the program as JSON (Ctrl+S)")), &QPushButton::clicked, this, [this] {
-    QString path = file_.isEmpty() ? QFileDialog::getSaveFileName(this, tr("Save program"), {}, tr("Programs (*.json)")) : file_;
-    if (path.isEmpty()) return;
-    QString err;
-    if (!save(path, &err)) QMessageBox::critical(this, tr("Save failed"), err);
-  });
-  connect(button(row3, tr("Load…"), "wpLoad", tr("Load a program (Ctrl+O)")), &QPushButton::clicked, this, [this] {
-    if (!maybeKeepChanges()) return;
-    const QString path = QFileDialog::getOpenFileName(this, tr("Load program"), {}, tr("Programs (*.json)"));
-    if (path.isEmpty()) return;
-    QString err;
-    if (!load(path, &err)) QMessageBox::critical(this, tr("Load failed"), err);
-  });
+  connect(button(row3, tr("Save…"), "wpSave", tr("Save the program as JSON (Ctrl+S)")),
+          &QPushButton::clicked, this, [this] {
+            QString path = file_.isEmpty()
+                               ? QFileDialog::getSaveFileName(this, tr("Save program"), {},
+                                                              tr("Programs (*.json)"))
+                               : file_;
+            if (path.isEmpty()) return;
+            QString err;
+            if (!save(path, &err)) QMessageBox::critical(this, tr("Save failed"), err);
+          });
+  connect(button(row3, tr("Load…"), "wpLoad", tr("Load a program (Ctrl+O)")), &QPushButton::clicked,
+          this, [this] {
+            if (!maybeKeepChanges()) return;
+            const QString path =
+                QFileDialog::getOpenFileName(this, tr("Load program"), {}, tr("Programs (*.json)"));
+            if (path.isEmpty()) return;
+            QString err;
+            if (!load(path, &err)) QMessageBox::critical(this, tr("Load failed"), err);
+          });
   lay->addLayout(row3);
   status_ = new QLabel(this);
   status_->setObjectName("wpStatus");
@@ -260,19 +308,25 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, C
   refreshList();
 }
 
-int WaypointsPanel::currentRow() const { return list_->currentRow(); }
-void WaypointsPanel::setCurrentRow(int r) { list_->setCurrentRow(r); }
+int WaypointsPanel::currentRow() const {
+  return list_->currentRow();
+}
+void WaypointsPanel::setCurrentRow(int r) {
+  list_->setCurrentRow(r);
+}
 
 void WaypointsPanel::setState(const ConsoleState& s) {
   state_ = s;
-  if (holding_ && s.programIndex >= 0 && s.programIndex != list_->currentRow() && s.mode == ConsoleMode::Playing)
+  if (holding_ && s.programIndex >= 0 && s.programIndex != list_->currentRow() &&
+      s.mode == ConsoleMode::Playing)
     list_->setCurrentRow(s.programIndex);
 }
 
 void WaypointsPanel::teach(const QString& name) {
   if (state_.phi.size() != manip_->virtualDof()) return;
   // Through QString: GCC 12 at -O3 reports a false -Wrestrict on "P" + std::to_string(...).
-  const QString shown = name.isEmpty() ? QStringLiteral("P%1").arg(program_.waypoints.size() + 1) : name;
+  const QString shown =
+      name.isEmpty() ? QStringLiteral("P%1").arg(program_.waypoints.size() + 1) : name;
   const std::string n = shown.toStdString();
   Waypoint w = teachWaypoint(n, *manip_, state_.phi, state_.realCommanded);
   w.speed = speed_->value() / 100.0;
@@ -285,7 +339,9 @@ void WaypointsPanel::teach(const QString& name) {
 }
 
 void WaypointsPanel::touchUp(int r) {
-  if (r < 0 || r >= static_cast<int>(program_.waypoints.size()) || state_.phi.size() != manip_->virtualDof()) return;
+  if (r < 0 || r >= static_cast<int>(program_.waypoints.size()) ||
+      state_.phi.size() != manip_->virtualDof())
+    return;
   auto& w = program_.waypoints[static_cast<std::size_t>(r)];
   const Waypoint now = teachWaypoint(w.name, *manip_, state_.phi, state_.realCommanded);
   w.virtualJoints = now.virtualJoints;
@@ -307,7 +363,8 @@ void WaypointsPanel::remove(int r) {
 void WaypointsPanel::moveRow(int r, int d) {
   const int to = r + d;
   if (r < 0 || to < 0 || to >= static_cast<int>(program_.waypoints.size())) return;
-  std::swap(program_.waypoints[static_cast<std::size_t>(r)], program_.waypoints[static_cast<std::size_t>(to)]);
+  std::swap(program_.waypoints[static_cast<std::size_t>(r)],
+            program_.waypoints[static_cast<std::size_t>(to)]);
   refreshList();
   list_->setCurrentRow(to);
   setDirty(true);
@@ -368,10 +425,14 @@ bool WaypointsPanel::load(const QString& path, QString* error) {
 bool WaypointsPanel::maybeKeepChanges() {
   if (!dirty_) return true;
   switch (confirm ? confirm() : Choice::Cancel) {
-    case Choice::Discard: return true;
-    case Choice::Cancel: return false;
+    case Choice::Discard:
+      return true;
+    case Choice::Cancel:
+      return false;
     case Choice::Save: {
-      QString path = file_.isEmpty() ? QFileDialog::getSaveFileName(this, tr("Save program"), {}, tr("Programs (*.json)")) : file_;
+      QString path = file_.isEmpty() ? QFileDialog::getSaveFileName(this, tr("Save program"), {},
+                                                                    tr("Programs (*.json)"))
+                                     : file_;
       if (path.isEmpty()) return false;
       QString err;
       if (save(path, &err)) return true;
@@ -394,7 +455,8 @@ void WaypointsPanel::beginGoTo(int r, QWidget* by) {
 void WaypointsPanel::beginPlay(bool single, QWidget* by) {
   if (program_.waypoints.empty()) return;
   // The runtime plays its own copy: editing the list meanwhile cannot change what moves.
-  commands_->playProgram(std::make_shared<const Program>(program_), std::max(0, currentRow()), single);
+  commands_->playProgram(std::make_shared<const Program>(program_), std::max(0, currentRow()),
+                         single);
   holding_ = true;
   playing_ = true;
   guard_.arm(by ? by : this, HoldGuard::Input::Pointer);
@@ -406,7 +468,8 @@ void WaypointsPanel::loseHold(const QString& why) {
   holding_ = false;
   refresh_.stop();
   guard_.disarm();
-  commands_->holdLost((playing_ ? tr("program stopped: %1") : tr("go to stopped: %1")).arg(why).toStdString());
+  commands_->holdLost(
+      (playing_ ? tr("program stopped: %1") : tr("go to stopped: %1")).arg(why).toStdString());
 }
 
 void WaypointsPanel::endHold() {
@@ -416,7 +479,8 @@ void WaypointsPanel::endHold() {
   guard_.disarm();
   commands_->stopMotion();
   // After a single step, select the next waypoint so the next press goes on.
-  if (state_.stopReason == "step done" && currentRow() + 1 < static_cast<int>(program_.waypoints.size()))
+  if (state_.stopReason == "step done" &&
+      currentRow() + 1 < static_cast<int>(program_.waypoints.size()))
     list_->setCurrentRow(currentRow() + 1);
 }
 
@@ -440,8 +504,11 @@ void WaypointsPanel::refreshList() {
     const Pose pose = waypointPose(*manip_, w);
     const Eigen::Vector3d p = pose.translation();
     it->setToolTip(QString("{P} at (%1, %2, %3) in {B}, speed %4 %, dwell %5 s")
-                       .arg(p.x(), 0, 'f', 2).arg(p.y(), 0, 'f', 2).arg(p.z(), 0, 'f', 2)
-                       .arg(w.speed * 100, 0, 'f', 0).arg(w.dwell));
+                       .arg(p.x(), 0, 'f', 2)
+                       .arg(p.y(), 0, 'f', 2)
+                       .arg(p.z(), 0, 'f', 2)
+                       .arg(w.speed * 100, 0, 'f', 0)
+                       .arg(w.dwell));
     poses.push_back(pose);
   }
   list_->setCurrentRow(std::min(cur, list_->count() - 1));
@@ -457,7 +524,8 @@ void WaypointsPanel::setDirty(bool d) {
 
 // ---------------------------------------------------------------------------------------------
 
-EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent) : QWidget(parent), commands_(commands) {
+EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent)
+    : QWidget(parent), commands_(commands) {
   setObjectName("eventLogPanel");
   auto* lay = new QVBoxLayout(this);
   table_ = new QTableWidget(0, 3, this);
@@ -474,7 +542,8 @@ EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent) : QWidg
   ack_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_K));
   reset_ = new QPushButton(tr("Reset"), this);
   reset_->setObjectName("resetFaults");
-  reset_->setToolTip(tr("Clear the fault once every fault is acknowledged (Ctrl+R); enable again to move"));
+  reset_->setToolTip(
+      tr("Clear the fault once every fault is acknowledged (Ctrl+R); enable again to move"));
   reset_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
   connect(ack_, &QPushButton::clicked, this, [this] { commands_->acknowledge(0); });
   connect(reset_, &QPushButton::clicked, this, [this] { commands_->reset(); });
@@ -485,16 +554,21 @@ EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent) : QWidg
   recover_->setVisible(false);
   confirmRecovery = [this](const QString& joint) {
     return QMessageBox::warning(this, tr("Recover %1").arg(joint),
-                                tr("%1 stands outside its limits. The recovery permission overrides them for %1 only: "
-                                   "after reset and enable, only a jog of %1 back toward its range moves, slowly, and "
-                                   "every other motion is refused until it is back inside.\n\nWatch the joint while you "
+                                tr("%1 stands outside its limits. The recovery permission "
+                                   "overrides them for %1 only: "
+                                   "after reset and enable, only a jog of %1 back toward its range "
+                                   "moves, slowly, and "
+                                   "every other motion is refused until it is back "
+                                   "inside.\n\nWatch the joint while you "
                                    "jog it. Give the permission?")
                                     .arg(joint),
-                                QMessageBox::Yes | QMessageBox::No, QMessageBox::No) == QMessageBox::Yes;
+                                QMessageBox::Yes | QMessageBox::No,
+                                QMessageBox::No) == QMessageBox::Yes;
   };
   connect(recover_, &QPushButton::clicked, this, [this] {
     const int joint = recoverable_;
-    if (joint >= 0 && confirmRecovery && confirmRecovery(recover_->property("joint").toString())) commands_->permitRecovery(joint);
+    if (joint >= 0 && confirmRecovery && confirmRecovery(recover_->property("joint").toString()))
+      commands_->permitRecovery(joint);
   });
   row->addWidget(ack_);
   row->addWidget(reset_);
@@ -504,8 +578,12 @@ EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent) : QWidg
   reset_->setEnabled(false);
 }
 
-int EventLogPanel::rowCount() const { return table_->rowCount(); }
-bool EventLogPanel::resetEnabled() const { return reset_->isEnabled(); }
+int EventLogPanel::rowCount() const {
+  return table_->rowCount();
+}
+bool EventLogPanel::resetEnabled() const {
+  return reset_->isEnabled();
+}
 
 void EventLogPanel::setState(const ConsoleState& s) {
   std::size_t unacked = 0;
@@ -517,7 +595,9 @@ void EventLogPanel::setState(const ConsoleState& s) {
     const QString joint = QString::fromStdString(s.recoverableName);
     recover_->setProperty("joint", joint);
     recover_->setText(tr("Recover %1 toward its range…").arg(joint));
-    recover_->setToolTip(tr("%1 is measured outside its limits: allow only a jog of %1 back toward its range").arg(joint));
+    recover_->setToolTip(
+        tr("%1 is measured outside its limits: allow only a jog of %1 back toward its range")
+            .arg(joint));
     recover_->setVisible(recoverable_ >= 0);
   }
   ack_->setEnabled(unacked > 0);
@@ -533,12 +613,15 @@ void EventLogPanel::setState(const ConsoleState& s) {
       auto* it = table_->item(r, c);
       if (!it) table_->setItem(r, c, it = new QTableWidgetItem);
       it->setText(t);
-      QColor bg = e.severity == Severity::Fault ? (e.acknowledged ? QColor(255, 210, 210) : QColor(235, 60, 60))
-                  : e.severity == Severity::Warning ? QColor(255, 235, 180) : QColor(Qt::transparent);
+      QColor bg = e.severity == Severity::Fault
+                      ? (e.acknowledged ? QColor(255, 210, 210) : QColor(235, 60, 60))
+                  : e.severity == Severity::Warning ? QColor(255, 235, 180)
+                                                    : QColor(Qt::transparent);
       it->setBackground(bg);
     };
     set(0, QString::number(e.time, 'f', 2));
-    set(1, QString(toString(e.severity)) + (e.severity == Severity::Fault && !e.acknowledged ? " (unacknowledged)" : ""));
+    set(1, QString(toString(e.severity)) +
+               (e.severity == Severity::Fault && !e.acknowledged ? " (unacknowledged)" : ""));
     set(2, QString::fromStdString(e.text));
   }
 }
@@ -554,9 +637,11 @@ ChartsPanel::ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget
   joints_->setObjectName("chartJoints");
   joints_->setMaximumWidth(130);
   for (int i = 0; i < manip_->realDof(); ++i) {
-    auto* it = new QListWidgetItem(QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]), joints_);
+    auto* it = new QListWidgetItem(
+        QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]), joints_);
     it->setFlags(it->flags() | Qt::ItemIsUserCheckable);
-    it->setCheckState(!manip_->realIsAngle(i) && i >= manip_->realDof() - 3 ? Qt::Checked : Qt::Unchecked);
+    it->setCheckState(!manip_->realIsAngle(i) && i >= manip_->realDof() - 3 ? Qt::Checked
+                                                                            : Qt::Unchecked);
   }
   connect(joints_, &QListWidget::itemChanged, this, [this] { rebuildSeries(); });
   side->addWidget(joints_);
@@ -636,7 +721,8 @@ void ChartsPanel::setState(const ConsoleState& s) {
     trim(ser);
   }
   for (int l = 0; l < 2; ++l) {
-    series_[static_cast<std::size_t>(l)]->replace(QList<QPointF>{{t0, double(l)}, {s.time, double(l)}});
+    series_[static_cast<std::size_t>(l)]->replace(
+        QList<QPointF>{{t0, double(l)}, {s.time, double(l)}});
   }
   axisX_->setRange(t0, s.time);
 }

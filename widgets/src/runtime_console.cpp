@@ -12,7 +12,8 @@
 
 namespace vgt::gui {
 
-void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin, JointVector& phiMax) {
+void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin,
+                          JointVector& phiMax) {
   const int n = m.virtualDof();
   phiMin.resize(n);
   phiMax.resize(n);
@@ -22,12 +23,15 @@ void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVec
     std::array<double, 16> q{}, r{};
     if (el.virtualCount() > 16 || el.realCount() > 16) continue;
     auto ok = [&](int k, double value) {
-      for (int i = 0; i < el.virtualCount(); ++i) q[static_cast<std::size_t>(i)] = phi[sl.virtualOffset + i];
+      for (int i = 0; i < el.virtualCount(); ++i)
+        q[static_cast<std::size_t>(i)] = phi[sl.virtualOffset + i];
       q[static_cast<std::size_t>(k)] = value;
       if (el.inverseKinematics(q.data(), r.data(), nullptr) != KinematicsStatus::Ok) return false;
       for (int i = 0; i < el.realCount(); ++i) {
         const JointLimits l = el.realLimits(i);
-        if (r[static_cast<std::size_t>(i)] < l.min - 1e-9 || r[static_cast<std::size_t>(i)] > l.max + 1e-9) return false;
+        if (r[static_cast<std::size_t>(i)] < l.min - 1e-9 ||
+            r[static_cast<std::size_t>(i)] > l.max + 1e-9)
+          return false;
       }
       return true;
     };
@@ -101,7 +105,8 @@ struct RuntimeConsole::Impl {
                                                      : vgt::LimitMode::Sns;
     cs.nullspace.ones = nullSpace == NullSpaceObjective::Ones ? nullSpaceGain : 0.0;
     cs.nullspace.limits = nullSpace == NullSpaceObjective::Limits ? nullSpaceGain : 0.0;
-    cs.nullspace.manipulability = nullSpace == NullSpaceObjective::Manipulability ? nullSpaceGain : 0.0;
+    cs.nullspace.manipulability =
+        nullSpace == NullSpaceObjective::Manipulability ? nullSpaceGain : 0.0;
     cs.nullspace.obstacles = nullSpace == NullSpaceObjective::Obstacles ? nullSpaceGain : 0.0;
     cs.obstacles.clear();
     for (const Obstacle& ob : obstacles) {
@@ -121,17 +126,27 @@ struct RuntimeConsole::Impl {
   CommandFrame commandFrame() const {
     CommandFrame f;
     switch (frame.kind) {
-      case JogFrame::Kind::Base: f.kind = FrameKind::Base; break;
-      case JogFrame::Kind::Tool: f.kind = FrameKind::Tool; break;
-      case JogFrame::Kind::User: f.kind = FrameKind::User; f.userInBase = frame.userInBase; break;
+      case JogFrame::Kind::Base:
+        f.kind = FrameKind::Base;
+        break;
+      case JogFrame::Kind::Tool:
+        f.kind = FrameKind::Tool;
+        break;
+      case JogFrame::Kind::User:
+        f.kind = FrameKind::User;
+        f.userInBase = frame.userInBase;
+        break;
     }
     return f;
   }
   Pose frameInBase(const Pose& tool) const {
     switch (frame.kind) {
-      case JogFrame::Kind::Base: return Pose::Identity();
-      case JogFrame::Kind::Tool: return tool;
-      case JogFrame::Kind::User: return frame.userInBase;
+      case JogFrame::Kind::Base:
+        return Pose::Identity();
+      case JogFrame::Kind::Tool:
+        return tool;
+      case JogFrame::Kind::User:
+        return frame.userInBase;
     }
     return Pose::Identity();
   }
@@ -176,12 +191,14 @@ struct RuntimeConsole::Impl {
         break;
       case EventKind::LimitReached:
         if (r.limitJoint >= 0)
-          stopReason = m->realNames()[static_cast<std::size_t>(r.limitJoint)] + (r.limitAtMax ? " max" : " min");
+          stopReason = m->realNames()[static_cast<std::size_t>(r.limitJoint)] +
+                       (r.limitAtMax ? " max" : " min");
         else
           stopReason = std::string(t);
         break;
       case EventKind::Program:
-        if (t == "target reached" || t == "step done" || t == "program finished" || t.starts_with("move aborted"))
+        if (t == "target reached" || t == "step done" || t == "program finished" ||
+            t.starts_with("move aborted"))
           stopReason = std::string(t);
         else if (t == "motion stopped by the operator" && stopReason.empty())
           stopReason = "released";  // a limit or a fault that stopped it first stays the reason
@@ -189,13 +206,14 @@ struct RuntimeConsole::Impl {
       case EventKind::Fault:
         if (e.severity == vgt::Severity::Error) stopReason = std::string(t);
         break;
-      default: break;
+      default:
+        break;
     }
   }
 };
 
-std::unique_ptr<RuntimeConsole> RuntimeConsole::create(std::shared_ptr<const Manipulator> manipulator, Options options,
-                                                       std::string* error) {
+std::unique_ptr<RuntimeConsole> RuntimeConsole::create(
+    std::shared_ptr<const Manipulator> manipulator, Options options, std::string* error) {
   auto d = std::make_unique<Impl>();
   d->m = std::move(manipulator);
   d->o = std::move(options);
@@ -229,10 +247,18 @@ RuntimeConsole::~RuntimeConsole() {
   d_->runtime->stop();
 }
 
-Runtime& RuntimeConsole::runtime() { return *d_->runtime; }
-Backend& RuntimeConsole::backend() { return *d_->backend; }
-ResolvedRateLaw& RuntimeConsole::law() { return *d_->law; }
-const RuntimeConsole::Options& RuntimeConsole::options() const { return d_->o; }
+Runtime& RuntimeConsole::runtime() {
+  return *d_->runtime;
+}
+Backend& RuntimeConsole::backend() {
+  return *d_->backend;
+}
+ResolvedRateLaw& RuntimeConsole::law() {
+  return *d_->law;
+}
+const RuntimeConsole::Options& RuntimeConsole::options() const {
+  return d_->o;
+}
 
 void RuntimeConsole::connect() {
   if (d_->connector.joinable()) return;
@@ -244,8 +270,10 @@ void RuntimeConsole::connect() {
       d->connectError = err.empty() ? "the backend did not connect (no reason given)" : err;
     }
   };
-  if (d_->o.virtualTime) attempt();
-  else d_->connector = std::thread(attempt);
+  if (d_->o.virtualTime)
+    attempt();
+  else
+    d_->connector = std::thread(attempt);
 }
 
 void RuntimeConsole::advance(double seconds) {
@@ -285,17 +313,31 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
                                                            : "connecting";
   s.backendMessage = std::string("runtime, law: ") + d_->runtime->lawName();
   switch (r.mode) {
-    case Mode::Disabled: s.mode = ConsoleMode::Disabled; break;
-    case Mode::Enabled: s.mode = ConsoleMode::Enabled; break;
-    case Mode::Jogging: s.mode = ConsoleMode::Jogging; break;
-    case Mode::MovingToTarget: s.mode = ConsoleMode::Moving; break;
-    case Mode::PlayingProgram: s.mode = ConsoleMode::Playing; break;
-    case Mode::Fault: s.mode = ConsoleMode::Fault; break;
+    case Mode::Disabled:
+      s.mode = ConsoleMode::Disabled;
+      break;
+    case Mode::Enabled:
+      s.mode = ConsoleMode::Enabled;
+      break;
+    case Mode::Jogging:
+      s.mode = ConsoleMode::Jogging;
+      break;
+    case Mode::MovingToTarget:
+      s.mode = ConsoleMode::Moving;
+      break;
+    case Mode::PlayingProgram:
+      s.mode = ConsoleMode::Playing;
+      break;
+    case Mode::Fault:
+      s.mode = ConsoleMode::Fault;
+      break;
   }
   s.estopLatched = r.estop;
   s.faultReason = r.mode == Mode::Fault ? std::string(r.faultText) : std::string();
   s.stopReason = d_->stopReason;
-  auto realName = [&m](int j) { return j >= 0 && j < m.realDof() ? m.realNames()[static_cast<std::size_t>(j)] : std::string(); };
+  auto realName = [&m](int j) {
+    return j >= 0 && j < m.realDof() ? m.realNames()[static_cast<std::size_t>(j)] : std::string();
+  };
   s.recoverableJoint = r.recoverableJoint;
   s.recoveryJoint = r.recoveryJoint;
   s.recoverableName = realName(r.recoverableJoint);
@@ -310,9 +352,11 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.frameInBase = d_->frameInBase(r.pose);
   s.sigmaMin = r.sigmaMin;
   s.conditionNumber = r.conditionNumber;
-  s.paperDiscrepancy = r.phi.size() == m.virtualDof()
-                           ? (m.chain(VirtualModel::Paper).forward(r.phi).translation() - r.pose.translation()).norm()
-                           : 0.0;
+  s.paperDiscrepancy =
+      r.phi.size() == m.virtualDof()
+          ? (m.chain(VirtualModel::Paper).forward(r.phi).translation() - r.pose.translation())
+                .norm()
+          : 0.0;
   s.unfollowed = r.unfollowable;
   s.taskMask = m.task().mask;
   s.speedOverride = r.speedOverride;
@@ -328,7 +372,8 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.loop.cycles = st.cycles;
   s.loop.overruns = st.overruns;
   // The allowed ranges cost a few hundred module IK calls: 10 Hz is enough for a readout.
-  if (r.phi.size() == m.virtualDof() && (d_->rangesAt < 0 || r.time - d_->rangesAt >= 0.1 || r.time < d_->rangesAt)) {
+  if (r.phi.size() == m.virtualDof() &&
+      (d_->rangesAt < 0 || r.time - d_->rangesAt >= 0.1 || r.time < d_->rangesAt)) {
     allowedVirtualRanges(m, r.phi, d_->phiMin, d_->phiMax);
     d_->rangesAt = r.time;
   }
@@ -339,8 +384,12 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   return true;
 }
 
-void RuntimeConsole::enable(bool on) { on ? d_->runtime->enable() : d_->runtime->disable(); }
-void RuntimeConsole::estop() { d_->runtime->emergencyStop(); }
+void RuntimeConsole::enable(bool on) {
+  on ? d_->runtime->enable() : d_->runtime->disable();
+}
+void RuntimeConsole::estop() {
+  d_->runtime->emergencyStop();
+}
 
 void RuntimeConsole::acknowledge(std::uint64_t id) {
   for (auto& e : d_->events)
@@ -356,9 +405,13 @@ void RuntimeConsole::reset() {
   d_->runtime->resetFault();
 }
 
-void RuntimeConsole::permitRecovery(int joint) { d_->runtime->permitRecovery(joint); }
+void RuntimeConsole::permitRecovery(int joint) {
+  d_->runtime->permitRecovery(joint);
+}
 
-void RuntimeConsole::setSpeedOverride(double f) { d_->runtime->setSpeedOverride(f); }
+void RuntimeConsole::setSpeedOverride(double f) {
+  d_->runtime->setSpeedOverride(f);
+}
 
 void RuntimeConsole::setJogFrame(const JogFrame& frame) {
   // A jog in the old frame must not go on in the new one.
@@ -421,8 +474,10 @@ void RuntimeConsole::stepCartesian(int c, double delta) {
   t.frame.kind = FrameKind::Base;
   t.pose = r.pose;
   const Eigen::Vector3d axis = f.linear().col(c % 3);
-  if (c < 3) t.pose.translation() += delta * axis;
-  else t.pose.linear() = Eigen::AngleAxisd(delta, axis).toRotationMatrix() * r.pose.linear();
+  if (c < 3)
+    t.pose.translation() += delta * axis;
+  else
+    t.pose.linear() = Eigen::AngleAxisd(delta, axis).toRotationMatrix() * r.pose.linear();
   d_->stopReason.clear();
   d_->runtime->moveTo(t);
 }
@@ -450,7 +505,9 @@ void RuntimeConsole::playProgram(std::shared_ptr<const Program> program, int fro
   d_->runtime->playProgram(std::move(program), static_cast<std::size_t>(std::max(0, from)), single);
 }
 
-void RuntimeConsole::refreshHold() { d_->runtime->deadman(); }
+void RuntimeConsole::refreshHold() {
+  d_->runtime->deadman();
+}
 
 void RuntimeConsole::stopMotion() {
   d_->stepKey = -1;

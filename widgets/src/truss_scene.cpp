@@ -23,9 +23,12 @@ MarginBand marginBand(double value, double min, double max, MarginThresholds t) 
 
 QColor bandColor(MarginBand band) {
   switch (band) {
-    case MarginBand::Green: return palette::actuatorGreen;
-    case MarginBand::Amber: return palette::actuatorAmber;
-    case MarginBand::Red: return palette::actuatorRed;
+    case MarginBand::Green:
+      return palette::actuatorGreen;
+    case MarginBand::Amber:
+      return palette::actuatorAmber;
+    case MarginBand::Red:
+      return palette::actuatorRed;
   }
   return palette::actuatorRed;
 }
@@ -61,7 +64,8 @@ double niceSpacing(double extent) {
 }
 }  // namespace
 
-TrussScene::TrussScene(std::shared_ptr<const Manipulator> manipulator) : manip_(std::move(manipulator)) {
+TrussScene::TrussScene(std::shared_ptr<const Manipulator> manipulator)
+    : manip_(std::move(manipulator)) {
   // Size everything from the start geometry so radii, the grid and the floor suit the config.
   JointVector phi;
   if (!manip_->startReal || manip_->realToVirtual(*manip_->startReal, phi) != KinematicsStatus::Ok)
@@ -71,13 +75,16 @@ TrussScene::TrussScene(std::shared_ptr<const Manipulator> manipulator) : manip_(
   for (const auto& n : g.nodes) grow(mn, mx, toQt(n));
   extent_ = std::max(10.0, static_cast<double>((mx - mn).length()));
   gridSpacing_ = niceSpacing(extent_);
-  floorZ_ = std::floor((static_cast<double>(mn.z()) - 0.125 * extent_) / gridSpacing_) * gridSpacing_;
+  floorZ_ =
+      std::floor((static_cast<double>(mn.z()) - 0.125 * extent_) / gridSpacing_) * gridSpacing_;
   // The floor covers the start pose's footprint plus a margin, on whole grid cells.
   const double sp = gridSpacing_, pad = 0.25 * extent_;
   auto down = [sp](double v) { return static_cast<float>(std::floor(v / sp) * sp); };
   auto up = [sp](double v) { return static_cast<float>(std::ceil(v / sp) * sp); };
-  gridMin_ = QVector3D(down(static_cast<double>(mn.x()) - pad), down(static_cast<double>(mn.y()) - pad), static_cast<float>(floorZ_));
-  gridMax_ = QVector3D(up(static_cast<double>(mx.x()) + pad), up(static_cast<double>(mx.y()) + pad), static_cast<float>(floorZ_));
+  gridMin_ = QVector3D(down(static_cast<double>(mn.x()) - pad),
+                       down(static_cast<double>(mn.y()) - pad), static_cast<float>(floorZ_));
+  gridMax_ = QVector3D(up(static_cast<double>(mx.x()) + pad), up(static_cast<double>(mx.y()) + pad),
+                       static_cast<float>(floorZ_));
 }
 
 void TrussScene::addTriad(SceneContent& c, const Pose& pose, double length) const {
@@ -108,7 +115,8 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
   c.fromMeasured = false;
   if (state.realMeasured.size() == m.realDof()) {
     JointVector fromMeasured;
-    if (m.realToVirtual(state.realMeasured, fromMeasured, state.phi.size() == m.virtualDof() ? &state.phi : nullptr) ==
+    if (m.realToVirtual(state.realMeasured, fromMeasured,
+                        state.phi.size() == m.virtualDof() ? &state.phi : nullptr) ==
         KinematicsStatus::Ok) {
       phi = fromMeasured;
       c.fromMeasured = true;
@@ -150,7 +158,8 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
     }
     c.cylinders.push_back(cy);
   }
-  for (const auto& n : g.nodes) c.spheres.push_back({toQt(n), rNode, palette::node, 1.0f, SceneRole::Node});
+  for (const auto& n : g.nodes)
+    c.spheres.push_back({toQt(n), rNode, palette::node, 1.0f, SceneRole::Node});
 
   // Base joints (an axis drum on each serial joint, coloured by its margin ring), the
   // pedestal under {B}, and the static sections: tapered trusses between module plates.
@@ -172,13 +181,15 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
     const ElementSlice& sl = m.slice(static_cast<int>(e));
     if (const auto* sj = dynamic_cast<const SerialJoint*>(els[e].get())) {
       const int first = sl.firstStep[static_cast<int>(VirtualModel::Exact)];
-      const Pose& f = steps[static_cast<std::size_t>(std::clamp(first, 0, std::max(0, exact.stepCount() - 1)))];
+      const Pose& f =
+          steps[static_cast<std::size_t>(std::clamp(first, 0, std::max(0, exact.stepCount() - 1)))];
       const Eigen::Vector3d axis = f.linear().col(2);
       const float len = ext * 0.05f;
       SceneCylinder drum;
       drum.a = toQt(f.translation() - axis * len * 0.5);
       drum.b = toQt(f.translation() + axis * len * 0.5);
-      drum.radius = ext * (sj->kind() == SerialJoint::Kind::Revolute ? 0.02f : 0.012f) * (e == 0 ? 1.3f : 1.0f);
+      drum.radius = ext * (sj->kind() == SerialJoint::Kind::Revolute ? 0.02f : 0.012f) *
+                    (e == 0 ? 1.3f : 1.0f);
       drum.color = palette::baseJoint;
       drum.role = SceneRole::BaseJoint;
       drum.realIndex = sl.realOffset;
@@ -196,7 +207,8 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
         if (const auto* next = dynamic_cast<const DoubleOctahedralModule*>(els[e + 1].get()))
           for (const auto& b : next->baseNodes()) to.push_back(frames[e + 1] * b);
       auto strut = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-        c.cylinders.push_back({toQt(a), toQt(b), rMember * 1.3f, palette::staticSection, 1.0f, SceneRole::StaticSection, -1});
+        c.cylinders.push_back({toQt(a), toQt(b), rMember * 1.3f, palette::staticSection, 1.0f,
+                               SceneRole::StaticSection, -1});
       };
       if (from.size() == 3 && to.size() == 3) {
         for (int k = 0; k < 3; ++k) {
@@ -221,19 +233,21 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
       const Pose& f = steps[static_cast<std::size_t>(s)];
       const ChainStep& st = exact.steps()[static_cast<std::size_t>(s)];
       if ((f.translation() - last).norm() > 1e-6) {
-        c.cylinders.push_back({toQt(last), toQt(f.translation()), rMember * 1.6f, palette::ghost, 0.45f, SceneRole::Ghost, -1});
+        c.cylinders.push_back({toQt(last), toQt(f.translation()), rMember * 1.6f, palette::ghost,
+                               0.45f, SceneRole::Ghost, -1});
         last = f.translation();
       }
       if (st.revolute()) {
         const Eigen::Vector3d ax = f.linear() * stepAxis(st.motion);
         const double l = extent_ * 0.03;
-        c.cylinders.push_back({toQt(f.translation() - ax * l), toQt(f.translation() + ax * l), rMember * 1.1f,
-                               palette::ghost, 0.6f, SceneRole::GhostAxis, -1});
+        c.cylinders.push_back({toQt(f.translation() - ax * l), toQt(f.translation() + ax * l),
+                               rMember * 1.1f, palette::ghost, 0.6f, SceneRole::GhostAxis, -1});
       }
     }
     const Eigen::Vector3d p = state.toolInBase.translation();
     if ((p - last).norm() > 1e-6)
-      c.cylinders.push_back({toQt(last), toQt(p), rMember * 1.6f, palette::ghost, 0.45f, SceneRole::Ghost, -1});
+      c.cylinders.push_back(
+          {toQt(last), toQt(p), rMember * 1.6f, palette::ghost, 0.45f, SceneRole::Ghost, -1});
   }
 
   if (options.frames) {
@@ -244,27 +258,34 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
 
   if (options.path && path.size() >= 2) {
     for (std::size_t i = 1; i < path.size(); ++i)
-      c.cylinders.push_back({toQt(path[i - 1]), toQt(path[i]), rMember * 0.9f, palette::path, 1.0f, SceneRole::Path, -1});
+      c.cylinders.push_back({toQt(path[i - 1]), toQt(path[i]), rMember * 0.9f, palette::path, 1.0f,
+                             SceneRole::Path, -1});
   }
 
   if (options.waypoints)
     for (const auto& w : waypoints)
-      c.spheres.push_back({toQt(w.translation()), ext * 0.008f, palette::waypoint, 0.9f, SceneRole::Waypoint});
+      c.spheres.push_back(
+          {toQt(w.translation()), ext * 0.008f, palette::waypoint, 0.9f, SceneRole::Waypoint});
 
   if (options.obstacles)
     for (const auto& o : state.obstacles) {
       if (o.shape == Obstacle::Shape::Sphere)
-        c.spheres.push_back({toQt(o.center), static_cast<float>(o.size.x()), palette::obstacle, 0.4f, SceneRole::Obstacle});
+        c.spheres.push_back({toQt(o.center), static_cast<float>(o.size.x()), palette::obstacle,
+                             0.4f, SceneRole::Obstacle});
       else
-        c.boxes.push_back({toQt(o.center), toQt(o.size), palette::obstacle, 0.4f, SceneRole::Obstacle});
+        c.boxes.push_back(
+            {toQt(o.center), toQt(o.size), palette::obstacle, 0.4f, SceneRole::Obstacle});
     }
 
   if (options.grid) {
-    const float sp = static_cast<float>(gridSpacing_), z = static_cast<float>(floorZ_), r = ext * 0.0008f;
+    const float sp = static_cast<float>(gridSpacing_), z = static_cast<float>(floorZ_),
+                r = ext * 0.0008f;
     for (float x = gridMin_.x(); x <= gridMax_.x() + 1e-3f; x += sp)
-      c.cylinders.push_back({QVector3D(x, gridMin_.y(), z), QVector3D(x, gridMax_.y(), z), r, palette::grid, 1.0f, SceneRole::Grid, -1});
+      c.cylinders.push_back({QVector3D(x, gridMin_.y(), z), QVector3D(x, gridMax_.y(), z), r,
+                             palette::grid, 1.0f, SceneRole::Grid, -1});
     for (float y = gridMin_.y(); y <= gridMax_.y() + 1e-3f; y += sp)
-      c.cylinders.push_back({QVector3D(gridMin_.x(), y, z), QVector3D(gridMax_.x(), y, z), r, palette::grid, 1.0f, SceneRole::Grid, -1});
+      c.cylinders.push_back({QVector3D(gridMin_.x(), y, z), QVector3D(gridMax_.x(), y, z), r,
+                             palette::grid, 1.0f, SceneRole::Grid, -1});
   }
   return c;
 }

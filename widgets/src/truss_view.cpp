@@ -14,18 +14,18 @@
 #include <Qt3DExtras/Qt3DWindow>
 #include <Qt3DLogic/QFrameAction>
 #include <Qt3DRender/QCamera>
+#include <Qt3DRender/QDirectionalLight>
 #include <Qt3DRender/QEffect>
 #include <Qt3DRender/QFilterKey>
-#include <Qt3DRender/QGraphicsApiFilter>
-#include <Qt3DRender/QMaterial>
-#include <Qt3DRender/QShaderProgram>
 #include <Qt3DRender/QGeometryRenderer>
+#include <Qt3DRender/QGraphicsApiFilter>
 #include <Qt3DRender/QLineWidth>
-#include <Qt3DRender/QRenderPass>
-#include <Qt3DRender/QTechnique>
-#include <Qt3DRender/QDirectionalLight>
+#include <Qt3DRender/QMaterial>
 #include <Qt3DRender/QPointLight>
 #include <Qt3DRender/QRenderCapture>
+#include <Qt3DRender/QRenderPass>
+#include <Qt3DRender/QShaderProgram>
+#include <Qt3DRender/QTechnique>
 
 #include <QElapsedTimer>
 #include <QGuiApplication>
@@ -66,7 +66,8 @@ class TrussCanvas final : public QWidget {
     const CameraRig& rig = owner_->camera();
     const SceneContent& c = owner_->content();
     const QMatrix4x4 view = rig.view();
-    const float focal = static_cast<float>(height()) / (2.0f * std::tan(qDegreesToRadians(rig.fovY) * 0.5f));
+    const float focal =
+        static_cast<float>(height()) / (2.0f * std::tan(qDegreesToRadians(rig.fovY) * 0.5f));
     struct Item {
       float depth;
       std::function<void()> draw;
@@ -134,11 +135,16 @@ class TrussCanvas final : public QWidget {
                          p.drawPolygon(hull);
                        }});
     }
-    std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
+    std::stable_sort(items.begin(), items.end(),
+                     [](const Item& a, const Item& b) { return a.depth > b.depth; });
     for (auto& it : items) it.draw();
   }
-  void mousePressEvent(QMouseEvent* e) override { owner_->handleMousePress(e->pos(), e->buttons()); }
-  void mouseMoveEvent(QMouseEvent* e) override { owner_->handleMouseMove(e->pos(), e->buttons(), e->modifiers()); }
+  void mousePressEvent(QMouseEvent* e) override {
+    owner_->handleMousePress(e->pos(), e->buttons());
+  }
+  void mouseMoveEvent(QMouseEvent* e) override {
+    owner_->handleMouseMove(e->pos(), e->buttons(), e->modifiers());
+  }
   void wheelEvent(QWheelEvent* e) override { owner_->handleWheel(e->angleDelta().y() / 120.0); }
 
  private:
@@ -157,10 +163,12 @@ class LineBatch {
     auto* geometry = new Qt3DCore::QGeometry(entity_);
     buffer_ = new Qt3DCore::QBuffer(geometry);
     const uint stride = sizeof(float) * 6;
-    position_ = new Qt3DCore::QAttribute(buffer_, Qt3DCore::QAttribute::defaultPositionAttributeName(),
-                                         Qt3DCore::QAttribute::Float, 3, 0, 0, stride, geometry);
+    position_ =
+        new Qt3DCore::QAttribute(buffer_, Qt3DCore::QAttribute::defaultPositionAttributeName(),
+                                 Qt3DCore::QAttribute::Float, 3, 0, 0, stride, geometry);
     color_ = new Qt3DCore::QAttribute(buffer_, Qt3DCore::QAttribute::defaultColorAttributeName(),
-                                      Qt3DCore::QAttribute::Float, 3, 0, sizeof(float) * 3, stride, geometry);
+                                      Qt3DCore::QAttribute::Float, 3, 0, sizeof(float) * 3, stride,
+                                      geometry);
     geometry->addAttribute(position_);
     geometry->addAttribute(color_);
     renderer_ = new Qt3DRender::QGeometryRenderer(entity_);
@@ -219,7 +227,8 @@ void main() { fragColor = vec4(color, 1.0); })"));
     }
   }
   void end() {
-    const auto vertices = static_cast<uint>(data_.size() / static_cast<qsizetype>(sizeof(float) * 6));
+    const auto vertices =
+        static_cast<uint>(data_.size() / static_cast<qsizetype>(sizeof(float) * 6));
     entity_->setEnabled(vertices > 0);
     if (data_ == uploaded_) return;  // an unchanged grid and a path at rest cost no upload
     uploaded_ = data_;
@@ -239,7 +248,9 @@ void main() { fragColor = vec4(color, 1.0); })"));
 };
 
 // Members the 3D view draws as lines: thinner than a pixel at any usual zoom.
-bool drawnAsLine(const SceneCylinder& cy) { return cy.role == SceneRole::Grid || cy.role == SceneRole::Path; }
+bool drawnAsLine(const SceneCylinder& cy) {
+  return cy.role == SceneRole::Grid || cy.role == SceneRole::Path;
+}
 
 // ---------------------------------------------------------------------------------------------
 // The Qt3D renderer: pools of entities (one shared unit mesh per shape, a transform and a
@@ -311,7 +322,12 @@ class TrussView3D final : public QObject {
   QWidget* container() const { return container_; }
   Qt3DExtras::Qt3DWindow* window() const { return window_; }
 
-  double fps() const { return frameTimes_.size() < 2 ? 0.0 : 1000.0 * static_cast<double>(frameTimes_.size() - 1) / std::max<qint64>(1, frameTimes_.back() - frameTimes_.front()); }
+  double fps() const {
+    return frameTimes_.size() < 2
+               ? 0.0
+               : 1000.0 * static_cast<double>(frameTimes_.size() - 1) /
+                     std::max<qint64>(1, frameTimes_.back() - frameTimes_.front());
+  }
 
   void setCamera(const CameraRig& rig) {
     Qt3DRender::QCamera* cam = window_->camera();
@@ -392,7 +408,8 @@ class TrussView3D final : public QObject {
         case QEvent::Wheel:
           owner_->handleWheel(static_cast<QWheelEvent*>(e)->angleDelta().y() / 120.0);
           return true;
-        default: break;
+        default:
+          break;
       }
     }
     return QObject::eventFilter(o, e);
@@ -426,7 +443,8 @@ class TrussView3D final : public QObject {
   }
 
   static void paint(Item& it, const QColor& c, float alpha) {
-    const QColor ambient = QColor::fromRgbF(c.redF() * 0.45f, c.greenF() * 0.45f, c.blueF() * 0.45f);
+    const QColor ambient =
+        QColor::fromRgbF(c.redF() * 0.45f, c.greenF() * 0.45f, c.blueF() * 0.45f);
     if (it.opaque) {
       if (it.opaque->diffuse() != c) {
         it.opaque->setDiffuse(c);
@@ -457,8 +475,12 @@ class TrussView3D final : public QObject {
 
 // ---------------------------------------------------------------------------------------------
 
-TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer renderer, QWidget* parent)
-    : QWidget(parent), manip_(std::move(manipulator)), scene_(manip_), path_(scene_.extent() * 0.002) {
+TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer renderer,
+                     QWidget* parent)
+    : QWidget(parent),
+      manip_(std::move(manipulator)),
+      scene_(manip_),
+      path_(scene_.extent() * 0.002) {
   setObjectName("trussView");
   auto* lay = new QVBoxLayout(this);
   lay->setContentsMargins(0, 0, 0, 0);
@@ -477,7 +499,8 @@ TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer re
   };
   addButton("Iso", "Isometric view (F5)", [this] { setPreset(ViewPreset::Iso); });
   addButton("Top", "Top view, looking down -z of {B} (F6)", [this] { setPreset(ViewPreset::Top); });
-  addButton("Side", "Side view, looking along +y of {B} (F7)", [this] { setPreset(ViewPreset::Side); });
+  addButton("Side", "Side view, looking along +y of {B} (F7)",
+            [this] { setPreset(ViewPreset::Side); });
   addButton("Fit", "Fit the truss into the view (F8)", [this] { fit(); });
   auto* overlays = new QToolButton(this);
   overlays->setText("Overlays");
@@ -527,7 +550,9 @@ TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer re
 
 TrussView::~TrussView() = default;
 
-QSize TrussView::viewportSize() const { return drawArea_->size(); }
+QSize TrussView::viewportSize() const {
+  return drawArea_->size();
+}
 
 void TrussView::setState(const ConsoleState& state) {
   // Snapshots arrive at display rate; an unchanged one costs nothing.
@@ -567,17 +592,19 @@ void TrussView::rebuild() {
   content_ = scene_.build(state_, path_.points(), waypoints_);
   if (view3d_) view3d_->setContent(content_);
   if (canvas_) canvas_->update();
-  info_->setText(QString("%1 · grid %2 in · floor z = %3 in · %4%5")
-                     .arg(QString::fromStdString(manip_->name()))
-                     .arg(scene_.gridSpacing())
-                     .arg(scene_.floorZ())
-                     .arg(view3d_ ? "Qt3D" : "2D fallback renderer")
-                     .arg(content_.fromMeasured ? "" : " · drawn from Phi (measured lengths unavailable)"));
+  info_->setText(
+      QString("%1 · grid %2 in · floor z = %3 in · %4%5")
+          .arg(QString::fromStdString(manip_->name()))
+          .arg(scene_.gridSpacing())
+          .arg(scene_.floorZ())
+          .arg(view3d_ ? "Qt3D" : "2D fallback renderer")
+          .arg(content_.fromMeasured ? "" : " · drawn from Phi (measured lengths unavailable)"));
 }
 
 void TrussView::applyCamera() {
   const QSize s = viewportSize();
-  rig_.aspect = s.height() > 0 ? static_cast<float>(s.width()) / static_cast<float>(s.height()) : 1.0f;
+  rig_.aspect =
+      s.height() > 0 ? static_cast<float>(s.width()) / static_cast<float>(s.height()) : 1.0f;
   if (view3d_) view3d_->setCamera(rig_);
   if (canvas_) canvas_->update();
   emit cameraChanged();
@@ -607,10 +634,13 @@ void TrussView::handleMousePress(QPoint pos, Qt::MouseButtons) {
 void TrussView::handleMouseMove(QPoint pos, Qt::MouseButtons buttons, Qt::KeyboardModifiers mods) {
   const QPoint d = pos - lastMouse_;
   lastMouse_ = pos;
-  if ((buttons & Qt::LeftButton) && !(mods & Qt::ShiftModifier)) rig_.orbit(static_cast<float>(d.x()), static_cast<float>(d.y()));
+  if ((buttons & Qt::LeftButton) && !(mods & Qt::ShiftModifier))
+    rig_.orbit(static_cast<float>(d.x()), static_cast<float>(d.y()));
   else if (buttons & (Qt::RightButton | Qt::MiddleButton | Qt::LeftButton))
-    rig_.pan(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(viewportSize().height()));
-  else return;
+    rig_.pan(static_cast<float>(d.x()), static_cast<float>(d.y()),
+             static_cast<float>(viewportSize().height()));
+  else
+    return;
   applyCamera();
 }
 
@@ -628,6 +658,8 @@ void TrussView::capture(std::function<void(const QImage&)> done) {
   done(canvas_->grab().toImage());
 }
 
-double TrussView::framesPerSecond() const { return view3d_ ? view3d_->fps() : 0.0; }
+double TrussView::framesPerSecond() const {
+  return view3d_ ? view3d_->fps() : 0.0;
+}
 
 }  // namespace vgt::gui

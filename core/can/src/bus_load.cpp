@@ -4,7 +4,9 @@
 
 namespace vgt::can {
 
-int frameBits(int n) { return 8 * n + 47 + (34 + 8 * n - 1) / 4; }
+int frameBits(int n) {
+  return 8 * n + 47 + (34 + 8 * n - 1) / 4;
+}
 
 BusLoad busLoad(int nodes, double rate, int bitrate, int heartbeatMs) {
   BusLoad b;

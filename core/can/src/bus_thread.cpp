@@ -13,9 +13,9 @@
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
-#include <sched.h>
 
 namespace vgt::can {
 
@@ -97,7 +97,9 @@ void disableNagleOnProcessSockets() {
     if (fstat(fd, &st) != 0 || !S_ISSOCK(st.st_mode)) continue;
     int domain = 0;
     socklen_t len = sizeof domain;
-    if (getsockopt(fd, SOL_SOCKET, SO_DOMAIN, &domain, &len) != 0 || (domain != AF_INET && domain != AF_INET6)) continue;
+    if (getsockopt(fd, SOL_SOCKET, SO_DOMAIN, &domain, &len) != 0 ||
+        (domain != AF_INET && domain != AF_INET6))
+      continue;
     int type = 0;
     len = sizeof type;
     if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_STREAM) continue;
@@ -122,7 +124,8 @@ void BusThread::post(std::function<void()> fn) const {
     std::lock_guard lock(queues().m);
     queues().pending[thread_.get()].push_back(std::move(fn));
   }
-  QMetaObject::invokeMethod(context_, [] { drainCurrentThread(); }, Qt::QueuedConnection);
+  QMetaObject::invokeMethod(
+      context_, [] { drainCurrentThread(); }, Qt::QueuedConnection);
 }
 
 void BusThread::call(const std::function<void()>& fn) const {
@@ -134,7 +137,8 @@ void BusThread::call(const std::function<void()>& fn) const {
     std::lock_guard lock(queues().m);
     queues().pending[thread_.get()].push_back([&fn] { fn(); });
   }
-  QMetaObject::invokeMethod(context_, [] { drainCurrentThread(); }, Qt::BlockingQueuedConnection);
+  QMetaObject::invokeMethod(
+      context_, [] { drainCurrentThread(); }, Qt::BlockingQueuedConnection);
   // The drain took the queue's mutex after fn ran: taking it here orders what fn wrote
   // before what this thread reads next, for ThreadSanitizer as for the hardware.
   std::lock_guard lock(queues().m);

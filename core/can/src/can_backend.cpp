@@ -31,8 +31,8 @@ std::string fmt(double v, int precision = 3) {
 
 // ------------------------------------------------------------------------------------------------
 
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const CanOverrides& o,
-                                           std::string* error) {
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
+                                           const CanOverrides& o, std::string* error) {
   try {
     CanConfig c = loadCanConfig(description, m);
     if (!o.plugin.empty()) c.plugin = o.plugin;
@@ -46,8 +46,9 @@ std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::stri
   }
 }
 
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
-                                           const std::string& interface, std::string* error) {
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
+                                           const std::string& plugin, const std::string& interface,
+                                           std::string* error) {
   CanOverrides o;
   o.plugin = plugin;
   o.interface = interface;
@@ -68,7 +69,9 @@ CanBackend::CanBackend(CanConfig config)
   }
 }
 
-CanBackend::~CanBackend() { disconnect(); }
+CanBackend::~CanBackend() {
+  disconnect();
+}
 
 bool CanBackend::connect(std::string* error) {
   std::lock_guard life(lifecycle_);
@@ -82,16 +85,18 @@ bool CanBackend::connect(std::string* error) {
   }
   // A command line may override the section's rate: the same range as the section's.
   if (!(config_.controlRateHz >= 10.0 && config_.controlRateHz <= 1000.0)) {
-    if (error) *error = "control rate " + fmt(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz";
+    if (error)
+      *error = "control rate " + fmt(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz";
     return false;
   }
-  const BusLoad load = busLoad(static_cast<int>(config_.axes.size()), config_.controlRateHz, config_.bitrate,
-                               config_.heartbeatProducerMs);
+  const BusLoad load = busLoad(static_cast<int>(config_.axes.size()), config_.controlRateHz,
+                               config_.bitrate, config_.heartbeatProducerMs);
   // virtualcan has no bitrate; on a real bus a load over 100 % cannot work at all.
   if (config_.plugin != "virtualcan" && load.load > 1.0) {
     if (error) {
-      *error = "bus load " + fmt(100.0 * load.load, 0) + " % at " + fmt(config_.controlRateHz, 0) + " Hz and " +
-               std::to_string(config_.bitrate) + " bit/s; this bitrate allows at most " + fmt(load.maxRateHz, 0) + " Hz";
+      *error = "bus load " + fmt(100.0 * load.load, 0) + " % at " + fmt(config_.controlRateHz, 0) +
+               " Hz and " + std::to_string(config_.bitrate) +
+               " bit/s; this bitrate allows at most " + fmt(load.maxRateHz, 0) + " Hz";
     }
     return false;
   }
@@ -139,19 +144,24 @@ void CanBackend::writeCommand(const JointVector& commanded) {
   int joint = -1;
   std::lock_guard lock(io_->m);
   if (commanded.size() != static_cast<Eigen::Index>(config_.axes.size())) {
-    why = "command has " + std::to_string(commanded.size()) + " joints, the bus has " + std::to_string(config_.axes.size()) +
-          " drives; refused";
+    why = "command has " + std::to_string(commanded.size()) + " joints, the bus has " +
+          std::to_string(config_.axes.size()) + " drives; refused";
   } else {
     for (const auto& a : config_.axes) {
       const double v = commanded[a.jointIndex];
       const double eps = 1e-9;
       // Under a recovery permission the master publishes the wider, shrinking range.
       const auto j = static_cast<std::size_t>(a.jointIndex);
-      const double lo = std::min(a.minPosition, io_->recoveryLo[j]), hi = std::max(a.maxPosition, io_->recoveryHi[j]);
+      const double lo = std::min(a.minPosition, io_->recoveryLo[j]),
+                   hi = std::max(a.maxPosition, io_->recoveryHi[j]);
       if (!std::isfinite(v) || v < lo - eps || v > hi + eps) {
-        const auto show = [&](double x) { return fmt(a.angle ? radToDeg(x) : x) + (a.angle ? " deg" : " in"); };
-        why = "command " + a.joint + " = " + (std::isfinite(v) ? show(v) : std::string("not a number")) +
-              " is outside its limits [" + show(lo) + ", " + show(hi) + "]; refused, every axis holds";
+        const auto show = [&](double x) {
+          return fmt(a.angle ? radToDeg(x) : x) + (a.angle ? " deg" : " in");
+        };
+        why = "command " + a.joint + " = " +
+              (std::isfinite(v) ? show(v) : std::string("not a number")) +
+              " is outside its limits [" + show(lo) + ", " + show(hi) +
+              "]; refused, every axis holds";
         joint = a.jointIndex;
         break;
       }
@@ -185,7 +195,9 @@ bool CanBackend::permitRecovery(int joint, std::string* error) {
   }
   std::lock_guard lock(io_->m);
   if (io_->status.state == BackendState::Ready) {
-    if (error) *error = "a recovery is permitted only before the drives are enabled (connect or fault reset)";
+    if (error)
+      *error =
+          "a recovery is permitted only before the drives are enabled (connect or fault reset)";
     return false;
   }
   io_->recoveryPermitted[static_cast<std::size_t>(joint)] = 1;
@@ -228,7 +240,8 @@ CanBackend::SdoResult CanBackend::sdoUpload(int node, std::uint16_t index, std::
   return sdoDownload(node, index, sub, 0, -1);
 }
 
-CanBackend::SdoResult CanBackend::sdoDownload(int node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size) {
+CanBackend::SdoResult CanBackend::sdoDownload(int node, std::uint16_t index, std::uint8_t sub,
+                                              std::uint32_t value, int size) {
   SdoResult r;
   const bool upload = size < 0;
   auto promise = std::make_shared<std::promise<SdoResult>>();
@@ -240,20 +253,24 @@ CanBackend::SdoResult CanBackend::sdoDownload(int node, std::uint16_t index, std
   }
   CanMaster* m = master_;
   thread_->post([m, promise, node, index, sub, value, size, upload] {
-    m->sdo(node, upload, index, sub, value, upload ? 0 : size, [promise, index, sub, upload](bool ok, std::uint32_t v, std::uint32_t code) {
-      SdoResult res;
-      res.ok = ok;
-      res.value = v;
-      res.abortCode = code;
-      if (!ok) {
-        res.error = std::string(upload ? "SDO read of " : "SDO write of ") + hex(index, 4) + ":" + hex(sub, 2).substr(2) +
-                    (code == sdo::kAbortTimeout ? ": timed out" : ": aborted " + sdo::abortText(code));
-      }
-      promise->set_value(res);
-    });
+    m->sdo(node, upload, index, sub, value, upload ? 0 : size,
+           [promise, index, sub, upload](bool ok, std::uint32_t v, std::uint32_t code) {
+             SdoResult res;
+             res.ok = ok;
+             res.value = v;
+             res.abortCode = code;
+             if (!ok) {
+               res.error = std::string(upload ? "SDO read of " : "SDO write of ") + hex(index, 4) +
+                           ":" + hex(sub, 2).substr(2) +
+                           (code == sdo::kAbortTimeout ? ": timed out"
+                                                       : ": aborted " + sdo::abortText(code));
+             }
+             promise->set_value(res);
+           });
   });
   life.unlock();  // waits below without the lock: no lock is held across bus I/O
-  if (future.wait_for(std::chrono::milliseconds(config_.sdoTimeoutMs * 20 + 1000)) != std::future_status::ready) {
+  if (future.wait_for(std::chrono::milliseconds(config_.sdoTimeoutMs * 20 + 1000)) !=
+      std::future_status::ready) {
     r.error = "SDO: no answer from the bus thread";
     return r;
   }

@@ -14,12 +14,12 @@ using detail::compact;
 using detail::fixed;
 using detail::msBetween;
 
-
 CanMasterCore::CanMasterCore(const CanConfig& c, SharedIo& io, FrameSink& sink)
     : cfg_(c),
       io_(io),
       sink_(sink),
-      sdo_([this](std::uint32_t id, const std::uint8_t* d, int len) { return send(id, d, len); }, c.sdoTimeoutMs) {
+      sdo_([this](std::uint32_t id, const std::uint8_t* d, int len) { return send(id, d, len); },
+           c.sdoTimeoutMs) {
   guard_.configure(cfg_.axes, cfg_.periodSeconds());
   checks_.resize(cfg_.axes.size());
   for (const auto& a : cfg_.axes) {
@@ -46,8 +46,8 @@ std::string CanMasterCore::value(const Node& n, double core) {
 
 std::string CanMasterCore::outsideMessage(const Node& n, double pos) const {
   const auto u = [&](double v) { return compact(n.axis->angle ? radToDeg(v) : v); };
-  return n.axis->joint + " measured " + u(pos) + (n.axis->angle ? " deg" : " in") + ", outside [" + u(n.axis->minPosition) +
-         ", " + u(n.axis->maxPosition) + "]";
+  return n.axis->joint + " measured " + u(pos) + (n.axis->angle ? " deg" : " in") + ", outside [" +
+         u(n.axis->minPosition) + ", " + u(n.axis->maxPosition) + "]";
 }
 
 // --- frames out --------------------------------------------------------------------------------
@@ -71,7 +71,8 @@ void CanMasterCore::sendRpdo(Node& n, std::uint16_t controlword, std::int32_t ta
   std::string why;
   if (!guard_.admit(n.index, controlword, target, &why)) {
     // Not sent. The fault holds the last admitted target (quick stop), which the guard admits.
-    latch(BackendFault::Other, n.axis->jointIndex, who(n) + ": " + why + "; not sent, every axis holds", now_);
+    latch(BackendFault::Other, n.axis->jointIndex,
+          who(n) + ": " + why + "; not sent, every axis holds", now_);
     controlword = cw::kQuickStop;
     target = guard_.hasLast(n.index) ? guard_.last(n.index) : n.axis->toCounts(n.axis->minPosition);
     if (!guard_.admit(n.index, controlword, target, nullptr)) return;
@@ -95,8 +96,10 @@ void CanMasterCore::publishRecovery() {
     const auto j = static_cast<std::size_t>(n.axis->jointIndex);
     if (j >= io_.recoveryPermitted.size()) continue;
     const bool recovering = guard_.recovering(n.index);
-    if (io_.recoveryPermitted[j] && !recovering && n.rebased) io_.recoveryPermitted[j] = 0;  // back inside: used up
-    const double a = n.axis->fromCounts(guard_.lowest(n.index)), b = n.axis->fromCounts(guard_.highest(n.index));
+    if (io_.recoveryPermitted[j] && !recovering && n.rebased)
+      io_.recoveryPermitted[j] = 0;  // back inside: used up
+    const double a = n.axis->fromCounts(guard_.lowest(n.index)),
+                 b = n.axis->fromCounts(guard_.highest(n.index));
     io_.recoveryLo[j] = recovering ? std::min(a, b) : n.axis->minPosition;
     io_.recoveryHi[j] = recovering ? std::max(a, b) : n.axis->maxPosition;
   }
@@ -122,7 +125,8 @@ bool CanMasterCore::rebaseTarget(Node& n, Time now) {
   return true;
 }
 
-// --- configuration (CiA 301 SDO), NMT start -------------------------------------------------------
+// --- configuration (CiA 301 SDO), NMT start
+// -------------------------------------------------------
 
 void CanMasterCore::onConnected(Time now) {
   now_ = now;
@@ -146,12 +150,13 @@ void CanMasterCore::onBusError(const std::string& why, Time now) {
   latch(BackendFault::BusError, -1, why, now);
 }
 
-void CanMasterCore::sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size,
-                        SdoCallback done, Time now) {
+void CanMasterCore::sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub,
+                        std::uint32_t value, int size, SdoCallback done, Time now) {
   now_ = now;
   // The target and the controlword belong to the master's guarded path alone.
-  if (!upload && (index == od::kTargetPosition || index == od::kControlword || index == od::kRpdo1Map ||
-                  index == od::kRpdo1Comm || index == od::kModesOfOperation)) {
+  if (!upload &&
+      (index == od::kTargetPosition || index == od::kControlword || index == od::kRpdo1Map ||
+       index == od::kRpdo1Comm || index == od::kModesOfOperation)) {
     if (done) done(false, 0, sdo::kAbortDeviceState);
     return;
   }
@@ -177,7 +182,8 @@ void CanMasterCore::startConfiguration(Time now) {
     Node* np = &n;
     const std::uint32_t rpdo = cobRpdo1(n.id), tpdo = cobTpdo1(n.id);
     // The parser bounds the window to [2, 1e9] counts: no overflow here.
-    const auto window = static_cast<std::uint32_t>(std::lround(n.axis->followingError * n.axis->countsPerUnit));
+    const auto window =
+        static_cast<std::uint32_t>(std::lround(n.axis->followingError * n.axis->countsPerUnit));
     struct Step {
       bool upload;
       std::uint16_t index;
@@ -188,8 +194,10 @@ void CanMasterCore::startConfiguration(Time now) {
     const std::vector<Step> steps = {
         {true, od::kDeviceType, 0, 0, 4},
         {false, od::kProducerHeartbeat, 0, static_cast<std::uint32_t>(cfg_.heartbeatProducerMs), 2},
-        {false, od::kModesOfOperation, 0, static_cast<std::uint8_t>(od::kModeCyclicSyncPosition), 1},
-        {false, od::kInterpolationPeriod, 1, static_cast<std::uint32_t>(std::min(periodMs, 255)), 1},
+        {false, od::kModesOfOperation, 0, static_cast<std::uint8_t>(od::kModeCyclicSyncPosition),
+         1},
+        {false, od::kInterpolationPeriod, 1, static_cast<std::uint32_t>(std::min(periodMs, 255)),
+         1},
         {false, od::kInterpolationPeriod, 2, static_cast<std::uint8_t>(-3), 1},
         {false, od::kFollowingErrorWindow, 0, window, 4},
         {false, od::kQuickStopOption, 0, 6, 2},  // slow down on the quick stop ramp and stay there
@@ -222,15 +230,16 @@ void CanMasterCore::startConfiguration(Time now) {
   }
 }
 
-void CanMasterCore::onConfigStep(Node& n, bool upload, std::uint16_t index, bool ok, std::uint32_t v, std::uint32_t code,
-                                 Time now) {
+void CanMasterCore::onConfigStep(Node& n, bool upload, std::uint16_t index, bool ok,
+                                 std::uint32_t v, std::uint32_t code, Time now) {
   if (phase_ != Phase::Configuring || n.configured) return;
   const std::string what = std::string(upload ? "read of " : "write of ") + hex(index, 4);
   if (!ok) {
     sdo_.clear(n.id);
     failConfiguration(n, code == sdo::kAbortTimeout
                              ? what + ": no answer within " + std::to_string(cfg_.sdoTimeoutMs) +
-                                   " ms (is the drive powered, on this bus, with node id " + std::to_string(n.id) + "?)"
+                                   " ms (is the drive powered, on this bus, with node id " +
+                                   std::to_string(n.id) + "?)"
                              : what + " aborted: " + sdo::abortText(code));
     return;
   }
@@ -290,12 +299,14 @@ void CanMasterCore::reset(Time now) {
   if (phase_ != Phase::Fault) {
     // Nothing latched: show the state as it is (resetFault showed Connecting).
     setState(phase_ == Phase::Running ? BackendState::Ready
-                                      : phase_ == Phase::Idle ? BackendState::Disconnected : BackendState::Connecting);
+             : phase_ == Phase::Idle  ? BackendState::Disconnected
+                                      : BackendState::Connecting);
     return;
   }
   if (!connected_) {
     latched_ = false;
-    latch(BackendFault::BusError, -1, "cannot reset: CAN interface " + cfg_.interface + " is not connected", now);
+    latch(BackendFault::BusError, -1,
+          "cannot reset: CAN interface " + cfg_.interface + " is not connected", now);
     return;
   }
   if (nodesConfigured_ < static_cast<int>(nodes_.size())) {
@@ -365,7 +376,8 @@ void CanMasterCore::latchOutside(const Node& n, double pos, const std::string& m
 
 void CanMasterCore::setState(BackendState s) {
   std::lock_guard lock(io_.m);
-  if (!(latched_ && s != BackendState::Fault && s != BackendState::Disconnected)) io_.status.state = s;
+  if (!(latched_ && s != BackendState::Fault && s != BackendState::Disconnected))
+    io_.status.state = s;
 }
 
 void CanMasterCore::close() {
@@ -405,7 +417,8 @@ void CanMasterCore::tick(Time now) {
     }
   }
   if (refused) latch(BackendFault::Other, refusedJoint, refusedMessage, now);
-  if (io_.quickStopRequested.exchange(false)) latch(BackendFault::Other, -1, "quick stop requested: every axis holds", now);
+  if (io_.quickStopRequested.exchange(false))
+    latch(BackendFault::Other, -1, "quick stop requested: every axis holds", now);
 
   // 2. Supervise the cycle that has just ended, every tick. A late tick (this thread held up)
   // does not count towards missing feedback, whose frames may still wait behind this timer
@@ -423,8 +436,10 @@ void CanMasterCore::tick(Time now) {
     bool all = true;
     for (auto& n : nodes_) {
       // The reference comes from this sequence's feedback, seen twice and consistent.
-      if (!n.rebased && checks_[n.index].acceptedSinceRestart() >= 2 && !rebaseTarget(n, now)) break;
-      all = all && n.rebased && n.state == DriveState::OperationEnabled && n.nmt == NmtState::Operational;
+      if (!n.rebased && checks_[n.index].acceptedSinceRestart() >= 2 && !rebaseTarget(n, now))
+        break;
+      all = all && n.rebased && n.state == DriveState::OperationEnabled &&
+            n.nmt == NmtState::Operational;
     }
     if (phase_ == Phase::Enabling && all) {
       phase_ = Phase::Running;
@@ -439,7 +454,8 @@ void CanMasterCore::tick(Time now) {
       for (auto& n : nodes_) {
         if (n.state != DriveState::OperationEnabled || !n.rebased) {
           latch(BackendFault::DriveFault, n.axis->jointIndex,
-                who(n) + ": did not reach Operation enabled within " + std::to_string(cfg_.enableTimeoutMs) + " ms (stays in " +
+                who(n) + ": did not reach Operation enabled within " +
+                    std::to_string(cfg_.enableTimeoutMs) + " ms (stays in " +
                     driveStateName(n.state) + (n.rebased ? "" : ", no consistent feedback") + ")",
                 now);
           break;
@@ -460,7 +476,8 @@ void CanMasterCore::tick(Time now) {
   ++syncsInPhase_;
   for (auto& n : nodes_) {
     std::uint16_t c = cw::kQuickStop;
-    if (phase_ == Phase::Running) c = cw::kEnableOperation;
+    if (phase_ == Phase::Running)
+      c = cw::kEnableOperation;
     else if (phase_ == Phase::Enabling) {
       c = controlwordTowardsEnabled(n.state, n.faultResetHigh);
       // No enable before the target is a validated reference of this sequence.
@@ -484,8 +501,8 @@ void CanMasterCore::applyCommand(const JointVector& cmd) {
       const double a = n.axis->fromCounts(n.actual);
       if (!std::isfinite(c) || std::abs(c - a) > n.axis->followingError) {
         latch(BackendFault::Other, n.axis->jointIndex,
-              who(n) + ": first command " + value(n, c) + " is " + value(n, std::abs(c - a)) + " away from the measured " +
-                  value(n, a) + "; refused (no jumps)",
+              who(n) + ": first command " + value(n, c) + " is " + value(n, std::abs(c - a)) +
+                  " away from the measured " + value(n, a) + "; refused (no jumps)",
               now_);
         return;
       }
@@ -505,7 +522,8 @@ void CanMasterCore::chaseCommand() {
     const double want = command_[n.axis->jointIndex];
     std::int32_t c;
     if (guard_.recovering(n.index)) {
-      const double cc = std::round((want - n.axis->offset) * n.axis->countsPerUnit * n.axis->direction);
+      const double cc =
+          std::round((want - n.axis->offset) * n.axis->countsPerUnit * n.axis->direction);
       c = static_cast<std::int32_t>(std::clamp(cc, static_cast<double>(guard_.lowest(n.index)),
                                                static_cast<double>(guard_.highest(n.index))));
     } else {
@@ -516,8 +534,9 @@ void CanMasterCore::chaseCommand() {
     const double ahead = std::abs(n.axis->fromCounts(c) - n.axis->fromCounts(next));
     if (!std::isfinite(want) || ahead > n.axis->followingError) {
       latch(BackendFault::Other, n.axis->jointIndex,
-            who(n) + ": command " + value(n, want) + " is " + value(n, ahead) + " ahead of what the speed limit allows (" +
-                value(n, n.axis->maxVelocity) + "/s); refused, every axis holds",
+            who(n) + ": command " + value(n, want) + " is " + value(n, ahead) +
+                " ahead of what the speed limit allows (" + value(n, n.axis->maxVelocity) +
+                "/s); refused, every axis holds",
             now_);
       return;
     }

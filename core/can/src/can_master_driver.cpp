@@ -15,11 +15,13 @@ namespace vgt::can {
 
 using Clock = std::chrono::steady_clock;
 
-CanMaster::CanMaster(const CanConfig& c, BusThread& t, SharedIo& io) : cfg_(c), thread_(t), core_(c, io, *this) {}
+CanMaster::CanMaster(const CanConfig& c, BusThread& t, SharedIo& io)
+    : cfg_(c), thread_(t), core_(c, io, *this) {}
 
 CanMaster::~CanMaster() = default;
 
-bool CanMaster::sendFrame(std::uint32_t id, const std::uint8_t* data, int length, std::string* error) {
+bool CanMaster::sendFrame(std::uint32_t id, const std::uint8_t* data, int length,
+                          std::string* error) {
   if (!device_) {
     if (error) *error = "no device";
     return false;
@@ -47,35 +49,46 @@ void CanMaster::sync() {
 
 bool CanMaster::open(std::string* error) {
   QString err;
-  device_ = QCanBus::instance()->createDevice(QString::fromStdString(cfg_.plugin), QString::fromStdString(cfg_.interface), &err);
+  device_ = QCanBus::instance()->createDevice(QString::fromStdString(cfg_.plugin),
+                                              QString::fromStdString(cfg_.interface), &err);
   if (!device_) {
-    if (error) *error = "cannot create CAN device '" + cfg_.interface + "' with plugin '" + cfg_.plugin + "': " + err.toStdString();
+    if (error)
+      *error = "cannot create CAN device '" + cfg_.interface + "' with plugin '" + cfg_.plugin +
+               "': " + err.toStdString();
     return false;
   }
   device_->setParent(thread_.context());
-  if (cfg_.setBitrate) device_->setConfigurationParameter(QCanBusDevice::BitRateKey, QVariant(cfg_.bitrate));
+  if (cfg_.setBitrate)
+    device_->setConfigurationParameter(QCanBusDevice::BitRateKey, QVariant(cfg_.bitrate));
   if (cfg_.plugin != "virtualcan") {
     // Error frames tell us about bus-off and bus errors on a real controller.
     device_->setConfigurationParameter(
         QCanBusDevice::ErrorFilterKey,
-        QVariant::fromValue(QCanBusFrame::FrameErrors(QCanBusFrame::BusOffError | QCanBusFrame::BusError |
-                                                      QCanBusFrame::TransceiverError)));
+        QVariant::fromValue(QCanBusFrame::FrameErrors(
+            QCanBusFrame::BusOffError | QCanBusFrame::BusError | QCanBusFrame::TransceiverError)));
   }
-  QObject::connect(device_, &QCanBusDevice::framesReceived, thread_.context(), [this] { onFrames(); });
-  QObject::connect(device_, &QCanBusDevice::errorOccurred, thread_.context(), [this](QCanBusDevice::CanBusError e) {
-    if (e == QCanBusDevice::NoError || !device_) return;
-    core_.onBusError("CAN bus error on " + cfg_.interface + ": " + device_->errorString().toStdString(), Clock::now());
-    sync();
-  });
-  QObject::connect(device_, &QCanBusDevice::stateChanged, thread_.context(), [this](QCanBusDevice::CanBusDeviceState s) {
-    if (s == QCanBusDevice::ConnectedState) {
-      if (cfg_.plugin == "virtualcan") disableNagleOnProcessSockets();
-      core_.onConnected(Clock::now());
-    } else if (s == QCanBusDevice::UnconnectedState && !closing_) {
-      core_.onDeviceLost("CAN interface " + cfg_.interface + " (" + cfg_.plugin + ") disconnected", Clock::now());
-    }
-    sync();
-  });
+  QObject::connect(device_, &QCanBusDevice::framesReceived, thread_.context(),
+                   [this] { onFrames(); });
+  QObject::connect(device_, &QCanBusDevice::errorOccurred, thread_.context(),
+                   [this](QCanBusDevice::CanBusError e) {
+                     if (e == QCanBusDevice::NoError || !device_) return;
+                     core_.onBusError("CAN bus error on " + cfg_.interface + ": " +
+                                          device_->errorString().toStdString(),
+                                      Clock::now());
+                     sync();
+                   });
+  QObject::connect(device_, &QCanBusDevice::stateChanged, thread_.context(),
+                   [this](QCanBusDevice::CanBusDeviceState s) {
+                     if (s == QCanBusDevice::ConnectedState) {
+                       if (cfg_.plugin == "virtualcan") disableNagleOnProcessSockets();
+                       core_.onConnected(Clock::now());
+                     } else if (s == QCanBusDevice::UnconnectedState && !closing_) {
+                       core_.onDeviceLost("CAN interface " + cfg_.interface + " (" + cfg_.plugin +
+                                              ") disconnected",
+                                          Clock::now());
+                     }
+                     sync();
+                   });
   syncTimer_ = new QTimer(thread_.context());
   syncTimer_->setTimerType(Qt::PreciseTimer);
   syncTimer_->setInterval(std::max(1, static_cast<int>(std::lround(1000.0 / cfg_.controlRateHz))));
@@ -89,7 +102,9 @@ bool CanMaster::open(std::string* error) {
   });
   core_.opening();
   if (!device_->connectDevice()) {
-    if (error) *error = "cannot connect CAN device '" + cfg_.interface + "': " + device_->errorString().toStdString();
+    if (error)
+      *error = "cannot connect CAN device '" + cfg_.interface +
+               "': " + device_->errorString().toStdString();
     delete device_;
     device_ = nullptr;
     core_.close();
@@ -114,8 +129,8 @@ void CanMaster::reset() {
   sync();
 }
 
-void CanMaster::sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size,
-                    CanMasterCore::SdoCallback done) {
+void CanMaster::sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub,
+                    std::uint32_t value, int size, CanMasterCore::SdoCallback done) {
   core_.sdo(node, upload, index, sub, value, size, std::move(done), Clock::now());
   sync();
 }
@@ -131,7 +146,8 @@ void CanMaster::onFrames() {
     }
     if (f.frameType() != QCanBusFrame::DataFrame || f.hasExtendedFrameFormat()) continue;
     const QByteArray p = f.payload();
-    core_.onFrame(f.frameId(), reinterpret_cast<const std::uint8_t*>(p.constData()), static_cast<int>(p.size()), now);
+    core_.onFrame(f.frameId(), reinterpret_cast<const std::uint8_t*>(p.constData()),
+                  static_cast<int>(p.size()), now);
   }
   sync();
 }
@@ -140,8 +156,10 @@ void CanMaster::onTick() {
   core_.tick(Clock::now());
   if (device_ && device_->hasBusStatus() && (core_.stats().syncs % 25) == 0) {
     const auto b = device_->busStatus();
-    if (b == QCanBusDevice::CanBusStatus::BusOff) core_.onBusError("CAN controller is bus-off", Clock::now());
-    else if (b == QCanBusDevice::CanBusStatus::Error) core_.onBusError("CAN controller is error passive", Clock::now());
+    if (b == QCanBusDevice::CanBusStatus::BusOff)
+      core_.onBusError("CAN controller is bus-off", Clock::now());
+    else if (b == QCanBusDevice::CanBusStatus::Error)
+      core_.onBusError("CAN controller is error passive", Clock::now());
   }
   sync();
 }

@@ -26,10 +26,11 @@ class CanMaster final : public FrameSink {
   bool open(std::string* error);
   void close();
   void reset();
-  void sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size,
-           CanMasterCore::SdoCallback done);
+  void sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+           int size, CanMasterCore::SdoCallback done);
 
-  bool sendFrame(std::uint32_t id, const std::uint8_t* data, int length, std::string* error) override;
+  bool sendFrame(std::uint32_t id, const std::uint8_t* data, int length,
+                 std::string* error) override;
 
  private:
   // After every call into the core: the timers follow what it wants.

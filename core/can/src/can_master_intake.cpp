@@ -59,8 +59,10 @@ void CanMasterCore::onHeartbeat(Node& n, const std::uint8_t* d, int len, Time no
   n.nmt = s;
   if (phase_ == Phase::Running || phase_ == Phase::Enabling) {
     if (s == NmtState::BootUp) {
-      latch(BackendFault::DriveFault, n.axis->jointIndex, who(n) + ": drive rebooted (boot-up message)", now);
-    } else if (s != NmtState::Operational && (before == NmtState::Operational || phase_ == Phase::Running)) {
+      latch(BackendFault::DriveFault, n.axis->jointIndex,
+            who(n) + ": drive rebooted (boot-up message)", now);
+    } else if (s != NmtState::Operational &&
+               (before == NmtState::Operational || phase_ == Phase::Running)) {
       latch(BackendFault::DriveFault, n.axis->jointIndex,
             who(n) + ": drive left NMT operational (now " + nmtStateName(s) + ")", now);
     }
@@ -72,19 +74,21 @@ void CanMasterCore::onEmcy(Node& n, std::uint16_t code, std::uint8_t reg) {
   if (code == 0) return;  // "error reset or no error": a drive announcing it is healthy again
   n.lastEmcy = code;
   if (phase_ == Phase::Idle) return;
-  latch(BackendFault::Emergency, n.axis->jointIndex, who(n) + ": EMCY " + emcyText(code) + " (error register " + hex(reg, 2) + ")",
-        now_);
+  latch(BackendFault::Emergency, n.axis->jointIndex,
+        who(n) + ": EMCY " + emcyText(code) + " (error register " + hex(reg, 2) + ")", now_);
 }
 
 void CanMasterCore::onTpdo(Node& n, const std::uint8_t* d, int len, Time now) {
   ++stats_.tpdos;
-  if (phase_ == Phase::Idle || phase_ == Phase::Configuring) return;  // PDOs are not mapped yet: not ours
+  if (phase_ == Phase::Idle || phase_ == Phase::Configuring)
+    return;  // PDOs are not mapped yet: not ours
   const std::uint16_t statusword = len >= 2 ? static_cast<std::uint16_t>(readLe(d, 2)) : 0;
   const std::int32_t actual = len >= 6 ? static_cast<std::int32_t>(readLe(d + 2, 4)) : 0;
   const std::string bad = checks_[n.index].tpdo(len, statusword, actual, now, syncsSent_);
   if (!bad.empty()) {
     // Not believed: neither the position nor the state is taken.
-    latch(BackendFault::DriveFault, n.axis->jointIndex, who(n) + ": " + bad + "; feedback refused", now);
+    latch(BackendFault::DriveFault, n.axis->jointIndex, who(n) + ": " + bad + "; feedback refused",
+          now);
     return;
   }
   const DriveState before = n.state;
@@ -98,23 +102,28 @@ void CanMasterCore::onTpdo(Node& n, const std::uint8_t* d, int len, Time now) {
   }
   const double pos = n.axis->fromCounts(actual);
   if (phase_ == Phase::Enabling) {
-    if (n.state == DriveState::OperationEnabled) n.reachedEnabled = true;
+    if (n.state == DriveState::OperationEnabled)
+      n.reachedEnabled = true;
     else if (n.reachedEnabled && before == DriveState::OperationEnabled) {
       latch(BackendFault::DriveFault, n.axis->jointIndex,
-            who(n) + ": drive left Operation enabled during the enable sequence (now " + driveStateName(n.state) + ")", now);
+            who(n) + ": drive left Operation enabled during the enable sequence (now " +
+                driveStateName(n.state) + ")",
+            now);
     }
   } else if (phase_ == Phase::Running) {
     const double slack = n.axis->followingError;
-    if (!guard_.recovering(n.index) && (pos < n.axis->minPosition - slack || pos > n.axis->maxPosition + slack)) {
+    if (!guard_.recovering(n.index) &&
+        (pos < n.axis->minPosition - slack || pos > n.axis->maxPosition + slack)) {
       latchOutside(n, pos, outsideMessage(n, pos) + " (" + who(n) + ")", now);
     } else if (n.state == DriveState::Fault || n.state == DriveState::FaultReactionActive) {
       latch(BackendFault::DriveFault, n.axis->jointIndex,
-            who(n) + ": drive in " + driveStateName(n.state) + " state (statusword " + hex(statusword, 4) + ")" +
+            who(n) + ": drive in " + driveStateName(n.state) + " state (statusword " +
+                hex(statusword, 4) + ")" +
                 (n.lastEmcy ? ", last EMCY " + emcyText(n.lastEmcy) : std::string()),
             now);
     } else if (n.state != DriveState::OperationEnabled) {
-      latch(BackendFault::DriveFault, n.axis->jointIndex, who(n) + ": drive left Operation enabled (now " + driveStateName(n.state) + ")",
-            now);
+      latch(BackendFault::DriveFault, n.axis->jointIndex,
+            who(n) + ": drive left Operation enabled (now " + driveStateName(n.state) + ")", now);
     } else if (statusword & sw::kFollowingError) {
       latch(BackendFault::FollowingError, n.axis->jointIndex,
             who(n) + ": the drive reports a following error at " + value(n, pos) + " (target " +
@@ -130,8 +139,10 @@ void CanMasterCore::supervise(Time now, bool late) {
   const double periodMs = 1000.0 / cfg_.controlRateHz;
   int missingAll = 0;
   for (auto& n : nodes_) {
-    if (n.tpdoThisCycle) n.missingCycles = 0;
-    else if (!late) ++n.missingCycles;
+    if (n.tpdoThisCycle)
+      n.missingCycles = 0;
+    else if (!late)
+      ++n.missingCycles;
     if (n.missingCycles >= cfg_.feedbackMissingCycles) ++missingAll;
   }
   if (latched_) return;
@@ -139,14 +150,16 @@ void CanMasterCore::supervise(Time now, bool late) {
   // without a fresh set-point.
   if (lateRun_ >= cfg_.feedbackMissingCycles) {
     latch(BackendFault::Other, -1,
-          "the bus thread is late: " + std::to_string(lateRun_) + " SYNC ticks in a row more than two periods apart (longest gap " +
+          "the bus thread is late: " + std::to_string(lateRun_) +
+              " SYNC ticks in a row more than two periods apart (longest gap " +
               fixed(stats_.maxSyncGapMs, 0) + " ms)",
           now);
     return;
   }
   if (missingAll == static_cast<int>(nodes_.size()) && nodes_.size() > 1) {
     latch(BackendFault::BusError, -1,
-          "bus silent: no feedback from any drive for " + std::to_string(cfg_.feedbackMissingCycles) + " cycles (" +
+          "bus silent: no feedback from any drive for " +
+              std::to_string(cfg_.feedbackMissingCycles) + " cycles (" +
               fixed(cfg_.feedbackMissingCycles * periodMs, 0) + " ms)",
           now);
     return;
@@ -155,7 +168,8 @@ void CanMasterCore::supervise(Time now, bool late) {
     const double silent = msBetween(n.lastHeartbeat, now);
     if (silent > cfg_.heartbeatTimeoutMs) {
       latch(BackendFault::HeartbeatTimeout, n.axis->jointIndex,
-            who(n) + ": heartbeat lost for " + fixed(silent, 0) + " ms (timeout " + std::to_string(cfg_.heartbeatTimeoutMs) + " ms)",
+            who(n) + ": heartbeat lost for " + fixed(silent, 0) + " ms (timeout " +
+                std::to_string(cfg_.heartbeatTimeoutMs) + " ms)",
             now);
       return;
     }
@@ -171,8 +185,10 @@ void CanMasterCore::supervise(Time now, bool late) {
       n.followCycles = err > n.axis->followingError ? n.followCycles + 1 : 0;
       if (n.followCycles >= cfg_.followingErrorCycles) {
         latch(BackendFault::FollowingError, n.axis->jointIndex,
-              who(n) + ": following error " + value(n, err) + " (window " + value(n, n.axis->followingError) + ") at " +
-                  value(n, n.axis->fromCounts(n.actual)) + ", commanded " + value(n, n.axis->fromCounts(n.target)),
+              who(n) + ": following error " + value(n, err) + " (window " +
+                  value(n, n.axis->followingError) + ") at " +
+                  value(n, n.axis->fromCounts(n.actual)) + ", commanded " +
+                  value(n, n.axis->fromCounts(n.target)),
               now);
         return;
       }

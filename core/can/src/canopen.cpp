@@ -12,10 +12,14 @@ std::string hex(std::uint32_t v, int digits) {
 
 const char* nmtStateName(NmtState s) {
   switch (s) {
-    case NmtState::BootUp: return "boot-up";
-    case NmtState::Stopped: return "stopped";
-    case NmtState::Operational: return "operational";
-    case NmtState::PreOperational: return "pre-operational";
+    case NmtState::BootUp:
+      return "boot-up";
+    case NmtState::Stopped:
+      return "stopped";
+    case NmtState::Operational:
+      return "operational";
+    case NmtState::PreOperational:
+      return "pre-operational";
   }
   return "unknown";
 }
@@ -25,19 +29,44 @@ namespace sdo {
 std::string abortText(std::uint32_t code) {
   const char* t = nullptr;
   switch (code) {
-    case kAbortTimeout: t = "SDO protocol timed out"; break;
-    case kAbortCommandSpecifier: t = "command specifier not valid or unknown"; break;
-    case kAbortWriteOnly: t = "attempt to read a write-only object"; break;
-    case kAbortReadOnly: t = "attempt to write a read-only object"; break;
-    case kAbortNoObject: t = "object does not exist in the object dictionary"; break;
-    case kAbortCannotMap: t = "object cannot be mapped to the PDO"; break;
-    case kAbortPdoLength: t = "mapped objects would exceed the PDO length"; break;
-    case kAbortLength: t = "data type length does not match"; break;
-    case kAbortNoSubindex: t = "sub-index does not exist"; break;
-    case kAbortValueRange: t = "value range of parameter exceeded"; break;
-    case kAbortGeneral: t = "general error"; break;
-    case kAbortDeviceState: t = "data cannot be transferred in the present device state"; break;
-    default: break;
+    case kAbortTimeout:
+      t = "SDO protocol timed out";
+      break;
+    case kAbortCommandSpecifier:
+      t = "command specifier not valid or unknown";
+      break;
+    case kAbortWriteOnly:
+      t = "attempt to read a write-only object";
+      break;
+    case kAbortReadOnly:
+      t = "attempt to write a read-only object";
+      break;
+    case kAbortNoObject:
+      t = "object does not exist in the object dictionary";
+      break;
+    case kAbortCannotMap:
+      t = "object cannot be mapped to the PDO";
+      break;
+    case kAbortPdoLength:
+      t = "mapped objects would exceed the PDO length";
+      break;
+    case kAbortLength:
+      t = "data type length does not match";
+      break;
+    case kAbortNoSubindex:
+      t = "sub-index does not exist";
+      break;
+    case kAbortValueRange:
+      t = "value range of parameter exceeded";
+      break;
+    case kAbortGeneral:
+      t = "general error";
+      break;
+    case kAbortDeviceState:
+      t = "data cannot be transferred in the present device state";
+      break;
+    default:
+      break;
   }
   return hex(code, 8) + (t ? std::string(" (") + t + ")" : std::string());
 }
@@ -51,13 +80,17 @@ Frame header(std::uint8_t cs, std::uint16_t index, std::uint8_t sub) {
   f[3] = sub;
   return f;
 }
-std::uint8_t sizeBits(int size) { return static_cast<std::uint8_t>(((4 - size) & 3) << 2); }
+std::uint8_t sizeBits(int size) {
+  return static_cast<std::uint8_t>(((4 - size) & 3) << 2);
+}
 }  // namespace
 
 // Command specifiers: client ccs 1 = initiate download, 2 = initiate upload; server scs 3 =
 // download response, 2 = upload response; 4 = abort either way. Bits e (expedited) and s
 // (size indicated) are 1 and 0; n = 4 - size in bits 2-3.
-Frame uploadRequest(std::uint16_t index, std::uint8_t sub) { return header(0x40, index, sub); }
+Frame uploadRequest(std::uint16_t index, std::uint8_t sub) {
+  return header(0x40, index, sub);
+}
 
 Frame downloadRequest(std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size) {
   Frame f = header(static_cast<std::uint8_t>(0x23 | sizeBits(size)), index, sub);
@@ -71,7 +104,9 @@ Frame uploadResponse(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
   return f;
 }
 
-Frame downloadResponse(std::uint16_t index, std::uint8_t sub) { return header(0x60, index, sub); }
+Frame downloadResponse(std::uint16_t index, std::uint8_t sub) {
+  return header(0x60, index, sub);
+}
 
 Frame abort(std::uint16_t index, std::uint8_t sub, std::uint32_t code) {
   Frame f = header(0x80, index, sub);
@@ -118,14 +153,22 @@ std::optional<Message> decode(const std::uint8_t* data, int length, bool fromSer
 
 const char* driveStateName(DriveState s) {
   switch (s) {
-    case DriveState::NotReadyToSwitchOn: return "Not ready to switch on";
-    case DriveState::SwitchOnDisabled: return "Switch on disabled";
-    case DriveState::ReadyToSwitchOn: return "Ready to switch on";
-    case DriveState::SwitchedOn: return "Switched on";
-    case DriveState::OperationEnabled: return "Operation enabled";
-    case DriveState::QuickStopActive: return "Quick stop active";
-    case DriveState::FaultReactionActive: return "Fault reaction active";
-    case DriveState::Fault: return "Fault";
+    case DriveState::NotReadyToSwitchOn:
+      return "Not ready to switch on";
+    case DriveState::SwitchOnDisabled:
+      return "Switch on disabled";
+    case DriveState::ReadyToSwitchOn:
+      return "Ready to switch on";
+    case DriveState::SwitchedOn:
+      return "Switched on";
+    case DriveState::OperationEnabled:
+      return "Operation enabled";
+    case DriveState::QuickStopActive:
+      return "Quick stop active";
+    case DriveState::FaultReactionActive:
+      return "Fault reaction active";
+    case DriveState::Fault:
+      return "Fault";
   }
   return "unknown";
 }
@@ -146,14 +189,22 @@ DriveState decodeStatusword(std::uint16_t s) {
 
 std::uint16_t statusBits(DriveState s) {
   switch (s) {
-    case DriveState::NotReadyToSwitchOn: return 0x00;
-    case DriveState::SwitchOnDisabled: return 0x40;
-    case DriveState::ReadyToSwitchOn: return 0x21;
-    case DriveState::SwitchedOn: return 0x23;
-    case DriveState::OperationEnabled: return 0x27;
-    case DriveState::QuickStopActive: return 0x07;
-    case DriveState::FaultReactionActive: return 0x0F;
-    case DriveState::Fault: return 0x08;
+    case DriveState::NotReadyToSwitchOn:
+      return 0x00;
+    case DriveState::SwitchOnDisabled:
+      return 0x40;
+    case DriveState::ReadyToSwitchOn:
+      return 0x21;
+    case DriveState::SwitchedOn:
+      return 0x23;
+    case DriveState::OperationEnabled:
+      return 0x27;
+    case DriveState::QuickStopActive:
+      return 0x07;
+    case DriveState::FaultReactionActive:
+      return 0x0F;
+    case DriveState::Fault:
+      return 0x08;
   }
   return 0x08;
 }
@@ -179,10 +230,13 @@ std::uint16_t controlwordTowardsEnabled(DriveState state, bool& faultResetHigh) 
       // Leave the quick stop through Switch on disabled rather than transition 16, so that
       // re-enabling always takes the same, fully checked path.
       return cw::kDisableVoltage;
-    case DriveState::SwitchOnDisabled: return cw::kShutdown;
-    case DriveState::ReadyToSwitchOn: return cw::kSwitchOn;
+    case DriveState::SwitchOnDisabled:
+      return cw::kShutdown;
+    case DriveState::ReadyToSwitchOn:
+      return cw::kSwitchOn;
     case DriveState::SwitchedOn:
-    case DriveState::OperationEnabled: return cw::kEnableOperation;
+    case DriveState::OperationEnabled:
+      return cw::kEnableOperation;
   }
   return cw::kDisableVoltage;
 }
@@ -190,27 +244,64 @@ std::uint16_t controlwordTowardsEnabled(DriveState state, bool& faultResetHigh) 
 std::string emcyText(std::uint16_t code) {
   const char* t = "error";
   switch (code & 0xFF00) {
-    case 0x0000: t = "error reset or no error"; break;
-    case 0x1000: t = "generic error"; break;
-    case 0x2300: t = "output current (motor overcurrent)"; break;
-    case 0x3200: t = "DC link voltage"; break;
-    case 0x4200: t = "device temperature"; break;
-    case 0x5400: t = "power section"; break;
-    case 0x7300: t = "position sensor"; break;
-    case 0x8100: t = "communication"; break;
-    case 0x8600: t = "positioning controller"; break;
-    case 0x8A00: t = "position controller (following error)"; break;
+    case 0x0000:
+      t = "error reset or no error";
+      break;
+    case 0x1000:
+      t = "generic error";
+      break;
+    case 0x2300:
+      t = "output current (motor overcurrent)";
+      break;
+    case 0x3200:
+      t = "DC link voltage";
+      break;
+    case 0x4200:
+      t = "device temperature";
+      break;
+    case 0x5400:
+      t = "power section";
+      break;
+    case 0x7300:
+      t = "position sensor";
+      break;
+    case 0x8100:
+      t = "communication";
+      break;
+    case 0x8600:
+      t = "positioning controller";
+      break;
+    case 0x8A00:
+      t = "position controller (following error)";
+      break;
     default:
       switch (code & 0xF000) {
-        case 0x2000: t = "current"; break;
-        case 0x3000: t = "voltage"; break;
-        case 0x4000: t = "temperature"; break;
-        case 0x5000: t = "device hardware"; break;
-        case 0x6000: t = "device software"; break;
-        case 0x7000: t = "additional modules"; break;
-        case 0x8000: t = "monitoring"; break;
-        case 0xF000: t = "additional functions"; break;
-        default: break;
+        case 0x2000:
+          t = "current";
+          break;
+        case 0x3000:
+          t = "voltage";
+          break;
+        case 0x4000:
+          t = "temperature";
+          break;
+        case 0x5000:
+          t = "device hardware";
+          break;
+        case 0x6000:
+          t = "device software";
+          break;
+        case 0x7000:
+          t = "additional modules";
+          break;
+        case 0x8000:
+          t = "monitoring";
+          break;
+        case 0xF000:
+          t = "additional functions";
+          break;
+        default:
+          break;
       }
   }
   return hex(code, 4) + " " + t;

@@ -30,7 +30,9 @@ Clock::time_point after(Clock::time_point t, double seconds) {
   return t + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
-std::uint32_t key(std::uint16_t index, std::uint8_t sub) { return (static_cast<std::uint32_t>(index) << 8) | sub; }
+std::uint32_t key(std::uint16_t index, std::uint8_t sub) {
+  return (static_cast<std::uint32_t>(index) << 8) | sub;
+}
 
 struct OdEntry {
   std::uint32_t value = 0;
@@ -56,7 +58,8 @@ struct Injection {
 
 class EmulatorBus {
  public:
-  EmulatorBus(const CanConfig& c, const JointVector& start, BusThread& t) : cfg_(c), thread_(t), rng_(12345) {
+  EmulatorBus(const CanConfig& c, const JointVector& start, BusThread& t)
+      : cfg_(c), thread_(t), rng_(12345) {
     for (const auto& a : cfg_.axes) {
       Node n;
       n.axis = &a;
@@ -75,26 +78,34 @@ class EmulatorBus {
 
   bool open(std::string* error) {
     QString err;
-    device_ = QCanBus::instance()->createDevice(QString::fromStdString(cfg_.plugin), QString::fromStdString(cfg_.interface), &err);
+    device_ = QCanBus::instance()->createDevice(QString::fromStdString(cfg_.plugin),
+                                                QString::fromStdString(cfg_.interface), &err);
     if (!device_) {
-      if (error) *error = "cannot create CAN device '" + cfg_.interface + "' with plugin '" + cfg_.plugin + "': " + err.toStdString();
+      if (error)
+        *error = "cannot create CAN device '" + cfg_.interface + "' with plugin '" + cfg_.plugin +
+                 "': " + err.toStdString();
       return false;
     }
     device_->setParent(thread_.context());
-    QObject::connect(device_, &QCanBusDevice::framesReceived, thread_.context(), [this] { onFrames(); });
-    QObject::connect(device_, &QCanBusDevice::stateChanged, thread_.context(), [this](QCanBusDevice::CanBusDeviceState s) {
-      if (s == QCanBusDevice::ConnectedState) {
-        if (cfg_.plugin == "virtualcan") disableNagleOnProcessSockets();
-        boot();
-      }
-      connected_ = s == QCanBusDevice::ConnectedState;
-    });
+    QObject::connect(device_, &QCanBusDevice::framesReceived, thread_.context(),
+                     [this] { onFrames(); });
+    QObject::connect(device_, &QCanBusDevice::stateChanged, thread_.context(),
+                     [this](QCanBusDevice::CanBusDeviceState s) {
+                       if (s == QCanBusDevice::ConnectedState) {
+                         if (cfg_.plugin == "virtualcan") disableNagleOnProcessSockets();
+                         boot();
+                       }
+                       connected_ = s == QCanBusDevice::ConnectedState;
+                     });
     housekeeping_ = new QTimer(thread_.context());
     housekeeping_->setTimerType(Qt::PreciseTimer);
     housekeeping_->setInterval(1);
-    QObject::connect(housekeeping_, &QTimer::timeout, thread_.context(), [this] { housekeeping(); });
+    QObject::connect(housekeeping_, &QTimer::timeout, thread_.context(),
+                     [this] { housekeeping(); });
     if (!device_->connectDevice()) {
-      if (error) *error = "cannot connect CAN device '" + cfg_.interface + "': " + device_->errorString().toStdString();
+      if (error)
+        *error = "cannot connect CAN device '" + cfg_.interface +
+                 "': " + device_->errorString().toStdString();
       return false;
     }
     return true;
@@ -196,8 +207,8 @@ class EmulatorBus {
   };
 
   // --- object dictionary -------------------------------------------------------------------------
-  static void def(Node& n, std::uint16_t index, std::uint8_t sub, std::uint32_t v, std::uint8_t size, bool w,
-                  bool rx = false, bool tx = false) {
+  static void def(Node& n, std::uint16_t index, std::uint8_t sub, std::uint32_t v,
+                  std::uint8_t size, bool w, bool rx = false, bool tx = false) {
     n.od[key(index, sub)] = OdEntry{v, size, w, rx, tx};
   }
   static std::uint32_t get(const Node& n, std::uint16_t index, std::uint8_t sub) {
@@ -219,7 +230,9 @@ class EmulatorBus {
     def(n, od::kModesOfOperation, 0, 0, 1, true, true, false);
     def(n, od::kModesDisplay, 0, 0, 1, false, false, true);
     def(n, od::kPositionActual, 0, counts, 4, false, false, true);
-    def(n, od::kFollowingErrorWindow, 0, static_cast<std::uint32_t>(std::lround(n.axis->followingError * n.axis->countsPerUnit)), 4, true);
+    def(n, od::kFollowingErrorWindow, 0,
+        static_cast<std::uint32_t>(std::lround(n.axis->followingError * n.axis->countsPerUnit)), 4,
+        true);
     def(n, od::kTargetPosition, 0, counts, 4, true, true, false);
     def(n, od::kInterpolationPeriod, 0, 2, 1, false);
     def(n, od::kInterpolationPeriod, 1, 4, 1, true);
@@ -298,7 +311,8 @@ class EmulatorBus {
         for (auto& n : nodes_) {
           if (id == cobSdoRx(n.id)) {
             onSdo(n, d, len);
-          } else if (n.nmt == NmtState::Operational && !(get(n, od::kRpdo1Comm, 1) & od::kCobIdInvalid) &&
+          } else if (n.nmt == NmtState::Operational &&
+                     !(get(n, od::kRpdo1Comm, 1) & od::kCobIdInvalid) &&
                      id == (get(n, od::kRpdo1Comm, 1) & 0x7FF)) {
             ++n.rpdos;
             n.rpdo = p;
@@ -316,9 +330,15 @@ class EmulatorBus {
       if (target != 0 && target != n.id) continue;
       const NmtState before = n.nmt;
       switch (cs) {
-        case NmtCommand::Start: n.nmt = NmtState::Operational; break;
-        case NmtCommand::Stop: n.nmt = NmtState::Stopped; break;
-        case NmtCommand::EnterPreOperational: n.nmt = NmtState::PreOperational; break;
+        case NmtCommand::Start:
+          n.nmt = NmtState::Operational;
+          break;
+        case NmtCommand::Stop:
+          n.nmt = NmtState::Stopped;
+          break;
+        case NmtCommand::EnterPreOperational:
+          n.nmt = NmtState::PreOperational;
+          break;
         case NmtCommand::ResetNode:
           resetApplication(n);
           resetCommunication(n);
@@ -330,7 +350,8 @@ class EmulatorBus {
           break;
       }
       // Losing NMT operational while enabled means losing the master: stop (CiA 402 0x6007).
-      if (before == NmtState::Operational && n.nmt != NmtState::Operational && n.state == DriveState::OperationEnabled) {
+      if (before == NmtState::Operational && n.nmt != NmtState::Operational &&
+          n.state == DriveState::OperationEnabled) {
         n.state = DriveState::QuickStopActive;
         // An RPDO that waits for a SYNC from before the loss is stale: its "enable operation"
         // would take the drive straight back out of the quick stop (transition 16) towards an
@@ -350,7 +371,8 @@ class EmulatorBus {
       const std::uint32_t e = get(n, od::kRpdo1Map, i);
       const int bytes = static_cast<int>(e & 0xFF) / 8;
       if (offset + bytes > n.rpdo.size()) return;  // too short: not processed (CiA 301)
-      set(n, static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8), readLe(d + offset, bytes));
+      set(n, static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8),
+          readLe(d + offset, bytes));
       offset += bytes;
     }
     onControlword(n);
@@ -360,9 +382,12 @@ class EmulatorBus {
     for (auto& n : nodes_) {
       ++n.syncs;
       // 1. The servo moves over the interval that has just ended, towards the target it had.
-      const std::int64_t nominalNs = static_cast<std::int64_t>(get(n, od::kInterpolationPeriod, 1)) * 1000000;
+      const std::int64_t nominalNs =
+          static_cast<std::int64_t>(get(n, od::kInterpolationPeriod, 1)) * 1000000;
       std::int64_t dtNs =
-          n.haveLastSync ? std::chrono::duration_cast<std::chrono::nanoseconds>(now - n.lastSync).count() : nominalNs;
+          n.haveLastSync
+              ? std::chrono::duration_cast<std::chrono::nanoseconds>(now - n.lastSync).count()
+              : nominalNs;
       dtNs = std::clamp<std::int64_t>(dtNs, 0, 100000000);  // a long gap is not a reason to leap
       n.lastSync = now;
       n.haveLastSync = true;
@@ -371,7 +396,8 @@ class EmulatorBus {
       // 2. The RPDO received since the last SYNC takes effect now (synchronous RPDO).
       if (n.rpdoPending) applyRpdo(n);
       if (n.state == DriveState::OperationEnabled) {
-        const double t = n.axis->fromCounts(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0)));
+        const double t =
+            n.axis->fromCounts(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0)));
         if (!n.anyTarget) n.minTarget = n.maxTarget = t;
         n.anyTarget = true;
         n.minTarget = std::min(n.minTarget, t);
@@ -382,7 +408,8 @@ class EmulatorBus {
       const auto cob = get(n, od::kTpdo1Comm, 1);
       const auto type = get(n, od::kTpdo1Comm, 2);
       ++n.syncCount;
-      if ((cob & od::kCobIdInvalid) || type == 0 || type > 240 || (n.syncCount % type) != 0) continue;
+      if ((cob & od::kCobIdInvalid) || type == 0 || type > 240 || (n.syncCount % type) != 0)
+        continue;
       sendTpdo(n, cob & 0x7FF, now);
     }
   }
@@ -394,10 +421,14 @@ class EmulatorBus {
     for (std::uint8_t i = 1; i <= count; ++i) {
       const std::uint32_t e = get(n, od::kTpdo1Map, i);
       const int bytes = static_cast<int>(e & 0xFF) / 8;
-      writeLe(buf + offset, get(n, static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8)), bytes);
+      writeLe(buf + offset,
+              get(n, static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8)),
+              bytes);
       offset += bytes;
     }
-    if (n.dropFraction > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < n.dropFraction) return;
+    if (n.dropFraction > 0.0 &&
+        std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < n.dropFraction)
+      return;
     const QByteArray payload(reinterpret_cast<const char*>(buf), offset);
     ++n.tpdos;
     if (n.lateMs > 0) {
@@ -408,17 +439,20 @@ class EmulatorBus {
   }
 
   void servo(Node& n, std::int64_t dtNs, Clock::time_point now) {
-    const bool following = n.state == DriveState::OperationEnabled &&
-                           static_cast<std::int8_t>(get(n, od::kModesOfOperation, 0)) == od::kModeCyclicSyncPosition;
+    const bool following =
+        n.state == DriveState::OperationEnabled &&
+        static_cast<std::int8_t>(get(n, od::kModesOfOperation, 0)) == od::kModeCyclicSyncPosition;
     // Anywhere but Operation enabled the drive holds (quick stop modelled as an instant stop).
     if (following) {
-      n.servo.setTarget(n.axis->fromCounts(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))));
+      n.servo.setTarget(
+          n.axis->fromCounts(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))));
     } else {
       n.servo.hold();
     }
     n.servo.setStuck(now < n.stuckUntil);
     n.servo.advanceNs(dtNs);
-    set(n, od::kPositionActual, 0, static_cast<std::uint32_t>(n.axis->measuredCounts(n.servo.position())));
+    set(n, od::kPositionActual, 0,
+        static_cast<std::uint32_t>(n.axis->measuredCounts(n.servo.position())));
   }
 
   // The actuator's position in counts, not rounded: what the drive's own loop compares.
@@ -428,8 +462,9 @@ class EmulatorBus {
 
   void updateStatusword(Node& n) {
     std::uint16_t s = statusBits(n.state) | sw::kRemote;
-    const bool powered = n.state == DriveState::ReadyToSwitchOn || n.state == DriveState::SwitchedOn ||
-                         n.state == DriveState::OperationEnabled || n.state == DriveState::QuickStopActive;
+    const bool powered =
+        n.state == DriveState::ReadyToSwitchOn || n.state == DriveState::SwitchedOn ||
+        n.state == DriveState::OperationEnabled || n.state == DriveState::QuickStopActive;
     if (powered) s |= sw::kVoltageEnabled;
     if (n.state == DriveState::OperationEnabled) {
       const double target = static_cast<std::int32_t>(get(n, od::kTargetPosition, 0));
@@ -445,8 +480,10 @@ class EmulatorBus {
   void enterEnabled(Node& n) {
     n.state = DriveState::OperationEnabled;
     ++n.enables;
-    const double jump = std::abs(static_cast<double>(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))) - countsOf(n)) /
-                        n.axis->countsPerUnit;
+    const double jump =
+        std::abs(static_cast<double>(static_cast<std::int32_t>(get(n, od::kTargetPosition, 0))) -
+                 countsOf(n)) /
+        n.axis->countsPerUnit;
     n.maxEnableJump = std::max(n.maxEnableJump, jump);
   }
 
@@ -473,24 +510,36 @@ class EmulatorBus {
         if (cmd == DriveCommand::Shutdown) n.state = DriveState::ReadyToSwitchOn;
         break;
       case DriveState::ReadyToSwitchOn:
-        if (cmd == DriveCommand::SwitchOn) n.state = DriveState::SwitchedOn;
-        else if (cmd == DriveCommand::EnableOperation) enterEnabled(n);
-        else if (cmd == DriveCommand::DisableVoltage || cmd == DriveCommand::QuickStop) n.state = DriveState::SwitchOnDisabled;
+        if (cmd == DriveCommand::SwitchOn)
+          n.state = DriveState::SwitchedOn;
+        else if (cmd == DriveCommand::EnableOperation)
+          enterEnabled(n);
+        else if (cmd == DriveCommand::DisableVoltage || cmd == DriveCommand::QuickStop)
+          n.state = DriveState::SwitchOnDisabled;
         break;
       case DriveState::SwitchedOn:
-        if (cmd == DriveCommand::EnableOperation) enterEnabled(n);
-        else if (cmd == DriveCommand::Shutdown) n.state = DriveState::ReadyToSwitchOn;
-        else if (cmd == DriveCommand::DisableVoltage || cmd == DriveCommand::QuickStop) n.state = DriveState::SwitchOnDisabled;
+        if (cmd == DriveCommand::EnableOperation)
+          enterEnabled(n);
+        else if (cmd == DriveCommand::Shutdown)
+          n.state = DriveState::ReadyToSwitchOn;
+        else if (cmd == DriveCommand::DisableVoltage || cmd == DriveCommand::QuickStop)
+          n.state = DriveState::SwitchOnDisabled;
         break;
       case DriveState::OperationEnabled:
-        if (cmd == DriveCommand::SwitchOn) n.state = DriveState::SwitchedOn;
-        else if (cmd == DriveCommand::Shutdown) n.state = DriveState::ReadyToSwitchOn;
-        else if (cmd == DriveCommand::DisableVoltage) n.state = DriveState::SwitchOnDisabled;
-        else if (cmd == DriveCommand::QuickStop) n.state = DriveState::QuickStopActive;
+        if (cmd == DriveCommand::SwitchOn)
+          n.state = DriveState::SwitchedOn;
+        else if (cmd == DriveCommand::Shutdown)
+          n.state = DriveState::ReadyToSwitchOn;
+        else if (cmd == DriveCommand::DisableVoltage)
+          n.state = DriveState::SwitchOnDisabled;
+        else if (cmd == DriveCommand::QuickStop)
+          n.state = DriveState::QuickStopActive;
         break;
       case DriveState::QuickStopActive:
-        if (cmd == DriveCommand::DisableVoltage) n.state = DriveState::SwitchOnDisabled;
-        else if (cmd == DriveCommand::EnableOperation) enterEnabled(n);  // transition 16
+        if (cmd == DriveCommand::DisableVoltage)
+          n.state = DriveState::SwitchOnDisabled;
+        else if (cmd == DriveCommand::EnableOperation)
+          enterEnabled(n);  // transition 16
         break;
     }
     updateStatusword(n);
@@ -502,7 +551,8 @@ class EmulatorBus {
     if (!m) return;
     sdo::Frame reply{};
     switch (m->kind) {
-      case sdo::Message::Kind::Abort: return;  // the client gave up; nothing is pending here
+      case sdo::Message::Kind::Abort:
+        return;  // the client gave up; nothing is pending here
       case sdo::Message::Kind::UploadRequest: {
         const std::uint32_t code = check(n, m->index, m->sub);
         if (code) {
@@ -519,7 +569,8 @@ class EmulatorBus {
         break;
       }
       default:
-        reply = sdo::abort(m->index, m->sub, sdo::kAbortCommandSpecifier);  // segmented/block: not here
+        reply =
+            sdo::abort(m->index, m->sub, sdo::kAbortCommandSpecifier);  // segmented/block: not here
         break;
     }
     send(cobSdoTx(n.id), reply.data(), 8);
@@ -538,7 +589,8 @@ class EmulatorBus {
     if (!e.writable) return sdo::kAbortReadOnly;
     if (m.size != 0 && m.size != e.size) return sdo::kAbortLength;
     const std::uint32_t v = e.size == 4 ? m.value : (m.value & ((1u << (8 * e.size)) - 1));
-    if (m.index == od::kModesOfOperation && static_cast<std::int8_t>(v) != od::kModeCyclicSyncPosition && v != 0) {
+    if (m.index == od::kModesOfOperation &&
+        static_cast<std::int8_t>(v) != od::kModeCyclicSyncPosition && v != 0) {
       return sdo::kAbortValueRange;  // this drive does cyclic synchronous position only
     }
     const bool mapping = m.index == od::kRpdo1Map || m.index == od::kTpdo1Map;
@@ -548,7 +600,8 @@ class EmulatorBus {
       return sdo::kAbortDeviceState;  // CiA 301: disable the mapping (sub 0 = 0) before changing it
     }
     e.value = v;
-    if (m.index == od::kProducerHeartbeat) n.nextHeartbeat = v ? Clock::now() + std::chrono::milliseconds(v) : kNever;
+    if (m.index == od::kProducerHeartbeat)
+      n.nextHeartbeat = v ? Clock::now() + std::chrono::milliseconds(v) : kNever;
     if (m.index == od::kControlword) onControlword(n);
     updateStatusword(n);
     return 0;
@@ -560,8 +613,10 @@ class EmulatorBus {
     int bits = 0;
     for (std::uint8_t i = 1; i <= count; ++i) {
       const std::uint32_t e = get(n, mapIndex, i);
-      auto it = n.od.find(key(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8)));
-      if (it == n.od.end() || (rx ? !it->second.rxMappable : !it->second.txMappable)) return sdo::kAbortCannotMap;
+      auto it =
+          n.od.find(key(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8)));
+      if (it == n.od.end() || (rx ? !it->second.rxMappable : !it->second.txMappable))
+        return sdo::kAbortCannotMap;
       if (static_cast<int>(e & 0xFF) != 8 * it->second.size) return sdo::kAbortCannotMap;
       bits += static_cast<int>(e & 0xFF);
     }
@@ -585,7 +640,8 @@ class EmulatorBus {
     for (auto& n : nodes_) {
       // A drive that stops hearing SYNC while enabled has lost its master: it stops where it is
       // (CiA 402 0x6007 abort connection option, "quick stop"), rather than hold a stale target.
-      if (n.state == DriveState::OperationEnabled && n.haveLastSync && now - n.lastSync > kSyncLossTimeout) {
+      if (n.state == DriveState::OperationEnabled && n.haveLastSync &&
+          now - n.lastSync > kSyncLossTimeout) {
         n.state = DriveState::QuickStopActive;
         // An RPDO that waits for a SYNC from before the loss is stale: its "enable operation"
         // would take the drive straight back out of the quick stop (transition 16) towards an
@@ -597,7 +653,8 @@ class EmulatorBus {
     for (auto& n : nodes_) {
       if (n.nextHeartbeat > now) continue;
       const auto hb = get(n, od::kProducerHeartbeat, 0);
-      n.nextHeartbeat = hb ? std::max(n.nextHeartbeat + std::chrono::milliseconds(hb), now) : kNever;
+      n.nextHeartbeat =
+          hb ? std::max(n.nextHeartbeat + std::chrono::milliseconds(hb), now) : kNever;
       if (now < n.heartbeatLostUntil) continue;
       const auto s = static_cast<std::uint8_t>(n.nmt);
       send(cobHeartbeat(n.id), &s, 1);
@@ -637,9 +694,15 @@ class EmulatorBus {
     for (auto& n : nodes_) {
       if (i.node != 0 && i.node != n.id) continue;
       switch (i.kind) {
-        case InjectionKind::HeartbeatLoss: n.heartbeatLostUntil = after(now, i.durationS); break;
-        case InjectionKind::Stuck: n.stuckUntil = after(now, i.durationS); break;
-        case InjectionKind::Emcy: sendEmcy(n, i.code, 0x01); break;
+        case InjectionKind::HeartbeatLoss:
+          n.heartbeatLostUntil = after(now, i.durationS);
+          break;
+        case InjectionKind::Stuck:
+          n.stuckUntil = after(now, i.durationS);
+          break;
+        case InjectionKind::Emcy:
+          sendEmcy(n, i.code, 0x01);
+          break;
         case InjectionKind::DriveFault:
           if (i.emcy) sendEmcy(n, i.code, 0x03);
           set(n, od::kErrorCode, 0, i.code);
@@ -647,7 +710,8 @@ class EmulatorBus {
           n.state = DriveState::Fault;
           updateStatusword(n);
           break;
-        case InjectionKind::BusSilence: break;
+        case InjectionKind::BusSilence:
+          break;
       }
     }
   }
@@ -679,9 +743,12 @@ class EmulatorBus {
 
 // ------------------------------------------------------------------------------------------------
 
-DriveEmulator::DriveEmulator(CanConfig config, const JointVector& start) : config_(std::move(config)), start_(start) {}
+DriveEmulator::DriveEmulator(CanConfig config, const JointVector& start)
+    : config_(std::move(config)), start_(start) {}
 
-DriveEmulator::~DriveEmulator() { stop(); }
+DriveEmulator::~DriveEmulator() {
+  stop();
+}
 
 bool DriveEmulator::start(std::string* error, int timeoutMs) {
   if (thread_) return true;
@@ -700,7 +767,9 @@ bool DriveEmulator::start(std::string* error, int timeoutMs) {
     if (connected) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  if (ok && !connected) err = "CAN device '" + config_.interface + "' did not connect within " + std::to_string(timeoutMs) + " ms";
+  if (ok && !connected)
+    err = "CAN device '" + config_.interface + "' did not connect within " +
+          std::to_string(timeoutMs) + " ms";
   if (!ok || !connected) {
     if (error) *error = err;
     stop();

@@ -23,7 +23,8 @@ inline std::string compact(double v) {
   return s == "-0" ? "0" : s;
 }
 
-inline double msBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+inline double msBetween(std::chrono::steady_clock::time_point a,
+                        std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 

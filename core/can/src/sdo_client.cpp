@@ -4,8 +4,8 @@
 
 namespace vgt::can {
 
-void SdoClient::request(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size,
-                        Done done, Time now) {
+void SdoClient::request(int node, bool upload, std::uint16_t index, std::uint8_t sub,
+                        std::uint32_t value, int size, Done done, Time now) {
   Queue& q = queues_[node];
   q.pending.push_back({upload, index, sub, value, size, std::move(done)});
   next(node, q, now);
@@ -14,7 +14,8 @@ void SdoClient::request(int node, bool upload, std::uint16_t index, std::uint8_t
 void SdoClient::next(int node, Queue& q, Time now) {
   if (q.active || q.pending.empty()) return;
   const Request& r = q.pending.front();
-  const sdo::Frame f = r.upload ? sdo::uploadRequest(r.index, r.sub) : sdo::downloadRequest(r.index, r.sub, r.value, r.size);
+  const sdo::Frame f = r.upload ? sdo::uploadRequest(r.index, r.sub)
+                                : sdo::downloadRequest(r.index, r.sub, r.value, r.size);
   q.active = true;
   q.deadline = now + std::chrono::milliseconds(timeoutMs_);
   if (!send_(cobSdoRx(node), f.data(), 8)) finish(node, q, false, 0, sdo::kAbortGeneral, now);
@@ -38,14 +39,17 @@ void SdoClient::onResponse(int node, const std::uint8_t* d, int len, Time now) {
   const Request& r = q.pending.front();
   if (m->index != r.index || m->sub != r.sub) return;  // an answer to someone else's request
   switch (m->kind) {
-    case sdo::Message::Kind::Abort: finish(node, q, false, 0, m->value, now); break;
+    case sdo::Message::Kind::Abort:
+      finish(node, q, false, 0, m->value, now);
+      break;
     case sdo::Message::Kind::UploadResponse:
       if (r.upload) finish(node, q, true, m->value, 0, now);
       break;
     case sdo::Message::Kind::DownloadResponse:
       if (!r.upload) finish(node, q, true, 0, 0, now);
       break;
-    default: break;
+    default:
+      break;
   }
 }
 

@@ -11,7 +11,8 @@ namespace {
 std::string show(const AxisConfig& a, std::int32_t counts) {
   const double v = a.fromCounts(counts);
   char b[64];
-  std::snprintf(b, sizeof b, "%.4f %s", a.angle ? v * 180.0 / 3.14159265358979323846 : v, a.angle ? "deg" : "in");
+  std::snprintf(b, sizeof b, "%.4f %s", a.angle ? v * 180.0 / 3.14159265358979323846 : v,
+                a.angle ? "deg" : "in");
   return b;
 }
 }  // namespace
@@ -31,20 +32,22 @@ void TargetGuard::configure(const std::vector<AxisConfig>& axes, double periodSe
   }
 }
 
-bool TargetGuard::admit(std::size_t k, std::uint16_t controlword, std::int32_t counts, std::string* why) {
+bool TargetGuard::admit(std::size_t k, std::uint16_t controlword, std::int32_t counts,
+                        std::string* why) {
   Axis& x = axes_[k];
   const AxisConfig& a = *x.config;
   if (counts < x.lo || counts > x.hi) {
     if (why) {
-      *why = "target " + show(a, counts) + " is outside " + (recovering(k) ? "the recovery range [" : "the limits [") +
-             show(a, x.lo) + ", " + show(a, x.hi) + "]";
+      *why = "target " + show(a, counts) + " is outside " +
+             (recovering(k) ? "the recovery range [" : "the limits [") + show(a, x.lo) + ", " +
+             show(a, x.hi) + "]";
     }
     return false;
   }
   if (x.haveLast && std::llabs(static_cast<long long>(counts) - x.last) > x.maxStep) {
     if (why) {
-      *why = "target step " + show(a, counts) + " from " + show(a, x.last) + " exceeds the speed limit (at most " +
-             std::to_string(x.maxStep) + " counts per SYNC)";
+      *why = "target step " + show(a, counts) + " from " + show(a, x.last) +
+             " exceeds the speed limit (at most " + std::to_string(x.maxStep) + " counts per SYNC)";
     }
     return false;
   }
@@ -66,7 +69,9 @@ bool TargetGuard::rebase(std::size_t k, std::int32_t counts, bool recovery, std:
   }
   const bool inside = counts >= x.limLo && counts <= x.limHi;
   if (!inside && !recovery) {
-    if (why) *why = "position " + show(a, counts) + " is outside the limits [" + show(a, x.limLo) + ", " + show(a, x.limHi) + "]";
+    if (why)
+      *why = "position " + show(a, counts) + " is outside the limits [" + show(a, x.limLo) + ", " +
+             show(a, x.limHi) + "]";
     return false;
   }
   x.lo = std::min(x.limLo, counts);

@@ -11,7 +11,7 @@ namespace vgt {
 enum class StepMotion { None, RotX, RotY, RotZ, TransX, TransY, TransZ };
 
 enum class StepSource {
-  Linear,  // q = offset + weight * Phi[index[0]]
+  Linear,          // q = offset + weight * Phi[index[0]]
   DependentTwist,  // q = 2 atan(tan(Phi[index[0]]/2) tan(Phi[index[1]]/2))
 };
 
@@ -33,12 +33,16 @@ struct ChainStep {
 inline Eigen::Vector3d stepAxis(StepMotion m) {
   switch (m) {
     case StepMotion::RotX:
-    case StepMotion::TransX: return Eigen::Vector3d::UnitX();
+    case StepMotion::TransX:
+      return Eigen::Vector3d::UnitX();
     case StepMotion::RotY:
-    case StepMotion::TransY: return Eigen::Vector3d::UnitY();
+    case StepMotion::TransY:
+      return Eigen::Vector3d::UnitY();
     case StepMotion::RotZ:
-    case StepMotion::TransZ: return Eigen::Vector3d::UnitZ();
-    case StepMotion::None: break;
+    case StepMotion::TransZ:
+      return Eigen::Vector3d::UnitZ();
+    case StepMotion::None:
+      break;
   }
   return Eigen::Vector3d::Zero();
 }

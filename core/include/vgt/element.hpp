@@ -73,7 +73,8 @@ class ChainElement {
   virtual JointLimits realLimits(int k) const = 0;
 
   // Append this element's steps; `phiOffset` is the index of its first virtual joint.
-  virtual void appendSteps(VirtualModel model, int phiOffset, std::vector<ChainStep>& steps) const = 0;
+  virtual void appendSteps(VirtualModel model, int phiOffset,
+                           std::vector<ChainStep>& steps) const = 0;
 
   // Module inverse kinematics, closed form: virtual joints -> real joints. When `dRealdPhi` is
   // not null it receives the realCount x virtualCount Jacobian, column-major.

@@ -53,7 +53,9 @@ class Manipulator {
   int virtualDof() const { return virtualDof_; }
   int realDof() const { return realDof_; }
   const std::vector<std::unique_ptr<ChainElement>>& elements() const { return elements_; }
-  const ElementSlice& slice(int element) const { return slices_[static_cast<std::size_t>(element)]; }
+  const ElementSlice& slice(int element) const {
+    return slices_[static_cast<std::size_t>(element)];
+  }
   const VirtualChain& chain(VirtualModel model) const;
   const Pose& tool() const { return tool_; }
   TaskSelection task() const { return task_; }
@@ -70,10 +72,12 @@ class Manipulator {
 
   // Module inverse kinematics for every element: Phi -> L (and dL/dPhi when asked).
   KinematicsStatus virtualToReal(const JointVector& phi, JointVector& real,
-                                 ModuleJacobian* dRealdPhi = nullptr, int* failedElement = nullptr) const;
+                                 ModuleJacobian* dRealdPhi = nullptr,
+                                 int* failedElement = nullptr) const;
   // Module forward kinematics for every element: L -> Phi. `guess` may be null.
   KinematicsStatus realToVirtual(const JointVector& real, JointVector& phi,
-                                 const JointVector* guess = nullptr, int* failedElement = nullptr) const;
+                                 const JointVector* guess = nullptr,
+                                 int* failedElement = nullptr) const;
   // A configuration every element accepts (straight modules, joints at zero or their limit).
   JointVector neutralVirtual() const;
 

@@ -21,20 +21,26 @@ using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kM
 // Geometric Jacobian: rows (vx, vy, vz, wx, wy, wz), one column per virtual joint.
 using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxJoints>;
 // The controlled rows of a Jacobian (at most six).
-using TaskJacobian = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxJoints>;
+using TaskJacobian =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxJoints>;
 using TaskVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1>;
 using Twist = Eigen::Matrix<double, 6, 1>;
 using Pose = Eigen::Isometry3d;
 
-inline constexpr double degToRad(double deg) { return deg * std::numbers::pi / 180.0; }
-inline constexpr double radToDeg(double rad) { return rad * 180.0 / std::numbers::pi; }
+inline constexpr double degToRad(double deg) {
+  return deg * std::numbers::pi / 180.0;
+}
+inline constexpr double radToDeg(double rad) {
+  return rad * 180.0 / std::numbers::pi;
+}
 
 // Roll, pitch, yaw (rad) of R = RotZ(yaw) RotY(pitch) RotX(roll), the convention of every
 // "rpy" in the files, with pitch in [-pi/2, pi/2]. (Eigen's eulerAngles(2, 1, 0) keeps its
 // first angle in [0, pi] and so may read roll 90, pitch -1, yaw 0 as -90, -179, 180: the same
 // rotation, but not what a person expects to read or to type back.)
 inline Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& r) {
-  return {std::atan2(r(2, 1), r(2, 2)), std::asin(std::clamp(-r(2, 0), -1.0, 1.0)), std::atan2(r(1, 0), r(0, 0))};
+  return {std::atan2(r(2, 1), r(2, 2)), std::asin(std::clamp(-r(2, 0), -1.0, 1.0)),
+          std::atan2(r(1, 0), r(0, 0))};
 }
 
 // Which Cartesian components of {P} the task controls, in the order of a Twist.

@@ -11,12 +11,14 @@ ObstacleSet parseObstacleSet(const std::string& text, const std::string& source)
   const json doc = r.parse(text);
   r.object(doc, "");
   r.onlyKeys(doc, "", {"format", "version", "description", "units", "obstacles"});
-  if (r.string(doc, "", "format") != "vgt-obstacles") r.fail("/format", "expected \"vgt-obstacles\"");
+  if (r.string(doc, "", "format") != "vgt-obstacles")
+    r.fail("/format", "expected \"vgt-obstacles\"");
   r.version(doc, kObstacleFormatVersion);
   r.inchesAndDegrees(doc);
   const json& list = r.array(r.member(doc, "", "obstacles"), "/obstacles");
   if (list.size() > kMaxObstacles)
-    r.fail("/obstacles", std::to_string(list.size()) + " obstacles, more than the " + std::to_string(kMaxObstacles) +
+    r.fail("/obstacles", std::to_string(list.size()) + " obstacles, more than the " +
+                             std::to_string(kMaxObstacles) +
                              " the controller can check every cycle");
   ObstacleSet out;
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -38,25 +40,32 @@ ObstacleSet parseObstacleSet(const std::string& text, const std::string& source)
       b.pose = xyzRpyTransform(point("centre"), rpy);
       b.halfExtents = point("half_extents");
       for (int k = 0; k < 3; ++k)
-        if (!(b.halfExtents[k] > 0.0)) r.fail(p + "/half_extents/" + std::to_string(k), "must be positive");
+        if (!(b.halfExtents[k] > 0.0))
+          r.fail(p + "/half_extents/" + std::to_string(k), "must be positive");
       out.obstacles.push_back(b);
     } else if (type == "capsule") {
       r.onlyKeys(o, p, {"type", "name", "a", "b", "radius"});
       out.obstacles.push_back(CapsuleObstacle{point("a"), point("b"), r.length(o, p, "radius")});
     } else {
-      r.fail(p + "/type", "unknown obstacle type \"" + type + "\" (expected sphere, box or capsule)");
+      r.fail(p + "/type",
+             "unknown obstacle type \"" + type + "\" (expected sphere, box or capsule)");
     }
-    out.names.push_back(o.contains("name") ? r.string(o, p, "name") : "obstacle " + std::to_string(i + 1));
+    out.names.push_back(o.contains("name") ? r.string(o, p, "name")
+                                           : "obstacle " + std::to_string(i + 1));
   }
   return out;
 }
 
-ObstacleSet loadObstacleSet(const std::string& path) { return parseObstacleSet(detail::readTextFile(path), path); }
+ObstacleSet loadObstacleSet(const std::string& path) {
+  return parseObstacleSet(detail::readTextFile(path), path);
+}
 
 std::vector<Obstacle> parseObstacles(const std::string& text, const std::string& source) {
   return parseObstacleSet(text, source).obstacles;
 }
 
-std::vector<Obstacle> loadObstacles(const std::string& path) { return loadObstacleSet(path).obstacles; }
+std::vector<Obstacle> loadObstacles(const std::string& path) {
+  return loadObstacleSet(path).obstacles;
+}
 
 }  // namespace vgt

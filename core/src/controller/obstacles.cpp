@@ -12,7 +12,8 @@ namespace vgt {
 namespace {
 
 // Closest point of segment [p, q] to point c.
-Eigen::Vector3d closestOnSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& c) {
+Eigen::Vector3d closestOnSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                                 const Eigen::Vector3d& c) {
   const Eigen::Vector3d d = q - p;
   const double len2 = d.squaredNorm();
   if (len2 < 1e-300) return p;
@@ -22,8 +23,9 @@ Eigen::Vector3d closestOnSegment(const Eigen::Vector3d& p, const Eigen::Vector3d
 
 // Closest points between segments [p1, q1] and [p2, q2] (Ericson, Real-Time Collision
 // Detection, 5.1.9).
-void closestSegmentSegment(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
-                           const Eigen::Vector3d& q2, Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
+void closestSegmentSegment(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                           const Eigen::Vector3d& p2, const Eigen::Vector3d& q2,
+                           Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
   const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
@@ -56,7 +58,8 @@ void closestSegmentSegment(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
   c2 = p2 + t * d2;
 }
 
-double boxPointDistance(const BoxObstacle& box, const Eigen::Vector3d& point, Eigen::Vector3d* closest) {
+double boxPointDistance(const BoxObstacle& box, const Eigen::Vector3d& point,
+                        Eigen::Vector3d* closest) {
   const Eigen::Vector3d local = box.pose.inverse() * point;
   const Eigen::Vector3d clamped = local.cwiseMax(-box.halfExtents).cwiseMin(box.halfExtents);
   if (closest) *closest = box.pose * clamped;
@@ -69,14 +72,15 @@ double boxPointDistance(const BoxObstacle& box, const Eigen::Vector3d& point, Ei
 }  // namespace
 
 double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& point) {
-  if (const auto* s = std::get_if<SphereObstacle>(&obstacle)) return (point - s->centre).norm() - s->radius;
+  if (const auto* s = std::get_if<SphereObstacle>(&obstacle))
+    return (point - s->centre).norm() - s->radius;
   if (const auto* c = std::get_if<CapsuleObstacle>(&obstacle))
     return (point - closestOnSegment(c->a, c->b, point)).norm() - c->radius;
   return boxPointDistance(std::get<BoxObstacle>(obstacle), point, nullptr);
 }
 
-double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                          Eigen::Vector3d* closestOnSeg) {
+double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& p,
+                          const Eigen::Vector3d& q, Eigen::Vector3d* closestOnSeg) {
   if (const auto* s = std::get_if<SphereObstacle>(&obstacle)) {
     const Eigen::Vector3d c = closestOnSegment(p, q, s->centre);
     if (closestOnSeg) *closestOnSeg = c;
@@ -114,8 +118,14 @@ double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& p, co
   }
   double best = 0.5 * (lo + hi), fb = f(best);
   // The ends, in case the minimum sits on one of them.
-  if (const double f0 = f(0.0); f0 < fb) { best = 0.0; fb = f0; }
-  if (const double f1e = f(1.0); f1e < fb) { best = 1.0; fb = f1e; }
+  if (const double f0 = f(0.0); f0 < fb) {
+    best = 0.0;
+    fb = f0;
+  }
+  if (const double f1e = f(1.0); f1e < fb) {
+    best = 1.0;
+    fb = f1e;
+  }
   if (closestOnSeg) *closestOnSeg = p + best * d;
   return fb;
 }

@@ -26,7 +26,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // axial vector of the skew part (|v| = sin theta), one atan2 and no quaternion. Past 90
 // degrees the skew part loses the axis and AngleAxis takes over.
 Eigen::Vector3d rotationVector(const Eigen::Matrix3d& r) {
-  const Eigen::Vector3d v(0.5 * (r(2, 1) - r(1, 2)), 0.5 * (r(0, 2) - r(2, 0)), 0.5 * (r(1, 0) - r(0, 1)));
+  const Eigen::Vector3d v(0.5 * (r(2, 1) - r(1, 2)), 0.5 * (r(0, 2) - r(2, 0)),
+                          0.5 * (r(1, 0) - r(0, 1)));
   const double c = 0.5 * (r.trace() - 1.0);
   if (c > 0.0) {
     const double s2 = v.squaredNorm();
@@ -77,12 +78,15 @@ double clampTwist(Twist& t, double vmax, double wmax) {
 
 // The largest beta in [0, 1] with lo <= base + beta dir <= hi for every entry; 0 when base
 // itself is outside on an entry that dir would push further out.
-double feasibleFraction(const JointVector& base, const JointVector& dir, const JointVector& lo, const JointVector& hi) {
+double feasibleFraction(const JointVector& base, const JointVector& dir, const JointVector& lo,
+                        const JointVector& hi) {
   double beta = 1.0;
   for (int i = 0; i < base.size(); ++i) {
     const double b = base[i], d = dir[i];
-    if (d > 0.0) beta = std::min(beta, std::max(0.0, (hi[i] - b) / d));
-    else if (d < 0.0) beta = std::min(beta, std::max(0.0, (lo[i] - b) / d));
+    if (d > 0.0)
+      beta = std::min(beta, std::max(0.0, (hi[i] - b) / d));
+    else if (d < 0.0)
+      beta = std::min(beta, std::max(0.0, (lo[i] - b) / d));
   }
   return beta;
 }
@@ -91,18 +95,26 @@ double feasibleFraction(const JointVector& base, const JointVector& dir, const J
 
 const char* toString(StopReason reason) {
   switch (reason) {
-    case StopReason::None: return "none";
-    case StopReason::JointLimit: return "joint_limit";
-    case StopReason::Singular: return "singular";
-    case StopReason::Unassemblable: return "unassemblable";
-    case StopReason::TargetReached: return "target_reached";
-    case StopReason::NoTarget: return "no_target";
-    case StopReason::InvalidCommand: return "invalid_command";
+    case StopReason::None:
+      return "none";
+    case StopReason::JointLimit:
+      return "joint_limit";
+    case StopReason::Singular:
+      return "singular";
+    case StopReason::Unassemblable:
+      return "unassemblable";
+    case StopReason::TargetReached:
+      return "target_reached";
+    case StopReason::NoTarget:
+      return "no_target";
+    case StopReason::InvalidCommand:
+      return "invalid_command";
   }
   return "unknown";
 }
 
-ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, ControllerSettings settings)
+ResolvedRateController::ResolvedRateController(const Manipulator& manipulator,
+                                               ControllerSettings settings)
     : manipulator_(manipulator) {
   n_ = manipulator_.virtualDof();
   nReal_ = manipulator_.realDof();
@@ -117,8 +129,10 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
     ElementInfo info;
     info.element = &el;
     info.slice = manipulator_.slice(static_cast<int>(e));
-    if (dynamic_cast<const DoubleOctahedralModule*>(&el)) info.kind = ElementInfo::Kind::DoubleOctahedral;
-    else if (dynamic_cast<const PlanarTrussModule*>(&el)) info.kind = ElementInfo::Kind::Planar;
+    if (dynamic_cast<const DoubleOctahedralModule*>(&el))
+      info.kind = ElementInfo::Kind::DoubleOctahedral;
+    else if (dynamic_cast<const PlanarTrussModule*>(&el))
+      info.kind = ElementInfo::Kind::Planar;
     elementInfo_.push_back(info);
     if (el.realCount() == 0) continue;
     if (el.realCount() > 3 || el.virtualCount() > 3)
@@ -129,7 +143,8 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
     b.virtualOffset = info.slice.virtualOffset;
     b.rows = el.realCount();
     b.cols = el.virtualCount();
-    for (int k = 0; k < b.rows; ++k) blockOfReal_[static_cast<std::size_t>(b.realOffset + k)] = static_cast<int>(blocks_.size());
+    for (int k = 0; k < b.rows; ++k)
+      blockOfReal_[static_cast<std::size_t>(b.realOffset + k)] = static_cast<int>(blocks_.size());
     blocks_.push_back(b);
   }
   // Segment count of the real truss, for the obstacle objective's buffers.
@@ -142,20 +157,23 @@ ResolvedRateController::ResolvedRateController(const Manipulator& manipulator, C
   realMid_.resize(nReal_);
   realCentring_.resize(nReal_);
   for (int i = 0; i < nReal_; ++i) {
-    const double lo = manipulator_.realMin()[i], hi = manipulator_.realMax()[i], half = 0.5 * (hi - lo);
+    const double lo = manipulator_.realMin()[i], hi = manipulator_.realMax()[i],
+                 half = 0.5 * (hi - lo);
     realMid_[i] = 0.5 * (lo + hi);
     realCentring_[i] = 1.0 / (half * half);
   }
   saturatedRate_.setZero(nReal_);
   if (!setSettings(settings))
-    throw std::invalid_argument("controller: " + std::to_string(settings.obstacles.size()) + " obstacles, at most " +
-                                std::to_string(kMaxObstacles) + " are allowed");
+    throw std::invalid_argument("controller: " + std::to_string(settings.obstacles.size()) +
+                                " obstacles, at most " + std::to_string(kMaxObstacles) +
+                                " are allowed");
   JointVector phi = manipulator_.neutralVirtual();
   if (manipulator_.startReal) {
     JointVector p;
     if (manipulator_.realToVirtual(*manipulator_.startReal, p) == KinematicsStatus::Ok) phi = p;
   }
-  if (reset(phi) != KinematicsStatus::Ok) throw std::invalid_argument("controller: no valid start configuration");
+  if (reset(phi) != KinematicsStatus::Ok)
+    throw std::invalid_argument("controller: no valid start configuration");
 }
 
 bool ResolvedRateController::setSettings(const ControllerSettings& settings) {
@@ -176,7 +194,8 @@ bool ResolvedRateController::setSettings(const ControllerSettings& settings) {
   }
   chain_ = &manipulator_.chain(settings_.model);
   for (int i = 0; i < nReal_; ++i)
-    realSpeed_[i] = manipulator_.realIsAngle(i) ? settings_.motion.realAngularSpeed : settings_.motion.realLinearSpeed;
+    realSpeed_[i] = manipulator_.realIsAngle(i) ? settings_.motion.realAngularSpeed
+                                                : settings_.motion.realLinearSpeed;
   if (valid_) evaluateTask();  // the model may have changed: the cached Jacobian with it
   return true;
 }
@@ -205,18 +224,20 @@ KinematicsStatus ResolvedRateController::reset(const JointVector& phi) {
 
 KinematicsStatus ResolvedRateController::resetFromReal(const JointVector& real) {
   JointVector phi;
-  const KinematicsStatus st = manipulator_.realToVirtual(real, phi, valid_ ? &result_.phi : nullptr);
+  const KinematicsStatus st =
+      manipulator_.realToVirtual(real, phi, valid_ ? &result_.phi : nullptr);
   if (st != KinematicsStatus::Ok) return st;
   return reset(phi);
 }
 
-KinematicsStatus ResolvedRateController::moduleIK(const JointVector& phi, JointVector& real, double* mData,
-                                                  int* failedElement) const {
+KinematicsStatus ResolvedRateController::moduleIK(const JointVector& phi, JointVector& real,
+                                                  double* mData, int* failedElement) const {
   real.resize(nReal_);
   for (std::size_t b = 0; b < blocks_.size(); ++b) {
     const Block& bl = blocks_[b];
-    const KinematicsStatus st = elementInfo_[static_cast<std::size_t>(bl.element)].element->inverseKinematics(
-        phi.data() + bl.virtualOffset, real.data() + bl.realOffset, mData + 9 * b);
+    const KinematicsStatus st =
+        elementInfo_[static_cast<std::size_t>(bl.element)].element->inverseKinematics(
+            phi.data() + bl.virtualOffset, real.data() + bl.realOffset, mData + 9 * b);
     if (st != KinematicsStatus::Ok) {
       if (failedElement) *failedElement = bl.element;
       return st;
@@ -254,7 +275,8 @@ void ResolvedRateController::applyMTransposed(const JointVector& gReal, JointVec
     const double* g = gReal.data() + bl.realOffset;
     double* y = gPhi.data() + bl.virtualOffset;
     if (bl.rows == 3 && bl.cols == 3) {
-      for (int j = 0; j < 3; ++j) y[j] = d[3 * j] * g[0] + d[3 * j + 1] * g[1] + d[3 * j + 2] * g[2];
+      for (int j = 0; j < 3; ++j)
+        y[j] = d[3 * j] * g[0] + d[3 * j + 1] * g[1] + d[3 * j + 2] * g[2];
       continue;
     }
     for (int j = 0; j < bl.cols; ++j) {
@@ -265,7 +287,8 @@ void ResolvedRateController::applyMTransposed(const JointVector& gReal, JointVec
   }
 }
 
-void ResolvedRateController::selectTaskRows(const Pose& pose, const Jacobian& jBase, TaskJacobian& out) const {
+void ResolvedRateController::selectTaskRows(const Pose& pose, const Jacobian& jBase,
+                                            TaskJacobian& out) const {
   // ^P J = diag(R^T, R^T) ^B J (Eq. 4 with {F} = {B}); then keep the controlled rows. Column
   // by column: each is contiguous, and two 3 x 3 products make all six rows at once.
   const Eigen::Matrix3d rt = pose.linear().transpose();
@@ -303,7 +326,8 @@ double ResolvedRateController::dampingFor(double sigmaMin) const {
   return d.maxDamping * std::sqrt(std::max(0.0, 1.0 - ratio * ratio));
 }
 
-bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda, const SmallMatrix* jjt) {
+bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda,
+                                       const SmallMatrix* jjt) {
   // Two factors: J J^T + lambda^2 I for the particular solution (bounded near singularities)
   // and J J^T itself for the homogeneous one, because only the undamped J+ makes
   // z - J+ (J z) an exact null-space motion ({P} stays put). Near an exact singularity J J^T
@@ -333,13 +357,15 @@ bool ResolvedRateController::factorize(const TaskJacobian& j, double lambda, con
   return exact->ok();
 }
 
-void ResolvedRateController::applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
+void ResolvedRateController::applyPseudoinverse(const TaskJacobian& j, const TaskVector& x,
+                                                JointVector& out) const {
   TaskVector y;
   cholParticular_->solve(x, y);
   detail::taskTransposeTimes(j, y, out);
 }
 
-void ResolvedRateController::applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const {
+void ResolvedRateController::applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x,
+                                                         JointVector& out) const {
   TaskVector y;
   (dampedOnly_ && exactNullspace_ ? cholExact_ : cholParticular_)->solve(x, y);
   detail::taskTransposeTimes(j, y, out);
@@ -373,7 +399,8 @@ void ResolvedRateController::nullspaceGradient(JointVector& z) {
       phiTrial_[i] = keep - h;
       const double down = logManipulability(phiTrial_);
       phiTrial_[i] = keep;
-      if (std::isfinite(up) && std::isfinite(down)) z[i] += ns.manipulability * (up - down) / (2.0 * h);
+      if (std::isfinite(up) && std::isfinite(down))
+        z[i] += ns.manipulability * (up - down) / (2.0 * h);
     }
   }
   if (ns.obstacles != 0.0 && !settings_.obstacles.empty()) {
@@ -392,7 +419,8 @@ void ResolvedRateController::nullspaceGradient(JointVector& z) {
         phiTrial_[i] = keep - h;
         const double down = obstacleMeasure(phiTrial_, nullptr, ObstacleScan::Marked);
         phiTrial_[i] = keep;
-        if (std::isfinite(up) && std::isfinite(down)) z[i] -= ns.obstacles * (up - down) / (2.0 * h);
+        if (std::isfinite(up) && std::isfinite(down))
+          z[i] -= ns.obstacles * (up - down) / (2.0 * h);
       }
     }
   }
@@ -417,7 +445,9 @@ int ResolvedRateController::trussSegments(const JointVector& phi) {
   const int exactIndex = static_cast<int>(VirtualModel::Exact);
   const int elementCount = static_cast<int>(elementInfo_.size());
   auto frameBefore = [&](int e) -> Pose {
-    if (e >= elementCount) return exact.stepCount() > 0 ? frames_[static_cast<std::size_t>(exact.stepCount() - 1)] : Pose::Identity();
+    if (e >= elementCount)
+      return exact.stepCount() > 0 ? frames_[static_cast<std::size_t>(exact.stepCount() - 1)]
+                                   : Pose::Identity();
     const int first = elementInfo_[static_cast<std::size_t>(e)].slice.firstStep[exactIndex];
     return first == 0 ? Pose::Identity() : frames_[static_cast<std::size_t>(first - 1)];
   };
@@ -456,13 +486,15 @@ int ResolvedRateController::trussSegments(const JointVector& phi) {
       add(base * nd[0], base * nd[3]);
     } else {
       const Pose end = frameBefore(e + 1);
-      if ((end.translation() - base.translation()).norm() > 1e-9) add(base.translation(), end.translation());
+      if ((end.translation() - base.translation()).norm() > 1e-9)
+        add(base.translation(), end.translation());
     }
   }
   return count;
 }
 
-double ResolvedRateController::obstacleMeasure(const JointVector& phi, double* minDistance, ObstacleScan scan) {
+double ResolvedRateController::obstacleMeasure(const JointVector& phi, double* minDistance,
+                                               ObstacleScan scan) {
   const int count = trussSegments(phi);
   if (count < 0) return kInf;
   const double rho = settings_.nullspace.obstacleInfluence;
@@ -473,7 +505,8 @@ double ResolvedRateController::obstacleMeasure(const JointVector& phi, double* m
   // others add nothing at Phi +- h either, and Marked skips them altogether.
   constexpr double kNearMargin = 0.1;  // in
   const std::size_t n = settings_.obstacles.size();
-  if (scan == ObstacleScan::Mark) std::fill(obstacleNear_.begin(), obstacleNear_.end(), std::uint8_t{0});
+  if (scan == ObstacleScan::Mark)
+    std::fill(obstacleNear_.begin(), obstacleNear_.end(), std::uint8_t{0});
   double h = 0.0, dmin = kInf;
   for (int s = 0; s < count; ++s) {
     const Eigen::Vector3d& a = segA_[static_cast<std::size_t>(s)];
@@ -530,18 +563,24 @@ const StepResult& ResolvedRateController::invalid() {
 
 Eigen::Matrix3d ResolvedRateController::frameRotation(const ControlFrame& frame) const {
   switch (frame.kind) {
-    case ControlFrame::Kind::Base: return Eigen::Matrix3d::Identity();
-    case ControlFrame::Kind::Tool: return pose_.linear();
-    case ControlFrame::Kind::User: return frame.pose.linear();
+    case ControlFrame::Kind::Base:
+      return Eigen::Matrix3d::Identity();
+    case ControlFrame::Kind::Tool:
+      return pose_.linear();
+    case ControlFrame::Kind::User:
+      return frame.pose.linear();
   }
   return Eigen::Matrix3d::Identity();
 }
 
 Pose ResolvedRateController::framePose(const ControlFrame& frame) const {
   switch (frame.kind) {
-    case ControlFrame::Kind::Base: return Pose::Identity();
-    case ControlFrame::Kind::Tool: return pose_;
-    case ControlFrame::Kind::User: return frame.pose;
+    case ControlFrame::Kind::Base:
+      return Pose::Identity();
+    case ControlFrame::Kind::Tool:
+      return pose_;
+    case ControlFrame::Kind::User:
+      return frame.pose;
   }
   return Pose::Identity();
 }
@@ -564,7 +603,8 @@ bool ResolvedRateController::followable(TaskComponent component, const ControlFr
 
 std::string ResolvedRateController::limitLabel(const StepResult& r) const {
   if (r.limitJoint < 0 || r.limitJoint >= nReal_) return {};
-  return manipulator_.realNames()[static_cast<std::size_t>(r.limitJoint)] + (r.limitAtMax ? " max" : " min");
+  return manipulator_.realNames()[static_cast<std::size_t>(r.limitJoint)] +
+         (r.limitAtMax ? " max" : " min");
 }
 
 Twist ResolvedRateController::poseErrorInTool(const Pose& reference, const Pose& actual) const {
@@ -587,7 +627,8 @@ void ResolvedRateController::reanchorReference() {
   reference_.linear() = rotatedByVector(r * e.tail<3>(), r);
 }
 
-const StepResult& ResolvedRateController::stepCartesian(const Twist& rate, const ControlFrame& frame, double dt) {
+const StepResult& ResolvedRateController::stepCartesian(const Twist& rate,
+                                                        const ControlFrame& frame, double dt) {
   beginStep();
   if (!(dt > 0.0) || !rate.allFinite()) return invalid();
   target_.active = false;
@@ -624,7 +665,8 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
 
   double scale = 1.0;
   bool blocked = false;
-  if (settings_.damping.mode == DampingMode::Paper && result_.sigmaMin <= 1e-12 * std::max(1.0, result_.sigmaMax)) {
+  if (settings_.damping.mode == DampingMode::Paper &&
+      result_.sigmaMin <= 1e-12 * std::max(1.0, result_.sigmaMax)) {
     result_.stopReason = StopReason::Singular;
     blocked = true;
   } else if (settings_.limits.mode == LimitMode::Sns) {
@@ -648,7 +690,8 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
         applyM(basePart_, bReal_);
         double st = 1.0;
         for (int i = 0; i < nReal_; ++i)
-          if (std::abs(aReal_[i]) > realSpeed_[i]) st = std::min(st, realSpeed_[i] / std::abs(aReal_[i]));
+          if (std::abs(aReal_[i]) > realSpeed_[i])
+            st = std::min(st, realSpeed_[i] / std::abs(aReal_[i]));
         aReal_ *= st;
         lo_ = -realSpeed_;
         hi_ = realSpeed_;
@@ -702,9 +745,12 @@ bool ResolvedRateController::scaleOrStop(double dt, double& scale) {
       const double band = settings_.limits.scaleMargin * (lmax[i] - lmin[i]);
       if (!(band > 0.0)) continue;
       double dist = kInf;
-      if (dReal_[i] > 0.0) dist = lmax[i] - result_.real[i];
-      else if (dReal_[i] < 0.0) dist = result_.real[i] - lmin[i];
-      if (dist < band) s = std::min(s, std::max(settings_.limits.minScale, std::max(dist, 0.0) / band));
+      if (dReal_[i] > 0.0)
+        dist = lmax[i] - result_.real[i];
+      else if (dReal_[i] < 0.0)
+        dist = result_.real[i] - lmin[i];
+      if (dist < band)
+        s = std::min(s, std::max(settings_.limits.minScale, std::max(dist, 0.0) / band));
     }
   }
   dPhi_ *= s;
@@ -720,10 +766,18 @@ bool ResolvedRateController::scaleOrStop(double dt, double& scale) {
     const double d = dReal_[i] * dt;
     if (d > 0.0 && result_.real[i] + d > lmax[i]) {
       const double fi = std::max(0.0, (lmax[i] - result_.real[i]) / d);
-      if (fi < f) { f = fi; joint = i; atMax = true; }
+      if (fi < f) {
+        f = fi;
+        joint = i;
+        atMax = true;
+      }
     } else if (d < 0.0 && result_.real[i] + d < lmin[i]) {
       const double fi = std::max(0.0, (lmin[i] - result_.real[i]) / d);
-      if (fi < f) { f = fi; joint = i; atMax = false; }
+      if (fi < f) {
+        f = fi;
+        joint = i;
+        atMax = false;
+      }
     }
   }
   if (joint >= 0) {
@@ -757,7 +811,8 @@ void ResolvedRateController::updateProjector(int blockIndex) {
   }
   c.conservativeResize(k, bl.cols);
   bound.conservativeResize(k);
-  Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>> svd(c, Eigen::ComputeFullV);
+  Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>> svd(
+      c, Eigen::ComputeFullV);
   const auto& sv = svd.singularValues();
   const auto& v = svd.matrixV();
   Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
@@ -790,7 +845,8 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
   // costs O(n). Iteration 0 (nothing saturated) reuses the factorization of J itself.
   rateBounds(dt);
   std::fill(saturated_.begin(), saturated_.begin() + nReal_, 0);
-  std::fill(blockSaturated_.begin(), blockSaturated_.begin() + static_cast<long>(blocks_.size()), 0);
+  std::fill(blockSaturated_.begin(), blockSaturated_.begin() + static_cast<long>(blocks_.size()),
+            0);
   dPhiN_.setZero(n_);
   bestDPhi_.setZero(n_);
   double best = -1.0;
@@ -805,8 +861,8 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
       for (std::size_t b = 0; b < blocks_.size(); ++b) {
         if (!blockSaturated_[b]) continue;
         const Block& bl = blocks_[b];
-        Jw_.middleCols(bl.virtualOffset, bl.cols) =
-            J_.middleCols(bl.virtualOffset, bl.cols) * projector_[b].topLeftCorner(bl.cols, bl.cols);
+        Jw_.middleCols(bl.virtualOffset, bl.cols) = J_.middleCols(bl.virtualOffset, bl.cols) *
+                                                    projector_[b].topLeftCorner(bl.cols, bl.cols);
       }
       jw = &Jw_;
       // sigma_min of J P, warm-started along the motion like that of J.
@@ -869,7 +925,8 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
         for (std::size_t b = 0; b < blocks_.size(); ++b) {
           if (!blockSaturated_[b]) continue;
           const Block& bl = blocks_[b];
-          work_.segment(bl.virtualOffset, bl.cols) = projector_[b].topLeftCorner(bl.cols, bl.cols) * z_.segment(bl.virtualOffset, bl.cols);
+          work_.segment(bl.virtualOffset, bl.cols) =
+              projector_[b].topLeftCorner(bl.cols, bl.cols) * z_.segment(bl.virtualOffset, bl.cols);
         }
         TaskVector jh;
         detail::taskTimes(J_, work_, jh);
@@ -940,8 +997,10 @@ bool ResolvedRateController::commit(double dt) {
   for (int i = 0; i < nReal_; ++i) {
     const double lo = std::min(lmin[i], result_.real[i]), hi = std::max(lmax[i], result_.real[i]);
     double excess = 0.0;
-    if (realTrial_[i] > hi) excess = realTrial_[i] - hi;
-    else if (realTrial_[i] < lo) excess = lo - realTrial_[i];
+    if (realTrial_[i] > hi)
+      excess = realTrial_[i] - hi;
+    else if (realTrial_[i] < lo)
+      excess = lo - realTrial_[i];
     if (excess > worstExcess) {
       worstExcess = excess;
       worst = i;
@@ -968,7 +1027,8 @@ bool ResolvedRateController::commit(double dt) {
       bool clamped = false;
       for (int k = 0; k < bl.rows; ++k) {
         const int i = bl.realOffset + k;
-        const double lo = std::min(lmin[i], result_.real[i]), hi = std::max(lmax[i], result_.real[i]);
+        const double lo = std::min(lmin[i], result_.real[i]),
+                     hi = std::max(lmax[i], result_.real[i]);
         if (realTrial_[i] > hi || realTrial_[i] < lo) {
           realTrial_[i] = std::clamp(realTrial_[i], lo, hi);
           clamped = true;
@@ -978,7 +1038,8 @@ bool ResolvedRateController::commit(double dt) {
       const ChainElement& el = *elementInfo_[static_cast<std::size_t>(bl.element)].element;
       double phiBlock[3], guess[3], realBlock[3];
       for (int j = 0; j < bl.cols; ++j) guess[j] = phiTrial_[bl.virtualOffset + j];
-      if (el.forwardKinematics(realTrial_.data() + bl.realOffset, phiBlock, guess) != KinematicsStatus::Ok ||
+      if (el.forwardKinematics(realTrial_.data() + bl.realOffset, phiBlock, guess) !=
+              KinematicsStatus::Ok ||
           el.inverseKinematics(phiBlock, realBlock, md + 9 * b) != KinematicsStatus::Ok) {
         result_.stopReason = StopReason::Unassemblable;
         result_.failedElement = bl.element;
@@ -1007,7 +1068,8 @@ const StepResult& ResolvedRateController::stepVirtualJoint(int i, double rate, d
   dPhi_.setZero(n_);
   dPhi_[i] = rate;
   if (settings_.motion.rampJogs) {
-    const double a = manipulator_.virtualIsAngle(i) ? settings_.motion.angularAccel : settings_.motion.linearAccel;
+    const double a = manipulator_.virtualIsAngle(i) ? settings_.motion.angularAccel
+                                                    : settings_.motion.linearAccel;
     dPhi_[i] = lastJointRate_[i] + std::clamp(rate - lastJointRate_[i], -a * dt, a * dt);
   }
   jointStep(dt);
@@ -1058,9 +1120,13 @@ const StepResult& ResolvedRateController::stepRealJoint(int i, double rate, doub
   double phiBlock[3], realBlock[3];
   const int next = 1 - current_;
   double* md = mData_[next].data();
-  std::copy(mData_[current_].begin(), mData_[current_].begin() + static_cast<long>(9 * blocks_.size()), mData_[next].begin());
-  if (el.forwardKinematics(realTrial_.data() + bl.realOffset, phiBlock, phiTrial_.data() + bl.virtualOffset) != KinematicsStatus::Ok ||
-      el.inverseKinematics(phiBlock, realBlock, md + 9 * blockOfReal_[static_cast<std::size_t>(i)]) != KinematicsStatus::Ok) {
+  std::copy(mData_[current_].begin(),
+            mData_[current_].begin() + static_cast<long>(9 * blocks_.size()), mData_[next].begin());
+  if (el.forwardKinematics(realTrial_.data() + bl.realOffset, phiBlock,
+                           phiTrial_.data() + bl.virtualOffset) != KinematicsStatus::Ok ||
+      el.inverseKinematics(phiBlock, realBlock,
+                           md + 9 * blockOfReal_[static_cast<std::size_t>(i)]) !=
+          KinematicsStatus::Ok) {
     result_.stopReason = StopReason::Unassemblable;
     result_.failedElement = bl.element;
     return result_;
@@ -1089,7 +1155,8 @@ double stoppableSpeed(double remaining, double accel, double dt) {
 
 }  // namespace
 
-bool ResolvedRateController::setTarget(const Pose& target, const ControlFrame& frame, const MoveProfile& profile) {
+bool ResolvedRateController::setTarget(const Pose& target, const ControlFrame& frame,
+                                       const MoveProfile& profile) {
   if (!target.matrix().allFinite()) return false;
   const Pose goal = framePose(frame) * target;
   Target t;
@@ -1102,8 +1169,10 @@ bool ResolvedRateController::setTarget(const Pose& target, const ControlFrame& f
   t.angle = rot.angle();
   const double dist = (goal.translation() - pose_.translation()).norm();
   const MotionLimits& ml = settings_.motion;
-  const double v = profile.linearSpeed > 0.0 ? profile.linearSpeed : std::min(ml.linearSpeed, 1e300);
-  const double w = profile.angularSpeed > 0.0 ? profile.angularSpeed : std::min(ml.angularSpeed, 1e300);
+  const double v =
+      profile.linearSpeed > 0.0 ? profile.linearSpeed : std::min(ml.linearSpeed, 1e300);
+  const double w =
+      profile.angularSpeed > 0.0 ? profile.angularSpeed : std::min(ml.angularSpeed, 1e300);
   const double a = profile.linearAccel > 0.0 ? profile.linearAccel : ml.linearAccel;
   const double aw = profile.angularAccel > 0.0 ? profile.angularAccel : ml.angularAccel;
   // One normalized path parameter u in [0, 1] for translation and rotation, so both arrive
@@ -1175,13 +1244,16 @@ const StepResult& ResolvedRateController::stepToTarget(double dt) {
   if (t.joint) {
     // Feed-forward along the line in Phi plus a correction towards the profile's point.
     const double gain = std::min(std::max(settings_.driftGain, 1.0), 0.5 / dt);
-    dPhi_ = v * (t.phiGoal - t.phiStart) + gain * (t.phiStart + t.u * (t.phiGoal - t.phiStart) - result_.phi);
+    dPhi_ = v * (t.phiGoal - t.phiStart) +
+            gain * (t.phiStart + t.u * (t.phiGoal - t.phiStart) - result_.phi);
     jointStep(dt);
   } else {
     // The reference is the profile's point at the start of this step; the feed-forward twist
     // moves it to uNext.
-    reference_.translation() = t.start.translation() + t.u * (t.goal.translation() - t.start.translation());
-    reference_.linear() = Eigen::AngleAxisd(t.u * t.angle, t.axis).toRotationMatrix() * t.start.linear();
+    reference_.translation() =
+        t.start.translation() + t.u * (t.goal.translation() - t.start.translation());
+    reference_.linear() =
+        Eigen::AngleAxisd(t.u * t.angle, t.axis).toRotationMatrix() * t.start.linear();
     Twist ff;
     ff.head<3>() = v * (t.goal.translation() - t.start.translation());
     ff.tail<3>() = v * t.angle * t.axis;
@@ -1189,7 +1261,8 @@ const StepResult& ResolvedRateController::stepToTarget(double dt) {
     result_.commanded = ff;
   }
   const bool blocked = result_.stopReason == StopReason::JointLimit && !result_.moved;
-  if (blocked || result_.stopReason == StopReason::Unassemblable || result_.stopReason == StopReason::Singular) {
+  if (blocked || result_.stopReason == StopReason::Unassemblable ||
+      result_.stopReason == StopReason::Singular) {
     t.active = false;
     return result_;
   }

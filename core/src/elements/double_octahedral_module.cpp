@@ -15,7 +15,9 @@ Eigen::Vector3d azimuthPoint(double radius, double azimuthDeg) {
   return {0.0, radius * std::cos(a), radius * std::sin(a)};
 }
 
-constexpr double baseAzimuthDeg(int k) { return 90.0 + 120.0 * k; }
+constexpr double baseAzimuthDeg(int k) {
+  return 90.0 + 120.0 * k;
+}
 
 // One lower joint point, p = m + a1 w + g (n x u) with w = n - (n.u) u: in the plane through
 // the chord's midpoint m normal to the chord (so equidistant from its two base nodes), with a1
@@ -27,8 +29,9 @@ struct LowerPoint {
   double nu, invS2, a1, g;  // g carries the assembly side
 };
 
-bool lowerPoint(const Eigen::Vector3d& n, double c, const Eigen::Vector3d& u, const Eigen::Vector3d& m,
-                const Eigen::Vector3d& outward, double rho2, LowerPoint& q) {
+bool lowerPoint(const Eigen::Vector3d& n, double c, const Eigen::Vector3d& u,
+                const Eigen::Vector3d& m, const Eigen::Vector3d& outward, double rho2,
+                LowerPoint& q) {
   q.nu = n.dot(u);
   const double s2 = 1.0 - q.nu * q.nu;
   if (!(s2 > 1e-12)) return false;
@@ -43,7 +46,6 @@ bool lowerPoint(const Eigen::Vector3d& n, double c, const Eigen::Vector3d& u, co
   q.p = m + q.a1 * q.w + q.g * q.nxu;
   return true;
 }
-
 
 }  // namespace
 
@@ -119,7 +121,8 @@ void DoubleOctahedralModule::appendSteps(VirtualModel model, int phiOffset,
   steps.push_back(s);
 }
 
-bool DoubleOctahedralModule::solveLower(double alpha, double beta, double r, std::array<Eigen::Vector3d, 3>& lower,
+bool DoubleOctahedralModule::solveLower(double alpha, double beta, double r,
+                                        std::array<Eigen::Vector3d, 3>& lower,
                                         Eigen::Vector3d& normal) const {
   // Top axis a = RotZ(alpha) RotY(beta) x; the mid-plane normal bisects x and a.
   const double ca = std::cos(alpha), sa = std::sin(alpha), cb = std::cos(beta), sb = std::sin(beta);
@@ -210,7 +213,8 @@ KinematicsStatus DoubleOctahedralModule::forwardKinematics(const double* real, d
     if (!std::isfinite(target[k]) || !(target[k] > 0.0)) return KinematicsStatus::Unassemblable;
   }
   for (int k = 0; k < 3; ++k) {
-    if (!(target[k] < target[(k + 1) % 3] + target[(k + 2) % 3])) return KinematicsStatus::Unassemblable;
+    if (!(target[k] < target[(k + 1) % 3] + target[(k + 2) % 3]))
+      return KinematicsStatus::Unassemblable;
   }
   Eigen::Vector3d x;
   if (guess) {
@@ -363,8 +367,10 @@ bool solveTrussNodes(const DoubleOctahedralModule& module, const double* battens
   Vec18 x;
   for (int j = 0; j < 3; ++j) {
     const double midAz = degToRad(baseAzimuthDeg(j) + 60.0), topAz = degToRad(baseAzimuthDeg(j));
-    x.segment<3>(3 * j) = Eigen::Vector3d(h + p.S / 2.0, rm * std::cos(midAz), rm * std::sin(midAz));
-    x.segment<3>(9 + 3 * j) = Eigen::Vector3d(2.0 * h + p.S, rb * std::cos(topAz), rb * std::sin(topAz));
+    x.segment<3>(3 * j) =
+        Eigen::Vector3d(h + p.S / 2.0, rm * std::cos(midAz), rm * std::sin(midAz));
+    x.segment<3>(9 + 3 * j) =
+        Eigen::Vector3d(2.0 * h + p.S, rb * std::cos(topAz), rb * std::sin(topAz));
   }
   bool converged = false;
   for (int iter = 0; iter < maxIterations; ++iter) {
@@ -379,13 +385,15 @@ bool solveTrussNodes(const DoubleOctahedralModule& module, const double* battens
       Vec18 xp = x, xm = x;
       xp[k] += hk;
       xm[k] -= hk;
-      jac.col(k) = (trussResidual(module, battens, xp) - trussResidual(module, battens, xm)) / (2 * hk);
+      jac.col(k) =
+          (trussResidual(module, battens, xp) - trussResidual(module, battens, xm)) / (2 * hk);
     }
     x -= jac.partialPivLu().solve(f);
     if (!x.allFinite()) return false;
   }
   if (!converged) return false;
-  const Eigen::Vector3d n = (x.segment<3>(3) - x.segment<3>(0)).cross(x.segment<3>(6) - x.segment<3>(0)).normalized();
+  const Eigen::Vector3d n =
+      (x.segment<3>(3) - x.segment<3>(0)).cross(x.segment<3>(6) - x.segment<3>(0)).normalized();
   for (int j = 0; j < 3; ++j) {
     out.base[j] = module.baseNodes()[j];
     out.mid[j] = x.segment<3>(3 * j);

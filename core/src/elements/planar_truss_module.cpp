@@ -17,7 +17,8 @@ std::vector<std::string> PlanarTrussModule::realNames() const {
   return {"L1" + n, "L2" + n, "L3" + n};
 }
 
-void PlanarTrussModule::appendSteps(VirtualModel, int phiOffset, std::vector<ChainStep>& steps) const {
+void PlanarTrussModule::appendSteps(VirtualModel, int phiOffset,
+                                    std::vector<ChainStep>& steps) const {
   const StepMotion motions[3] = {StepMotion::TransX, StepMotion::TransY, StepMotion::RotZ};
   for (int k = 0; k < 3; ++k) {
     ChainStep s;
@@ -37,12 +38,14 @@ std::array<Eigen::Vector3d, 4> PlanarTrussModule::nodes(const double* phi) const
 KinematicsStatus PlanarTrussModule::inverseKinematics(const double* phi, double* real,
                                                       double* dRealdPhi) const {
   // NaN fails every comparison below, so it would otherwise come back as Ok.
-  if (!std::isfinite(phi[0]) || !std::isfinite(phi[1]) || !std::isfinite(phi[2])) return KinematicsStatus::Unassemblable;
+  if (!std::isfinite(phi[0]) || !std::isfinite(phi[1]) || !std::isfinite(phi[2]))
+    return KinematicsStatus::Unassemblable;
   const auto n = nodes(phi);
   const double h = params_.L0 / 2.0, s = std::sin(phi[2]), c = std::cos(phi[2]);
   const Eigen::Vector3d e[3] = {n[2] - n[0], n[3] - n[1], n[3] - n[0]};
   // d(node)/d(theta) for C (L1) and D (L2, L3).
-  const Eigen::Vector3d dTheta[3] = {{h * c, h * s, 0.0}, {-h * c, -h * s, 0.0}, {-h * c, -h * s, 0.0}};
+  const Eigen::Vector3d dTheta[3] = {
+      {h * c, h * s, 0.0}, {-h * c, -h * s, 0.0}, {-h * c, -h * s, 0.0}};
   for (int k = 0; k < 3; ++k) {
     real[k] = e[k].norm();
     if (real[k] < 1e-9) return KinematicsStatus::Unassemblable;
@@ -64,7 +67,8 @@ KinematicsStatus PlanarTrussModule::forwardKinematics(const double* real, double
   if (!(L1 > 0.0 && L2 > 0.0 && L3 > 0.0)) return KinematicsStatus::Unassemblable;
   // An infinite length turns the triangle solutions below into NaN, which passes the
   // "<= 0" checks and would come back as Ok.
-  if (!std::isfinite(L1) || !std::isfinite(L2) || !std::isfinite(L3)) return KinematicsStatus::Unassemblable;
+  if (!std::isfinite(L1) || !std::isfinite(L2) || !std::isfinite(L3))
+    return KinematicsStatus::Unassemblable;
   // D from A (distance L3) and B (distance L2), on the +x side.
   const double alongAB = (L3 * L3 - L2 * L2 + L0 * L0) / (2.0 * L0);
   const double dx2 = L3 * L3 - alongAB * alongAB;

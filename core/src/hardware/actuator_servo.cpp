@@ -36,7 +36,9 @@ void ActuatorServo::advanceNs(std::int64_t dtNs) {
   }
 }
 
-double ActuatorServo::quantize(double x) const { return p_.quantum > 0.0 ? std::round(x / p_.quantum) * p_.quantum : x; }
+double ActuatorServo::quantize(double x) const {
+  return p_.quantum > 0.0 ? std::round(x / p_.quantum) * p_.quantum : x;
+}
 
 double ActuatorServo::measure(std::mt19937_64& rng) {
   const double noise = p_.noise > 0.0 ? p_.noise * normal_(rng) : 0.0;

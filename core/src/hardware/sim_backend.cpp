@@ -7,7 +7,8 @@
 
 namespace vgt {
 
-SimBackend::SimBackend(const Manipulator& manipulator, const Clock& clock, SimBackendOptions options)
+SimBackend::SimBackend(const Manipulator& manipulator, const Clock& clock,
+                       SimBackendOptions options)
     : m_(manipulator), clock_(clock), o_(std::move(options)), rng_(o_.seed) {
   JointVector start;
   if (o_.start) {
@@ -70,7 +71,8 @@ bool SimBackend::readMeasured(JointVector& measured, BackendStatus& status) {
   if (!feedbackLost_) {
     ++sequence_;
     measured.resize(m_.realDof());
-    for (int j = 0; j < m_.realDof(); ++j) measured[j] = servos_[static_cast<std::size_t>(j)].measure(rng_);
+    for (int j = 0; j < m_.realDof(); ++j)
+      measured[j] = servos_[static_cast<std::size_t>(j)].measure(rng_);
   }
   status.feedbackSequence = sequence_;
   if (driveFault_ >= 0 || otherFault_) {
@@ -99,12 +101,14 @@ void SimBackend::writeCommand(const JointVector& commanded) {
     return;
   }
   for (int j = 0; j < m_.realDof(); ++j) {
-    if (!(commanded[j] >= m_.realMin()[j] && commanded[j] <= m_.realMax()[j]) && !recoveryAdmitsLocked(j, commanded[j])) {
+    if (!(commanded[j] >= m_.realMin()[j] && commanded[j] <= m_.realMax()[j]) &&
+        !recoveryAdmitsLocked(j, commanded[j])) {
       ++refused_;
       otherFault_ = true;
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s: command %.4f outside its limits [%.4f, %.4f], refused",
-                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), commanded[j], m_.realMin()[j], m_.realMax()[j]);
+                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), commanded[j],
+                    m_.realMin()[j], m_.realMax()[j]);
       faultMessage_ = buf;
       for (auto& s : servos_) s.setTarget(s.position());
       return;
@@ -121,7 +125,8 @@ void SimBackend::writeCommand(const JointVector& commanded) {
   }
   // A faulted or quick-stopped drive holds where it is and ignores targets.
   if (quickStop_ || driveFault_ >= 0 || otherFault_) return;
-  for (int j = 0; j < m_.realDof(); ++j) servos_[static_cast<std::size_t>(j)].setTarget(commanded[j]);
+  for (int j = 0; j < m_.realDof(); ++j)
+    servos_[static_cast<std::size_t>(j)].setTarget(commanded[j]);
 }
 
 void SimBackend::quickStop() {
@@ -187,7 +192,8 @@ void SimBackend::injectDriveFault(int realJoint) {
   advanceLocked(clock_.nowNs());
   driveFault_ = realJoint;
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%s: drive fault (injected)", m_.realNames()[static_cast<std::size_t>(realJoint)].c_str());
+  std::snprintf(buf, sizeof buf, "%s: drive fault (injected)",
+                m_.realNames()[static_cast<std::size_t>(realJoint)].c_str());
   faultMessage_ = buf;
   holdAllLocked();
 }

@@ -16,7 +16,8 @@ struct Registry {
       SimBackendOptions so;
       try {
         if (auto it = o.extra.find("seed"); it != o.extra.end()) so.seed = std::stoull(it->second);
-        if (auto it = o.extra.find("noise"); it != o.extra.end()) so.lengthNoise = std::stod(it->second);
+        if (auto it = o.extra.find("noise"); it != o.extra.end())
+          so.lengthNoise = std::stod(it->second);
       } catch (const std::exception&) {
         if (error) *error = "sim backend: seed and noise must be numbers";
         return nullptr;
@@ -39,8 +40,9 @@ void registerBackend(const std::string& name, BackendFactory factory) {
   r.factories[name] = std::move(factory);
 }
 
-std::unique_ptr<Backend> createBackend(const std::string& name, const Manipulator& manipulator, const Clock& clock,
-                                       const BackendOptions& options, std::string* error) {
+std::unique_ptr<Backend> createBackend(const std::string& name, const Manipulator& manipulator,
+                                       const Clock& clock, const BackendOptions& options,
+                                       std::string* error) {
   BackendFactory f;
   {
     Registry& r = registry();

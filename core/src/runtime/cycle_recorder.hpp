@@ -21,7 +21,10 @@ namespace vgt {
 class Runtime::Recorder {
  public:
   Recorder(const Manipulator& m, bool waitWhenFull)
-      : m_(m), width_(3 + m.virtualDof() + 2 * m.realDof() + 3), data_(kRows * width_), wait_(waitWhenFull) {}
+      : m_(m),
+        width_(3 + m.virtualDof() + 2 * m.realDof() + 3),
+        data_(kRows * width_),
+        wait_(waitWhenFull) {}
   ~Recorder() { stop(); }
 
   bool start(const std::string& path, std::string* error) {
@@ -62,8 +65,8 @@ class Runtime::Recorder {
   }
 
   // The loop's side.
-  void push(double t, std::uint64_t cycle, Mode mode, const JointVector& phi, const JointVector& cmd,
-            const JointVector& meas, const Eigen::Vector3d& p) {
+  void push(double t, std::uint64_t cycle, Mode mode, const JointVector& phi,
+            const JointVector& cmd, const JointVector& meas, const Eigen::Vector3d& p) {
     const std::uint32_t s = active_.load(std::memory_order_acquire);
     if (s == 0) return;
     const std::uint64_t h = head_.load(std::memory_order_relaxed);

@@ -15,11 +15,14 @@ namespace vgt {
 // increment per cycle.
 class Runtime::Histogram {
  public:
-  explicit Histogram(std::int64_t maxNs) : bins_(static_cast<std::size_t>(maxNs / 1000 + 2)), counts_(new std::atomic<std::uint32_t>[bins_]) {
+  explicit Histogram(std::int64_t maxNs)
+      : bins_(static_cast<std::size_t>(maxNs / 1000 + 2)),
+        counts_(new std::atomic<std::uint32_t>[bins_]) {
     for (std::size_t i = 0; i < bins_; ++i) counts_[i].store(0, std::memory_order_relaxed);
   }
   void add(std::int64_t ns) {
-    const auto bin = std::min<std::size_t>(static_cast<std::size_t>(std::max<std::int64_t>(ns, 0) / 1000), bins_ - 1);
+    const auto bin = std::min<std::size_t>(
+        static_cast<std::size_t>(std::max<std::int64_t>(ns, 0) / 1000), bins_ - 1);
     counts_[bin].fetch_add(1, std::memory_order_relaxed);
     std::int64_t prev = max_.load(std::memory_order_relaxed);
     while (ns > prev && !max_.compare_exchange_weak(prev, ns, std::memory_order_relaxed)) {

@@ -13,7 +13,9 @@ namespace vgt {
 
 ProgramError::ProgramError(std::string file, std::string path, std::string reason)
     : std::runtime_error(file + ": " + (path.empty() ? std::string("/") : path) + ": " + reason),
-      file_(std::move(file)), path_(std::move(path)), reason_(std::move(reason)) {}
+      file_(std::move(file)),
+      path_(std::move(path)),
+      reason_(std::move(reason)) {}
 
 MoveTarget Program::target(std::size_t i) const {
   const Waypoint& w = waypoints.at(i);
@@ -53,10 +55,12 @@ class Reader {
   }
   std::string string(const json& o, const std::string& path, const char* key) const {
     const json& v = member(o, path, key);
-    if (!v.is_string()) fail(path + "/" + key, std::string("expected a string, found ") + v.type_name());
+    if (!v.is_string())
+      fail(path + "/" + key, std::string("expected a string, found ") + v.type_name());
     return v.get<std::string>();
   }
-  void onlyKeys(const json& o, const std::string& path, std::initializer_list<const char*> keys) const {
+  void onlyKeys(const json& o, const std::string& path,
+                std::initializer_list<const char*> keys) const {
     for (auto it = o.begin(); it != o.end(); ++it) {
       bool ok = false;
       for (const char* k : keys) ok = ok || it.key() == k;
@@ -68,8 +72,8 @@ class Reader {
     const int n = real ? m_.realDof() : m_.virtualDof();
     if (!v.is_array()) fail(path, std::string("expected an array, found ") + v.type_name());
     if (static_cast<int>(v.size()) != n)
-      fail(path, "expected " + std::to_string(n) + (real ? " real" : " virtual") + " joints for " + m_.name() +
-                     ", found " + std::to_string(v.size()));
+      fail(path, "expected " + std::to_string(n) + (real ? " real" : " virtual") + " joints for " +
+                     m_.name() + ", found " + std::to_string(v.size()));
     JointVector q(n);
     for (int i = 0; i < n; ++i) {
       const double d = number(v[static_cast<std::size_t>(i)], path + "/" + std::to_string(i));
@@ -78,7 +82,8 @@ class Reader {
     }
     return q;
   }
-  Eigen::Vector3d vec3(const json& o, const std::string& path, const char* key, double bound, const char* unit) const {
+  Eigen::Vector3d vec3(const json& o, const std::string& path, const char* key, double bound,
+                       const char* unit) const {
     const json& v = member(o, path, key);
     const std::string p = path + "/" + key;
     if (!v.is_array() || v.size() != 3) fail(p, "expected an array of 3 numbers");
@@ -86,22 +91,24 @@ class Reader {
     for (int k = 0; k < 3; ++k) {
       out[k] = number(v[static_cast<std::size_t>(k)], p + "/" + std::to_string(k));
       if (std::abs(out[k]) > bound)
-        fail(p + "/" + std::to_string(k), "must lie in [" + fmt(-bound) + ", " + fmt(bound) + "] " + unit + ", found " + fmt(out[k]));
+        fail(p + "/" + std::to_string(k), "must lie in [" + fmt(-bound) + ", " + fmt(bound) + "] " +
+                                              unit + ", found " + fmt(out[k]));
     }
     return out;
   }
   // Phi and L of one waypoint must describe the same configuration: the move goes to one of
   // them, the console shows the other.
-  void checkAgree(const JointVector& needed, const JointVector& given, const std::string& path) const {
+  void checkAgree(const JointVector& needed, const JointVector& given,
+                  const std::string& path) const {
     for (int j = 0; j < m_.realDof(); ++j) {
       const bool a = m_.realIsAngle(j);
       const double diff = std::abs(needed[j] - given[j]);
       const double tol = a ? degToRad(kWaypointJointTolerance) : kWaypointJointTolerance;
       if (!(diff <= tol)) {
         auto u = [&](double x) { return fmt(a ? radToDeg(x) : x); };
-        fail(path, "the virtual joints need " + m_.realNames()[static_cast<std::size_t>(j)] + " = " + u(needed[j]) +
-                       ", but the real joints give " + u(given[j]) + " (tolerance " + fmt(kWaypointJointTolerance) +
-                       (a ? " deg)" : " in)"));
+        fail(path, "the virtual joints need " + m_.realNames()[static_cast<std::size_t>(j)] +
+                       " = " + u(needed[j]) + ", but the real joints give " + u(given[j]) +
+                       " (tolerance " + fmt(kWaypointJointTolerance) + (a ? " deg)" : " in)"));
       }
     }
   }
@@ -110,8 +117,9 @@ class Reader {
       if (l[j] < m_.realMin()[j] - 1e-9 || l[j] > m_.realMax()[j] + 1e-9) {
         const bool a = m_.realIsAngle(j);
         auto u = [&](double x) { return fmt(a ? radToDeg(x) : x); };
-        fail(path, std::string(what) + " " + m_.realNames()[static_cast<std::size_t>(j)] + " = " + u(l[j]) +
-                       " is outside its limits [" + u(m_.realMin()[j]) + ", " + u(m_.realMax()[j]) + "]");
+        fail(path, std::string(what) + " " + m_.realNames()[static_cast<std::size_t>(j)] + " = " +
+                       u(l[j]) + " is outside its limits [" + u(m_.realMin()[j]) + ", " +
+                       u(m_.realMax()[j]) + "]");
       }
     }
   }
@@ -123,22 +131,27 @@ class Reader {
 
 json jointsJson(const Manipulator& m, const JointVector& q, bool real) {
   json a = json::array();
-  for (int i = 0; i < q.size(); ++i) a.push_back((real ? m.realIsAngle(i) : m.virtualIsAngle(i)) ? radToDeg(q[i]) : q[i]);
+  for (int i = 0; i < q.size(); ++i)
+    a.push_back((real ? m.realIsAngle(i) : m.virtualIsAngle(i)) ? radToDeg(q[i]) : q[i]);
   return a;
 }
 
 const char* targetName(MoveTarget::Kind k) {
   switch (k) {
-    case MoveTarget::Kind::Virtual: return "virtual";
-    case MoveTarget::Kind::Real: return "real";
-    case MoveTarget::Kind::Cartesian: return "pose";
+    case MoveTarget::Kind::Virtual:
+      return "virtual";
+    case MoveTarget::Kind::Real:
+      return "real";
+    case MoveTarget::Kind::Cartesian:
+      return "pose";
   }
   return "virtual";
 }
 }  // namespace
 
 namespace {
-Program parseProgramDocument(const std::string& text, const std::string& source, const Manipulator& m) {
+Program parseProgramDocument(const std::string& text, const std::string& source,
+                             const Manipulator& m) {
   Reader r(source, m);
   const detail::JsonReader jr(source);
   const json doc = jr.parse(text);
@@ -150,16 +163,20 @@ Program parseProgramDocument(const std::string& text, const std::string& source,
   p.name = doc.contains("name") ? r.string(doc, "", "name") : std::string();
   p.manipulator = r.string(doc, "", "manipulator");
   if (p.manipulator != m.name())
-    r.fail("/manipulator", "taught on \"" + p.manipulator + "\", but the manipulator is \"" + m.name() + "\"");
+    r.fail("/manipulator",
+           "taught on \"" + p.manipulator + "\", but the manipulator is \"" + m.name() + "\"");
   if (doc.contains("units")) {
     const json& u = doc["units"];
     if (!u.is_object()) r.fail("/units", "expected an object");
     r.onlyKeys(u, "/units", {"length", "angle"});
-    if (u.contains("length") && r.string(u, "/units", "length") != "in") r.fail("/units/length", "only \"in\" is supported");
-    if (u.contains("angle") && r.string(u, "/units", "angle") != "deg") r.fail("/units/angle", "only \"deg\" is supported");
+    if (u.contains("length") && r.string(u, "/units", "length") != "in")
+      r.fail("/units/length", "only \"in\" is supported");
+    if (u.contains("angle") && r.string(u, "/units", "angle") != "deg")
+      r.fail("/units/angle", "only \"deg\" is supported");
   }
   const json& wps = r.member(doc, "", "waypoints");
-  if (!wps.is_array()) r.fail("/waypoints", std::string("expected an array, found ") + wps.type_name());
+  if (!wps.is_array())
+    r.fail("/waypoints", std::string("expected an array, found ") + wps.type_name());
   JointVector real;
   for (std::size_t i = 0; i < wps.size(); ++i) {
     const std::string path = "/waypoints/" + std::to_string(i);
@@ -200,10 +217,14 @@ Program parseProgramDocument(const std::string& text, const std::string& source,
     }
     if (w.contains("target")) {
       const std::string t = r.string(w, path, "target");
-      if (t == "virtual") wp.target = MoveTarget::Kind::Virtual;
-      else if (t == "real") wp.target = MoveTarget::Kind::Real;
-      else if (t == "pose") wp.target = MoveTarget::Kind::Cartesian;
-      else r.fail(path + "/target", "expected \"virtual\", \"real\" or \"pose\", found \"" + t + "\"");
+      if (t == "virtual")
+        wp.target = MoveTarget::Kind::Virtual;
+      else if (t == "real")
+        wp.target = MoveTarget::Kind::Real;
+      else if (t == "pose")
+        wp.target = MoveTarget::Kind::Cartesian;
+      else
+        r.fail(path + "/target", "expected \"virtual\", \"real\" or \"pose\", found \"" + t + "\"");
       const bool present = (wp.target == MoveTarget::Kind::Virtual && wp.virtualJoints) ||
                            (wp.target == MoveTarget::Kind::Real && wp.realJoints) ||
                            (wp.target == MoveTarget::Kind::Cartesian && wp.pose);
@@ -220,12 +241,14 @@ Program parseProgramDocument(const std::string& text, const std::string& source,
     if (w.contains("speed")) {
       wp.speed = r.number(w["speed"], path + "/speed");
       if (!(wp.speed >= kMinWaypointSpeed && wp.speed <= 1.0))
-        r.fail(path + "/speed", "must lie in (0, 1], at least " + fmt(kMinWaypointSpeed) + ", found " + fmt(wp.speed));
+        r.fail(path + "/speed", "must lie in (0, 1], at least " + fmt(kMinWaypointSpeed) +
+                                    ", found " + fmt(wp.speed));
     }
     if (w.contains("dwell")) {
       wp.dwell = r.number(w["dwell"], path + "/dwell");
       if (wp.dwell < 0.0) r.fail(path + "/dwell", "must not be negative, found " + fmt(wp.dwell));
-      if (wp.dwell > kMaxDwell) r.fail(path + "/dwell", "must not exceed " + fmt(kMaxDwell) + " s, found " + fmt(wp.dwell));
+      if (wp.dwell > kMaxDwell)
+        r.fail(path + "/dwell", "must not exceed " + fmt(kMaxDwell) + " s, found " + fmt(wp.dwell));
     }
     p.waypoints.push_back(std::move(wp));
   }
@@ -239,7 +262,8 @@ Program parseProgram(const std::string& text, const std::string& source, const M
     return parseProgramDocument(text, source, m);
   } catch (const ConfigError& e) {
     // The core's JSON reader reports syntax, number overflow and version errors.
-    throw ProgramError(e.file(), e.path(), (e.path().empty() ? "not valid JSON: " : "") + e.reason());
+    throw ProgramError(e.file(), e.path(),
+                       (e.path().empty() ? "not valid JSON: " : "") + e.reason());
   }
 }
 
@@ -265,7 +289,8 @@ std::string serializeProgram(const Program& p, const Manipulator& m) {
     if (w.pose) {
       const Eigen::Vector3d rpy = rpyFromRotation(w.pose->linear());
       const Eigen::Vector3d t = w.pose->translation();
-      j["pose"] = {{"xyz", {t.x(), t.y(), t.z()}}, {"rpy", {radToDeg(rpy[0]), radToDeg(rpy[1]), radToDeg(rpy[2])}}};
+      j["pose"] = {{"xyz", {t.x(), t.y(), t.z()}},
+                   {"rpy", {radToDeg(rpy[0]), radToDeg(rpy[1]), radToDeg(rpy[2])}}};
     }
     j["target"] = targetName(w.target);
     j["speed"] = w.speed;
@@ -286,8 +311,8 @@ void saveProgramFile(const Program& p, const Manipulator& m, const std::string& 
   if (!saved.ok()) throw ProgramError(path, "", saved.error);
 }
 
-Waypoint teachWaypoint(std::string name, const Manipulator& m, const JointVector& phi, const JointVector& real,
-                       VirtualModel model) {
+Waypoint teachWaypoint(std::string name, const Manipulator& m, const JointVector& phi,
+                       const JointVector& real, VirtualModel model) {
   Waypoint w;
   w.name = std::move(name);
   w.virtualJoints = phi;

@@ -18,9 +18,12 @@ void ResolvedRateLaw::reset(const JointVector& phi) {
 
 ControlFrame ResolvedRateLaw::toControlFrame(const CommandFrame& f) {
   switch (f.kind) {
-    case FrameKind::Base: return ControlFrame::base();
-    case FrameKind::Tool: return ControlFrame::tool();
-    case FrameKind::User: return ControlFrame::user(f.userInBase);
+    case FrameKind::Base:
+      return ControlFrame::base();
+    case FrameKind::Tool:
+      return ControlFrame::tool();
+    case FrameKind::User:
+      return ControlFrame::user(f.userInBase);
   }
   return ControlFrame::base();
 }
@@ -69,8 +72,8 @@ ControlResult ResolvedRateLaw::translate(const StepResult& s, bool targetMove) c
 bool ResolvedRateLaw::requestSettings(const ControllerSettings& settings, std::string* error) {
   if (settings.obstacles.size() > kMaxObstacles) {
     if (error)
-      *error = std::to_string(settings.obstacles.size()) + " obstacles refused: at most " + std::to_string(kMaxObstacles) +
-               " fit the control period";
+      *error = std::to_string(settings.obstacles.size()) + " obstacles refused: at most " +
+               std::to_string(kMaxObstacles) + " fit the control period";
     return false;
   }
   std::lock_guard lock(requestMutex_);
@@ -88,7 +91,8 @@ void ResolvedRateLaw::applyRequestedSettings() {
   requestPending_.store(false, std::memory_order_relaxed);
 }
 
-ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) {
+ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVector& phi,
+                                    JointVector& real) {
   applyRequestedSettings();
   const double scale = std::clamp(c.scale, 0.0, 1.0);
   ControlResult r;
@@ -133,12 +137,17 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
         p.angularSpeed = lim.angularSpeed * f;
         bool ok = false;
         switch (t.kind) {
-          case MoveTarget::Kind::Virtual: ok = controller_.setTarget(t.joints, p); break;
+          case MoveTarget::Kind::Virtual:
+            ok = controller_.setTarget(t.joints, p);
+            break;
           case MoveTarget::Kind::Real:
-            ok = m_.realToVirtual(t.joints, phiTarget_, &controller_.state().phi) == KinematicsStatus::Ok &&
+            ok = m_.realToVirtual(t.joints, phiTarget_, &controller_.state().phi) ==
+                     KinematicsStatus::Ok &&
                  controller_.setTarget(phiTarget_, p);
             break;
-          case MoveTarget::Kind::Cartesian: ok = controller_.setTarget(t.pose, toControlFrame(t.frame), p); break;
+          case MoveTarget::Kind::Cartesian:
+            ok = controller_.setTarget(t.pose, toControlFrame(t.frame), p);
+            break;
         }
         if (!ok) {
           r.outcome = ControlOutcome::Failed;

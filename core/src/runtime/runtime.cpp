@@ -16,46 +16,68 @@ namespace vgt {
 
 std::string_view toString(Mode m) {
   switch (m) {
-    case Mode::Disabled: return "Disabled";
-    case Mode::Enabled: return "Enabled";
-    case Mode::Jogging: return "Jogging";
-    case Mode::MovingToTarget: return "MovingToTarget";
-    case Mode::PlayingProgram: return "PlayingProgram";
-    case Mode::Fault: return "Fault";
+    case Mode::Disabled:
+      return "Disabled";
+    case Mode::Enabled:
+      return "Enabled";
+    case Mode::Jogging:
+      return "Jogging";
+    case Mode::MovingToTarget:
+      return "MovingToTarget";
+    case Mode::PlayingProgram:
+      return "PlayingProgram";
+    case Mode::Fault:
+      return "Fault";
   }
   return "?";
 }
 
 std::string_view toString(Severity s) {
   switch (s) {
-    case Severity::Info: return "info";
-    case Severity::Warning: return "warning";
-    case Severity::Error: return "error";
+    case Severity::Info:
+      return "info";
+    case Severity::Warning:
+      return "warning";
+    case Severity::Error:
+      return "error";
   }
   return "?";
 }
 
 std::string_view toString(EventKind k) {
   switch (k) {
-    case EventKind::ModeChange: return "mode";
-    case EventKind::LimitReached: return "limit";
-    case EventKind::Singularity: return "singularity";
-    case EventKind::Fault: return "fault";
-    case EventKind::Deadman: return "deadman";
-    case EventKind::Program: return "program";
-    case EventKind::Connection: return "connection";
-    case EventKind::Refused: return "refused";
+    case EventKind::ModeChange:
+      return "mode";
+    case EventKind::LimitReached:
+      return "limit";
+    case EventKind::Singularity:
+      return "singularity";
+    case EventKind::Fault:
+      return "fault";
+    case EventKind::Deadman:
+      return "deadman";
+    case EventKind::Program:
+      return "program";
+    case EventKind::Connection:
+      return "connection";
+    case EventKind::Refused:
+      return "refused";
   }
   return "?";
 }
 
 // ---------------------------------------------------------------------------------------------
 
-Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& law, const Clock& clock,
-                 RuntimeConfig config)
-    : m_(manipulator), backend_(backend), law_(law), clock_(clock),
-      virtualClock_(dynamic_cast<VirtualClock*>(const_cast<Clock*>(&clock))), config_(config),
-      periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))), supervisor_(manipulator, backend, config_) {
+Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& law,
+                 const Clock& clock, RuntimeConfig config)
+    : m_(manipulator),
+      backend_(backend),
+      law_(law),
+      clock_(clock),
+      virtualClock_(dynamic_cast<VirtualClock*>(const_cast<Clock*>(&clock))),
+      config_(config),
+      periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))),
+      supervisor_(manipulator, backend, config_) {
   periodHist_ = std::make_unique<Histogram>(8 * periodNs_);
   execHist_ = std::make_unique<Histogram>(8 * periodNs_);
   recorder_ = std::make_unique<Recorder>(m_, virtualClock_ != nullptr);
@@ -118,9 +140,11 @@ void Runtime::threadMain() {
     sp.sched_priority = config_.realtimePriority;
     const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
     if (rc == 0)
-      event(Severity::Info, EventKind::Connection, "control loop at real-time priority %d (SCHED_FIFO)", sp.sched_priority);
+      event(Severity::Info, EventKind::Connection,
+            "control loop at real-time priority %d (SCHED_FIFO)", sp.sched_priority);
     else
-      event(Severity::Warning, EventKind::Connection, "real-time priority %d refused (%s): the loop runs with ordinary scheduling",
+      event(Severity::Warning, EventKind::Connection,
+            "real-time priority %d refused (%s): the loop runs with ordinary scheduling",
             sp.sched_priority, std::strerror(rc));
   }
   const nanoseconds period(periodNs_);
@@ -190,11 +214,21 @@ void Runtime::postJog(const ControlCommand& jog) {
   deadman();
 }
 
-void Runtime::enable() { post({RequestType::Enable, {}, nullptr, 0, false}); }
-void Runtime::disable() { post({RequestType::Disable, {}, nullptr, 0, false}); }
-void Runtime::emergencyStop() { estopPresses_.fetch_add(1, std::memory_order_acq_rel); }
-void Runtime::resetFault() { post({RequestType::Reset, {}, nullptr, 0, false}); }
-void Runtime::stopMotion() { post({RequestType::Stop, {}, nullptr, 0, false}); }
+void Runtime::enable() {
+  post({RequestType::Enable, {}, nullptr, 0, false});
+}
+void Runtime::disable() {
+  post({RequestType::Disable, {}, nullptr, 0, false});
+}
+void Runtime::emergencyStop() {
+  estopPresses_.fetch_add(1, std::memory_order_acq_rel);
+}
+void Runtime::resetFault() {
+  post({RequestType::Reset, {}, nullptr, 0, false});
+}
+void Runtime::stopMotion() {
+  post({RequestType::Stop, {}, nullptr, 0, false});
+}
 void Runtime::permitRecovery(int joint) {
   Request r;
   r.type = RequestType::Recover;
@@ -224,7 +258,9 @@ void Runtime::jogReal(int joint, double rate) {
   postJog(c);
 }
 
-void Runtime::deadman() { deadmanNs_.store(clock_.nowNs(), std::memory_order_release); }
+void Runtime::deadman() {
+  deadmanNs_.store(clock_.nowNs(), std::memory_order_release);
+}
 
 void Runtime::moveTo(const MoveTarget& target) {
   char why[120];
@@ -236,7 +272,8 @@ void Runtime::moveTo(const MoveTarget& target) {
   post({RequestType::MoveTo, target, nullptr, 0, false});
 }
 
-void Runtime::playProgram(std::shared_ptr<const Program> program, std::size_t first, bool singleStep) {
+void Runtime::playProgram(std::shared_ptr<const Program> program, std::size_t first,
+                          bool singleStep) {
   deadman();
   post({RequestType::Play, {}, std::move(program), first, singleStep});
 }
@@ -250,8 +287,12 @@ void Runtime::setSpeedOverride(double f) {
   speedOverride_.store(std::clamp(f, 0.01, 1.0), std::memory_order_relaxed);
 }
 
-bool Runtime::startRecording(const std::string& path, std::string* error) { return recorder_->start(path, error); }
-bool Runtime::stopRecording(std::string* error) { return recorder_->stop(error); }
+bool Runtime::startRecording(const std::string& path, std::string* error) {
+  return recorder_->start(path, error);
+}
+bool Runtime::stopRecording(std::string* error) {
+  return recorder_->stop(error);
+}
 
 // ---- outputs ----------------------------------------------------------------------------------
 
@@ -310,8 +351,9 @@ void Runtime::event(Severity s, EventKind k, const char* fmt, ...) {
 
 void Runtime::setMode(Mode m) {
   if (m == mode_) return;
-  event(Severity::Info, EventKind::ModeChange, "mode %.*s -> %.*s", static_cast<int>(toString(mode_).size()),
-        toString(mode_).data(), static_cast<int>(toString(m).size()), toString(m).data());
+  event(Severity::Info, EventKind::ModeChange, "mode %.*s -> %.*s",
+        static_cast<int>(toString(mode_).size()), toString(mode_).data(),
+        static_cast<int>(toString(m).size()), toString(m).data());
   mode_ = m;
 }
 
@@ -330,10 +372,12 @@ void Runtime::intake() {
   // try_lock: a caller holding the mailbox delays its own command by one cycle, never the loop.
   std::unique_lock lock(inMutex_, std::try_to_lock);
   if (!lock.owns_lock()) return;
-  for (std::size_t i = 0; i < requestCount_; ++i) pending_[pendingCount_++] = std::move(requests_[i]);
+  for (std::size_t i = 0; i < requestCount_; ++i)
+    pending_[pendingCount_++] = std::move(requests_[i]);
   requestCount_ = 0;
   if (droppedRequests_ != droppedSeen_) {
-    event(Severity::Warning, EventKind::Refused, "%llu request(s) dropped: posted faster than the loop runs",
+    event(Severity::Warning, EventKind::Refused,
+          "%llu request(s) dropped: posted faster than the loop runs",
           static_cast<unsigned long long>(droppedRequests_ - droppedSeen_));
     droppedSeen_ = droppedRequests_;
   }
@@ -375,12 +419,14 @@ bool Runtime::resync(const char* why) {
   // A joint under a recovery permission starts where it stands: clamping it would be the jump.
   syncReal_ = measured_;
   for (int j = 0; j < m_.realDof(); ++j)
-    if (j != supervisor_.recoveryJoint()) syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
+    if (j != supervisor_.recoveryJoint())
+      syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
   int failed = -1;
   if (m_.realToVirtual(syncReal_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
     char text[160];
-    std::snprintf(text, sizeof text, "%s: module FK failed for %s: the measured lengths cannot be assembled", why,
-                  failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
+    std::snprintf(
+        text, sizeof text, "%s: module FK failed for %s: the measured lengths cannot be assembled",
+        why, failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
     enterFault(FaultKind::Kinematics, text);
     return false;
   }
@@ -407,12 +453,13 @@ void Runtime::beginWaypoint() {
   // moveTo() all the same, since a program may be built in memory.
   char why[120];
   if (!supervisor_.checkMoveTarget(moveTarget_, why, sizeof why)) {
-    event(Severity::Warning, EventKind::Refused, "program stopped at waypoint %zu: %s", waypoint_ + 1, why);
+    event(Severity::Warning, EventKind::Refused, "program stopped at waypoint %zu: %s",
+          waypoint_ + 1, why);
     finishMotion(nullptr);
     return;
   }
-  event(Severity::Info, EventKind::Program, "waypoint %zu/%zu \"%s\"", waypoint_ + 1, program_->waypoints.size(),
-        program_->waypoints[waypoint_].name.c_str());
+  event(Severity::Info, EventKind::Program, "waypoint %zu/%zu \"%s\"", waypoint_ + 1,
+        program_->waypoints.size(), program_->waypoints[waypoint_].name.c_str());
 }
 
 void Runtime::handle(Request& r) {
@@ -420,9 +467,11 @@ void Runtime::handle(Request& r) {
   switch (r.type) {
     case RequestType::Enable:
       if (mode_ == Mode::Fault) {
-        event(Severity::Warning, EventKind::Refused, "enable refused: %s; reset the fault first", faultText_);
+        event(Severity::Warning, EventKind::Refused, "enable refused: %s; reset the fault first",
+              faultText_);
       } else if (!connected_) {
-        event(Severity::Warning, EventKind::Refused, "enable refused: no feedback from the backend yet");
+        event(Severity::Warning, EventKind::Refused,
+              "enable refused: no feedback from the backend yet");
       } else if (mode_ == Mode::Disabled && !enablePending_) {
         // Completed by finishEnable(), in this cycle if the backend is Ready.
         enablePending_ = true;
@@ -440,10 +489,12 @@ void Runtime::handle(Request& r) {
       break;
     case RequestType::Reset:
       if (mode_ != Mode::Fault) break;
-      if (estopLatched_ && (estopCycle_ == cycle_ || estopPresses_.load(std::memory_order_acquire) != estopSeen_)) {
+      if (estopLatched_ &&
+          (estopCycle_ == cycle_ || estopPresses_.load(std::memory_order_acquire) != estopSeen_)) {
         // An E-stop latched in this very cycle (or pressed since its start) is not cleared by
         // a reset that happens to be handled in the same cycle: the operator resets it later.
-        event(Severity::Warning, EventKind::Refused, "reset refused: E-stop pressed in this cycle; reset again");
+        event(Severity::Warning, EventKind::Refused,
+              "reset refused: E-stop pressed in this cycle; reset again");
         break;
       }
       if (sampleRefused_[0]) {
@@ -487,7 +538,8 @@ void Runtime::handle(Request& r) {
     case RequestType::MoveTo:
       if (recoveryRefuses(nullptr)) break;
       if (!motionAllowed) {
-        event(Severity::Warning, EventKind::Refused, "move refused in mode %s", toString(mode_).data());
+        event(Severity::Warning, EventKind::Refused, "move refused in mode %s",
+              toString(mode_).data());
         break;
       }
       moveTarget_ = r.target;
@@ -505,7 +557,8 @@ void Runtime::handle(Request& r) {
         break;
       }
       if (!motionAllowed) {
-        event(Severity::Warning, EventKind::Refused, "program refused in mode %s", toString(mode_).data());
+        event(Severity::Warning, EventKind::Refused, "program refused in mode %s",
+              toString(mode_).data());
         retire(r.program);
         break;
       }
@@ -530,7 +583,8 @@ void Runtime::handle(Request& r) {
 void Runtime::detectFaults() {
   if (mode_ == Mode::Fault) return;
   SafetyFinding f;
-  if (!supervisor_.supervise(status_, commandsActive_ && haveFeedback_, measured_, f)) enterFault(f.kind, f.text);
+  if (!supervisor_.supervise(status_, commandsActive_ && haveFeedback_, measured_, f))
+    enterFault(f.kind, f.text);
 }
 
 void Runtime::finishEnable(bool fresh, std::int64_t nowNs) {
@@ -551,10 +605,12 @@ void Runtime::finishEnable(bool fresh, std::int64_t nowNs) {
     enablePending_ = false;
     const char* state = status_.state == BackendState::Disconnected ? "disconnected"
                         : status_.state == BackendState::Connecting ? "connecting"
-                        : status_.state == BackendState::Fault      ? "in fault"
-                                                                    : "ready but sent no new measurement";
-    event(Severity::Warning, EventKind::Refused, "enable refused: the backend was not ready within %.1f s (%s)",
-          config_.connectTimeout, state);
+                        : status_.state == BackendState::Fault
+                            ? "in fault"
+                            : "ready but sent no new measurement";
+    event(Severity::Warning, EventKind::Refused,
+          "enable refused: the backend was not ready within %.1f s (%s)", config_.connectTimeout,
+          state);
   }
 }
 
@@ -611,7 +667,8 @@ void Runtime::cycle() {
       connecting_ = false;
       if (resync("connect")) {
         connected_ = true;
-        event(Severity::Info, EventKind::Connection, "%s backend connected; Phi computed from the measured lengths",
+        event(Severity::Info, EventKind::Connection,
+              "%s backend connected; Phi computed from the measured lengths",
               backend_.name().c_str());
       }
     } else if (status_.state == BackendState::Fault) {
@@ -625,7 +682,8 @@ void Runtime::cycle() {
     } else if (now - connectNs_ > static_cast<std::int64_t>(config_.connectTimeout * 1e9)) {
       connecting_ = false;
       char text[160];
-      std::snprintf(text, sizeof text, "no feedback from the backend within %.1f s of connecting", config_.connectTimeout);
+      std::snprintf(text, sizeof text, "no feedback from the backend within %.1f s of connecting",
+                    config_.connectTimeout);
       enterFault(FaultKind::ConnectTimeout, text);
     }
   }
@@ -664,9 +722,11 @@ void Runtime::cycle() {
     jogRefusedReported_ = false;
   } else if (jogWanted && mode_ != Mode::Jogging && !jogRefusedReported_) {
     if (mode_ == Mode::Fault)
-      event(Severity::Warning, EventKind::Refused, "jog refused: %s; reset the fault first", faultText_);
+      event(Severity::Warning, EventKind::Refused, "jog refused: %s; reset the fault first",
+            faultText_);
     else
-      event(Severity::Warning, EventKind::Refused, "jog refused in mode %s", toString(mode_).data());
+      event(Severity::Warning, EventKind::Refused, "jog refused in mode %s",
+            toString(mode_).data());
     jogRefusedReported_ = true;
   }
   if (!jogWanted && jog_.kind != ControlCommand::Kind::Hold && mode_ != Mode::Jogging) {
@@ -712,7 +772,8 @@ void Runtime::cycle() {
           }
         }
       }
-      if (!paused_ && !dwelling_ && (mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram)) {
+      if (!paused_ && !dwelling_ &&
+          (mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram)) {
         command_.kind = ControlCommand::Kind::MoveTo;
         command_.target = moveTarget_;
         command_.fresh = moveFresh_;
@@ -724,8 +785,8 @@ void Runtime::cycle() {
   }
 
   // 8. The control law, and what came of it.
-  const bool active = mode_ == Mode::Enabled || mode_ == Mode::Jogging || mode_ == Mode::MovingToTarget ||
-                      mode_ == Mode::PlayingProgram;
+  const bool active = mode_ == Mode::Enabled || mode_ == Mode::Jogging ||
+                      mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram;
   if (active && commandsActive_ && synced_) {
     synced_ = false;
     sendCommand();
@@ -742,8 +803,8 @@ void Runtime::cycle() {
         const bool a = j >= 0 && m_.realIsAngle(j);
         const double lim = j < 0 ? 0.0 : (result_.limitAtMax ? m_.realMax()[j] : m_.realMin()[j]);
         event(Severity::Warning, EventKind::LimitReached, "limit reached: %s %s (%.3f %s)",
-              j >= 0 ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?", result_.limitAtMax ? "max" : "min",
-              a ? radToDeg(lim) : lim, a ? "deg" : "in");
+              j >= 0 ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?",
+              result_.limitAtMax ? "max" : "min", a ? radToDeg(lim) : lim, a ? "deg" : "in");
       }
       limitJoint_ = result_.limitJoint;
       limitAtMax_ = result_.limitAtMax;
@@ -753,12 +814,14 @@ void Runtime::cycle() {
     const bool singular = out == ControlOutcome::Singular;
     if (singular != singular_)
       event(singular ? Severity::Warning : Severity::Info, EventKind::Singularity,
-            singular ? "near a singularity: sigma_min %.4f, damping on" : "left the singularity (sigma_min %.4f)",
+            singular ? "near a singularity: sigma_min %.4f, damping on"
+                     : "left the singularity (sigma_min %.4f)",
             result_.sigmaMin);
     singular_ = singular;
     if (mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram) {
       if (out == ControlOutcome::LimitReached || out == ControlOutcome::Failed) {
-        event(Severity::Warning, EventKind::Program, "move aborted: %s", result_.reason ? result_.reason : "no solution");
+        event(Severity::Warning, EventKind::Program, "move aborted: %s",
+              result_.reason ? result_.reason : "no solution");
         finishMotion(nullptr);
       } else if (out == ControlOutcome::Arrived) {
         if (mode_ == Mode::MovingToTarget) {
@@ -769,7 +832,8 @@ void Runtime::cycle() {
         }
       }
     } else if (mode_ == Mode::Jogging && out == ControlOutcome::Failed) {
-      event(Severity::Warning, EventKind::Refused, "jog stopped: %s", result_.reason ? result_.reason : "no solution");
+      event(Severity::Warning, EventKind::Refused, "jog stopped: %s",
+            result_.reason ? result_.reason : "no solution");
       finishMotion(nullptr);
     }
     // 9. The last check, then out.
@@ -780,7 +844,8 @@ void Runtime::cycle() {
   const auto wallEnd = std::chrono::steady_clock::now();
   if (lastCycleNs_ >= 0) periodHist_->add(now - lastCycleNs_);
   lastCycleNs_ = now;
-  const auto exec = std::chrono::duration_cast<std::chrono::nanoseconds>(wallEnd - wallStart).count();
+  const auto exec =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(wallEnd - wallStart).count();
   execHist_->add(exec);
   // In virtual time nobody waits, but a cycle longer than the period would overrun for real.
   if (virtualClock_ && exec > periodNs_) overruns_.fetch_add(1, std::memory_order_relaxed);
@@ -820,7 +885,8 @@ void Runtime::publish(std::int64_t nowNs) {
   s.dwelling = dwelling_;
   s.overruns = overruns_.load(std::memory_order_relaxed);
   snapshots_.publish();
-  recorder_->push(s.time, cycle_, mode_, phi_, supervisor_.lastSent(), measured_, s.pose.translation());
+  recorder_->push(s.time, cycle_, mode_, phi_, supervisor_.lastSent(), measured_,
+                  s.pose.translation());
 }
 
 }  // namespace vgt

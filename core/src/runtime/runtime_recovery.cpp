@@ -20,18 +20,21 @@ struct Shown {
 
 Shown limitsOf(const Manipulator& m, int j) {
   const bool a = m.realIsAngle(j);
-  return {a ? radToDeg(m.realMin()[j]) : m.realMin()[j], a ? radToDeg(m.realMax()[j]) : m.realMax()[j], a ? "deg" : "in"};
+  return {a ? radToDeg(m.realMin()[j]) : m.realMin()[j],
+          a ? radToDeg(m.realMax()[j]) : m.realMax()[j], a ? "deg" : "in"};
 }
 
 }  // namespace
 
 void Runtime::handleRecover(int joint) {
   if (mode_ != Mode::Fault && mode_ != Mode::Disabled) {
-    event(Severity::Warning, EventKind::Refused, "recovery refused in mode %s: only in Fault or Disabled", toString(mode_).data());
+    event(Severity::Warning, EventKind::Refused,
+          "recovery refused in mode %s: only in Fault or Disabled", toString(mode_).data());
     return;
   }
   if (joint < 0 || joint >= m_.realDof()) {
-    event(Severity::Warning, EventKind::Refused, "recovery refused: there is no real joint %d (0 to %d)", joint, m_.realDof() - 1);
+    event(Severity::Warning, EventKind::Refused,
+          "recovery refused: there is no real joint %d (0 to %d)", joint, m_.realDof() - 1);
     return;
   }
   // The latest reading, refused or not: a joint outside its limits faults the measurement
@@ -39,12 +42,14 @@ void Runtime::handleRecover(int joint) {
   // delivered a full sample gives the position with its fault instead.
   const double reading = latestReading(joint);
   if (!std::isfinite(reading) && !haveReading_) {
-    event(Severity::Warning, EventKind::Refused, "recovery refused: no measurement of %s from the backend yet", supervisor_.name(joint));
+    event(Severity::Warning, EventKind::Refused,
+          "recovery refused: no measurement of %s from the backend yet", supervisor_.name(joint));
     return;
   }
   const int current = supervisor_.recoveryJoint();
   if (current >= 0 && current != joint) {
-    event(Severity::Warning, EventKind::Refused, "recovery refused: %s is recovering; one joint at a time", supervisor_.name(current));
+    event(Severity::Warning, EventKind::Refused,
+          "recovery refused: %s is recovering; one joint at a time", supervisor_.name(current));
     return;
   }
   char why[160];
@@ -57,7 +62,8 @@ void Runtime::handleRecover(int joint) {
     // this path, which is an operator's request, not a normal cycle.
     std::string err;
     if (!backend_.permitRecovery(joint, &err)) {
-      event(Severity::Warning, EventKind::Refused, "recovery refused by the %s backend: %s", backend_.name().c_str(), err.c_str());
+      event(Severity::Warning, EventKind::Refused, "recovery refused by the %s backend: %s",
+            backend_.name().c_str(), err.c_str());
       return;
     }
   }
@@ -70,21 +76,26 @@ void Runtime::handleRecover(int joint) {
   }
   const Shown l = limitsOf(m_, joint);
   event(Severity::Warning, EventKind::Fault,
-        "recovery permitted: %s may move only toward its limits [%.3f, %.3f] %s; reset the fault, enable and jog %s",
+        "recovery permitted: %s may move only toward its limits [%.3f, %.3f] %s; reset the fault, "
+        "enable and jog %s",
         supervisor_.name(joint), l.lo, l.hi, l.unit, supervisor_.name(joint));
 }
 
 double Runtime::latestReading(int joint) const {
   if (haveReading_) return reading_[joint];
-  if (status_.state == BackendState::Fault && status_.faultJoint == joint) return status_.faultPosition;
+  if (status_.state == BackendState::Fault && status_.faultJoint == joint)
+    return status_.faultPosition;
   return std::numeric_limits<double>::quiet_NaN();
 }
 
 int Runtime::recoverableJoint() const {
-  if ((mode_ != Mode::Fault && mode_ != Mode::Disabled) || supervisor_.recoveryJoint() >= 0) return -1;
+  if ((mode_ != Mode::Fault && mode_ != Mode::Disabled) || supervisor_.recoveryJoint() >= 0)
+    return -1;
   if (haveReading_) return supervisor_.recoverableJoint(reading_);
   const int j = status_.state == BackendState::Fault ? status_.faultJoint : -1;
-  return j >= 0 && j < m_.realDof() && supervisor_.outsideWithinMargin(j, status_.faultPosition) ? j : -1;
+  return j >= 0 && j < m_.realDof() && supervisor_.outsideWithinMargin(j, status_.faultPosition)
+             ? j
+             : -1;
 }
 
 bool Runtime::recoveryRefuses(const ControlCommand* jog) {
@@ -93,7 +104,8 @@ bool Runtime::recoveryRefuses(const ControlCommand* jog) {
   if (jog && supervisor_.recoveryAdmits(*jog, measured_[j])) return false;
   // A held jog is told once per press; a move or program each time it is asked for.
   if (!jog || !recoveryRefusedReported_)
-    event(Severity::Warning, EventKind::Refused, "recovery: only %s toward its range", supervisor_.name(j));
+    event(Severity::Warning, EventKind::Refused, "recovery: only %s toward its range",
+          supervisor_.name(j));
   if (jog) recoveryRefusedReported_ = true;
   return true;
 }
@@ -104,9 +116,12 @@ bool Runtime::stepRecoveryJog() {
   result_ = ControlResult{};
   result_.outcome = ControlOutcome::Held;
   limitJoint_ = -1;
-  if (mode_ != Mode::Jogging || command_.kind != ControlCommand::Kind::RealJog || command_.joint != j) return true;
+  if (mode_ != Mode::Jogging || command_.kind != ControlCommand::Kind::RealJog ||
+      command_.joint != j)
+    return true;
   const double cap = m_.realIsAngle(j) ? config_.recoveryAngleRate : config_.recoveryLengthRate;
-  const double rate = std::clamp(command_.jointRate * std::clamp(command_.scale, 0.0, 1.0), -cap, cap);
+  const double rate =
+      std::clamp(command_.jointRate * std::clamp(command_.scale, 0.0, 1.0), -cap, cap);
   double x = realCmd_[j] + rate * config_.period;
   // Inward only (recoveryAdmits checked the sign); never on through the far limit.
   x = rate < 0.0 ? std::max(x, m_.realMin()[j]) : std::min(x, m_.realMax()[j]);
@@ -115,8 +130,10 @@ bool Runtime::stepRecoveryJog() {
   int failed = -1;
   if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
     char text[160];
-    std::snprintf(text, sizeof text, "recovery: module FK failed for %s at %s = %.3f",
-                  failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?", supervisor_.name(j), x);
+    std::snprintf(
+        text, sizeof text, "recovery: module FK failed for %s at %s = %.3f",
+        failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?",
+        supervisor_.name(j), x);
     enterFault(FaultKind::Kinematics, text);
     return false;
   }
@@ -128,7 +145,8 @@ void Runtime::checkRecoveryDone(bool fresh) {
   if (j < 0 || !fresh || !supervisor_.recoveryDone(measured_[j], commandsActive_)) return;
   supervisor_.endRecovery();
   recoveryRefusedReported_ = false;
-  event(Severity::Info, EventKind::Fault, "%s back inside its limits: recovery ended", supervisor_.name(j));
+  event(Severity::Info, EventKind::Fault, "%s back inside its limits: recovery ended",
+        supervisor_.name(j));
   if (!commandsActive_) return;  // enable re-syncs to the measurement
   // The law takes over from the last command, which is inside the limits; the next cycle
   // sends that command itself, so nothing jumps.
@@ -136,8 +154,9 @@ void Runtime::checkRecoveryDone(bool fresh) {
   int failed = -1;
   if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
     char text[160];
-    std::snprintf(text, sizeof text, "recovery ended: module FK failed for %s",
-                  failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
+    std::snprintf(
+        text, sizeof text, "recovery ended: module FK failed for %s",
+        failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
     enterFault(FaultKind::Kinematics, text);
     return;
   }

@@ -8,16 +8,26 @@ namespace vgt {
 
 std::string_view toString(FaultKind f) {
   switch (f) {
-    case FaultKind::None: return "none";
-    case FaultKind::EStop: return "E-stop";
-    case FaultKind::Backend: return "backend fault";
-    case FaultKind::FeedbackMissing: return "feedback missing";
-    case FaultKind::FollowingError: return "following error";
-    case FaultKind::ConnectTimeout: return "connect timeout";
-    case FaultKind::Kinematics: return "kinematics";
-    case FaultKind::CommandRefused: return "command refused";
-    case FaultKind::Measurement: return "measurement";
-    case FaultKind::Overrun: return "overrun";
+    case FaultKind::None:
+      return "none";
+    case FaultKind::EStop:
+      return "E-stop";
+    case FaultKind::Backend:
+      return "backend fault";
+    case FaultKind::FeedbackMissing:
+      return "feedback missing";
+    case FaultKind::FollowingError:
+      return "following error";
+    case FaultKind::ConnectTimeout:
+      return "connect timeout";
+    case FaultKind::Kinematics:
+      return "kinematics";
+    case FaultKind::CommandRefused:
+      return "command refused";
+    case FaultKind::Measurement:
+      return "measurement";
+    case FaultKind::Overrun:
+      return "overrun";
   }
   return "?";
 }
@@ -31,20 +41,27 @@ void finding(SafetyFinding& f, FaultKind kind, int joint) {
 
 }  // namespace
 
-SafetySupervisor::SafetySupervisor(const Manipulator& manipulator, Backend& backend, const RuntimeConfig& config)
+SafetySupervisor::SafetySupervisor(const Manipulator& manipulator, Backend& backend,
+                                   const RuntimeConfig& config)
     : m_(manipulator), backend_(backend), config_(config) {
   m_.virtualToReal(m_.neutralVirtual(), lastSent_);
 }
 
-double SafetySupervisor::show(int j, double v) const { return m_.realIsAngle(j) ? radToDeg(v) : v; }
-const char* SafetySupervisor::unit(int j) const { return m_.realIsAngle(j) ? "deg" : "in"; }
+double SafetySupervisor::show(int j, double v) const {
+  return m_.realIsAngle(j) ? radToDeg(v) : v;
+}
+const char* SafetySupervisor::unit(int j) const {
+  return m_.realIsAngle(j) ? "deg" : "in";
+}
 
 void SafetySupervisor::describe(char* buf, std::size_t n, int j, double v) const {
-  std::snprintf(buf, n, "%s = %.3f %s", m_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, v), unit(j));
+  std::snprintf(buf, n, "%s = %.3f %s", m_.realNames()[static_cast<std::size_t>(j)].c_str(),
+                show(j, v), unit(j));
 }
 
 double SafetySupervisor::maxStep(int j) const {
-  return (m_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) * config_.period;
+  return (m_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) *
+         config_.period;
 }
 
 // ---- operator input ---------------------------------------------------------------------------
@@ -62,12 +79,13 @@ bool SafetySupervisor::checkJog(const ControlCommand& c, char* why, std::size_t 
       // stableNorm: a component of 1e155 squares to infinity.
       const double v = c.twist.head<3>().stableNorm(), w = c.twist.tail<3>().stableNorm();
       if (v > config_.maxJogLinearRate) {
-        std::snprintf(why, n, "jog refused: linear rate %.4g in/s is above %.4g in/s", v, config_.maxJogLinearRate);
+        std::snprintf(why, n, "jog refused: linear rate %.4g in/s is above %.4g in/s", v,
+                      config_.maxJogLinearRate);
         return false;
       }
       if (w > config_.maxJogAngularRate) {
-        std::snprintf(why, n, "jog refused: angular rate %.4g deg/s is above %.4g deg/s", radToDeg(w),
-                      radToDeg(config_.maxJogAngularRate));
+        std::snprintf(why, n, "jog refused: angular rate %.4g deg/s is above %.4g deg/s",
+                      radToDeg(w), radToDeg(config_.maxJogAngularRate));
         return false;
       }
       if (c.frame.kind == FrameKind::User && !c.frame.userInBase.matrix().allFinite()) {
@@ -81,7 +99,8 @@ bool SafetySupervisor::checkJog(const ControlCommand& c, char* why, std::size_t 
       const bool real = c.kind == ControlCommand::Kind::RealJog;
       const int dof = real ? m_.realDof() : m_.virtualDof();
       if (c.joint < 0 || c.joint >= dof) {
-        std::snprintf(why, n, "jog refused: there is no %s joint %d (0 to %d)", real ? "real" : "virtual", c.joint, dof - 1);
+        std::snprintf(why, n, "jog refused: there is no %s joint %d (0 to %d)",
+                      real ? "real" : "virtual", c.joint, dof - 1);
         return false;
       }
       const auto k = static_cast<std::size_t>(c.joint);
@@ -113,21 +132,21 @@ bool SafetySupervisor::checkMoveTarget(const MoveTarget& t, char* why, std::size
   switch (t.kind) {
     case MoveTarget::Kind::Virtual:
       if (t.joints.size() != m_.virtualDof()) {
-        std::snprintf(why, n, "move refused: %d virtual joints given, the manipulator has %d", static_cast<int>(t.joints.size()),
-                      m_.virtualDof());
+        std::snprintf(why, n, "move refused: %d virtual joints given, the manipulator has %d",
+                      static_cast<int>(t.joints.size()), m_.virtualDof());
         return false;
       }
       for (int j = 0; j < m_.virtualDof(); ++j)
         if (!std::isfinite(t.joints[j])) {
-          std::snprintf(why, n, "move refused: target %s = %g is not finite", m_.virtualNames()[static_cast<std::size_t>(j)].c_str(),
-                        t.joints[j]);
+          std::snprintf(why, n, "move refused: target %s = %g is not finite",
+                        m_.virtualNames()[static_cast<std::size_t>(j)].c_str(), t.joints[j]);
           return false;
         }
       return true;
     case MoveTarget::Kind::Real:
       if (t.joints.size() != m_.realDof()) {
-        std::snprintf(why, n, "move refused: %d real joints given, the manipulator has %d", static_cast<int>(t.joints.size()),
-                      m_.realDof());
+        std::snprintf(why, n, "move refused: %d real joints given, the manipulator has %d",
+                      static_cast<int>(t.joints.size()), m_.realDof());
         return false;
       }
       for (int j = 0; j < m_.realDof(); ++j) {
@@ -135,14 +154,15 @@ bool SafetySupervisor::checkMoveTarget(const MoveTarget& t, char* why, std::size
         if (!(v >= m_.realMin()[j] && v <= m_.realMax()[j])) {
           char d[64];
           describe(d, sizeof d, j, v);
-          std::snprintf(why, n, "move refused: target %s is outside [%.3f, %.3f]", d, show(j, m_.realMin()[j]),
-                        show(j, m_.realMax()[j]));
+          std::snprintf(why, n, "move refused: target %s is outside [%.3f, %.3f]", d,
+                        show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));
           return false;
         }
       }
       return true;
     case MoveTarget::Kind::Cartesian:
-      if (!t.pose.matrix().allFinite() || (t.frame.kind == FrameKind::User && !t.frame.userInBase.matrix().allFinite())) {
+      if (!t.pose.matrix().allFinite() ||
+          (t.frame.kind == FrameKind::User && !t.frame.userInBase.matrix().allFinite())) {
         std::snprintf(why, n, "move refused: the target pose is not finite");
         return false;
       }
@@ -162,32 +182,41 @@ bool SafetySupervisor::checkSpeedOverride(double f, char* why, std::size_t n) co
 bool SafetySupervisor::checkMeasurement(const JointVector& l, SafetyFinding& f) const {
   if (l.size() != m_.realDof()) {
     finding(f, FaultKind::Measurement, -1);
-    std::snprintf(f.text, sizeof f.text, "measurement refused: %d values for %d real joints", static_cast<int>(l.size()),
-                  m_.realDof());
+    std::snprintf(f.text, sizeof f.text, "measurement refused: %d values for %d real joints",
+                  static_cast<int>(l.size()), m_.realDof());
     return false;
   }
   for (int j = 0; j < m_.realDof(); ++j) {
     const double v = l[j];
     const bool recovering = j == recovery_;
-    const double tol = recovering ? (m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength)
-                                  : (m_.realIsAngle(j) ? config_.measurementToleranceAngle : config_.measurementToleranceLength);
+    const double tol = recovering ? (m_.realIsAngle(j) ? config_.recoveryMarginAngle
+                                                       : config_.recoveryMarginLength)
+                                  : (m_.realIsAngle(j) ? config_.measurementToleranceAngle
+                                                       : config_.measurementToleranceLength);
     if (v >= m_.realMin()[j] - tol && v <= m_.realMax()[j] + tol) continue;  // NaN fails both
     finding(f, FaultKind::Measurement, j);
     const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
     if (!std::isfinite(v))
-      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %g, not a position", name, v);
+      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %g, not a position",
+                    name, v);
     else
-      std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %.3f %s, outside [%.3f, %.3f] by more than %.3f%s", name,
-                    show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]), show(j, tol),
-                    recovering ? " (the recovery margin)" : "");
+      std::snprintf(
+          f.text, sizeof f.text,
+          "measurement refused: %s measured %.3f %s, outside [%.3f, %.3f] by more than %.3f%s",
+          name, show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]),
+          show(j, tol), recovering ? " (the recovery margin)" : "");
     return false;
   }
   return true;
 }
 
-void SafetySupervisor::noteFeedback(bool fresh) { missedFeedback_ = fresh ? 0 : missedFeedback_ + 1; }
+void SafetySupervisor::noteFeedback(bool fresh) {
+  missedFeedback_ = fresh ? 0 : missedFeedback_ + 1;
+}
 
-void SafetySupervisor::noteCycleEnd(bool overran) { overrunStreak_ = overran ? overrunStreak_ + 1 : 0; }
+void SafetySupervisor::noteCycleEnd(bool overran) {
+  overrunStreak_ = overran ? overrunStreak_ + 1 : 0;
+}
 
 void SafetySupervisor::afterReset() {
   missedFeedback_ = 0;
@@ -195,11 +224,12 @@ void SafetySupervisor::afterReset() {
   resetGrace_ = config_.feedbackMissingCycles;
 }
 
-bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActive, const JointVector& measured,
-                                 SafetyFinding& f) {
+bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActive,
+                                 const JointVector& measured, SafetyFinding& f) {
   if (config_.overrunFaultCycles > 0 && overrunStreak_ >= config_.overrunFaultCycles) {
     finding(f, FaultKind::Overrun, -1);
-    std::snprintf(f.text, sizeof f.text, "overrun: %d cycles in a row took longer than the period (%.1f ms)",
+    std::snprintf(f.text, sizeof f.text,
+                  "overrun: %d cycles in a row took longer than the period (%.1f ms)",
                   overrunStreak_, config_.period * 1e3);
     return false;
   }
@@ -207,12 +237,14 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
     --resetGrace_;
   } else if (status.state == BackendState::Fault) {
     finding(f, FaultKind::Backend, status.faultJoint);
-    std::snprintf(f.text, sizeof f.text, "backend fault: %s", status.message.empty() ? "(no reason given)" : status.message.c_str());
+    std::snprintf(f.text, sizeof f.text, "backend fault: %s",
+                  status.message.empty() ? "(no reason given)" : status.message.c_str());
     return false;
   }
   if (missedFeedback_ >= config_.feedbackMissingCycles) {
     finding(f, FaultKind::FeedbackMissing, -1);
-    std::snprintf(f.text, sizeof f.text, "feedback missing: no new measurement for %d cycles (%.0f ms)", missedFeedback_,
+    std::snprintf(f.text, sizeof f.text,
+                  "feedback missing: no new measurement for %d cycles (%.0f ms)", missedFeedback_,
                   missedFeedback_ * config_.period * 1e3);
     return false;
   }
@@ -221,7 +253,8 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
     return true;
   }
   for (int j = 0; j < m_.realDof(); ++j) {
-    const double tol = m_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
+    const double tol =
+        m_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
     const double err = lastSent_[j] - measured[j];
     auto& n = followCount_[static_cast<std::size_t>(j)];
     // Written so that a NaN counts as beyond the tolerance (the measurement check faults on
@@ -229,8 +262,11 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
     n = std::abs(err) <= tol ? 0 : n + 1;
     if (n >= config_.followingErrorCycles) {
       finding(f, FaultKind::FollowingError, j);
-      std::snprintf(f.text, sizeof f.text, "following error: %s does not follow: commanded %.3f, measured %.3f %s for %d cycles",
-                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, lastSent_[j]), show(j, measured[j]), unit(j), n);
+      std::snprintf(
+          f.text, sizeof f.text,
+          "following error: %s does not follow: commanded %.3f, measured %.3f %s for %d cycles",
+          m_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, lastSent_[j]),
+          show(j, measured[j]), unit(j), n);
       return false;
     }
   }
@@ -245,7 +281,8 @@ const char* SafetySupervisor::name(int j) const {
 
 bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) const {
   if (j < 0 || j >= m_.realDof()) {
-    std::snprintf(why, n, "recovery refused: there is no real joint %d (0 to %d)", j, m_.realDof() - 1);
+    std::snprintf(why, n, "recovery refused: there is no real joint %d (0 to %d)", j,
+                  m_.realDof() - 1);
     return false;
   }
   const double lo = m_.realMin()[j], hi = m_.realMax()[j];
@@ -254,14 +291,17 @@ bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) co
     return false;
   }
   if (v >= lo && v <= hi) {
-    std::snprintf(why, n, "recovery refused: %s measured %.3f %s is inside its limits [%.3f, %.3f]", name(j), show(j, v), unit(j),
-                  show(j, lo), show(j, hi));
+    std::snprintf(why, n, "recovery refused: %s measured %.3f %s is inside its limits [%.3f, %.3f]",
+                  name(j), show(j, v), unit(j), show(j, lo), show(j, hi));
     return false;
   }
-  const double margin = m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+  const double margin =
+      m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
   if (v < lo - margin || v > hi + margin) {
-    std::snprintf(why, n, "recovery refused: %s measured %.3f %s is more than %.3f outside [%.3f, %.3f]: check its encoder", name(j),
-                  show(j, v), unit(j), show(j, margin), show(j, lo), show(j, hi));
+    std::snprintf(why, n,
+                  "recovery refused: %s measured %.3f %s is more than %.3f outside [%.3f, %.3f]: "
+                  "check its encoder",
+                  name(j), show(j, v), unit(j), show(j, margin), show(j, lo), show(j, hi));
     return false;
   }
   return true;
@@ -276,12 +316,14 @@ int SafetySupervisor::recoverableJoint(const JointVector& l) const {
 
 bool SafetySupervisor::outsideWithinMargin(int j, double v) const {
   const double lo = m_.realMin()[j], hi = m_.realMax()[j];
-  const double margin = m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+  const double margin =
+      m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
   return (v < lo && v >= lo - margin) || (v > hi && v <= hi + margin);  // NaN fails both
 }
 
 bool SafetySupervisor::recoveryAdmits(const ControlCommand& c, double measured) const {
-  if (recovery_ < 0 || c.kind != ControlCommand::Kind::RealJog || c.joint != recovery_) return false;
+  if (recovery_ < 0 || c.kind != ControlCommand::Kind::RealJog || c.joint != recovery_)
+    return false;
   if (measured > m_.realMax()[recovery_]) return c.jointRate < 0.0;
   if (measured < m_.realMin()[recovery_]) return c.jointRate > 0.0;
   return false;  // inside: the recovery is about to end; the jog starts again under the law
@@ -304,7 +346,8 @@ void SafetySupervisor::arm(const JointVector& hold) {
 bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
   if (cmd.size() != m_.realDof() || lastSent_.size() != m_.realDof()) {
     finding(f, FaultKind::CommandRefused, -1);
-    std::snprintf(f.text, sizeof f.text, "command refused: %d values for %d real joints", static_cast<int>(cmd.size()), m_.realDof());
+    std::snprintf(f.text, sizeof f.text, "command refused: %d values for %d real joints",
+                  static_cast<int>(cmd.size()), m_.realDof());
     return false;
   }
   for (int j = 0; j < m_.realDof(); ++j) {
@@ -312,30 +355,39 @@ bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
     const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
     if (!std::isfinite(v)) {
       finding(f, FaultKind::CommandRefused, j);
-      std::snprintf(f.text, sizeof f.text, "command refused: %s = %g is not a number (last %.4f %s)", name, v, show(j, prev), unit(j));
+      std::snprintf(f.text, sizeof f.text,
+                    "command refused: %s = %g is not a number (last %.4f %s)", name, v,
+                    show(j, prev), unit(j));
       return false;
     }
     // During a recovery its joint may be commanded outside [min, max], but only on the side
     // it came from and never further out than the previous command: monotonically inward.
-    const bool inward = j == recovery_ && ((v > m_.realMax()[j] && prev > m_.realMax()[j] && v <= prev) ||
-                                           (v < m_.realMin()[j] && prev < m_.realMin()[j] && v >= prev));
+    const bool inward =
+        j == recovery_ && ((v > m_.realMax()[j] && prev > m_.realMax()[j] && v <= prev) ||
+                           (v < m_.realMin()[j] && prev < m_.realMin()[j] && v >= prev));
     if ((v < m_.realMin()[j] || v > m_.realMax()[j]) && j == recovery_ && !inward) {
       finding(f, FaultKind::CommandRefused, j);
-      std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s moves away from its limits [%.4f, %.4f] during recovery (last %.4f)",
-                    name, show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]), show(j, prev));
+      std::snprintf(f.text, sizeof f.text,
+                    "command refused: %s = %.4f %s moves away from its limits [%.4f, %.4f] during "
+                    "recovery (last %.4f)",
+                    name, show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]),
+                    show(j, prev));
       return false;
     }
     if ((v < m_.realMin()[j] || v > m_.realMax()[j]) && !inward) {
       finding(f, FaultKind::CommandRefused, j);
-      std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s is outside its limits [%.4f, %.4f]", name, show(j, v), unit(j),
-                    show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));
+      std::snprintf(f.text, sizeof f.text,
+                    "command refused: %s = %.4f %s is outside its limits [%.4f, %.4f]", name,
+                    show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));
       return false;
     }
     const double step = std::abs(v - prev), allowed = maxStep(j) + kCommandRounding;
     if (!(step <= allowed)) {
       finding(f, FaultKind::CommandRefused, j);
-      std::snprintf(f.text, sizeof f.text, "command refused: %s = %.4f %s is a jump of %.4f from %.4f (at most %.4f per cycle)", name,
-                    show(j, v), unit(j), show(j, step), show(j, prev), show(j, allowed));
+      std::snprintf(
+          f.text, sizeof f.text,
+          "command refused: %s = %.4f %s is a jump of %.4f from %.4f (at most %.4f per cycle)",
+          name, show(j, v), unit(j), show(j, step), show(j, prev), show(j, allowed));
       return false;
     }
   }

@@ -14,9 +14,12 @@ using Small6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColM
 
 Eigen::Matrix3d frameInBase(const CommandFrame& f, const Pose& toolInBase) {
   switch (f.kind) {
-    case FrameKind::Base: return Eigen::Matrix3d::Identity();
-    case FrameKind::Tool: return toolInBase.linear();
-    case FrameKind::User: return f.userInBase.linear();
+    case FrameKind::Base:
+      return Eigen::Matrix3d::Identity();
+    case FrameKind::Tool:
+      return toolInBase.linear();
+    case FrameKind::User:
+      return f.userInBase.linear();
   }
   return Eigen::Matrix3d::Identity();
 }
@@ -34,7 +37,9 @@ SimpleRateLaw::SimpleRateLaw(const Manipulator& manipulator, SimpleRateLawOption
   reset(m_.neutralVirtual());
 }
 
-double SimpleRateLaw::maxRate(int i) const { return m_.virtualIsAngle(i) ? o_.maxAngleRate : o_.maxLengthRate; }
+double SimpleRateLaw::maxRate(int i) const {
+  return m_.virtualIsAngle(i) ? o_.maxAngleRate : o_.maxLengthRate;
+}
 
 void SimpleRateLaw::reset(const JointVector& phi) {
   phi_ = phi;
@@ -42,7 +47,8 @@ void SimpleRateLaw::reset(const JointVector& phi) {
   profile_ = 0.0;
 }
 
-void SimpleRateLaw::resolve(const Twist& twistBase, const Pose& pose, JointVector& dPhi, ControlResult& r) {
+void SimpleRateLaw::resolve(const Twist& twistBase, const Pose& pose, JointVector& dPhi,
+                            ControlResult& r) {
   // Eq. 4: the task is controlled in {P}; rotate both the Jacobian and the twist there and
   // drop the rows the task does not control.
   const Eigen::Matrix3d rPB = pose.linear().transpose();
@@ -118,7 +124,8 @@ bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bo
   return true;
 }
 
-ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVector& phi, JointVector& real) {
+ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVector& phi,
+                                  JointVector& real) {
   ControlResult r;
   r.sigmaMin = std::numeric_limits<double>::quiet_NaN();
   const int n = m_.virtualDof();
@@ -157,7 +164,8 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         const int rc = m_.elements()[static_cast<std::size_t>(e)]->realCount();
         if (c.joint >= sl.realOffset && c.joint < sl.realOffset + rc) element = e;
       }
-      const auto* el = element >= 0 ? m_.elements()[static_cast<std::size_t>(element)].get() : nullptr;
+      const auto* el =
+          element >= 0 ? m_.elements()[static_cast<std::size_t>(element)].get() : nullptr;
       if (!el || el->realCount() != el->virtualCount() || el->realCount() > 9) {
         r.outcome = ControlOutcome::Failed;
         r.reason = "this real joint cannot be jogged alone";
@@ -168,8 +176,10 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       const int k = el->realCount();
       SmallSquare b(k, k);
       for (int i = 0; i < k; ++i)
-        for (int j = 0; j < k; ++j) b(i, j) = moduleJacobian_.at(sl.realOffset + i, sl.virtualOffset + j);
-      Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 9, 1> rhs = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 9, 1>::Zero(k);
+        for (int j = 0; j < k; ++j)
+          b(i, j) = moduleJacobian_.at(sl.realOffset + i, sl.virtualOffset + j);
+      Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 9, 1> rhs =
+          Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 9, 1>::Zero(k);
       rhs[c.joint - sl.realOffset] = c.jointRate * scale;
       Eigen::ColPivHouseholderQR<SmallSquare> qr(b);
       if (qr.rank() < k) {
@@ -179,7 +189,8 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       }
       const auto x = qr.solve(rhs).eval();
       double over = 1.0;
-      for (int i = 0; i < k; ++i) over = std::max(over, std::abs(x[i]) / maxRate(sl.virtualOffset + i));
+      for (int i = 0; i < k; ++i)
+        over = std::max(over, std::abs(x[i]) / maxRate(sl.virtualOffset + i));
       for (int i = 0; i < k; ++i) dPhi_[sl.virtualOffset + i] = x[i] / over * dt;
       r.outcome = ControlOutcome::Ok;
       tryCommit(dPhi_, dt, r);
@@ -209,7 +220,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       if (t.kind == MoveTarget::Kind::Cartesian) {
         Pose pose;
         m_.chain(o_.model).evaluate(phi_, pose, jacobian_);
-        const Pose frame = t.frame.kind == FrameKind::User ? t.frame.userInBase
+        const Pose frame = t.frame.kind == FrameKind::User   ? t.frame.userInBase
                            : t.frame.kind == FrameKind::Tool ? pose
                                                              : Pose::Identity();
         const Pose goal = frame * t.pose;
@@ -221,7 +232,8 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         const Twist errP = rotate(pose.linear().transpose(), err);
         double worst = 0.0;
         for (int i = 0; i < 6; ++i)
-          if (m_.task().controls(static_cast<TaskComponent>(i))) worst = std::max(worst, std::abs(errP[i]));
+          if (m_.task().controls(static_cast<TaskComponent>(i)))
+            worst = std::max(worst, std::abs(errP[i]));
         if (worst < o_.poseTolerance) {
           r.outcome = ControlOutcome::Arrived;
           break;
@@ -229,7 +241,8 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         profile_ = std::min(1.0, profile_ + o_.acceleration * dt);
         Twist xB = err * o_.poseGain;
         const double lin = xB.head<3>().norm(), ang = xB.tail<3>().norm();
-        const double lim = std::max({1.0, lin / (o_.maxLinearSpeed * speed + 1e-12), ang / (o_.maxAngularSpeed * speed + 1e-12)});
+        const double lim = std::max({1.0, lin / (o_.maxLinearSpeed * speed + 1e-12),
+                                     ang / (o_.maxAngularSpeed * speed + 1e-12)});
         xB *= profile_ / lim;
         r.outcome = ControlOutcome::Ok;
         resolve(xB, pose, dPhi_, r);
@@ -259,7 +272,8 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         r.outcome = ControlOutcome::Arrived;
         break;
       }
-      profile_ = std::min({speed, profile_ + o_.acceleration * dt, std::sqrt(2.0 * o_.acceleration * d)});
+      profile_ =
+          std::min({speed, profile_ + o_.acceleration * dt, std::sqrt(2.0 * o_.acceleration * d)});
       // Never stall short of the target: creep at a small floor speed at the very end.
       const double advance = std::max(profile_, 0.01 * speed) * dt;
       r.outcome = ControlOutcome::Ok;
@@ -268,8 +282,10 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         bool scaled = false;
         if (tryCommit(dPhi_, dt, r, &scaled) && !scaled) {
           phi_ = targetPhi_;
-          if (m_.virtualToReal(phi_, real_) != KinematicsStatus::Ok) r.outcome = ControlOutcome::Failed;
-          else r.outcome = ControlOutcome::Arrived;
+          if (m_.virtualToReal(phi_, real_) != KinematicsStatus::Ok)
+            r.outcome = ControlOutcome::Failed;
+          else
+            r.outcome = ControlOutcome::Arrived;
         }
       } else {
         dPhi_ = e * (advance / d);

@@ -37,7 +37,8 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 
 // Residual (position, x_P direction) and its Jacobian.
-void residual(const Problem& pr, const JointVector& phi, double d, Eigen::VectorXd& r, Eigen::MatrixXd& jr) {
+void residual(const Problem& pr, const JointVector& phi, double d, Eigen::VectorXd& r,
+              Eigen::MatrixXd& jr) {
   Pose pose;
   Jacobian j;
   pr.chain->evaluate(phi, pose, j);
@@ -67,8 +68,8 @@ bool project(const Problem& pr, JointVector& phi, double d) {
 
 // Smallest margin of any real joint to its limits, as a fraction of its range; -inf when a
 // module cannot be assembled. `grad` (if given) receives the gradient on Phi of a soft minimum.
-double margin(const Problem& pr, const JointVector& phi, JointVector* grad, int* which = nullptr, bool* atMax = nullptr,
-              double tau = 0.004, double* soft = nullptr) {
+double margin(const Problem& pr, const JointVector& phi, JointVector* grad, int* which = nullptr,
+              bool* atMax = nullptr, double tau = 0.004, double* soft = nullptr) {
   JointVector real;
   ModuleJacobian mj;
   if (pr.m->virtualToReal(phi, real, &mj) != KinematicsStatus::Ok) return -1e300;
@@ -78,13 +79,23 @@ double margin(const Problem& pr, const JointVector& phi, JointVector* grad, int*
   JointVector gl = JointVector::Zero(n);
   for (int i = 0; i < n; ++i) {
     const double range = pr.m->realMax()[i] - pr.m->realMin()[i];
-    const double lo = (real[i] - pr.m->realMin()[i]) / range, hi = (pr.m->realMax()[i] - real[i]) / range;
-    if (lo < hard) { hard = lo; if (which) *which = i; if (atMax) *atMax = false; }
-    if (hi < hard) { hard = hi; if (which) *which = i; if (atMax) *atMax = true; }
+    const double lo = (real[i] - pr.m->realMin()[i]) / range,
+                 hi = (pr.m->realMax()[i] - real[i]) / range;
+    if (lo < hard) {
+      hard = lo;
+      if (which) *which = i;
+      if (atMax) *atMax = false;
+    }
+    if (hi < hard) {
+      hard = hi;
+      if (which) *which = i;
+      if (atMax) *atMax = true;
+    }
   }
   for (int i = 0; i < n; ++i) {
     const double range = pr.m->realMax()[i] - pr.m->realMin()[i];
-    const double lo = (real[i] - pr.m->realMin()[i]) / range, hi = (pr.m->realMax()[i] - real[i]) / range;
+    const double lo = (real[i] - pr.m->realMin()[i]) / range,
+                 hi = (pr.m->realMax()[i] - real[i]) / range;
     const double wl = std::exp(-(lo - hard) / tau), wh = std::exp(-(hi - hard) / tau);
     sum += wl + wh;
     gl[i] = (wl - wh) / range;
@@ -122,7 +133,8 @@ double bestMargin(const Problem& pr, JointVector& phi, double d) {
       h /= h.norm();
       JointVector trial = phi + eta * JointVector(h);
       double m = -1e300;
-      if (project(pr, trial, d) && margin(pr, trial, nullptr, nullptr, nullptr, tau, &m) > -1e299 && m > cur + 1e-14) {
+      if (project(pr, trial, d) && margin(pr, trial, nullptr, nullptr, nullptr, tau, &m) > -1e299 &&
+          m > cur + 1e-14) {
         phi = trial;
         cur = m;
         eta *= 1.5;
@@ -142,9 +154,12 @@ int main(int argc, char** argv) {
   double step = 0.1;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string o = argv[a], v = argv[a + 1];
-    if (o == "--config") config = v;
-    else if (o == "--model") model = v;
-    else if (o == "--step") step = std::stod(v);
+    if (o == "--config")
+      config = v;
+    else if (o == "--model")
+      model = v;
+    else if (o == "--step")
+      step = std::stod(v);
     else if (o == "--dir") {
       std::stringstream ss(v);
       char c;
@@ -199,9 +214,12 @@ int main(int argc, char** argv) {
   const double mg = margin(pr, lastPhi, nullptr, &which, &atMax);
   JointVector real;
   m->virtualToReal(lastPhi, real);
-  std::printf("{\"config\": \"%s\", \"model\": \"%s\", \"feasible_travel\": %.4f, \"margin\": %.3g, \"tightest\": \"%s %s\", \"real\": [",
-              config.c_str(), model.c_str(), lastFeasible, mg, which >= 0 ? m->realNames()[static_cast<std::size_t>(which)].c_str() : "",
-              atMax ? "max" : "min");
+  std::printf(
+      "{\"config\": \"%s\", \"model\": \"%s\", \"feasible_travel\": %.4f, \"margin\": %.3g, "
+      "\"tightest\": \"%s %s\", \"real\": [",
+      config.c_str(), model.c_str(), lastFeasible, mg,
+      which >= 0 ? m->realNames()[static_cast<std::size_t>(which)].c_str() : "",
+      atMax ? "max" : "min");
   for (int i = 0; i < real.size(); ++i)
     std::printf("%s%.4f", i ? ", " : "", m->realIsAngle(i) ? radToDeg(real[i]) : real[i]);
   std::printf("]}\n");

@@ -69,13 +69,18 @@ int main(int argc, char** argv) {
   std::vector<std::string> inputs;
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
-    if (s == "--config" && a + 1 < argc) config = argv[++a];
-    else if (s == "--out" && a + 1 < argc) out = argv[++a];
-    else if (s == "--title" && a + 1 < argc) title = argv[++a];
-    else inputs.push_back(s);
+    if (s == "--config" && a + 1 < argc)
+      config = argv[++a];
+    else if (s == "--out" && a + 1 < argc)
+      out = argv[++a];
+    else if (s == "--title" && a + 1 < argc)
+      title = argv[++a];
+    else
+      inputs.push_back(s);
   }
   if (inputs.empty()) {
-    std::cerr << "usage: vgt-plot-joints [--config NAME] [--out FILE.png] [--title T] run.csv[:label]...\n";
+    std::cerr << "usage: vgt-plot-joints [--config NAME] [--out FILE.png] [--title T] "
+                 "run.csv[:label]...\n";
     return 2;
   }
   try {
@@ -89,7 +94,8 @@ int main(int argc, char** argv) {
     img.fill(Qt::white);
     QPainter p(&img);
     p.setRenderHint(QPainter::Antialiasing);
-    const QColor colours[] = {QColor(200, 40, 40), QColor(30, 90, 200), QColor(20, 150, 60), QColor(150, 60, 170)};
+    const QColor colours[] = {QColor(200, 40, 40), QColor(30, 90, 200), QColor(20, 150, 60),
+                              QColor(150, 60, 170)};
     QFont f = p.font();
     f.setPixelSize(15);
     p.setFont(f);
@@ -144,8 +150,10 @@ int main(int argc, char** argv) {
       p.drawLine(QPointF(plot.left(), Y(lo)), QPointF(plot.right(), Y(lo)));
       p.drawLine(QPointF(plot.left(), Y(hi)), QPointF(plot.right(), Y(hi)));
       p.setPen(QColor(60, 60, 60));
-      p.drawText(QRectF(ox, Y(hi) - 9, 56, 18), Qt::AlignRight | Qt::AlignVCenter, QString::number(hi, 'g', 4));
-      p.drawText(QRectF(ox, Y(lo) - 9, 56, 18), Qt::AlignRight | Qt::AlignVCenter, QString::number(lo, 'g', 4));
+      p.drawText(QRectF(ox, Y(hi) - 9, 56, 18), Qt::AlignRight | Qt::AlignVCenter,
+                 QString::number(hi, 'g', 4));
+      p.drawText(QRectF(ox, Y(lo) - 9, 56, 18), Qt::AlignRight | Qt::AlignVCenter,
+                 QString::number(lo, 'g', 4));
       p.drawText(QRectF(plot.left(), plot.bottom() + 4, plot.width(), 18), Qt::AlignLeft, "0");
       p.drawText(QRectF(plot.left(), plot.bottom() + 4, plot.width(), 18), Qt::AlignRight,
                  QString::number(tMax, 'f', 2) + " s");
@@ -163,7 +171,8 @@ int main(int argc, char** argv) {
       }
     }
     p.end();
-    if (!img.save(QString::fromStdString(out), "PNG")) throw std::runtime_error("cannot write " + out);
+    if (!img.save(QString::fromStdString(out), "PNG"))
+      throw std::runtime_error("cannot write " + out);
   } catch (const std::exception& e) {
     std::cerr << "vgt-plot-joints: " << e.what() << "\n";
     return 1;

@@ -14,13 +14,14 @@ namespace vgt {
 struct ObstacleContact {
   std::size_t obstacle;  // index into the set
   std::string obstacleName;
-  std::string member;    // "L11" for an actuator, else "rigid member 4-9" (node indices)
-  double distance;       // in; <= 0: touching or inside
+  std::string member;  // "L11" for an actuator, else "rigid member 4-9" (node indices)
+  double distance;     // in; <= 0: touching or inside
 };
 
 // Every obstacle that a member of the truss at `phi` touches (distance <= 0), with the
 // member deepest inside it; empty when the truss is clear. One entry per obstacle.
-std::vector<ObstacleContact> obstaclesHoldingTruss(const Manipulator& m, const JointVector& phi, const ObstacleSet& set);
+std::vector<ObstacleContact> obstaclesHoldingTruss(const Manipulator& m, const JointVector& phi,
+                                                   const ObstacleSet& set);
 
 // "obstacle 'tank' holds L11 at the start (0.42 in inside)" for the first contact, and how many
 // more there are; empty when there is none.

@@ -36,22 +36,22 @@ struct ControlFrame {
 };
 
 enum class StopReason {
-  None,           // the step moved as commanded (possibly scaled, see taskScale)
-  JointLimit,     // a real joint limit stops the motion (see limitJoint, limitAtMax)
-  Singular,       // paper setting only: J J^T is singular, the undamped pseudoinverse fails
-  Unassemblable,  // the step would leave the set where a module can be assembled
-  TargetReached,  // position control arrived
-  NoTarget,       // stepToTarget() without a target
-  InvalidCommand, // a non-finite rate, dt <= 0 or a joint index out of range
+  None,            // the step moved as commanded (possibly scaled, see taskScale)
+  JointLimit,      // a real joint limit stops the motion (see limitJoint, limitAtMax)
+  Singular,        // paper setting only: J J^T is singular, the undamped pseudoinverse fails
+  Unassemblable,   // the step would leave the set where a module can be assembled
+  TargetReached,   // position control arrived
+  NoTarget,        // stepToTarget() without a target
+  InvalidCommand,  // a non-finite rate, dt <= 0 or a joint index out of range
 };
 
 const char* toString(StopReason reason);
 
 struct StepResult {
-  JointVector phi;     // virtual joints after the step
-  JointVector real;    // real joints L after the step (what is commanded to the drives)
+  JointVector phi;               // virtual joints after the step
+  JointVector real;              // real joints L after the step (what is commanded to the drives)
   Pose pose = Pose::Identity();  // {P} in {B}, from the chain of the selected model
-  JointVector phiRate;  // dPhi/dt actually applied this step
+  JointVector phiRate;           // dPhi/dt actually applied this step
   // The rate of {P} asked for this step after speed clamping and ramping (the position
   // profile's feed-forward for stepToTarget), and the part of the operator's command the task
   // cannot follow (for SERS, rotation about x_P), both as twists of {P} expressed in {F}
@@ -59,7 +59,7 @@ struct StepResult {
   Twist commanded = Twist::Zero();
   Twist unfollowable = Twist::Zero();
   Twist correction = Twist::Zero();
-  double sigmaMin = 0.0;         // smallest singular value of the task Jacobian
+  double sigmaMin = 0.0;  // smallest singular value of the task Jacobian
   double sigmaMax = 0.0;
   double conditionNumber = 0.0;  // sigmaMax / sigmaMin (infinity when singular)
   double manipulability = 0.0;   // sqrt(det(J J^T)) of the task Jacobian
@@ -114,7 +114,9 @@ class ResolvedRateController {
   // other actuators and every other module.
   const StepResult& stepRealJoint(int i, double rate, double dt);
   // Hold the task still: drift correction and null-space objectives only.
-  const StepResult& stepHold(double dt) { return stepCartesian(Twist::Zero(), ControlFrame::base(), dt); }
+  const StepResult& stepHold(double dt) {
+    return stepCartesian(Twist::Zero(), ControlFrame::base(), dt);
+  }
 
   // Position control through the same rate loop: a straight line (and a single-axis rotation)
   // of {P} to `target`, given in {F}, or a straight line in Phi to a joint vector, with a
@@ -151,7 +153,7 @@ class ResolvedRateController {
     bool active = false;
     bool joint = false;
     Pose start = Pose::Identity(), goal = Pose::Identity();  // Cartesian, in {B}
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();          // rotation axis in {B}
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();         // rotation axis in {B}
     double angle = 0.0;
     JointVector phiStart, phiGoal;
     double uSpeed = 0.0, uAccel = 0.0;  // limits on the normalized path parameter u in [0, 1]
@@ -168,7 +170,8 @@ class ResolvedRateController {
     int element = 0, realOffset = 0, virtualOffset = 0, rows = 0, cols = 0;
   };
 
-  KinematicsStatus moduleIK(const JointVector& phi, JointVector& real, double* mData, int* failedElement) const;
+  KinematicsStatus moduleIK(const JointVector& phi, JointVector& real, double* mData,
+                            int* failedElement) const;
   void applyM(const JointVector& dPhi, JointVector& dReal) const;
   void applyMTransposed(const JointVector& gReal, JointVector& gPhi) const;
   void selectTaskRows(const Pose& pose, const Jacobian& jBase, TaskJacobian& out) const;
@@ -177,7 +180,8 @@ class ResolvedRateController {
   double dampingFor(double sigmaMin) const;
   bool factorize(const TaskJacobian& j, double lambda, const SmallMatrix* jjt = nullptr);
   void applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
-  void applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
+  void applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x,
+                                   JointVector& out) const;
   void nullspaceGradient(JointVector& z);
   double logManipulability(const JointVector& phi);
   int trussSegments(const JointVector& phi);
@@ -185,7 +189,8 @@ class ResolvedRateController {
   // the step, only those whose bounding sphere comes within reach of a member (Mark: and
   // remember which they are; Marked: only those remembered).
   enum class ObstacleScan : std::uint8_t { Exact, Mark, Marked };
-  double obstacleMeasure(const JointVector& phi, double* minDistance, ObstacleScan scan = ObstacleScan::Exact);
+  double obstacleMeasure(const JointVector& phi, double* minDistance,
+                         ObstacleScan scan = ObstacleScan::Exact);
   void beginStep();
   const StepResult& invalid();
   Eigen::Matrix3d frameRotation(const ControlFrame& frame) const;
@@ -234,10 +239,10 @@ class ResolvedRateController {
   Pose pose_ = Pose::Identity();
   Jacobian jacobianBase_, jacobianTmp_;
   TaskJacobian J_, Jw_, Jtmp_;
-  SmallMatrix A_;                  // J J^T at the present Phi
-  SmallMatrix gramWork_;             // (J P)(J P)^T and other scratch Gram matrices
-  detail::SmallCholesky cholA_;    // its Cholesky factor (!ok() when singular to round-off)
-  detail::ExtremeEigenvalues spectrum_;     // of A_, warm-started along the motion
+  SmallMatrix A_;                        // J J^T at the present Phi
+  SmallMatrix gramWork_;                 // (J P)(J P)^T and other scratch Gram matrices
+  detail::SmallCholesky cholA_;          // its Cholesky factor (!ok() when singular to round-off)
+  detail::ExtremeEigenvalues spectrum_;  // of A_, warm-started along the motion
   detail::ExtremeEigenvalues spectrumSns_;  // of (J P)(J P)^T in the sns iterations
   // The factors the pseudoinverses use: J J^T + lambda^2 I, and J J^T for the null space.
   detail::SmallCholesky cholDamped_, cholWork_;

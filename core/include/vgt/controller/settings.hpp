@@ -85,12 +85,12 @@ using Obstacle = std::variant<SphereObstacle, BoxObstacle, CapsuleObstacle>;
 // clamped to the Cartesian ones; every real actuator's rate is clamped to the real ones (the
 // whole step is scaled uniformly, so the direction of motion is kept).
 struct MotionLimits {
-  double linearSpeed = 12.0;                      // in/s of {P}'s origin
-  double angularSpeed = degToRad(30.0);           // rad/s of {P}
-  double linearAccel = 24.0;                      // in/s^2 (position control; jog ramps)
-  double angularAccel = degToRad(60.0);           // rad/s^2
-  double realLinearSpeed = 6.0;                   // in/s of a batten or prismatic joint
-  double realAngularSpeed = degToRad(30.0);       // rad/s of a revolute joint
+  double linearSpeed = 12.0;                 // in/s of {P}'s origin
+  double angularSpeed = degToRad(30.0);      // rad/s of {P}
+  double linearAccel = 24.0;                 // in/s^2 (position control; jog ramps)
+  double angularAccel = degToRad(60.0);      // rad/s^2
+  double realLinearSpeed = 6.0;              // in/s of a batten or prismatic joint
+  double realAngularSpeed = degToRad(30.0);  // rad/s of a revolute joint
   // When true, Cartesian and joint jog commands are ramped at linearAccel/angularAccel
   // (smooth start and stop of a held button). Off by default so that the paper's run starts
   // at its full 6.5 in/s as in Sec. 4.1.
@@ -118,7 +118,7 @@ struct ControllerSettings {
 double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& point);
 // Distance from a segment [p, q] to an obstacle's surface (negative when they intersect, as
 // far as the penetration is known) and the point of the segment that is closest.
-double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                          Eigen::Vector3d* closestOnSegment = nullptr);
+double distanceToObstacle(const Obstacle& obstacle, const Eigen::Vector3d& p,
+                          const Eigen::Vector3d& q, Eigen::Vector3d* closestOnSegment = nullptr);
 
 }  // namespace vgt

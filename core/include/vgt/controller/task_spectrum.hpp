@@ -18,7 +18,8 @@
 namespace vgt {
 
 // J J^T of a task Jacobian (at most 6 x 6), with fixed-capacity storage.
-using TaskSquareMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
+using TaskSquareMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
 
 namespace detail {
 
@@ -31,9 +32,12 @@ using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6,
 template <class F>
 decltype(auto) withTaskSize(int m, F&& f) {
   switch (m) {
-    case 5: return f(std::integral_constant<int, 5>{});
-    case 6: return f(std::integral_constant<int, 6>{});
-    default: return f(std::integral_constant<int, 0>{});
+    case 5:
+      return f(std::integral_constant<int, 5>{});
+    case 6:
+      return f(std::integral_constant<int, 6>{});
+    default:
+      return f(std::integral_constant<int, 0>{});
   }
 }
 
@@ -118,7 +122,8 @@ class SmallCholesky {
   // sign = -1 factors shift I - A instead.
   bool compute(const SmallMatrix& a, double shift = 0.0, double sign = 1.0) {
     m_ = static_cast<int>(a.rows());
-    ok_ = withTaskSize(m_, [&](auto size) { return factor<decltype(size)::value>(a.data(), shift, sign); });
+    ok_ = withTaskSize(
+        m_, [&](auto size) { return factor<decltype(size)::value>(a.data(), shift, sign); });
     return ok_;
   }
   bool ok() const { return ok_; }
@@ -219,7 +224,8 @@ inline void jacobiEigen(SmallMatrix& a, SmallMatrix& v, int m, int maxSweeps) {
         const double apq = a(p, q);
         if (apq * apq <= 1e-30 * std::abs(a(p, p) * a(q, q)) || std::abs(apq) < 1e-300) continue;
         const double theta = (a(q, q) - a(p, p)) / (2.0 * apq);
-        const double t = (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double t =
+            (theta >= 0.0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
         for (int k = 0; k < m; ++k) {
           const double akp = a(k, p), akq = a(k, q);
@@ -279,7 +285,8 @@ class ExtremeEigenvalues {
 
   // rho = v^T (sign A) v and |(sign A) v - rho v|^2 for a unit v (squared: the loop compares
   // it with tol^2, and only the rare fallback needs the root).
-  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int mr, double& residual2) {
+  static double rayleigh(const SmallMatrix& a, double sign, const SmallVector& v, int mr,
+                         double& residual2) {
     return withTaskSize(mr, [&](auto size) {
       constexpr int M = decltype(size)::value;
       const int m = M ? M : mr;
@@ -306,8 +313,8 @@ class ExtremeEigenvalues {
   // The smallest eigenvalue of sign * A, refined from v, to within tol; false when the warm
   // start cannot be certified. `correction` carries how far the warm Rayleigh quotient was off
   // at the previous call, which along a smooth motion predicts how far it is off now.
-  static bool smallest(const SmallMatrix& a, double sign, int m, double tol, SmallVector& v, double& value,
-                       double& correction, int& its) {
+  static bool smallest(const SmallMatrix& a, double sign, int m, double tol, SmallVector& v,
+                       double& value, double& correction, int& its) {
     double res2 = 0.0;
     double rho = rayleigh(a, sign, v, m, res2);
     const double rho0 = rho;

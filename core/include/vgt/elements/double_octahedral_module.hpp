@@ -12,10 +12,10 @@
 namespace vgt {
 
 struct DoubleOctahedralParams {
-  double L0 = 0.0;     // base and top triangle side
-  double S = 0.0;      // mid-plane joint offset of the mid nodes
-  double L = 0.0;      // longeron length
-  double Lmin = 0.0;   // batten limits
+  double L0 = 0.0;    // base and top triangle side
+  double S = 0.0;     // mid-plane joint offset of the mid nodes
+  double L = 0.0;     // longeron length
+  double Lmin = 0.0;  // batten limits
   double Lmax = 0.0;
 };
 
@@ -42,8 +42,10 @@ class DoubleOctahedralModule final : public ChainElement {
   JointLimits realLimits(int) const override { return {params_.Lmin, params_.Lmax}; }
 
   void appendSteps(VirtualModel model, int phiOffset, std::vector<ChainStep>& steps) const override;
-  KinematicsStatus inverseKinematics(const double* phi, double* real, double* dRealdPhi) const override;
-  KinematicsStatus forwardKinematics(const double* real, double* phi, const double* guess) const override;
+  KinematicsStatus inverseKinematics(const double* phi, double* real,
+                                     double* dRealdPhi) const override;
+  KinematicsStatus forwardKinematics(const double* real, double* phi,
+                                     const double* guess) const override;
   void neutralVirtual(double* phi) const override;
   void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
                       TrussGeometry& out) const override;

@@ -31,8 +31,10 @@ class PlanarTrussModule final : public ChainElement {
   JointLimits realLimits(int) const override { return {params_.Lmin, params_.Lmax}; }
 
   void appendSteps(VirtualModel model, int phiOffset, std::vector<ChainStep>& steps) const override;
-  KinematicsStatus inverseKinematics(const double* phi, double* real, double* dRealdPhi) const override;
-  KinematicsStatus forwardKinematics(const double* real, double* phi, const double* guess) const override;
+  KinematicsStatus inverseKinematics(const double* phi, double* real,
+                                     double* dRealdPhi) const override;
+  KinematicsStatus forwardKinematics(const double* real, double* phi,
+                                     const double* guess) const override;
   void neutralVirtual(double* phi) const override;
   void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
                       TrussGeometry& out) const override;

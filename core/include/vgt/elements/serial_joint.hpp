@@ -20,7 +20,9 @@ class SerialJoint final : public ChainElement {
 
   SerialJoint(std::string name, Kind kind, DhRow dh, JointLimits limits);
 
-  std::string_view type() const override { return kind_ == Kind::Revolute ? "revolute" : "prismatic"; }
+  std::string_view type() const override {
+    return kind_ == Kind::Revolute ? "revolute" : "prismatic";
+  }
   int virtualCount() const override { return 1; }
   int realCount() const override { return 1; }
   std::vector<std::string> virtualNames() const override { return {name()}; }
@@ -30,8 +32,10 @@ class SerialJoint final : public ChainElement {
   JointLimits realLimits(int) const override { return limits_; }
 
   void appendSteps(VirtualModel model, int phiOffset, std::vector<ChainStep>& steps) const override;
-  KinematicsStatus inverseKinematics(const double* phi, double* real, double* dRealdPhi) const override;
-  KinematicsStatus forwardKinematics(const double* real, double* phi, const double* guess) const override;
+  KinematicsStatus inverseKinematics(const double* phi, double* real,
+                                     double* dRealdPhi) const override;
+  KinematicsStatus forwardKinematics(const double* real, double* phi,
+                                     const double* guess) const override;
   void neutralVirtual(double* phi) const override;
   void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
                       TrussGeometry& out) const override;
@@ -60,8 +64,12 @@ class StaticLink final : public ChainElement {
   JointLimits realLimits(int) const override { return {}; }
 
   void appendSteps(VirtualModel model, int phiOffset, std::vector<ChainStep>& steps) const override;
-  KinematicsStatus inverseKinematics(const double*, double*, double*) const override { return KinematicsStatus::Ok; }
-  KinematicsStatus forwardKinematics(const double*, double*, const double*) const override { return KinematicsStatus::Ok; }
+  KinematicsStatus inverseKinematics(const double*, double*, double*) const override {
+    return KinematicsStatus::Ok;
+  }
+  KinematicsStatus forwardKinematics(const double*, double*, const double*) const override {
+    return KinematicsStatus::Ok;
+  }
   void neutralVirtual(double*) const override {}
   void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
                       TrussGeometry& out) const override;

@@ -28,17 +28,17 @@ namespace vgt {
 // Default servo of an actuator (inches) and of a revolute joint (radians). The rate limits lie
 // above the controller's default real-joint caps (6 in/s, 30 deg/s) so that a drive follows
 // every command the controller gives it; the 20 ms lag is a typical position loop.
-inline constexpr double kServoLengthRateLimit = 8.0;                  // in/s
-inline constexpr double kServoAngleRateLimit = degToRad(90.0);        // rad/s
-inline constexpr double kServoTimeConstant = 0.02;                    // s
-inline constexpr double kServoStep = 0.0005;                          // s, integration sub-step
+inline constexpr double kServoLengthRateLimit = 8.0;            // in/s
+inline constexpr double kServoAngleRateLimit = degToRad(90.0);  // rad/s
+inline constexpr double kServoTimeConstant = 0.02;              // s
+inline constexpr double kServoStep = 0.0005;                    // s, integration sub-step
 
 struct ServoParameters {
-  double rateLimit = kServoLengthRateLimit;   // units/s, slew rate of the reference
-  double timeConstant = kServoTimeConstant;   // s, > 0
-  double quantum = 0.0;                       // units per encoder count; 0: not quantized
-  double noise = 0.0;                         // units, standard deviation of the measurement
-  double step = kServoStep;                   // s, integration sub-step, > 0
+  double rateLimit = kServoLengthRateLimit;  // units/s, slew rate of the reference
+  double timeConstant = kServoTimeConstant;  // s, > 0
+  double quantum = 0.0;                      // units per encoder count; 0: not quantized
+  double noise = 0.0;                        // units, standard deviation of the measurement
+  double step = kServoStep;                  // s, integration sub-step, > 0
 };
 
 class ActuatorServo {

@@ -17,8 +17,8 @@ namespace vgt {
 enum class BackendState {
   Disconnected,
   Connecting,
-  Ready,      // feedback arrives; commands are accepted
-  Fault,      // see BackendStatus::fault
+  Ready,  // feedback arrives; commands are accepted
+  Fault,  // see BackendStatus::fault
 };
 
 enum class BackendFault : std::uint8_t {
@@ -35,7 +35,7 @@ enum class BackendFault : std::uint8_t {
 struct BackendStatus {
   BackendState state = BackendState::Disconnected;
   BackendFault fault = BackendFault::None;
-  int faultJoint = -1;       // real joint index, or -1
+  int faultJoint = -1;                 // real joint index, or -1
   std::uint64_t feedbackSequence = 0;  // increases with every new feedback sample
   // A short, operator-readable reason, e.g. "node 5 (L31): heartbeat lost for 120 ms".
   std::string message;

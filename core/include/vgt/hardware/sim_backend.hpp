@@ -28,15 +28,15 @@ namespace vgt {
 struct SimBackendOptions {
   double lengthRateLimit = kServoLengthRateLimit;  // in/s (above the controller's 6 in/s cap)
   double angleRateLimit = kServoAngleRateLimit;    // rad/s
-  double timeConstant = kServoTimeConstant;        // s, first-order lag behind the rate-limited target
-  double lengthQuantum = 0.0005;            // in per encoder count
-  double angleQuantum = degToRad(0.001);    // rad per encoder count
-  double lengthNoise = 0.0;                 // in, standard deviation
-  double angleNoise = 0.0;                  // rad, standard deviation
+  double timeConstant = kServoTimeConstant;  // s, first-order lag behind the rate-limited target
+  double lengthQuantum = 0.0005;             // in per encoder count
+  double angleQuantum = degToRad(0.001);     // rad per encoder count
+  double lengthNoise = 0.0;                  // in, standard deviation
+  double angleNoise = 0.0;                   // rad, standard deviation
   std::uint64_t seed = 1;
-  double physicsStep = kServoStep;          // s, integration sub-step
-  double connectDelay = 0.0;                // s before the first feedback (0: at once)
-  std::optional<JointVector> start;         // real joints at power-on; default: the config's start
+  double physicsStep = kServoStep;   // s, integration sub-step
+  double connectDelay = 0.0;         // s before the first feedback (0: at once)
+  std::optional<JointVector> start;  // real joints at power-on; default: the config's start
 };
 
 class SimBackend final : public Backend {
@@ -90,8 +90,8 @@ class SimBackend final : public Backend {
   bool otherFault_ = false;
   bool quickStop_ = false;
   int refused_ = 0;
-  int recovery_ = -1;          // the joint with the recovery permission, or -1
-  double recoveryBound_ = 0.0; // its command may lie between this and the range
+  int recovery_ = -1;           // the joint with the recovery permission, or -1
+  double recoveryBound_ = 0.0;  // its command may lie between this and the range
   std::uint64_t sequence_ = 0, commands_ = 0;
   std::string faultMessage_;
 };

@@ -30,14 +30,15 @@ struct BackendOptions {
   std::map<std::string, std::string> extra;
 };
 
-using BackendFactory = std::function<std::unique_ptr<Backend>(const Manipulator&, const Clock&,
-                                                              const BackendOptions&, std::string* error)>;
+using BackendFactory = std::function<std::unique_ptr<Backend>(
+    const Manipulator&, const Clock&, const BackendOptions&, std::string* error)>;
 
 // Replaces any factory of the same name.
 void registerBackend(const std::string& name, BackendFactory factory);
 // Null (with the reason in *error) for an unknown name or a factory that fails.
-std::unique_ptr<Backend> createBackend(const std::string& name, const Manipulator& manipulator, const Clock& clock,
-                                       const BackendOptions& options, std::string* error);
+std::unique_ptr<Backend> createBackend(const std::string& name, const Manipulator& manipulator,
+                                       const Clock& clock, const BackendOptions& options,
+                                       std::string* error);
 std::vector<std::string> backendNames();
 
 }  // namespace vgt

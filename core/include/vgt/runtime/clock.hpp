@@ -24,7 +24,9 @@ class SteadyClock final : public Clock {
  public:
   SteadyClock() : origin_(std::chrono::steady_clock::now()) {}
   std::int64_t nowNs() const override {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - origin_).count();
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
+                                                                origin_)
+        .count();
   }
   std::chrono::steady_clock::time_point origin() const { return origin_; }
 

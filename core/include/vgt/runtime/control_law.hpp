@@ -33,19 +33,19 @@ struct CommandFrame {
 struct MoveTarget {
   enum class Kind : std::uint8_t { Virtual, Real, Cartesian };  // Cartesian: a pose of {P}
   Kind kind = Kind::Virtual;
-  JointVector joints;                  // Phi (Virtual) or L (Real)
-  Pose pose = Pose::Identity();        // pose of {P} in {F} (Cartesian)
-  CommandFrame frame;                  // for Cartesian
-  double speed = 1.0;                  // fraction of the law's maximum speed, (0, 1]
+  JointVector joints;            // Phi (Virtual) or L (Real)
+  Pose pose = Pose::Identity();  // pose of {P} in {F} (Cartesian)
+  CommandFrame frame;            // for Cartesian
+  double speed = 1.0;            // fraction of the law's maximum speed, (0, 1]
 };
 
 struct ControlCommand {
   enum class Kind : std::uint8_t {
-    Hold,           // stay where Phi is
-    CartesianJog,   // twist (v, w) of {P} expressed in `frame`
-    VirtualJog,     // rate of virtual joint `joint`
-    RealJog,        // rate of real joint `joint`, the module's other actuators held
-    MoveTo,         // position control towards `target`
+    Hold,          // stay where Phi is
+    CartesianJog,  // twist (v, w) of {P} expressed in `frame`
+    VirtualJog,    // rate of virtual joint `joint`
+    RealJog,       // rate of real joint `joint`, the module's other actuators held
+    MoveTo,        // position control towards `target`
   };
   Kind kind = Kind::Hold;
   Twist twist = Twist::Zero();
@@ -71,9 +71,9 @@ enum class ControlOutcome : std::uint8_t {
 
 struct ControlResult {
   ControlOutcome outcome = ControlOutcome::Held;
-  int limitJoint = -1;         // real joint that stopped the motion
+  int limitJoint = -1;  // real joint that stopped the motion
   bool limitAtMax = false;
-  double sigmaMin = 0.0;       // smallest singular value of the task Jacobian (NaN if unknown)
+  double sigmaMin = 0.0;  // smallest singular value of the task Jacobian (NaN if unknown)
   double conditionNumber = 0.0;
   // Part of a Cartesian command the task cannot follow, in {F} (zero if none).
   Twist unfollowable = Twist::Zero();
@@ -89,7 +89,8 @@ class ControlLaw {
   // Hold returns L = IK(phi).
   virtual void reset(const JointVector& phi) = 0;
   // One control cycle. `phi` and `real` receive the new virtual and commanded real joints.
-  virtual ControlResult step(const ControlCommand& command, double dt, JointVector& phi, JointVector& real) = 0;
+  virtual ControlResult step(const ControlCommand& command, double dt, JointVector& phi,
+                             JointVector& real) = 0;
 };
 
 }  // namespace vgt

@@ -24,7 +24,8 @@ class TripleBuffer {
   T& back() { return buffers_[back_]; }
   // Writer side: make back() the newest state.
   void publish() {
-    const std::uint8_t prev = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
+    const std::uint8_t prev =
+        middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = prev & kIndex;
   }
   // Reader side (one reader at a time): the newest published state.
@@ -43,9 +44,9 @@ class TripleBuffer {
  private:
   static constexpr std::uint8_t kIndex = 0x3, kFresh = 0x4;
   std::array<T, 3> buffers_{};
-  std::uint8_t back_ = 0;                 // writer's
-  std::atomic<std::uint8_t> middle_{1};   // shared
-  std::uint8_t front_ = 2;                // reader's
+  std::uint8_t back_ = 0;                // writer's
+  std::atomic<std::uint8_t> middle_{1};  // shared
+  std::uint8_t front_ = 2;               // reader's
 };
 
 template <typename T, std::size_t N>

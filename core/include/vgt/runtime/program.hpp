@@ -67,12 +67,14 @@ struct Program {
 // every real joint lies within its limits, that Phi maps to real joints within them and, when
 // a waypoint gives both, to its real joints within kWaypointJointTolerance. The file must be a
 // regular file within kMaxInputFileBytes.
-Program parseProgram(const std::string& text, const std::string& source, const Manipulator& manipulator);
+Program parseProgram(const std::string& text, const std::string& source,
+                     const Manipulator& manipulator);
 Program loadProgramFile(const std::string& path, const Manipulator& manipulator);
 std::string serializeProgram(const Program& program, const Manipulator& manipulator);
 // Atomic save. Throws ProgramError (with the reason) and leaves any existing file untouched
 // when the program is invalid or the file cannot be written.
-void saveProgramFile(const Program& program, const Manipulator& manipulator, const std::string& path);
+void saveProgramFile(const Program& program, const Manipulator& manipulator,
+                     const std::string& path);
 
 // A waypoint from the present state (the "teach" button).
 Waypoint teachWaypoint(std::string name, const Manipulator& manipulator, const JointVector& phi,

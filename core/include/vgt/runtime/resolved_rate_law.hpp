@@ -24,7 +24,8 @@ class ResolvedRateLaw final : public ControlLaw {
 
   const char* name() const override { return "resolved-rate"; }
   void reset(const JointVector& phi) override;
-  ControlResult step(const ControlCommand& command, double dt, JointVector& phi, JointVector& real) override;
+  ControlResult step(const ControlCommand& command, double dt, JointVector& phi,
+                     JointVector& real) override;
 
   // Direct access: only between cycles of a stepped runtime, or with the runtime stopped (the
   // controller is not thread-safe).

@@ -37,19 +37,28 @@
 namespace vgt {
 
 enum class Mode : std::uint8_t {
-  Disabled,        // no commands are sent; the drives hold
-  Enabled,         // idle: holding the present position
+  Disabled,  // no commands are sent; the drives hold
+  Enabled,   // idle: holding the present position
   Jogging,
   MovingToTarget,
   PlayingProgram,
-  Fault,           // quick-stopped; needs resetFault() (E-stop included)
+  Fault,  // quick-stopped; needs resetFault() (E-stop included)
 };
 std::string_view toString(Mode m);
 
 // FaultKind: runtime/safety_supervisor.hpp.
 
 enum class Severity : std::uint8_t { Info, Warning, Error };
-enum class EventKind : std::uint8_t { ModeChange, LimitReached, Singularity, Fault, Deadman, Program, Connection, Refused };
+enum class EventKind : std::uint8_t {
+  ModeChange,
+  LimitReached,
+  Singularity,
+  Fault,
+  Deadman,
+  Program,
+  Connection,
+  Refused
+};
 std::string_view toString(Severity s);
 std::string_view toString(EventKind k);
 
@@ -84,7 +93,7 @@ struct RuntimeSnapshot {
   bool estop = false;
   bool connected = false;  // feedback arrived and Phi was computed from it
   BackendState backendState = BackendState::Disconnected;
-  bool paused = false;     // a move or program is paused by the deadman
+  bool paused = false;  // a move or program is paused by the deadman
   bool jogActive = false;
   JointVector phi;            // virtual joints
   JointVector realCommanded;  // last command sent
@@ -92,15 +101,15 @@ struct RuntimeSnapshot {
   Pose pose = Pose::Identity();  // {P} in {B}, from Phi
   double sigmaMin = 0.0, conditionNumber = 0.0;
   bool singular = false;
-  int limitJoint = -1;        // real joint holding the motion at its limit, or -1
+  int limitJoint = -1;  // real joint holding the motion at its limit, or -1
   bool limitAtMax = false;
   Twist unfollowable = Twist::Zero();
   double speedOverride = 1.0;
-  int recoveryJoint = -1;     // real joint with the recovery permission, or -1
+  int recoveryJoint = -1;  // real joint with the recovery permission, or -1
   // A real joint permitRecovery() would accept now (Fault or Disabled, no recovery yet, its
   // latest reading outside its limits within the recovery margin), or -1.
   int recoverableJoint = -1;
-  int programIndex = -1;      // waypoint being played, or -1
+  int programIndex = -1;  // waypoint being played, or -1
   int programSize = 0;
   bool dwelling = false;
   std::uint64_t overruns = 0;
@@ -133,16 +142,17 @@ class Runtime {
   // Holds at once (next cycle); latches until a resetFault() handled in a later cycle than
   // the one that latched it. Never queued: it cannot be lost to a full mailbox.
   void emergencyStop();
-  void resetFault();      // clears a fault or E-stop; the mode becomes Disabled
+  void resetFault();  // clears a fault or E-stop; the mode becomes Disabled
   // Jogs: each call also refreshes the deadman; the GUI repeats it while the button is held.
   void jogCartesian(const Twist& rate, const CommandFrame& frame);
   void jogVirtual(int joint, double rate);
   void jogReal(int joint, double rate);
   // Hold-to-run: refresh the deadman of the present motion (jog, move or program).
   void deadman();
-  void stopMotion();      // ends a jog, move or program; stays Enabled (never lost to a full mailbox)
+  void stopMotion();  // ends a jog, move or program; stays Enabled (never lost to a full mailbox)
   void moveTo(const MoveTarget& target);
-  void playProgram(std::shared_ptr<const Program> program, std::size_t first = 0, bool singleStep = false);
+  void playProgram(std::shared_ptr<const Program> program, std::size_t first = 0,
+                   bool singleStep = false);
   void setSpeedOverride(double fraction);  // clamped to [0.01, 1]; NaN is refused
   // The recovery permission for real joint `joint`, measured outside its limits (after a
   // mechanical intervention, or a drive that drifted out): accepted only in Fault or
@@ -176,7 +186,16 @@ class Runtime {
  private:
   // Refused: an input the caller's thread refused, reported as an event by the loop (the
   // event ring has one producer, the loop).
-  enum class RequestType : std::uint8_t { Enable, Disable, Reset, Stop, MoveTo, Play, Refused, Recover };
+  enum class RequestType : std::uint8_t {
+    Enable,
+    Disable,
+    Reset,
+    Stop,
+    MoveTo,
+    Play,
+    Refused,
+    Recover
+  };
   struct Request {
     RequestType type = RequestType::Stop;
     MoveTarget target;
@@ -268,7 +287,7 @@ class Runtime {
   JointVector phi_, realCmd_, measured_, reading_, syncReal_;  // measured_: the last valid sample
   BackendStatus status_;
   bool haveFeedback_ = false;
-  bool haveReading_ = false;            // reading_ holds a sample of the right size
+  bool haveReading_ = false;              // reading_ holds a sample of the right size
   bool recoveryRefusedReported_ = false;  // this press was already told "recovery: only ..."
   ControlResult result_;
   int limitJoint_ = -1;

@@ -8,17 +8,17 @@
 namespace vgt {
 
 struct RuntimeConfig {
-  double period = 1.0 / 250.0;     // s
-  double deadmanTimeout = 0.150;   // s: a motion command not refreshed within this stops
-  double followingErrorLength = 0.25;           // in
-  double followingErrorAngle = degToRad(2.0);   // rad
-  int followingErrorCycles = 10;   // consecutive cycles beyond tolerance before a fault
-  int feedbackMissingCycles = 5;   // consecutive cycles without new feedback before a fault
-  double connectTimeout = 2.0;     // s from connect() to the first feedback; also how long
-                                   // enable() waits for the backend to be Ready
+  double period = 1.0 / 250.0;         // s
+  double deadmanTimeout = 0.150;       // s: a motion command not refreshed within this stops
+  double followingErrorLength = 0.25;  // in
+  double followingErrorAngle = degToRad(2.0);  // rad
+  int followingErrorCycles = 10;               // consecutive cycles beyond tolerance before a fault
+  int feedbackMissingCycles = 5;  // consecutive cycles without new feedback before a fault
+  double connectTimeout = 2.0;    // s from connect() to the first feedback; also how long
+                                  // enable() waits for the backend to be Ready
   // Last line of defence against a jump: no real joint may be commanded to move faster.
-  double maxRealLengthRate = 12.0;             // in/s
-  double maxRealAngleRate = degToRad(180.0);   // rad/s
+  double maxRealLengthRate = 12.0;            // in/s
+  double maxRealAngleRate = degToRad(180.0);  // rad/s
   // A measurement may lie this far outside a joint's [min, max] (an encoder on a joint that
   // sits on its limit, noise); beyond it the measurement is a fault. Well below the
   // following-error tolerances, well above an encoder count.

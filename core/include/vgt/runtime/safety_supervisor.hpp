@@ -71,7 +71,8 @@ class SafetySupervisor {
   void noteCycleEnd(bool overran);
   // Once per cycle while connected and not faulted: the backend's state, feedback missing,
   // the following error (only while commands are active) and sustained overruns.
-  bool supervise(const BackendStatus& status, bool commandsActive, const JointVector& measured, SafetyFinding& f);
+  bool supervise(const BackendStatus& status, bool commandsActive, const JointVector& measured,
+                 SafetyFinding& f);
   // After a fault reset: counters cleared, and the backend's own state ignored for
   // feedbackMissingCycles cycles (a bus backend may take a cycle or two to report its reset).
   void afterReset();

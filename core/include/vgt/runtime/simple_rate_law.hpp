@@ -20,11 +20,11 @@ struct SimpleRateLawOptions {
   // the drives can follow: a virtual rate can map to a much faster batten near a singularity.
   double maxRealLengthRate = 4.0;            // in/s
   double maxRealAngleRate = degToRad(20.0);  // rad/s
-  double poseGain = 4.0;                 // 1/s: proportional approach of pose targets
-  double acceleration = 2.0;             // 1/s: full speed is reached in 1/acceleration s
-  double sigmaThreshold = 0.05;          // damping starts below this sigma_min
+  double poseGain = 4.0;                     // 1/s: proportional approach of pose targets
+  double acceleration = 2.0;                 // 1/s: full speed is reached in 1/acceleration s
+  double sigmaThreshold = 0.05;              // damping starts below this sigma_min
   double maxDamping = 0.05;
-  double poseTolerance = 1e-4;           // in and rad, for pose-target arrival
+  double poseTolerance = 1e-4;  // in and rad, for pose-target arrival
 };
 
 class SimpleRateLaw final : public ControlLaw {
@@ -33,7 +33,8 @@ class SimpleRateLaw final : public ControlLaw {
 
   const char* name() const override { return "simple"; }
   void reset(const JointVector& phi) override;
-  ControlResult step(const ControlCommand& command, double dt, JointVector& phi, JointVector& real) override;
+  ControlResult step(const ControlCommand& command, double dt, JointVector& phi,
+                     JointVector& real) override;
 
  private:
   using SmallSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 9, 9>;

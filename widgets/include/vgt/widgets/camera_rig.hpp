@@ -19,9 +19,9 @@ class CameraRig {
  public:
   QVector3D target{0, 0, 0};
   float distance = 300.0f;
-  float azimuth = -50.0f;    // deg, about z, from +x
-  float elevation = 25.0f;   // deg, above the x-y plane
-  float fovY = 40.0f;        // deg, vertical
+  float azimuth = -50.0f;   // deg, about z, from +x
+  float elevation = 25.0f;  // deg, above the x-y plane
+  float fovY = 40.0f;       // deg, vertical
   float aspect = 16.0f / 9.0f;
 
   QVector3D position() const;

@@ -51,12 +51,12 @@ struct ConsoleEvent {
 
 struct Obstacle {
   enum class Shape { Sphere, Box } shape = Shape::Sphere;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // in {B}
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();        // in {B}
   Eigen::Vector3d size = Eigen::Vector3d::Constant(10.0);  // sphere: radius in x; box: edge lengths
 };
 
 struct LoopStats {
-  double nominalPeriod = 0.004;  // s
+  double nominalPeriod = 0.004;            // s
   double p50 = 0.0, p99 = 0.0, max = 0.0;  // s
   std::uint64_t cycles = 0, overruns = 0;
 };
@@ -69,8 +69,8 @@ struct ConsoleState {
   std::string backend = "sim";
   std::string backendState = "disconnected";  // disconnected, connecting, connected, fault
   std::string backendMessage;
-  bool connected = false;     // the backend delivered feedback and Phi was computed from it
-  std::string connectError;   // why connecting failed (then it will not connect by itself)
+  bool connected = false;    // the backend delivered feedback and Phi was computed from it
+  std::string connectError;  // why connecting failed (then it will not connect by itself)
 
   ConsoleMode mode = ConsoleMode::Disabled;
   bool estopLatched = false;
@@ -81,12 +81,13 @@ struct ConsoleState {
   int recoverableJoint = -1, recoveryJoint = -1;
   std::string recoverableName, recoveryName;
 
-  JointVector phi;            // virtual joints
-  JointVector phiMin, phiMax;  // range of each virtual joint allowed by the real limits, others held
+  JointVector phi;  // virtual joints
+  JointVector phiMin,
+      phiMax;  // range of each virtual joint allowed by the real limits, others held
   JointVector realCommanded, realMeasured, realMin, realMax;
 
   Pose toolInBase = Pose::Identity();   // {P} in {B} (exact model, from Phi)
-  JogFrame frame;                        // the active {F}
+  JogFrame frame;                       // the active {F}
   Pose frameInBase = Pose::Identity();  // {F} in {B} now (for Tool it moves with {P})
   double sigmaMin = 0.0;
   double conditionNumber = 0.0;
@@ -141,7 +142,8 @@ class ConsoleCommands {
   // Position control to a target (a waypoint's, see vgt::Program::target), and programs, in
   // the one program format of the core (vgt/runtime/program.hpp).
   virtual void moveTo(const MoveTarget& target) = 0;
-  virtual void playProgram(std::shared_ptr<const Program> program, int fromIndex, bool singleStep) = 0;
+  virtual void playProgram(std::shared_ptr<const Program> program, int fromIndex,
+                           bool singleStep) = 0;
   // Re-arm the active hold-to-run command (the deadman is still held).
   virtual void refreshHold() = 0;
   // Stop any motion now (release of a hold-to-run control).

@@ -69,7 +69,8 @@ struct JogIncrement {
 class JogPanel : public QWidget {
   Q_OBJECT
  public:
-  JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands, QWidget* parent = nullptr);
+  JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands,
+           QWidget* parent = nullptr);
 
   void setState(const ConsoleState& state);
   void setIncrement(JogIncrement inc) { increment_ = inc; }
@@ -139,7 +140,8 @@ class ReadoutsPanel : public QWidget {
 class WaypointsPanel : public QWidget {
   Q_OBJECT
  public:
-  WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands, QWidget* parent = nullptr);
+  WaypointsPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands,
+                 QWidget* parent = nullptr);
 
   void setState(const ConsoleState& state);
   const Program& program() const { return program_; }

@@ -35,28 +35,29 @@ namespace vgt::gui {
 
 // The range of each virtual joint that the real limits allow with the other joints held, for
 // the readouts (element by element: module IK is local to its element).
-void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin, JointVector& phiMax);
+void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin,
+                          JointVector& phiMax);
 
 class RuntimeConsole final : public ConsoleBackend {
  public:
   struct Options {
-    std::string backend = "sim";     // a name in the backend registry
-    BackendOptions backendOptions;   // the description, CAN plugin/interface/bitrate, extras
-    bool virtualTime = false;        // tests: nothing runs until advance()
-    RuntimeConfig runtime;           // period, deadman, fault thresholds
+    std::string backend = "sim";    // a name in the backend registry
+    BackendOptions backendOptions;  // the description, CAN plugin/interface/bitrate, extras
+    bool virtualTime = false;       // tests: nothing runs until advance()
+    RuntimeConfig runtime;          // period, deadman, fault thresholds
     // The controller's settings; the console's limit mode, null space and obstacles replace
     // their parts (the console starts at stop and no null-space motion, as the toolbar shows).
     ControllerSettings controller;
-    double maxLinear = 6.5;          // in/s at unit rate and 100 % (the paper's Fig. 9 jog)
-    double maxAngular = 0.1;         // rad/s
-    double maxJointAngular = 0.1;    // rad/s, virtual or real revolute joints
-    double maxJointLinear = 1.0;     // in/s, battens and extensions
+    double maxLinear = 6.5;        // in/s at unit rate and 100 % (the paper's Fig. 9 jog)
+    double maxAngular = 0.1;       // rad/s
+    double maxJointAngular = 0.1;  // rad/s, virtual or real revolute joints
+    double maxJointLinear = 1.0;   // in/s, battens and extensions
   };
 
   // Null (with the reason) when the backend cannot be created: an unknown name, a bad
   // hardware section of the description.
-  static std::unique_ptr<RuntimeConsole> create(std::shared_ptr<const Manipulator> manipulator, Options options,
-                                                std::string* error);
+  static std::unique_ptr<RuntimeConsole> create(std::shared_ptr<const Manipulator> manipulator,
+                                                Options options, std::string* error);
   ~RuntimeConsole() override;
   RuntimeConsole(const RuntimeConsole&) = delete;
   RuntimeConsole& operator=(const RuntimeConsole&) = delete;

@@ -49,8 +49,21 @@ inline const QColor actuatorRed{235, 30, 30};
 }  // namespace palette
 
 enum class SceneRole {
-  Rigid, NodeOffset, Actuator, StaticSection, BaseJoint, Pedestal, Node, Tool,
-  Ghost, GhostAxis, FrameAxis, Path, Waypoint, Obstacle, Grid,
+  Rigid,
+  NodeOffset,
+  Actuator,
+  StaticSection,
+  BaseJoint,
+  Pedestal,
+  Node,
+  Tool,
+  Ghost,
+  GhostAxis,
+  FrameAxis,
+  Path,
+  Waypoint,
+  Obstacle,
+  Grid,
 };
 
 struct SceneCylinder {
@@ -87,9 +100,9 @@ struct SceneContent {
 };
 
 struct SceneOptions {
-  bool ghost = true;       // the virtual serial model
-  bool frames = true;      // {B}, {P}, {F}
-  bool path = true;        // the path of {P}
+  bool ghost = true;   // the virtual serial model
+  bool frames = true;  // {B}, {P}, {F}
+  bool path = true;    // the path of {P}
   bool waypoints = true;
   bool obstacles = true;
   bool grid = true;
@@ -98,7 +111,8 @@ struct SceneOptions {
 // The path of {P}: a decimated trail of recent positions.
 class PathTrail {
  public:
-  explicit PathTrail(double minStep = 0.25, std::size_t maxPoints = 1500) : minStep_(minStep), max_(maxPoints) {}
+  explicit PathTrail(double minStep = 0.25, std::size_t maxPoints = 1500)
+      : minStep_(minStep), max_(maxPoints) {}
   void add(const Eigen::Vector3d& p);
   void clear() { points_.clear(); }
   const std::vector<Eigen::Vector3d>& points() const { return points_; }

@@ -25,7 +25,8 @@ class TrussView : public QWidget {
   Q_OBJECT
  public:
   enum class Renderer { Auto, Qt3D, Painter };
-  TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer renderer = Renderer::Auto, QWidget* parent = nullptr);
+  TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer renderer = Renderer::Auto,
+            QWidget* parent = nullptr);
   ~TrussView() override;
 
   bool uses3D() const { return view3d_ != nullptr; }
@@ -38,7 +39,10 @@ class TrussView : public QWidget {
 
   void setState(const ConsoleState& state);
   void setWaypoints(std::vector<Pose> waypoints);
-  void clearPath() { path_.clear(); rebuild(); }
+  void clearPath() {
+    path_.clear();
+    rebuild();
+  }
   void setPreset(ViewPreset p);
   void fit();
   // Where {P} is on screen now (pixels in the drawing area).

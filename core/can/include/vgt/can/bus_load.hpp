@@ -12,11 +12,11 @@ namespace vgt::can {
 int frameBits(int dataBytes);
 
 struct BusLoad {
-  double bitsPerCycle = 0.0;    // SYNC + every node's RPDO and TPDO
-  double bitsPerSecond = 0.0;   // cyclic traffic plus heartbeats
-  double load = 0.0;            // fraction of the bitrate
-  double maxRateHz = 0.0;       // highest control rate at 100 % load
-  double maxRateHzAt70 = 0.0;   // highest control rate at 70 % load (a usual design margin)
+  double bitsPerCycle = 0.0;   // SYNC + every node's RPDO and TPDO
+  double bitsPerSecond = 0.0;  // cyclic traffic plus heartbeats
+  double load = 0.0;           // fraction of the bitrate
+  double maxRateHz = 0.0;      // highest control rate at 100 % load
+  double maxRateHzAt70 = 0.0;  // highest control rate at 70 % load (a usual design margin)
 };
 
 // `nodes` drives, each with one 6-byte RPDO and one 6-byte TPDO per SYNC, a 0-byte SYNC per

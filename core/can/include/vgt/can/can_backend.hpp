@@ -61,7 +61,8 @@ class CanBackend final : public Backend {
   };
   // Expedited SDO from any thread but the bus thread; waits for the answer or the timeout.
   SdoResult sdoUpload(int node, std::uint16_t index, std::uint8_t sub);
-  SdoResult sdoDownload(int node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size);
+  SdoResult sdoDownload(int node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                        int size);
 
   // Waits until Ready (true) or Fault/timeout (false, with the reason).
   bool waitReady(int timeoutMs, std::string* error);
@@ -95,11 +96,12 @@ struct CanOverrides {
 // For `--backend can`: the CAN configuration of `description` (a built-in name or a file, as
 // given to vgt::loadManipulator, whose result is `m`), with the overrides of the command line.
 // Null, with the reason, on a bad hardware.can section.
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const CanOverrides& overrides,
-                                           std::string* error);
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
+                                           const CanOverrides& overrides, std::string* error);
 // The same with only the plugin and the interface overridden.
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description, const std::string& plugin,
-                                           const std::string& interface, std::string* error);
+std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
+                                           const std::string& plugin, const std::string& interface,
+                                           std::string* error);
 
 // Registers "can" with vgt::registerBackend (vgt/runtime/backend_registry.hpp). The core
 // cannot do it itself, because it does not depend on Qt; programs that offer `--backend can`

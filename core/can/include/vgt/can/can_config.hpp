@@ -13,15 +13,15 @@ namespace vgt::can {
 
 // One drive: a CANopen node that moves one real joint.
 struct AxisConfig {
-  std::string joint;        // real joint name, e.g. "L12"
-  int jointIndex = -1;      // index into the manipulator's real joints
-  bool angle = false;       // a revolute joint: values shown to the operator in degrees
-  int nodeId = 0;           // 1..127
+  std::string joint;    // real joint name, e.g. "L12"
+  int jointIndex = -1;  // index into the manipulator's real joints
+  bool angle = false;   // a revolute joint: values shown to the operator in degrees
+  int nodeId = 0;       // 1..127
   // Position in core units = offset + direction * counts / countsPerUnit. The description
   // gives counts per inch or per degree; countsPerUnit here is per core unit (inch, radian).
   double countsPerUnit = 10000.0;
-  int direction = 1;        // +1 or -1: the encoder counts against the joint
-  double offset = 0.0;      // core units at zero counts
+  int direction = 1;             // +1 or -1: the encoder counts against the joint
+  double offset = 0.0;           // core units at zero counts
   double followingError = 0.25;  // core units: |command - actual| that is a following error
   double minPosition = 0.0, maxPosition = 0.0;  // the joint's limits, core units (copied)
   // Drive emulator only (vgt-drive-sim): its servo, vgt::ActuatorServo, the sim backend's
@@ -49,23 +49,23 @@ struct AxisConfig {
 
 // The coarsest count accepted: a count must resolve the limits at least this finely (core
 // units: inches, radians). Coarser encoders are refused at load.
-inline constexpr double kMaxCountLength = 0.001;                  // in
+inline constexpr double kMaxCountLength = 0.001;                                 // in
 inline constexpr double kMaxCountAngle = 0.01 * 3.14159265358979323846 / 180.0;  // 0.01 deg in rad
 
 struct CanConfig {
-  std::string plugin = "socketcan";   // QCanBus plugin
+  std::string plugin = "socketcan";  // QCanBus plugin
   std::string interface = "can0";
-  int bitrate = 500000;               // bit/s; the bus-load check uses it
-  bool setBitrate = false;            // write it to the device (socketcan needs privileges)
-  double controlRateHz = 250.0;       // SYNC rate
-  int heartbeatProducerMs = 20;       // written to each drive's 0x1017
-  int heartbeatTimeoutMs = 100;       // consumer: a node silent this long is a fault
+  int bitrate = 500000;          // bit/s; the bus-load check uses it
+  bool setBitrate = false;       // write it to the device (socketcan needs privileges)
+  double controlRateHz = 250.0;  // SYNC rate
+  int heartbeatProducerMs = 20;  // written to each drive's 0x1017
+  int heartbeatTimeoutMs = 100;  // consumer: a node silent this long is a fault
   int sdoTimeoutMs = 100;
-  int feedbackMissingCycles = 3;      // cycles without a TPDO from a node: fault
-  int followingErrorCycles = 3;       // consecutive cycles over the window: fault
-  int enableTimeoutMs = 2000;         // CiA 402 state machine to Operation Enabled
-  int realtimePriority = 0;           // SCHED_FIFO priority of the bus thread; 0: normal scheduling
-  std::vector<AxisConfig> axes;       // one per real joint, in real-joint order
+  int feedbackMissingCycles = 3;  // cycles without a TPDO from a node: fault
+  int followingErrorCycles = 3;   // consecutive cycles over the window: fault
+  int enableTimeoutMs = 2000;     // CiA 402 state machine to Operation Enabled
+  int realtimePriority = 0;       // SCHED_FIFO priority of the bus thread; 0: normal scheduling
+  std::vector<AxisConfig> axes;   // one per real joint, in real-joint order
 
   double periodSeconds() const { return 1.0 / controlRateHz; }
   // The axis of a node id, or null.

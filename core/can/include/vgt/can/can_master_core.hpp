@@ -26,7 +26,8 @@ class FrameSink {
  public:
   virtual ~FrameSink() = default;
   // False, with the reason, if the frame could not be queued for the bus.
-  virtual bool sendFrame(std::uint32_t id, const std::uint8_t* data, int length, std::string* error) = 0;
+  virtual bool sendFrame(std::uint32_t id, const std::uint8_t* data, int length,
+                         std::string* error) = 0;
 };
 
 class CanMasterCore {
@@ -58,8 +59,8 @@ class CanMasterCore {
   // Leaves the drives holding: quick stop, then NMT stop.
   void close();
   // Diagnostics SDO (any node id). Writes that would bypass TargetGuard are refused.
-  void sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size, SdoCallback done,
-           Time now);
+  void sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+           int size, SdoCallback done, Time now);
 
   const CanBackend::Stats& stats() const { return stats_; }
 
@@ -105,7 +106,8 @@ class CanMasterCore {
   void onUnknownTpdo(int nodeId);
 
   void startConfiguration(Time now);
-  void onConfigStep(Node& n, bool upload, std::uint16_t index, bool ok, std::uint32_t v, std::uint32_t code, Time now);
+  void onConfigStep(Node& n, bool upload, std::uint16_t index, bool ok, std::uint32_t v,
+                    std::uint32_t code, Time now);
   void failConfiguration(Node& n, const std::string& why);
   void startNodes(Time now);
   void beginEnable(Time now);

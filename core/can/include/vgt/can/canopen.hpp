@@ -14,12 +14,24 @@ namespace vgt::can {
 // --- CiA 301 predefined connection set (11-bit identifiers) --------------------------------
 inline constexpr std::uint32_t kCobNmt = 0x000;
 inline constexpr std::uint32_t kCobSync = 0x080;
-inline constexpr std::uint32_t cobEmcy(int node) { return 0x080u + static_cast<std::uint32_t>(node); }
-inline constexpr std::uint32_t cobTpdo1(int node) { return 0x180u + static_cast<std::uint32_t>(node); }
-inline constexpr std::uint32_t cobRpdo1(int node) { return 0x200u + static_cast<std::uint32_t>(node); }
-inline constexpr std::uint32_t cobSdoTx(int node) { return 0x580u + static_cast<std::uint32_t>(node); }  // server -> client
-inline constexpr std::uint32_t cobSdoRx(int node) { return 0x600u + static_cast<std::uint32_t>(node); }  // client -> server
-inline constexpr std::uint32_t cobHeartbeat(int node) { return 0x700u + static_cast<std::uint32_t>(node); }
+inline constexpr std::uint32_t cobEmcy(int node) {
+  return 0x080u + static_cast<std::uint32_t>(node);
+}
+inline constexpr std::uint32_t cobTpdo1(int node) {
+  return 0x180u + static_cast<std::uint32_t>(node);
+}
+inline constexpr std::uint32_t cobRpdo1(int node) {
+  return 0x200u + static_cast<std::uint32_t>(node);
+}
+inline constexpr std::uint32_t cobSdoTx(int node) {
+  return 0x580u + static_cast<std::uint32_t>(node);
+}  // server -> client
+inline constexpr std::uint32_t cobSdoRx(int node) {
+  return 0x600u + static_cast<std::uint32_t>(node);
+}  // client -> server
+inline constexpr std::uint32_t cobHeartbeat(int node) {
+  return 0x700u + static_cast<std::uint32_t>(node);
+}
 
 // NMT command specifiers (first byte of a COB-ID 0 frame).
 enum class NmtCommand : std::uint8_t {
@@ -41,23 +53,23 @@ const char* nmtStateName(NmtState s);
 
 // --- Object dictionary indices used (see docs/can-interface.md) -----------------------------
 namespace od {
-inline constexpr std::uint16_t kDeviceType = 0x1000;        // u32, 0x00020192: CiA 402 servo drive
-inline constexpr std::uint16_t kErrorRegister = 0x1001;     // u8
-inline constexpr std::uint16_t kProducerHeartbeat = 0x1017; // u16, ms
-inline constexpr std::uint16_t kIdentity = 0x1018;          // sub 1 vendor id (u32)
-inline constexpr std::uint16_t kRpdo1Comm = 0x1400;         // sub 1 COB-ID, sub 2 transmission type
-inline constexpr std::uint16_t kRpdo1Map = 0x1600;          // sub 0 count, sub 1..n mapping
+inline constexpr std::uint16_t kDeviceType = 0x1000;         // u32, 0x00020192: CiA 402 servo drive
+inline constexpr std::uint16_t kErrorRegister = 0x1001;      // u8
+inline constexpr std::uint16_t kProducerHeartbeat = 0x1017;  // u16, ms
+inline constexpr std::uint16_t kIdentity = 0x1018;           // sub 1 vendor id (u32)
+inline constexpr std::uint16_t kRpdo1Comm = 0x1400;  // sub 1 COB-ID, sub 2 transmission type
+inline constexpr std::uint16_t kRpdo1Map = 0x1600;   // sub 0 count, sub 1..n mapping
 inline constexpr std::uint16_t kTpdo1Comm = 0x1800;
 inline constexpr std::uint16_t kTpdo1Map = 0x1A00;
-inline constexpr std::uint16_t kErrorCode = 0x603F;         // u16, last error code
-inline constexpr std::uint16_t kControlword = 0x6040;       // u16
-inline constexpr std::uint16_t kStatusword = 0x6041;        // u16
-inline constexpr std::uint16_t kQuickStopOption = 0x605A;   // i16
-inline constexpr std::uint16_t kModesOfOperation = 0x6060;  // i8
-inline constexpr std::uint16_t kModesDisplay = 0x6061;      // i8
-inline constexpr std::uint16_t kPositionActual = 0x6064;    // i32, counts
+inline constexpr std::uint16_t kErrorCode = 0x603F;             // u16, last error code
+inline constexpr std::uint16_t kControlword = 0x6040;           // u16
+inline constexpr std::uint16_t kStatusword = 0x6041;            // u16
+inline constexpr std::uint16_t kQuickStopOption = 0x605A;       // i16
+inline constexpr std::uint16_t kModesOfOperation = 0x6060;      // i8
+inline constexpr std::uint16_t kModesDisplay = 0x6061;          // i8
+inline constexpr std::uint16_t kPositionActual = 0x6064;        // i32, counts
 inline constexpr std::uint16_t kFollowingErrorWindow = 0x6065;  // u32, counts
-inline constexpr std::uint16_t kTargetPosition = 0x607A;    // i32, counts
+inline constexpr std::uint16_t kTargetPosition = 0x607A;        // i32, counts
 inline constexpr std::uint16_t kInterpolationPeriod = 0x60C2;   // sub 1 u8 value, sub 2 i8 exponent
 inline constexpr std::uint32_t kDeviceTypeServo402 = 0x00020192;
 inline constexpr std::int8_t kModeCyclicSyncPosition = 8;
@@ -97,7 +109,11 @@ Frame abort(std::uint16_t index, std::uint8_t sub, std::uint32_t code);
 // A decoded SDO frame, in either direction.
 struct Message {
   enum class Kind {
-    UploadRequest, DownloadRequest, UploadResponse, DownloadResponse, Abort,
+    UploadRequest,
+    DownloadRequest,
+    UploadResponse,
+    DownloadResponse,
+    Abort,
     Unsupported,  // segmented or block transfer: not used here, answered with an abort
   };
   Kind kind = Kind::Unsupported;
@@ -130,8 +146,8 @@ inline constexpr std::uint16_t kQuickStop = 1u << 5;  // 0 while a quick stop is
 inline constexpr std::uint16_t kWarning = 1u << 7;
 inline constexpr std::uint16_t kRemote = 1u << 9;
 inline constexpr std::uint16_t kTargetReached = 1u << 10;
-inline constexpr std::uint16_t kTargetFollowed = 1u << 12;   // CSP: the drive follows 0x607A
-inline constexpr std::uint16_t kFollowingError = 1u << 13;   // CSP: following error
+inline constexpr std::uint16_t kTargetFollowed = 1u << 12;  // CSP: the drive follows 0x607A
+inline constexpr std::uint16_t kFollowingError = 1u << 13;  // CSP: following error
 }  // namespace sw
 
 DriveState decodeStatusword(std::uint16_t statusword);
@@ -141,11 +157,11 @@ std::uint16_t statusBits(DriveState s);
 // Controlword commands (CiA 402 table 2).
 namespace cw {
 inline constexpr std::uint16_t kShutdown = 0x0006;
-inline constexpr std::uint16_t kSwitchOn = 0x0007;           // also "disable operation"
+inline constexpr std::uint16_t kSwitchOn = 0x0007;  // also "disable operation"
 inline constexpr std::uint16_t kEnableOperation = 0x000F;
 inline constexpr std::uint16_t kDisableVoltage = 0x0000;
 inline constexpr std::uint16_t kQuickStop = 0x0002;
-inline constexpr std::uint16_t kFaultReset = 0x0080;         // acts on the rising edge of bit 7
+inline constexpr std::uint16_t kFaultReset = 0x0080;  // acts on the rising edge of bit 7
 }  // namespace cw
 
 enum class DriveCommand { DisableVoltage, QuickStop, Shutdown, SwitchOn, EnableOperation };

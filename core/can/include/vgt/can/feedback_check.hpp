@@ -26,7 +26,8 @@ class FeedbackCheck {
 
   // Empty if accepted; otherwise the reason (the caller names the node). `syncsSent` is the
   // number of SYNCs the master has sent so far.
-  std::string tpdo(int length, std::uint16_t statusword, std::int32_t counts, Time now, std::uint64_t syncsSent);
+  std::string tpdo(int length, std::uint16_t statusword, std::int32_t counts, Time now,
+                   std::uint64_t syncsSent);
   std::string heartbeat(int length, std::uint8_t state, Time now);
 
   // Accepted TPDOs since restart() (a position seen twice consistently is a usable reference).

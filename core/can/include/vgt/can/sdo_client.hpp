@@ -19,8 +19,8 @@ class SdoClient {
 
   SdoClient(Send send, int timeoutMs) : send_(std::move(send)), timeoutMs_(timeoutMs) {}
 
-  void request(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size, Done done,
-               Time now);
+  void request(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+               int size, Done done, Time now);
   // A frame from COB-ID 0x580 + node.
   void onResponse(int node, const std::uint8_t* data, int length, Time now);
   // Aborts every transfer whose deadline has passed.

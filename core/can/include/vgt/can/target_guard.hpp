@@ -31,7 +31,9 @@ class TargetGuard {
   std::int32_t last(std::size_t k) const { return axes_[k].last; }
   std::int32_t maxStep(std::size_t k) const { return axes_[k].maxStep; }
   // True while axis k is outside its limits under a recovery permission.
-  bool recovering(std::size_t k) const { return axes_[k].lo < axes_[k].limLo || axes_[k].hi > axes_[k].limHi; }
+  bool recovering(std::size_t k) const {
+    return axes_[k].lo < axes_[k].limLo || axes_[k].hi > axes_[k].limHi;
+  }
   // The counts admit() accepts now on axis k, ignoring the step bound.
   std::int32_t lowest(std::size_t k) const { return axes_[k].lo; }
   std::int32_t highest(std::size_t k) const { return axes_[k].hi; }
