@@ -285,7 +285,7 @@ int runJog(int argc, char** argv) {
     run.haveDuration = haveDuration;
     run.maxSteps = maxSteps;
     run.command = command;
-    run.frame.kind = frameName == "tool" ? FrameKind::Tool : FrameKind::Base;
+    run.frame.kind = frameName == "tool" ? ControlFrame::Kind::Tool : ControlFrame::Kind::Base;
     run.modelName = modelName;
     run.limitsName = limitsName;
     run.frameName = frameName;
@@ -363,7 +363,7 @@ int runJog(int argc, char** argv) {
   for (long k = 0; k < maxSteps; ++k) {
     const Eigen::Vector3d before = ctl->state().pose.translation();
     const StepResult& r = ctl->stepCartesian(command, frame, dt);
-    const bool stop = r.stopReason != StopReason::None;
+    const bool stop = r.status.code != StepCode::Ok;
     // t_end is the time of the last step that moved: a blocked step takes no time.
     if (r.moved || !stop) {
       t += dt;
@@ -374,7 +374,7 @@ int runJog(int argc, char** argv) {
     if (!settings.obstacles.empty())
       minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
     if (stop && untilStop) {
-      stopReason = toString(r.stopReason);
+      stopReason = toString(r.status.code);
       break;
     }
   }

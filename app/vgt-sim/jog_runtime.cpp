@@ -44,7 +44,7 @@ class JogMeter final : public ControlLaw {
     const Eigen::Vector3d before = law_.controller().state().pose.translation();
     const ControlResult r = law_.step(c, dt, phi, real);
     const StepResult& s = law_.controller().state();
-    const bool stop = s.stopReason != StopReason::None;
+    const bool stop = s.status.code != StepCode::Ok;
     if (s.moved || !stop) {
       ++moved_;
       travel_ += (s.pose.translation() - before).norm();
@@ -248,7 +248,7 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
   if (!fault.empty())
     stopReason = "fault";
   else if (!stopEvent.empty() && meter.lastStop())
-    stopReason = toString(meter.lastStop()->stopReason);
+    stopReason = toString(meter.lastStop()->status.code);
   std::string limit;
   if (meter.lastStop()) limit = ctl.limitLabel(*meter.lastStop());
 

@@ -24,7 +24,7 @@ struct RuntimeRun {
   bool untilStop = false, haveDuration = false;
   long maxSteps = 0;
   Twist command = Twist::Zero();
-  CommandFrame frame;
+  ControlFrame frame;
   std::string modelName, limitsName, frameName;
 };
 

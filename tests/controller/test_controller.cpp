@@ -112,7 +112,7 @@ TEST(Controller, NullSpaceMotionKeepsToolStill) {
     for (int k = 0; k < 20; ++k) {
       const JointVector phi0 = r.c->state().phi;
       const StepResult& res = r.c->stepHold(0.01);
-      ASSERT_EQ(res.stopReason, StopReason::None);
+      ASSERT_EQ(res.status.code, StepCode::Ok);
       const JointVector dPhi = res.phiRate;
       const Eigen::VectorXd jd =
           taskJacobian(*r.m, VirtualModel::Exact, phi0) * Eigen::VectorXd(dPhi);
@@ -211,8 +211,8 @@ TEST(Controller, DampingRisesOnlyNearSingularity) {
   JointVector phi(2);
   phi << 0.3, 0.0;
   ASSERT_EQ(paper.reset(phi), KinematicsStatus::Ok);
-  EXPECT_EQ(paper.stepCartesian(outward, ControlFrame::tool(), 0.01).stopReason,
-            StopReason::Singular);
+  EXPECT_EQ(paper.stepCartesian(outward, ControlFrame::tool(), 0.01).status.code,
+            StepCode::Singular);
 }
 
 TEST(Controller, ObjectivesImproveTheirMeasures) {
@@ -369,9 +369,9 @@ TEST(Controller, RealJogStopsAtLimit) {
     StepResult last;
     for (int k = 0; k < 2000; ++k) {
       last = r.c->stepRealJoint(j, -3.0, 0.01);
-      if (last.stopReason == StopReason::JointLimit) break;
+      if (last.status.code == StepCode::JointLimit) break;
     }
-    EXPECT_EQ(last.stopReason, StopReason::JointLimit);
+    EXPECT_EQ(last.status.code, StepCode::JointLimit);
     EXPECT_EQ(r.c->limitLabel(last), "L32 min");
     EXPECT_GE(r.c->state().real[j], r.m->realMin()[j]);
     if (mode != LimitMode::Stop) {
@@ -391,13 +391,13 @@ TEST(Controller, ScaleModeSlowsDownAndStopsAtTheLimit) {
     res = r.c->stepVirtualJoint(v, -2.0, 0.01);
     if (k == 0) firstRate = std::abs(res.phiRate[v]);
     if (res.moved) lastRate = std::abs(res.phiRate[v]);
-    if (res.stopReason == StopReason::JointLimit && !res.moved) break;
+    if (res.status.code == StepCode::JointLimit && !res.moved) break;
   }
-  ASSERT_EQ(res.stopReason, StopReason::JointLimit);
+  ASSERT_EQ(res.status.code, StepCode::JointLimit);
   EXPECT_LT(lastRate, 0.5 * firstRate);  // it slowed down on the way in
-  const int j = res.limitJoint;
+  const int j = res.status.joint;
   ASSERT_GE(j, 0);
-  const double bound = res.limitAtMax ? r.m->realMax()[j] : r.m->realMin()[j];
+  const double bound = res.status.atMax ? r.m->realMax()[j] : r.m->realMin()[j];
   EXPECT_NEAR(r.c->state().real[j], bound, 1e-9);
 }
 
@@ -417,7 +417,7 @@ TEST(Controller, SnsGoesFartherThanStop) {
         EXPECT_LE(res.real[i], r.m->realMax()[i]);
       }
       path += (res.pose.translation() - p).norm();
-      if (res.stopReason != StopReason::None) break;
+      if (res.status.code != StepCode::Ok) break;
     }
     return path;
   };
@@ -447,14 +447,14 @@ TEST(Controller, PositionControlArrivesWithinAccelerationLimits) {
   double peak = 0.0;
   for (int k = 0; k < 2000 && !reached; ++k) {
     const StepResult& res = r.c->stepToTarget(dt);
-    ASSERT_NE(res.stopReason, StopReason::JointLimit);
+    ASSERT_NE(res.status.code, StepCode::JointLimit);
     const Twist d = res.commanded - previous;
     EXPECT_LE(d.head<3>().norm(), s.motion.linearAccel * dt * (1 + 1e-9) + 1e-12) << k;
     EXPECT_LE(d.tail<3>().norm(), s.motion.angularAccel * dt * (1 + 1e-9) + 1e-12) << k;
     EXPECT_LE(res.commanded.head<3>().norm(), s.motion.linearSpeed * (1 + 1e-9));
     peak = std::max(peak, res.commanded.head<3>().norm());
     previous = res.commanded;
-    reached = res.stopReason == StopReason::TargetReached;
+    reached = res.status.code == StepCode::TargetReached;
   }
   ASSERT_TRUE(reached);
   EXPECT_LT(previous.norm(), 1e-12);  // at rest
@@ -473,7 +473,7 @@ TEST(Controller, PositionControlArrivesWithinAccelerationLimits) {
   JointVector prevRate = JointVector::Zero(r.m->virtualDof());
   for (int k = 0; k < 3000 && !reached; ++k) {
     const StepResult& res = r.c->stepToTarget(dt);
-    reached = res.stopReason == StopReason::TargetReached;
+    reached = res.status.code == StepCode::TargetReached;
     (void)prevRate;
   }
   ASSERT_TRUE(reached);
@@ -495,12 +495,12 @@ TEST(Controller, AJointTargetOnALimitIsReachedNotStoppedShort) {
     r.c->stepCartesian((Twist() << 0, 0, 6.5, 0, 0, 0).finished(), ControlFrame::base(), 0.004);
   ASSERT_GT(r.c->state().real[theta2], r.m->realMin()[theta2] + degToRad(1.0));
   ASSERT_TRUE(r.c->setTarget(home));
-  StopReason last = StopReason::None;
-  for (int k = 0; k < 5000 && last == StopReason::None; ++k) {
-    last = r.c->stepToTarget(0.004).stopReason;
+  StepCode last = StepCode::Ok;
+  for (int k = 0; k < 5000 && last == StepCode::Ok; ++k) {
+    last = r.c->stepToTarget(0.004).status.code;
     ASSERT_GE(r.c->state().real[theta2], r.m->realMin()[theta2]);
   }
-  EXPECT_EQ(last, StopReason::TargetReached) << toString(last) << " " << r.c->limitLabel();
+  EXPECT_EQ(last, StepCode::TargetReached) << toString(last) << " " << r.c->limitLabel();
   EXPECT_LT((r.c->state().phi - home).cwiseAbs().maxCoeff(), 1e-6);
 }
 

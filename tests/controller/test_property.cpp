@@ -76,7 +76,7 @@ TEST_P(NeverOutsideLimits, RandomJogs) {
         r = &c.stepHold(dt);
       else
         r = &c.stepToTarget(dt);
-      limitStops += r->stopReason == StopReason::JointLimit;
+      limitStops += r->status.code == StepCode::JointLimit;
       saturations += r->saturatedCount > 0;
       for (int i = 0; i < nr; ++i) {
         ASSERT_GE(r->real[i], lo[i])

@@ -202,10 +202,10 @@ ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path, double* tEnd,
   if (path) path->push_back(exactP(c.state().phi));
   for (int i = 0; i < 20000; ++i) {
     const StepResult& r = c.stepCartesian(up, ControlFrame::base(), dt);
-    if (r.stopReason != StopReason::None) {
+    if (r.status.code != StepCode::Ok) {
       if (stopLabel)
         *stopLabel =
-            r.stopReason == StopReason::JointLimit ? c.limitLabel(r) : toString(r.stopReason);
+            r.status.code == StepCode::JointLimit ? c.limitLabel(r) : toString(r.status.code);
       break;
     }
     t += dt;

@@ -431,7 +431,7 @@ TEST(ResolvedRateLawSpeed, AZeroOrNaNSpeedFailsInsteadOfRunningAtFullSpeed) {
     c.target.speed = speed;
     JointVector p, l;
     const ControlResult r = law.step(c, 0.004, p, l);
-    EXPECT_EQ(r.outcome, ControlOutcome::Failed) << speed;
+    EXPECT_EQ(r.status.code, StepCode::InvalidCommand) << speed;
     EXPECT_EQ(p, phi) << speed;
   }
 }

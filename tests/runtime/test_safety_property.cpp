@@ -202,10 +202,10 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
           case 0: {
             Twist t;
             for (int k = 0; k < 6; ++k) t[k] = randomRate(k < 3 ? 3.0 : 0.1);
-            CommandFrame f;
-            f.kind = static_cast<FrameKind>(pick(3));
-            if (f.kind == FrameKind::User)
-              f.userInBase.translation() = Eigen::Vector3d(uni(-50, 50), uni(-50, 50), 0);
+            ControlFrame f;
+            f.kind = static_cast<ControlFrame::Kind>(pick(3));
+            if (f.kind == ControlFrame::Kind::User)
+              f.pose.translation() = Eigen::Vector3d(uni(-50, 50), uni(-50, 50), 0);
             rt.jogCartesian(t, f);
             break;
           }

@@ -123,18 +123,18 @@ struct RuntimeConsole::Impl {
   // The loop picks the settings up between two cycles; nothing here waits for it.
   void settingsChanged() { law->requestSettings(settings()); }
 
-  CommandFrame commandFrame() const {
-    CommandFrame f;
+  ControlFrame commandFrame() const {
+    ControlFrame f;
     switch (frame.kind) {
       case JogFrame::Kind::Base:
-        f.kind = FrameKind::Base;
+        f.kind = ControlFrame::Kind::Base;
         break;
       case JogFrame::Kind::Tool:
-        f.kind = FrameKind::Tool;
+        f.kind = ControlFrame::Kind::Tool;
         break;
       case JogFrame::Kind::User:
-        f.kind = FrameKind::User;
-        f.userInBase = frame.userInBase;
+        f.kind = ControlFrame::Kind::User;
+        f.pose = frame.userInBase;
         break;
     }
     return f;
@@ -471,7 +471,7 @@ void RuntimeConsole::stepCartesian(int c, double delta) {
   const Pose f = d_->frameInBase(r.pose);
   MoveTarget t;
   t.kind = MoveTarget::Kind::Cartesian;
-  t.frame.kind = FrameKind::Base;
+  t.frame.kind = ControlFrame::Kind::Base;
   t.pose = r.pose;
   const Eigen::Vector3d axis = f.linear().col(c % 3);
   if (c < 3)

@@ -93,26 +93,6 @@ double feasibleFraction(const JointVector& base, const JointVector& dir, const J
 
 }  // namespace
 
-const char* toString(StopReason reason) {
-  switch (reason) {
-    case StopReason::None:
-      return "none";
-    case StopReason::JointLimit:
-      return "joint_limit";
-    case StopReason::Singular:
-      return "singular";
-    case StopReason::Unassemblable:
-      return "unassemblable";
-    case StopReason::TargetReached:
-      return "target_reached";
-    case StopReason::NoTarget:
-      return "no_target";
-    case StopReason::InvalidCommand:
-      return "invalid_command";
-  }
-  return "unknown";
-}
-
 ResolvedRateController::ResolvedRateController(const Manipulator& manipulator,
                                                ControllerSettings settings)
     : manipulator_(manipulator) {
@@ -543,10 +523,10 @@ double ResolvedRateController::obstacleDistance() {
 // Steps
 
 void ResolvedRateController::beginStep() {
-  result_.stopReason = StopReason::None;
-  result_.limitJoint = -1;
-  result_.limitAtMax = false;
-  result_.failedElement = -1;
+  result_.status.code = StepCode::Ok;
+  result_.status.joint = -1;
+  result_.status.atMax = false;
+  result_.status.element = -1;
   result_.moved = false;
   result_.taskScale = 1.0;
   result_.saturatedCount = 0;
@@ -557,7 +537,7 @@ void ResolvedRateController::beginStep() {
 }
 
 const StepResult& ResolvedRateController::invalid() {
-  result_.stopReason = StopReason::InvalidCommand;
+  result_.status.code = StepCode::InvalidCommand;
   return result_;
 }
 
@@ -602,9 +582,9 @@ bool ResolvedRateController::followable(TaskComponent component, const ControlFr
 }
 
 std::string ResolvedRateController::limitLabel(const StepResult& r) const {
-  if (r.limitJoint < 0 || r.limitJoint >= nReal_) return {};
-  return manipulator_.realNames()[static_cast<std::size_t>(r.limitJoint)] +
-         (r.limitAtMax ? " max" : " min");
+  if (r.status.joint < 0 || r.status.joint >= nReal_) return {};
+  return manipulator_.realNames()[static_cast<std::size_t>(r.status.joint)] +
+         (r.status.atMax ? " max" : " min");
 }
 
 Twist ResolvedRateController::poseErrorInTool(const Pose& reference, const Pose& actual) const {
@@ -667,14 +647,14 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
   bool blocked = false;
   if (settings_.damping.mode == DampingMode::Paper &&
       result_.sigmaMin <= 1e-12 * std::max(1.0, result_.sigmaMax)) {
-    result_.stopReason = StopReason::Singular;
+    result_.status.code = StepCode::Singular;
     blocked = true;
   } else if (settings_.limits.mode == LimitMode::Sns) {
     blocked = !snsSolve(dt, scale);
   } else {
     result_.damping = dampingFor(result_.sigmaMin);
     if (!factorize(J_, result_.damping, &A_)) {
-      result_.stopReason = StopReason::Singular;
+      result_.status.code = StepCode::Singular;
       blocked = true;
     } else {
       // dPhi = J+ x + (z - J+ (J z)): the homogeneous part without forming I - J+ J.
@@ -781,9 +761,9 @@ bool ResolvedRateController::scaleOrStop(double dt, double& scale) {
     }
   }
   if (joint >= 0) {
-    result_.stopReason = StopReason::JointLimit;
-    result_.limitJoint = joint;
-    result_.limitAtMax = atMax;
+    result_.status.code = StepCode::JointLimit;
+    result_.status.joint = joint;
+    result_.status.atMax = atMax;
     if (f * std::abs(dReal_[joint]) * dt < 1e-12) return false;  // already there: stop
     dPhi_ *= f;
     scale *= f;
@@ -955,15 +935,15 @@ bool ResolvedRateController::snsSolve(double dt, double& scale) {
   if (best < 1.0) {
     if (!bestFound || best < 1e-3) {
       // No redundancy left to carry the task on: this is where sns stops.
-      result_.stopReason = StopReason::JointLimit;
-      result_.limitJoint = critical;
-      result_.limitAtMax = criticalAtMax;
+      result_.status.code = StepCode::JointLimit;
+      result_.status.joint = critical;
+      result_.status.atMax = criticalAtMax;
       return false;
     }
     dPhi_ = bestDPhi_;
     scale = best;
-    result_.limitJoint = critical;
-    result_.limitAtMax = criticalAtMax;
+    result_.status.joint = critical;
+    result_.status.atMax = criticalAtMax;
   }
   return true;
 }
@@ -987,8 +967,8 @@ bool ResolvedRateController::commit(double dt) {
     dPhi_ *= 0.5;  // shorter steps towards the edge of the assemblable set
   }
   if (!ok) {
-    result_.stopReason = StopReason::Unassemblable;
-    result_.failedElement = failed;
+    result_.status.code = StepCode::Unassemblable;
+    result_.status.element = failed;
     return false;
   }
   int worst = -1;
@@ -1015,9 +995,9 @@ bool ResolvedRateController::commit(double dt) {
   if (worst >= 0) {
     if (settings_.limits.mode == LimitMode::Stop && worstExcess > kRoundingSlack) {
       // The paper: stop as soon as a limit would be crossed, at the last valid configuration.
-      result_.stopReason = StopReason::JointLimit;
-      result_.limitJoint = worst;
-      result_.limitAtMax = worstAtMax;
+      result_.status.code = StepCode::JointLimit;
+      result_.status.joint = worst;
+      result_.status.atMax = worstAtMax;
       return false;
     }
     // Clamp in real space and take Phi from module forward kinematics, so that L is inside
@@ -1041,8 +1021,8 @@ bool ResolvedRateController::commit(double dt) {
       if (el.forwardKinematics(realTrial_.data() + bl.realOffset, phiBlock, guess) !=
               KinematicsStatus::Ok ||
           el.inverseKinematics(phiBlock, realBlock, md + 9 * b) != KinematicsStatus::Ok) {
-        result_.stopReason = StopReason::Unassemblable;
-        result_.failedElement = bl.element;
+        result_.status.code = StepCode::Unassemblable;
+        result_.status.element = bl.element;
         return false;
       }
       for (int j = 0; j < bl.cols; ++j) phiTrial_[bl.virtualOffset + j] = phiBlock[j];
@@ -1103,9 +1083,9 @@ const StepResult& ResolvedRateController::stepRealJoint(int i, double rate, doub
   double goal = realTrial_[i] + v * dt;
   const double lo = std::min(lmin[i], result_.real[i]), hi = std::max(lmax[i], result_.real[i]);
   if (goal > hi || goal < lo) {
-    result_.stopReason = StopReason::JointLimit;
-    result_.limitJoint = i;
-    result_.limitAtMax = goal > hi;
+    result_.status.code = StepCode::JointLimit;
+    result_.status.joint = i;
+    result_.status.atMax = goal > hi;
     if (settings_.limits.mode == LimitMode::Stop) {
       reference_ = pose_;
       return result_;
@@ -1127,14 +1107,14 @@ const StepResult& ResolvedRateController::stepRealJoint(int i, double rate, doub
       el.inverseKinematics(phiBlock, realBlock,
                            md + 9 * blockOfReal_[static_cast<std::size_t>(i)]) !=
           KinematicsStatus::Ok) {
-    result_.stopReason = StopReason::Unassemblable;
-    result_.failedElement = bl.element;
+    result_.status.code = StepCode::Unassemblable;
+    result_.status.element = bl.element;
     return result_;
   }
   for (int j = 0; j < bl.cols; ++j) phiTrial_[bl.virtualOffset + j] = phiBlock[j];
-  const StopReason reason = result_.stopReason;
+  const StepCode reason = result_.status.code;
   accept(dt);
-  result_.stopReason = reason;
+  result_.status.code = reason;
   reference_ = pose_;
   return result_;
 }
@@ -1229,7 +1209,7 @@ const StepResult& ResolvedRateController::stepToTarget(double dt) {
   beginStep();
   if (!(dt > 0.0)) return invalid();
   if (!target_.active) {
-    result_.stopReason = StopReason::NoTarget;
+    result_.status.code = StepCode::NoTarget;
     return result_;
   }
   Target& t = target_;
@@ -1260,9 +1240,9 @@ const StepResult& ResolvedRateController::stepToTarget(double dt) {
     cartesianStep(ff, dt);
     result_.commanded = ff;
   }
-  const bool blocked = result_.stopReason == StopReason::JointLimit && !result_.moved;
-  if (blocked || result_.stopReason == StopReason::Unassemblable ||
-      result_.stopReason == StopReason::Singular) {
+  const bool blocked = result_.status.code == StepCode::JointLimit && !result_.moved;
+  if (blocked || result_.status.code == StepCode::Unassemblable ||
+      result_.status.code == StepCode::Singular) {
     t.active = false;
     return result_;
   }
@@ -1277,7 +1257,7 @@ const StepResult& ResolvedRateController::stepToTarget(double dt) {
       there = e.head<3>().norm() < 1e-4 && e.tail<3>().norm() < 1e-5;
     }
     if (there) {
-      result_.stopReason = StopReason::TargetReached;
+      result_.status.code = StepCode::TargetReached;
       t.active = false;
     }
   }

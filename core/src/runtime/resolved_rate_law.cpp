@@ -16,56 +16,16 @@ void ResolvedRateLaw::reset(const JointVector& phi) {
   controller_.reset(phi);
 }
 
-ControlFrame ResolvedRateLaw::toControlFrame(const CommandFrame& f) {
-  switch (f.kind) {
-    case FrameKind::Base:
-      return ControlFrame::base();
-    case FrameKind::Tool:
-      return ControlFrame::tool();
-    case FrameKind::User:
-      return ControlFrame::user(f.userInBase);
-  }
-  return ControlFrame::base();
-}
-
-ControlResult ResolvedRateLaw::translate(const StepResult& s, bool targetMove) const {
+ControlResult ResolvedRateLaw::translate(const StepResult& s) const {
   ControlResult r;
+  r.status = s.status;
+  // sns names the most critical saturated joint while it carries on; only a stop is a limit
+  // for the runtime.
+  if (s.status.code != StepCode::JointLimit) r.status.joint = -1;
+  r.damped = s.status.code == StepCode::Ok && s.damping > 0.0;
   r.sigmaMin = s.sigmaMin;
   r.conditionNumber = s.conditionNumber;
   r.unfollowable = s.unfollowable;
-  r.limitJoint = s.limitJoint;
-  r.limitAtMax = s.limitAtMax;
-  switch (s.stopReason) {
-    case StopReason::None:
-      r.outcome = s.damping > 0.0 ? ControlOutcome::Singular : ControlOutcome::Ok;
-      // sns reports the most critical saturated joint while it carries on; only a stop is a
-      // "limit reached" for the runtime.
-      r.limitJoint = -1;
-      break;
-    case StopReason::JointLimit:
-      r.outcome = ControlOutcome::LimitReached;
-      r.reason = "a real joint limit stops the motion";
-      break;
-    case StopReason::TargetReached:
-      r.outcome = targetMove ? ControlOutcome::Arrived : ControlOutcome::Ok;
-      break;
-    case StopReason::Singular:
-      r.outcome = ControlOutcome::Failed;
-      r.reason = "singular: the undamped (paper) pseudoinverse has no solution here";
-      break;
-    case StopReason::Unassemblable:
-      r.outcome = ControlOutcome::Failed;
-      r.reason = "a module cannot be assembled there";
-      break;
-    case StopReason::NoTarget:
-      r.outcome = ControlOutcome::Failed;
-      r.reason = "no target";
-      break;
-    case StopReason::InvalidCommand:
-      r.outcome = ControlOutcome::Failed;
-      r.reason = "invalid command";
-      break;
-  }
   return r;
 }
 
@@ -102,27 +62,26 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
       const StepResult& s = controller_.state();
       phi = s.phi;
       real = s.real;
-      r.outcome = ControlOutcome::Held;
+      r.status.code = StepCode::Held;
       r.sigmaMin = s.sigmaMin;
       r.conditionNumber = s.conditionNumber;
       return r;
     }
     case ControlCommand::Kind::CartesianJog:
-      r = translate(controller_.stepCartesian(c.twist * scale, toControlFrame(c.frame), dt), false);
+      r = translate(controller_.stepCartesian(c.twist * scale, c.frame, dt));
       break;
     case ControlCommand::Kind::VirtualJog:
-      r = translate(controller_.stepVirtualJoint(c.joint, c.jointRate * scale, dt), false);
+      r = translate(controller_.stepVirtualJoint(c.joint, c.jointRate * scale, dt));
       break;
     case ControlCommand::Kind::RealJog:
-      r = translate(controller_.stepRealJoint(c.joint, c.jointRate * scale, dt), false);
+      r = translate(controller_.stepRealJoint(c.joint, c.jointRate * scale, dt));
       break;
     case ControlCommand::Kind::MoveTo: {
       const MoveTarget& t = c.target;
       if (!(t.speed > 0.0 && t.speed <= 1.0)) {
         // The controller reads a zero profile speed as "its own maximum": a speed of 0 or NaN
         // must never get that far.
-        r.outcome = ControlOutcome::Failed;
-        r.reason = "the move's speed is outside (0, 1]";
+        r.status.code = StepCode::InvalidCommand;
         phi = controller_.state().phi;
         real = controller_.state().real;
         return r;
@@ -146,18 +105,17 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
                  controller_.setTarget(phiTarget_, p);
             break;
           case MoveTarget::Kind::Cartesian:
-            ok = controller_.setTarget(t.pose, toControlFrame(t.frame), p);
+            ok = controller_.setTarget(t.pose, t.frame, p);
             break;
         }
         if (!ok) {
-          r.outcome = ControlOutcome::Failed;
-          r.reason = "the target cannot be reached (no solution or wrong size)";
+          r.status.code = StepCode::Unreachable;
           phi = controller_.state().phi;
           real = controller_.state().real;
           return r;
         }
       }
-      r = translate(controller_.stepToTarget(dt), true);
+      r = translate(controller_.stepToTarget(dt));
       break;
     }
   }

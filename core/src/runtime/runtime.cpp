@@ -236,7 +236,7 @@ void Runtime::permitRecovery(int joint) {
   post(std::move(r));
 }
 
-void Runtime::jogCartesian(const Twist& rate, const CommandFrame& frame) {
+void Runtime::jogCartesian(const Twist& rate, const ControlFrame& frame) {
   ControlCommand c;
   c.kind = ControlCommand::Kind::CartesianJog;
   c.twist = rate;
@@ -796,22 +796,22 @@ void Runtime::cycle() {
     if (stepRecoveryJog()) sendCommand();
   } else if (active && commandsActive_) {
     result_ = law_.step(command_, config_.period, phi_, realCmd_);
-    const ControlOutcome out = result_.outcome;
-    if (out == ControlOutcome::LimitReached) {
-      if (limitJoint_ != result_.limitJoint || limitAtMax_ != result_.limitAtMax) {
-        const int j = result_.limitJoint;
+    const StepStatus& out = result_.status;
+    if (out.code == StepCode::JointLimit) {
+      if (limitJoint_ != out.joint || limitAtMax_ != out.atMax) {
+        const int j = out.joint;
         const bool a = j >= 0 && m_.realIsAngle(j);
-        const double lim = j < 0 ? 0.0 : (result_.limitAtMax ? m_.realMax()[j] : m_.realMin()[j]);
+        const double lim = j < 0 ? 0.0 : (out.atMax ? m_.realMax()[j] : m_.realMin()[j]);
         event(Severity::Warning, EventKind::LimitReached, "limit reached: %s %s (%.3f %s)",
               j >= 0 ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?",
-              result_.limitAtMax ? "max" : "min", a ? radToDeg(lim) : lim, a ? "deg" : "in");
+              out.atMax ? "max" : "min", a ? radToDeg(lim) : lim, a ? "deg" : "in");
       }
-      limitJoint_ = result_.limitJoint;
-      limitAtMax_ = result_.limitAtMax;
-    } else if (out != ControlOutcome::Held) {
+      limitJoint_ = out.joint;
+      limitAtMax_ = out.atMax;
+    } else if (out.code != StepCode::Held) {
       limitJoint_ = -1;
     }
-    const bool singular = out == ControlOutcome::Singular;
+    const bool singular = result_.damped;
     if (singular != singular_)
       event(singular ? Severity::Warning : Severity::Info, EventKind::Singularity,
             singular ? "near a singularity: sigma_min %.4f, damping on"
@@ -819,11 +819,10 @@ void Runtime::cycle() {
             result_.sigmaMin);
     singular_ = singular;
     if (mode_ == Mode::MovingToTarget || mode_ == Mode::PlayingProgram) {
-      if (out == ControlOutcome::LimitReached || out == ControlOutcome::Failed) {
-        event(Severity::Warning, EventKind::Program, "move aborted: %s",
-              result_.reason ? result_.reason : "no solution");
+      if (out.failed()) {
+        event(Severity::Warning, EventKind::Program, "move aborted: %s", out.reason());
         finishMotion(nullptr);
-      } else if (out == ControlOutcome::Arrived) {
+      } else if (out.code == StepCode::TargetReached) {
         if (mode_ == Mode::MovingToTarget) {
           finishMotion("target reached");
         } else {
@@ -831,9 +830,8 @@ void Runtime::cycle() {
           dwellLeft_ = program_->waypoints[waypoint_].dwell;
         }
       }
-    } else if (mode_ == Mode::Jogging && out == ControlOutcome::Failed) {
-      event(Severity::Warning, EventKind::Refused, "jog stopped: %s",
-            result_.reason ? result_.reason : "no solution");
+    } else if (mode_ == Mode::Jogging && out.failed() && out.code != StepCode::JointLimit) {
+      event(Severity::Warning, EventKind::Refused, "jog stopped: %s", out.reason());
       finishMotion(nullptr);
     }
     // 9. The last check, then out.

@@ -114,7 +114,7 @@ bool Runtime::stepRecoveryJog() {
   const int j = supervisor_.recoveryJoint();
   realCmd_ = supervisor_.lastSent();
   result_ = ControlResult{};
-  result_.outcome = ControlOutcome::Held;
+  result_.status = StepStatus{};
   limitJoint_ = -1;
   if (mode_ != Mode::Jogging || command_.kind != ControlCommand::Kind::RealJog ||
       command_.joint != j)
@@ -126,7 +126,7 @@ bool Runtime::stepRecoveryJog() {
   // Inward only (recoveryAdmits checked the sign); never on through the far limit.
   x = rate < 0.0 ? std::max(x, m_.realMin()[j]) : std::min(x, m_.realMax()[j]);
   realCmd_[j] = x;
-  result_.outcome = ControlOutcome::Ok;
+  result_.status = StepStatus{StepCode::Ok};
   int failed = -1;
   if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
     char text[160];

@@ -88,7 +88,7 @@ bool SafetySupervisor::checkJog(const ControlCommand& c, char* why, std::size_t 
                       radToDeg(w), radToDeg(config_.maxJogAngularRate));
         return false;
       }
-      if (c.frame.kind == FrameKind::User && !c.frame.userInBase.matrix().allFinite()) {
+      if (c.frame.kind == ControlFrame::Kind::User && !c.frame.pose.matrix().allFinite()) {
         std::snprintf(why, n, "jog refused: the user frame is not finite");
         return false;
       }
@@ -162,7 +162,7 @@ bool SafetySupervisor::checkMoveTarget(const MoveTarget& t, char* why, std::size
       return true;
     case MoveTarget::Kind::Cartesian:
       if (!t.pose.matrix().allFinite() ||
-          (t.frame.kind == FrameKind::User && !t.frame.userInBase.matrix().allFinite())) {
+          (t.frame.kind == ControlFrame::Kind::User && !t.frame.pose.matrix().allFinite())) {
         std::snprintf(why, n, "move refused: the target pose is not finite");
         return false;
       }

@@ -12,14 +12,14 @@ namespace vgt {
 namespace {
 using Small6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
 
-Eigen::Matrix3d frameInBase(const CommandFrame& f, const Pose& toolInBase) {
+Eigen::Matrix3d frameInBase(const ControlFrame& f, const Pose& toolInBase) {
   switch (f.kind) {
-    case FrameKind::Base:
+    case ControlFrame::Kind::Base:
       return Eigen::Matrix3d::Identity();
-    case FrameKind::Tool:
+    case ControlFrame::Kind::Tool:
       return toolInBase.linear();
-    case FrameKind::User:
-      return f.userInBase.linear();
+    case ControlFrame::Kind::User:
+      return f.pose.linear();
   }
   return Eigen::Matrix3d::Identity();
 }
@@ -80,7 +80,7 @@ void SimpleRateLaw::resolve(const Twist& twistBase, const Pose& pose, JointVecto
   a.diagonal().array() += lambda2;
   const TaskVector y = a.ldlt().solve(x);
   dPhi.noalias() = task_.transpose() * y;
-  if (lambda2 > 0.0) r.outcome = ControlOutcome::Singular;
+  if (lambda2 > 0.0) r.damped = true;
 }
 
 bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bool* scaled) {
@@ -90,8 +90,7 @@ bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bo
   for (int pass = 0; pass < 3; ++pass) {
     candidatePhi_ = phi_ + dPhi;
     if (m_.virtualToReal(candidatePhi_, candidateReal_) != KinematicsStatus::Ok) {
-      r.outcome = ControlOutcome::Failed;
-      r.reason = "module inverse kinematics has no solution";
+      r.status.code = StepCode::Unassemblable;
       return false;
     }
     double worst = 0.0;
@@ -101,8 +100,7 @@ bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bo
     }
     if (worst <= 1.0) break;
     if (pass == 2) {
-      r.outcome = ControlOutcome::Failed;
-      r.reason = "the real joints cannot follow this motion";
+      r.status.code = StepCode::Unassemblable;
       return false;
     }
     dPhi /= worst * 1.01;
@@ -112,10 +110,9 @@ bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bo
   const JointVector& hi = m_.realMax();
   for (int j = 0; j < m_.realDof(); ++j) {
     if (candidateReal_[j] < lo[j] || candidateReal_[j] > hi[j]) {
-      r.outcome = ControlOutcome::LimitReached;
-      r.limitJoint = j;
-      r.limitAtMax = candidateReal_[j] > hi[j];
-      r.reason = "a real joint would cross its limit";
+      r.status.code = StepCode::JointLimit;
+      r.status.joint = j;
+      r.status.atMax = candidateReal_[j] > hi[j];
       return false;
     }
   }
@@ -142,17 +139,16 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
   };
   switch (c.kind) {
     case ControlCommand::Kind::Hold:
-      r.outcome = ControlOutcome::Held;
+      r.status.code = StepCode::Held;
       break;
 
     case ControlCommand::Kind::VirtualJog:
       if (c.joint < 0 || c.joint >= n) {
-        r.outcome = ControlOutcome::Failed;
-        r.reason = "no such virtual joint";
+        r.status.code = StepCode::InvalidCommand;
         break;
       }
       dPhi_[c.joint] = std::clamp(c.jointRate * scale, -maxRate(c.joint), maxRate(c.joint)) * dt;
-      r.outcome = ControlOutcome::Ok;
+      r.status.code = StepCode::Ok;
       tryCommit(dPhi_, dt, r);
       break;
 
@@ -167,8 +163,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       const auto* el =
           element >= 0 ? m_.elements()[static_cast<std::size_t>(element)].get() : nullptr;
       if (!el || el->realCount() != el->virtualCount() || el->realCount() > 9) {
-        r.outcome = ControlOutcome::Failed;
-        r.reason = "this real joint cannot be jogged alone";
+        r.status.code = StepCode::InvalidCommand;
         break;
       }
       m_.virtualToReal(phi_, candidateReal_, &moduleJacobian_);
@@ -183,8 +178,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       rhs[c.joint - sl.realOffset] = c.jointRate * scale;
       Eigen::ColPivHouseholderQR<SmallSquare> qr(b);
       if (qr.rank() < k) {
-        r.outcome = ControlOutcome::Failed;
-        r.reason = "the module is singular here";
+        r.status.code = StepCode::Singular;
         break;
       }
       const auto x = qr.solve(rhs).eval();
@@ -192,7 +186,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       for (int i = 0; i < k; ++i)
         over = std::max(over, std::abs(x[i]) / maxRate(sl.virtualOffset + i));
       for (int i = 0; i < k; ++i) dPhi_[sl.virtualOffset + i] = x[i] / over * dt;
-      r.outcome = ControlOutcome::Ok;
+      r.status.code = StepCode::Ok;
       tryCommit(dPhi_, dt, r);
       break;
     }
@@ -202,7 +196,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       m_.chain(o_.model).evaluate(phi_, pose, jacobian_);
       const Eigen::Matrix3d rBF = frameInBase(c.frame, pose);
       const Twist xB = rotate(rBF, c.twist * scale);
-      r.outcome = ControlOutcome::Ok;
+      r.status.code = StepCode::Ok;
       // What the task cannot follow: the uncontrolled components of the twist in {P}, shown in {F}.
       const Twist xP = rotate(pose.linear().transpose(), xB);
       Twist lost = Twist::Zero();
@@ -220,9 +214,9 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       if (t.kind == MoveTarget::Kind::Cartesian) {
         Pose pose;
         m_.chain(o_.model).evaluate(phi_, pose, jacobian_);
-        const Pose frame = t.frame.kind == FrameKind::User   ? t.frame.userInBase
-                           : t.frame.kind == FrameKind::Tool ? pose
-                                                             : Pose::Identity();
+        const Pose frame = t.frame.kind == ControlFrame::Kind::User   ? t.frame.pose
+                           : t.frame.kind == ControlFrame::Kind::Tool ? pose
+                                                                      : Pose::Identity();
         const Pose goal = frame * t.pose;
         Twist err;
         err.head<3>() = goal.translation() - pose.translation();
@@ -235,7 +229,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
           if (m_.task().controls(static_cast<TaskComponent>(i)))
             worst = std::max(worst, std::abs(errP[i]));
         if (worst < o_.poseTolerance) {
-          r.outcome = ControlOutcome::Arrived;
+          r.status.code = StepCode::TargetReached;
           break;
         }
         profile_ = std::min(1.0, profile_ + o_.acceleration * dt);
@@ -244,7 +238,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         const double lim = std::max({1.0, lin / (o_.maxLinearSpeed * speed + 1e-12),
                                      ang / (o_.maxAngularSpeed * speed + 1e-12)});
         xB *= profile_ / lim;
-        r.outcome = ControlOutcome::Ok;
+        r.status.code = StepCode::Ok;
         resolve(xB, pose, dPhi_, r);
         commitWithinRates();
         break;
@@ -253,14 +247,12 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         if (t.kind == MoveTarget::Kind::Virtual) {
           targetPhi_ = t.joints;
         } else if (m_.realToVirtual(t.joints, targetPhi_, &phi_) != KinematicsStatus::Ok) {
-          r.outcome = ControlOutcome::Failed;
-          r.reason = "the target's real joints cannot be assembled";
+          r.status.code = StepCode::Unreachable;
           break;
         }
       }
       if (targetPhi_.size() != n) {
-        r.outcome = ControlOutcome::Failed;
-        r.reason = "the target has the wrong number of joints";
+        r.status.code = StepCode::Unreachable;
         break;
       }
       // A straight line in Phi, all joints arriving together; the speed factor ramps up with
@@ -269,23 +261,23 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       double d = 0.0;  // seconds at full speed
       for (int i = 0; i < n; ++i) d = std::max(d, std::abs(e[i]) / maxRate(i));
       if (d <= 0.0) {
-        r.outcome = ControlOutcome::Arrived;
+        r.status.code = StepCode::TargetReached;
         break;
       }
       profile_ =
           std::min({speed, profile_ + o_.acceleration * dt, std::sqrt(2.0 * o_.acceleration * d)});
       // Never stall short of the target: creep at a small floor speed at the very end.
       const double advance = std::max(profile_, 0.01 * speed) * dt;
-      r.outcome = ControlOutcome::Ok;
+      r.status.code = StepCode::Ok;
       if (advance >= d) {
         dPhi_ = e;
         bool scaled = false;
         if (tryCommit(dPhi_, dt, r, &scaled) && !scaled) {
           phi_ = targetPhi_;
           if (m_.virtualToReal(phi_, real_) != KinematicsStatus::Ok)
-            r.outcome = ControlOutcome::Failed;
+            r.status.code = StepCode::Unreachable;
           else
-            r.outcome = ControlOutcome::Arrived;
+            r.status.code = StepCode::TargetReached;
         }
       } else {
         dPhi_ = e * (advance / d);

@@ -15,7 +15,9 @@
 
 #include "vgt/controller/settings.hpp"
 #include "vgt/controller/task_spectrum.hpp"
+#include "vgt/frame.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/step_status.hpp"
 
 #include <array>
 #include <cstdint>
@@ -23,29 +25,6 @@
 #include <vector>
 
 namespace vgt {
-
-// The control frame {F} a Cartesian rate or a target pose is given in.
-struct ControlFrame {
-  enum class Kind { Base, Tool, User };
-  Kind kind = Kind::Base;
-  Pose pose = Pose::Identity();  // Kind::User: the pose of {F} in {B}
-
-  static ControlFrame base() { return {}; }
-  static ControlFrame tool() { return {Kind::Tool, Pose::Identity()}; }
-  static ControlFrame user(const Pose& poseInBase) { return {Kind::User, poseInBase}; }
-};
-
-enum class StopReason {
-  None,            // the step moved as commanded (possibly scaled, see taskScale)
-  JointLimit,      // a real joint limit stops the motion (see limitJoint, limitAtMax)
-  Singular,        // paper setting only: J J^T is singular, the undamped pseudoinverse fails
-  Unassemblable,   // the step would leave the set where a module can be assembled
-  TargetReached,   // position control arrived
-  NoTarget,        // stepToTarget() without a target
-  InvalidCommand,  // a non-finite rate, dt <= 0 or a joint index out of range
-};
-
-const char* toString(StopReason reason);
 
 struct StepResult {
   JointVector phi;               // virtual joints after the step
@@ -68,12 +47,10 @@ struct StepResult {
   // sns reduced it.
   double taskScale = 1.0;
   int saturatedCount = 0;  // sns: real joints held at a limit this step
-  StopReason stopReason = StopReason::None;
-  int limitJoint = -1;      // real joint index behind a JointLimit stop (or the most
-                            // critical saturated joint in sns), -1 if none
-  bool limitAtMax = false;  // its side
-  int failedElement = -1;   // element behind an Unassemblable stop
-  bool moved = false;       // Phi changed this step
+  // Why the step stopped, or Ok. StepCode::Held never comes from the controller: a step with
+  // nothing to do is Ok.
+  StepStatus status{StepCode::Ok};
+  bool moved = false;  // Phi changed this step
 };
 
 // Speeds and accelerations of a move to a target. Zero or negative fields take the
@@ -127,7 +104,7 @@ class ResolvedRateController {
   bool setTarget(const JointVector& phiTarget, const MoveProfile& profile = {});
   void cancelTarget() { target_.active = false; }
   bool hasTarget() const { return target_.active; }
-  // One step towards the target; StopReason::TargetReached once arrived and at rest.
+  // One step towards the target; StepCode::TargetReached once arrived and at rest.
   const StepResult& stepToTarget(double dt);
 
   // Whether a Cartesian component in {F} can be followed at the present pose (for SERS in

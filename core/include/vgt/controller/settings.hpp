@@ -21,7 +21,7 @@ enum class DampingMode {
   // (Maciejewski/Nakamura): exact away from singularities, bounded near them.
   Adaptive,
   // The paper's undamped Moore-Penrose pseudoinverse J^T (J J^T)^-1 (Eq. 3), for reproducing
-  // its figures. A step at an exactly singular J stops with StopReason::Singular.
+  // its figures. A step at an exactly singular J stops with StepCode::Singular.
   Paper,
 };
 

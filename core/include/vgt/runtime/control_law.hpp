@@ -9,25 +9,16 @@
 // Contract, relied on by the runtime's safety checks:
 // - step() never allocates and never blocks;
 // - the L it returns lies within the manipulator's real limits, or the law returns
-//   LimitReached/Failed and leaves Phi and L where they were;
+//   a failed() status and leaves Phi and L where they were;
 // - after reset(phi), a Hold step returns L = module IK of phi (no motion).
 
+#include "vgt/frame.hpp"
+#include "vgt/step_status.hpp"
 #include "vgt/types.hpp"
 
 #include <cstdint>
 
 namespace vgt {
-
-// The frame {F} of a Cartesian jog or target: the base {B}, the tool {P}, or a user frame
-// given as its pose in {B}.
-enum class FrameKind : std::uint8_t { Base, Tool, User };
-
-// (Named CommandFrame, not ControlFrame, so that it never collides with the controller's own
-// vgt::ControlFrame; ResolvedRateLaw converts between the two.)
-struct CommandFrame {
-  FrameKind kind = FrameKind::Base;
-  Pose userInBase = Pose::Identity();  // ^B_F T, used when kind == User
-};
 
 // Where a move goes. Values are in the core's units (rad, in).
 struct MoveTarget {
@@ -35,7 +26,7 @@ struct MoveTarget {
   Kind kind = Kind::Virtual;
   JointVector joints;            // Phi (Virtual) or L (Real)
   Pose pose = Pose::Identity();  // pose of {P} in {F} (Cartesian)
-  CommandFrame frame;            // for Cartesian
+  ControlFrame frame;            // for Cartesian
   double speed = 1.0;            // fraction of the law's maximum speed, (0, 1]
 };
 
@@ -49,7 +40,7 @@ struct ControlCommand {
   };
   Kind kind = Kind::Hold;
   Twist twist = Twist::Zero();
-  CommandFrame frame;
+  ControlFrame frame;
   int joint = -1;
   double jointRate = 0.0;
   MoveTarget target;
@@ -60,25 +51,13 @@ struct ControlCommand {
   bool fresh = false;
 };
 
-enum class ControlOutcome : std::uint8_t {
-  Ok,            // moved as asked
-  Held,          // Hold: nothing moved
-  LimitReached,  // the step would cross a real limit; nothing moved
-  Singular,      // moved, but damped near a singularity
-  Arrived,       // MoveTo reached its target this cycle
-  Failed,        // no solution (module IK failed, unreachable target); nothing moved
-};
-
 struct ControlResult {
-  ControlOutcome outcome = ControlOutcome::Held;
-  int limitJoint = -1;  // real joint that stopped the motion
-  bool limitAtMax = false;
+  StepStatus status;      // Held for a Hold command
+  bool damped = false;    // moved with damping on, near a singularity
   double sigmaMin = 0.0;  // smallest singular value of the task Jacobian (NaN if unknown)
   double conditionNumber = 0.0;
   // Part of a Cartesian command the task cannot follow, in {F} (zero if none).
   Twist unfollowable = Twist::Zero();
-  // A static, operator-readable reason for LimitReached/Failed, or nullptr.
-  const char* reason = nullptr;
 };
 
 class ControlLaw {

@@ -4,9 +4,9 @@
 // limit handling, drift correction and trapezoidal position control. This is the law the
 // console and vgt-sim use; SimpleRateLaw stays for builds and tests without the controller.
 //
-// The adapter only translates: CommandFrame <-> ControlFrame, the speed override into the
-// rates and the move profile, StopReason into ControlOutcome. A Hold does not step the
-// controller at all (no null-space self-motion while the operator is not commanding), and
+// The adapter only translates: the speed override into the
+// rates and the move profile, the controller's StepResult into a ControlResult. A Hold does not
+// step the controller at all (no null-space self-motion while the operator is not commanding), and
 // cancels any target so that a paused move re-plans from where it stopped.
 
 #include "vgt/controller/resolved_rate_controller.hpp"
@@ -39,8 +39,7 @@ class ResolvedRateLaw final : public ControlLaw {
   bool requestSettings(const ControllerSettings& settings, std::string* error = nullptr);
 
  private:
-  static ControlFrame toControlFrame(const CommandFrame& f);
-  ControlResult translate(const StepResult& r, bool targetMove) const;
+  ControlResult translate(const StepResult& r) const;
 
   void applyRequestedSettings();
 

@@ -144,7 +144,7 @@ class Runtime {
   void emergencyStop();
   void resetFault();  // clears a fault or E-stop; the mode becomes Disabled
   // Jogs: each call also refreshes the deadman; the GUI repeats it while the button is held.
-  void jogCartesian(const Twist& rate, const CommandFrame& frame);
+  void jogCartesian(const Twist& rate, const ControlFrame& frame);
   void jogVirtual(int joint, double rate);
   void jogReal(int joint, double rate);
   // Hold-to-run: refresh the deadman of the present motion (jog, move or program).
