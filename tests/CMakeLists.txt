@@ -1,5 +1,5 @@
-# Each suite lives in its own folder with its own CMakeLists.txt; a folder is picked up when
-# it exists, so suites can be added without touching this file.
+# Each suite lives in its own folder with its own CMakeLists.txt. The list is explicit, so that a
+# deleted suite is a configure error and not a silently smaller test run.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -9,9 +9,7 @@ if(VGT_BUILD_GUI)
   list(APPEND VGT_TEST_SUITES can gui)
 endif()
 foreach(suite IN LISTS VGT_TEST_SUITES)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt")
-    add_subdirectory(${suite})
-  endif()
+  add_subdirectory(${suite})
 endforeach()
 # libFuzzer harnesses: clang only (the "fuzz" preset).
 option(VGT_BUILD_FUZZ "Build the libFuzzer harnesses in tests/fuzz (needs clang)" OFF)
@@ -21,6 +19,6 @@ if(VGT_BUILD_FUZZ)
   endif()
   add_subdirectory(fuzz)
 endif()
-if(VGT_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+if(VGT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
