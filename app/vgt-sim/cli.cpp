@@ -22,12 +22,12 @@ Options::Options(int argc, char** argv, const std::vector<std::string>& valued,
     const bool isValued = std::find(valued.begin(), valued.end(), name) != valued.end();
     if (!isFlag && !isValued) throw UsageError("unknown option '--" + name + "'");
     if (isFlag) {
-      if (inlineValue) throw UsageError("option '--" + name + "' takes no value");
+      if (inlineValue) throw UsageError("bad value for --" + name + ": it takes no value");
       values_[name] = "";
       continue;
     }
     if (!inlineValue) {
-      if (i + 1 >= argc) throw UsageError("option '--" + name + "' needs a value");
+      if (i + 1 >= argc) throw UsageError("missing value for --" + name);
       value = argv[++i];
     }
     values_[name] = value;
@@ -42,7 +42,9 @@ std::string Options::get(const std::string& name, const std::string& fallback) c
 double Options::number(const std::string& name, double fallback) const {
   if (!has(name)) return fallback;
   const auto v = parseList(get(name), "--" + name);
-  if (v.size() != 1) throw UsageError("option '--" + name + "' takes one number");
+  if (v.size() != 1)
+    throw UsageError("bad value for --" + name + ": expected one number, found '" + get(name) +
+                     "'");
   return v[0];
 }
 
@@ -63,20 +65,20 @@ std::vector<double> parseList(const std::string& text, const std::string& what) 
       used = 0;
     }
     if (used == 0 || used != item.size() || !std::isfinite(v)) {
-      throw UsageError("option '" + what + "': '" + item + "' is not a number");
+      throw UsageError("bad value for " + what + ": '" + item + "' is not a number");
     }
     out.push_back(v);
   }
   // getline drops an empty last item: "1,2," would read as "1,2".
   if (out.empty() || text.back() == ',')
-    throw UsageError("option '" + what + "' needs a comma-separated list of numbers");
+    throw UsageError("bad value for " + what + ": it needs a comma-separated list of numbers");
   return out;
 }
 
 VirtualModel parseModel(const std::string& text) {
   if (text == "exact") return VirtualModel::Exact;
   if (text == "paper") return VirtualModel::Paper;
-  throw UsageError("option '--model': '" + text + "' is not exact or paper");
+  throw UsageError("bad value for --model: '" + text + "' (exact or paper)");
 }
 
 namespace {
@@ -84,7 +86,7 @@ namespace {
 JointVector fromDisplay(int count, const std::vector<double>& values, const std::string& what,
                         const std::vector<bool>& isAngle) {
   if (static_cast<int>(values.size()) != count) {
-    throw UsageError("option '" + what + "': expected " + std::to_string(count) +
+    throw UsageError("bad value for " + what + ": expected " + std::to_string(count) +
                      " values, found " + std::to_string(values.size()));
   }
   JointVector v(count);
@@ -110,17 +112,39 @@ JointVector virtualFromDisplay(const Manipulator& m, const std::vector<double>& 
   return fromDisplay(m.virtualDof(), values, what, angle);
 }
 
+namespace {
+
+double toDisplay(bool isAngle, double v) {
+  return isAngle ? radToDeg(v) : v;
+}
+
+}  // namespace
+
 nlohmann::ordered_json realToDisplay(const Manipulator& m, const JointVector& real) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (int k = 0; k < m.realDof(); ++k) a.push_back(m.realIsAngle(k) ? radToDeg(real[k]) : real[k]);
+  for (int k = 0; k < m.realDof(); ++k) a.push_back(toDisplay(m.realIsAngle(k), real[k]));
   return a;
 }
 
 nlohmann::ordered_json virtualToDisplay(const Manipulator& m, const JointVector& phi) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
-  for (int k = 0; k < m.virtualDof(); ++k)
-    a.push_back(m.virtualIsAngle(k) ? radToDeg(phi[k]) : phi[k]);
+  for (int k = 0; k < m.virtualDof(); ++k) a.push_back(toDisplay(m.virtualIsAngle(k), phi[k]));
   return a;
+}
+
+nlohmann::json realByName(const Manipulator& m, const JointVector& real) {
+  nlohmann::json j = nlohmann::json::object();
+  // A vector shorter than the manipulator (no reading yet) names what it has.
+  for (int k = 0; k < std::min(m.realDof(), static_cast<int>(real.size())); ++k)
+    j[m.realNames()[static_cast<std::size_t>(k)]] = toDisplay(m.realIsAngle(k), real[k]);
+  return j;
+}
+
+nlohmann::json virtualByName(const Manipulator& m, const JointVector& phi) {
+  nlohmann::json j = nlohmann::json::object();
+  for (int k = 0; k < std::min(m.virtualDof(), static_cast<int>(phi.size())); ++k)
+    j[m.virtualNames()[static_cast<std::size_t>(k)]] = toDisplay(m.virtualIsAngle(k), phi[k]);
+  return j;
 }
 
 nlohmann::ordered_json poseToJson(const Pose& pose) {

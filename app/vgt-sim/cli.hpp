@@ -1,5 +1,6 @@
 #pragma once
-// Small helpers shared by the vgt-sim subcommands: option parsing with one-line errors, unit
+// Small helpers shared by the vgt-sim subcommands: the one option parser (one-line errors of
+// the form "bad value for --name: reason"), unit
 // conversion at the boundary (degrees and inches outside, radians and inches inside) and JSON
 // output of a configuration.
 
@@ -21,7 +22,8 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Options of the form --name value (or --flag) after the subcommand name.
+// Options of the form --name value, --name=value or --flag after the subcommand name; a later
+// occurrence of an option replaces an earlier one.
 class Options {
  public:
   // `flags` take no value; every other option in `valued` takes one.
@@ -50,6 +52,9 @@ JointVector virtualFromDisplay(const Manipulator& m, const std::vector<double>& 
 nlohmann::ordered_json realToDisplay(const Manipulator& m, const JointVector& real);
 nlohmann::ordered_json virtualToDisplay(const Manipulator& m, const JointVector& phi);
 nlohmann::ordered_json poseToJson(const Pose& pose);
+// The same in display units, as {name: value} (the JSON of `jog`).
+nlohmann::json realByName(const Manipulator& m, const JointVector& real);
+nlohmann::json virtualByName(const Manipulator& m, const JointVector& phi);
 
 // The full description of a configuration: virtual, real, pose of {P} in {B}, nodes, units.
 nlohmann::ordered_json describeConfiguration(const Manipulator& m, VirtualModel model,

@@ -1,6 +1,10 @@
 // `vgt-sim jog` through vgt::Runtime: see jog_runtime.hpp.
 #include "jog_runtime.hpp"
 
+#include "cli.hpp"
+#include "jog_report.hpp"
+#include "jog_trace.hpp"
+
 #include "vgt/runtime/backend_registry.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/runtime/runtime.hpp"
@@ -12,6 +16,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string_view>
 #include <thread>
 
@@ -26,13 +31,13 @@ namespace {
 // duration's number of steps) it holds, so that the motion ends on that very cycle and not
 // whenever this program's thread gets to react. It runs on the control thread and allocates
 // nothing; state() may be read from any thread, the rest only after the runtime's thread has
-// been joined.
+// been joined. With a trace it hands the rows of the virtual-time run's CSV to the ring.
 class JogMeter final : public ControlLaw {
  public:
   enum class State : std::uint8_t { Running, Stopped, StepsSpent };
 
-  JogMeter(ResolvedRateLaw& law, long maxSteps, bool untilStop)
-      : law_(law), maxSteps_(maxSteps), untilStop_(untilStop) {}
+  JogMeter(ResolvedRateLaw& law, long maxSteps, bool untilStop, TraceRing* trace)
+      : law_(law), maxSteps_(maxSteps), untilStop_(untilStop), trace_(trace) {}
 
   const char* name() const override { return law_.name(); }
   void reset(const JointVector& phi) override { law_.reset(phi); }
@@ -41,13 +46,16 @@ class JogMeter final : public ControlLaw {
     if (c.kind != ControlCommand::Kind::CartesianJog ||
         state_.load(std::memory_order_relaxed) != State::Running)
       return law_.step(hold_, dt, phi, real);
-    const Eigen::Vector3d before = law_.controller().state().pose.translation();
-    const ControlResult r = law_.step(c, dt, phi, real);
     const StepResult& s = law_.controller().state();
+    const Eigen::Vector3d before = s.pose.translation();
+    if (trace_ && steps_ == 0) trace_->push(0.0, s.phi, s.real, before);
+    const ControlResult r = law_.step(c, dt, phi, real);
     const bool stop = s.status.code != StepCode::Ok;
     if (s.moved || !stop) {
       ++moved_;
       travel_ += (s.pose.translation() - before).norm();
+      if (trace_)
+        trace_->push(static_cast<double>(moved_) * dt, s.phi, s.real, s.pose.translation());
     }
     if (stop) {
       lastStop_ = s;
@@ -71,6 +79,7 @@ class JogMeter final : public ControlLaw {
   const ControlCommand hold_{};
   long maxSteps_, steps_ = 0, moved_ = 0;
   bool untilStop_, stopped_ = false;
+  TraceRing* trace_;
   double travel_ = 0.0;
   StepResult lastStop_;
   std::atomic<State> state_{State::Running};
@@ -106,8 +115,8 @@ bool waitFor(Pred pred, double seconds) {
 
 }  // namespace
 
-int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
-                      const ControllerSettings& settings) {
+int runThroughRuntime(const JogOptions& o, const Manipulator& m, const ControllerSettings& settings,
+                      const Twist& command) {
   // A bus backend configures and enables its drives before the first feedback counts; the
   // CAN backend bounds that itself (SDO and enable timeouts) and reports why it failed.
   constexpr double kConnectTimeout = 10.0;
@@ -117,28 +126,45 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
   // The actuators have settled when their measurement has not changed for this many cycles.
   constexpr int kSettledCycles = 10;
   constexpr double kSettleTimeout = 3.0;  // s
+  // Rows between the control thread and this one, which drains them every kRefresh: room for
+  // seconds of rows at the shortest period.
+  constexpr std::size_t kTraceRows = 8192;
+
+  // The trace file is created before anything moves: a bad --csv is refused up front.
+  std::optional<JogTrace> trace;
+  std::optional<TraceRing> ring;
+  if (!o.csvPath.empty()) {
+    trace.emplace(m, o.csvPath);
+    if (!trace->ok()) {
+      std::cerr << "vgt-sim jog: bad value for --csv: " << trace->error() << "\n";
+      return 2;
+    }
+    ring.emplace(m, kTraceRows);
+  }
+  BackendOptions options;
+  options.configDescription = o.config;
+  options.canPlugin = o.canPlugin;
+  options.canInterface = o.canInterface;
+  options.canBitrate = o.canBitrate;
+  options.period = o.dt;
 
   SteadyClock clock;
   std::string err;
   // Declared before the runtime, which refers to it and disconnects it when destroyed.
-  std::unique_ptr<Backend> backend = createBackend(a.backend, m, clock, a.options, &err);
+  std::unique_ptr<Backend> backend = createBackend(o.backend, m, clock, options, &err);
   if (!backend) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << err << "\n";
+    std::cerr << "vgt-sim jog: --backend " << o.backend << ": " << err << "\n";
     return 1;
   }
   ResolvedRateLaw law(m, settings);
-  JogMeter meter(law, a.maxSteps, a.untilStop);
+  JogMeter meter(law, o.maxSteps, o.untilStop, ring ? &*ring : nullptr);
   RuntimeConfig rc;
-  rc.period = a.dt;
+  rc.period = o.dt;
   rc.model = settings.model;
   rc.connectTimeout = kConnectTimeout;
   Runtime rt(m, *backend, meter, clock, rc);
-  if (!a.csvPath.empty() && !rt.startRecording(a.csvPath, &err)) {
-    std::cerr << "vgt-sim jog: bad value for --csv: " << err << "\n";
-    return 2;
-  }
   const auto fail = [&](const std::string& why) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << why << "\n";
+    std::cerr << "vgt-sim jog: --backend " << o.backend << ": " << why << "\n";
     rt.stop();
     return 1;
   };
@@ -162,6 +188,7 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
     return fail(s.mode == Mode::Fault ? std::string(s.faultText) : "enable was not acknowledged");
 
   // Hold the button until the runtime says the jog is over, or the metered steps run out.
+  const ControlFrame frame = o.frame == "tool" ? ControlFrame::tool() : ControlFrame::base();
   std::vector<Event> events;
   events.reserve(1024);
   std::string fault, stopEvent;
@@ -169,12 +196,13 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
   double jogStart = std::numeric_limits<double>::quiet_NaN(), jogEnd = jogStart;
   const auto wallLimit =
       std::chrono::steady_clock::now() +
-      std::chrono::duration<double>(2.0 * static_cast<double>(a.maxSteps) * a.dt + 10.0);
+      std::chrono::duration<double>(2.0 * static_cast<double>(o.maxSteps) * o.dt + 10.0);
   for (;;) {
     // A refused or released jog is pressed again by the next refresh; the meter only counts
     // cycles that jogged, so a cycle lost to a late refresh does not change the result.
-    rt.jogCartesian(a.command, a.frame);
+    rt.jogCartesian(command, frame);
     std::this_thread::sleep_for(kRefresh);
+    if (ring) ring->drainInto(*trace);
     events.clear();
     rt.pollEvents(events);
     for (const Event& e : events) {
@@ -186,7 +214,7 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
       if (e.kind == EventKind::Fault && e.severity == Severity::Error && fault.empty())
         fault = std::string(text);
       // The runtime's own end of the jog: a limit (with --until-stop), or a step that failed.
-      const bool limit = e.kind == EventKind::LimitReached && a.untilStop;
+      const bool limit = e.kind == EventKind::LimitReached && o.untilStop;
       const bool failed = e.kind == EventKind::Refused && startsWith(text, "jog stopped");
       if ((limit || failed) && stopEvent.empty()) {
         stopEvent = std::string(text);
@@ -238,37 +266,34 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
     waitFor([&] { return modeIs({Mode::Disabled, Mode::Fault}); }, 1.0);
   }
   rt.stop();
-  std::string recordingError;
-  const bool recorded = rt.stopRecording(&recordingError);
   // The loop's thread is joined: the meter and the controller may be read from here on.
+  std::string traceError;
+  if (ring) {
+    ring->drainInto(*trace);
+    if (ring->dropped() > 0)
+      traceError = std::to_string(ring->dropped()) +
+                   " rows were lost (this program fell behind the control thread); " + o.csvPath +
+                   " is left as it was";
+    else if (!trace->commit())
+      traceError = trace->error();
+  }
 
   const ResolvedRateController& ctl = law.controller();
-  const StepResult& r = ctl.state();
-  std::string stopReason = a.haveDuration ? "duration" : "timeout";
+  JogOutcome outcome;
+  outcome.movedSteps = meter.movedSteps();
+  outcome.travel = meter.travel();
+  outcome.stopReason = o.haveDuration ? "duration" : "timeout";
   if (!fault.empty())
-    stopReason = "fault";
+    outcome.stopReason = "fault";
   else if (!stopEvent.empty() && meter.lastStop())
-    stopReason = toString(meter.lastStop()->status.code);
-  std::string limit;
-  if (meter.lastStop()) limit = ctl.limitLabel(*meter.lastStop());
+    outcome.stopReason = toString(meter.lastStop()->status.code);
+  if (meter.lastStop()) outcome.limit = ctl.limitLabel(*meter.lastStop());
 
-  nlohmann::json out;
-  out["config"] = m.name();
-  out["model"] = a.modelName;
-  out["limits"] = a.limitsName;
-  out["frame"] = a.frameName;
-  out["dt"] = a.dt;
-  out["t_end"] = static_cast<double>(meter.movedSteps()) * a.dt;
-  out["stop_reason"] = stopReason;
-  out["limit"] = limit.empty() ? nlohmann::json(nullptr) : nlohmann::json(limit);
-  out["travel"] = meter.travel();
-  out["virtual"] = jointsJson(r.phi, m.virtualNames(), virtualAngle, m);
+  nlohmann::json out = jogReport(o, m, outcome, ctl.state());
   // What the actuators report once settled, and what was last sent to them.
-  out["real"] = jointsJson(end.realMeasured, m.realNames(), realAngle, m);
-  out["real_commanded"] = jointsJson(end.realCommanded, m.realNames(), realAngle, m);
-  out["pose"] = poseJson(r.pose);
-  out["sigma_min"] = r.sigmaMin;
-  out["backend"] = a.backend;
+  out["real"] = realByName(m, end.realMeasured);
+  out["real_commanded"] = realByName(m, end.realCommanded);
+  out["backend"] = o.backend;
   out["realtime"] = true;
   // Wall time from the first jogging cycle to the runtime's stop event; t_end is control time.
   out["wall_t_end"] =
@@ -279,11 +304,11 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
   if (!fault.empty()) out["fault"] = fault;
   std::cout << out.dump(2) << "\n";
   if (!fault.empty()) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << fault << "\n";
+    std::cerr << "vgt-sim jog: --backend " << o.backend << ": " << fault << "\n";
     return 1;
   }
-  if (!recorded) {
-    std::cerr << "vgt-sim jog: --csv: " << recordingError << "\n";
+  if (!traceError.empty()) {
+    std::cerr << "vgt-sim jog: --csv: " << traceError << "\n";
     return 1;
   }
   return 0;

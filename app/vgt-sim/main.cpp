@@ -2,6 +2,7 @@
 // Angles are degrees and lengths inches on the command line and in the JSON it prints.
 
 #include "cli.hpp"
+#include "jog.hpp"
 
 #include "vgt/config.hpp"
 #include "vgt/version.hpp"
@@ -12,11 +13,6 @@
 #include "vgt/can/can_backend.hpp"
 
 #include <QLoggingCategory>
-#endif
-
-#if __has_include("jog.hpp")
-#include "jog.hpp"
-#define VGT_SIM_HAS_JOG 1
 #endif
 
 #include <iostream>
@@ -47,7 +43,7 @@ int convert(int argc, char** argv, bool fromReal) {
   using namespace vgt;
   const std::string input = fromReal ? "real" : "virtual";
   const cli::Options opts(argc, argv, {input, "config", "model"}, {});
-  if (!opts.has(input)) throw cli::UsageError("missing option '--" + input + "'");
+  if (!opts.has(input)) throw cli::UsageError("missing --" + input);
   const auto m = loadManipulator(opts.get("config", "sers-8dof"));
   const VirtualModel model = cli::parseModel(opts.get("model", "exact"));
   JointVector phi, real;
@@ -99,9 +95,7 @@ int main(int argc, char** argv) {
       for (const auto& n : vgt::builtinConfigNames()) std::cout << n << "\n";
       return 0;
     }
-#ifdef VGT_SIM_HAS_JOG
     if (command == "jog") return vgt::cli::runJog(argc - 1, argv + 1);
-#endif
     std::cerr << "vgt-sim: unknown command '" << command << "' (try vgt-sim --help)\n";
     return 2;
   } catch (const vgt::cli::UsageError& e) {

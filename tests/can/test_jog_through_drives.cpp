@@ -68,9 +68,10 @@ constexpr double kCount = 1e-4;  // in (or deg) per encoder count, defaultCanCon
 struct Trace {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;
+  // A column by its name without the unit ("P.x" finds "P.x[in]").
   int column(const std::string& name) const {
     for (std::size_t i = 0; i < columns.size(); ++i)
-      if (columns[i] == name) return static_cast<int>(i);
+      if (columns[i].substr(0, columns[i].find('[')) == name) return static_cast<int>(i);
     return -1;
   }
 };

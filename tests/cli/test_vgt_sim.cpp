@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -292,7 +294,7 @@ TEST(VgtSimJog, TheCsvReplacesTheOldRecordingOnlyWhenTheRunIsDone) {
   std::ifstream in(csv);
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header.rfind("t,phi.", 0), 0u) << header;
+  EXPECT_EQ(header.rfind("t[s],phi.", 0), 0u) << header;
   int rows = 0;
   for (std::string line; std::getline(in, line);) ++rows;
   EXPECT_EQ(rows, 11);  // t = 0 and ten steps of 0.01 s
@@ -301,4 +303,77 @@ TEST(VgtSimJog, TheCsvReplacesTheOldRecordingOnlyWhenTheRunIsDone) {
   const RunResult ls = run("--help >/dev/null; ls -a /tmp | grep -c '^\\.vgt_cli_" +
                            std::to_string(::getpid()) + "_run.csv.tmp-'");
   EXPECT_EQ(ls.out, "0\n");
+}
+
+namespace {
+
+struct Csv {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  std::size_t column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    EXPECT_NE(it, columns.end()) << name;
+    return static_cast<std::size_t>(it - columns.begin());
+  }
+};
+
+Csv readCsv(const std::string& path) {
+  Csv c;
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  std::stringstream header(line);
+  while (std::getline(header, cell, ',')) c.columns.push_back(cell);
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::vector<double> v;
+    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
+    c.rows.push_back(v);
+  }
+  return c;
+}
+
+}  // namespace
+
+// The two runs write one CSV format: every column named with its unit, the same columns, and
+// for the same jog on the simulated backend the same rows. The values are checked against the
+// command itself: a +z jog in {B} at 6.5 in/s moves {P} by 0.065 in per 0.01 s step, and the
+// start is the description's (theta2 = 1 deg, L11 = 45 in, as real-to-virtual reports it).
+TEST(VgtSimJog, BothRunsWriteTheSameCsvWithUnitsInItsHeader) {
+  const std::string jog = "jog --rate 0,0,6.5,0,0,0 --duration 0.5 --limits stop --model paper";
+  const std::string virtualCsv = tempPath("virtual.csv"), realtimeCsv = tempPath("realtime.csv");
+  const RunResult v = runBounded(jog + " --csv " + virtualCsv);
+  const RunResult r = runBounded(jog + " --realtime --backend sim --csv " + realtimeCsv);
+  ASSERT_EQ(v.exitCode, 0) << v.out;
+  ASSERT_EQ(r.exitCode, 0) << r.out;
+  const Csv a = readCsv(virtualCsv), b = readCsv(realtimeCsv);
+  std::remove(virtualCsv.c_str());
+  std::remove(realtimeCsv.c_str());
+
+  const std::vector<std::string> expected = {
+      "t[s]",          "phi.theta1[deg]", "phi.theta2[deg]", "phi.alpha1[deg]", "phi.beta1[deg]",
+      "phi.r1[in]",    "phi.alpha2[deg]", "phi.beta2[deg]",  "phi.r2[in]",      "L.theta1[deg]",
+      "L.theta2[deg]", "L.L11[in]",       "L.L21[in]",       "L.L31[in]",       "L.L12[in]",
+      "L.L22[in]",     "L.L32[in]",       "P.x[in]",         "P.y[in]",         "P.z[in]"};
+  EXPECT_EQ(a.columns, expected);
+  EXPECT_EQ(b.columns, expected);
+  ASSERT_EQ(a.rows.size(), 51u);  // t = 0 and fifty steps of 0.01 s
+  ASSERT_EQ(b.rows.size(), a.rows.size());
+
+  const std::size_t t = a.column("t[s]"), z = a.column("P.z[in]"), x = a.column("P.x[in]");
+  EXPECT_NEAR(a.rows[0][a.column("L.theta2[deg]")], 1.0, 1e-9);
+  EXPECT_NEAR(a.rows[0][a.column("L.L11[in]")], 45.0, 1e-9);
+  for (std::size_t k = 1; k < a.rows.size(); ++k) {
+    EXPECT_NEAR(a.rows[k][t], 0.01 * static_cast<double>(k), 1e-9) << k;
+    EXPECT_NEAR(a.rows[k][z] - a.rows[k - 1][z], 0.065, 1e-3) << k;
+    EXPECT_NEAR(a.rows[k][x], a.rows[0][x], 1e-3) << k;
+  }
+  // The JSON's end is the last row, in the same units.
+  const auto jv = nlohmann::json::parse(v.out.substr(v.out.find('{')));
+  EXPECT_NEAR(a.rows.back()[z], jv.at("pose").at("z").get<double>(), 1e-6);
+  EXPECT_NEAR(a.rows.back()[a.column("L.theta2[deg]")], jv.at("real").at("theta2").get<double>(),
+              1e-6);
+  for (std::size_t k = 0; k < a.rows.size(); ++k)
+    for (std::size_t c = 0; c < a.columns.size(); ++c)
+      EXPECT_NEAR(b.rows[k][c], a.rows[k][c], 1e-6) << a.columns[c] << " row " << k;
 }

@@ -1,9 +1,8 @@
-# Controller tests: plain C++, no Qt. The jog subcommand of vgt-sim is linked in too (the
-# vgt_sim_cli library), so that its argument handling and JSON are tested without its main().
+# Controller tests: plain C++, no Qt. (The jog subcommand of vgt-sim is tested in tests/cli.)
 file(GLOB VGT_CONTROLLER_TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 add_executable(vgt_controller_tests ${VGT_CONTROLLER_TEST_SOURCES})
 target_compile_definitions(vgt_controller_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(vgt_controller_tests PRIVATE vgt_sim_cli vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_link_libraries(vgt_controller_tests PRIVATE vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 vgt_set_warnings(vgt_controller_tests)
 gtest_discover_tests(vgt_controller_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "controller")
 

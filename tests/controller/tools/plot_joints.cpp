@@ -55,8 +55,11 @@ Run readCsv(const std::string& spec) {
   return r;
 }
 
+// A column by its name without the unit ("L.L11" finds "L.L11[in]").
 int column(const Run& r, const std::string& name) {
-  const auto it = std::find(r.header.begin(), r.header.end(), name);
+  const auto it = std::find_if(r.header.begin(), r.header.end(), [&](const std::string& h) {
+    return h.substr(0, h.find('[')) == name;
+  });
   return it == r.header.end() ? -1 : static_cast<int>(it - r.header.begin());
 }
 
