@@ -26,14 +26,59 @@ target_link_libraries(vgt_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlo
 target_compile_features(vgt_core PUBLIC cxx_std_20)
 vgt_set_warnings(vgt_core)
 
-# Installation for integrators (component "dev": the -dev package). The CMake package files
-# (vgtConfig.cmake, the exported vgtTargets) are installed by installer/CMakeLists.txt.
+# The public API, installed for integrators (component "dev": the -dev package): the
+# manipulator model and its elements, configuration loading, the resolved-rate controller, the
+# runtime with its control laws and backends, and the words they share (Result, StepStatus,
+# ControlFrame). Any other header under include/ is the core's own and is not installed. The
+# CMake package files (vgtConfig.cmake, the exported vgtTargets) are installed by
+# installer/CMakeLists.txt; tests/consumer builds a project against the installed package and
+# compiles every installed header on its own.
+target_sources(vgt_core PUBLIC
+  FILE_SET HEADERS
+  BASE_DIRS include "${CMAKE_CURRENT_BINARY_DIR}/include"
+  FILES
+    "${CMAKE_CURRENT_BINARY_DIR}/include/vgt/version.hpp"
+    include/vgt/types.hpp
+    include/vgt/result.hpp
+    include/vgt/step_status.hpp
+    include/vgt/frame.hpp
+    include/vgt/chain_step.hpp
+    include/vgt/virtual_chain.hpp
+    include/vgt/element.hpp
+    include/vgt/elements/double_octahedral_module.hpp
+    include/vgt/elements/planar_truss_module.hpp
+    include/vgt/elements/serial_joint.hpp
+    include/vgt/manipulator.hpp
+    include/vgt/config.hpp
+    include/vgt/controller/controller.hpp
+    include/vgt/controller/resolved_rate_controller.hpp
+    include/vgt/controller/settings.hpp
+    include/vgt/controller/obstacle_file.hpp
+    include/vgt/hardware/backend.hpp
+    include/vgt/hardware/actuator_servo.hpp
+    include/vgt/hardware/sim_backend.hpp
+    include/vgt/runtime/clock.hpp
+    include/vgt/runtime/control_law.hpp
+    include/vgt/runtime/resolved_rate_law.hpp
+    include/vgt/runtime/program.hpp
+    include/vgt/runtime/runtime_config.hpp
+    include/vgt/runtime/safety_supervisor.hpp
+    include/vgt/runtime/runtime.hpp
+    include/vgt/runtime/backend_registry.hpp)
+# Not part of the API: headers that a public header still includes for its private members,
+# installed at their include path only so that it compiles. Each leaves this list when the
+# public header stops including it: runtime.hpp holds its lock-free buffers by value,
+# resolved_rate_controller.hpp its task spectrum's workspace.
+target_sources(vgt_core PUBLIC
+  FILE_SET internal_headers TYPE HEADERS
+  BASE_DIRS include
+  FILES
+    include/vgt/runtime/lockfree.hpp
+    include/vgt/controller/task_spectrum.hpp)
 install(TARGETS vgt_core EXPORT vgtTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT dev
+  FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
+  FILE_SET internal_headers DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/vgt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
-  FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
-install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/vgt/version.hpp"
-  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vgt COMPONENT dev)

@@ -1,5 +1,6 @@
-# Installs this build tree into a scratch prefix, builds the stand-alone project in
-# project/ against it with find_package(vgt) and runs it (issue 6, section 2).
+# Installs this build tree into a scratch prefix, checks that the public headers and no private
+# ones are there, builds the stand-alone project in project/ against it with find_package(vgt)
+# (every installed header on its own, and a jog through the runtime) and runs it.
 # The consumer is built with this build's compiler and flags, so that it links against a
 # sanitizer build of the static core too.
 set(VGT_CONSUMER_WORK "${CMAKE_CURRENT_BINARY_DIR}/work")
@@ -8,6 +9,7 @@ add_test(NAME installer.consumer
     -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${VGT_CONSUMER_WORK}
     -DPROJECT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"

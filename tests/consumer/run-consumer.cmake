@@ -1,6 +1,6 @@
 # Driver of the installer.consumer test (cmake -P). Every step must succeed; a failing step
 # prints "CONSUMER FAILED" and stops with a non-zero exit.
-foreach(v BUILD_DIR WORK_DIR PROJECT_DIR GENERATOR)
+foreach(v BUILD_DIR WORK_DIR PROJECT_DIR SOURCE_DIR GENERATOR)
   if(NOT DEFINED ${v} OR "${${v}}" STREQUAL "")
     message(FATAL_ERROR "CONSUMER FAILED: ${v} not set")
   endif()
@@ -22,10 +22,32 @@ endfunction()
 step("install the build tree into ${prefix}"
   ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
 
-foreach(f include/vgt/version.hpp include/vgt/config.hpp)
+# A sample of the public API (the full list: core/CMakeLists.txt), and headers that are the
+# core's own: its sources' private headers, and include/ headers outside the API.
+foreach(f include/vgt/version.hpp include/vgt/config.hpp include/vgt/manipulator.hpp
+          include/vgt/result.hpp include/vgt/step_status.hpp include/vgt/frame.hpp
+          include/vgt/controller/resolved_rate_controller.hpp include/vgt/runtime/runtime.hpp
+          include/vgt/runtime/resolved_rate_law.hpp include/vgt/hardware/sim_backend.hpp)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "CONSUMER FAILED: ${f} was not installed")
   endif()
+endforeach()
+foreach(f include/vgt/sincos.hpp include/vgt/runtime/simple_rate_law.hpp
+          include/vgt/atomic_file.hpp include/vgt/input_file.hpp)
+  if(EXISTS "${prefix}/${f}")
+    message(FATAL_ERROR "CONSUMER FAILED: ${f} is private to the core and was installed")
+  endif()
+endforeach()
+file(GLOB_RECURSE installed RELATIVE "${prefix}/include" "${prefix}/include/*")
+file(GLOB_RECURSE private RELATIVE "${SOURCE_DIR}/core/src" "${SOURCE_DIR}/core/src/*.hpp")
+foreach(f IN LISTS private)
+  get_filename_component(name "${f}" NAME)
+  foreach(i IN LISTS installed)
+    get_filename_component(iname "${i}" NAME)
+    if(iname STREQUAL name)
+      message(FATAL_ERROR "CONSUMER FAILED: ${i} was installed; core/src/${f} is private")
+    endif()
+  endforeach()
 endforeach()
 file(GLOB_RECURSE config_files "${prefix}/*/vgtConfig.cmake")
 if(NOT config_files)
