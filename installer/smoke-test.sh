@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installed smoke test of the packages (issue 6, section 3; docs/packaging.md).
+# Installed smoke test of the packages (docs/packaging.md).
 #
 #   installer/smoke-test.sh --build-dir BUILD [--work-dir DIR] [--cpack CPACK] [--cmake CMAKE]
 #                           [--consumer tests/consumer/project]
@@ -10,9 +10,10 @@
 #      vgt-sim real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62  -> r1 = 26.64, r2 = 20.72
 #      xvfb-run vgt-console --self-test DIR/self-test.png              -> exit 0 and a PNG
 #      vgt-drive-sim --help                                            -> exit 0 and a usage text
-#    A program that this build does not make (vgt-console, vgt-drive-sim, while they are being
-#    written) is skipped with a message; vgt-sim is required.
-# 4. Builds the consumer project against the extracted -dev package.
+#    A program that this build does not make (vgt-console and vgt-drive-sim need Qt) is skipped
+#    with a message; vgt-sim is required.
+# 4. Checks that the -dev package holds the public headers and none of the core's own, and
+#    builds the consumer project against it (every installed header alone, and a jog).
 # 5. Runs lintian on every .deb; any error or warning fails (overrides, each with its reason,
 #    are in installer/lintian-overrides/).
 # Exit status: 0 when every check passed or was skipped, 1 when one failed.
@@ -139,12 +140,12 @@ if [[ -x "$ROOT/usr/bin/vgt-console" ]]; then
   expect_file $METAINFO
   expect_file usr/share/man/man1/vgt-console.1.gz
 else
-  skip "desktop entry, metainfo and man page of vgt-console: the program is not built yet"
+  skip "desktop entry, metainfo and man page of vgt-console: the program is not in this build"
 fi
 if [[ -x "$ROOT/usr/bin/vgt-drive-sim" ]]; then
   expect_file usr/share/man/man1/vgt-drive-sim.1.gz
 else
-  skip "man page of vgt-drive-sim: the program is not built yet"
+  skip "man page of vgt-drive-sim: the program is not in this build"
 fi
 command -v man > /dev/null || skip "man pages not checked: man (Debian package man-db) is not installed"
 command -v man > /dev/null && for page in "$ROOT"/usr/share/man/man1/*.1.gz; do
@@ -199,32 +200,25 @@ BIN=$ROOT/usr/bin
 echo "== vgt-sim"
 if [[ -x "$BIN/vgt-sim" ]]; then
   help=$("$BIN/vgt-sim" --help 2>&1)
-  if ! grep -q "real-to-virtual" <<< "$help"; then
-    # The subcommands of vgt-sim are written under the core kinematics issue.
-    skip "vgt-sim real-to-virtual: this vgt-sim has no real-to-virtual subcommand yet (its --help does not name it)"
+  grep -q "real-to-virtual" <<< "$help" && pass "vgt-sim --help names real-to-virtual" \
+    || fail "vgt-sim --help does not name real-to-virtual"
+  out=$("$BIN/vgt-sim" real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 2> "$WORK_DIR/vgt-sim.err")
+  rc=$?
+  # "virtual": [theta1, theta2, alpha1, beta1, r1, alpha2, beta2, r2]
+  virtual=$(tr -d ' \n\t' <<< "$out" | grep -o '"virtual":\[[^]]*\]' | head -n1 | sed 's/.*\[//;s/\]//')
+  echo "virtual: [$virtual]"
+  if [[ $rc -ne 0 ]]; then
+    cat "$WORK_DIR/vgt-sim.err"
+    fail "vgt-sim real-to-virtual exited $rc"
+  elif [[ -z "$virtual" ]]; then
+    fail "vgt-sim real-to-virtual printed no \"virtual\" array"
+  elif awk -F, '{ d1 = $5 - 26.64; d2 = $8 - 20.72; if (NF != 8 || d1 > 0.01 || d1 < -0.01 || d2 > 0.01 || d2 < -0.01) exit 1 }' <<< "$virtual"; then
+    pass "vgt-sim real-to-virtual: r1 = $(cut -d, -f5 <<< "$virtual"), r2 = $(cut -d, -f8 <<< "$virtual") (paper: 26.64, 20.72)"
   else
-    out=$("$BIN/vgt-sim" real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 2> "$WORK_DIR/vgt-sim.err")
-    rc=$?
-    # "virtual": [theta1, theta2, alpha1, beta1, r1, alpha2, beta2, r2]
-    virtual=$(tr -d ' \n\t' <<< "$out" | grep -o '"virtual":\[[^]]*\]' | head -n1 | sed 's/.*\[//;s/\]//')
-    echo "virtual: [$virtual]"
-    if [[ $rc -ne 0 ]]; then
-      cat "$WORK_DIR/vgt-sim.err"
-      fail "vgt-sim real-to-virtual exited $rc"
-    elif [[ -z "$virtual" ]]; then
-      fail "vgt-sim real-to-virtual printed no \"virtual\" array"
-    elif awk -F, '{ d1 = $5 - 26.64; d2 = $8 - 20.72; if (NF != 8 || d1 > 0.01 || d1 < -0.01 || d2 > 0.01 || d2 < -0.01) exit 1 }' <<< "$virtual"; then
-      pass "vgt-sim real-to-virtual: r1 = $(cut -d, -f5 <<< "$virtual"), r2 = $(cut -d, -f8 <<< "$virtual") (paper: 26.64, 20.72)"
-    else
-      fail "vgt-sim real-to-virtual: virtual = [$virtual], expected r1 = 26.64 and r2 = 20.72 (5th and 8th)"
-    fi
+    fail "vgt-sim real-to-virtual: virtual = [$virtual], expected r1 = 26.64 and r2 = 20.72 (5th and 8th)"
   fi
   v=$("$BIN/vgt-sim" --version 2>&1)
-  if grep -q -- "--version" <<< "$help"; then
-    grep -qF "$version" <<< "$v" && pass "vgt-sim --version shows $version" || fail "vgt-sim --version: '$v' lacks $version"
-  else
-    skip "vgt-sim --version: not in its --help yet"
-  fi
+  grep -qF "$version" <<< "$v" && pass "vgt-sim --version shows $version" || fail "vgt-sim --version: '$v' lacks $version"
 else
   fail "vgt-sim is not in the package"
 fi
@@ -252,7 +246,7 @@ if [[ -x "$BIN/vgt-console" ]]; then
     fail "xvfb-run is not installed (Debian package xvfb), vgt-console cannot be tested"
   fi
 else
-  skip "vgt-console: not built yet (app/vgt-console/ has no program in this tree)"
+  skip "vgt-console: not in this build (it needs Qt, VGT_BUILD_GUI=ON)"
 fi
 
 echo "== vgt-drive-sim"
@@ -262,10 +256,24 @@ if [[ -x "$BIN/vgt-drive-sim" ]]; then
   echo "$out" | head -n 5
   if [[ $rc -eq 0 && -n "$out" ]]; then pass "vgt-drive-sim --help"; else fail "vgt-drive-sim --help exited $rc"; fi
 else
-  skip "vgt-drive-sim: not built yet (app/vgt-drive-sim/ has no program in this tree)"
+  skip "vgt-drive-sim: not in this build (it needs Qt, VGT_BUILD_GUI=ON)"
 fi
 
 # ---------------------------------------------------------------- 4. the -dev package
+# The public API (a sample; the list is in core/CMakeLists.txt) and headers that are the
+# core's own.
+if [[ -n "$dev_deb" ]]; then
+  for f in vgt/manipulator.hpp vgt/result.hpp vgt/step_status.hpp vgt/frame.hpp \
+           vgt/controller/resolved_rate_controller.hpp vgt/runtime/runtime.hpp \
+           vgt/runtime/resolved_rate_law.hpp vgt/hardware/sim_backend.hpp; do
+    expect_file "usr/include/$f"
+  done
+  for f in vgt/sincos.hpp vgt/runtime/simple_rate_law.hpp vgt/atomic_file.hpp vgt/input_file.hpp \
+           vgt/json_reader.hpp json_reader.hpp; do
+    [[ -e "$ROOT/usr/include/$f" ]] && fail "private header installed: /usr/include/$f" \
+      || pass "not installed: /usr/include/$f (private)"
+  done
+fi
 if [[ -n "$CONSUMER" && -n "$dev_deb" ]]; then
   echo "== consumer against the extracted libvgt-dev"
   cbuild=$WORK_DIR/consumer
