@@ -171,9 +171,10 @@ struct RuntimeConsole::Impl {
     stopReason.clear();
     runtime->moveTo(t);
   }
-  void note(Severity s, std::string text, double t) {
+  void note(Severity s, std::string text, double t, EventKind kind) {
     ConsoleEvent e;
     e.id = nextId++;
+    e.kind = kind;
     e.time = t;
     e.severity = s;
     e.text = std::move(text);
@@ -293,7 +294,7 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
     const Severity sev = e.severity == vgt::Severity::Error     ? Severity::Fault
                          : e.severity == vgt::Severity::Warning ? Severity::Warning
                                                                 : Severity::Info;
-    d_->note(sev, std::string(e.message()), e.time);
+    d_->note(sev, std::string(e.message()), e.time, e.kind);
     d_->noteStop(e, r);
   }
   {
@@ -399,7 +400,8 @@ void RuntimeConsole::acknowledge(std::uint64_t id) {
 void RuntimeConsole::reset() {
   for (const auto& e : d_->events)
     if (!e.acknowledged) {
-      d_->note(Severity::Warning, "reset refused: acknowledge every fault first", d_->clock->now());
+      d_->note(Severity::Warning, "reset refused: acknowledge every fault first", d_->clock->now(),
+               EventKind::Refused);
       return;
     }
   d_->runtime->resetFault();
@@ -516,7 +518,7 @@ void RuntimeConsole::stopMotion() {
 
 void RuntimeConsole::holdLost(const std::string& why) {
   stopMotion();
-  d_->note(Severity::Warning, why, d_->clock->now());
+  d_->note(Severity::Warning, why, d_->clock->now(), EventKind::Deadman);
   d_->stopReason = why;  // the runtime's "stopped by the operator" then leaves it standing
 }
 

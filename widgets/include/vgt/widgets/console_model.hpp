@@ -11,6 +11,7 @@
 // Units are the core's (inches, radians); the views convert angles to degrees for people.
 
 #include "vgt/runtime/program.hpp"
+#include "vgt/runtime/runtime.hpp"
 #include "vgt/types.hpp"
 
 #include <cstdint>
@@ -45,6 +46,7 @@ struct ConsoleEvent {
   std::uint64_t id = 0;
   double time = 0.0;  // seconds since the backend started
   Severity severity = Severity::Info;
+  EventKind kind = EventKind::ModeChange;  // as the runtime gave it
   std::string text;
   bool acknowledged = false;  // faults must be acknowledged before a reset
 };

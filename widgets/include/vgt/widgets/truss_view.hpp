@@ -1,11 +1,13 @@
 #pragma once
-// The live 3D truss view. It draws a TrussScene with Qt3D when the platform can render it, and
-// otherwise (the `offscreen` platform of the widget tests, a machine without OpenGL) with a
-// flat QPainter projection of the same scene through the same CameraRig, so that screenshots
-// and tests see the truss either way. It only reads snapshots handed to it by setState(); it
-// never talks to the runtime.
+// The live 3D truss view: the view bar, the camera and the scene, drawn by one of the renderers
+// of truss_renderer.hpp. It picks Qt3D when the platform can render it and its shaders load,
+// and otherwise (the `offscreen` platform of the widget tests, a machine without OpenGL) the
+// painter fallback, so that screenshots and tests see the truss either way; the info line says
+// which, and why the fallback. It only reads snapshots handed to it by setState(); it never
+// talks to the runtime.
 
 #include "vgt/widgets/camera_rig.hpp"
+#include "vgt/widgets/truss_renderer.hpp"
 #include "vgt/widgets/truss_scene.hpp"
 
 #include <QImage>
@@ -18,10 +20,7 @@ class QLabel;
 
 namespace vgt::gui {
 
-class TrussCanvas;
-class TrussView3D;
-
-class TrussView : public QWidget {
+class TrussView : public QWidget, public TrussInput {
   Q_OBJECT
  public:
   enum class Renderer { Auto, Qt3D, Painter };
@@ -29,7 +28,10 @@ class TrussView : public QWidget {
             QWidget* parent = nullptr);
   ~TrussView() override;
 
-  bool uses3D() const { return view3d_ != nullptr; }
+  bool uses3D() const { return renderer_->is3D(); }
+  const TrussRenderer& renderer() const { return *renderer_; }
+  // Why Qt3D was asked for and is not used (its shaders did not load); empty otherwise.
+  const QString& fallbackReason() const { return fallbackReason_; }
   TrussScene& scene() { return scene_; }
   CameraRig& camera() { return rig_; }
   const SceneContent& content() const { return content_; }
@@ -54,9 +56,9 @@ class TrussView : public QWidget {
   double framesPerSecond() const;
 
   // Mouse handling shared by both renderers.
-  void handleMousePress(QPoint pos, Qt::MouseButtons buttons);
-  void handleMouseMove(QPoint pos, Qt::MouseButtons buttons, Qt::KeyboardModifiers mods);
-  void handleWheel(double steps);
+  void handleMousePress(QPoint pos, Qt::MouseButtons buttons) override;
+  void handleMouseMove(QPoint pos, Qt::MouseButtons buttons, Qt::KeyboardModifiers mods) override;
+  void handleWheel(double steps) override;
 
  signals:
   void cameraChanged();
@@ -81,13 +83,10 @@ class TrussView : public QWidget {
   bool fitted_ = false;
   bool autoFit_ = true;  // re-fit on resize until the operator moves the camera
 
-  TrussView3D* view3d_ = nullptr;
-  TrussCanvas* canvas_ = nullptr;
+  std::unique_ptr<TrussRenderer> renderer_;
+  QString fallbackReason_;
   QWidget* drawArea_ = nullptr;
   QLabel* info_ = nullptr;
 };
-
-// True when Qt3D can render on this platform (not `offscreen`/`minimal`).
-bool qt3dUsable();
 
 }  // namespace vgt::gui

@@ -1,0 +1,135 @@
+#include "main_window.hpp"
+
+#include "vgt/version.hpp"
+#include "vgt/widgets/panels.hpp"
+#include "vgt/widgets/truss_view.hpp"
+
+#include <QAction>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QSettings>
+#include <QStatusBar>
+
+namespace vgt::gui {
+
+MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
+    : QMainWindow(parent), session_(session) {
+  setObjectName("mainWindow");
+  setWindowTitle(
+      QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
+  setDockOptions(AnimatedDocks | AllowNestedDocks | AllowTabbedDocks);
+  ConsoleCommands* cmd = session.backend.get();
+  hub_ = new ConsoleHub(session.backend.get(), this);
+
+  truss_ =
+      new TrussView(session.manipulator, static_cast<TrussView::Renderer>(rendererChoice), this);
+  setCentralWidget(truss_);
+  toolbar_ = new ConsoleToolBar(cmd, this);
+  addToolBar(Qt::TopToolBarArea, toolbar_);
+  jog_ = new JogPanel(session.manipulator, cmd, this);
+  readouts_ = new ReadoutsPanel(session.manipulator, this);
+  waypoints_ = new WaypointsPanel(session.manipulator, cmd, this);
+  events_ = new EventLogPanel(cmd, this);
+  charts_ = new ChartsPanel(session.manipulator, this);
+  status_ = new ConsoleStatus(statusBar());
+
+  QDockWidget* jogDock = dock(jog_, tr("Jog"), "dockJog", Qt::LeftDockWidgetArea);
+  QDockWidget* wpDock = dock(waypoints_, tr("Waypoints"), "dockWaypoints", Qt::LeftDockWidgetArea);
+  QDockWidget* roDock = dock(readouts_, tr("Readouts"), "dockReadouts", Qt::RightDockWidgetArea);
+  QDockWidget* evDock =
+      dock(events_, tr("Events and faults"), "dockEvents", Qt::BottomDockWidgetArea);
+  QDockWidget* chDock = dock(charts_, tr("Strip charts"), "dockCharts", Qt::BottomDockWidgetArea);
+  tabifyDockWidget(jogDock, wpDock);
+  jogDock->raise();
+  splitDockWidget(evDock, chDock, Qt::Horizontal);
+  // The 3D view gets most of the window; the docks start narrow.
+  resizeDocks({jogDock, roDock}, {300, 430}, Qt::Horizontal);
+  resizeDocks({evDock}, {190}, Qt::Vertical);
+
+  connect(hub_, &ConsoleHub::stateChanged, truss_, &TrussView::setState);
+  connect(hub_, &ConsoleHub::stateChanged, jog_, &JogPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, readouts_, &ReadoutsPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, waypoints_, &WaypointsPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, events_, &EventLogPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, charts_, &ChartsPanel::setState);
+  connect(hub_, &ConsoleHub::stateChanged, toolbar_, &ConsoleToolBar::setState);
+  connect(hub_, &ConsoleHub::stateChanged, status_, &ConsoleStatus::setState);
+  connect(toolbar_, &ConsoleToolBar::incrementChanged, jog_, &JogPanel::setIncrement);
+  connect(waypoints_, &WaypointsPanel::waypointsChanged, truss_, &TrussView::setWaypoints);
+  connect(waypoints_, &WaypointsPanel::dirtyChanged, this,
+          [this](bool d) { setWindowModified(d); });
+
+  buildMenus({jogDock, wpDock, roDock, evDock, chDock});
+
+  // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
+  defaultState_ = saveState();
+  QSettings settings;
+  restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
+  restoreState(settings.value("mainWindow/state").toByteArray());
+  hub_->pump();
+}
+
+MainWindow::~MainWindow() = default;
+
+QDockWidget* MainWindow::dock(QWidget* w, const QString& title, const char* name,
+                              Qt::DockWidgetArea area) {
+  auto* d = new QDockWidget(title, this);
+  d->setObjectName(name);  // the key QSettings remembers the layout by
+  d->setWidget(w);
+  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable |
+                 QDockWidget::DockWidgetClosable);
+  addDockWidget(area, d);
+  return d;
+}
+
+void MainWindow::buildMenus(const std::vector<QDockWidget*>& docks) {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  connect(file->addAction(tr("&Teach waypoint"), QKeySequence(Qt::CTRL | Qt::Key_T)),
+          &QAction::triggered, waypoints_, [this] { waypoints_->teach(); });
+  connect(file->addAction(tr("&Save program…"), QKeySequence::Save), &QAction::triggered,
+          waypoints_, [this] { waypoints_->findChild<QPushButton*>("wpSave")->click(); });
+  connect(file->addAction(tr("&Load program…"), QKeySequence::Open), &QAction::triggered,
+          waypoints_, [this] { waypoints_->findChild<QPushButton*>("wpLoad")->click(); });
+  file->addSeparator();
+  connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this,
+          &QWidget::close);
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  connect(view->addAction(tr("Iso"), QKeySequence(Qt::Key_F5)), &QAction::triggered, truss_,
+          [this] { truss_->setPreset(ViewPreset::Iso); });
+  connect(view->addAction(tr("Top"), QKeySequence(Qt::Key_F6)), &QAction::triggered, truss_,
+          [this] { truss_->setPreset(ViewPreset::Top); });
+  connect(view->addAction(tr("Side"), QKeySequence(Qt::Key_F7)), &QAction::triggered, truss_,
+          [this] { truss_->setPreset(ViewPreset::Side); });
+  connect(view->addAction(tr("Fit"), QKeySequence(Qt::Key_F8)), &QAction::triggered, truss_,
+          [this] { truss_->fit(); });
+  view->addSeparator();
+  for (QDockWidget* d : docks) view->addAction(d->toggleViewAction());
+  view->addSeparator();
+  connect(view->addAction(tr("Reset layout")), &QAction::triggered, this, &MainWindow::resetLayout);
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  connect(help->addAction(tr("About")), &QAction::triggered, this, [this] {
+    QMessageBox::about(this, tr("About"),
+                       QString("vgt-console %1\nSee docs/user-guide.md.").arg(vgt::kVersion));
+  });
+}
+
+void MainWindow::resetLayout() {
+  restoreState(defaultState_);
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (!waypoints_->maybeKeepChanges()) {
+    e->ignore();
+    return;
+  }
+  QSettings settings;
+  settings.setValue("mainWindow/geometry", saveGeometry());
+  settings.setValue("mainWindow/state", saveState());
+  session_.backend->stopMotion();
+  e->accept();
+}
+
+}  // namespace vgt::gui

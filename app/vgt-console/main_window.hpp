@@ -1,0 +1,64 @@
+#pragma once
+// The console's main window: the 3D view in the centre, the panels in docks, the menus. Only
+// wiring: every behaviour lives in the views or behind ConsoleCommands.
+
+#include "session.hpp"
+
+#include <QByteArray>
+#include <QMainWindow>
+
+#include <vector>
+
+class QDockWidget;
+
+namespace vgt::gui {
+
+class ConsoleHub;
+class TrussView;
+class JogPanel;
+class ReadoutsPanel;
+class WaypointsPanel;
+class EventLogPanel;
+class ChartsPanel;
+class ConsoleToolBar;
+class ConsoleStatus;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  // `rendererChoice`: a TrussView::Renderer, which 3D renderer the truss view uses (Auto: Qt3D
+  // where it can render).
+  MainWindow(Session& session, int rendererChoice = 0, QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  ConsoleHub* hub() const { return hub_; }
+  TrussView* trussView() const { return truss_; }
+  JogPanel* jogPanel() const { return jog_; }
+  ReadoutsPanel* readouts() const { return readouts_; }
+  WaypointsPanel* waypoints() const { return waypoints_; }
+  EventLogPanel* events() const { return events_; }
+  ConsoleToolBar* consoleToolBar() const { return toolbar_; }
+  ConsoleStatus* status() const { return status_; }
+  void resetLayout();
+
+ protected:
+  void closeEvent(QCloseEvent* e) override;
+
+ private:
+  QDockWidget* dock(QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area);
+  void buildMenus(const std::vector<QDockWidget*>& docks);
+
+  Session& session_;
+  ConsoleHub* hub_ = nullptr;
+  TrussView* truss_ = nullptr;
+  JogPanel* jog_ = nullptr;
+  ReadoutsPanel* readouts_ = nullptr;
+  WaypointsPanel* waypoints_ = nullptr;
+  EventLogPanel* events_ = nullptr;
+  ChartsPanel* charts_ = nullptr;
+  ConsoleToolBar* toolbar_ = nullptr;
+  ConsoleStatus* status_ = nullptr;
+  QByteArray defaultState_;
+};
+
+}  // namespace vgt::gui

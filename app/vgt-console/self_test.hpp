@@ -1,0 +1,14 @@
+#pragma once
+// vgt-console --self-test: start on the options' backend, show the main window, optionally jog
+// {P} up and down while measuring (--measure), save a screenshot of the 3D view and print the
+// measurements as one line of JSON.
+
+#include "start_options.hpp"
+
+namespace vgt::gui {
+
+// 0 when a frame was captured and saved to `options.selfTest`; 2 when the session does not
+// start, 1 when no image could be written, 3 when the 3D view delivers no frame.
+int runSelfTest(const StartOptions& options);
+
+}  // namespace vgt::gui

@@ -1,0 +1,139 @@
+#include "session.hpp"
+
+#include "vgt/can/can_backend.hpp"
+#include "vgt/config.hpp"
+
+#include <QCanBus>
+#include <QElapsedTimer>
+#include <QEventLoop>
+#include <QObject>
+#include <QProgressDialog>
+#include <QTimer>
+
+#include <mutex>
+#include <string>
+
+namespace vgt::gui {
+
+void registerConsoleBackends() {
+  static std::once_flag once;
+  std::call_once(once, [] { vgt::can::registerCanBackend(); });
+}
+
+namespace {
+// "Backend: can (plugin virtualcan, interface can0, 1000000 bit/s)", for messages.
+QString backendDescription(const StartOptions& o) {
+  if (o.backend != "can") return QString("Backend: %1 (simulated drives)").arg(o.backend);
+  const QString fromDescription = QObject::tr("from the description");
+  return QString("Backend: can (plugin %1, interface %2, bitrate %3; plugins on this machine: %4)")
+      .arg(o.canPlugin.isEmpty() ? fromDescription : o.canPlugin,
+           o.canInterface.isEmpty() ? fromDescription : o.canInterface,
+           o.canBitrate > 0 ? QString("%1 bit/s").arg(o.canBitrate) : fromDescription,
+           QCanBus::instance()->plugins().join(", "));
+}
+}  // namespace
+
+std::optional<Session> openSession(const StartOptions& o, QString* error, bool threaded) {
+  Session s;
+  try {
+    s.manipulator = std::shared_ptr<const Manipulator>(loadManipulator(o.config.toStdString()));
+  } catch (const ConfigError& e) {
+    if (error)
+      *error =
+          QString("The manipulator description cannot be used.\n\nFile: %1\nField: %2\nProblem: %3")
+              .arg(QString::fromStdString(e.file()),
+                   QString::fromStdString(e.path().empty() ? "(whole file)" : e.path()),
+                   QString::fromStdString(e.reason()));
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    if (error)
+      *error = QString("The manipulator \"%1\" cannot be loaded:\n%2").arg(o.config, e.what());
+    return std::nullopt;
+  }
+  registerConsoleBackends();
+  RuntimeConsole::Options ro;
+  ro.backend = o.backend.toStdString();
+  ro.backendOptions.configDescription = o.config.toStdString();
+  if (o.backend == "can") {
+    ro.backendOptions.canPlugin = o.canPlugin.toStdString();
+    ro.backendOptions.canInterface = o.canInterface.toStdString();
+    ro.backendOptions.canBitrate = o.canBitrate;
+    // Configuring and enabling the drives takes the CAN backend up to its own timeouts (the
+    // CiA 402 enable alone may take 2 s); it fails by itself, with the reason, when a drive
+    // does not answer. The runtime's limit only catches a backend that never says anything.
+    ro.runtime.connectTimeout = 10.0;
+  }
+  ro.virtualTime = !threaded;
+  ro.runtime.realtimePriority = o.realtimePriority;
+  std::string why;
+  s.backend = RuntimeConsole::create(s.manipulator, ro, &why);
+  if (!s.backend) {
+    if (error)
+      *error = QString("The %1 backend cannot be opened.\n\n%2\nProblem: %3")
+                   .arg(o.backend, backendDescription(o), QString::fromStdString(why));
+    return std::nullopt;
+  }
+  s.backend->connect();
+  return s;
+}
+
+bool waitForConnection(Session& session, const StartOptions& o, QString* error) {
+  RuntimeConsole& rc = *session.backend;
+  const bool virtualTime = rc.options().virtualTime;
+  // The runtime fails by itself within its connect timeout; this bound only guards the UI
+  // against a runtime that never answers at all.
+  const int limitMs = static_cast<int>(rc.options().runtime.connectTimeout * 1000) + 5000;
+  QProgressDialog progress(
+      QObject::tr("Connecting to the %1 backend…\n%2").arg(o.backend, backendDescription(o)),
+      QObject::tr("Cancel"), 0, 0);
+  progress.setWindowTitle(QObject::tr("VGT console — connecting"));
+  progress.setObjectName("connectProgress");
+  progress.setMinimumDuration(400);  // a simulated backend connects before it would show
+  progress.setAutoReset(false);
+  QEventLoop loop;
+  QTimer poll;
+  QElapsedTimer clock;
+  clock.start();
+  QString why;
+  bool ok = false;
+  ConsoleState s;
+  QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
+    if (virtualTime) rc.advance(rc.options().runtime.period);
+    if (!rc.snapshot(s)) return;
+    if (s.connected || s.recoverableJoint >= 0) {
+      // A joint measured outside its limits is a fault of the main window, which offers its
+      // recovery; refusing to start would leave the operator no way to give it.
+      ok = true;
+    } else if (!s.connectError.empty()) {
+      why = QString::fromStdString(s.connectError);
+    } else if (progress.wasCanceled()) {
+      why = QObject::tr("cancelled by the operator");
+    } else if (clock.elapsed() > limitMs) {
+      why = QObject::tr("no answer from the backend within %1 s").arg(limitMs / 1000);
+    } else {
+      return;
+    }
+    loop.quit();
+  });
+  poll.start(virtualTime ? 0 : 20);
+  loop.exec();
+  progress.reset();
+  if (!ok && error)
+    *error =
+        QString("The %1 backend did not connect.\n\n%2\nProblem: %3\n\n%4")
+            .arg(o.backend, backendDescription(o), why,
+                 o.backend == "can"
+                     ? QObject::tr(
+                           "Check that the drives are powered and on this bus (or that "
+                           "vgt-drive-sim serves this interface), or choose the simulated backend.")
+                     : QObject::tr("Choose another backend or manipulator."));
+  return ok;
+}
+
+std::optional<Session> startSession(const StartOptions& o, QString* error, bool threaded) {
+  auto session = openSession(o, error, threaded);
+  if (!session || !waitForConnection(*session, o, error)) return std::nullopt;
+  return session;
+}
+
+}  // namespace vgt::gui

@@ -1,0 +1,83 @@
+#include "start_options.hpp"
+
+#include <QCommandLineParser>
+
+namespace vgt::gui {
+
+bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error) {
+  QCommandLineParser p;
+  p.setApplicationDescription("VGT operator console");
+  p.addHelpOption();
+  const QCommandLineOption version("version", "Print the version and exit.");
+  const QCommandLineOption config("config", "Manipulator: a built-in name or a description file.",
+                                  "name|file");
+  const QCommandLineOption backend("backend", "Backend: sim (default) or can.", "sim|can");
+  const QCommandLineOption plugin("can-plugin", "Qt SerialBus plugin (socketcan, virtualcan).",
+                                  "plugin");
+  const QCommandLineOption iface("can-interface",
+                                 "CAN interface (can0, tcp://127.0.0.1:35468/can0).", "interface");
+  const QCommandLineOption bitrate("can-bitrate", "CAN bitrate in bit/s.", "bitrate");
+  const QCommandLineOption selfTest(
+      "self-test", "Start, render the 3D view, save it as PNG to <path>, exit 0.", "path");
+  const QCommandLineOption size("size", "Window size for --self-test, e.g. 1280x720.", "WxH");
+  const QCommandLineOption measure(
+      "measure",
+      "With --self-test: jog for <s> seconds and report the 3D frame rate "
+      "and the control loop period statistics as JSON.",
+      "s");
+  const QCommandLineOption realtime(
+      "realtime-priority",
+      "Run the control loop SCHED_FIFO at this priority (1-99, default 20; "
+      "0: ordinary scheduling). Needs CAP_SYS_NICE or an rtprio limit, "
+      "else a warning and ordinary scheduling.",
+      "priority");
+  p.addOptions(
+      {version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
+  if (!p.parse(args)) {
+    if (error) *error = p.errorText();
+    return false;
+  }
+  if (p.isSet("help")) {
+    if (error) *error = p.helpText();
+    return false;
+  }
+  o.version = p.isSet(version);
+  if (p.isSet(config)) o.config = p.value(config);
+  if (p.isSet(backend)) o.backend = p.value(backend);
+  if (p.isSet(plugin)) o.canPlugin = p.value(plugin);
+  if (p.isSet(iface)) o.canInterface = p.value(iface);
+  if (p.isSet(bitrate)) {
+    bool ok = false;
+    o.canBitrate = p.value(bitrate).toInt(&ok);
+    if (!ok || o.canBitrate <= 0) {
+      if (error) *error = "--can-bitrate: expected a positive integer";
+      return false;
+    }
+  }
+  if (o.backend != "sim" && o.backend != "can") {
+    if (error) *error = QString("--backend: \"%1\" is not sim or can").arg(o.backend);
+    return false;
+  }
+  o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface);
+  o.selfTest = p.value(selfTest);
+  if (p.isSet(size)) {
+    const QStringList wh = p.value(size).split('x');
+    if (wh.size() != 2 || wh[0].toInt() < 320 || wh[1].toInt() < 240) {
+      if (error) *error = "--size: expected WxH, at least 320x240";
+      return false;
+    }
+    o.size = QSize(wh[0].toInt(), wh[1].toInt());
+  }
+  if (p.isSet(measure)) o.measureSeconds = p.value(measure).toDouble();
+  if (p.isSet(realtime)) {
+    bool ok = false;
+    o.realtimePriority = p.value(realtime).toInt(&ok);
+    if (!ok || o.realtimePriority < 0 || o.realtimePriority > 99) {
+      if (error) *error = "--realtime-priority: expected an integer from 0 (off) to 99";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace vgt::gui

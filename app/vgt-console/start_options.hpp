@@ -1,0 +1,32 @@
+#pragma once
+// What vgt-console starts with: the manipulator, the backend and the self-test's settings, from
+// the command line (or, for the first two, the start dialog).
+
+#include <QSize>
+#include <QString>
+#include <QStringList>
+
+namespace vgt::gui {
+
+struct StartOptions {
+  QString config = "sers-8dof";  // built-in name or file path
+  QString backend = "sim";       // sim | can
+  // Empty (0): what the description's hardware.can section says (docs/can-interface.md).
+  QString canPlugin;
+  QString canInterface;
+  int canBitrate = 0;
+  bool skipDialog = false;  // --config or --backend given
+  QString selfTest;         // path of the screenshot, or empty
+  QSize size{1280, 800};
+  double measureSeconds = 0.0;  // --measure: report fps and loop statistics
+  // SCHED_FIFO priority of the control loop; 0: ordinary. On by default, as in ros2_control:
+  // the console's own software-rendered 3D view shares the cores with the loop
+  // (docs/performance.md, Console).
+  int realtimePriority = 20;
+  bool version = false;
+};
+
+// Parse the command line; false and a message on a bad flag (the help text for --help).
+bool parseStartOptions(const QStringList& args, StartOptions& out, QString* error);
+
+}  // namespace vgt::gui
