@@ -22,7 +22,8 @@ function(vgt_gui_test target)
   vgt_set_warnings(${target})
 endfunction()
 
-vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp)
+vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp
+  test_renderers.cpp)
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")

@@ -90,10 +90,13 @@ QImage checkView(const ConsoleState& state, const QString& name, bool expectRed)
   return full;
 }
 
-// The path of {P} (drawn as one line list, not as cylinders) appears once {P} has moved.
+// The path of {P} (drawn as one line list, not as cylinders, by the shaders of the resources)
+// appears once {P} has moved.
 void checkPathDrawn(const ConsoleState& end, const std::vector<Eigen::Vector3d>& path) {
   TrussView view(test::sers(), TrussView::Renderer::Qt3D);
-  ASSERT_TRUE(view.uses3D());
+  ASSERT_TRUE(view.uses3D()) << view.fallbackReason().toStdString();
+  EXPECT_EQ(view.renderer().name(), "Qt3D");
+  EXPECT_TRUE(view.fallbackReason().isEmpty());
   view.resize(960, 640);
   view.show();
   view.scene().options = SceneOptions{false, false, true, false, false, false};
