@@ -42,11 +42,6 @@ const char* realtimeState(int requestedPriority) {
   return "refused";
 }
 
-int countEvents(const ConsoleState& s, EventKind kind) {
-  return static_cast<int>(std::count_if(s.events.begin(), s.events.end(),
-                                        [kind](const ConsoleEvent& e) { return e.kind == kind; }));
-}
-
 // The jog of --measure: {P} up and down between 1 and 7 in above the start (the SERS starts
 // with theta2 on its limit, so going below the start would stop at it), reversing by position,
 // not by time, so that a refresh the UI thread delivers late only shortens one stroke. It also
@@ -107,6 +102,12 @@ void printReport(const StartOptions& o, const QImage& img, const char* renderer,
 
 }  // namespace
 
+int deadmanStops(const ConsoleState& s) {
+  return static_cast<int>(
+      std::count_if(s.events.begin(), s.events.end(),
+                    [](const ConsoleEvent& e) { return e.kind == EventKind::Deadman; }));
+}
+
 int runSelfTest(const StartOptions& o) {
   QString err;
   auto session = startSession(o, &err);
@@ -139,14 +140,13 @@ int runSelfTest(const StartOptions& o) {
     sample.start(1000);
   }
   const int waitMs = warmUpMs + static_cast<int>(o.measureSeconds * 1000);
-  int deadmanStops = 0;
+  int stops = 0;
   QTimer::singleShot(waitMs, &w, [&] {
     jogTimer.stop();
     sample.stop();
     // Counted now: releasing the jog to end the measurement stops it 150 ms later, and that
-    // stop is not one of the UI thread's late refreshes. The self-test only jogs, so every
-    // deadman event is a jog the deadman stopped.
-    deadmanStops = countEvents(w.hub()->state(), EventKind::Deadman);
+    // stop is not one of the UI thread's late refreshes.
+    stops = deadmanStops(w.hub()->state());
     // The whole window as the X server shows it (with the GL content), next to the 3D view's
     // own capture: <path>-window.png.
     if (QScreen* scr = w.screen()) {
@@ -161,7 +161,7 @@ int runSelfTest(const StartOptions& o) {
                      o.selfTest.toLocal8Bit().constData());
       } else {
         if (fps.empty()) fps.push_back(w.trussView()->framesPerSecond());
-        printReport(o, img, w.trussView()->uses3D() ? "qt3d" : "painter", fps, jog, deadmanStops,
+        printReport(o, img, w.trussView()->uses3D() ? "qt3d" : "painter", fps, jog, stops,
                     session->backend->runtime().statistics());
         rc = 0;
       }

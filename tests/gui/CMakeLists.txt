@@ -23,7 +23,7 @@ function(vgt_gui_test target)
 endfunction()
 
 vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp
-  test_renderers.cpp)
+  test_renderers.cpp test_self_test.cpp)
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
