@@ -2,7 +2,8 @@
 #  - vgt_gui_tests: scene/camera logic and widget tests on the `offscreen` platform, driving the
 #    console on the real runtime (vgt::Runtime, the resolved-rate controller, the simulated
 #    backend) in virtual time, the start-up (a CAN bus nobody serves), and the whole-window
-#    screenshot;
+#    screenshot, the truss view's renderers alone (the painter, the Qt3D renderer's shader
+#    resources and the fallback without them) and the self-test's count of events by kind;
 #  - vgt_gui_render_tests: the Qt3D view, which needs a real X server (Qt 6.4's Qt3D does not
 #    render on `offscreen`), so ctest runs it under xvfb-run with Mesa llvmpipe.
 # Every run writes its PNGs to ${CMAKE_BINARY_DIR}/gui-artifacts for CI to show. Goldens are in
