@@ -2,7 +2,8 @@
 #  - vgt_gui_tests: scene/camera logic and widget tests on the `offscreen` platform, driving the
 #    console on the real runtime (vgt::Runtime, the resolved-rate controller, the simulated
 #    backend) in virtual time, the start-up (a CAN bus nobody serves), and the whole-window
-#    screenshot;
+#    screenshot, the truss view's renderers alone (the painter, the Qt3D renderer's shader
+#    resources and the fallback without them) and the self-test's count of events by kind;
 #  - vgt_gui_render_tests: the Qt3D view, which needs a real X server (Qt 6.4's Qt3D does not
 #    render on `offscreen`), so ctest runs it under xvfb-run with Mesa llvmpipe.
 # Every run writes its PNGs to ${CMAKE_BINARY_DIR}/gui-artifacts for CI to show. Goldens are in
@@ -22,7 +23,8 @@ function(vgt_gui_test target)
   vgt_set_warnings(${target})
 endfunction()
 
-vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp)
+vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp
+  test_renderers.cpp test_self_test.cpp)
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
