@@ -517,7 +517,7 @@ int runSelfTest(const StartOptions& o) {
       travel += (p - last).norm();
       last = p;
       // A jog sent before the enable has landed would be refused (and stay refused while held).
-      if (s.mode != ConsoleMode::Enabled && s.mode != ConsoleMode::Jogging) return;
+      if (s.mode != Mode::Enabled && s.mode != Mode::Jogging) return;
       // Up and down between 1 and 7 in above the start (the SERS starts with theta2 on its
       // limit, so going below the start would stop at it), reversing by position, not by
       // time: a refresh the UI thread delivers late only shortens one stroke.

@@ -95,7 +95,7 @@ class Console : public ::testing::Test {
     window->findChild<QSpinBox*>("override")->setValue(100);
     window->consoleToolBar()->enableAction()->trigger();
     run(0.05);
-    ASSERT_EQ(state().mode, ConsoleMode::Enabled);
+    ASSERT_EQ(state().mode, Mode::Enabled);
   }
   bool logged(const std::string& text) const {
     for (const auto& e : state().events)

@@ -44,7 +44,7 @@ TEST_F(Console, PressingPlusZMovesToolUpAndReleaseStops) {
   ASSERT_NE(plusZ, nullptr);
   QTest::mousePress(plusZ, Qt::LeftButton);
   run(1.0);
-  EXPECT_EQ(state().mode, ConsoleMode::Jogging);
+  EXPECT_EQ(state().mode, Mode::Jogging);
   const Eigen::Vector3d p1 = p();
   EXPECT_GT(p1.z() - p0.z(), 6.0);  // 6.5 in/s at 100 % for 1 s, less the first cycles
   EXPECT_LT(p1.z() - p0.z(), 6.6);
@@ -59,7 +59,7 @@ TEST_F(Console, PressingPlusZMovesToolUpAndReleaseStops) {
   run(0.1);
   const Eigen::Vector3d p2 = p();
   run(1.0);
-  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  EXPECT_EQ(state().mode, Mode::Enabled);
   EXPECT_EQ(state().stopReason, "released");
   EXPECT_LT((p() - p2).norm(), 1e-9);
   // At rest the measured lengths settle on the command (within the encoder's resolution).
@@ -70,13 +70,13 @@ TEST_F(Console, DeadmanExpiryStopsAHeldJog) {
   enableAt100();
   QTest::mousePress(button("jog+z"), Qt::LeftButton);
   run(0.3);
-  ASSERT_EQ(state().mode, ConsoleMode::Jogging);
+  ASSERT_EQ(state().mode, Mode::Jogging);
   // The UI stops refreshing (frozen, or a lost release): the runtime stops on its own once
   // the last refresh is 150 ms old, not before.
   run(0.12, /*refresh=*/false);
-  EXPECT_EQ(state().mode, ConsoleMode::Jogging);
+  EXPECT_EQ(state().mode, Mode::Jogging);
   run(0.06, false);
-  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  EXPECT_EQ(state().mode, Mode::Enabled);
   EXPECT_EQ(state().stopReason, "deadman released");
   const Eigen::Vector3d held = p();
   run(0.5, false);
@@ -98,12 +98,12 @@ TEST_F(Console, ReleasingTheDeadmanKeyStopsAKeyboardJog) {
   EXPECT_GT(p().z() - p0.z(), 2.5);
   QTest::keyRelease(target, Qt::Key_Space);  // releasing the deadman stops at once
   run(0.06);
-  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  EXPECT_EQ(state().mode, Mode::Enabled);
   const Eigen::Vector3d p1 = p();
   run(0.5);  // E is still held: nothing
   QTest::keyRelease(target, Qt::Key_E);
   EXPECT_LT((p() - p1).norm(), 1e-9);
-  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  EXPECT_EQ(state().mode, Mode::Enabled);
 }
 
 TEST_F(Console, EStopHoldsUntilAcknowledgedAndReset) {
@@ -116,7 +116,7 @@ TEST_F(Console, EStopHoldsUntilAcknowledgedAndReset) {
   const Eigen::Vector3d held = p();
   const JointVector cmd = state().realCommanded;
   run(1.0);  // the jog button is still held and refreshed: nothing moves, nothing is sent
-  EXPECT_EQ(state().mode, ConsoleMode::Fault);
+  EXPECT_EQ(state().mode, Mode::Fault);
   EXPECT_TRUE(state().estopLatched);
   EXPECT_LT((p() - held).norm(), 1e-9);
   EXPECT_EQ(state().realCommanded, cmd);
@@ -128,14 +128,14 @@ TEST_F(Console, EStopHoldsUntilAcknowledgedAndReset) {
   rc->reset();  // as if the shortcut got through: refused with a reason
   window->consoleToolBar()->enableAction()->trigger();
   run(0.1);
-  EXPECT_EQ(state().mode, ConsoleMode::Fault);
+  EXPECT_EQ(state().mode, Mode::Fault);
   EXPECT_TRUE(logged("reset refused: acknowledge every fault first"));
   push("ackFaults")->click();
   run(0.1);
   EXPECT_TRUE(window->events()->resetEnabled());
   push("resetFaults")->click();
   run(0.1);
-  EXPECT_EQ(state().mode, ConsoleMode::Disabled);
+  EXPECT_EQ(state().mode, Mode::Disabled);
   EXPECT_FALSE(state().estopLatched);
   QTest::mousePress(plusZ, Qt::LeftButton);  // disabled: still nothing moves
   run(0.5);
@@ -161,7 +161,7 @@ TEST_F(Console, ADriveFaultHoldsAndSaysWhich) {
   const int l22 = m().realIndex("L22");
   sim->injectDriveFault(l22);
   run(0.06);
-  EXPECT_EQ(state().mode, ConsoleMode::Fault);
+  EXPECT_EQ(state().mode, Mode::Fault);
   const Eigen::Vector3d held = p();
   run(0.5);  // still held and refreshed
   QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
@@ -176,7 +176,7 @@ TEST_F(Console, ADriveFaultHoldsAndSaysWhich) {
   run(0.1);
   window->consoleToolBar()->enableAction()->trigger();
   run(0.05);
-  EXPECT_EQ(state().mode, ConsoleMode::Enabled);
+  EXPECT_EQ(state().mode, Mode::Enabled);
   jog("jog+z", 0.5);
   EXPECT_GT(p().z() - held.z(), 2.0);
 }
@@ -184,14 +184,14 @@ TEST_F(Console, ADriveFaultHoldsAndSaysWhich) {
 TEST_F(Console, UncontrollableAxisIsDisabledWithAReason) {
   // SERS does not control rotation about x_P: in {P} the rx buttons are disabled.
   EXPECT_TRUE(button("jog+rx")->isEnabled());  // in {B} its followable part still moves
-  rc->setJogFrame(JogFrame{JogFrame::Kind::Tool, "tool", Pose::Identity()});
+  rc->setJogFrame(ControlFrame::tool(), "tool");
   run(0.05);
   EXPECT_FALSE(button("jog+rx")->isEnabled());
   EXPECT_FALSE(button("jog-rx")->isEnabled());
   EXPECT_NE(button("jog+rx")->toolTip().indexOf("not controlled"), -1);
   EXPECT_TRUE(button("jog+ry")->isEnabled());
   // In {B}, a command with a part the task cannot follow shows that part.
-  rc->setJogFrame(JogFrame{JogFrame::Kind::Base, "base", Pose::Identity()});
+  rc->setJogFrame(ControlFrame::base(), "base");
   enableAt100();
   QTest::mousePress(button("jog+rx"), Qt::LeftButton);
   run(0.2);
@@ -230,8 +230,7 @@ TEST_F(Console, LimitModeNullSpaceAndObstaclesReachTheController) {
   limits->setCurrentIndex(limits->findText("sns"));
   ns->setCurrentIndex(ns->findText("limits"));
   gain->setValue(0.35);
-  rc->setObstacles({gui::Obstacle{gui::Obstacle::Shape::Sphere, Eigen::Vector3d(150, 60, 0),
-                                  Eigen::Vector3d::Constant(12)}});
+  rc->setObstacles({SphereObstacle{Eigen::Vector3d(150, 60, 0), 12.0}});
   enableAt100();  // chosen while disabled, taken over by the controller at the enable
   EXPECT_EQ(cs.limits.mode, vgt::LimitMode::Sns);
   EXPECT_DOUBLE_EQ(cs.nullspace.limits, 0.35);
@@ -272,7 +271,7 @@ TEST_F(Console, GoToStopsWhenReleased) {
   window->findChild<QSpinBox*>("override")->setValue(20);  // the way back takes a few seconds
   QTest::mousePress(push("wpGoTo"), Qt::LeftButton);
   run(0.5);
-  ASSERT_EQ(state().mode, ConsoleMode::Moving);
+  ASSERT_EQ(state().mode, Mode::MovingToTarget);
   QTest::mouseRelease(push("wpGoTo"), Qt::LeftButton);
   run(0.1);
   const Eigen::Vector3d stopped = p();

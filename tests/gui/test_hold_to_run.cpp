@@ -8,6 +8,7 @@
 
 #include "vgt/widgets/runtime_console.hpp"
 
+#include <QDockWidget>
 #include <QKeyEvent>
 #include <QTabWidget>
 
@@ -19,11 +20,12 @@ namespace {
 class HoldToRun : public test::Console {
  protected:
   RuntimeSnapshot rs() { return rc->runtime().snapshot(); }
+  double deadman() const { return rc->runtime().config().deadmanTimeout; }
   void enableAt(int percent) {
     window->findChild<QSpinBox*>("override")->setValue(percent);
     window->consoleToolBar()->enableAction()->trigger();
     run(0.05);
-    ASSERT_EQ(state().mode, ConsoleMode::Enabled);
+    ASSERT_EQ(state().mode, Mode::Enabled);
   }
   bool moving() { return rs().mode != Mode::Enabled || rs().jogActive; }
 
@@ -101,8 +103,8 @@ TEST_F(HoldToRun, FocusMovingToAnotherWindowStopsAKeyboardJog) {
   run(0.5);
   expectJogging();
   focusAnotherWindow();
-  const double t = secondsUntilStopped(kDeadmanTimeout);
-  EXPECT_GE(t, 0.0) << "still jogging " << kDeadmanTimeout << " s after the window lost focus";
+  const double t = secondsUntilStopped(deadman());
+  EXPECT_GE(t, 0.0) << "still jogging " << deadman() << " s after the window lost focus";
   // Longer than any silence bound: nothing restarts it while the keys are up elsewhere.
   expectStoppedAndStill("jog stopped: window lost focus", 2.0);
   EXPECT_FALSE(window->jogPanel()->deadmanDown());
@@ -133,8 +135,8 @@ TEST_F(HoldToRun, FocusMovingToAnotherWindowStopsAButtonJog) {
   run(0.5);
   expectJogging();
   focusAnotherWindow();
-  const double t = secondsUntilStopped(kDeadmanTimeout);
-  EXPECT_GE(t, 0.0) << "still jogging " << kDeadmanTimeout << " s after the window lost focus";
+  const double t = secondsUntilStopped(deadman());
+  EXPECT_GE(t, 0.0) << "still jogging " << deadman() << " s after the window lost focus";
   expectStoppedAndStill("jog stopped: window lost focus");
   // The late release changes nothing; a new press in the console jogs again.
   QTest::mouseRelease(plusZ, Qt::LeftButton);
@@ -154,7 +156,7 @@ TEST_F(HoldToRun, WindowDeactivationStopsButtonAndKeyboardJogs) {
   expectJogging();
   QEvent deactivate(QEvent::WindowDeactivate);
   QApplication::sendEvent(window.get(), &deactivate);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("jog stopped: window lost focus");
   QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
 
@@ -162,7 +164,7 @@ TEST_F(HoldToRun, WindowDeactivationStopsButtonAndKeyboardJogs) {
   run(0.3);
   expectJogging();
   QApplication::sendEvent(window.get(), &deactivate);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("jog stopped: window lost focus");
   // The keys were never released: their repeats must not bring the jog back.
   repeat(Qt::Key_E);
@@ -179,7 +181,7 @@ TEST_F(HoldToRun, ApplicationInactiveStopsButtonAndKeyboardJogs) {
   run(0.3);
   expectJogging();
   emit qGuiApp->applicationStateChanged(Qt::ApplicationInactive);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   const std::string why =
       "jog stopped: window lost focus (the console is no longer the active application)";
   expectStoppedAndStill(why);
@@ -190,7 +192,7 @@ TEST_F(HoldToRun, ApplicationInactiveStopsButtonAndKeyboardJogs) {
   run(0.3);
   expectJogging();
   emit qGuiApp->applicationStateChanged(Qt::ApplicationInactive);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill(why);
   EXPECT_FALSE(window->jogPanel()->deadmanDown());
   emit qGuiApp->applicationStateChanged(Qt::ApplicationActive);
@@ -204,7 +206,7 @@ TEST_F(HoldToRun, KeyboardFocusMovingStopsAKeyboardJog) {
   run(0.3);
   expectJogging();
   window->findChild<QSpinBox*>("override")->setFocus(Qt::TabFocusReason);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("jog stopped: keyboard focus moved");
 }
 
@@ -216,7 +218,7 @@ TEST_F(HoldToRun, HidingOrDisablingTheHeldButtonStops) {
   run(0.3);
   expectJogging();
   tabs->setCurrentIndex(1);  // the Cartesian buttons are hidden under the joint tab
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("jog stopped: control hidden");
   QTest::mouseRelease(button("jog+z"), Qt::LeftButton);
 
@@ -227,7 +229,7 @@ TEST_F(HoldToRun, HidingOrDisablingTheHeldButtonStops) {
   run(0.3);
   expectJogging();
   window->jogPanel()->setEnabled(false);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("jog stopped: control disabled");
   window->jogPanel()->setEnabled(true);
   QTest::mouseRelease(joint, Qt::LeftButton);
@@ -242,7 +244,7 @@ TEST_F(HoldToRun, AButtonNoLongerDownStopsAtTheNextRefresh) {
   run(0.3);
   expectJogging();
   plusZ->setDown(false);  // emits nothing
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("jog stopped: button no longer held");
   QTest::mouseRelease(plusZ, Qt::LeftButton);
 }
@@ -263,7 +265,7 @@ TEST_F(HoldToRun, FocusLossStopsAGoToHold) {
   run(0.2);
   ASSERT_EQ(rs().mode, Mode::MovingToTarget);
   focusAnotherWindow();
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("go to stopped: window lost focus");
   QTest::mouseRelease(go, Qt::LeftButton);
   // The same when only the deactivation is seen (the button kept no keyboard focus to lose).
@@ -273,7 +275,7 @@ TEST_F(HoldToRun, FocusLossStopsAGoToHold) {
   ASSERT_EQ(rs().mode, Mode::MovingToTarget);
   QEvent deactivate(QEvent::WindowDeactivate);
   QApplication::sendEvent(window.get(), &deactivate);
-  EXPECT_GE(secondsUntilStopped(kDeadmanTimeout), 0.0);
+  EXPECT_GE(secondsUntilStopped(deadman()), 0.0);
   expectStoppedAndStill("go to stopped: window lost focus");
   QTest::mouseRelease(go, Qt::LeftButton);
   EXPECT_GT((p() - start).norm(), 1.0) << "arrived: nothing was tested";
@@ -287,7 +289,7 @@ TEST_F(HoldToRun, AMissingKeyReleaseStopsWithinABound) {
   holdSpaceAndE();
   run(quiet - 0.1);
   expectJogging();
-  const double t = secondsUntilStopped(0.1 + kDeadmanTimeout + 0.06);
+  const double t = secondsUntilStopped(0.1 + deadman() + 0.06);
   EXPECT_GE(t, 0.0) << "a key held without a single event kept jogging";
   expectStoppedAndStill(
       "jog stopped: no key event for 1 s (its release may have gone to another window)");

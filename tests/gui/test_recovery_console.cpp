@@ -22,7 +22,7 @@ TEST_F(Console, NoRecoveryActionWithoutAJointOutsideItsLimits) {
   EXPECT_EQ(state().recoverableJoint, -1);
   window->consoleToolBar()->estopAction()->trigger();
   run(0.1);
-  ASSERT_EQ(state().mode, ConsoleMode::Fault);
+  ASSERT_EQ(state().mode, Mode::Fault);
   EXPECT_FALSE(recover->isVisible()) << "an E-stop is no joint outside its limits";
   EXPECT_EQ(window->status()->text().indexOf("RECOVERY"), -1);
 }
@@ -81,7 +81,7 @@ class RecoveryConsole : public ::testing::Test {
       QCoreApplication::processEvents();
       const ConsoleState& s = state();
       // Disabled or in Fault nothing is sent: the readout then shows the hold position.
-      const bool sending = s.mode != ConsoleMode::Disabled && s.mode != ConsoleMode::Fault;
+      const bool sending = s.mode != Mode::Disabled && s.mode != Mode::Fault;
       for (int j = 0; sending && j < m().realDof(); ++j) {
         const double v = s.realCommanded[j];
         if (j == kL11 && v > m().realMax()[j]) {
@@ -122,7 +122,7 @@ class RecoveryConsole : public ::testing::Test {
 
 TEST_F(RecoveryConsole,
        TheActionAppearsForTheJointOutsideItsLimitsAndGivesThePermissionOnceConfirmed) {
-  ASSERT_EQ(state().mode, ConsoleMode::Fault);
+  ASSERT_EQ(state().mode, Mode::Fault);
   EXPECT_NE(state().faultReason.find("L11 measured 60.700 in, outside [39.000, 55.500]"),
             std::string::npos)
       << state().faultReason;
@@ -155,11 +155,11 @@ TEST_F(RecoveryConsole,
   run(0.05);
   QTest::mouseClick(push("resetFaults"), Qt::LeftButton);
   run(0.1);
-  ASSERT_EQ(state().mode, ConsoleMode::Disabled);
+  ASSERT_EQ(state().mode, Mode::Disabled);
   window->findChild<QSpinBox*>("override")->setValue(100);
   window->consoleToolBar()->enableAction()->trigger();
   run(0.1);
-  ASSERT_EQ(state().mode, ConsoleMode::Enabled) << state().faultReason;
+  ASSERT_EQ(state().mode, Mode::Enabled) << state().faultReason;
   EXPECT_NEAR(commandedL11(), kStart, 1e-6);
   window->jogPanel()->findChild<QTabWidget*>()->setCurrentIndex(2);  // real actuators
   run(0.05);
@@ -192,7 +192,7 @@ TEST_F(RecoveryConsole,
   const Eigen::Vector3d p1 = state().toolInBase.translation();
   hold("jog+z", 0.5);
   EXPECT_GT((state().toolInBase.translation() - p1).norm(), 0.2);
-  EXPECT_NE(state().mode, ConsoleMode::Fault) << state().faultReason;
+  EXPECT_NE(state().mode, Mode::Fault) << state().faultReason;
 }
 
 }  // namespace

@@ -68,11 +68,10 @@ class RuntimeConsoleThreads : public ::testing::Test {
         [](const ConsoleState& st) { return st.connected || !st.connectError.empty(); }, 20.0));
     ASSERT_TRUE(s.connected) << s.connectError;
     rc->enable(true);
-    ASSERT_TRUE(
-        pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Enabled; }, 20.0))
+    ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == Mode::Enabled; }, 20.0))
         << "mode " << toString(s.mode) << " " << s.faultReason;
   }
-  bool stopped(const ConsoleState& st) const { return st.mode == ConsoleMode::Enabled; }
+  bool stopped(const ConsoleState& st) const { return st.mode == Mode::Enabled; }
 
   std::unique_ptr<RuntimeConsole> rc;
   ConsoleState s;
@@ -91,7 +90,7 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
   auto held = [&] {
     rc->jogCartesian(up);
     if (++n % 25 == 0) {
-      rc->setLimitMode(n % 50 == 0 ? gui::LimitMode::Scale : gui::LimitMode::Stop);
+      rc->setLimitMode(n % 50 == 0 ? LimitMode::Scale : LimitMode::Stop);
       rc->setNullSpace(NullSpaceObjective::Limits, 0.1);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
@@ -100,7 +99,7 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
       pollUntil([&](const ConsoleState& st) { return st.toolInBase.translation().z() - z0 > 0.5; },
                 20.0, held))
       << "{P} did not rise while jogging; mode " << toString(s.mode);
-  EXPECT_EQ(s.mode, ConsoleMode::Jogging);
+  EXPECT_EQ(s.mode, Mode::Jogging);
   rc->stopMotion();
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
   const double zStop = s.toolInBase.translation().z();
@@ -110,8 +109,7 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
 
   // Pressed once and never refreshed: the runtime's deadman ends it by itself.
   rc->jogCartesian(up);
-  ASSERT_TRUE(
-      pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0));
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == Mode::Jogging; }, 5.0));
   const auto t0 = Wall::now();
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
   const double lapse = std::chrono::duration<double>(Wall::now() - t0).count();
@@ -124,8 +122,8 @@ TEST_F(RuntimeConsoleThreads, JogRefreshStopAndDeadmanWhileTheLoopRuns) {
     rc->jogCartesian(-up);
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0,
-                        refresh));
+  ASSERT_TRUE(
+      pollUntil([](const ConsoleState& st) { return st.mode == Mode::Jogging; }, 5.0, refresh));
   rc->holdLost("jog stopped: window lost focus");
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
   EXPECT_EQ(s.stopReason, "jog stopped: window lost focus");
@@ -156,9 +154,9 @@ TEST_F(RuntimeConsoleThreads, StepsJointJogsEStopAndResetWhileTheLoopRuns) {
     rc->refreshHold();
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0,
-                        jogJoints));
-  rc->setJogFrame(JogFrame{JogFrame::Kind::Tool, "tool", Pose::Identity()});  // stops the jog
+  ASSERT_TRUE(
+      pollUntil([](const ConsoleState& st) { return st.mode == Mode::Jogging; }, 5.0, jogJoints));
+  rc->setJogFrame(ControlFrame::tool(), "tool");  // stops the jog
   ASSERT_TRUE(pollUntil([&](const ConsoleState& st) { return stopped(st); }, 5.0));
 
   // E-stop from the UI thread while a jog is being refreshed.
@@ -168,18 +166,17 @@ TEST_F(RuntimeConsoleThreads, StepsJointJogsEStopAndResetWhileTheLoopRuns) {
     std::this_thread::sleep_for(std::chrono::milliseconds(8));
   };
   ASSERT_TRUE(
-      pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0, jogX));
+      pollUntil([](const ConsoleState& st) { return st.mode == Mode::Jogging; }, 5.0, jogX));
   rc->estop();
   ASSERT_TRUE(pollUntil(
-      [](const ConsoleState& st) { return st.mode == ConsoleMode::Fault && st.estopLatched; }, 5.0,
-      jogX));
+      [](const ConsoleState& st) { return st.mode == Mode::Fault && st.estopLatched; }, 5.0, jogX));
   rc->reset();  // refused: the E-stop is not acknowledged yet
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(pollUntil([](const ConsoleState&) { return true; }, 1.0));
-  EXPECT_EQ(s.mode, ConsoleMode::Fault);
+  EXPECT_EQ(s.mode, Mode::Fault);
   rc->acknowledge(0);
   rc->reset();
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode != ConsoleMode::Fault; }, 5.0))
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode != Mode::Fault; }, 5.0))
       << s.faultReason;
 }
 
@@ -197,10 +194,9 @@ TEST_F(RuntimeConsoleThreads, SnapshotsWhileConnectingThenCloseWhileJogging) {
       },
       20.0, [&] { rc->setSpeedOverride(0.1 + 0.001 * (polls % 100)); }));
   rc->enable(true);
-  ASSERT_TRUE(
-      pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Enabled; }, 20.0));
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == Mode::Enabled; }, 20.0));
   const Twist up = (Twist() << 0, 0, 1, 0, 0, 0).finished();
-  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == ConsoleMode::Jogging; }, 5.0,
+  ASSERT_TRUE(pollUntil([](const ConsoleState& st) { return st.mode == Mode::Jogging; }, 5.0,
                         [&] { rc->jogCartesian(up); }));
   rc.reset();  // joins the connector, stops the loop
   EXPECT_EQ(rc, nullptr);

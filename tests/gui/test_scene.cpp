@@ -91,11 +91,12 @@ TEST(TrussScene, ActuatorColourFollowsTheMarginOfTheMeasuredLength) {
 TEST(TrussScene, OverlaysAppearOnlyWhenEnabled) {
   const auto m = test::sers();
   ConsoleState s = test::startState();
-  s.obstacles.push_back(
-      {Obstacle::Shape::Sphere, Eigen::Vector3d(150, 40, 0), Eigen::Vector3d::Constant(10)});
-  s.obstacles.push_back(
-      {Obstacle::Shape::Box, Eigen::Vector3d(100, -50, 0), Eigen::Vector3d(20, 20, 40)});
-  s.frame = JogFrame{JogFrame::Kind::User, "u1", Pose::Identity()};
+  s.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
+  Pose box = Pose::Identity();
+  box.translation() = Eigen::Vector3d(100, -50, 0);
+  s.obstacles.push_back(BoxObstacle{box, Eigen::Vector3d(10, 10, 20)});
+  s.frame = ControlFrame::user(Pose::Identity());
+  s.frameName = "u1";
   std::vector<Eigen::Vector3d> path = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   std::vector<Pose> wps(2, Pose::Identity());
   TrussScene scene(m);

@@ -91,7 +91,7 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   ASSERT_TRUE(s->backend->snapshot(st));
   EXPECT_TRUE(st.connected);
   EXPECT_EQ(st.backend, "sim");
-  EXPECT_EQ(st.mode, ConsoleMode::Disabled);
+  EXPECT_EQ(st.mode, Mode::Disabled);
 
   // The dialog shows why it came back.
   StartDialog dialog(b);

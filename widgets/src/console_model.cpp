@@ -2,44 +2,33 @@
 
 namespace vgt::gui {
 
-const char* toString(ConsoleMode m) {
+const char* modeLabel(Mode m) {
   switch (m) {
-    case ConsoleMode::Disabled:
+    case Mode::Disabled:
       return "Disabled";
-    case ConsoleMode::Enabled:
+    case Mode::Enabled:
       return "Enabled";
-    case ConsoleMode::Jogging:
+    case Mode::Jogging:
       return "Jogging";
-    case ConsoleMode::Moving:
+    case Mode::MovingToTarget:
       return "Moving";
-    case ConsoleMode::Playing:
+    case Mode::PlayingProgram:
       return "Playing";
-    case ConsoleMode::Fault:
+    case Mode::Fault:
       return "Fault";
   }
   return "?";
 }
 
-const char* toString(Severity s) {
+// An Error is what stopped the machine, so the operator reads "fault".
+const char* severityLabel(Severity s) {
   switch (s) {
     case Severity::Info:
       return "info";
     case Severity::Warning:
       return "warning";
-    case Severity::Fault:
+    case Severity::Error:
       return "fault";
-  }
-  return "?";
-}
-
-const char* toString(LimitMode m) {
-  switch (m) {
-    case LimitMode::Stop:
-      return "stop";
-    case LimitMode::Scale:
-      return "scale";
-    case LimitMode::Sns:
-      return "sns";
   }
   return "?";
 }

@@ -83,7 +83,8 @@ struct RuntimeConsole::Impl {
   std::string connectError;
 
   // Console-side state. Everything below is touched by the UI thread only.
-  JogFrame frame;
+  ControlFrame frame;
+  std::string frameName = "base";
   std::vector<ConsoleEvent> events;
   std::uint64_t nextId = 1;
   std::vector<Event> polled;
@@ -100,53 +101,26 @@ struct RuntimeConsole::Impl {
 
   ControllerSettings settings() const {
     ControllerSettings cs = o.controller;
-    cs.limits.mode = limitMode == LimitMode::Stop    ? vgt::LimitMode::Stop
-                     : limitMode == LimitMode::Scale ? vgt::LimitMode::Scale
-                                                     : vgt::LimitMode::Sns;
+    cs.limits.mode = limitMode;
     cs.nullspace.ones = nullSpace == NullSpaceObjective::Ones ? nullSpaceGain : 0.0;
     cs.nullspace.limits = nullSpace == NullSpaceObjective::Limits ? nullSpaceGain : 0.0;
     cs.nullspace.manipulability =
         nullSpace == NullSpaceObjective::Manipulability ? nullSpaceGain : 0.0;
     cs.nullspace.obstacles = nullSpace == NullSpaceObjective::Obstacles ? nullSpaceGain : 0.0;
-    cs.obstacles.clear();
-    for (const Obstacle& ob : obstacles) {
-      if (ob.shape == Obstacle::Shape::Sphere) {
-        cs.obstacles.emplace_back(SphereObstacle{ob.center, ob.size.x()});
-      } else {
-        Pose p = Pose::Identity();
-        p.translation() = ob.center;
-        cs.obstacles.emplace_back(BoxObstacle{p, 0.5 * ob.size});
-      }
-    }
+    cs.obstacles = obstacles;
     return cs;
   }
   // The loop picks the settings up between two cycles; nothing here waits for it.
   void settingsChanged() { law->requestSettings(settings()); }
 
-  ControlFrame commandFrame() const {
-    ControlFrame f;
-    switch (frame.kind) {
-      case JogFrame::Kind::Base:
-        f.kind = ControlFrame::Kind::Base;
-        break;
-      case JogFrame::Kind::Tool:
-        f.kind = ControlFrame::Kind::Tool;
-        break;
-      case JogFrame::Kind::User:
-        f.kind = ControlFrame::Kind::User;
-        f.pose = frame.userInBase;
-        break;
-    }
-    return f;
-  }
   Pose frameInBase(const Pose& tool) const {
     switch (frame.kind) {
-      case JogFrame::Kind::Base:
+      case ControlFrame::Kind::Base:
         return Pose::Identity();
-      case JogFrame::Kind::Tool:
+      case ControlFrame::Kind::Tool:
         return tool;
-      case JogFrame::Kind::User:
-        return frame.userInBase;
+      case ControlFrame::Kind::User:
+        return frame.pose;
     }
     return Pose::Identity();
   }
@@ -171,13 +145,20 @@ struct RuntimeConsole::Impl {
     stopReason.clear();
     runtime->moveTo(t);
   }
-  void note(Severity s, std::string text, double t) {
+  // The one place where a unit jog rate becomes a rate in the core's units (the runtime then
+  // applies the speed override).
+  static double scaled(double unitRate, double maxRate) {
+    return std::clamp(unitRate, -1.0, 1.0) * maxRate;
+  }
+  double jointMax(bool angle) const { return angle ? o.maxJointAngular : o.maxJointLinear; }
+  void note(Severity s, EventKind k, std::string text, double t) {
     ConsoleEvent e;
     e.id = nextId++;
     e.time = t;
     e.severity = s;
+    e.kind = k;
     e.text = std::move(text);
-    e.acknowledged = s != Severity::Fault;  // a fault stays until the operator has seen it
+    e.acknowledged = s != Severity::Error;  // a fault stays until the operator has seen it
     events.push_back(std::move(e));
     if (events.size() > 200) events.erase(events.begin());
   }
@@ -204,7 +185,7 @@ struct RuntimeConsole::Impl {
           stopReason = "released";  // a limit or a fault that stopped it first stays the reason
         break;
       case EventKind::Fault:
-        if (e.severity == vgt::Severity::Error) stopReason = std::string(t);
+        if (e.severity == Severity::Error) stopReason = std::string(t);
         break;
       default:
         break;
@@ -290,10 +271,7 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   d_->runtime->snapshot(r);
   d_->lastMode = r.mode;
   for (const Event& e : d_->polled) {
-    const Severity sev = e.severity == vgt::Severity::Error     ? Severity::Fault
-                         : e.severity == vgt::Severity::Warning ? Severity::Warning
-                                                                : Severity::Info;
-    d_->note(sev, std::string(e.message()), e.time);
+    d_->note(e.severity, e.kind, std::string(e.message()), e.time);
     d_->noteStop(e, r);
   }
   {
@@ -312,26 +290,7 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
                    : r.connected                           ? "connected"
                                                            : "connecting";
   s.backendMessage = std::string("runtime, law: ") + d_->runtime->lawName();
-  switch (r.mode) {
-    case Mode::Disabled:
-      s.mode = ConsoleMode::Disabled;
-      break;
-    case Mode::Enabled:
-      s.mode = ConsoleMode::Enabled;
-      break;
-    case Mode::Jogging:
-      s.mode = ConsoleMode::Jogging;
-      break;
-    case Mode::MovingToTarget:
-      s.mode = ConsoleMode::Moving;
-      break;
-    case Mode::PlayingProgram:
-      s.mode = ConsoleMode::Playing;
-      break;
-    case Mode::Fault:
-      s.mode = ConsoleMode::Fault;
-      break;
-  }
+  s.mode = r.mode;
   s.estopLatched = r.estop;
   s.faultReason = r.mode == Mode::Fault ? std::string(r.faultText) : std::string();
   s.stopReason = d_->stopReason;
@@ -349,6 +308,7 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.realMax = m.realMax();
   s.toolInBase = r.pose;
   s.frame = d_->frame;
+  s.frameName = d_->frameName;
   s.frameInBase = d_->frameInBase(r.pose);
   s.sigmaMin = r.sigmaMin;
   s.conditionNumber = r.conditionNumber;
@@ -364,13 +324,8 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.nullSpace = d_->nullSpace;
   s.nullSpaceGain = d_->nullSpaceGain;
   s.programIndex = r.programIndex;
-  const LoopStatistics st = d_->runtime->statistics();
-  s.loop.nominalPeriod = st.nominalPeriod;
-  s.loop.p50 = st.periodP50;
-  s.loop.p99 = st.periodP99;
-  s.loop.max = st.periodMax;
-  s.loop.cycles = st.cycles;
-  s.loop.overruns = st.overruns;
+  s.loop = d_->runtime->statistics();
+  s.deadmanTimeout = d_->runtime->config().deadmanTimeout;
   // The allowed ranges cost a few hundred module IK calls: 10 Hz is enough for a readout.
   if (r.phi.size() == m.virtualDof() &&
       (d_->rangesAt < 0 || r.time - d_->rangesAt >= 0.1 || r.time < d_->rangesAt)) {
@@ -399,7 +354,8 @@ void RuntimeConsole::acknowledge(std::uint64_t id) {
 void RuntimeConsole::reset() {
   for (const auto& e : d_->events)
     if (!e.acknowledged) {
-      d_->note(Severity::Warning, "reset refused: acknowledge every fault first", d_->clock->now());
+      d_->note(Severity::Warning, EventKind::Refused,
+               "reset refused: acknowledge every fault first", d_->clock->now());
       return;
     }
   d_->runtime->resetFault();
@@ -413,10 +369,11 @@ void RuntimeConsole::setSpeedOverride(double f) {
   d_->runtime->setSpeedOverride(f);
 }
 
-void RuntimeConsole::setJogFrame(const JogFrame& frame) {
+void RuntimeConsole::setJogFrame(const ControlFrame& frame, const std::string& name) {
   // A jog in the old frame must not go on in the new one.
   stopMotion();
   d_->frame = frame;
+  d_->frameName = name;
 }
 
 void RuntimeConsole::setLimitMode(LimitMode mode) {
@@ -437,24 +394,22 @@ void RuntimeConsole::setObstacles(std::vector<Obstacle> obstacles) {
 
 void RuntimeConsole::jogCartesian(const Twist& unit) {
   Twist rate;
-  rate.head<3>() = unit.head<3>().cwiseMax(-1.0).cwiseMin(1.0) * d_->o.maxLinear;
-  rate.tail<3>() = unit.tail<3>().cwiseMax(-1.0).cwiseMin(1.0) * d_->o.maxAngular;
+  for (int c = 0; c < 6; ++c)
+    rate[c] = Impl::scaled(unit[c], c < 3 ? d_->o.maxLinear : d_->o.maxAngular);
   d_->jogPressed();
-  d_->runtime->jogCartesian(rate, d_->commandFrame());
+  d_->runtime->jogCartesian(rate, d_->frame);
 }
 
 void RuntimeConsole::jogVirtual(int joint, double unit) {
   if (joint < 0 || joint >= d_->m->virtualDof()) return;
-  const double max = d_->m->virtualIsAngle(joint) ? d_->o.maxJointAngular : d_->o.maxJointLinear;
   d_->jogPressed();
-  d_->runtime->jogVirtual(joint, std::clamp(unit, -1.0, 1.0) * max);
+  d_->runtime->jogVirtual(joint, Impl::scaled(unit, d_->jointMax(d_->m->virtualIsAngle(joint))));
 }
 
 void RuntimeConsole::jogReal(int joint, double unit) {
   if (joint < 0 || joint >= d_->m->realDof()) return;
-  const double max = d_->m->realIsAngle(joint) ? d_->o.maxJointAngular : d_->o.maxJointLinear;
   d_->jogPressed();
-  d_->runtime->jogReal(joint, std::clamp(unit, -1.0, 1.0) * max);
+  d_->runtime->jogReal(joint, Impl::scaled(unit, d_->jointMax(d_->m->realIsAngle(joint))));
 }
 
 // Incremental jogs are moves to a target computed once, on the first call of a hold; the
@@ -516,7 +471,7 @@ void RuntimeConsole::stopMotion() {
 
 void RuntimeConsole::holdLost(const std::string& why) {
   stopMotion();
-  d_->note(Severity::Warning, why, d_->clock->now());
+  d_->note(Severity::Warning, EventKind::Deadman, why, d_->clock->now());
   d_->stopReason = why;  // the runtime's "stopped by the operator" then leaves it standing
 }
 

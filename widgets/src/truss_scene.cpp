@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+#include <variant>
 
 namespace vgt::gui {
 
@@ -85,6 +87,32 @@ TrussScene::TrussScene(std::shared_ptr<const Manipulator> manipulator)
                        down(static_cast<double>(mn.y()) - pad), static_cast<float>(floorZ_));
   gridMax_ = QVector3D(up(static_cast<double>(mx.x()) + pad), up(static_cast<double>(mx.y()) + pad),
                        static_cast<float>(floorZ_));
+}
+
+void TrussScene::addObstacle(SceneContent& c, const Obstacle& obstacle) {
+  const QColor& col = palette::obstacle;
+  constexpr float alpha = 0.4f;
+  std::visit(
+      [&](const auto& o) {
+        using T = std::decay_t<decltype(o)>;
+        if constexpr (std::is_same_v<T, SphereObstacle>) {
+          c.spheres.push_back(
+              {toQt(o.centre), static_cast<float>(o.radius), col, alpha, SceneRole::Obstacle});
+        } else if constexpr (std::is_same_v<T, BoxObstacle>) {
+          const Eigen::Quaterniond q(o.pose.linear());
+          c.boxes.push_back({toQt(o.pose.translation()), toQt(2.0 * o.halfExtents), col, alpha,
+                             SceneRole::Obstacle,
+                             QQuaternion(static_cast<float>(q.w()), static_cast<float>(q.x()),
+                                         static_cast<float>(q.y()), static_cast<float>(q.z()))});
+        } else {
+          // A capsule: its segment as a cylinder of its radius, closed by a sphere at each end.
+          const float r = static_cast<float>(o.radius);
+          c.cylinders.push_back({toQt(o.a), toQt(o.b), r, col, alpha, SceneRole::Obstacle, -1});
+          c.spheres.push_back({toQt(o.a), r, col, alpha, SceneRole::Obstacle});
+          c.spheres.push_back({toQt(o.b), r, col, alpha, SceneRole::Obstacle});
+        }
+      },
+      obstacle);
 }
 
 void TrussScene::addTriad(SceneContent& c, const Pose& pose, double length) const {
@@ -253,7 +281,8 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
   if (options.frames) {
     addTriad(c, Pose::Identity(), extent_ * 0.12);
     addTriad(c, state.toolInBase, extent_ * 0.08);
-    if (state.frame.kind == JogFrame::Kind::User) addTriad(c, state.frameInBase, extent_ * 0.08);
+    if (state.frame.kind == ControlFrame::Kind::User)
+      addTriad(c, state.frameInBase, extent_ * 0.08);
   }
 
   if (options.path && path.size() >= 2) {
@@ -268,14 +297,7 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
           {toQt(w.translation()), ext * 0.008f, palette::waypoint, 0.9f, SceneRole::Waypoint});
 
   if (options.obstacles)
-    for (const auto& o : state.obstacles) {
-      if (o.shape == Obstacle::Shape::Sphere)
-        c.spheres.push_back({toQt(o.center), static_cast<float>(o.size.x()), palette::obstacle,
-                             0.4f, SceneRole::Obstacle});
-      else
-        c.boxes.push_back(
-            {toQt(o.center), toQt(o.size), palette::obstacle, 0.4f, SceneRole::Obstacle});
-    }
+    for (const Obstacle& o : state.obstacles) addObstacle(c, o);
 
   if (options.grid) {
     const float sp = static_cast<float>(gridSpacing_), z = static_cast<float>(floorZ_),

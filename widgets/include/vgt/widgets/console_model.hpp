@@ -10,7 +10,11 @@
 //
 // Units are the core's (inches, radians); the views convert angles to degrees for people.
 
+#include "vgt/controller/settings.hpp"
+#include "vgt/frame.hpp"
 #include "vgt/runtime/program.hpp"
+#include "vgt/runtime/runtime.hpp"
+#include "vgt/runtime/runtime_config.hpp"
 #include "vgt/types.hpp"
 
 #include <cstdint>
@@ -20,45 +24,22 @@
 
 namespace vgt::gui {
 
-enum class ConsoleMode { Disabled, Enabled, Jogging, Moving, Playing, Fault };
-const char* toString(ConsoleMode m);
+// The words the views show for the core's modes and severities ("Moving", "fault").
+const char* modeLabel(Mode m);
+const char* severityLabel(Severity s);
 
-enum class Severity { Info, Warning, Fault };
-const char* toString(Severity s);
-
-// Limit handling of the resolved-rate loop.
-enum class LimitMode { Stop, Scale, Sns };
-const char* toString(LimitMode m);
-
-// Null-space objectives. Only one at a time from the toolbar.
+// Null-space objectives, one at a time from the toolbar; the console turns the chosen one
+// into its gain in the controller's NullspaceSettings (which can combine them).
 enum class NullSpaceObjective { None, Ones, Limits, Manipulability, Obstacles };
 const char* toString(NullSpaceObjective o);
-
-// The jog frame {F}: the base {B}, the tool {P}, or a user frame given as a pose in {B}.
-struct JogFrame {
-  enum class Kind { Base, Tool, User } kind = Kind::Base;
-  std::string name = "base";
-  Pose userInBase = Pose::Identity();  // only for Kind::User
-};
 
 struct ConsoleEvent {
   std::uint64_t id = 0;
   double time = 0.0;  // seconds since the backend started
   Severity severity = Severity::Info;
+  EventKind kind = EventKind::ModeChange;
   std::string text;
-  bool acknowledged = false;  // faults must be acknowledged before a reset
-};
-
-struct Obstacle {
-  enum class Shape { Sphere, Box } shape = Shape::Sphere;
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();        // in {B}
-  Eigen::Vector3d size = Eigen::Vector3d::Constant(10.0);  // sphere: radius in x; box: edge lengths
-};
-
-struct LoopStats {
-  double nominalPeriod = 0.004;            // s
-  double p50 = 0.0, p99 = 0.0, max = 0.0;  // s
-  std::uint64_t cycles = 0, overruns = 0;
+  bool acknowledged = false;  // errors (faults) must be acknowledged before a reset
 };
 
 // Everything a view may show. Copied once per display frame, so it holds values, not pointers.
@@ -72,7 +53,7 @@ struct ConsoleState {
   bool connected = false;    // the backend delivered feedback and Phi was computed from it
   std::string connectError;  // why connecting failed (then it will not connect by itself)
 
-  ConsoleMode mode = ConsoleMode::Disabled;
+  Mode mode = Mode::Disabled;
   bool estopLatched = false;
   std::string faultReason;  // why the console is in Fault, empty otherwise
   std::string stopReason;   // why the last motion stopped, e.g. "L32 min"
@@ -87,7 +68,8 @@ struct ConsoleState {
   JointVector realCommanded, realMeasured, realMin, realMax;
 
   Pose toolInBase = Pose::Identity();   // {P} in {B} (exact model, from Phi)
-  JogFrame frame;                       // the active {F}
+  ControlFrame frame;                   // the active {F}
+  std::string frameName = "base";       // how the operator named it
   Pose frameInBase = Pose::Identity();  // {F} in {B} now (for Tool it moves with {P})
   double sigmaMin = 0.0;
   double conditionNumber = 0.0;
@@ -103,15 +85,17 @@ struct ConsoleState {
   double nullSpaceGain = 0.0;
 
   int programIndex = -1;  // waypoint being played or approached, -1 if none
-  LoopStats loop;
-  std::vector<ConsoleEvent> events;  // the most recent events, oldest first
+  LoopStatistics loop;
+  // The runtime's deadman timeout: hold-to-run controls refresh well within it.
+  double deadmanTimeout = RuntimeConfig{}.deadmanTimeout;  // s
+  std::vector<ConsoleEvent> events;                        // the most recent events, oldest first
   std::vector<Obstacle> obstacles;
 };
 
 // What the views may ask for. Every call returns at once; effects show in later snapshots.
 // Hold-to-run commands (jogs, go-to, play) expire unless refreshed within the deadman timeout
-// (kDeadmanTimeout): a view refreshes them while its button or key is held and simply stops
-// refreshing on release, so a lost release event or a frozen UI still stops the motion.
+// (ConsoleState::deadmanTimeout): a view refreshes them while its button or key is held and simply
+// stops refreshing on release, so a lost release event or a frozen UI still stops the motion.
 class ConsoleCommands {
  public:
   virtual ~ConsoleCommands() = default;
@@ -125,7 +109,8 @@ class ConsoleCommands {
   virtual void permitRecovery(int realJoint) = 0;
 
   virtual void setSpeedOverride(double fraction) = 0;
-  virtual void setJogFrame(const JogFrame& frame) = 0;
+  // `name` is what the views call the frame ("base", "tool", "user1").
+  virtual void setJogFrame(const ControlFrame& frame, const std::string& name) = 0;
   virtual void setLimitMode(LimitMode mode) = 0;
   virtual void setNullSpace(NullSpaceObjective objective, double gain) = 0;
   virtual void setObstacles(std::vector<Obstacle> obstacles) = 0;
@@ -153,8 +138,6 @@ class ConsoleCommands {
   // event log and becomes the stop reason.
   virtual void holdLost(const std::string& why) = 0;
 };
-
-inline constexpr double kDeadmanTimeout = 0.150;  // s, as the runtime's default
 
 class ConsoleBackend : public ConsoleCommands {
  public:

@@ -2,11 +2,11 @@
 // Whether the operator's input that holds a hold-to-run control is still live.
 //
 // A held control re-sends its command every 50 ms, and the runtime stops the motion once the
-// re-sends stop (kDeadmanTimeout). Re-sending on a timer alone would keep a motion alive for
-// as long as the release event is missing: a release that goes to another window, a window
-// that no longer gets the keyboard, a button that was hidden while held. The guard is what
-// makes a re-send depend on evidence that the input is still there, the way a teach
-// pendant's enabling switch must stay pressed:
+// re-sends stop (its deadman timeout, ConsoleState::deadmanTimeout). Re-sending on a timer alone
+// would keep a motion alive for as long as the release event is missing: a release that goes to
+// another window, a window that no longer gets the keyboard, a button that was hidden while held.
+// The guard is what makes a re-send depend on evidence that the input is still there, the way a
+// teach pendant's enabling switch must stay pressed:
 //  - it reports, at once, the events after which the release can no longer be seen: the
 //    window deactivated, the application inactive, the control hidden or disabled, and for
 //    the keyboard any move of the keyboard focus;
@@ -37,6 +37,13 @@ class HoldGuard : public QObject {
   // over it). A held mouse button repeats nothing, so this bounds a release that Qt never
   // saw; moving the pointer within the held button renews it.
   static constexpr int kPointerQuietMs = 30000;
+
+  // How often a held control re-sends: three times within the runtime's deadman timeout (s),
+  // so that one late timer tick does not stop the motion; never slower than every 50 ms.
+  static int refreshIntervalMs(double deadmanTimeout) {
+    const int third = static_cast<int>(deadmanTimeout * 1000.0 / 3.0);
+    return third < 10 ? 10 : (third > 50 ? 50 : third);
+  }
 
   explicit HoldGuard(QObject* parent = nullptr);
   ~HoldGuard() override;

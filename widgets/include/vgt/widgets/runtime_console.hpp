@@ -81,7 +81,7 @@ class RuntimeConsole final : public ConsoleBackend {
   void reset() override;
   void permitRecovery(int realJoint) override;
   void setSpeedOverride(double fraction) override;
-  void setJogFrame(const JogFrame& frame) override;
+  void setJogFrame(const ControlFrame& frame, const std::string& name) override;
   void setLimitMode(LimitMode mode) override;
   void setNullSpace(NullSpaceObjective objective, double gain) override;
   void setObstacles(std::vector<Obstacle> obstacles) override;

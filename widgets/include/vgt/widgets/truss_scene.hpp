@@ -3,10 +3,12 @@
 // built from a manipulator and a ConsoleState. It knows nothing about Qt3D, so it is tested
 // without rendering, and both the Qt3D view and the 2D fallback (QPainter) draw the same list.
 
+#include "vgt/controller/settings.hpp"
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
 
 #include <QColor>
+#include <QQuaternion>
 #include <QVector3D>
 
 #include <memory>
@@ -84,10 +86,11 @@ struct SceneSphere {
 };
 
 struct SceneBox {
-  QVector3D center, size;
+  QVector3D center, size;  // size: the edge lengths along the box's own axes
   QColor color;
   float alpha = 1.0f;
   SceneRole role = SceneRole::Obstacle;
+  QQuaternion rotation;  // of the box's axes in {B} (identity: aligned with {B})
 };
 
 struct SceneContent {
@@ -141,6 +144,7 @@ class TrussScene {
 
  private:
   void addTriad(SceneContent& c, const Pose& pose, double length) const;
+  static void addObstacle(SceneContent& c, const Obstacle& obstacle);
 
   std::shared_ptr<const Manipulator> manip_;
   double extent_ = 100.0;

@@ -1,0 +1,53 @@
+#pragma once
+// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
+// gestures into ConsoleCommands calls.
+
+#include "vgt/widgets/console_model.hpp"
+#include "vgt/widgets/jog_increment.hpp"
+
+#include <QToolBar>
+
+#include <string>
+#include <vector>
+
+class QAction;
+class QComboBox;
+class QDoubleSpinBox;
+class QSpinBox;
+
+namespace vgt::gui {
+
+// Enable, E-stop, override, jog frame, jog mode, null space and limit mode.
+class ConsoleToolBar : public QToolBar {
+  Q_OBJECT
+ public:
+  ConsoleToolBar(ConsoleCommands* commands, QWidget* parent = nullptr);
+  void setState(const ConsoleState& state);
+  QAction* estopAction() const { return estop_; }
+  QAction* enableAction() const { return enable_; }
+  // A user frame the operator created (a pose in {B}), under its name; it becomes {F}.
+  void addUserFrame(const Pose& poseInBase, const std::string& name);
+
+ signals:
+  void incrementChanged(vgt::gui::JogIncrement inc);
+
+ private:
+  void applyFrame();
+  ConsoleCommands* commands_;
+  QAction* enable_ = nullptr;
+  QAction* estop_ = nullptr;
+  QSpinBox* override_ = nullptr;
+  QComboBox* frame_ = nullptr;
+  QComboBox* mode_ = nullptr;
+  QComboBox* nullSpace_ = nullptr;
+  QDoubleSpinBox* gain_ = nullptr;
+  QComboBox* limits_ = nullptr;
+  struct UserFrame {
+    std::string name;
+    Pose poseInBase;
+  };
+  std::vector<UserFrame> userFrames_;
+  ConsoleState state_;
+};
+
+}  // namespace vgt::gui

@@ -1,0 +1,38 @@
+#pragma once
+// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
+// gestures into ConsoleCommands calls.
+
+#include "vgt/manipulator.hpp"
+#include "vgt/widgets/console_model.hpp"
+
+#include <QWidget>
+
+#include <memory>
+
+class QLabel;
+class QTableWidget;
+
+namespace vgt::gui {
+
+// Virtual and real joints, bar gauges, pose, singularity, discrepancy, loop and backend.
+class ReadoutsPanel : public QWidget {
+  Q_OBJECT
+ public:
+  ReadoutsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget* parent = nullptr);
+  void setState(const ConsoleState& state);
+  // Thresholds of the singularity indicator on sigma_min (amber below, red below).
+  double sigmaAmber = 0.05, sigmaRed = 0.01;
+
+ private:
+  std::shared_ptr<const Manipulator> manip_;
+  QTableWidget* virtual_ = nullptr;
+  QTableWidget* real_ = nullptr;
+  QLabel* pose_ = nullptr;
+  QLabel* singular_ = nullptr;
+  QLabel* discrepancy_ = nullptr;
+  QLabel* loop_ = nullptr;
+  QLabel* backend_ = nullptr;
+  double lastUpdate_ = -1.0;
+};
+
+}  // namespace vgt::gui
