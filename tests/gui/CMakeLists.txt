@@ -7,22 +7,24 @@
 #    render on `offscreen`), so ctest runs it under xvfb-run with Mesa llvmpipe.
 # Every run writes its PNGs to ${CMAKE_BINARY_DIR}/gui-artifacts for CI to show. Goldens are in
 # goldens/; VGT_UPDATE_GOLDENS=1 rewrites them from the current run.
-find_package(Qt6 6.4 REQUIRED COMPONENTS Test Widgets Network)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Test Widgets Network Charts)
 set(VGT_GUI_ARTIFACTS "${CMAKE_BINARY_DIR}/gui-artifacts")
 file(MAKE_DIRECTORY "${VGT_GUI_ARTIFACTS}")
 # Under the asan preset: suppress the leaks of Mesa, fontconfig and Qt3D (lsan.supp).
 set(VGT_GUI_LSAN "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 
 function(vgt_gui_test target)
-  add_executable(${target} ${ARGN} gui_test_main.cpp gui_test_support.cpp)
-  target_link_libraries(${target} PRIVATE vgt_console_app vgt::widgets vgt::core Qt6::Test Qt6::Network GTest::gtest)
+  add_executable(${target} ${ARGN} gui_test_main.cpp gui_test_support.cpp fake_console.cpp)
+  target_link_libraries(${target} PRIVATE vgt_console_app vgt::widgets vgt::core Qt6::Test Qt6::Network Qt6::Charts GTest::gtest)
   target_compile_definitions(${target} PRIVATE
     VGT_GUI_ARTIFACTS="${VGT_GUI_ARTIFACTS}" VGT_GUI_GOLDENS="${CMAKE_CURRENT_SOURCE_DIR}/goldens"
     VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vgt_set_warnings(${target})
 endfunction()
 
-vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp)
+vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp test_startup.cpp test_recovery_console.cpp
+  test_view_jog_panel.cpp test_view_toolbar_status.cpp test_view_readouts_events.cpp
+  test_view_waypoints_charts_scene.cpp test_runtime_console_state.cpp)
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")

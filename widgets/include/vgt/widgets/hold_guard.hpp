@@ -20,6 +20,7 @@
 #include <QString>
 #include <QWidget>
 
+#include <cmath>
 #include <functional>
 
 namespace vgt::gui {
@@ -41,7 +42,7 @@ class HoldGuard : public QObject {
   // How often a held control re-sends: three times within the runtime's deadman timeout (s),
   // so that one late timer tick does not stop the motion; never slower than every 50 ms.
   static int refreshIntervalMs(double deadmanTimeout) {
-    const int third = static_cast<int>(deadmanTimeout * 1000.0 / 3.0);
+    const int third = static_cast<int>(std::lround(deadmanTimeout * 1000.0)) / 3;
     return third < 10 ? 10 : (third > 50 ? 50 : third);
   }
 

@@ -1,0 +1,97 @@
+// What RuntimeConsole puts into the console state in the core's own types: the runtime's
+// configured deadman, the events' kinds, the jog frame with its name, and every obstacle
+// shape handed on to the controller.
+#include "gui_test_support.hpp"
+
+#include "vgt/runtime/resolved_rate_law.hpp"
+#include "vgt/widgets/runtime_console.hpp"
+
+#include <gtest/gtest.h>
+
+#include <variant>
+
+using namespace vgt;
+using namespace vgt::gui;
+
+namespace {
+
+std::unique_ptr<RuntimeConsole> connectedConsole(double deadman) {
+  RuntimeConsole::Options o;
+  o.virtualTime = true;
+  o.runtime.deadmanTimeout = deadman;
+  std::string err;
+  auto rc = RuntimeConsole::create(test::sers(), o, &err);
+  EXPECT_TRUE(rc) << err;
+  if (!rc) return nullptr;
+  rc->connect();
+  rc->advance(0.1);
+  return rc;
+}
+
+TEST(RuntimeConsoleState, CarriesTheRuntimesDeadmanTimeout) {
+  for (double deadman : {0.09, 0.3}) {
+    auto rc = connectedConsole(deadman);
+    ASSERT_TRUE(rc);
+    ConsoleState s;
+    ASSERT_TRUE(rc->snapshot(s));
+    ASSERT_TRUE(s.connected) << s.connectError;
+    EXPECT_DOUBLE_EQ(s.deadmanTimeout, deadman);
+  }
+}
+
+TEST(RuntimeConsoleState, EventsKeepTheRuntimesKindAndSeverity) {
+  auto rc = connectedConsole(0.15);
+  ASSERT_TRUE(rc);
+  rc->holdLost("jog stopped: window lost focus");
+  rc->estop();
+  rc->advance(0.05);
+  ConsoleState s;
+  ASSERT_TRUE(rc->snapshot(s));
+  ASSERT_EQ(s.mode, Mode::Fault);
+  const ConsoleEvent* lost = nullptr;
+  const ConsoleEvent* fault = nullptr;
+  for (const auto& e : s.events) {
+    if (e.text == "jog stopped: window lost focus") lost = &e;
+    if (e.kind == EventKind::Fault && e.severity == Severity::Error) fault = &e;
+  }
+  ASSERT_TRUE(lost);
+  EXPECT_EQ(lost->kind, EventKind::Deadman);
+  EXPECT_EQ(lost->severity, Severity::Warning);
+  EXPECT_TRUE(lost->acknowledged);
+  ASSERT_TRUE(fault);
+  EXPECT_FALSE(fault->acknowledged);  // an error waits for the operator
+  rc->reset();                        // refused: not acknowledged yet
+  ASSERT_TRUE(rc->snapshot(s));
+  EXPECT_EQ(s.events.back().kind, EventKind::Refused);
+  EXPECT_NE(s.events.back().text.find("reset refused"), std::string::npos);
+}
+
+TEST(RuntimeConsoleState, TheJogFrameAndItsNameAndEveryObstacleShape) {
+  auto rc = connectedConsole(0.15);
+  ASSERT_TRUE(rc);
+  Pose user = Pose::Identity();
+  user.translation() = Eigen::Vector3d(5, 6, 7);
+  rc->setJogFrame(ControlFrame::user(user), "bench");
+  ConsoleState s;
+  ASSERT_TRUE(rc->snapshot(s));
+  EXPECT_EQ(s.frame.kind, ControlFrame::Kind::User);
+  EXPECT_EQ(s.frameName, "bench");
+  EXPECT_TRUE(s.frameInBase.isApprox(user));
+  rc->setJogFrame(ControlFrame::tool(), "tool");
+  ASSERT_TRUE(rc->snapshot(s));
+  EXPECT_TRUE(s.frameInBase.isApprox(s.toolInBase));
+
+  rc->setObstacles({SphereObstacle{Eigen::Vector3d(150, 60, 0), 12.0},
+                    CapsuleObstacle{Eigen::Vector3d(0, 0, 50), Eigen::Vector3d(10, 0, 50), 2.0}});
+  rc->enable(true);
+  rc->advance(0.1);  // the loop takes the settings over between two cycles
+  const ControllerSettings& cs = rc->law().controller().settings();
+  ASSERT_EQ(cs.obstacles.size(), 2U);
+  EXPECT_TRUE(std::holds_alternative<CapsuleObstacle>(cs.obstacles[1]));
+  // 3 in above the capsule's axis: 1 in from its surface.
+  EXPECT_DOUBLE_EQ(distanceToObstacle(cs.obstacles[1], Eigen::Vector3d(5, 0, 53)), 1.0);
+  ASSERT_TRUE(rc->snapshot(s));
+  EXPECT_EQ(s.obstacles.size(), 2U);
+}
+
+}  // namespace
