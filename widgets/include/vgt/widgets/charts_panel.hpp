@@ -1,6 +1,5 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The strip charts dock: chosen real joints over time against their limits. It sends nothing.
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"

@@ -1,6 +1,5 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The status bar labels: backend, mode, fault, {F} and override of each snapshot.
 
 #include "vgt/widgets/console_model.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The console toolbar: the operator's settings (enable, E-stop, override, {F}, jog mode,
+// null space, limit mode) as ConsoleCommands calls, and their present state shown.
 
 #include "vgt/widgets/console_model.hpp"
 #include "vgt/widgets/jog_increment.hpp"

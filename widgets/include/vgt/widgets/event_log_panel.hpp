@@ -1,6 +1,6 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The event log dock: the console's events, and the acknowledge, reset and recovery
+// commands the operator gives from it.
 
 #include "vgt/widgets/console_model.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The jog dock, a thin view: hold-to-run jog buttons and keys that become ConsoleCommands
+// jogs while the input is live; it keeps no machine state beyond the hold in progress.
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"

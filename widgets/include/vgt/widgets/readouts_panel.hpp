@@ -1,6 +1,6 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The readouts dock: the joints, {P}, singularity, loop and backend of each snapshot, shown
+// in the operator's units (degrees, inches). It sends nothing.
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// A thin view: it shows the ConsoleState snapshots handed to it and turns the operator's
-// gestures into ConsoleCommands calls.
+// The waypoint list, a thin view over the console state: it keeps the program being taught
+// and sends go-to and play as hold-to-run ConsoleCommands.
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
