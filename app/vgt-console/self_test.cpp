@@ -66,7 +66,7 @@ struct MeasuredJog {
     travel += (p - last).norm();
     last = p;
     // A jog sent before the enable has landed would be refused (and stay refused while held).
-    if (s.mode != ConsoleMode::Enabled && s.mode != ConsoleMode::Jogging) return;
+    if (s.mode != Mode::Enabled && s.mode != Mode::Jogging) return;
     if (p.z() > start.z() + 7.0) up = false;
     if (p.z() < start.z() + 1.0) up = true;
     Twist t = Twist::Zero();

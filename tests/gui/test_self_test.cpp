@@ -27,7 +27,7 @@ TEST(SelfTest, CountsTheJogsTheDeadmanStopped) {
   ASSERT_TRUE(rc);
   rc->enable(true);
   ConsoleState s = advance(*rc, 0.1);
-  ASSERT_EQ(s.mode, ConsoleMode::Enabled);
+  ASSERT_EQ(s.mode, Mode::Enabled);
   EXPECT_EQ(deadmanStops(s), 0);
 
   Twist up = Twist::Zero();
@@ -35,9 +35,9 @@ TEST(SelfTest, CountsTheJogsTheDeadmanStopped) {
   // Released at once: the deadman stops it after its timeout.
   rc->jogCartesian(up);
   s = advance(*rc, 0.05);
-  EXPECT_EQ(s.mode, ConsoleMode::Jogging);
+  EXPECT_EQ(s.mode, Mode::Jogging);
   s = advance(*rc, 0.5);
-  EXPECT_EQ(s.mode, ConsoleMode::Enabled);
+  EXPECT_EQ(s.mode, Mode::Enabled);
   EXPECT_EQ(deadmanStops(s), 1);
   // The event is the runtime's, with its kind carried into the console's event.
   const auto stopped = std::find_if(s.events.begin(), s.events.end(), [](const ConsoleEvent& e) {
@@ -55,7 +55,7 @@ TEST(SelfTest, CountsTheJogsTheDeadmanStopped) {
   rc->jogCartesian(up);
   for (int i = 0; i < 10; ++i) {
     s = advance(*rc, 0.05);
-    EXPECT_EQ(s.mode, ConsoleMode::Jogging) << "refresh " << i;
+    EXPECT_EQ(s.mode, Mode::Jogging) << "refresh " << i;
     rc->refreshHold();
   }
   EXPECT_EQ(deadmanStops(s), 1);
