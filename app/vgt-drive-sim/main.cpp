@@ -288,8 +288,7 @@ int main(int argc, char** argv) {
   }
 
   DriveEmulator drives(cfg, startPos);
-  std::string err;
-  if (!drives.start(&err)) die(err);
+  if (const auto started = drives.start(); !started) die(started.error());
 
   for (const Spec& s : hbSpecs) drives.injectHeartbeatLoss(s.node, s.at, s.duration);
   for (const Spec& s : faultSpecs)

@@ -1,6 +1,7 @@
 # vgt::can — the CANopen (CiA 301 / CiA 402) master that implements vgt::Backend over Qt
-# SerialBus, and the drive emulator behind vgt-drive-sim and the CAN tests. It is the one part
-# of the core that needs Qt, so it is its own target and is built only with VGT_BUILD_GUI.
+# SerialBus. It is the one part of the core that needs Qt, so it is its own target and is built
+# only with VGT_BUILD_GUI. The drive emulator behind vgt-drive-sim and the CAN tests is a library
+# of its own (emulator/), outside the product.
 file(GLOB VGT_CAN_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(vgt_can ${VGT_CAN_SOURCES})
 add_library(vgt::can ALIAS vgt_can)
@@ -13,3 +14,5 @@ target_link_libraries(vgt_can PUBLIC vgt::core Qt6::Core Qt6::SerialBus PRIVATE 
 target_include_directories(vgt_can PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_features(vgt_can PUBLIC cxx_std_20)
 vgt_set_warnings(vgt_can)
+
+add_subdirectory(emulator)

@@ -2,7 +2,7 @@
 # own virtualcan port (see can_test_support.cpp), so ctest can run them in parallel.
 file(GLOB VGT_CAN_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_executable(vgt_can_tests ${VGT_CAN_TEST_SOURCES})
-target_link_libraries(vgt_can_tests PRIVATE vgt::can vgt::core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(vgt_can_tests PRIVATE vgt::can_emulator vgt::can vgt::core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(vgt_can_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET vgt-drive-sim)
   add_dependencies(vgt_can_tests vgt-drive-sim)

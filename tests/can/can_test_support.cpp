@@ -122,22 +122,28 @@ bool makeRigOf(Rig& rig, const std::string& manipulator,
 #endif
   rig.drives = std::make_unique<DriveEmulator>(
       rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
-  std::string err;
-  if (!rig.drives->start(&err)) {
-    ADD_FAILURE() << "drive emulator: " << err;
+  if (const auto started = rig.drives->start(); !started) {
+    ADD_FAILURE() << "drive emulator: " << started.error();
     return false;
   }
+  std::string err;
   rig.backend = std::make_unique<CanBackend>(rig.config);
   if (!connect) return true;
   if (!rig.backend->connect(&err)) {
     ADD_FAILURE() << "connect: " << err;
     return false;
   }
-  if (!rig.backend->waitReady(5000, &err)) {
+  if (!becomesReady(*rig.backend, 5000, err)) {
     ADD_FAILURE() << "not ready: " << err;
     return false;
   }
   return true;
+}
+
+bool becomesReady(CanBackend& b, int timeoutMs, std::string& why) {
+  const auto ready = b.waitReady(timeoutMs);
+  why = ready.error();
+  return ready.ok();
 }
 
 LoopResult runLoop(CanBackend& b, double seconds, double periodS,

@@ -62,6 +62,9 @@ struct LoopResult {
   int cycles = 0;
 };
 // command(t, measured) returns the command; the loop stops at a fault if stopAtFault.
+// CanBackend::waitReady, with the reason it is not Ready in `why` (empty when it is).
+bool becomesReady(CanBackend& b, int timeoutMs, std::string& why);
+
 LoopResult runLoop(CanBackend& b, double seconds, double periodS,
                    const std::function<JointVector(double t, const JointVector& measured)>& command,
                    bool stopAtFault = true);

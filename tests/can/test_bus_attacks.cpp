@@ -49,7 +49,7 @@ struct Attack {
       return false;
     }
     if (!connect) return true;
-    if (!rig.backend->connect(&err) || !rig.backend->waitReady(5000, &err)) {
+    if (!rig.backend->connect(&err) || !becomesReady(*rig.backend, 5000, err)) {
       ADD_FAILURE() << "connect: " << err;
       return false;
     }
@@ -158,7 +158,7 @@ TEST(CanBusAttack, MeasuredAttackDuringEnableNeverTargetsBeyondTheLimits) {
   }));
   std::string err;
   ASSERT_TRUE(a.rig.backend->connect(&err)) << err;
-  const bool ready = a.rig.backend->waitReady(2500, &err);
+  const bool ready = becomesReady(*a.rig.backend, 2500, err);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   a.tap->clearReaction();
   EXPECT_GT(a.tap->sent(), 0u) << "the attack never ran";
@@ -321,7 +321,7 @@ TEST(CanBusAttack, EmcyFloodFaultsOnceNamingTheNodeAndHolds) {
   // The flood over, the operator's reset brings the drives back from where they are.
   std::string err;
   ASSERT_TRUE(a.rig.backend->resetFault(&err)) << err;
-  EXPECT_TRUE(a.rig.backend->waitReady(3000, &err)) << err;
+  EXPECT_TRUE(becomesReady(*a.rig.backend, 3000, err)) << err;
 }
 
 TEST(CanBusAttack, UnknownIdsAreIgnoredButATpdoFromAnUnconfiguredNodeFaults) {
@@ -357,10 +357,11 @@ TEST(CanBusAttack, ASecondDriveWithTheSameNodeIdIsDetected) {
   JointVector start = *a.rig.manipulator->startReal;
   start[l21.jointIndex] += 1.0;
   DriveEmulator second(twin, start);
+  const auto started = second.start();
+  ASSERT_TRUE(started.ok()) << started.error();
   std::string err;
-  ASSERT_TRUE(second.start(&err)) << err;
   ASSERT_TRUE(a.rig.backend->connect(&err)) << err;
-  const bool ready = a.rig.backend->waitReady(3000, &err);
+  const bool ready = becomesReady(*a.rig.backend, 3000, err);
   LoopResult r;
   if (ready) r = a.jog(1.0);
   JointVector m;
@@ -394,7 +395,7 @@ TEST(CanBusAttack, SpoofDuringTheFaultResetNeverBecomesTheTarget) {
   ASSERT_GE(a.tap->sent(), 10u);
   std::string err;
   ASSERT_TRUE(a.rig.backend->resetFault(&err)) << err;
-  const bool ready = a.rig.backend->waitReady(2500, &err);
+  const bool ready = becomesReady(*a.rig.backend, 2500, err);
   a.tap->clearReaction();
   EXPECT_FALSE(ready) << "enabled while node 1 reported " << spoof;
   EXPECT_NE(err.find("node 1"), std::string::npos) << err;
@@ -424,7 +425,7 @@ TEST(CanBusAttack, SpoofedPositionAnswerDuringConnectIsNeverATarget) {
   });
   std::string err;
   ASSERT_TRUE(a.rig.backend->connect(&err)) << err;
-  const bool ready = a.rig.backend->waitReady(3000, &err);
+  const bool ready = becomesReady(*a.rig.backend, 3000, err);
   a.tap->clearReaction();
   if (!ready) {
     EXPECT_NE(err.find("L11 measured 70 in, outside"), std::string::npos) << err;

@@ -124,7 +124,7 @@ TEST(CanCia402, AMissingDriveFailsTheConfigurationAndSaysWhich) {
   CanBackend b(wrong);
   std::string err;
   ASSERT_TRUE(b.connect(&err)) << err;
-  EXPECT_FALSE(b.waitReady(3000, &err));
+  EXPECT_FALSE(becomesReady(b, 3000, err));
   EXPECT_NE(err.find("node 42 (L32): configuration failed"), std::string::npos) << err;
   EXPECT_NE(err.find("no answer"), std::string::npos) << err;
   // Nothing was enabled: the other drives wait, untouched, in Switch on disabled.

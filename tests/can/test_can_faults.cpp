@@ -82,7 +82,7 @@ void expectHoldsStill(Rig& rig, bool hearsUs = true) {
 void expectResumesFromMeasured(Rig& rig) {
   std::string err;
   ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
-  ASSERT_TRUE(rig.backend->waitReady(3000, &err)) << err;
+  ASSERT_TRUE(becomesReady(*rig.backend, 3000, err)) << err;
   JointVector m0;
   BackendStatus s;
   ASSERT_TRUE(rig.backend->readMeasured(m0, s));
@@ -319,7 +319,7 @@ TEST(CanSafety, AResetWhileTheCausePersistsFaultsAgainWithTheReason) {
   EXPECT_EQ(r.status.fault, BackendFault::HeartbeatTimeout);
   // Still silent: the reset is accepted, then the fault comes back, with its reason.
   ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
-  EXPECT_FALSE(rig.backend->waitReady(1000, &err));
+  EXPECT_FALSE(becomesReady(*rig.backend, 1000, err));
   // Which reason latches first depends on timing (under ASan the drives' own quick stop can
   // be seen before the heartbeat timeout): either way the backend must say why.
   EXPECT_TRUE(err.find("node 2 (L21): heartbeat lost") != std::string::npos ||
@@ -334,9 +334,10 @@ TEST(CanSafety, AResetWhileTheCausePersistsFaultsAgainWithTheReason) {
 
 TEST(CanSafety, FactoryReadsTheDescriptionAndTheCommandLine) {
   const auto m = loadManipulator("sers-6dof");
+  auto made = makeCanBackend(*m, "sers-6dof", "virtualcan", "can1");
+  ASSERT_TRUE(made.ok()) << made.error();
+  auto& b = *made;
   std::string err;
-  auto b = makeCanBackend(*m, "sers-6dof", "virtualcan", "can1", &err);
-  ASSERT_TRUE(b) << err;
   EXPECT_EQ(b->config().plugin, "virtualcan");
   EXPECT_EQ(b->config().interface, "can1");
   EXPECT_EQ(b->config().axes.size(), 6u);

@@ -28,7 +28,7 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
   std::string err;
   ASSERT_TRUE(tap.start(&err)) << err;
   ASSERT_TRUE(rig.backend->connect(&err)) << err;
-  EXPECT_FALSE(rig.backend->waitReady(3000, &err));
+  EXPECT_FALSE(becomesReady(*rig.backend, 3000, err));
   EXPECT_NE(err.find("L11 measured 60.7 in, outside [39, 55.5]"), std::string::npos) << err;
   JointVector measured;
   BackendStatus s;
@@ -39,7 +39,7 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
   EXPECT_EQ(firstTargetOutsideLimits(tap.frames(), rig.config), "");
   // A reset alone does not change that.
   ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
-  EXPECT_FALSE(rig.backend->waitReady(3000, &err));
+  EXPECT_FALSE(becomesReady(*rig.backend, 3000, err));
   EXPECT_NE(err.find("L11 measured 60.7 in"), std::string::npos) << err;
 }
 
@@ -58,7 +58,7 @@ TEST(CanRecovery, WithThePermissionOnlyMotionBackTowardsTheRange) {
   EXPECT_FALSE(rig.backend->permitRecovery(99, &err));
   ASSERT_TRUE(rig.backend->permitRecovery(l11, &err)) << err;
   ASSERT_TRUE(rig.backend->connect(&err)) << err;
-  ASSERT_TRUE(rig.backend->waitReady(3000, &err)) << err;
+  ASSERT_TRUE(becomesReady(*rig.backend, 3000, err)) << err;
   EXPECT_FALSE(rig.backend->permitRecovery(l11, &err)) << "granted while Ready";
   // In at 2 in/s: accepted although the commands are outside the limits.
   JointVector m0;

@@ -3,6 +3,7 @@
 #include "vgt/can/bus_load.hpp"
 #include "vgt/can/can_config.hpp"
 #include "vgt/can/canopen.hpp"
+#include "vgt/can/cia402_axis.hpp"
 #include "vgt/config.hpp"
 #include "vgt/hardware/sim_backend.hpp"
 
@@ -68,14 +69,24 @@ TEST(CanOpenCoding, Cia402StatuswordAndControlword) {
   EXPECT_EQ(decodeControlword(cw::kQuickStop), DriveCommand::QuickStop);
   EXPECT_EQ(decodeControlword(cw::kDisableVoltage), DriveCommand::DisableVoltage);
   // The master's way to Operation enabled: fault reset as an edge, then 6, 7, 15.
-  bool high = false;
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::Fault, high), cw::kFaultReset);
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::Fault, high), cw::kDisableVoltage);
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::Fault, high), cw::kFaultReset);
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::SwitchOnDisabled, high), cw::kShutdown);
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::ReadyToSwitchOn, high), cw::kSwitchOn);
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::SwitchedOn, high), cw::kEnableOperation);
-  EXPECT_EQ(controlwordTowardsEnabled(DriveState::QuickStopActive, high), cw::kDisableVoltage);
+  Cia402Axis axis;
+  const auto towardsEnabled = [&axis](DriveState s) {
+    axis.update(statusBits(s));
+    return axis.controlword(Cia402Axis::Goal::Enable, true);
+  };
+  EXPECT_EQ(towardsEnabled(DriveState::Fault), cw::kFaultReset);
+  EXPECT_EQ(towardsEnabled(DriveState::Fault), cw::kDisableVoltage);
+  EXPECT_EQ(towardsEnabled(DriveState::Fault), cw::kFaultReset);
+  EXPECT_EQ(towardsEnabled(DriveState::SwitchOnDisabled), cw::kShutdown);
+  EXPECT_EQ(towardsEnabled(DriveState::ReadyToSwitchOn), cw::kSwitchOn);
+  EXPECT_EQ(towardsEnabled(DriveState::SwitchedOn), cw::kEnableOperation);
+  EXPECT_EQ(towardsEnabled(DriveState::QuickStopActive), cw::kDisableVoltage);
+  // Without a validated target reference, never further than Switch on; holding and operating
+  // are quick stop and enable operation whatever the state.
+  axis.update(statusBits(DriveState::SwitchedOn));
+  EXPECT_EQ(axis.controlword(Cia402Axis::Goal::Enable, false), cw::kSwitchOn);
+  EXPECT_EQ(axis.controlword(Cia402Axis::Goal::Hold, true), cw::kQuickStop);
+  EXPECT_EQ(axis.controlword(Cia402Axis::Goal::Operate, false), cw::kEnableOperation);
 }
 
 TEST(CanBusLoad, WorstCaseFrameSizesAndLoad) {

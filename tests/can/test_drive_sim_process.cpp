@@ -48,7 +48,7 @@ TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
   CanBackend backend(configFor(*m, sim.interface));
   std::string err;
   ASSERT_TRUE(backend.connect(&err)) << err;
-  ASSERT_TRUE(backend.waitReady(5000, &err)) << err << "\n" << sim.output;
+  ASSERT_TRUE(becomesReady(backend, 5000, err)) << err << "\n" << sim.output;
   JointVector start;
   BackendStatus s;
   ASSERT_TRUE(backend.readMeasured(start, s));
@@ -80,7 +80,7 @@ TEST(DriveSimProcess, CommandLineFaultInjectionReachesTheBackend) {
   CanBackend backend(configFor(*m, sim.interface));
   std::string err;
   ASSERT_TRUE(backend.connect(&err)) << err;
-  ASSERT_TRUE(backend.waitReady(5000, &err)) << err;
+  ASSERT_TRUE(becomesReady(backend, 5000, err)) << err;
   const auto r =
       runLoop(backend, 2.0, 0.004, [](double, const JointVector& measured) { return measured; });
   ASSERT_TRUE(r.faulted);

@@ -82,6 +82,14 @@ TEST(CanTargetCounts, EveryConvertedTargetIsInsideAndWithinOneCountOfTheValue) {
   }
 }
 
+namespace {
+// The guard's verdict, with its reason in `why` (empty when admitted).
+bool admitted(const Result<>& verdict, std::string& why) {
+  why = verdict.error();
+  return verdict.ok();
+}
+}  // namespace
+
 TEST(CanTargetGuard, AdmitsOnlyTargetsInsideTheLimitsAndWithinOneSpeedStep) {
   const std::vector<AxisConfig> axes{lengthAxis()};
   TargetGuard g;
@@ -90,20 +98,20 @@ TEST(CanTargetGuard, AdmitsOnlyTargetsInsideTheLimitsAndWithinOneSpeedStep) {
   EXPECT_EQ(g.maxStep(0), 321);
   std::string why;
   const std::int32_t at45 = nearestCounts(axes[0], 45.0);
-  EXPECT_TRUE(g.rebase(0, at45, false, &why)) << why;
-  EXPECT_TRUE(g.admit(0, cw::kEnableOperation, at45 + 321, &why)) << why;
-  EXPECT_FALSE(g.admit(0, cw::kEnableOperation, at45 + 321 + 322, &why));
+  EXPECT_TRUE(admitted(g.rebase(0, at45, false), why)) << why;
+  EXPECT_TRUE(admitted(g.admit(0, cw::kEnableOperation, at45 + 321), why)) << why;
+  EXPECT_FALSE(admitted(g.admit(0, cw::kEnableOperation, at45 + 321 + 322), why));
   EXPECT_NE(why.find("speed limit"), std::string::npos) << why;
   EXPECT_EQ(g.last(0), at45 + 321);  // a refused target changes nothing
   // Outside the limits: refused, however small the step.
   TargetGuard edge;
   edge.configure(axes, 0.004);
   const std::int32_t atMax = nearestCounts(axes[0], 55.5);
-  ASSERT_TRUE(edge.rebase(0, atMax, false, &why));
-  EXPECT_FALSE(edge.admit(0, cw::kEnableOperation, atMax + 1, &why));
+  ASSERT_TRUE(admitted(edge.rebase(0, atMax, false), why));
+  EXPECT_FALSE(admitted(edge.admit(0, cw::kEnableOperation, atMax + 1), why));
   EXPECT_NE(why.find("outside the limits"), std::string::npos) << why;
   // Feedback outside the limits is no reference without a recovery permission.
-  EXPECT_FALSE(edge.rebase(0, nearestCounts(axes[0], 60.7), false, &why));
+  EXPECT_FALSE(admitted(edge.rebase(0, nearestCounts(axes[0], 60.7), false), why));
 }
 
 TEST(CanTargetGuard, ANewReferenceOnlyWhileTheDriveCannotFollow) {
@@ -112,11 +120,12 @@ TEST(CanTargetGuard, ANewReferenceOnlyWhileTheDriveCannotFollow) {
   g.configure(axes, 0.004);
   std::string why;
   const std::int32_t at45 = nearestCounts(axes[0], 45.0), at50 = nearestCounts(axes[0], 50.0);
-  ASSERT_TRUE(g.rebase(0, at45, false, &why));
-  ASSERT_TRUE(g.admit(0, cw::kEnableOperation, at45, &why));
-  EXPECT_FALSE(g.rebase(0, at50, false, &why)) << "re-based while the drive follows its target";
-  ASSERT_TRUE(g.admit(0, cw::kQuickStop, at45, &why));
-  EXPECT_TRUE(g.rebase(0, at50, false, &why)) << why;
+  ASSERT_TRUE(admitted(g.rebase(0, at45, false), why));
+  ASSERT_TRUE(admitted(g.admit(0, cw::kEnableOperation, at45), why));
+  EXPECT_FALSE(admitted(g.rebase(0, at50, false), why))
+      << "re-based while the drive follows its target";
+  ASSERT_TRUE(admitted(g.admit(0, cw::kQuickStop, at45), why));
+  EXPECT_TRUE(admitted(g.rebase(0, at50, false), why)) << why;
 }
 
 TEST(CanTargetGuard, RecoveryOnlyMovesBackTowardsTheRange) {
@@ -125,22 +134,23 @@ TEST(CanTargetGuard, RecoveryOnlyMovesBackTowardsTheRange) {
   g.configure(axes, 0.004);
   std::string why;
   const std::int32_t out = nearestCounts(axes[0], 60.7);
-  ASSERT_TRUE(g.rebase(0, out, true, &why)) << why;
+  ASSERT_TRUE(admitted(g.rebase(0, out, true), why)) << why;
   EXPECT_TRUE(g.recovering(0));
-  EXPECT_FALSE(g.admit(0, cw::kEnableOperation, out + 1, &why)) << "moved further out";
+  EXPECT_FALSE(admitted(g.admit(0, cw::kEnableOperation, out + 1), why)) << "moved further out";
   std::int32_t t = out;
   while (positionOf(axes[0], t) > 55.5) {
     t -= 300;
-    ASSERT_TRUE(g.admit(0, cw::kEnableOperation, std::max(t, nearestCounts(axes[0], 55.0)), &why))
+    ASSERT_TRUE(
+        admitted(g.admit(0, cw::kEnableOperation, std::max(t, nearestCounts(axes[0], 55.0))), why))
         << why;
     t = g.last(0);
     // Never back out to where it has been.
-    EXPECT_FALSE(g.admit(0, cw::kEnableOperation, t + 1, &why) &&
+    EXPECT_FALSE(admitted(g.admit(0, cw::kEnableOperation, t + 1), why) &&
                  positionOf(axes[0], t + 1) > 55.5);
     t = g.last(0);
   }
   EXPECT_FALSE(g.recovering(0));
-  EXPECT_FALSE(g.admit(0, cw::kEnableOperation, nearestCounts(axes[0], 55.5) + 5, &why))
+  EXPECT_FALSE(admitted(g.admit(0, cw::kEnableOperation, nearestCounts(axes[0], 55.5) + 5), why))
       << "left the range again";
 }
 

@@ -101,7 +101,7 @@ struct Bus final : FrameSink {
     if (!(p <= a.maxPosition + tol)) violation(what, a.nodeId, p, a.maxPosition);
   }
 
-  bool sendFrame(std::uint32_t id, const std::uint8_t* d, int len, std::string*) override {
+  Result<> sendFrame(std::uint32_t id, const std::uint8_t* d, int len) override {
     if (len < 0 || len > 8) violation("frame length", static_cast<int>(id), len, 8);
     const int node = static_cast<int>(id & 0x7F);
     const std::uint32_t fn = id & 0x780;
@@ -153,7 +153,7 @@ struct Bus final : FrameSink {
                     "SDO target outside the limits");
       }
     }
-    return true;
+    return {};
   }
 };
 

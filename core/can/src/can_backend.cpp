@@ -1,6 +1,7 @@
 #include "vgt/can/can_backend.hpp"
 
 #include "can_master_driver.hpp"
+#include "master_text.hpp"
 #include "vgt/can/bus_load.hpp"
 #include "vgt/can/bus_thread.hpp"
 #include "vgt/can/canopen.hpp"
@@ -10,50 +11,13 @@
 #include <future>
 #include <limits>
 #include <mutex>
-#include <sstream>
 #include <thread>
 
 namespace vgt::can {
 
 using Clock = std::chrono::steady_clock;
 
-namespace {
-
-std::string fmt(double v, int precision = 3) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
-}  // namespace
-
-// ------------------------------------------------------------------------------------------------
-
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
-                                           const CanOverrides& o, std::string* error) {
-  try {
-    CanConfig c = loadCanConfig(description, m);
-    if (!o.plugin.empty()) c.plugin = o.plugin;
-    if (!o.interface.empty()) c.interface = o.interface;
-    if (o.bitrate > 0) c.bitrate = o.bitrate;
-    if (o.controlRateHz > 0.0) c.controlRateHz = o.controlRateHz;
-    return std::make_unique<CanBackend>(std::move(c));
-  } catch (const std::exception& e) {
-    if (error) *error = e.what();
-    return nullptr;
-  }
-}
-
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
-                                           const std::string& plugin, const std::string& interface,
-                                           std::string* error) {
-  CanOverrides o;
-  o.plugin = plugin;
-  o.interface = interface;
-  return makeCanBackend(m, description, o, error);
-}
+using detail::fixed;
 
 CanBackend::CanBackend(CanConfig config)
     : config_(std::move(config)), io_(std::make_unique<SharedIo>()) {
@@ -86,7 +50,7 @@ bool CanBackend::connect(std::string* error) {
   // A command line may override the section's rate: the same range as the section's.
   if (!(config_.controlRateHz >= 10.0 && config_.controlRateHz <= 1000.0)) {
     if (error)
-      *error = "control rate " + fmt(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz";
+      *error = "control rate " + fixed(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz";
     return false;
   }
   const BusLoad load = busLoad(static_cast<int>(config_.axes.size()), config_.controlRateHz,
@@ -94,9 +58,9 @@ bool CanBackend::connect(std::string* error) {
   // virtualcan has no bitrate; on a real bus a load over 100 % cannot work at all.
   if (config_.plugin != "virtualcan" && load.load > 1.0) {
     if (error) {
-      *error = "bus load " + fmt(100.0 * load.load, 0) + " % at " + fmt(config_.controlRateHz, 0) +
-               " Hz and " + std::to_string(config_.bitrate) +
-               " bit/s; this bitrate allows at most " + fmt(load.maxRateHz, 0) + " Hz";
+      *error = "bus load " + fixed(100.0 * load.load, 0) + " % at " +
+               fixed(config_.controlRateHz, 0) + " Hz and " + std::to_string(config_.bitrate) +
+               " bit/s; this bitrate allows at most " + fixed(load.maxRateHz, 0) + " Hz";
     }
     return false;
   }
@@ -104,17 +68,16 @@ bool CanBackend::connect(std::string* error) {
   // Best effort: without the privilege the bus still runs, with ordinary scheduling.
   if (config_.realtimePriority > 0) thread_->setRealtimePriority(config_.realtimePriority);
   master_ = new CanMaster(config_, *thread_, *io_);
-  bool ok = false;
-  std::string err;
-  thread_->call([&] { ok = master_->open(&err); });
-  if (!ok) {
-    if (error) *error = err;
+  Result<> opened;
+  thread_->call([&] { opened = master_->open(); });
+  if (!opened) {
+    if (error) *error = opened.error();
     CanMaster* m = master_;
     thread_->call([m] { delete m; });
     master_ = nullptr;
     thread_.reset();
   }
-  return ok;
+  return opened.ok();
 }
 
 void CanBackend::disconnect() {
@@ -156,7 +119,7 @@ void CanBackend::writeCommand(const JointVector& commanded) {
                    hi = std::max(a.maxPosition, io_->recoveryHi[j]);
       if (!std::isfinite(v) || v < lo - eps || v > hi + eps) {
         const auto show = [&](double x) {
-          return fmt(a.angle ? radToDeg(x) : x) + (a.angle ? " deg" : " in");
+          return fixed(a.angle ? radToDeg(x) : x, 3) + (a.angle ? " deg" : " in");
         };
         why = "command " + a.joint + " = " +
               (std::isfinite(v) ? show(v) : std::string("not a number")) +
@@ -282,21 +245,17 @@ CanBackend::SdoResult CanBackend::sdoDownload(int node, std::uint16_t index, std
   }
 }
 
-bool CanBackend::waitReady(int timeoutMs, std::string* error) {
+Result<> CanBackend::waitReady(int timeoutMs) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(timeoutMs);
   while (Clock::now() < deadline) {
     {
       std::lock_guard lock(io_->m);
-      if (io_->status.state == BackendState::Ready) return true;
-      if (io_->status.state == BackendState::Fault) {
-        if (error) *error = io_->status.message;
-        return false;
-      }
+      if (io_->status.state == BackendState::Ready) return {};
+      if (io_->status.state == BackendState::Fault) return fail(io_->status.message);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  if (error) *error = "not Ready within " + std::to_string(timeoutMs) + " ms";
-  return false;
+  return fail("not Ready within " + std::to_string(timeoutMs) + " ms");
 }
 
 std::chrono::steady_clock::time_point CanBackend::faultTime() const {

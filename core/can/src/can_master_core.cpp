@@ -19,7 +19,8 @@ CanMasterCore::CanMasterCore(const CanConfig& c, SharedIo& io, FrameSink& sink)
       io_(io),
       sink_(sink),
       sdo_([this](std::uint32_t id, const std::uint8_t* d, int len) { return send(id, d, len); },
-           c.sdoTimeoutMs) {
+           c.sdoTimeoutMs),
+      configurator_(c, sdo_) {
   guard_.configure(cfg_.axes, cfg_.periodSeconds());
   checks_.resize(cfg_.axes.size());
   for (const auto& a : cfg_.axes) {
@@ -54,9 +55,9 @@ std::string CanMasterCore::outsideMessage(const Node& n, double pos) const {
 
 bool CanMasterCore::send(std::uint32_t id, const std::uint8_t* data, int length) {
   if (!connected_) return false;
-  std::string err;
-  if (!sink_.sendFrame(id, data, length, &err)) {
-    latch(BackendFault::BusError, -1, "cannot write to " + cfg_.interface + ": " + err, now_);
+  if (const auto sent = sink_.sendFrame(id, data, length); !sent) {
+    latch(BackendFault::BusError, -1, "cannot write to " + cfg_.interface + ": " + sent.error(),
+          now_);
     return false;
   }
   return true;
@@ -68,14 +69,13 @@ bool CanMasterCore::sendNmt(NmtCommand c, int node) {
 }
 
 void CanMasterCore::sendRpdo(Node& n, std::uint16_t controlword, std::int32_t target) {
-  std::string why;
-  if (!guard_.admit(n.index, controlword, target, &why)) {
+  if (const auto admitted = guard_.admit(n.index, controlword, target); !admitted) {
     // Not sent. The fault holds the last admitted target (quick stop), which the guard admits.
     latch(BackendFault::Other, n.axis->jointIndex,
-          who(n) + ": " + why + "; not sent, every axis holds", now_);
+          who(n) + ": " + admitted.error() + "; not sent, every axis holds", now_);
     controlword = cw::kQuickStop;
     target = guard_.hasLast(n.index) ? guard_.last(n.index) : n.axis->toCounts(n.axis->minPosition);
-    if (!guard_.admit(n.index, controlword, target, nullptr)) return;
+    if (!guard_.admit(n.index, controlword, target)) return;
   }
   n.target = target;
   std::uint8_t b[6];
@@ -114,9 +114,8 @@ bool CanMasterCore::rebaseTarget(Node& n, Time now) {
     latchOutside(n, pos, outsideMessage(n, pos) + ": not enabled (" + who(n) + ")", now);
     return false;
   }
-  std::string why;
-  if (!guard_.rebase(n.index, n.actual, recovery, &why)) {
-    latch(BackendFault::Other, n.axis->jointIndex, who(n) + ": " + why, now);
+  if (const auto rebased = guard_.rebase(n.index, n.actual, recovery); !rebased) {
+    latch(BackendFault::Other, n.axis->jointIndex, who(n) + ": " + rebased.error(), now);
     return false;
   }
   n.target = n.actual;
@@ -125,8 +124,7 @@ bool CanMasterCore::rebaseTarget(Node& n, Time now) {
   return true;
 }
 
-// --- configuration (CiA 301 SDO), NMT start
-// -------------------------------------------------------
+// --- configuration (DriveConfigurator), NMT start ----------------------------------------------
 
 void CanMasterCore::onConnected(Time now) {
   now_ = now;
@@ -166,13 +164,10 @@ void CanMasterCore::sdo(int node, bool upload, std::uint16_t index, std::uint8_t
 void CanMasterCore::startConfiguration(Time now) {
   connected_ = true;
   phase_ = Phase::Configuring;
-  // Answers to an earlier, abandoned configuration must not count for this one: drop what is
-  // still queued (the request on the wire finishes, and its callback sees the old generation).
-  ++configGeneration_;
-  for (auto& n : nodes_) sdo_.dropQueued(n.id);
+  // Answers to an earlier, abandoned configuration must not count for this one.
+  configurator_.restart();
   setState(BackendState::Connecting);
   nodesConfigured_ = 0;
-  const int periodMs = std::max(1, static_cast<int>(std::lround(1000.0 / cfg_.controlRateHz)));
   for (auto& n : nodes_) {
     n.configured = false;
     n.rebased = false;
@@ -180,93 +175,38 @@ void CanMasterCore::startConfiguration(Time now) {
     // Pre-operational first: PDOs stop while their mapping is rewritten.
     sendNmt(NmtCommand::EnterPreOperational, n.id);
     Node* np = &n;
-    const std::uint32_t rpdo = cobRpdo1(n.id), tpdo = cobTpdo1(n.id);
-    // The parser bounds the window to [2, 1e9] counts: no overflow here.
-    const auto window =
-        static_cast<std::uint32_t>(std::lround(n.axis->followingError * n.axis->countsPerUnit));
-    struct Step {
-      bool upload;
-      std::uint16_t index;
-      std::uint8_t sub;
-      std::uint32_t value;
-      int size;
-    };
-    const std::vector<Step> steps = {
-        {true, od::kDeviceType, 0, 0, 4},
-        {false, od::kProducerHeartbeat, 0, static_cast<std::uint32_t>(cfg_.heartbeatProducerMs), 2},
-        {false, od::kModesOfOperation, 0, static_cast<std::uint8_t>(od::kModeCyclicSyncPosition),
-         1},
-        {false, od::kInterpolationPeriod, 1, static_cast<std::uint32_t>(std::min(periodMs, 255)),
-         1},
-        {false, od::kInterpolationPeriod, 2, static_cast<std::uint8_t>(-3), 1},
-        {false, od::kFollowingErrorWindow, 0, window, 4},
-        {false, od::kQuickStopOption, 0, 6, 2},  // slow down on the quick stop ramp and stay there
-        {false, od::kRpdo1Comm, 1, od::kCobIdInvalid | rpdo, 4},
-        {false, od::kRpdo1Comm, 2, 1, 1},  // synchronous: applied at the next SYNC
-        {false, od::kRpdo1Map, 0, 0, 1},
-        {false, od::kRpdo1Map, 1, od::mapEntry(od::kControlword, 0, 16), 4},
-        {false, od::kRpdo1Map, 2, od::mapEntry(od::kTargetPosition, 0, 32), 4},
-        {false, od::kRpdo1Map, 0, 2, 1},
-        {false, od::kRpdo1Comm, 1, rpdo, 4},
-        {false, od::kTpdo1Comm, 1, od::kCobIdInvalid | tpdo, 4},
-        {false, od::kTpdo1Comm, 2, 1, 1},  // on every SYNC
-        {false, od::kTpdo1Map, 0, 0, 1},
-        {false, od::kTpdo1Map, 1, od::mapEntry(od::kStatusword, 0, 16), 4},
-        {false, od::kTpdo1Map, 2, od::mapEntry(od::kPositionActual, 0, 32), 4},
-        {false, od::kTpdo1Map, 0, 2, 1},
-        {false, od::kTpdo1Comm, 1, tpdo, 4},
-        {true, od::kStatusword, 0, 0, 2},
-        {true, od::kPositionActual, 0, 0, 4},
-    };
-    const int gen = configGeneration_;
-    for (const Step& s : steps) {
-      sdo_.request(
-          n.id, s.upload, s.index, s.sub, s.value, s.size,
-          [this, np, s, gen](bool ok, std::uint32_t v, std::uint32_t code) {
-            if (gen == configGeneration_) onConfigStep(*np, s.upload, s.index, ok, v, code, now_);
-          },
-          now);
-    }
+    configurator_.configure(
+        *n.axis,
+        [this, np](const DriveConfigurator::Step& step, const Result<std::uint32_t>& r) {
+          onConfigStep(*np, step, r, now_);
+        },
+        now);
   }
 }
 
-void CanMasterCore::onConfigStep(Node& n, bool upload, std::uint16_t index, bool ok,
-                                 std::uint32_t v, std::uint32_t code, Time now) {
+void CanMasterCore::onConfigStep(Node& n, const DriveConfigurator::Step& step,
+                                 const Result<std::uint32_t>& r, Time now) {
   if (phase_ != Phase::Configuring || n.configured) return;
-  const std::string what = std::string(upload ? "read of " : "write of ") + hex(index, 4);
-  if (!ok) {
+  if (!r) {
     sdo_.clear(n.id);
-    failConfiguration(n, code == sdo::kAbortTimeout
-                             ? what + ": no answer within " + std::to_string(cfg_.sdoTimeoutMs) +
-                                   " ms (is the drive powered, on this bus, with node id " +
-                                   std::to_string(n.id) + "?)"
-                             : what + " aborted: " + sdo::abortText(code));
+    failConfiguration(n, r.error());
     return;
   }
-  if (index == od::kDeviceType && (v & 0xFFFF) != 402) {
-    sdo_.clear(n.id);
-    failConfiguration(n, "device type " + hex(v, 8) + " is not a CiA 402 drive");
-    return;
-  }
-  if (index == od::kStatusword) {
-    n.statusword = static_cast<std::uint16_t>(v);
-    n.state = decodeStatusword(n.statusword);
-  }
-  if (index == od::kPositionActual) {
-    n.actual = static_cast<std::int32_t>(v);
+  if (step.index == od::kStatusword) n.cia402.update(static_cast<std::uint16_t>(*r));
+  if (step.index == od::kPositionActual) {
+    n.actual = static_cast<std::int32_t>(*r);
     n.haveActual = true;
     // The target equals the measured position before anything is enabled: no jump. Only if
     // the measured position is inside the limits (or the operator permitted a recovery).
     if (!rebaseTarget(n, now)) return;
     n.rebased = false;  // taken again from the TPDOs once the enable sequence runs
     Node* np = &n;
-    const int gen = configGeneration_;
-    sdo_.request(
-        n.id, false, od::kTargetPosition, 0, static_cast<std::uint32_t>(n.target), 4,
-        [this, np, gen](bool ok2, std::uint32_t, std::uint32_t code2) {
-          if (phase_ != Phase::Configuring || gen != configGeneration_) return;
-          if (!ok2) {
-            failConfiguration(*np, "write of 0x607A:00 aborted: " + sdo::abortText(code2));
+    configurator_.writeTarget(
+        n.id, n.target,
+        [this, np](const Result<>& written) {
+          if (phase_ != Phase::Configuring) return;
+          if (!written) {
+            failConfiguration(*np, written.error());
             return;
           }
           np->configured = true;
@@ -325,8 +265,7 @@ void CanMasterCore::beginEnable(Time now) {
   for (auto& n : nodes_) {
     n.missingCycles = 0;
     n.followCycles = 0;
-    n.faultResetHigh = false;
-    n.reachedEnabled = false;
+    n.cia402.restart();
     // The hold target stays the last admitted one until fresh, validated feedback of this
     // sequence gives a new reference (tick): never the feedback of before the reset unchecked.
     n.rebased = false;
@@ -390,171 +329,6 @@ void CanMasterCore::close() {
   connected_ = false;
   phase_ = Phase::Idle;
   setState(BackendState::Disconnected);
-}
-
-void CanMasterCore::tick(Time now) {
-  now_ = now;
-  // The driver runs the SYNC timer only from the NMT start on; a stray tick before is nothing.
-  if (!syncRunning_) return;
-  // 1. What the control thread asked for.
-  JointVector command;
-  bool commandNew = false;
-  bool refused = false;
-  std::string refusedMessage;
-  int refusedJoint = -1;
-  {
-    std::lock_guard lock(io_.m);
-    if (io_.refused) {
-      refused = true;
-      io_.refused = false;
-      refusedMessage = io_.refusedMessage;
-      refusedJoint = io_.refusedJoint;
-    }
-    if (io_.commandNew) {
-      command = io_.command;
-      commandNew = true;
-      io_.commandNew = false;
-    }
-  }
-  if (refused) latch(BackendFault::Other, refusedJoint, refusedMessage, now);
-  if (io_.quickStopRequested.exchange(false))
-    latch(BackendFault::Other, -1, "quick stop requested: every axis holds", now);
-
-  // 2. Supervise the cycle that has just ended, every tick. A late tick (this thread held up)
-  // does not count towards missing feedback, whose frames may still wait behind this timer
-  // event; a run of late ticks is a fault of its own.
-  const double gapMs = lastTick_ == Time{} ? 0.0 : msBetween(lastTick_, now);
-  lastTick_ = now;
-  stats_.maxSyncGapMs = std::max(stats_.maxSyncGapMs, gapMs);
-  const bool late = gapMs > 2000.0 / cfg_.controlRateHz;
-  if (late) ++stats_.lateTicks;
-  lateRun_ = late ? lateRun_ + 1 : 0;
-  if (syncsInPhase_ > 0) supervise(now, late);
-
-  // 3. Targets and controlwords.
-  if (phase_ == Phase::Enabling) {
-    bool all = true;
-    for (auto& n : nodes_) {
-      // The reference comes from this sequence's feedback, seen twice and consistent.
-      if (!n.rebased && checks_[n.index].acceptedSinceRestart() >= 2 && !rebaseTarget(n, now))
-        break;
-      all = all && n.rebased && n.state == DriveState::OperationEnabled &&
-            n.nmt == NmtState::Operational;
-    }
-    if (phase_ == Phase::Enabling && all) {
-      phase_ = Phase::Running;
-      firstCommand_ = true;
-      {
-        std::lock_guard lock(io_.m);
-        io_.commandNew = false;  // commands from before Ready are stale
-      }
-      setState(BackendState::Ready);
-      commandNew = false;
-    } else if (phase_ == Phase::Enabling && now > enableDeadline_) {
-      for (auto& n : nodes_) {
-        if (n.state != DriveState::OperationEnabled || !n.rebased) {
-          latch(BackendFault::DriveFault, n.axis->jointIndex,
-                who(n) + ": did not reach Operation enabled within " +
-                    std::to_string(cfg_.enableTimeoutMs) + " ms (stays in " +
-                    driveStateName(n.state) + (n.rebased ? "" : ", no consistent feedback") + ")",
-                now);
-          break;
-        }
-      }
-    }
-  }
-  if (phase_ == Phase::Running && commandNew) applyCommand(command);
-  if (phase_ == Phase::Running) chaseCommand();
-
-  // 4. SYNC, then the RPDOs the drives apply at the next SYNC.
-  for (auto& n : nodes_) n.tpdoThisCycle = false;
-  tpdosThisCycle_ = 0;
-  if (send(kCobSync, nullptr, 0)) {
-    ++stats_.syncs;
-    ++syncsSent_;
-  }
-  ++syncsInPhase_;
-  for (auto& n : nodes_) {
-    std::uint16_t c = cw::kQuickStop;
-    if (phase_ == Phase::Running)
-      c = cw::kEnableOperation;
-    else if (phase_ == Phase::Enabling) {
-      c = controlwordTowardsEnabled(n.state, n.faultResetHigh);
-      // No enable before the target is a validated reference of this sequence.
-      if (c == cw::kEnableOperation && !n.rebased) c = cw::kSwitchOn;
-    }
-    if (!guard_.hasLast(n.index)) continue;  // nothing validated to send yet
-    sendRpdo(n, c, n.target);
-  }
-  publishRecovery();
-  publish(false);
-}
-
-void CanMasterCore::applyCommand(const JointVector& cmd) {
-  if (cmd.size() != static_cast<Eigen::Index>(nodes_.size())) return;
-  // The first command after Ready must start where the drive is (the runtime re-syncs to
-  // the measured position).
-  if (firstCommand_) {
-    firstCommand_ = false;
-    for (auto& n : nodes_) {
-      const double c = cmd[n.axis->jointIndex];
-      const double a = n.axis->fromCounts(n.actual);
-      if (!std::isfinite(c) || std::abs(c - a) > n.axis->followingError) {
-        latch(BackendFault::Other, n.axis->jointIndex,
-              who(n) + ": first command " + value(n, c) + " is " + value(n, std::abs(c - a)) +
-                  " away from the measured " + value(n, a) + "; refused (no jumps)",
-              now_);
-        return;
-      }
-    }
-  }
-  command_ = cmd;
-  haveCommand_ = true;
-}
-
-void CanMasterCore::chaseCommand() {
-  if (!haveCommand_) return;
-  // The targets follow the latest command at most one speed-limit step per SYNC: a command
-  // that arrives while a tick is late is caught up over the next ticks instead of in one jump.
-  // A command further ahead than the following-error window is not a late tick but a command
-  // faster than the drive: a fault.
-  for (auto& n : nodes_) {
-    const double want = command_[n.axis->jointIndex];
-    std::int32_t c;
-    if (guard_.recovering(n.index)) {
-      const double cc =
-          std::round((want - n.axis->offset) * n.axis->countsPerUnit * n.axis->direction);
-      c = static_cast<std::int32_t>(std::clamp(cc, static_cast<double>(guard_.lowest(n.index)),
-                                               static_cast<double>(guard_.highest(n.index))));
-    } else {
-      c = n.axis->toCounts(want);
-    }
-    const std::int32_t step = guard_.maxStep(n.index);
-    const std::int32_t next = std::clamp(c, n.target - step, n.target + step);
-    const double ahead = std::abs(n.axis->fromCounts(c) - n.axis->fromCounts(next));
-    if (!std::isfinite(want) || ahead > n.axis->followingError) {
-      latch(BackendFault::Other, n.axis->jointIndex,
-            who(n) + ": command " + value(n, want) + " is " + value(n, ahead) +
-                " ahead of what the speed limit allows (" + value(n, n.axis->maxVelocity) +
-                "/s); refused, every axis holds",
-            now_);
-      return;
-    }
-    n.target = next;
-  }
-}
-
-void CanMasterCore::publish(bool newFeedback) {
-  bool all = true;
-  for (const auto& n : nodes_) all = all && n.haveActual;
-  std::lock_guard lock(io_.m);
-  if (all && newFeedback) {
-    io_.measured.resize(static_cast<Eigen::Index>(nodes_.size()));
-    for (const auto& n : nodes_) io_.measured[n.axis->jointIndex] = n.axis->fromCounts(n.actual);
-    io_.haveMeasured = true;
-    ++io_.status.feedbackSequence;
-  }
-  io_.stats = stats_;
 }
 
 }  // namespace vgt::can

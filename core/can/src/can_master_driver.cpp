@@ -1,8 +1,8 @@
 #include "can_master_driver.hpp"
 
 #include "vgt/can/bus_thread.hpp"
+#include "vgt/can/can_device.hpp"
 
-#include <QCanBus>
 #include <QCanBusDevice>
 #include <QCanBusFrame>
 #include <QTimer>
@@ -20,18 +20,12 @@ CanMaster::CanMaster(const CanConfig& c, BusThread& t, SharedIo& io)
 
 CanMaster::~CanMaster() = default;
 
-bool CanMaster::sendFrame(std::uint32_t id, const std::uint8_t* data, int length,
-                          std::string* error) {
-  if (!device_) {
-    if (error) *error = "no device";
-    return false;
-  }
+Result<> CanMaster::sendFrame(std::uint32_t id, const std::uint8_t* data, int length) {
+  if (!device_) return fail("no device");
   const QByteArray payload(reinterpret_cast<const char*>(data), length);
-  if (!device_->writeFrame(QCanBusFrame(id, payload))) {
-    if (error) *error = device_->errorString().toStdString();
-    return false;
-  }
-  return true;
+  if (!device_->writeFrame(QCanBusFrame(id, payload)))
+    return fail(device_->errorString().toStdString());
+  return {};
 }
 
 void CanMaster::sync() {
@@ -47,17 +41,10 @@ void CanMaster::sync() {
   sdoTimer_->start(static_cast<int>(std::clamp<long long>(ms, 0, 60000)));
 }
 
-bool CanMaster::open(std::string* error) {
-  QString err;
-  device_ = QCanBus::instance()->createDevice(QString::fromStdString(cfg_.plugin),
-                                              QString::fromStdString(cfg_.interface), &err);
-  if (!device_) {
-    if (error)
-      *error = "cannot create CAN device '" + cfg_.interface + "' with plugin '" + cfg_.plugin +
-               "': " + err.toStdString();
-    return false;
-  }
-  device_->setParent(thread_.context());
+Result<> CanMaster::open() {
+  auto created = createCanDevice(cfg_.plugin, cfg_.interface, thread_.context());
+  if (!created) return fail(created.error());
+  device_ = *created;
   if (cfg_.setBitrate)
     device_->setConfigurationParameter(QCanBusDevice::BitRateKey, QVariant(cfg_.bitrate));
   if (cfg_.plugin != "virtualcan") {
@@ -101,16 +88,13 @@ bool CanMaster::open(std::string* error) {
     sync();
   });
   core_.opening();
-  if (!device_->connectDevice()) {
-    if (error)
-      *error = "cannot connect CAN device '" + cfg_.interface +
-               "': " + device_->errorString().toStdString();
+  auto connected = connectCanDevice(*device_, cfg_.interface);
+  if (!connected) {
     delete device_;
     device_ = nullptr;
     core_.close();
-    return false;
   }
-  return true;
+  return connected;
 }
 
 void CanMaster::close() {

@@ -23,14 +23,13 @@ class CanMaster final : public FrameSink {
   ~CanMaster() override;
 
   // --- called on the bus thread ----------------------------------------------------------------
-  bool open(std::string* error);
+  Result<> open();
   void close();
   void reset();
   void sdo(int node, bool upload, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
            int size, CanMasterCore::SdoCallback done);
 
-  bool sendFrame(std::uint32_t id, const std::uint8_t* data, int length,
-                 std::string* error) override;
+  Result<> sendFrame(std::uint32_t id, const std::uint8_t* data, int length) override;
 
  private:
   // After every call into the core: the timers follow what it wants.

@@ -1,5 +1,5 @@
 // CanMasterCore: what comes in from the bus (TPDO1, heartbeat, EMCY), judged before it is
-// believed, and the supervision of each SYNC cycle.
+// believed (FeedbackCheck, then the drive's Cia402Axis), and the supervision of each SYNC cycle.
 
 #include "vgt/can/can_master_core.hpp"
 
@@ -72,7 +72,7 @@ void CanMasterCore::onHeartbeat(Node& n, const std::uint8_t* d, int len, Time no
 void CanMasterCore::onEmcy(Node& n, std::uint16_t code, std::uint8_t reg) {
   ++stats_.emcys;
   if (code == 0) return;  // "error reset or no error": a drive announcing it is healthy again
-  n.lastEmcy = code;
+  n.cia402.noteEmcy(code);
   if (phase_ == Phase::Idle) return;
   latch(BackendFault::Emergency, n.axis->jointIndex,
         who(n) + ": EMCY " + emcyText(code) + " (error register " + hex(reg, 2) + ")", now_);
@@ -91,9 +91,7 @@ void CanMasterCore::onTpdo(Node& n, const std::uint8_t* d, int len, Time now) {
           now);
     return;
   }
-  const DriveState before = n.state;
-  n.statusword = statusword;
-  n.state = decodeStatusword(statusword);
+  const DriveState before = n.cia402.update(statusword);
   n.actual = actual;
   n.haveActual = true;
   if (!n.tpdoThisCycle) {
@@ -102,33 +100,20 @@ void CanMasterCore::onTpdo(Node& n, const std::uint8_t* d, int len, Time now) {
   }
   const double pos = n.axis->fromCounts(actual);
   if (phase_ == Phase::Enabling) {
-    if (n.state == DriveState::OperationEnabled)
-      n.reachedEnabled = true;
-    else if (n.reachedEnabled && before == DriveState::OperationEnabled) {
-      latch(BackendFault::DriveFault, n.axis->jointIndex,
-            who(n) + ": drive left Operation enabled during the enable sequence (now " +
-                driveStateName(n.state) + ")",
-            now);
-    }
+    if (const auto f = n.cia402.checkEnabling(before))
+      latch(f->kind, n.axis->jointIndex, who(n) + ": " + f->what, now);
   } else if (phase_ == Phase::Running) {
     const double slack = n.axis->followingError;
     if (!guard_.recovering(n.index) &&
         (pos < n.axis->minPosition - slack || pos > n.axis->maxPosition + slack)) {
       latchOutside(n, pos, outsideMessage(n, pos) + " (" + who(n) + ")", now);
-    } else if (n.state == DriveState::Fault || n.state == DriveState::FaultReactionActive) {
-      latch(BackendFault::DriveFault, n.axis->jointIndex,
-            who(n) + ": drive in " + driveStateName(n.state) + " state (statusword " +
-                hex(statusword, 4) + ")" +
-                (n.lastEmcy ? ", last EMCY " + emcyText(n.lastEmcy) : std::string()),
-            now);
-    } else if (n.state != DriveState::OperationEnabled) {
-      latch(BackendFault::DriveFault, n.axis->jointIndex,
-            who(n) + ": drive left Operation enabled (now " + driveStateName(n.state) + ")", now);
-    } else if (statusword & sw::kFollowingError) {
-      latch(BackendFault::FollowingError, n.axis->jointIndex,
-            who(n) + ": the drive reports a following error at " + value(n, pos) + " (target " +
-                value(n, n.axis->fromCounts(n.target)) + ")",
-            now);
+    } else if (const auto f = n.cia402.checkRunning()) {
+      // A following error names where the drive is and where it was sent.
+      const std::string where =
+          f->kind == BackendFault::FollowingError
+              ? " at " + value(n, pos) + " (target " + value(n, n.axis->fromCounts(n.target)) + ")"
+              : std::string();
+      latch(f->kind, n.axis->jointIndex, who(n) + ": " + f->what + where, now);
     }
   }
   // Publish as soon as every drive has answered this SYNC: the freshest data, once a cycle.

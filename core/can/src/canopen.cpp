@@ -218,29 +218,6 @@ DriveCommand decodeControlword(std::uint16_t c) {
   return DriveCommand::EnableOperation;
 }
 
-std::uint16_t controlwordTowardsEnabled(DriveState state, bool& faultResetHigh) {
-  switch (state) {
-    case DriveState::Fault:
-      faultResetHigh = !faultResetHigh;
-      return faultResetHigh ? cw::kFaultReset : cw::kDisableVoltage;
-    case DriveState::FaultReactionActive:
-    case DriveState::NotReadyToSwitchOn:
-      return cw::kDisableVoltage;  // wait: the drive leaves these states by itself
-    case DriveState::QuickStopActive:
-      // Leave the quick stop through Switch on disabled rather than transition 16, so that
-      // re-enabling always takes the same, fully checked path.
-      return cw::kDisableVoltage;
-    case DriveState::SwitchOnDisabled:
-      return cw::kShutdown;
-    case DriveState::ReadyToSwitchOn:
-      return cw::kSwitchOn;
-    case DriveState::SwitchedOn:
-    case DriveState::OperationEnabled:
-      return cw::kEnableOperation;
-  }
-  return cw::kDisableVoltage;
-}
-
 std::string emcyText(std::uint16_t code) {
   const char* t = "error";
   switch (code & 0xFF00) {

@@ -32,54 +32,41 @@ void TargetGuard::configure(const std::vector<AxisConfig>& axes, double periodSe
   }
 }
 
-bool TargetGuard::admit(std::size_t k, std::uint16_t controlword, std::int32_t counts,
-                        std::string* why) {
+Result<> TargetGuard::admit(std::size_t k, std::uint16_t controlword, std::int32_t counts) {
   Axis& x = axes_[k];
   const AxisConfig& a = *x.config;
-  if (counts < x.lo || counts > x.hi) {
-    if (why) {
-      *why = "target " + show(a, counts) + " is outside " +
-             (recovering(k) ? "the recovery range [" : "the limits [") + show(a, x.lo) + ", " +
-             show(a, x.hi) + "]";
-    }
-    return false;
-  }
-  if (x.haveLast && std::llabs(static_cast<long long>(counts) - x.last) > x.maxStep) {
-    if (why) {
-      *why = "target step " + show(a, counts) + " from " + show(a, x.last) +
-             " exceeds the speed limit (at most " + std::to_string(x.maxStep) + " counts per SYNC)";
-    }
-    return false;
-  }
+  if (counts < x.lo || counts > x.hi)
+    return fail("target " + show(a, counts) + " is outside " +
+                (recovering(k) ? "the recovery range [" : "the limits [") + show(a, x.lo) + ", " +
+                show(a, x.hi) + "]");
+  if (x.haveLast && std::llabs(static_cast<long long>(counts) - x.last) > x.maxStep)
+    return fail("target step " + show(a, counts) + " from " + show(a, x.last) +
+                " exceeds the speed limit (at most " + std::to_string(x.maxStep) +
+                " counts per SYNC)");
   x.last = counts;
   x.haveLast = true;
   x.lastControlword = controlword;
   // Recovery: the envelope follows the target inwards and never widens again.
   x.lo = counts < x.limLo ? counts : x.limLo;
   x.hi = counts > x.limHi ? counts : x.limHi;
-  return true;
+  return {};
 }
 
-bool TargetGuard::rebase(std::size_t k, std::int32_t counts, bool recovery, std::string* why) {
+Result<> TargetGuard::rebase(std::size_t k, std::int32_t counts, bool recovery) {
   Axis& x = axes_[k];
   const AxisConfig& a = *x.config;
-  if (x.haveLast && x.lastControlword == cw::kEnableOperation) {
-    if (why) *why = "cannot take a new target reference while the drive may follow its target";
-    return false;
-  }
+  if (x.haveLast && x.lastControlword == cw::kEnableOperation)
+    return fail("cannot take a new target reference while the drive may follow its target");
   const bool inside = counts >= x.limLo && counts <= x.limHi;
-  if (!inside && !recovery) {
-    if (why)
-      *why = "position " + show(a, counts) + " is outside the limits [" + show(a, x.limLo) + ", " +
-             show(a, x.limHi) + "]";
-    return false;
-  }
+  if (!inside && !recovery)
+    return fail("position " + show(a, counts) + " is outside the limits [" + show(a, x.limLo) +
+                ", " + show(a, x.limHi) + "]");
   x.lo = std::min(x.limLo, counts);
   x.hi = std::max(x.limHi, counts);
   x.last = counts;
   x.haveLast = true;
   x.lastControlword = 0;
-  return true;
+  return {};
 }
 
 }  // namespace vgt::can

@@ -7,6 +7,7 @@
 
 #include "vgt/can/can_config.hpp"
 #include "vgt/hardware/backend.hpp"
+#include "vgt/result.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -64,8 +65,8 @@ class CanBackend final : public Backend {
   SdoResult sdoDownload(int node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
                         int size);
 
-  // Waits until Ready (true) or Fault/timeout (false, with the reason).
-  bool waitReady(int timeoutMs, std::string* error);
+  // Waits until Ready, or fails with the fault's message or the timeout.
+  Result<> waitReady(int timeoutMs);
   // When the latched fault was detected (steady clock), for measuring detection latency.
   std::chrono::steady_clock::time_point faultTime() const;
 
@@ -95,13 +96,18 @@ struct CanOverrides {
 
 // For `--backend can`: the CAN configuration of `description` (a built-in name or a file, as
 // given to vgt::loadManipulator, whose result is `m`), with the overrides of the command line.
-// Null, with the reason, on a bad hardware.can section.
+// Fails, with the reason, on a bad hardware.can section.
+Result<std::unique_ptr<CanBackend>> makeCanBackend(const Manipulator& m,
+                                                   const std::string& description,
+                                                   const CanOverrides& overrides);
+// The same with only the plugin and the interface overridden.
+Result<std::unique_ptr<CanBackend>> makeCanBackend(const Manipulator& m,
+                                                   const std::string& description,
+                                                   const std::string& plugin,
+                                                   const std::string& interface);
+// The same for the backend registry, whose factories report their error through a string.
 std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
                                            const CanOverrides& overrides, std::string* error);
-// The same with only the plugin and the interface overridden.
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
-                                           const std::string& plugin, const std::string& interface,
-                                           std::string* error);
 
 // Registers "can" with vgt::registerBackend (vgt/runtime/backend_registry.hpp). The core
 // cannot do it itself, because it does not depend on Qt; programs that offer `--backend can`

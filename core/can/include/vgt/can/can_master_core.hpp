@@ -1,16 +1,20 @@
 #pragma once
-// The CANopen master's protocol logic (CiA 301 configuration, NMT, CiA 402 enable, cyclic
-// synchronous position, supervision), separated from I/O: frames come in as (id, bytes, time),
-// the SYNC is tick(time), and every frame goes out through a FrameSink. The Qt driver on the
-// bus thread (can_master_driver.cpp) feeds it from a QCanBusDevice and QTimers; the fuzz harness
+// The CANopen master: NMT, SYNC, supervision and the RPDO/TPDO flow of every drive, separated
+// from I/O: frames come in as (id, bytes, time), the SYNC is tick(time), and every frame goes out
+// through a FrameSink. It uses the SdoClient, a DriveConfigurator (the SDO configuration of each
+// drive) and one Cia402Axis per drive (its device state machine). The Qt driver on the bus
+// thread (can_master_driver.cpp) feeds it from a QCanBusDevice and QTimers; the fuzz harness
 // feeds it in virtual time. Every 0x607A target passes TargetGuard before it reaches the sink.
 
 #include "vgt/can/can_config.hpp"
 #include "vgt/can/canopen.hpp"
+#include "vgt/can/cia402_axis.hpp"
+#include "vgt/can/drive_configurator.hpp"
 #include "vgt/can/feedback_check.hpp"
 #include "vgt/can/master_io.hpp"
 #include "vgt/can/sdo_client.hpp"
 #include "vgt/can/target_guard.hpp"
+#include "vgt/result.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -25,9 +29,8 @@ namespace vgt::can {
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
-  // False, with the reason, if the frame could not be queued for the bus.
-  virtual bool sendFrame(std::uint32_t id, const std::uint8_t* data, int length,
-                         std::string* error) = 0;
+  // Fails, with the reason, if the frame could not be queued for the bus.
+  virtual Result<> sendFrame(std::uint32_t id, const std::uint8_t* data, int length) = 0;
 };
 
 class CanMasterCore {
@@ -73,9 +76,7 @@ class CanMasterCore {
     bool configured = false;
     NmtState nmt = NmtState::PreOperational;
     Time lastHeartbeat{};
-    std::uint16_t statusword = 0;
-    DriveState state = DriveState::NotReadyToSwitchOn;
-    bool reachedEnabled = false;  // in this enable sequence
+    Cia402Axis cia402;
     std::int32_t actual = 0;
     bool haveActual = false;
     bool tpdoThisCycle = false;
@@ -83,8 +84,6 @@ class CanMasterCore {
     int missingCycles = 0;
     std::int32_t target = 0;  // what the RPDO carries: always the guard's last admitted target
     int followCycles = 0;
-    bool faultResetHigh = false;
-    std::uint16_t lastEmcy = 0;
   };
 
   std::string who(const Node& n) const;
@@ -106,8 +105,8 @@ class CanMasterCore {
   void onUnknownTpdo(int nodeId);
 
   void startConfiguration(Time now);
-  void onConfigStep(Node& n, bool upload, std::uint16_t index, bool ok, std::uint32_t v,
-                    std::uint32_t code, Time now);
+  void onConfigStep(Node& n, const DriveConfigurator::Step& step, const Result<std::uint32_t>& r,
+                    Time now);
   void failConfiguration(Node& n, const std::string& why);
   void startNodes(Time now);
   void beginEnable(Time now);
@@ -126,6 +125,7 @@ class CanMasterCore {
   SharedIo& io_;
   FrameSink& sink_;
   SdoClient sdo_;
+  DriveConfigurator configurator_;
   TargetGuard guard_;
   std::vector<FeedbackCheck> checks_;
   std::vector<Node> nodes_;
@@ -134,7 +134,7 @@ class CanMasterCore {
   bool haveCommand_ = false;
   bool connected_ = false, latched_ = false, firstCommand_ = false, syncRunning_ = false;
   Phase phase_ = Phase::Idle;
-  int nodesConfigured_ = 0, tpdosThisCycle_ = 0, configGeneration_ = 0, lateRun_ = 0;
+  int nodesConfigured_ = 0, tpdosThisCycle_ = 0, lateRun_ = 0;
   std::uint64_t syncsInPhase_ = 0, syncsSent_ = 0;
   Time enableDeadline_{}, lastTick_{};
   Time now_{};  // the time of the event being handled: every decision uses it, never a clock

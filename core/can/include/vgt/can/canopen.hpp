@@ -167,10 +167,6 @@ inline constexpr std::uint16_t kFaultReset = 0x0080;  // acts on the rising edge
 enum class DriveCommand { DisableVoltage, QuickStop, Shutdown, SwitchOn, EnableOperation };
 DriveCommand decodeControlword(std::uint16_t controlword);
 
-// The controlword that moves a drive from `state` one step towards Operation Enabled. A drive
-// in Fault gets a fault reset; `faultResetHigh` alternates it so that bit 7 has a rising edge.
-std::uint16_t controlwordTowardsEnabled(DriveState state, bool& faultResetHigh);
-
 // A short description of an EMCY error code (CiA 301 table 21 and CiA 402 classes).
 std::string emcyText(std::uint16_t code);
 

@@ -9,6 +9,7 @@
 // sent yet, or the last controlword sent was not "enable operation").
 
 #include "vgt/can/can_config.hpp"
+#include "vgt/result.hpp"
 
 #include <cstdint>
 #include <string>
@@ -21,11 +22,11 @@ class TargetGuard {
   void configure(const std::vector<AxisConfig>& axes, double periodSeconds);
 
   // May `counts` go out with `controlword` on axis k? On yes it becomes the previous target;
-  // on no, `why` says why and nothing changes (the caller holds last(k)).
-  bool admit(std::size_t k, std::uint16_t controlword, std::int32_t counts, std::string* why);
+  // on no, the error says why and nothing changes (the caller holds last(k)).
+  Result<> admit(std::size_t k, std::uint16_t controlword, std::int32_t counts);
   // A new reference from the measured position. With `recovery`, a position outside the limits
   // is accepted and becomes the edge of an envelope that admit() lets shrink, never grow.
-  bool rebase(std::size_t k, std::int32_t counts, bool recovery, std::string* why);
+  Result<> rebase(std::size_t k, std::int32_t counts, bool recovery);
 
   bool hasLast(std::size_t k) const { return axes_[k].haveLast; }
   std::int32_t last(std::size_t k) const { return axes_[k].last; }

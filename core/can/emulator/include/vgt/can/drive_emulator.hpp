@@ -1,15 +1,17 @@
 #pragma once
 // Emulated CiA 402 drives on a CAN bus: one CANopen node per actuator, as vgt-drive-sim runs
-// them and as the tests run them in-process. Each node has the NMT state machine, an
-// expedited SDO server for the objects the master uses, a heartbeat producer, TPDO1 on SYNC
-// and RPDO1 with the PDO mapping written over SDO, the CiA 402 state machine and cyclic
-// synchronous position mode with a servo model: rate limit, first-order lag, quantization to
-// whole encoder counts. Faults can be injected to exercise the master's supervision.
+// them and as the tests run them in-process. A test tool, in its own library (vgt_can_emulator),
+// not in the product's. Each node has the NMT state machine, an expedited SDO server for the
+// objects the master uses, a heartbeat producer, TPDO1 on SYNC and RPDO1 with the PDO mapping
+// written over SDO, the CiA 402 state machine and cyclic synchronous position mode with a servo
+// model: rate limit, first-order lag, quantization to whole encoder counts. Faults can be
+// injected to exercise the master's supervision.
 //
 // The emulator runs on its own Qt thread; every public method may be called from any thread.
 
 #include "vgt/can/can_config.hpp"
 #include "vgt/can/canopen.hpp"
+#include "vgt/result.hpp"
 
 #include <chrono>
 #include <cstdint>
@@ -20,7 +22,9 @@
 namespace vgt::can {
 
 class BusThread;
+namespace emulator {
 class EmulatorBus;
+}
 
 class DriveEmulator {
  public:
@@ -34,7 +38,7 @@ class DriveEmulator {
 
   // Connects to config.plugin / config.interface; the nodes boot (boot-up message) once the
   // device is connected. Waits up to timeoutMs for the connection.
-  bool start(std::string* error, int timeoutMs = 3000);
+  Result<> start(int timeoutMs = 3000);
   void stop();
 
   // --- fault injection. `afterS` counts from the moment the node is Operation enabled (or from
@@ -81,7 +85,7 @@ class DriveEmulator {
   CanConfig config_;
   JointVector start_;
   std::unique_ptr<BusThread> thread_;
-  EmulatorBus* bus_ = nullptr;  // lives on thread_
+  emulator::EmulatorBus* bus_ = nullptr;  // lives on thread_
 };
 
 }  // namespace vgt::can
