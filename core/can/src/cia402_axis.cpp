@@ -9,38 +9,35 @@ DriveState Cia402Axis::update(std::uint16_t statusword) {
   return before;
 }
 
-std::uint16_t Cia402Axis::controlword(Goal goal, bool haveReference) {
-  if (goal == Goal::Operate) return cw::kEnableOperation;
-  if (goal == Goal::Hold) return cw::kQuickStop;
-  std::uint16_t c = cw::kDisableVoltage;
+std::uint16_t Cia402Axis::towardsEnabled() {
   switch (state_) {
     case DriveState::Fault:
       faultResetHigh_ = !faultResetHigh_;
-      c = faultResetHigh_ ? cw::kFaultReset : cw::kDisableVoltage;
-      break;
+      return faultResetHigh_ ? cw::kFaultReset : cw::kDisableVoltage;
     case DriveState::FaultReactionActive:
     case DriveState::NotReadyToSwitchOn:
-      c = cw::kDisableVoltage;  // wait: the drive leaves these states by itself
-      break;
+      return cw::kDisableVoltage;  // wait: the drive leaves these states by itself
     case DriveState::QuickStopActive:
       // Leave the quick stop through Switch on disabled rather than transition 16, so that
       // re-enabling always takes the same, fully checked path.
-      c = cw::kDisableVoltage;
-      break;
+      return cw::kDisableVoltage;
     case DriveState::SwitchOnDisabled:
-      c = cw::kShutdown;
-      break;
+      return cw::kShutdown;
     case DriveState::ReadyToSwitchOn:
-      c = cw::kSwitchOn;
-      break;
+      return cw::kSwitchOn;
     case DriveState::SwitchedOn:
     case DriveState::OperationEnabled:
-      c = cw::kEnableOperation;
-      break;
+      return cw::kEnableOperation;
   }
+  return cw::kDisableVoltage;
+}
+
+std::uint16_t Cia402Axis::controlword(Goal goal, bool haveReference) {
+  if (goal == Goal::Operate) return cw::kEnableOperation;
+  if (goal == Goal::Hold) return cw::kQuickStop;
+  const std::uint16_t c = towardsEnabled();
   // No enable before the target is a validated reference of this sequence.
-  if (c == cw::kEnableOperation && !haveReference) c = cw::kSwitchOn;
-  return c;
+  return c == cw::kEnableOperation && !haveReference ? cw::kSwitchOn : c;
 }
 
 std::optional<Cia402Axis::Fault> Cia402Axis::checkEnabling(DriveState before) {

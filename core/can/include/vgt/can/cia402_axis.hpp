@@ -48,6 +48,9 @@ class Cia402Axis {
   std::optional<Fault> checkRunning() const;
 
  private:
+  // One step towards Operation enabled from the present state.
+  std::uint16_t towardsEnabled();
+
   std::uint16_t statusword_ = 0;
   DriveState state_ = DriveState::NotReadyToSwitchOn;
   bool reachedEnabled_ = false;  // in this enable sequence
