@@ -1,18 +1,18 @@
+// CanMasterCore: construction, the frames out (every RPDO through TargetGuard), the
+// configuration of the drives (DriveConfigurator), NMT start, the enable sequence, the fault
+// latch and close.
+
 #include "vgt/can/can_master_core.hpp"
 
 #include "master_text.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <limits>
-#include <sstream>
 
 namespace vgt::can {
 
 using detail::compact;
 using detail::fixed;
-using detail::msBetween;
 
 CanMasterCore::CanMasterCore(const CanConfig& c, SharedIo& io, FrameSink& sink)
     : cfg_(c),
