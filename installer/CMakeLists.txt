@@ -1,4 +1,4 @@
-# Packaging (issue 6, sections 1-3; docs/packaging.md): what is installed besides the
+# Packaging (docs/packaging.md): what is installed besides the
 # programs, the CMake package of vgt::core, and CPack, which makes
 #   vgt-console_<version>-<rel>_<arch>.deb   the programs, configs, desktop integration, man pages
 #   libvgt-dev_<version>-<rel>_<arch>.deb    vgt::core for integrators: library, headers, CMake package

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installed smoke test of the packages (issue 6, section 3; docs/packaging.md).
+# Installed smoke test of the packages (docs/packaging.md).
 #
 #   installer/smoke-test.sh --build-dir BUILD [--work-dir DIR] [--cpack CPACK] [--cmake CMAKE]
 #                           [--consumer tests/consumer/project]
