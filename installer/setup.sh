@@ -4,7 +4,8 @@
 #
 #   bash installer/setup.sh deps    only install the packages
 #   bash installer/setup.sh run     packages, release build, then start the console on the simulated SERS
-#   bash installer/setup.sh test    packages, then the whole suite: release, ASan+UBSan, TSan, and the fuzzers
+#   bash installer/setup.sh test    packages, then the whole suite: check, release, ASan+UBSan, TSan, and the fuzzers
+#   bash installer/setup.sh check   packages, then only the check stage: clang-format and clang-tidy
 #
 # Works as root or as a user with sudo. Every package comes from Debian 12.
 set -euo pipefail
@@ -24,6 +25,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   # fuzzing (libFuzzer) and the compiler cache of the test builds
   clang-14 libfuzzer-14-dev libclang-rt-14-dev ccache
+  # the check stage: formatting (.clang-format) and static analysis (.clang-tidy)
+  clang-format-14 clang-tidy-14
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks
@@ -38,8 +41,8 @@ deps() {
   fi
 }
 
-build() {  # build PRESET [targets...]
-  local preset=$1; shift
+configure() {  # configure PRESET
+  local preset=$1
   # A machine that built this tree before reuses its objects; paths are taken relative to the
   # checkout, so another clone of the same commit hits the same cache entries.
   local launcher=()
@@ -48,6 +51,11 @@ build() {  # build PRESET [targets...]
     launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   fi
   cmake --preset "$preset" "${launcher[@]}" >/dev/null
+}
+
+build() {  # build PRESET [targets...]
+  local preset=$1; shift
+  configure "$preset"
   if [ $# -gt 0 ]; then
     cmake --build "build/$preset" -j "$JOBS" --target "$@"
   else
@@ -65,9 +73,42 @@ run() {
   exec build/release/app/vgt-sim/vgt-sim real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62
 }
 
+# The C++ files under version control (all of them, tests included), or with no git checkout
+# every C++ file outside build/.
+cxx_files() {
+  if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+    git ls-files -- '*.cpp' '*.hpp' '*.h' '*.cc'
+  else
+    find . -path ./build -prune -o -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' -o -name '*.cc' \) -print
+  fi
+}
+
+check() {  # formatting of every C++ file, and clang-tidy over the product sources
+  local status=0
+  echo "== formatting (clang-format-14 --dry-run, .clang-format) =="
+  cxx_files | xargs -r -d '\n' clang-format-14 --dry-run -Werror || status=1
+  echo "== static analysis (clang-tidy-14, .clang-tidy; core, widgets and app, not tests) =="
+  # The ci preset's compile database; configuring also writes the generated headers
+  # (vgt/version.hpp) that the sources include.
+  configure ci
+  # Only clang-tidy's own checks: the compiler's warnings are the GCC build's (warnings are
+  # errors in the ci preset), and clang reads some of its flags differently (or not at all).
+  # Every finding is an error (WarningsAsErrors in .clang-tidy). Sources generated into build/
+  # are not ours to lint.
+  local root log
+  root=$(printf '%s' "$PWD" | sed 's/[][\\.*^$+?(){}|]/\\&/g')
+  log=$(mktemp)
+  run-clang-tidy-14 -p build/ci -j "$JOBS" -quiet -extra-arg=-Wno-everything \
+    "^$root/(core|widgets|app)/" >"$log" 2>&1 || status=1
+  grep -v ' warnings\? generated\.$' "$log" || true
+  rm -f "$log"
+  return $status
+}
+
 run_tests() {
   deps
   local status=0
+  check || status=1
   echo "== release build (warnings are errors) =="
   build ci
   ctest --preset ci -j "$JOBS" || status=1
@@ -87,5 +128,6 @@ case "${1:-}" in
   deps) deps ;;
   run) shift; run "$@" ;;
   test) run_tests ;;
-  *) echo "usage: bash installer/setup.sh deps|run|test" >&2; exit 2 ;;
+  check) deps; check ;;
+  *) echo "usage: bash installer/setup.sh deps|run|test|check" >&2; exit 2 ;;
 esac

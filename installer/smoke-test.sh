@@ -200,7 +200,7 @@ echo "== vgt-sim"
 if [[ -x "$BIN/vgt-sim" ]]; then
   help=$("$BIN/vgt-sim" --help 2>&1)
   if ! grep -q "real-to-virtual" <<< "$help"; then
-    # The subcommands of vgt-sim are written under the core kinematics issue.
+    # A vgt-sim without the kinematics subcommands is skipped, not failed.
     skip "vgt-sim real-to-virtual: this vgt-sim has no real-to-virtual subcommand yet (its --help does not name it)"
   else
     out=$("$BIN/vgt-sim" real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62 2> "$WORK_DIR/vgt-sim.err")
