@@ -33,7 +33,6 @@ ConfigError::ConfigError(std::string file, std::string path, std::string reason)
 
 namespace {
 
-using detail::JsonReader;
 using nlohmann::json;
 using Reader = detail::JsonReader;
 
