@@ -73,9 +73,11 @@ class TrussCanvas final : public QWidget {
     for (const auto& bx : c.boxes) {
       std::vector<QPointF> pts;
       for (int k = 0; k < 8; ++k) {
-        const QVector3D corner = bx.center + 0.5f * QVector3D(k & 1 ? bx.size.x() : -bx.size.x(),
-                                                              k & 2 ? bx.size.y() : -bx.size.y(),
-                                                              k & 4 ? bx.size.z() : -bx.size.z());
+        const QVector3D corner =
+            bx.center +
+            bx.rotation.rotatedVector(0.5f * QVector3D(k & 1 ? bx.size.x() : -bx.size.x(),
+                                                       k & 2 ? bx.size.y() : -bx.size.y(),
+                                                       k & 4 ? bx.size.z() : -bx.size.z()));
         if (auto q = rig.project(corner, width(), height())) pts.push_back(*q);
       }
       if (pts.size() < 3) continue;

@@ -161,7 +161,7 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
     for (const auto& b : c.boxes) {
       Item& it = take(Box, b.alpha < 1.0f);
       it.transform->setTranslation(b.center);
-      it.transform->setRotation(QQuaternion());
+      it.transform->setRotation(b.rotation);
       it.transform->setScale3D(b.size);
       paint(it, b.color, b.alpha);
     }
@@ -177,14 +177,16 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
 
   void capture(std::function<void(const QImage&)> done) override {
     Qt3DRender::QRenderCaptureReply* reply = capture_->requestCapture();
-    QObject::connect(reply, &Qt3DRender::QRenderCaptureReply::completed, this, [reply, done] {
-      // Qt 6.4's RHI renderer (the default) reads the OpenGL framebuffer back bottom-up and
-      // does not flip it; the OpenGL renderer (QT3D_RENDERER=opengl) does. The screenshot
-      // tests check the orientation ({P} must land where CameraRig projects it).
-      const bool rhi = qgetenv("QT3D_RENDERER") != "opengl";
-      done(rhi ? reply->image().mirrored(false, true) : reply->image());
-      reply->deleteLater();
-    });
+    QObject::connect(reply, &Qt3DRender::QRenderCaptureReply::completed, this,
+                     [reply, done = std::move(done)] {
+                       // Qt 6.4's RHI renderer (the default) reads the OpenGL framebuffer back
+                       // bottom-up and does not flip it; the OpenGL renderer (QT3D_RENDERER=opengl)
+                       // does. The screenshot tests check the orientation ({P} must land where
+                       // CameraRig projects it).
+                       const bool rhi = qgetenv("QT3D_RENDERER") != "opengl";
+                       done(rhi ? reply->image().mirrored(false, true) : reply->image());
+                       reply->deleteLater();
+                     });
   }
 
  protected:

@@ -263,7 +263,7 @@ CanConfig parseCanConfig(const std::string& text, const std::string& source, con
     a.angle = angle;
     // The description is in inches and degrees; the core works in inches and radians.
     const double toCore = angle ? degToRad(1.0) : 1.0;
-    a.countsPerUnit = r.positive(n, np, "counts_per_unit", angle ? 10000.0 : 10000.0) / toCore;
+    a.countsPerUnit = r.positive(n, np, "counts_per_unit", 10000.0) / toCore;
     a.direction = r.integer(n, np, "direction", 1, -1, 1);
     if (a.direction == 0) r.fail(np + "/direction", "must be 1 or -1, found 0");
     a.offset = r.number(n, np, "offset", 0.0) * toCore;

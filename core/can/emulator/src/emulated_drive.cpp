@@ -217,8 +217,8 @@ std::uint32_t EmulatedDrive::checkMapping(std::uint16_t mapIndex, std::uint32_t 
   if (count > 4) return sdo::kAbortValueRange;
   const bool rx = mapIndex == od::kRpdo1Map;
   int bits = 0;
-  for (std::uint8_t i = 1; i <= count; ++i) {
-    const std::uint32_t e = get(mapIndex, i);
+  for (std::uint32_t i = 1; i <= count; ++i) {
+    const std::uint32_t e = get(mapIndex, static_cast<std::uint8_t>(i));
     auto it = od_.find(key(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8)));
     if (it == od_.end() || (rx ? !it->second.rxMappable : !it->second.txMappable))
       return sdo::kAbortCannotMap;
@@ -247,8 +247,8 @@ void EmulatedDrive::applyRpdo() {
   rpdoPending_ = false;
   const auto count = get(od::kRpdo1Map, 0);
   int offset = 0;
-  for (std::uint8_t i = 1; i <= count; ++i) {
-    const std::uint32_t e = get(od::kRpdo1Map, i);
+  for (std::uint32_t i = 1; i <= count; ++i) {
+    const std::uint32_t e = get(od::kRpdo1Map, static_cast<std::uint8_t>(i));
     const int bytes = static_cast<int>(e & 0xFF) / 8;
     if (offset + bytes > rpdoLength_) return;  // too short: not processed (CiA 301)
     set(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8),
@@ -290,8 +290,8 @@ std::optional<EmulatedDrive::Tpdo> EmulatedDrive::onSync(Clock::time_point now) 
   Tpdo t;
   t.cob = cob & 0x7FF;
   const auto count = get(od::kTpdo1Map, 0);
-  for (std::uint8_t i = 1; i <= count; ++i) {
-    const std::uint32_t e = get(od::kTpdo1Map, i);
+  for (std::uint32_t i = 1; i <= count; ++i) {
+    const std::uint32_t e = get(od::kTpdo1Map, static_cast<std::uint8_t>(i));
     const int bytes = static_cast<int>(e & 0xFF) / 8;
     writeLe(t.data.data() + t.length,
             get(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8)), bytes);
