@@ -51,19 +51,18 @@ int convert(int argc, char** argv, bool fromReal) {
   const auto m = loadManipulator(opts.get("config", "sers-8dof"));
   const VirtualModel model = cli::parseModel(opts.get("model", "exact"));
   JointVector phi, real;
-  int failed = -1;
-  KinematicsStatus st;
+  KinematicsResult st;
   if (fromReal) {
     real = cli::realFromDisplay(*m, opts.list(input), "--real");
-    st = m->realToVirtual(real, phi, nullptr, &failed);
+    st = m->realToVirtual(real, phi);
   } else {
     phi = cli::virtualFromDisplay(*m, opts.list(input), "--virtual");
-    st = m->virtualToReal(phi, real, nullptr, &failed);
+    st = m->virtualToReal(phi, real);
   }
-  if (st != KinematicsStatus::Ok) {
+  if (!st.ok()) {
     std::cerr << "vgt-sim: --" << input << ": "
-              << m->elements()[static_cast<std::size_t>(failed)]->name() << ": " << toString(st)
-              << "\n";
+              << m->elements()[static_cast<std::size_t>(st.element)]->name() << ": "
+              << toString(st.status) << "\n";
     return 3;
   }
   std::cout << cli::describeConfiguration(*m, model, phi, real).dump(2) << "\n";

@@ -258,8 +258,8 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
       real[k] = v;
     }
     JointVector phi;
-    int failed = -1;
-    if (m->realToVirtual(real, phi, nullptr, &failed) != KinematicsStatus::Ok) {
+    const int failed = m->realToVirtual(real, phi).element;
+    if (failed != -1) {
       r.fail("/start/real", "element '" + m->elements()[static_cast<std::size_t>(failed)]->name() +
                                 "' cannot be assembled at these lengths");
     }

@@ -4,40 +4,41 @@
 
 namespace vgt {
 
-std::string_view toString(KinematicsStatus s) {
-  switch (s) {
-    case KinematicsStatus::Ok:
-      return "ok";
-    case KinematicsStatus::Unassemblable:
-      return "the lengths cannot be assembled";
-    case KinematicsStatus::NoConvergence:
-      return "module forward kinematics did not converge";
-  }
-  return "unknown";
-}
-
 void ModuleJacobian::apply(const JointVector& dPhi, JointVector& dReal) const {
+  dReal.resize(realDof_);
   for (int b = 0; b < blockCount_; ++b) {
     const Block& bl = blocks_[static_cast<std::size_t>(b)];
+    const double* d = data_.data() + bl.data;
+    const double* x = dPhi.data() + bl.virtualOffset;
+    double* y = dReal.data() + bl.realOffset;
+    if (bl.rows == 3 && bl.cols == 3) {  // a truss module: constant trip counts, unrolled
+      for (int i = 0; i < 3; ++i) y[i] = d[i] * x[0] + d[3 + i] * x[1] + d[6 + i] * x[2];
+      continue;
+    }
     for (int i = 0; i < bl.rows; ++i) {
       double acc = 0.0;
-      for (int j = 0; j < bl.cols; ++j)
-        acc +=
-            data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)] * dPhi[bl.virtualOffset + j];
-      dReal[bl.realOffset + i] = acc;
+      for (int j = 0; j < bl.cols; ++j) acc += d[j * bl.rows + i] * x[j];
+      y[i] = acc;
     }
   }
 }
 
 void ModuleJacobian::applyTransposed(const JointVector& gReal, JointVector& gPhi) const {
+  gPhi.setZero(virtualDof_);
   for (int b = 0; b < blockCount_; ++b) {
     const Block& bl = blocks_[static_cast<std::size_t>(b)];
+    const double* d = data_.data() + bl.data;
+    const double* g = gReal.data() + bl.realOffset;
+    double* y = gPhi.data() + bl.virtualOffset;
+    if (bl.rows == 3 && bl.cols == 3) {
+      for (int j = 0; j < 3; ++j)
+        y[j] = d[3 * j] * g[0] + d[3 * j + 1] * g[1] + d[3 * j + 2] * g[2];
+      continue;
+    }
     for (int j = 0; j < bl.cols; ++j) {
       double acc = 0.0;
-      for (int i = 0; i < bl.rows; ++i)
-        acc +=
-            data_[static_cast<std::size_t>(bl.data + j * bl.rows + i)] * gReal[bl.realOffset + i];
-      gPhi[bl.virtualOffset + j] = acc;
+      for (int i = 0; i < bl.rows; ++i) acc += d[j * bl.rows + i] * g[i];
+      y[j] = acc;
     }
   }
 }
@@ -104,10 +105,14 @@ int Manipulator::virtualIndex(std::string_view n) const {
   return -1;
 }
 
-KinematicsStatus Manipulator::virtualToReal(const JointVector& phi, JointVector& real,
-                                            ModuleJacobian* dRealdPhi, int* failedElement) const {
+KinematicsResult Manipulator::virtualToReal(const JointVector& phi, JointVector& real,
+                                            ModuleJacobian* dRealdPhi) const {
   real.resize(realDof_);
-  if (dRealdPhi) dRealdPhi->blockCount_ = 0;
+  if (dRealdPhi) {
+    dRealdPhi->blockCount_ = 0;
+    dRealdPhi->realDof_ = realDof_;
+    dRealdPhi->virtualDof_ = virtualDof_;
+  }
   int data = 0;
   for (std::size_t e = 0; e < elements_.size(); ++e) {
     const ChainElement& el = *elements_[e];
@@ -116,22 +121,20 @@ KinematicsStatus Manipulator::virtualToReal(const JointVector& phi, JointVector&
     double* jac = nullptr;
     if (dRealdPhi) {
       auto& b = dRealdPhi->blocks_[static_cast<std::size_t>(dRealdPhi->blockCount_++)];
-      b = {sl.realOffset, sl.virtualOffset, el.realCount(), el.virtualCount(), data};
+      b = {static_cast<int>(e), sl.realOffset,     sl.virtualOffset,
+           el.realCount(),      el.virtualCount(), data};
       jac = dRealdPhi->data_.data() + data;
       data += el.realCount() * el.virtualCount();
     }
     const KinematicsStatus st =
         el.inverseKinematics(phi.data() + sl.virtualOffset, real.data() + sl.realOffset, jac);
-    if (st != KinematicsStatus::Ok) {
-      if (failedElement) *failedElement = static_cast<int>(e);
-      return st;
-    }
+    if (st != KinematicsStatus::Ok) return {st, static_cast<int>(e)};
   }
-  return KinematicsStatus::Ok;
+  return {};
 }
 
-KinematicsStatus Manipulator::realToVirtual(const JointVector& real, JointVector& phi,
-                                            const JointVector* guess, int* failedElement) const {
+KinematicsResult Manipulator::realToVirtual(const JointVector& real, JointVector& phi,
+                                            const JointVector* guess) const {
   phi.resize(virtualDof_);
   for (std::size_t e = 0; e < elements_.size(); ++e) {
     const ChainElement& el = *elements_[e];
@@ -140,12 +143,9 @@ KinematicsStatus Manipulator::realToVirtual(const JointVector& real, JointVector
     const KinematicsStatus st =
         el.forwardKinematics(real.data() + sl.realOffset, phi.data() + sl.virtualOffset,
                              guess ? guess->data() + sl.virtualOffset : nullptr);
-    if (st != KinematicsStatus::Ok) {
-      if (failedElement) *failedElement = static_cast<int>(e);
-      return st;
-    }
+    if (st != KinematicsStatus::Ok) return {st, static_cast<int>(e)};
   }
-  return KinematicsStatus::Ok;
+  return {};
 }
 
 JointVector Manipulator::neutralVirtual() const {
@@ -156,18 +156,22 @@ JointVector Manipulator::neutralVirtual() const {
 }
 
 std::vector<Pose> Manipulator::elementFrames(const JointVector& phi) const {
+  std::vector<Pose> steps(static_cast<std::size_t>(chain(VirtualModel::Exact).stepCount()));
+  std::vector<Pose> out(elements_.size() + 1);
+  elementFrames(phi, steps.data(), out.data());
+  return out;
+}
+
+void Manipulator::elementFrames(const JointVector& phi, Pose* stepFrames, Pose* out) const {
   const VirtualChain& ch = chain(VirtualModel::Exact);
-  std::vector<Pose> frames(static_cast<std::size_t>(ch.stepCount()));
-  if (!frames.empty()) ch.stepFrames(phi, frames.data());
-  std::vector<Pose> out;
-  out.reserve(elements_.size() + 1);
+  const int count = ch.stepCount();
+  if (count > 0) ch.stepFrames(phi, stepFrames);
   const int exact = static_cast<int>(VirtualModel::Exact);
   for (std::size_t e = 0; e < elements_.size(); ++e) {
     const int first = slices_[e].firstStep[exact];
-    out.push_back(first == 0 ? Pose::Identity() : frames[static_cast<std::size_t>(first - 1)]);
+    out[e] = first == 0 ? Pose::Identity() : stepFrames[first - 1];
   }
-  out.push_back(frames.empty() ? Pose::Identity() : frames.back());
-  return out;
+  out[elements_.size()] = count > 0 ? stepFrames[count - 1] : Pose::Identity();
 }
 
 TrussGeometry Manipulator::geometry(const JointVector& phi) const {

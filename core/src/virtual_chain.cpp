@@ -1,6 +1,6 @@
 #include "vgt/virtual_chain.hpp"
 
-#include "vgt/sincos.hpp"
+#include "sincos.hpp"
 
 #include <array>
 #include <stdexcept>

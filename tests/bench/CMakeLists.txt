@@ -5,4 +5,6 @@ find_package(orocos_kdl REQUIRED)
 add_executable(vgt_controller_bench bench_controller.cpp)
 target_include_directories(vgt_controller_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(vgt_controller_bench PRIVATE vgt::core benchmark::benchmark ${orocos_kdl_LIBRARIES})
+# Part/Spectrum times a private header (controller/task_spectrum.hpp).
+target_include_directories(vgt_controller_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 vgt_set_warnings(vgt_controller_bench)

@@ -11,9 +11,9 @@
 //  - Traditional/sers-8dof: the paper's Eq. 2, a Jacobian of the real truss by central
 //    differences of the real-truss FK (solveTrussNodes for every module).
 // The ratios are printed after the run, from the medians of this same run.
+#include "controller/task_spectrum.hpp"
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
-#include "vgt/controller/task_spectrum.hpp"
 #include "vgt/elements/double_octahedral_module.hpp"
 #include "vgt/elements/serial_joint.hpp"
 

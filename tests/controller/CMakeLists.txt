@@ -4,6 +4,8 @@ file(GLOB VGT_CONTROLLER_TEST_SOURCES CONFIGURE_DEPENDS test_*.cpp)
 add_executable(vgt_controller_tests ${VGT_CONTROLLER_TEST_SOURCES})
 target_compile_definitions(vgt_controller_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vgt_controller_tests PRIVATE vgt_sim_cli vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+# Tests of private headers (sincos.hpp, controller/task_spectrum.hpp).
+target_include_directories(vgt_controller_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 vgt_set_warnings(vgt_controller_tests)
 gtest_discover_tests(vgt_controller_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "controller")
 

@@ -1,6 +1,6 @@
 // The small task-space linear algebra of the controller (vgt/controller/task_spectrum.hpp),
 // against Eigen's dense solvers as the independent reference.
-#include "vgt/controller/task_spectrum.hpp"
+#include "controller/task_spectrum.hpp"
 
 #include <gtest/gtest.h>
 

@@ -70,9 +70,9 @@ TEST_P(RoundTrip, RealToVirtualToReal) {
   for (int n = 0; n < GetParam().samples; ++n) {
     const JointVector real = sampleReal(*m, rng);
     JointVector phi, back;
-    int failed = -1;
-    ASSERT_EQ(m->realToVirtual(real, phi, nullptr, &failed), KinematicsStatus::Ok)
-        << "element " << failed << ", real = " << real.transpose();
+    const KinematicsResult r = m->realToVirtual(real, phi);
+    ASSERT_EQ(r, KinematicsStatus::Ok)
+        << "element " << r.element << ", real = " << real.transpose();
     ASSERT_TRUE(phi.allFinite());
     ASSERT_EQ(m->virtualToReal(phi, back), KinematicsStatus::Ok);
     worst = std::max(worst, (back - real).cwiseAbs().maxCoeff());
@@ -234,9 +234,9 @@ TEST(ModuleKinematics, UnassemblableLengthsFailCleanly) {
   // Through the manipulator: the failing element is named.
   JointVector real = toJoint({0, deg(10), 45, 45, 45, 34.62, 34.62, 200});
   JointVector phi;
-  int failed = -1;
-  EXPECT_EQ(m->realToVirtual(real, phi, nullptr, &failed), KinematicsStatus::Unassemblable);
-  EXPECT_EQ(failed, 5);
+  const KinematicsResult r = m->realToVirtual(real, phi);
+  EXPECT_EQ(r, KinematicsStatus::Unassemblable);
+  EXPECT_EQ(r.element, 5);
   EXPECT_EQ(m->elements()[5]->name(), "module2");
 }
 
@@ -257,9 +257,9 @@ TEST(ModuleKinematics, UnreachableVirtualJointsFailCleanly) {
   }
   JointVector phi = toJoint({0, deg(10), 0, 0, 80.0, 0, 0, 20});
   JointVector real;
-  int failed = -1;
-  EXPECT_EQ(m->virtualToReal(phi, real, nullptr, &failed), KinematicsStatus::Unassemblable);
-  EXPECT_EQ(failed, 3);
+  const KinematicsResult r = m->virtualToReal(phi, real);
+  EXPECT_EQ(r, KinematicsStatus::Unassemblable);
+  EXPECT_EQ(r.element, 3);
 }
 
 TEST(PlanarModule, NodesPlaceAndTurnTheMovingMember) {

@@ -1,6 +1,6 @@
 // vgt::sinCos against the C library: the control step's chain pass and module IK use it in
 // place of std::sin / std::cos (core/include/vgt/sincos.hpp).
-#include "vgt/sincos.hpp"
+#include "sincos.hpp"
 
 #include <gtest/gtest.h>
 

@@ -8,6 +8,7 @@
 #include "vgt/chain_step.hpp"
 #include "vgt/types.hpp"
 
+#include <array>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,6 +42,26 @@ struct TrussGeometry {
   }
 };
 
+// The real truss of one element: its nodes in {B} and the members between them (node indices
+// local to the element), in fixed storage so that the control step can ask for it.
+struct ElementTruss {
+  static constexpr int kMaxNodes = 16;
+  static constexpr int kMaxMembers = 32;
+  std::array<Eigen::Vector3d, kMaxNodes> nodes;
+  std::array<TrussMember, kMaxMembers> members;
+  int nodeCount = 0;
+  int memberCount = 0;
+
+  int addNode(const Eigen::Vector3d& p) {
+    nodes[static_cast<std::size_t>(nodeCount)] = p;
+    return nodeCount++;
+  }
+  void addMember(int a, int b, MemberKind kind, int realIndex = -1) {
+    members[static_cast<std::size_t>(memberCount++)] = {a, b, kind, realIndex};
+  }
+  void clear() { nodeCount = memberCount = 0; }
+};
+
 // Why a module's forward or inverse kinematics has no solution.
 enum class KinematicsStatus {
   Ok,
@@ -49,6 +70,17 @@ enum class KinematicsStatus {
 };
 
 std::string_view toString(KinematicsStatus s);
+
+// The outcome of a kinematics map over a whole manipulator: the status, and the first element
+// that failed (-1 when none did).
+struct KinematicsResult {
+  KinematicsStatus status = KinematicsStatus::Ok;
+  int element = -1;
+
+  bool ok() const { return status == KinematicsStatus::Ok; }
+  friend bool operator==(const KinematicsResult& r, KinematicsStatus s) { return r.status == s; }
+  friend bool operator==(const KinematicsResult&, const KinematicsResult&) = default;
+};
 
 struct JointLimits {
   double min = 0.0;
@@ -86,10 +118,15 @@ class ChainElement {
   // A valid virtual configuration to start iterative solvers from.
   virtual void neutralVirtual(double* phi) const = 0;
 
-  // Append real nodes and members. `base` and `end` are the poses of the element's base and
-  // end frames in {B} (from the exact chain), `realOffset` the index of its first real joint.
-  virtual void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
-                              TrussGeometry& out) const = 0;
+  // The element's real nodes and members at `phi` (its own virtual joints), the one description
+  // of its truss. `base` and `end` are the poses of the element's base and end frames in {B}
+  // (from the exact chain), `realOffset` the index of its first real joint. False (and `out`
+  // left empty) when the element cannot be assembled there. Does not allocate.
+  virtual bool truss(const double* phi, const Pose& base, const Pose& end, int realOffset,
+                     ElementTruss& out) const = 0;
+  // truss(), appended to a manipulator's geometry.
+  void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
+                      TrussGeometry& out) const;
 
  protected:
   explicit ChainElement(std::string name) : name_(std::move(name)) {}

@@ -15,10 +15,17 @@
 
 namespace vgt {
 
-// dL/dPhi of the whole manipulator. It is block diagonal, one block per element, so it is
-// stored and applied block by block.
+// dL/dPhi of the whole manipulator, filled by Manipulator::virtualToReal. It is block
+// diagonal, one block per element with real joints (each element's inverseKinematics writes
+// its own), so it is stored and applied block by block. Fixed storage: no allocation.
 class ModuleJacobian {
  public:
+  struct Block {
+    int element = 0;  // index of the element in Manipulator::elements()
+    int realOffset = 0, virtualOffset = 0, rows = 0, cols = 0;
+    int data = 0;  // offset of its column-major entries
+  };
+
   // dL = (dL/dPhi) dPhi
   void apply(const JointVector& dPhi, JointVector& dReal) const;
   // gPhi = (dL/dPhi)^T gReal: a gradient on L mapped to a gradient on Phi.
@@ -26,13 +33,17 @@ class ModuleJacobian {
   // Entry (realIndex, virtualIndex); zero outside the blocks.
   double at(int realIndex, int virtualIndex) const;
 
+  int blockCount() const { return blockCount_; }
+  const Block& block(int b) const { return blocks_[static_cast<std::size_t>(b)]; }
+  // The block's rows x cols entries, column-major.
+  const double* blockData(int b) const { return data_.data() + block(b).data; }
+  double* blockData(int b) { return data_.data() + block(b).data; }
+
  private:
   friend class Manipulator;
-  struct Block {
-    int realOffset, virtualOffset, rows, cols, data;
-  };
   std::array<Block, kMaxJoints> blocks_{};
   int blockCount_ = 0;
+  int realDof_ = 0, virtualDof_ = 0;
   std::array<double, 9 * kMaxJoints> data_{};
 };
 
@@ -70,20 +81,22 @@ class Manipulator {
   int realIndex(std::string_view name) const;
   int virtualIndex(std::string_view name) const;
 
-  // Module inverse kinematics for every element: Phi -> L (and dL/dPhi when asked).
-  KinematicsStatus virtualToReal(const JointVector& phi, JointVector& real,
-                                 ModuleJacobian* dRealdPhi = nullptr,
-                                 int* failedElement = nullptr) const;
+  // Module inverse kinematics for every element: Phi -> L (and dL/dPhi when asked). Stops at
+  // the first element that fails and names it. Does not allocate.
+  KinematicsResult virtualToReal(const JointVector& phi, JointVector& real,
+                                 ModuleJacobian* dRealdPhi = nullptr) const;
   // Module forward kinematics for every element: L -> Phi. `guess` may be null.
-  KinematicsStatus realToVirtual(const JointVector& real, JointVector& phi,
-                                 const JointVector* guess = nullptr,
-                                 int* failedElement = nullptr) const;
+  KinematicsResult realToVirtual(const JointVector& real, JointVector& phi,
+                                 const JointVector* guess = nullptr) const;
   // A configuration every element accepts (straight modules, joints at zero or their limit).
   JointVector neutralVirtual() const;
 
   // Poses in {B} of each element's base frame, plus one final entry: the frame after the last
   // element (before the tool). Always from the exact model: it is where the real truss is.
   std::vector<Pose> elementFrames(const JointVector& phi) const;
+  // The same into caller storage, without allocating: `stepFrames` holds
+  // chain(VirtualModel::Exact).stepCount() poses of scratch, `out` elements().size() + 1.
+  void elementFrames(const JointVector& phi, Pose* stepFrames, Pose* out) const;
   // Every real node and member, in {B}.
   TrussGeometry geometry(const JointVector& phi) const;
 

@@ -1,6 +1,6 @@
 #include "vgt/elements/double_octahedral_module.hpp"
 
-#include "vgt/sincos.hpp"
+#include "sincos.hpp"
 
 #include <Eigen/LU>
 
@@ -285,10 +285,11 @@ bool DoubleOctahedralModule::nodes(const double* phi, DoubleOctahedralNodes& out
   return true;
 }
 
-void DoubleOctahedralModule::appendGeometry(const double* phi, const Pose& base, const Pose&,
-                                            int realOffset, TrussGeometry& out) const {
+bool DoubleOctahedralModule::truss(const double* phi, const Pose& base, const Pose&, int realOffset,
+                                   ElementTruss& out) const {
+  out.clear();
   DoubleOctahedralNodes nd;
-  if (!nodes(phi, nd)) return;
+  if (!nodes(phi, nd)) return false;
   int b[3], lo[3], mi[3], up[3], t[3];
   for (int j = 0; j < 3; ++j) {
     b[j] = out.addNode(base * nd.base[j]);
@@ -310,6 +311,7 @@ void DoubleOctahedralModule::appendGeometry(const double* phi, const Pose& base,
     // Batten L_{k} joins M_{k-1} and M_k.
     out.addMember(mi[(j + 2) % 3], mi[j], MemberKind::Actuator, realOffset + j);
   }
+  return true;
 }
 
 Pose topPlateFromNodes(const std::array<Eigen::Vector3d, 3>& top) {

@@ -97,8 +97,9 @@ void PlanarTrussModule::neutralVirtual(double* phi) const {
   phi[2] = 0.0;
 }
 
-void PlanarTrussModule::appendGeometry(const double* phi, const Pose& base, const Pose&,
-                                       int realOffset, TrussGeometry& out) const {
+bool PlanarTrussModule::truss(const double* phi, const Pose& base, const Pose&, int realOffset,
+                              ElementTruss& out) const {
+  out.clear();
   const auto n = nodes(phi);
   int id[4];
   for (int k = 0; k < 4; ++k) id[k] = out.addNode(base * n[k]);
@@ -107,6 +108,7 @@ void PlanarTrussModule::appendGeometry(const double* phi, const Pose& base, cons
   out.addMember(id[0], id[2], MemberKind::Actuator, realOffset + 0);
   out.addMember(id[1], id[3], MemberKind::Actuator, realOffset + 1);
   out.addMember(id[0], id[3], MemberKind::Actuator, realOffset + 2);
+  return true;
 }
 
 }  // namespace vgt

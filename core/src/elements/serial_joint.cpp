@@ -3,6 +3,18 @@
 
 namespace vgt {
 
+namespace {
+
+// A serial joint or a static link is one rigid link from its base frame's origin to its end's.
+void linkTruss(const Pose& base, const Pose& end, ElementTruss& out) {
+  out.clear();
+  const int a = out.addNode(base.translation());
+  if ((end.translation() - base.translation()).norm() > 1e-9)
+    out.addMember(a, out.addNode(end.translation()), MemberKind::Rigid);
+}
+
+}  // namespace
+
 Pose dhTransform(const DhRow& row) {
   Pose t = Pose::Identity();
   t.rotate(Eigen::AngleAxisd(row.alpha, Eigen::Vector3d::UnitX()));
@@ -64,12 +76,10 @@ void SerialJoint::neutralVirtual(double* phi) const {
   phi[0] = std::clamp(0.0, limits_.min, limits_.max);
 }
 
-void SerialJoint::appendGeometry(const double*, const Pose& base, const Pose& end, int,
-                                 TrussGeometry& out) const {
-  const int a = out.addNode(base.translation());
-  if ((end.translation() - base.translation()).norm() > 1e-9) {
-    out.addMember(a, out.addNode(end.translation()), MemberKind::Rigid);
-  }
+bool SerialJoint::truss(const double*, const Pose& base, const Pose& end, int,
+                        ElementTruss& out) const {
+  linkTruss(base, end, out);
+  return true;
 }
 
 StaticLink::StaticLink(std::string name, Pose transform)
@@ -81,12 +91,10 @@ void StaticLink::appendSteps(VirtualModel, int, std::vector<ChainStep>& steps) c
   steps.push_back(step);
 }
 
-void StaticLink::appendGeometry(const double*, const Pose& base, const Pose& end, int,
-                                TrussGeometry& out) const {
-  const int a = out.addNode(base.translation());
-  if ((end.translation() - base.translation()).norm() > 1e-9) {
-    out.addMember(a, out.addNode(end.translation()), MemberKind::Rigid);
-  }
+bool StaticLink::truss(const double*, const Pose& base, const Pose& end, int,
+                       ElementTruss& out) const {
+  linkTruss(base, end, out);
+  return true;
 }
 
 }  // namespace vgt

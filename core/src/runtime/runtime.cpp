@@ -421,8 +421,8 @@ bool Runtime::resync(const char* why) {
   for (int j = 0; j < m_.realDof(); ++j)
     if (j != supervisor_.recoveryJoint())
       syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
-  int failed = -1;
-  if (m_.realToVirtual(syncReal_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
+  const int failed = m_.realToVirtual(syncReal_, phi_, &phi_).element;
+  if (failed != -1) {
     char text[160];
     std::snprintf(
         text, sizeof text, "%s: module FK failed for %s: the measured lengths cannot be assembled",

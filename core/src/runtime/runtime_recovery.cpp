@@ -127,8 +127,8 @@ bool Runtime::stepRecoveryJog() {
   x = rate < 0.0 ? std::max(x, m_.realMin()[j]) : std::min(x, m_.realMax()[j]);
   realCmd_[j] = x;
   result_.status = StepStatus{StepCode::Ok};
-  int failed = -1;
-  if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
+  const int failed = m_.realToVirtual(realCmd_, phi_, &phi_).element;
+  if (failed != -1) {
     char text[160];
     std::snprintf(
         text, sizeof text, "recovery: module FK failed for %s at %s = %.3f",
@@ -151,8 +151,8 @@ void Runtime::checkRecoveryDone(bool fresh) {
   // The law takes over from the last command, which is inside the limits; the next cycle
   // sends that command itself, so nothing jumps.
   realCmd_ = supervisor_.lastSent();
-  int failed = -1;
-  if (m_.realToVirtual(realCmd_, phi_, &phi_, &failed) != KinematicsStatus::Ok) {
+  const int failed = m_.realToVirtual(realCmd_, phi_, &phi_).element;
+  if (failed != -1) {
     char text[160];
     std::snprintf(
         text, sizeof text, "recovery ended: module FK failed for %s",

@@ -18,7 +18,7 @@ int main() {
     vgt::JointVector real(8);
     real << 0.0, vgt::degToRad(1.0), 45.0, 45.0, 45.0, 34.62, 34.62, 34.62;
     vgt::JointVector phi;
-    const vgt::KinematicsStatus status = m->realToVirtual(real, phi);
+    const vgt::KinematicsStatus status = m->realToVirtual(real, phi).status;
     if (status != vgt::KinematicsStatus::Ok) {
       std::fprintf(stderr, "module forward kinematics failed\n");
       return 1;

@@ -1,6 +1,6 @@
 #pragma once
 // The resolved-rate controller of the virtual serial manipulator approach (paper Eq. 3 and
-// Fig. 5, issue 3):
+// Fig. 5):
 //
 //   dPhi = J+ dX + (z - J+ (J z))
 //
@@ -10,21 +10,24 @@
 // realMin()/realMax(), whatever the limit mode and objectives.
 //
 // Real-time use: construct and reset() outside the loop, then call one step function per
-// control period. A step does not allocate: every buffer lives in the controller and uses the
-// fixed-capacity types of vgt/types.hpp. Not thread-safe; one controller per loop.
+// control period. A step does not allocate: its workspace is allocated once with the
+// controller and uses the fixed-capacity types of vgt/types.hpp. Not thread-safe; one
+// controller per loop.
 
 #include "vgt/controller/settings.hpp"
-#include "vgt/controller/task_spectrum.hpp"
 #include "vgt/frame.hpp"
 #include "vgt/manipulator.hpp"
 #include "vgt/step_status.hpp"
 
-#include <array>
-#include <cstdint>
+#include <memory>
 #include <string>
-#include <vector>
 
 namespace vgt {
+
+namespace detail {
+struct ControllerModel;
+struct ControllerData;
+}  // namespace detail
 
 struct StepResult {
   JointVector phi;               // virtual joints after the step
@@ -65,6 +68,9 @@ struct MoveProfile {
 class ResolvedRateController {
  public:
   explicit ResolvedRateController(const Manipulator& manipulator, ControllerSettings settings = {});
+  ~ResolvedRateController();
+  ResolvedRateController(const ResolvedRateController&) = delete;
+  ResolvedRateController& operator=(const ResolvedRateController&) = delete;
 
   const Manipulator& manipulator() const { return manipulator_; }
   const ControllerSettings& settings() const { return settings_; }
@@ -81,7 +87,7 @@ class ResolvedRateController {
   KinematicsStatus resetFromReal(const JointVector& real);
 
   // The result of the last step (or of reset()).
-  const StepResult& state() const { return result_; }
+  const StepResult& state() const;
 
   // Cartesian jog: `rate` = (v, w) of {P}'s origin, expressed in {F}'s axes, in in/s and rad/s.
   const StepResult& stepCartesian(const Twist& rate, const ControlFrame& frame, double dt);
@@ -102,8 +108,8 @@ class ResolvedRateController {
   // joint vector of the wrong size.
   bool setTarget(const Pose& target, const ControlFrame& frame, const MoveProfile& profile = {});
   bool setTarget(const JointVector& phiTarget, const MoveProfile& profile = {});
-  void cancelTarget() { target_.active = false; }
-  bool hasTarget() const { return target_.active; }
+  void cancelTarget();
+  bool hasTarget() const;
   // One step towards the target; StepCode::TargetReached once arrived and at rest.
   const StepResult& stepToTarget(double dt);
 
@@ -115,7 +121,7 @@ class ResolvedRateController {
 
   // "L32 min", "theta2 max" for a JointLimit result; empty otherwise. Allocates.
   std::string limitLabel(const StepResult& result) const;
-  std::string limitLabel() const { return limitLabel(result_); }
+  std::string limitLabel() const { return limitLabel(state()); }
 
   // The present pose of {F} in {B}.
   Pose framePose(const ControlFrame& frame) const;
@@ -125,116 +131,20 @@ class ResolvedRateController {
   double obstacleDistance();
 
  private:
-  using SmallMatrix = TaskSquareMatrix;
-  struct Target {
-    bool active = false;
-    bool joint = false;
-    Pose start = Pose::Identity(), goal = Pose::Identity();  // Cartesian, in {B}
-    Eigen::Vector3d axis = Eigen::Vector3d::UnitX();         // rotation axis in {B}
-    double angle = 0.0;
-    JointVector phiStart, phiGoal;
-    double uSpeed = 0.0, uAccel = 0.0;  // limits on the normalized path parameter u in [0, 1]
-    double u = 0.0, uDot = 0.0;
-  };
-  struct ElementInfo {
-    enum class Kind { Other, DoubleOctahedral, Planar };
-    const ChainElement* element = nullptr;
-    ElementSlice slice;
-    Kind kind = Kind::Other;
-  };
-  // One block of dL/dPhi: an element's real joints against its virtual joints.
-  struct Block {
-    int element = 0, realOffset = 0, virtualOffset = 0, rows = 0, cols = 0;
-  };
-
-  KinematicsStatus moduleIK(const JointVector& phi, JointVector& real, double* mData,
-                            int* failedElement) const;
-  void applyM(const JointVector& dPhi, JointVector& dReal) const;
-  void applyMTransposed(const JointVector& gReal, JointVector& gPhi) const;
-  void selectTaskRows(const Pose& pose, const Jacobian& jBase, TaskJacobian& out) const;
   void evaluateTask();
-  void computeSingularValues();
-  double dampingFor(double sigmaMin) const;
-  bool factorize(const TaskJacobian& j, double lambda, const SmallMatrix* jjt = nullptr);
-  void applyPseudoinverse(const TaskJacobian& j, const TaskVector& x, JointVector& out) const;
-  void applyNullspacePseudoinverse(const TaskJacobian& j, const TaskVector& x,
-                                   JointVector& out) const;
-  void nullspaceGradient(JointVector& z);
-  double logManipulability(const JointVector& phi);
-  int trussSegments(const JointVector& phi);
-  // Which obstacles obstacleMeasure() looks at: every one exactly (for the distance), or, in
-  // the step, only those whose bounding sphere comes within reach of a member (Mark: and
-  // remember which they are; Marked: only those remembered).
-  enum class ObstacleScan : std::uint8_t { Exact, Mark, Marked };
-  double obstacleMeasure(const JointVector& phi, double* minDistance,
-                         ObstacleScan scan = ObstacleScan::Exact);
   void beginStep();
   const StepResult& invalid();
   Eigen::Matrix3d frameRotation(const ControlFrame& frame) const;
-  Twist poseErrorInTool(const Pose& reference, const Pose& actual) const;
   void reanchorReference();
   const StepResult& cartesianStep(const Twist& rateBase, double dt);
   const StepResult& jointStep(double dt);
-  void rateBounds(double dt);
-  // Expects dReal_ = dL/dPhi dPhi_ (the callers have it, or one product away).
-  bool scaleOrStop(double dt, double& scale);
-  void updateProjector(int blockIndex);
-  bool snsSolve(double dt, double& scale);
   bool commit(double dt);
   void accept(double dt);
 
   const Manipulator& manipulator_;
   ControllerSettings settings_;
-  const VirtualChain* chain_ = nullptr;
-  int n_ = 0;      // virtual dof
-  int nReal_ = 0;  // real dof
-  int m_ = 0;      // task rows
-  std::array<int, 6> taskRows_{};
-  std::vector<ElementInfo> elementInfo_;
-  std::vector<Block> blocks_;
-  std::array<int, kMaxJoints> blockOfReal_{};
-  // dL/dPhi blocks (column-major, 9 doubles per block) at the present Phi and at a trial Phi.
-  std::array<std::array<double, 9 * kMaxJoints>, 2> mData_{};
-  int current_ = 0;
-  std::vector<Eigen::Vector3d> segA_, segB_;  // real truss members, sized once
-  // Per obstacle: a bounding sphere (centre, radius), and whether it is near the truss this
-  // step. Sized by setSettings().
-  std::vector<Eigen::Vector4d> obstacleBounds_;
-  std::vector<std::uint8_t> obstacleNear_;
-  JointVector realSpeed_;
-  // The joint-limit objective's H = 1/2 sum ((L_i - mid_i) / half_i)^2: mid_i and 1 / half_i^2.
-  JointVector realMid_, realCentring_;
-  bool valid_ = false;
-
-  StepResult result_;
-  Pose reference_ = Pose::Identity();  // drift-correction reference of {P} in {B}
-  Twist lastCommandBase_ = Twist::Zero();
-  JointVector lastJointRate_;
-  Target target_;
-
-  // Per-step work buffers (no heap).
-  Pose pose_ = Pose::Identity();
-  Jacobian jacobianBase_, jacobianTmp_;
-  TaskJacobian J_, Jw_, Jtmp_;
-  SmallMatrix A_;                        // J J^T at the present Phi
-  SmallMatrix gramWork_;                 // (J P)(J P)^T and other scratch Gram matrices
-  detail::SmallCholesky cholA_;          // its Cholesky factor (!ok() when singular to round-off)
-  detail::ExtremeEigenvalues spectrum_;  // of A_, warm-started along the motion
-  detail::ExtremeEigenvalues spectrumSns_;  // of (J P)(J P)^T in the sns iterations
-  // The factors the pseudoinverses use: J J^T + lambda^2 I, and J J^T for the null space.
-  detail::SmallCholesky cholDamped_, cholWork_;
-  const detail::SmallCholesky* cholExact_ = nullptr;
-  // The factor of the particular solution: cholDamped_ when damped, else the exact one
-  // itself (no copy).
-  const detail::SmallCholesky* cholParticular_ = nullptr;
-  bool dampedOnly_ = false, exactNullspace_ = true;
-  TaskVector xdot_;
-  JointVector dPhi_, z_, work_, work2_, phiTrial_, realTrial_, dReal_, lo_, hi_;
-  JointVector dPhiN_, bestDPhi_, taskPart_, basePart_, aReal_, bReal_, saturatedRate_;
-  std::array<char, kMaxJoints> saturated_{};
-  std::array<char, kMaxJoints> blockSaturated_{};
-  std::array<Eigen::Matrix3d, kMaxJoints> projector_;
-  std::array<Pose, kMaxSteps> frames_;
+  std::unique_ptr<const detail::ControllerModel> model_;
+  std::unique_ptr<detail::ControllerData> data_;  // state between steps and their workspace
 };
 
 }  // namespace vgt

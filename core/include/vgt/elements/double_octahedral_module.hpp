@@ -47,8 +47,8 @@ class DoubleOctahedralModule final : public ChainElement {
   KinematicsStatus forwardKinematics(const double* real, double* phi,
                                      const double* guess) const override;
   void neutralVirtual(double* phi) const override;
-  void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
-                      TrussGeometry& out) const override;
+  bool truss(const double* phi, const Pose& base, const Pose& end, int realOffset,
+             ElementTruss& out) const override;
 
   const DoubleOctahedralParams& params() const { return params_; }
   int moduleNumber() const { return moduleNumber_; }

@@ -36,8 +36,8 @@ class PlanarTrussModule final : public ChainElement {
   KinematicsStatus forwardKinematics(const double* real, double* phi,
                                      const double* guess) const override;
   void neutralVirtual(double* phi) const override;
-  void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
-                      TrussGeometry& out) const override;
+  bool truss(const double* phi, const Pose& base, const Pose& end, int realOffset,
+             ElementTruss& out) const override;
 
   const PlanarTrussParams& params() const { return params_; }
   // Nodes A, B, C, D in the module frame.

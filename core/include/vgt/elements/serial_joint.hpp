@@ -37,8 +37,8 @@ class SerialJoint final : public ChainElement {
   KinematicsStatus forwardKinematics(const double* real, double* phi,
                                      const double* guess) const override;
   void neutralVirtual(double* phi) const override;
-  void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
-                      TrussGeometry& out) const override;
+  bool truss(const double* phi, const Pose& base, const Pose& end, int realOffset,
+             ElementTruss& out) const override;
 
   Kind kind() const { return kind_; }
   const DhRow& dh() const { return dh_; }
@@ -71,8 +71,8 @@ class StaticLink final : public ChainElement {
     return KinematicsStatus::Ok;
   }
   void neutralVirtual(double*) const override {}
-  void appendGeometry(const double* phi, const Pose& base, const Pose& end, int realOffset,
-                      TrussGeometry& out) const override;
+  bool truss(const double* phi, const Pose& base, const Pose& end, int realOffset,
+             ElementTruss& out) const override;
 
   const Pose& transform() const { return transform_; }
 

@@ -1,0 +1,29 @@
+#include "vgt/element.hpp"
+
+namespace vgt {
+
+std::string_view toString(KinematicsStatus s) {
+  switch (s) {
+    case KinematicsStatus::Ok:
+      return "ok";
+    case KinematicsStatus::Unassemblable:
+      return "the lengths cannot be assembled";
+    case KinematicsStatus::NoConvergence:
+      return "module forward kinematics did not converge";
+  }
+  return "unknown";
+}
+
+void ChainElement::appendGeometry(const double* phi, const Pose& base, const Pose& end,
+                                  int realOffset, TrussGeometry& out) const {
+  ElementTruss t;
+  if (!truss(phi, base, end, realOffset, t)) return;
+  const int first = static_cast<int>(out.nodes.size());
+  for (int k = 0; k < t.nodeCount; ++k) out.addNode(t.nodes[static_cast<std::size_t>(k)]);
+  for (int k = 0; k < t.memberCount; ++k) {
+    const TrussMember& m = t.members[static_cast<std::size_t>(k)];
+    out.addMember(first + m.a, first + m.b, m.kind, m.realIndex);
+  }
+}
+
+}  // namespace vgt
