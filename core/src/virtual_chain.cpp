@@ -189,8 +189,7 @@ void VirtualChain::evaluate(const JointVector& phi, Pose& pose, Jacobian& jacobi
   const Eigen::Vector3d end = pose.translation();
   jacobian.setZero(6, dof_);
   // The column's linear and angular halves as 3-vectors, never assembled into one 6-vector:
-  // the assembly stored them as single doubles that the next products read back in pairs,
-  // and each such read waited for the stores to retire (a failed store forward, perf).
+  // reading back the assembled vector in pairs stalled each product (Part/Chain).
   auto addColumn = [&jacobian](int c, double w, const Eigen::Vector3d& linear,
                                const Eigen::Vector3d* angular) {
     jacobian.col(c).head<3>() += w * linear;

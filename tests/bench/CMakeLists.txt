@@ -1,4 +1,4 @@
-# Benchmarks of the controller step (issue 3, Sec. 7), with the KDL and "traditional" (Eq. 2)
+# Benchmarks of the controller step, with the KDL and "traditional" (Eq. 2)
 # baselines in the same binary. Not part of ctest: run build/<preset>/tests/bench/vgt_controller_bench.
 find_package(benchmark REQUIRED)
 find_package(orocos_kdl REQUIRED)

@@ -1,4 +1,4 @@
-// One control step of the resolved-rate controller against its baselines (issue 3, Sec. 7):
+// One control step of the resolved-rate controller against its baselines:
 //  - Step/<config>: FK, Jacobian, DLS, the joint-limit objective, module IK and the limit check
 //    (LimitMode::Scale), on sers-8dof, hyper-30dof and a 100-dof chain built here;
 //  - Sns/<config>: the same with LimitMode::Sns;

@@ -1,4 +1,4 @@
-// The control step allocates nothing (issue 3, Sec. 7). Global operator new is replaced by a
+// The control step allocates nothing. Global operator new is replaced by a
 // counting one; without a sanitizer malloc itself is interposed as well, because Eigen's
 // dynamic storage goes through malloc, not through operator new.
 // The replaced operator new is malloc-based, so freeing its memory with free() is correct; GCC

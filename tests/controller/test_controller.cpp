@@ -1,4 +1,4 @@
-// Resolved-rate controller (issue 3). Every expectation is checked against an independent
+// Resolved-rate controller. Every expectation is checked against an independent
 // computation (the chain's own FK and Jacobian, finite differences, module IK through the
 // Manipulator, JacobiSVD), never against numbers copied from the controller.
 #include "vgt/config.hpp"
@@ -534,3 +534,31 @@ TEST(Controller, ToolFrameRatesAreRotatedByEq4) {
   const Eigen::Vector3d v = (rd.pose.translation() - p0.translation()) / 1e-5;
   EXPECT_LT((v - vBase.head<3>()).norm(), 1e-4);
 }
+
+namespace {
+
+// The obstacle objective measures the members the geometry draws: its distance is the nearest
+// of them, computed here member by member from Manipulator::geometry.
+TEST(Controller, ObstacleDistanceIsThatOfTheNearestGeometryMember) {
+  for (const char* config : {"sers-8dof", "hyper-30dof"}) {
+    Rig r = makeRig(config);
+    const JointVector phi = r.c->state().phi;
+    const Eigen::Vector3d tip = r.m->chain(VirtualModel::Exact).forward(phi).translation();
+    BoxObstacle box;
+    box.pose.translation() = tip + Eigen::Vector3d(3, -4, 5);
+    box.halfExtents = Eigen::Vector3d(1, 2, 1.5);
+    ControllerSettings s;
+    s.obstacles = {SphereObstacle{tip + Eigen::Vector3d(0, 8, 0), 2.0}, box,
+                   CapsuleObstacle{Eigen::Vector3d(0, 0, -30), Eigen::Vector3d(40, 0, -30), 1.0}};
+    ASSERT_TRUE(r.c->setSettings(s));
+    const TrussGeometry g = r.m->geometry(phi);
+    double nearest = 1e300;
+    for (const auto& ob : s.obstacles)
+      for (const auto& mem : g.members)
+        nearest = std::min(nearest, distanceToObstacle(ob, g.nodes[static_cast<std::size_t>(mem.a)],
+                                                       g.nodes[static_cast<std::size_t>(mem.b)]));
+    EXPECT_NEAR(r.c->obstacleDistance(), nearest, 1e-12) << config;
+  }
+}
+
+}  // namespace

@@ -1,4 +1,4 @@
-// The safety property of issue 3, Sec. 4: in every limit mode and with every objective, no
+// The safety property of the controller: in every limit mode and with every objective, no
 // real actuator is ever commanded outside its limits. Seeded random jogs, 1e5 steps per
 // built-in config. Each step is checked against the limits and against the Manipulator's own
 // module inverse kinematics (the commanded L must be L(Phi)).

@@ -341,3 +341,73 @@ TEST(PlanarModule, UnassemblableLengthsFailCleanly) {
 }
 
 }  // namespace
+
+namespace {
+
+// Element frames into caller storage: the same frames as the allocating form, the first the
+// base frame, the last the frame that the tool offset takes to the chain's own FK of {P}.
+TEST(ModuleKinematics, ElementFramesIntoStorageEndAtTheChainsTool) {
+  for (const char* config : {"sers-8dof", "planar-12dof", "hyper-30dof"}) {
+    auto m = loadManipulator(config);
+    std::mt19937 rng(4242);
+    const VirtualChain& exact = m->chain(VirtualModel::Exact);
+    std::vector<Pose> steps(static_cast<std::size_t>(exact.stepCount()));
+    std::vector<Pose> frames(m->elements().size() + 1);
+    for (int n = 0; n < 10; ++n) {
+      JointVector real = sampleReal(*m, rng), phi;
+      ASSERT_EQ(m->realToVirtual(real, phi), KinematicsStatus::Ok) << config;
+      m->elementFrames(phi, steps.data(), frames.data());
+      const std::vector<Pose> allocated = m->elementFrames(phi);
+      ASSERT_EQ(allocated.size(), frames.size());
+      for (std::size_t e = 0; e < frames.size(); ++e)
+        EXPECT_TRUE(frames[e].isApprox(allocated[e], 0.0)) << config << " element " << e;
+      EXPECT_TRUE(frames.front().isApprox(Pose::Identity(), 0.0));
+      EXPECT_LT(positionError(matrixOf(frames.back() * m->tool()), matrixOf(exact.forward(phi))),
+                1e-9)
+          << config;
+    }
+  }
+}
+
+// The members an element reports are the members of the manipulator's geometry, in order, and
+// every actuator member is as long as module IK says its real joint is.
+TEST(ModuleKinematics, ElementTrussIsTheGeometryAndItsActuatorsHaveTheRealLengths) {
+  for (const char* config : {"sers-8dof", "planar-12dof", "hyper-30dof"}) {
+    auto m = loadManipulator(config);
+    std::mt19937 rng(99);
+    for (int n = 0; n < 10; ++n) {
+      JointVector real = sampleReal(*m, rng), phi, back;
+      ASSERT_EQ(m->realToVirtual(real, phi), KinematicsStatus::Ok) << config;
+      ASSERT_EQ(m->virtualToReal(phi, back), KinematicsStatus::Ok);
+      const TrussGeometry g = m->geometry(phi);
+      const std::vector<Pose> frames = m->elementFrames(phi);
+      std::size_t member = 0;
+      int actuators = 0;
+      for (std::size_t e = 0; e < m->elements().size(); ++e) {
+        const ElementSlice& sl = m->slice(static_cast<int>(e));
+        ElementTruss t;
+        ASSERT_TRUE(m->elements()[e]->truss(phi.data() + sl.virtualOffset, frames[e], frames[e + 1],
+                                            sl.realOffset, t));
+        for (int k = 0; k < t.memberCount; ++k, ++member) {
+          const TrussMember& tm = t.members[static_cast<std::size_t>(k)];
+          ASSERT_LT(member, g.members.size());
+          const TrussMember& gm = g.members[member];
+          EXPECT_EQ(tm.kind, gm.kind);
+          EXPECT_EQ(tm.realIndex, gm.realIndex);
+          const Eigen::Vector3d a = t.nodes[static_cast<std::size_t>(tm.a)];
+          const Eigen::Vector3d b = t.nodes[static_cast<std::size_t>(tm.b)];
+          EXPECT_EQ((a - g.nodes[static_cast<std::size_t>(gm.a)]).norm(), 0.0);
+          EXPECT_EQ((b - g.nodes[static_cast<std::size_t>(gm.b)]).norm(), 0.0);
+          if (tm.kind == MemberKind::Actuator) {
+            ++actuators;
+            EXPECT_NEAR((b - a).norm(), back[tm.realIndex], 1e-9) << config << " " << tm.realIndex;
+          }
+        }
+      }
+      EXPECT_EQ(member, g.members.size()) << config;
+      EXPECT_GT(actuators, 0) << config;
+    }
+  }
+}
+
+}  // namespace

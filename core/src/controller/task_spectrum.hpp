@@ -49,12 +49,10 @@ inline void gram(const TaskJacobian& j, SmallMatrix& a) {
   a.resize(mr, mr);
   withTaskSize(mr, [&](auto size) {
     constexpr int M = decltype(size)::value;
-    // One Eigen expression for every size, fixed at compile time for 5 and 6 rows: Eigen
-    // clears the accumulator with a few vector stores (a cleared std::array became a rep
-    // stos) and each column's rank-one update vectorizes. (Starting from the first column's
-    // product instead of zeros was as fast, but GCC 12.2 at -O3 miscompiled it for M = 6 in
-    // one inlining context, the loop vectorizer; SmallCholesky.SolvesAndDeterminantMatchEigen
-    // caught it.)
+    // One Eigen expression for every size, fixed at compile time for 5 and 6 rows, so that
+    // each column's rank-one update vectorizes. The accumulator starts from zeros: starting
+    // from the first column's product was no faster, and GCC 12.2 -O3 miscompiled it for M = 6
+    // (SmallCholesky.SolvesAndDeterminantMatchEigen catches that).
     constexpr int S = M ? M : Eigen::Dynamic, Max = M ? M : 6;
     using Square = Eigen::Matrix<double, S, S, Eigen::ColMajor, Max, Max>;
     using Column = Eigen::Matrix<double, S, 1, Eigen::ColMajor, Max, 1>;
@@ -140,8 +138,8 @@ class SmallCholesky {
   template <class In, class Out>
   void solve(const In& b, Out& x) const {
     x.resize(m_);
-    // The copies inside the size dispatch: with a constant count they are a few moves, where
-    // the run-time count made them calls to memcpy (1.5 % of a step, perf).
+    // The copies inside the size dispatch: with a constant count they are a few moves, not a
+    // call to memcpy.
     withTaskSize(m_, [&](auto size) {
       constexpr int M = decltype(size)::value;
       const int m = M ? M : m_;
@@ -160,7 +158,7 @@ class SmallCholesky {
     const int m = M ? M : m_;
     // w_(i,k) = U_(i,k) D_k, kept next to U so that each inner product is one multiply-add.
     // Not zeroed: column k of w is written before any column after it reads it, and zeroing
-    // 36 doubles was a sixth of the factor's time (rep stos, measured with perf).
+    // it cost a sixth of the factor's time (Part/Spectrum).
     std::array<double, 36> w;
     for (int j = 0; j < m; ++j) {
       double d = sign * ad[j * m + j] + shift;

@@ -1,4 +1,4 @@
 #pragma once
-// Umbrella header of the resolved-rate controller (issue 3).
+// Umbrella header of the resolved-rate controller.
 #include "vgt/controller/resolved_rate_controller.hpp"
 #include "vgt/controller/settings.hpp"

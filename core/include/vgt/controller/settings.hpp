@@ -1,5 +1,5 @@
 #pragma once
-// Settings of the resolved-rate controller (issue 3): which virtual model, how the
+// Settings of the resolved-rate controller: which virtual model, how the
 // pseudoinverse is damped, how real limits are handled, which null-space objectives run, the
 // obstacles they avoid, drift correction and the speed and acceleration limits.
 //
