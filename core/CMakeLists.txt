@@ -21,6 +21,9 @@ target_include_directories(vgt_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Private headers (the controller's components and workspace, sincos) live next to the sources
+# and are not installed.
+target_include_directories(vgt_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 find_package(Threads REQUIRED)
 target_link_libraries(vgt_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_features(vgt_core PUBLIC cxx_std_20)
@@ -67,14 +70,12 @@ target_sources(vgt_core PUBLIC
     include/vgt/runtime/backend_registry.hpp)
 # Not part of the API: headers that a public header still includes for its private members,
 # installed at their include path only so that it compiles. Each leaves this list when the
-# public header stops including it: runtime.hpp holds its lock-free buffers by value,
-# resolved_rate_controller.hpp its task spectrum's workspace.
+# public header stops including it: runtime.hpp holds its lock-free buffers by value.
 target_sources(vgt_core PUBLIC
   FILE_SET internal_headers TYPE HEADERS
   BASE_DIRS include
   FILES
-    include/vgt/runtime/lockfree.hpp
-    include/vgt/controller/task_spectrum.hpp)
+    include/vgt/runtime/lockfree.hpp)
 install(TARGETS vgt_core EXPORT vgtTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev

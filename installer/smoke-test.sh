@@ -269,7 +269,7 @@ if [[ -n "$dev_deb" ]]; then
     expect_file "usr/include/$f"
   done
   for f in vgt/sincos.hpp vgt/runtime/simple_rate_law.hpp vgt/atomic_file.hpp vgt/input_file.hpp \
-           vgt/json_reader.hpp json_reader.hpp; do
+           vgt/json_reader.hpp json_reader.hpp vgt/controller/task_spectrum.hpp; do
     [[ -e "$ROOT/usr/include/$f" ]] && fail "private header installed: /usr/include/$f" \
       || pass "not installed: /usr/include/$f (private)"
   done

@@ -33,7 +33,8 @@ foreach(f include/vgt/version.hpp include/vgt/config.hpp include/vgt/manipulator
   endif()
 endforeach()
 foreach(f include/vgt/sincos.hpp include/vgt/runtime/simple_rate_law.hpp
-          include/vgt/atomic_file.hpp include/vgt/input_file.hpp)
+          include/vgt/atomic_file.hpp include/vgt/input_file.hpp
+          include/vgt/controller/task_spectrum.hpp)
   if(EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "CONSUMER FAILED: ${f} is private to the core and was installed")
   endif()
