@@ -159,9 +159,11 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
   ro.backend = o.backend.toStdString();
   ro.backendOptions.configDescription = o.config.toStdString();
   if (o.backend == "can") {
-    ro.backendOptions.canPlugin = o.canPlugin.toStdString();
-    ro.backendOptions.canInterface = o.canInterface.toStdString();
-    ro.backendOptions.canBitrate = o.canBitrate;
+    // The CAN backend's own settings (core/can/src/can_registration.cpp).
+    std::map<std::string, std::string>& p = ro.backendOptions.parameters;
+    if (!o.canPlugin.isEmpty()) p["plugin"] = o.canPlugin.toStdString();
+    if (!o.canInterface.isEmpty()) p["interface"] = o.canInterface.toStdString();
+    if (o.canBitrate > 0) p["bitrate"] = std::to_string(o.canBitrate);
     // Configuring and enabling the drives takes the CAN backend up to its own timeouts (the
     // CiA 402 enable alone may take 2 s); it fails by itself, with the reason, when a drive
     // does not answer. The runtime's limit only catches a backend that never says anything.

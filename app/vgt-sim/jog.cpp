@@ -275,9 +275,10 @@ int runJog(int argc, char** argv) {
     RuntimeRun run;
     run.backend = backendName;
     run.options.configDescription = configName;
-    run.options.canPlugin = canPlugin;
-    run.options.canInterface = canInterface;
-    run.options.canBitrate = canBitrate;
+    // The CAN backend's own settings (core/can/src/can_registration.cpp).
+    if (!canPlugin.empty()) run.options.parameters["plugin"] = canPlugin;
+    if (!canInterface.empty()) run.options.parameters["interface"] = canInterface;
+    if (canBitrate > 0) run.options.parameters["bitrate"] = std::to_string(canBitrate);
     run.options.period = dt;
     run.csvPath = csvPath;
     run.dt = dt;

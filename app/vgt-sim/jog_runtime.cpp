@@ -119,13 +119,13 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
   constexpr double kSettleTimeout = 3.0;  // s
 
   SteadyClock clock;
-  std::string err;
   // Declared before the runtime, which refers to it and disconnects it when destroyed.
-  std::unique_ptr<Backend> backend = createBackend(a.backend, m, clock, a.options, &err);
-  if (!backend) {
-    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << err << "\n";
+  Result<std::unique_ptr<Backend>> made = createBackend(a.backend, m, clock, a.options);
+  if (!made) {
+    std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << made.error() << "\n";
     return 1;
   }
+  std::unique_ptr<Backend> backend = std::move(made.value());
   ResolvedRateLaw law(m, settings);
   JogMeter meter(law, a.maxSteps, a.untilStop);
   RuntimeConfig rc;
@@ -133,16 +133,19 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
   rc.model = settings.model;
   rc.connectTimeout = kConnectTimeout;
   Runtime rt(m, *backend, meter, clock, rc);
-  if (!a.csvPath.empty() && !rt.startRecording(a.csvPath, &err)) {
-    std::cerr << "vgt-sim jog: bad value for --csv: " << err << "\n";
-    return 2;
+  if (!a.csvPath.empty()) {
+    if (const Result<> recording = rt.startRecording(a.csvPath); !recording) {
+      std::cerr << "vgt-sim jog: bad value for --csv: " << recording.error() << "\n";
+      return 2;
+    }
   }
   const auto fail = [&](const std::string& why) {
     std::cerr << "vgt-sim jog: --backend " << a.backend << ": " << why << "\n";
     rt.stop();
     return 1;
   };
-  if (!rt.connect(&err) || !rt.start(&err)) return fail(err);
+  if (const Result<> connected = rt.connect(); !connected) return fail(connected.error());
+  if (const Result<> started = rt.start(); !started) return fail(started.error());
 
   RuntimeSnapshot s;
   const auto modeIs = [&](std::initializer_list<Mode> modes) {
@@ -238,8 +241,7 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
     waitFor([&] { return modeIs({Mode::Disabled, Mode::Fault}); }, 1.0);
   }
   rt.stop();
-  std::string recordingError;
-  const bool recorded = rt.stopRecording(&recordingError);
+  const Result<> recorded = rt.stopRecording();
   // The loop's thread is joined: the meter and the controller may be read from here on.
 
   const ResolvedRateController& ctl = law.controller();
@@ -283,7 +285,7 @@ int runThroughRuntime(const RuntimeRun& a, const Manipulator& m,
     return 1;
   }
   if (!recorded) {
-    std::cerr << "vgt-sim jog: --csv: " << recordingError << "\n";
+    std::cerr << "vgt-sim jog: --csv: " << recorded.error() << "\n";
     return 1;
   }
   return 0;

@@ -19,7 +19,7 @@ namespace vgt::cli {
 // What a run through the runtime needs besides the controller's settings.
 struct RuntimeRun {
   std::string backend, csvPath;
-  BackendOptions options;  // the description, the CAN bus, the period
+  BackendOptions options;  // the description, the period, the backend's own parameters
   double dt = 0.01;
   bool untilStop = false, haveDuration = false;
   long maxSteps = 0;

@@ -129,8 +129,8 @@ bool makeRigOf(Rig& rig, const std::string& manipulator,
   }
   rig.backend = std::make_unique<CanBackend>(rig.config);
   if (!connect) return true;
-  if (!rig.backend->connect(&err)) {
-    ADD_FAILURE() << "connect: " << err;
+  if (const Result<> connected = rig.backend->connect(); !connected) {
+    ADD_FAILURE() << "connect: " << connected.error();
     return false;
   }
   if (!rig.backend->waitReady(5000, &err)) {

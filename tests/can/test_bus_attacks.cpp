@@ -49,7 +49,11 @@ struct Attack {
       return false;
     }
     if (!connect) return true;
-    if (!rig.backend->connect(&err) || !rig.backend->waitReady(5000, &err)) {
+    if (const Result<> connected = rig.backend->connect(); !connected) {
+      ADD_FAILURE() << "connect: " << connected.error();
+      return false;
+    }
+    if (!rig.backend->waitReady(5000, &err)) {
       ADD_FAILURE() << "connect: " << err;
       return false;
     }
@@ -157,7 +161,8 @@ TEST(CanBusAttack, MeasuredAttackDuringEnableNeverTargetsBeyondTheLimits) {
                   tpdo1(1, statusword(DriveState::SwitchOnDisabled), theta1Counts)};
   }));
   std::string err;
-  ASSERT_TRUE(a.rig.backend->connect(&err)) << err;
+  const Result<> connected = a.rig.backend->connect();
+  ASSERT_TRUE(connected) << connected.error();
   const bool ready = a.rig.backend->waitReady(2500, &err);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   a.tap->clearReaction();
@@ -320,7 +325,8 @@ TEST(CanBusAttack, EmcyFloodFaultsOnceNamingTheNodeAndHolds) {
   a.expectHoldsTheLastTarget(std::nan(""), -1);
   // The flood over, the operator's reset brings the drives back from where they are.
   std::string err;
-  ASSERT_TRUE(a.rig.backend->resetFault(&err)) << err;
+  const Result<> reset = a.rig.backend->resetFault();
+  ASSERT_TRUE(reset) << reset.error();
   EXPECT_TRUE(a.rig.backend->waitReady(3000, &err)) << err;
 }
 
@@ -359,7 +365,8 @@ TEST(CanBusAttack, ASecondDriveWithTheSameNodeIdIsDetected) {
   DriveEmulator second(twin, start);
   std::string err;
   ASSERT_TRUE(second.start(&err)) << err;
-  ASSERT_TRUE(a.rig.backend->connect(&err)) << err;
+  const Result<> connected = a.rig.backend->connect();
+  ASSERT_TRUE(connected) << connected.error();
   const bool ready = a.rig.backend->waitReady(3000, &err);
   LoopResult r;
   if (ready) r = a.jog(1.0);
@@ -393,7 +400,8 @@ TEST(CanBusAttack, SpoofDuringTheFaultResetNeverBecomesTheTarget) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_GE(a.tap->sent(), 10u);
   std::string err;
-  ASSERT_TRUE(a.rig.backend->resetFault(&err)) << err;
+  const Result<> reset = a.rig.backend->resetFault();
+  ASSERT_TRUE(reset) << reset.error();
   const bool ready = a.rig.backend->waitReady(2500, &err);
   a.tap->clearReaction();
   EXPECT_FALSE(ready) << "enabled while node 1 reported " << spoof;
@@ -423,7 +431,8 @@ TEST(CanBusAttack, SpoofedPositionAnswerDuringConnectIsNeverATarget) {
         {cobSdoTx(l11.nodeId), QByteArray(reinterpret_cast<const char*>(f.data()), 8), {}});
   });
   std::string err;
-  ASSERT_TRUE(a.rig.backend->connect(&err)) << err;
+  const Result<> connected = a.rig.backend->connect();
+  ASSERT_TRUE(connected) << connected.error();
   const bool ready = a.rig.backend->waitReady(3000, &err);
   a.tap->clearReaction();
   if (!ready) {

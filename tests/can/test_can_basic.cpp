@@ -123,7 +123,8 @@ TEST(CanCia402, AMissingDriveFailsTheConfigurationAndSaysWhich) {
   wrong.axes[5].nodeId = 42;  // the drive of L32 is not on the bus under that id
   CanBackend b(wrong);
   std::string err;
-  ASSERT_TRUE(b.connect(&err)) << err;
+  const Result<> connected = b.connect();
+  ASSERT_TRUE(connected) << connected.error();
   EXPECT_FALSE(b.waitReady(3000, &err));
   EXPECT_NE(err.find("node 42 (L32): configuration failed"), std::string::npos) << err;
   EXPECT_NE(err.find("no answer"), std::string::npos) << err;

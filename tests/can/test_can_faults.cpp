@@ -81,7 +81,8 @@ void expectHoldsStill(Rig& rig, bool hearsUs = true) {
 
 void expectResumesFromMeasured(Rig& rig) {
   std::string err;
-  ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
+  const Result<> reset = rig.backend->resetFault();
+  ASSERT_TRUE(reset) << reset.error();
   ASSERT_TRUE(rig.backend->waitReady(3000, &err)) << err;
   JointVector m0;
   BackendStatus s;
@@ -308,7 +309,8 @@ TEST(CanSafety, AResetWhileTheCausePersistsFaultsAgainWithTheReason) {
   ASSERT_TRUE(makeRig(rig));
   // A reset with nothing latched changes nothing.
   std::string err;
-  ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
+  const Result<> idleReset = rig.backend->resetFault();
+  ASSERT_TRUE(idleReset) << idleReset.error();
   JointVector m;
   BackendStatus s;
   rig.backend->readMeasured(m, s);
@@ -318,7 +320,8 @@ TEST(CanSafety, AResetWhileTheCausePersistsFaultsAgainWithTheReason) {
   ASSERT_TRUE(r.faulted);
   EXPECT_EQ(r.status.fault, BackendFault::HeartbeatTimeout);
   // Still silent: the reset is accepted, then the fault comes back, with its reason.
-  ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
+  const Result<> reset = rig.backend->resetFault();
+  ASSERT_TRUE(reset) << reset.error();
   EXPECT_FALSE(rig.backend->waitReady(1000, &err));
   // Which reason latches first depends on timing (under ASan the drives' own quick stop can
   // be seen before the heartbeat timeout): either way the backend must say why.
@@ -346,5 +349,5 @@ TEST(CanSafety, FactoryReadsTheDescriptionAndTheCommandLine) {
   BackendStatus s;
   EXPECT_FALSE(b->readMeasured(measured, s));
   EXPECT_EQ(s.state, BackendState::Disconnected);
-  EXPECT_FALSE(b->resetFault(&err));
+  EXPECT_FALSE(b->resetFault());
 }

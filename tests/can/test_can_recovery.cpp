@@ -27,7 +27,8 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
   BusTap tap(rig.config.interface);
   std::string err;
   ASSERT_TRUE(tap.start(&err)) << err;
-  ASSERT_TRUE(rig.backend->connect(&err)) << err;
+  const Result<> connected = rig.backend->connect();
+  ASSERT_TRUE(connected) << connected.error();
   EXPECT_FALSE(rig.backend->waitReady(3000, &err));
   EXPECT_NE(err.find("L11 measured 60.7 in, outside [39, 55.5]"), std::string::npos) << err;
   JointVector measured;
@@ -38,7 +39,8 @@ TEST(CanRecovery, ADriveMeasuredOutsideItsLimitsIsNotEnabled) {
     EXPECT_EQ(n.enables, 0u) << "node " << n.nodeId << " was enabled";
   EXPECT_EQ(firstTargetOutsideLimits(tap.frames(), rig.config), "");
   // A reset alone does not change that.
-  ASSERT_TRUE(rig.backend->resetFault(&err)) << err;
+  const Result<> reset = rig.backend->resetFault();
+  ASSERT_TRUE(reset) << reset.error();
   EXPECT_FALSE(rig.backend->waitReady(3000, &err));
   EXPECT_NE(err.find("L11 measured 60.7 in"), std::string::npos) << err;
 }
@@ -55,11 +57,13 @@ TEST(CanRecovery, WithThePermissionOnlyMotionBackTowardsTheRange) {
   BusTap tap(rig.config.interface);
   std::string err;
   ASSERT_TRUE(tap.start(&err)) << err;
-  EXPECT_FALSE(rig.backend->permitRecovery(99, &err));
-  ASSERT_TRUE(rig.backend->permitRecovery(l11, &err)) << err;
-  ASSERT_TRUE(rig.backend->connect(&err)) << err;
+  EXPECT_FALSE(rig.backend->permitRecovery(99));
+  const Result<> permitted = rig.backend->permitRecovery(l11);
+  ASSERT_TRUE(permitted) << permitted.error();
+  const Result<> connected = rig.backend->connect();
+  ASSERT_TRUE(connected) << connected.error();
   ASSERT_TRUE(rig.backend->waitReady(3000, &err)) << err;
-  EXPECT_FALSE(rig.backend->permitRecovery(l11, &err)) << "granted while Ready";
+  EXPECT_FALSE(rig.backend->permitRecovery(l11)) << "granted while Ready";
   // In at 2 in/s: accepted although the commands are outside the limits.
   JointVector m0;
   BackendStatus s;

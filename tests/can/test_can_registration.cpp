@@ -18,20 +18,26 @@ TEST(CanSafety, RegisteredFactorySyncsAtTheRuntimePeriod) {
   SteadyClock clock;
   BackendOptions o;
   o.configDescription = "sers-6dof";
-  o.canPlugin = "virtualcan";
-  o.canInterface = "can3";
-  o.canBitrate = 1000000;
+  o.parameters["plugin"] = "virtualcan";
+  o.parameters["interface"] = "can3";
+  o.parameters["bitrate"] = "1000000";
   o.period = 0.01;
-  std::string err;
-  auto b = createBackend("can", *m, clock, o, &err);
-  ASSERT_TRUE(b) << err;
-  const auto* can = dynamic_cast<const CanBackend*>(b.get());
+  auto b = createBackend("can", *m, clock, o);
+  ASSERT_TRUE(b) << b.error();
+  const auto* can = dynamic_cast<const CanBackend*>(b.value().get());
   ASSERT_NE(can, nullptr);
   EXPECT_EQ(can->config().plugin, "virtualcan");
   EXPECT_EQ(can->config().interface, "can3");
   EXPECT_EQ(can->config().bitrate, 1000000);
   EXPECT_DOUBLE_EQ(can->config().controlRateHz, 100.0);
+  // A bitrate that is not a number is refused with the setting's name, before anything opens.
+  o.parameters["bitrate"] = "1M";
+  const auto badRate = createBackend("can", *m, clock, o);
+  EXPECT_FALSE(badRate);
+  EXPECT_NE(badRate.error().find("bitrate \"1M\""), std::string::npos) << badRate.error();
+  o.parameters.erase("bitrate");
   o.configDescription = "/nonexistent/robot.json";
-  EXPECT_FALSE(createBackend("can", *m, clock, o, &err));
-  EXPECT_NE(err.find("/nonexistent/robot.json"), std::string::npos) << err;
+  const auto missing = createBackend("can", *m, clock, o);
+  EXPECT_FALSE(missing);
+  EXPECT_NE(missing.error().find("/nonexistent/robot.json"), std::string::npos) << missing.error();
 }

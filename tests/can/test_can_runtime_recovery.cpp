@@ -6,8 +6,8 @@
 #include "bus_tap.hpp"
 #include "can_test_support.hpp"
 
+#include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/runtime/runtime.hpp"
-#include "vgt/runtime/simple_rate_law.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,7 +48,7 @@ TEST(CanRuntimeRecovery, TheRuntimesPermissionDrivesL11BackAndNothingElse) {
   ASSERT_TRUE(tap.start(&err)) << err;
 
   SteadyClock clock;
-  SimpleRateLaw law(*rig.manipulator);
+  ResolvedRateLaw law(*rig.manipulator);
   RuntimeConfig rc;
   rc.period = 1.0 / rig.config.controlRateHz;
   rc.connectTimeout = 10.0;  // the CiA 402 enable may take seconds under load
@@ -60,8 +60,10 @@ TEST(CanRuntimeRecovery, TheRuntimesPermissionDrivesL11BackAndNothingElse) {
       if (std::string(e.message()).find(text) != std::string::npos) return true;
     return false;
   };
-  ASSERT_TRUE(rt.connect(&err)) << err;
-  ASSERT_TRUE(rt.start(&err)) << err;
+  const Result<> connected = rt.connect();
+  ASSERT_TRUE(connected) << connected.error();
+  const Result<> started = rt.start();
+  ASSERT_TRUE(started) << started.error();
 
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Fault; }, 5.0));
   const std::string why = rt.snapshot().faultText;

@@ -47,7 +47,8 @@ TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
   const auto m = loadManipulator("sers-6dof");
   CanBackend backend(configFor(*m, sim.interface));
   std::string err;
-  ASSERT_TRUE(backend.connect(&err)) << err;
+  const Result<> connected = backend.connect();
+  ASSERT_TRUE(connected) << connected.error();
   ASSERT_TRUE(backend.waitReady(5000, &err)) << err << "\n" << sim.output;
   JointVector start;
   BackendStatus s;
@@ -79,7 +80,8 @@ TEST(DriveSimProcess, CommandLineFaultInjectionReachesTheBackend) {
   const auto m = loadManipulator("sers-6dof");
   CanBackend backend(configFor(*m, sim.interface));
   std::string err;
-  ASSERT_TRUE(backend.connect(&err)) << err;
+  const Result<> connected = backend.connect();
+  ASSERT_TRUE(connected) << connected.error();
   ASSERT_TRUE(backend.waitReady(5000, &err)) << err;
   const auto r =
       runLoop(backend, 2.0, 0.004, [](double, const JointVector& measured) { return measured; });

@@ -274,8 +274,9 @@ TEST(CanConfigRanges, ARateOverriddenOutsideTheRangeIsRefusedAtConnect) {
     c.plugin = "virtualcan";
     c.controlRateHz = rate;
     CanBackend b(c);
-    std::string err;
-    EXPECT_FALSE(b.connect(&err)) << rate;
-    EXPECT_NE(err.find("outside [10, 1000] Hz"), std::string::npos) << err;
+    const Result<> connected = b.connect();
+    EXPECT_FALSE(connected) << rate;
+    EXPECT_NE(connected.error().find("outside [10, 1000] Hz"), std::string::npos)
+        << connected.error();
   }
 }

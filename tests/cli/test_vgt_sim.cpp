@@ -166,7 +166,9 @@ TEST(VgtSim, RealtimeJogThroughTheRuntimeMatchesVirtualTime) {
   EXPECT_GE(loop.at("period_p99_ms").get<double>(), loop.at("period_p50_ms").get<double>());
   EXPECT_GE(loop.at("period_max_ms").get<double>(), loop.at("period_p99_ms").get<double>());
   EXPECT_GE(loop.at("cycle_max_ms").get<double>(), loop.at("cycle_p50_ms").get<double>());
-  EXPECT_GE(loop.at("overruns").get<int>(), 0);
+  // A count of cycles (how an overrun is counted: tests/runtime/test_loop_statistics.cpp).
+  ASSERT_TRUE(loop.at("overruns").is_number_unsigned()) << loop.dump();
+  EXPECT_LE(loop.at("overruns").get<int>(), loop.at("cycles").get<int>());
   // The virtual-time run keeps its fields, and only those.
   EXPECT_FALSE(jv.contains("backend"));
   EXPECT_FALSE(jv.contains("loop"));

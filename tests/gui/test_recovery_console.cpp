@@ -31,14 +31,14 @@ class RecoveryConsole : public ::testing::Test {
  protected:
   void SetUp() override {
     QSettings().clear();
-    registerBackend("sim-l11-outside", [](const Manipulator& m, const Clock& clock,
-                                          const BackendOptions&, std::string*) {
-      SimBackendOptions so;
-      JointVector start = *m.startReal;
-      start[kL11] = kStart;
-      so.start = start;
-      return std::unique_ptr<Backend>(std::make_unique<SimBackend>(m, clock, so));
-    });
+    registerBackend("sim-l11-outside",
+                    [](const Manipulator& m, const Clock& clock, const BackendOptions&) {
+                      SimBackendOptions so;
+                      JointVector start = *m.startReal;
+                      start[kL11] = kStart;
+                      so.start = start;
+                      return std::unique_ptr<Backend>(std::make_unique<SimBackend>(m, clock, so));
+                    });
     session.manipulator = test::sers();
     RuntimeConsole::Options o;
     o.virtualTime = true;

@@ -1,12 +1,14 @@
 #pragma once
-// A SERS runtime in virtual time: one VirtualClock drives the loop and the simulated servos,
-// so every run is deterministic and no test depends on the host's speed.
+// A SERS runtime in virtual time on the product's law (ResolvedRateLaw): one VirtualClock
+// drives the loop and the simulated servos, so every run is deterministic and no test depends
+// on the host's speed.
+
+#include "simple_rate_law.hpp"
 
 #include "vgt/config.hpp"
 #include "vgt/hardware/sim_backend.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/runtime/runtime.hpp"
-#include "vgt/runtime/simple_rate_law.hpp"
 
 #include <gtest/gtest.h>
 
@@ -27,13 +29,13 @@ class RuntimeFixture : public ::testing::Test {
     manipulator = loadManipulator("sers-8dof");
     clock = std::make_unique<VirtualClock>();
     sim = std::make_unique<SimBackend>(*manipulator, *clock, simOptions);
-    if (useController)
-      law = std::make_unique<ResolvedRateLaw>(*manipulator);
-    else
+    if (useFake)
       law = std::make_unique<SimpleRateLaw>(*manipulator);
+    else
+      law = std::make_unique<ResolvedRateLaw>(*manipulator);
     runtime = std::make_unique<Runtime>(*manipulator, *sim, *law, *clock, config);
-    std::string error;
-    ASSERT_TRUE(runtime->connect(&error)) << error;
+    const Result<> connected = runtime->connect();
+    ASSERT_TRUE(connected) << connected.error();
   }
   void SetUp() override { build(); }
 
@@ -92,10 +94,14 @@ class RuntimeFixture : public ::testing::Test {
   std::unique_ptr<VirtualClock> clock;
   std::unique_ptr<SimBackend> sim;
   std::unique_ptr<ControlLaw> law;
-  bool useController = false;  // ResolvedRateLaw instead of SimpleRateLaw
+  bool useFake = false;  // the test fake SimpleRateLaw instead of ResolvedRateLaw
   std::unique_ptr<Runtime> runtime;
   std::vector<Event> all;
 };
+
+// How close a move to a joint-space target ends: the resolved-rate controller reports
+// TargetReached once every virtual joint is within 1e-6 (rad or in) of the target, at rest.
+inline constexpr double kJointTargetTolerance = 1e-6;
 
 inline double maxAbsDiff(const JointVector& a, const JointVector& b) {
   return (a - b).cwiseAbs().maxCoeff();

@@ -46,7 +46,7 @@ namespace {
 class CycleAllocations : public RuntimeFixture, public ::testing::WithParamInterface<bool> {
  protected:
   void SetUp() override {
-    useController = GetParam();
+    useFake = !GetParam();
     build();
   }
   // Step with counting on; commands are posted by the "GUI" outside the count.

@@ -20,7 +20,7 @@ class CorruptingBackend final : public Backend {
   explicit CorruptingBackend(SimBackend& sim) : sim_(sim) {}
 
   std::string name() const override { return "corrupting-sim"; }
-  bool connect(std::string* error) override { return sim_.connect(error); }
+  Result<> connect() override { return sim_.connect(); }
   void disconnect() override { sim_.disconnect(); }
   bool readMeasured(JointVector& measured, BackendStatus& status) override {
     ++reads;
@@ -44,10 +44,8 @@ class CorruptingBackend final : public Backend {
     ++quickStops;
     sim_.quickStop();
   }
-  bool resetFault(std::string* error) override { return sim_.resetFault(error); }
-  bool permitRecovery(int joint, std::string* error) override {
-    return sim_.permitRecovery(joint, error);
-  }
+  Result<> resetFault() override { return sim_.resetFault(); }
+  Result<> permitRecovery(int joint) override { return sim_.permitRecovery(joint); }
 
   // Applied to every sample before the runtime sees it; empty: none.
   std::function<void(JointVector&)> corrupt;

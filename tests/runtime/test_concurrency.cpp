@@ -135,16 +135,17 @@ struct Threaded {
 
 // Connect, start the loop thread, enable: the threaded runtime ready to jog.
 void startEnabled(Runtime& rt) {
-  std::string err;
-  ASSERT_TRUE(rt.connect(&err)) << err;
-  ASSERT_TRUE(rt.start(&err)) << err;
+  const Result<> connected = rt.connect();
+  ASSERT_TRUE(connected) << connected.error();
+  const Result<> started = rt.start();
+  ASSERT_TRUE(started) << started.error();
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().connected; }));
   rt.enable();
   ASSERT_TRUE(waitFor([&] { return rt.snapshot().mode == Mode::Enabled; }));
 }
 
 TEST(ThreadedRuntime, LoopRunsAndAnswersCommands) {
-  Threaded<SimpleRateLaw> t;
+  Threaded<ResolvedRateLaw> t;
   Runtime& rt = t.rt;
   SimBackend& sim = t.sim;
   ASSERT_NO_FATAL_FAILURE(startEnabled(rt));
@@ -209,7 +210,7 @@ TEST(ThreadedRuntime, SettingsRequestedWhileTheLoopRuns) {
     // std::variant for vector::assign(n, value).
     s.obstacles.clear();
     for (int k = 0; k < i % 4; ++k) s.obstacles.push_back(farSphere);
-    law.requestSettings(s);
+    ASSERT_TRUE(law.requestSettings(s));
     rt.jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished(), {});
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -237,11 +238,12 @@ bool fifoAllowed() {
 TEST(ThreadedRuntime, RealTimePriorityIsTakenOrRefusedWithAReason) {
   RuntimeConfig c;
   c.realtimePriority = 3;
-  Threaded<SimpleRateLaw> t(c);
+  Threaded<ResolvedRateLaw> t(c);
   Runtime& rt = t.rt;
-  std::string err;
-  ASSERT_TRUE(rt.connect(&err)) << err;
-  ASSERT_TRUE(rt.start(&err)) << err;
+  const Result<> connected = rt.connect();
+  ASSERT_TRUE(connected) << connected.error();
+  const Result<> started = rt.start();
+  ASSERT_TRUE(started) << started.error();
   std::vector<Event> ev;
   std::string seen;
   waitFor([&] {
@@ -262,25 +264,25 @@ TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {
   auto m = loadManipulator("sers-8dof");
   VirtualClock clock;
   SimBackend sim(*m, clock);
-  SimpleRateLaw law(*m);
+  ResolvedRateLaw law(*m);
   Runtime rt(*m, sim, law, clock);
-  std::string err;
-  EXPECT_FALSE(rt.start(&err));
-  EXPECT_FALSE(err.empty());
+  const Result<> started = rt.start();
+  EXPECT_FALSE(started);
+  EXPECT_FALSE(started.error().empty());
 }
 
 TEST_F(RuntimeFixture, RecordsEveryCycleToCsv) {
   const auto path = std::filesystem::temp_directory_path() /
                     ("vgt-record-" + std::to_string(::getpid()) + ".csv");
-  std::string err;
-  ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
+  const Result<> recording = runtime->startRecording(path.string());
+  ASSERT_TRUE(recording) << recording.error();
   connectAndEnable();  // a few cycles
   const std::uint64_t first = runtime->snapshot().cycle;
   for (int i = 0; i < 300; ++i) {
     if (i % 10 == 0) runtime->jogReal(2, 1.0);
     step();
   }
-  runtime->stopRecording();
+  ASSERT_TRUE(runtime->stopRecording());
   step(20);  // not recorded
   std::ifstream in(path);
   std::string header, line;
@@ -321,28 +323,29 @@ TEST_F(RuntimeFixture, ARecordingReplacesAnOlderFileOnlyWhenItStopsAndAFailedOne
   std::filesystem::create_directories(dir);
   const auto path = dir / "run.csv";
   { std::ofstream(path) << "an earlier recording\n"; }
-  std::string err;
-  ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
+  const Result<> first = runtime->startRecording(path.string());
+  ASSERT_TRUE(first) << first.error();
   connectAndEnable();
   step(50);
   // Still recording: the name holds the earlier file, whole.
   EXPECT_EQ(readAll(path), "an earlier recording\n");
-  ASSERT_TRUE(runtime->stopRecording(&err)) << err;
-  const std::string first = readAll(path);
-  EXPECT_EQ(first.rfind("t,cycle,mode,", 0), 0U);
-  EXPECT_GT(std::count(first.begin(), first.end(), '\n'), 50);
+  const Result<> firstStopped = runtime->stopRecording();
+  ASSERT_TRUE(firstStopped) << firstStopped.error();
+  const std::string firstFile = readAll(path);
+  EXPECT_EQ(firstFile.rfind("t,cycle,mode,", 0), 0U);
+  EXPECT_GT(std::count(firstFile.begin(), firstFile.end(), '\n'), 50);
 
   // The rename fails: the recording is reported lost and the file of that name is kept.
-  ASSERT_TRUE(runtime->startRecording(path.string(), &err)) << err;
+  const Result<> second = runtime->startRecording(path.string());
+  ASSERT_TRUE(second) << second.error();
   step(20);
   vgt::detail::setSaveFaultHook(
       [](vgt::detail::SaveStep s) { return s == vgt::detail::SaveStep::Rename ? EIO : 0; });
-  err.clear();
-  const bool stopped = runtime->stopRecording(&err);
+  const Result<> stopped = runtime->stopRecording();
   vgt::detail::setSaveFaultHook(nullptr);
   EXPECT_FALSE(stopped);
-  EXPECT_NE(err.find("run.csv"), std::string::npos) << err;
-  EXPECT_EQ(readAll(path), first);
+  EXPECT_NE(stopped.error().find("run.csv"), std::string::npos) << stopped.error();
+  EXPECT_EQ(readAll(path), firstFile);
   // And nothing is left behind next to it.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
                           std::filesystem::directory_iterator()),

@@ -255,7 +255,7 @@ TEST_F(RuntimeFixture, PlaysAProgramWithDwellsAndDeadmanPauses) {
       },
       5000);
   ASSERT_GT(n, 0);
-  EXPECT_LT(maxAbsDiff(runtime->snapshot().phi, phi), 1e-9);
+  EXPECT_LT(maxAbsDiff(runtime->snapshot().phi, phi), test::kJointTargetTolerance);
   EXPECT_EQ(runtime->snapshot().programIndex, 0);
   // Release during the dwell: paused, the dwell does not run out.
   step(cyclesFor(1.0));

@@ -51,12 +51,12 @@ class NoRecoveryBackend final : public Backend {
  public:
   explicit NoRecoveryBackend(SimBackend& sim) : sim_(sim) {}
   std::string name() const override { return "plain"; }
-  bool connect(std::string* e) override { return sim_.connect(e); }
+  Result<> connect() override { return sim_.connect(); }
   void disconnect() override { sim_.disconnect(); }
   bool readMeasured(JointVector& l, BackendStatus& s) override { return sim_.readMeasured(l, s); }
   void writeCommand(const JointVector& c) override { sim_.writeCommand(c); }
   void quickStop() override { sim_.quickStop(); }
-  bool resetFault(std::string* e) override { return sim_.resetFault(e); }
+  Result<> resetFault() override { return sim_.resetFault(); }
 
  private:
   SimBackend& sim_;
@@ -92,8 +92,8 @@ class Recovery : public ::testing::Test {
       }
       previous = cmd;
     };
-    std::string error;
-    ASSERT_TRUE(runtime->connect(&error)) << error;
+    const Result<> connected = runtime->connect();
+    ASSERT_TRUE(connected) << connected.error();
   }
   void SetUp() override { build(); }
   void step(int n = 1) { runtime->step(n); }

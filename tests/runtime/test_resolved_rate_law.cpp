@@ -1,5 +1,5 @@
-// The runtime on the resolved-rate controller (through ResolvedRateLaw): the same
-// guarantees as with the simple law.
+// The runtime on the resolved-rate controller (through ResolvedRateLaw, the fixture's law):
+// what only the controller does, and its settings handed over while the loop runs.
 #include "runtime_fixture.hpp"
 
 using namespace vgt;
@@ -8,16 +8,32 @@ using vgt::test::RuntimeFixture;
 
 namespace {
 
-class ControllerRuntime : public RuntimeFixture {
- protected:
-  void SetUp() override {
-    useController = true;
-    build();
-  }
-};
+using ControllerRuntime = RuntimeFixture;
 
 TEST_F(ControllerRuntime, UsesTheController) {
-  EXPECT_STREQ(runtime->lawName(), "resolved-rate");
+  // Null-space self-motion is the controller's alone: with the joint-limit avoidance objective
+  // a Cartesian jog of zero twist held for a second moves the virtual joints (theta2 starts
+  // on its minimum) while {P} stays where it is. A law without a null space (or a runtime
+  // that ignored its law) holds Phi. The scale limit mode adds the objective to the DLS step.
+  auto& rr = static_cast<ResolvedRateLaw&>(*law);
+  ControllerSettings s = rr.controller().settings();
+  s.limits.mode = LimitMode::Scale;
+  s.nullspace.limits = 1.0;
+  ASSERT_TRUE(rr.controller().setSettings(s));
+  connectAndEnable();
+  const RuntimeSnapshot before = runtime->snapshot();
+  for (int i = 0; i < cyclesFor(1.0); ++i) {
+    if (i % 10 == 0) runtime->jogCartesian(Twist::Zero(), {});
+    step();
+  }
+  const RuntimeSnapshot after = runtime->snapshot();
+  ASSERT_EQ(after.mode, Mode::Jogging);
+  EXPECT_GT(maxAbsDiff(after.phi, before.phi), 1e-3);
+  // {P} by the manipulator's own forward kinematics of each Phi, not the runtime's pose.
+  const Pose p0 = manipulator->chain(VirtualModel::Exact).forward(before.phi);
+  const Pose p1 = manipulator->chain(VirtualModel::Exact).forward(after.phi);
+  EXPECT_LT((p1.translation() - p0.translation()).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(p0.linear().transpose() * p1.linear()).angle(), 1e-3);
 }
 
 TEST_F(ControllerRuntime, FirstCommandIsMeasuredThenCartesianJogUpAndDeadmanStop) {
@@ -113,7 +129,7 @@ TEST_F(ControllerRuntime, RequestedSettingsApplyAtTheNextStep) {
   ControllerSettings s = rr.controller().settings();
   ASSERT_GT(s.motion.linearSpeed, 2.0);
   s.motion.linearSpeed = 1.0;  // in/s: caps the 5 in/s jog below
-  rr.requestSettings(s);
+  ASSERT_TRUE(rr.requestSettings(s));
   EXPECT_GT(rr.controller().settings().motion.linearSpeed, 2.0);  // nothing changes until a step
   const Eigen::Vector3d p0 = runtime->snapshot().pose.translation();
   const int n = cyclesFor(1.0);

@@ -336,7 +336,7 @@ TEST_F(RuntimeFixture, MoveToVirtualTargetArrivesSmoothly) {
       },
       5000);
   ASSERT_GT(n, 0);
-  EXPECT_LT(maxAbsDiff(runtime->snapshot().phi, t.joints), 1e-9);
+  EXPECT_LT(maxAbsDiff(runtime->snapshot().phi, t.joints), test::kJointTargetTolerance);
   EXPECT_TRUE(sawEvent(EventKind::Program, "target reached"));
   EXPECT_LT(biggest, 0.05);
 }
@@ -367,7 +367,7 @@ TEST_F(RuntimeFixture, MoveIsPausedByTheDeadmanAndResumes) {
       },
       5000);
   ASSERT_GT(n, 0);
-  EXPECT_LT(maxAbsDiff(runtime->snapshot().phi, t.joints), 1e-9);
+  EXPECT_LT(maxAbsDiff(runtime->snapshot().phi, t.joints), test::kJointTargetTolerance);
   EXPECT_TRUE(sawEvent(EventKind::Program, "target reached"));
 }
 

@@ -60,8 +60,8 @@ class Safety : public ::testing::Test {
     inner = std::make_unique<ResolvedRateLaw>(*manipulator);
     law = std::make_unique<FaultyLaw>(*inner);
     runtime = std::make_unique<Runtime>(*manipulator, *backend, *law, *clock, c);
-    std::string error;
-    ASSERT_TRUE(runtime->connect(&error)) << error;
+    const Result<> connected = runtime->connect();
+    ASSERT_TRUE(connected) << connected.error();
   }
   void SetUp() override { build(); }
   void step(int n = 1) { runtime->step(n); }
@@ -496,9 +496,10 @@ TEST(ObstacleCap, TheControllerAndTheLawRefuseMoreThanTheCap) {
   EXPECT_THROW(ResolvedRateController(*m, s), std::invalid_argument);
   EXPECT_FALSE(law.controller().setSettings(s));
   EXPECT_EQ(law.controller().settings().obstacles.size(), kMaxObstacles);  // the old ones kept
-  std::string error;
-  EXPECT_FALSE(law.requestSettings(s, &error));
-  EXPECT_NE(error.find("obstacles refused: at most"), std::string::npos) << error;
+  const Result<> requested = law.requestSettings(s);
+  EXPECT_FALSE(requested);
+  EXPECT_NE(requested.error().find("obstacles refused: at most"), std::string::npos)
+      << requested.error();
 }
 
 }  // namespace

@@ -110,8 +110,8 @@ TEST_P(SafetyProperty, EveryCommandKeepsTheInvariantAndNoEStopIsLost) {
   SpoilingLaw law(product);
   RuntimeConfig rc;
   Runtime rt(*m, backend, law, clock, rc);
-  std::string err;
-  ASSERT_TRUE(rt.connect(&err)) << err;
+  const Result<> connected = rt.connect();
+  ASSERT_TRUE(connected) << connected.error();
 
   // What the wrapping backend saw this cycle and the last.
   int writesThisCycle = 0;

@@ -18,7 +18,7 @@ struct Sim {
 
   explicit Sim(SimBackendOptions o = {}) {
     sim = std::make_unique<SimBackend>(*m, clock, o);
-    EXPECT_TRUE(sim->connect(nullptr));
+    EXPECT_TRUE(sim->connect());
   }
   // Hold `cmd` for `seconds` in 4 ms cycles, reading each cycle.
   void run(const JointVector& cmd, double seconds) {
@@ -108,7 +108,7 @@ TEST(SimBackend, DriveFaultLatchesUntilReset) {
   EXPECT_EQ(s.status.faultJoint, 5);
   EXPECT_NE(s.status.message.find("L12"), std::string::npos) << s.status.message;
   EXPECT_NEAR(s.sim->truePositions()[5], (*s.m->startReal)[5], 1e-9);  // a faulted drive holds
-  EXPECT_TRUE(s.sim->resetFault(nullptr));
+  EXPECT_TRUE(s.sim->resetFault());
   s.run(*s.m->startReal, 0.01);
   EXPECT_EQ(s.status.state, BackendState::Ready);
 }
@@ -132,7 +132,7 @@ TEST(SimBackend, QuickStopHoldsUntilReset) {
   const double held = s.sim->truePositions()[2];
   s.run(cmd, 0.5);
   EXPECT_DOUBLE_EQ(s.sim->truePositions()[2], held);
-  s.sim->resetFault(nullptr);
+  ASSERT_TRUE(s.sim->resetFault());
   s.run(cmd, 1.0);
   EXPECT_NEAR(s.sim->truePositions()[2], cmd[2], 1e-6);
 }
@@ -146,13 +146,13 @@ namespace {
 TEST(BackendRegistry, SimIsBuiltInAndUnknownNamesAreExplained) {
   auto m = loadManipulator("sers-8dof");
   VirtualClock clock;
-  std::string err;
-  auto sim = createBackend("sim", *m, clock, {}, &err);
-  ASSERT_TRUE(sim) << err;
-  EXPECT_EQ(sim->name(), "sim");
-  EXPECT_FALSE(createBackend("nope", *m, clock, {}, &err));
-  EXPECT_NE(err.find("unknown backend \"nope\""), std::string::npos) << err;
-  EXPECT_NE(err.find("sim"), std::string::npos) << err;
+  auto sim = createBackend("sim", *m, clock, {});
+  ASSERT_TRUE(sim) << sim.error();
+  EXPECT_EQ(sim.value()->name(), "sim");
+  const auto nope = createBackend("nope", *m, clock, {});
+  EXPECT_FALSE(nope);
+  EXPECT_NE(nope.error().find("unknown backend \"nope\""), std::string::npos) << nope.error();
+  EXPECT_NE(nope.error().find("sim"), std::string::npos) << nope.error();
 }
 
 }  // namespace

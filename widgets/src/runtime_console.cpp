@@ -121,7 +121,8 @@ struct RuntimeConsole::Impl {
     return cs;
   }
   // The loop picks the settings up between two cycles; nothing here waits for it.
-  void settingsChanged() { law->requestSettings(settings()); }
+  // A refused request (more obstacles than the cap) keeps the settings the law runs with.
+  void settingsChanged() { (void)law->requestSettings(settings()); }
 
   ControlFrame commandFrame() const {
     ControlFrame f;
@@ -227,12 +228,14 @@ std::unique_ptr<RuntimeConsole> RuntimeConsole::create(
   BackendOptions bo = d->o.backendOptions;
   bo.period = d->o.runtime.period;
   if (bo.configDescription.empty()) bo.configDescription = d->m->name();
-  std::string why;
-  d->backend = createBackend(d->o.backend, *d->m, *d->clock, bo, &why);
-  if (!d->backend) {
-    if (error) *error = why.empty() ? "backend \"" + d->o.backend + "\" cannot be created" : why;
+  Result<std::unique_ptr<Backend>> made = createBackend(d->o.backend, *d->m, *d->clock, bo);
+  if (!made) {
+    if (error)
+      *error = made.error().empty() ? "backend \"" + d->o.backend + "\" cannot be created"
+                                    : made.error();
     return nullptr;
   }
+  d->backend = std::move(made.value());
   d->law = std::make_unique<ResolvedRateLaw>(*d->m);
   // Before the loop exists the controller may be set directly.
   d->law->controller().setSettings(d->settings());
@@ -263,8 +266,9 @@ const RuntimeConsole::Options& RuntimeConsole::options() const {
 void RuntimeConsole::connect() {
   if (d_->connector.joinable()) return;
   auto attempt = [d = d_.get()] {
-    std::string err;
-    const bool ok = d->runtime->connect(&err) && (d->o.virtualTime || d->runtime->start(&err));
+    Result<> ok = d->runtime->connect();
+    if (ok && !d->o.virtualTime) ok = d->runtime->start();
+    const std::string& err = ok.error();
     if (!ok) {
       std::lock_guard lock(d->connectMutex);
       d->connectError = err.empty() ? "the backend did not connect (no reason given)" : err;

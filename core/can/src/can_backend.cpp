@@ -73,32 +73,25 @@ CanBackend::~CanBackend() {
   disconnect();
 }
 
-bool CanBackend::connect(std::string* error) {
+Result<> CanBackend::connect() {
   std::lock_guard life(lifecycle_);
   if (thread_) {
-    if (error) *error = "already connected";
-    return false;
+    return fail("already connected");
   }
   if (config_.axes.empty()) {
-    if (error) *error = "the CAN configuration has no drives";
-    return false;
+    return fail("the CAN configuration has no drives");
   }
   // A command line may override the section's rate: the same range as the section's.
   if (!(config_.controlRateHz >= 10.0 && config_.controlRateHz <= 1000.0)) {
-    if (error)
-      *error = "control rate " + fmt(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz";
-    return false;
+    return fail("control rate " + fmt(config_.controlRateHz, 1) + " Hz is outside [10, 1000] Hz");
   }
   const BusLoad load = busLoad(static_cast<int>(config_.axes.size()), config_.controlRateHz,
                                config_.bitrate, config_.heartbeatProducerMs);
   // virtualcan has no bitrate; on a real bus a load over 100 % cannot work at all.
   if (config_.plugin != "virtualcan" && load.load > 1.0) {
-    if (error) {
-      *error = "bus load " + fmt(100.0 * load.load, 0) + " % at " + fmt(config_.controlRateHz, 0) +
-               " Hz and " + std::to_string(config_.bitrate) +
-               " bit/s; this bitrate allows at most " + fmt(load.maxRateHz, 0) + " Hz";
-    }
-    return false;
+    return fail("bus load " + fmt(100.0 * load.load, 0) + " % at " + fmt(config_.controlRateHz, 0) +
+                " Hz and " + std::to_string(config_.bitrate) +
+                " bit/s; this bitrate allows at most " + fmt(load.maxRateHz, 0) + " Hz");
   }
   thread_ = std::make_unique<BusThread>("vgt-can-bus");
   // Best effort: without the privilege the bus still runs, with ordinary scheduling.
@@ -108,13 +101,13 @@ bool CanBackend::connect(std::string* error) {
   std::string err;
   thread_->call([&] { ok = master_->open(&err); });
   if (!ok) {
-    if (error) *error = err;
     CanMaster* m = master_;
     thread_->call([m] { delete m; });
     master_ = nullptr;
     thread_.reset();
+    return fail(err);
   }
-  return ok;
+  return {};
 }
 
 void CanBackend::disconnect() {
@@ -185,43 +178,38 @@ void CanBackend::quickStop() {
   io_->quickStopRequested = true;
 }
 
-bool CanBackend::permitRecovery(int joint, std::string* error) {
+Result<> CanBackend::permitRecovery(int joint) {
   const AxisConfig* axis = nullptr;
   for (const auto& a : config_.axes)
     if (a.jointIndex == joint) axis = &a;
   if (!axis) {
-    if (error) *error = "no drive moves real joint " + std::to_string(joint);
-    return false;
+    return fail("no drive moves real joint " + std::to_string(joint));
   }
   std::lock_guard lock(io_->m);
   if (io_->status.state == BackendState::Ready) {
-    if (error)
-      *error =
-          "a recovery is permitted only before the drives are enabled (connect or fault reset)";
-    return false;
+    return fail(
+        "a recovery is permitted only before the drives are enabled (connect or fault reset)");
   }
   io_->recoveryPermitted[static_cast<std::size_t>(joint)] = 1;
-  return true;
+  return {};
 }
 
-bool CanBackend::resetFault(std::string* error) {
+Result<> CanBackend::resetFault() {
   std::lock_guard life(lifecycle_);
   if (!master_) {
-    if (error) *error = "not connected";
-    return false;
+    return fail("not connected");
   }
   {
     std::lock_guard lock(io_->m);
     if (io_->status.state == BackendState::Disconnected) {
-      if (error) *error = "not connected";
-      return false;
+      return fail("not connected");
     }
   }
   {
     // Seen at once by the caller; the bus thread takes over within microseconds and latches
     // again if the cause persists.
     std::lock_guard lock(io_->m);
-    if (io_->status.state != BackendState::Fault) return true;  // nothing to reset
+    if (io_->status.state != BackendState::Fault) return {};  // nothing to reset
     // A quick stop asked for this fault is done: the latch holds every axis. Left pending (a
     // fault while configuring, before any SYNC tick took it), it would fault the new sequence.
     io_->quickStopRequested = false;
@@ -233,7 +221,7 @@ bool CanBackend::resetFault(std::string* error) {
   }
   CanMaster* m = master_;
   thread_->post([m] { m->reset(); });
-  return true;
+  return {};
 }
 
 CanBackend::SdoResult CanBackend::sdoUpload(int node, std::uint16_t index, std::uint8_t sub) {

@@ -32,11 +32,11 @@ SimBackend::SimBackend(const Manipulator& manipulator, const Clock& clock,
   faultMessage_.reserve(256);
 }
 
-bool SimBackend::connect(std::string*) {
+Result<> SimBackend::connect() {
   std::lock_guard lock(mutex_);
   connected_ = true;
   connectNs_ = lastNs_ = clock_.nowNs();
-  return true;
+  return {};
 }
 
 void SimBackend::disconnect() {
@@ -136,14 +136,14 @@ void SimBackend::quickStop() {
   holdAllLocked();
 }
 
-bool SimBackend::resetFault(std::string*) {
+Result<> SimBackend::resetFault() {
   std::lock_guard lock(mutex_);
   driveFault_ = -1;
   otherFault_ = false;
   quickStop_ = false;
   faultMessage_.clear();
   holdAllLocked();
-  return true;
+  return {};
 }
 
 bool SimBackend::recoveryAdmitsLocked(int j, double v) const {
@@ -152,25 +152,20 @@ bool SimBackend::recoveryAdmitsLocked(int j, double v) const {
   return recoveryBound_ < m_.realMin()[j] && v >= recoveryBound_;
 }
 
-bool SimBackend::permitRecovery(int joint, std::string* error) {
+Result<> SimBackend::permitRecovery(int joint) {
   std::lock_guard lock(mutex_);
   advanceLocked(clock_.nowNs());
-  if (joint < 0 || joint >= m_.realDof()) {
-    if (error) *error = "there is no real joint " + std::to_string(joint);
-    return false;
-  }
+  if (joint < 0 || joint >= m_.realDof())
+    return fail("there is no real joint " + std::to_string(joint));
   const auto k = static_cast<std::size_t>(joint);
   const double x = servos_[k].position();
   const bool above = x > m_.realMax()[joint], below = x < m_.realMin()[joint];
-  if (!above && !below) {
-    if (error) *error = m_.realNames()[k] + " is inside its limits";
-    return false;
-  }
+  if (!above && !below) return fail(m_.realNames()[k] + " is inside its limits");
   // One encoder count outwards: the position as measured may read that much further out.
   const double count = std::max(m_.realIsAngle(joint) ? o_.angleQuantum : o_.lengthQuantum, 1e-9);
   recovery_ = joint;
   recoveryBound_ = above ? x + count : x - count;
-  return true;
+  return {};
 }
 
 void SimBackend::injectStuck(int realJoint) {

@@ -7,24 +7,24 @@
 namespace vgt {
 namespace {
 
+Result<std::unique_ptr<Backend>> makeSim(const Manipulator& m, const Clock& clock,
+                                         const BackendOptions& o) {
+  SimBackendOptions so;
+  try {
+    if (auto it = o.parameters.find("seed"); it != o.parameters.end())
+      so.seed = std::stoull(it->second);
+    if (auto it = o.parameters.find("noise"); it != o.parameters.end())
+      so.lengthNoise = std::stod(it->second);
+  } catch (const std::exception&) {
+    return fail("sim backend: seed and noise must be numbers");
+  }
+  return std::unique_ptr<Backend>(std::make_unique<SimBackend>(m, clock, so));
+}
+
 struct Registry {
   std::mutex mutex;
   std::map<std::string, BackendFactory> factories;
-  Registry() {
-    factories["sim"] = [](const Manipulator& m, const Clock& clock, const BackendOptions& o,
-                          std::string* error) -> std::unique_ptr<Backend> {
-      SimBackendOptions so;
-      try {
-        if (auto it = o.extra.find("seed"); it != o.extra.end()) so.seed = std::stoull(it->second);
-        if (auto it = o.extra.find("noise"); it != o.extra.end())
-          so.lengthNoise = std::stod(it->second);
-      } catch (const std::exception&) {
-        if (error) *error = "sim backend: seed and noise must be numbers";
-        return nullptr;
-      }
-      return std::make_unique<SimBackend>(m, clock, so);
-    };
-  }
+  Registry() { factories["sim"] = makeSim; }
 };
 
 Registry& registry() {
@@ -40,24 +40,22 @@ void registerBackend(const std::string& name, BackendFactory factory) {
   r.factories[name] = std::move(factory);
 }
 
-std::unique_ptr<Backend> createBackend(const std::string& name, const Manipulator& manipulator,
-                                       const Clock& clock, const BackendOptions& options,
-                                       std::string* error) {
+Result<std::unique_ptr<Backend>> createBackend(const std::string& name,
+                                               const Manipulator& manipulator, const Clock& clock,
+                                               const BackendOptions& options) {
   BackendFactory f;
   {
     Registry& r = registry();
     std::lock_guard lock(r.mutex);
     auto it = r.factories.find(name);
     if (it == r.factories.end()) {
-      if (error) {
-        *error = "unknown backend \"" + name + "\"; available:";
-        for (const auto& [n, unused] : r.factories) *error += " " + n;
-      }
-      return nullptr;
+      std::string error = "unknown backend \"" + name + "\"; available:";
+      for (const auto& [n, unused] : r.factories) error += " " + n;
+      return fail(error);
     }
     f = it->second;
   }
-  return f(manipulator, clock, options, error);
+  return f(manipulator, clock, options);
 }
 
 std::vector<std::string> backendNames() {

@@ -29,17 +29,14 @@ ControlResult ResolvedRateLaw::translate(const StepResult& s) const {
   return r;
 }
 
-bool ResolvedRateLaw::requestSettings(const ControllerSettings& settings, std::string* error) {
-  if (settings.obstacles.size() > kMaxObstacles) {
-    if (error)
-      *error = std::to_string(settings.obstacles.size()) + " obstacles refused: at most " +
-               std::to_string(kMaxObstacles) + " fit the control period";
-    return false;
-  }
+Result<> ResolvedRateLaw::requestSettings(const ControllerSettings& settings) {
+  if (settings.obstacles.size() > kMaxObstacles)
+    return fail(std::to_string(settings.obstacles.size()) + " obstacles refused: at most " +
+                std::to_string(kMaxObstacles) + " fit the control period");
   std::lock_guard lock(requestMutex_);
   requested_ = settings;
   requestPending_.store(true, std::memory_order_release);
-  return true;
+  return {};
 }
 
 void ResolvedRateLaw::applyRequestedSettings() {
@@ -54,7 +51,7 @@ void ResolvedRateLaw::applyRequestedSettings() {
 ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVector& phi,
                                     JointVector& real) {
   applyRequestedSettings();
-  const double scale = std::clamp(c.scale, 0.0, 1.0);
+  const double scale = c.scale;
   ControlResult r;
   switch (c.kind) {
     case ControlCommand::Kind::Hold: {
@@ -91,7 +88,7 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
         // the controller's own (MoveProfile zero fields).
         const MotionLimits& lim = controller_.settings().motion;
         MoveProfile p;
-        const double f = std::clamp(t.speed, 0.0, 1.0) * scale;
+        const double f = t.speed * scale;
         p.linearSpeed = lim.linearSpeed * f;
         p.angularSpeed = lim.angularSpeed * f;
         bool ok = false;

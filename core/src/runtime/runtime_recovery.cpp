@@ -27,11 +27,7 @@ Shown limitsOf(const Manipulator& m, int j) {
 }  // namespace
 
 void Runtime::handleRecover(int joint) {
-  if (mode_ != Mode::Fault && mode_ != Mode::Disabled) {
-    event(Severity::Warning, EventKind::Refused,
-          "recovery refused in mode %s: only in Fault or Disabled", toString(mode_).data());
-    return;
-  }
+  if (check(ModeEvent::Recover).kind == Transition::Kind::Refuse) return;
   if (joint < 0 || joint >= m_.realDof()) {
     event(Severity::Warning, EventKind::Refused,
           "recovery refused: there is no real joint %d (0 to %d)", joint, m_.realDof() - 1);
@@ -57,15 +53,12 @@ void Runtime::handleRecover(int joint) {
     event(Severity::Warning, EventKind::Refused, "%s", why);
     return;
   }
-  {
-    // The backend enforces the same on its side. Its error text is the only allocation on
-    // this path, which is an operator's request, not a normal cycle.
-    std::string err;
-    if (!backend_.permitRecovery(joint, &err)) {
-      event(Severity::Warning, EventKind::Refused, "recovery refused by the %s backend: %s",
-            backend_.name().c_str(), err.c_str());
-      return;
-    }
+  // The backend enforces the same on its side. Its error text is the only allocation on this
+  // path, which is an operator's request, not a normal cycle.
+  if (const Result<> granted = backend_.permitRecovery(joint); !granted) {
+    event(Severity::Warning, EventKind::Refused, "recovery refused by the %s backend: %s",
+          backend_.name().c_str(), granted.error().c_str());
+    return;
   }
   supervisor_.beginRecovery(joint);
   recoveryRefusedReported_ = false;
@@ -89,7 +82,8 @@ double Runtime::latestReading(int joint) const {
 }
 
 int Runtime::recoverableJoint() const {
-  if ((mode_ != Mode::Fault && mode_ != Mode::Disabled) || supervisor_.recoveryJoint() >= 0)
+  if (transition(mode_, ModeEvent::Recover).kind == Transition::Kind::Refuse ||
+      supervisor_.recoveryJoint() >= 0)
     return -1;
   if (haveReading_) return supervisor_.recoverableJoint(reading_);
   const int j = status_.state == BackendState::Fault ? status_.faultJoint : -1;
@@ -120,8 +114,7 @@ bool Runtime::stepRecoveryJog() {
       command_.joint != j)
     return true;
   const double cap = m_.realIsAngle(j) ? config_.recoveryAngleRate : config_.recoveryLengthRate;
-  const double rate =
-      std::clamp(command_.jointRate * std::clamp(command_.scale, 0.0, 1.0), -cap, cap);
+  const double rate = std::clamp(command_.jointRate * command_.scale, -cap, cap);
   double x = realCmd_[j] + rate * config_.period;
   // Inward only (recoveryAdmits checked the sign); never on through the far limit.
   x = rate < 0.0 ? std::max(x, m_.realMin()[j]) : std::min(x, m_.realMax()[j]);

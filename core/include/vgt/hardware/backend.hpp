@@ -6,6 +6,7 @@
 //
 // Units are the core's: radians for revolute joints, inches for actuators.
 
+#include "vgt/result.hpp"
 #include "vgt/types.hpp"
 
 #include <cstdint>
@@ -51,7 +52,7 @@ class Backend {
 
   virtual std::string name() const = 0;
   // Starts connecting; may return before the backend is Ready.
-  virtual bool connect(std::string* error) = 0;
+  virtual Result<> connect() = 0;
   virtual void disconnect() = 0;
 
   // Latest measured real joints; returns false if there is no feedback yet.
@@ -62,16 +63,15 @@ class Backend {
   // Stop every axis where it is (quick stop) and hold.
   virtual void quickStop() = 0;
   // Clear a latched fault; the runtime re-syncs commands to the measured positions after.
-  virtual bool resetFault(std::string* error) = 0;
+  virtual Result<> resetFault() = 0;
   // The recovery permission for real joint `joint`, which stands outside its limits: the next
   // enable (connect or fault reset) enables that drive anyway, and its commands may then lie
   // outside the limits as long as each is no further out than the one before, until the joint
   // is back inside (docs/safety.md, "Recovery"). A backend that cannot enforce that on its
   // side refuses, which is this default.
-  virtual bool permitRecovery(int joint, std::string* error) {
+  virtual Result<> permitRecovery(int joint) {
     (void)joint;
-    if (error) *error = "this backend has no recovery permission";
-    return false;
+    return fail("this backend has no recovery permission");
   }
 };
 

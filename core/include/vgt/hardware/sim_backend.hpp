@@ -44,17 +44,17 @@ class SimBackend final : public Backend {
   SimBackend(const Manipulator& manipulator, const Clock& clock, SimBackendOptions options = {});
 
   std::string name() const override { return "sim"; }
-  bool connect(std::string* error) override;
+  Result<> connect() override;
   void disconnect() override;
   bool readMeasured(JointVector& measured, BackendStatus& status) override;
   void writeCommand(const JointVector& commanded) override;
   void quickStop() override;
-  bool resetFault(std::string* error) override;
+  Result<> resetFault() override;
   // Like a drive with a recovery permission: refused unless the joint stands outside its
   // limits. Until it is back inside, a command outside the limits for that joint is accepted
   // only if it lies between the last one accepted (at first: the position, one encoder count
   // outwards) and the range; anything else is refused as above.
-  bool permitRecovery(int joint, std::string* error) override;
+  Result<> permitRecovery(int joint) override;
 
   // Fault injection; any thread. A stuck actuator and lost feedback last until cleared; a
   // drive fault latches until resetFault(), like a real drive's.

@@ -1,11 +1,13 @@
 #pragma once
 // Backends chosen by name at startup (`--backend sim`, the default, or `--backend can`). The
-// core knows only "sim"; the Qt-based CAN backend (core/can) registers "can" itself, so that
-// vgt::core never depends on Qt. Registration and creation happen at startup, before any
-// runtime runs; they are thread-safe all the same.
+// core knows only "sim"; a backend that lives in a library of its own (the Qt-based CAN
+// backend, core/can) registers itself, so that vgt::core depends on none of them and knows
+// none of their settings. Registration and creation happen at startup, before any runtime
+// runs; they are thread-safe all the same.
 
 #include "vgt/hardware/backend.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/result.hpp"
 #include "vgt/runtime/clock.hpp"
 
 #include <functional>
@@ -16,29 +18,27 @@
 
 namespace vgt {
 
+// What every backend is made with, plus its own settings by name.
 struct BackendOptions {
   // The manipulator description as given at startup (a built-in name or a file path): a bus
-  // backend reads its hardware section (e.g. `hardware.can`) from it.
+  // backend reads its hardware section from it.
   std::string configDescription;
-  // CAN: plugin ("socketcan", "virtualcan"), interface ("can0"), bitrate (bit/s). Empty or 0
-  // keeps the value of the config's hardware.can section.
-  std::string canPlugin;
-  std::string canInterface;
-  int canBitrate = 0;
   double period = 1.0 / 250.0;  // the control period, s (the SYNC period of a bus backend)
-  // Anything else, by name (e.g. "seed", "noise" for sim).
-  std::map<std::string, std::string> extra;
+  // The backend's own settings, by name, interpreted (and checked) by its factory. "sim":
+  // "seed", "noise"; the others document theirs where they register.
+  std::map<std::string, std::string> parameters;
 };
 
-using BackendFactory = std::function<std::unique_ptr<Backend>(
-    const Manipulator&, const Clock&, const BackendOptions&, std::string* error)>;
+// A factory fails with a message that names the backend and the setting at fault.
+using BackendFactory = std::function<Result<std::unique_ptr<Backend>>(
+    const Manipulator&, const Clock&, const BackendOptions&)>;
 
 // Replaces any factory of the same name.
 void registerBackend(const std::string& name, BackendFactory factory);
-// Null (with the reason in *error) for an unknown name or a factory that fails.
-std::unique_ptr<Backend> createBackend(const std::string& name, const Manipulator& manipulator,
-                                       const Clock& clock, const BackendOptions& options,
-                                       std::string* error);
+// Fails for an unknown name (listing the names available) or a factory that fails.
+Result<std::unique_ptr<Backend>> createBackend(const std::string& name,
+                                               const Manipulator& manipulator, const Clock& clock,
+                                               const BackendOptions& options);
 std::vector<std::string> backendNames();
 
 }  // namespace vgt

@@ -2,9 +2,8 @@
 // The runtime's view of a controller: a small interface so that the runtime does not depend
 // on one controller's API. A ControlLaw owns the virtual joints Phi between cycles; each cycle
 // the runtime hands it one command and the period and gets back the new Phi and the commanded
-// real joints L. Two implementations exist: SimpleRateLaw (runtime/simple_rate_law.hpp, a
-// small stop-at-limit resolved-rate law kept for tests and for builds without the controller)
-// and the adapter to the resolved-rate controller (runtime/resolved_rate_law.hpp).
+// real joints L. The product's implementation is the adapter to the resolved-rate controller
+// (runtime/resolved_rate_law.hpp).
 //
 // Contract, relied on by the runtime's safety checks:
 // - step() never allocates and never blocks;
@@ -44,7 +43,8 @@ struct ControlCommand {
   int joint = -1;
   double jointRate = 0.0;
   MoveTarget target;
-  // Speed override in (0, 1], applied to every rate and speed.
+  // The speed override, in [kMinSpeedOverride, kMaxSpeedOverride] (runtime_config.hpp: the
+  // runtime clamps it), by which the law scales every rate and speed.
   double scale = 1.0;
   // True on the first cycle of a new command (a new jog, a new target): lets the law restart
   // its profiles.

@@ -2,14 +2,16 @@
 // The runtime's ControlLaw on top of the resolved-rate controller
 // (vgt/controller/resolved_rate_controller.hpp): DLS, null-space objectives, stop/scale/sns
 // limit handling, drift correction and trapezoidal position control. This is the law the
-// console and vgt-sim use; SimpleRateLaw stays for builds and tests without the controller.
+// console, vgt-sim and the runtime's tests run.
 //
-// The adapter only translates: the speed override into the
-// rates and the move profile, the controller's StepResult into a ControlResult. A Hold does not
-// step the controller at all (no null-space self-motion while the operator is not commanding), and
-// cancels any target so that a paused move re-plans from where it stopped.
+// The adapter only translates: the speed override (ControlCommand::scale, clamped by the
+// runtime) into the rates and the move profile, the controller's StepResult into a
+// ControlResult. A Hold does not step the controller at all (no null-space self-motion while
+// the operator is not commanding), and cancels any target so that a paused move re-plans from
+// where it stopped.
 
 #include "vgt/controller/resolved_rate_controller.hpp"
+#include "vgt/result.hpp"
 #include "vgt/runtime/control_law.hpp"
 
 #include <atomic>
@@ -35,8 +37,8 @@ class ResolvedRateLaw final : public ControlLaw {
   // the settings take effect at the start of a later step(). The caller copies them in under
   // a mutex the loop only ever try-locks, so the loop never waits; the copy into the
   // controller reuses its storage and allocates only when the obstacle list grows.
-  // Refuses (false, with the reason in `error`) more than kMaxObstacles obstacles.
-  bool requestSettings(const ControllerSettings& settings, std::string* error = nullptr);
+  // Refuses more than kMaxObstacles obstacles, with the reason.
+  Result<> requestSettings(const ControllerSettings& settings);
 
  private:
   ControlResult translate(const StepResult& r) const;

@@ -1,7 +1,10 @@
 #pragma once
 // The controller runtime: the fixed-period control loop between the operator console and a
-// Backend. It owns the modes, the deadman, the fault reactions, program playback, loop
-// statistics, the event log and the optional CSV recording. See docs/runtime.md.
+// Backend. It orchestrates its components, each in a file of its own: the modes and their
+// transition table (mode_machine.hpp), the safety supervisor (safety_supervisor.hpp), the
+// program player (program_player.hpp), the loop statistics (loop_statistics.hpp) and the CSV
+// recorder (core/src/runtime/cycle_recorder.hpp); it keeps the deadman, the mailbox, the
+// fault reactions and the event log. See docs/runtime.md.
 //
 // Threads. The loop runs either on its own thread (start(): absolute-time sleeps at the
 // period, never waiting on anyone) or, for tests, in virtual time (step(): the caller advances
@@ -17,10 +20,14 @@
 
 #include "vgt/hardware/backend.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/result.hpp"
 #include "vgt/runtime/clock.hpp"
 #include "vgt/runtime/control_law.hpp"
 #include "vgt/runtime/lockfree.hpp"
+#include "vgt/runtime/loop_statistics.hpp"
+#include "vgt/runtime/mode_machine.hpp"
 #include "vgt/runtime/program.hpp"
+#include "vgt/runtime/program_player.hpp"
 #include "vgt/runtime/runtime_config.hpp"
 #include "vgt/runtime/safety_supervisor.hpp"
 
@@ -36,17 +43,9 @@
 
 namespace vgt {
 
-enum class Mode : std::uint8_t {
-  Disabled,  // no commands are sent; the drives hold
-  Enabled,   // idle: holding the present position
-  Jogging,
-  MovingToTarget,
-  PlayingProgram,
-  Fault,  // quick-stopped; needs resetFault() (E-stop included)
-};
-std::string_view toString(Mode m);
+class CycleRecorder;  // core/src/runtime/cycle_recorder.hpp
 
-// FaultKind: runtime/safety_supervisor.hpp.
+// Mode and its transitions: runtime/mode_machine.hpp. FaultKind: runtime/safety_supervisor.hpp.
 
 enum class Severity : std::uint8_t { Info, Warning, Error };
 enum class EventKind : std::uint8_t {
@@ -71,18 +70,7 @@ struct Event {
   std::string_view message() const { return text; }
 };
 
-struct LoopStatistics {
-  double nominalPeriod = 0.0;  // s
-  std::uint64_t cycles = 0;
-  std::uint64_t overruns = 0;  // cycles that ended after the next tick was due
-  // Period between cycle starts, s (1 us resolution; max exact).
-  double periodP50 = 0.0, periodP99 = 0.0, periodMax = 0.0;
-  // Time spent inside a cycle, s.
-  double execP50 = 0.0, execP99 = 0.0, execMax = 0.0;
-  std::uint64_t droppedEvents = 0, droppedRecords = 0;
-};
-
-// RuntimeConfig: runtime/runtime_config.hpp.
+// LoopStatistics: runtime/loop_statistics.hpp. RuntimeConfig: runtime/runtime_config.hpp.
 
 struct RuntimeSnapshot {
   std::uint64_t cycle = 0;
@@ -125,9 +113,9 @@ class Runtime {
 
   // Before start() or the first step(): connect the backend. The loop then waits for the
   // first feedback (up to connectTimeout), computes Phi by module FK and goes to Disabled.
-  bool connect(std::string* error);
+  Result<> connect();
   // Threaded mode. Needs a clock that follows steady time (not a VirtualClock).
-  bool start(std::string* error = nullptr);
+  Result<> start();
   void stop();
   bool running() const { return thread_.joinable(); }
   // Virtual-time mode: advance the VirtualClock by one period and run one cycle, `cycles` times.
@@ -153,7 +141,8 @@ class Runtime {
   void moveTo(const MoveTarget& target);
   void playProgram(std::shared_ptr<const Program> program, std::size_t first = 0,
                    bool singleStep = false);
-  void setSpeedOverride(double fraction);  // clamped to [0.01, 1]; NaN is refused
+  // Clamped to [kMinSpeedOverride, kMaxSpeedOverride]; NaN is refused.
+  void setSpeedOverride(double fraction);
   // The recovery permission for real joint `joint`, measured outside its limits (after a
   // mechanical intervention, or a drive that drifted out): accepted only in Fault or
   // Disabled, for a joint whose latest reading lies outside [min, max] by no more than the
@@ -167,10 +156,10 @@ class Runtime {
   // are not posted: they are refused with a Refused event naming the reason, and a refused
   // jog or move does not refresh the deadman.
 
-  bool startRecording(const std::string& csvPath, std::string* error);
-  // The recording appears under its name only here (an atomic save: docs/safety.md); false,
+  Result<> startRecording(const std::string& csvPath);
+  // The recording appears under its name only here (an atomic save: docs/safety.md); fails,
   // with the reason, if it could not be written, and then an older file of that name is kept.
-  bool stopRecording(std::string* error = nullptr);
+  Result<> stopRecording();
 
   // ---- outputs, from any thread ----
   RuntimeSnapshot snapshot() const;
@@ -206,20 +195,40 @@ class Runtime {
     int joint = -1;  // Recover
   };
   static constexpr std::size_t kRequests = 16;
-  class Recorder;
-  class Histogram;
 
+  // The caller's side (runtime_api.cpp).
   void post(Request r);
   void postJog(const ControlCommand& jog);
+  void refuse(const char* text);
+  // The loop (runtime.cpp), in the order of cycle()'s steps.
   void threadMain();
   void cycle();
-  void intake();
+  bool readFeedback();                                     // 1: whether a sample arrived
+  void latchEStop();                                       // 2
+  bool checkSample(bool got);                              // 3: whether a new, valid sample arrived
+  void intake();                                           // 4
+  void advanceConnection(bool fresh, std::int64_t nowNs);  // 5
+  void detectFaults();                                     // 6
+  // 7 (runtime_requests.cpp).
   void handle(Request& r);
-  void detectFaults();
-  void enterFault(FaultKind kind, const char* text);
+  void handleReset();
   void finishEnable(bool fresh, std::int64_t nowNs);
-  void refuse(const char* text);
+  void arbitrateJog(bool held);  // 8
+  void planCommand(bool held);
+  void runLaw();  // 9
+  void reportStep();
+  void publish(std::int64_t nowNs);  // 10
+  // Mode changes, all through the transition table.
+  Transition check(ModeEvent e);  // the table's answer; a refusal is reported
+  bool apply(ModeEvent e);        // check(), and the change if it is a Go
+  void setMode(Mode m);
+  void enterFault(FaultKind kind, const char* text);
+  void finishMotion(const char* why);
+  void beginWaypoint();
+  bool resync(const char* why);
   void sendCommand();
+  void event(Severity s, EventKind k, const char* fmt, ...) __attribute__((format(printf, 4, 5)));
+  void retire(std::shared_ptr<const Program> p);
   // Recovery (runtime_recovery.cpp).
   void handleRecover(int joint);
   double latestReading(int joint) const;  // NaN if none
@@ -227,13 +236,6 @@ class Runtime {
   bool recoveryRefuses(const ControlCommand* jog);  // nullptr: a move or program
   bool stepRecoveryJog();
   void checkRecoveryDone(bool fresh);
-  bool resync(const char* why);
-  void setMode(Mode m);
-  void event(Severity s, EventKind k, const char* fmt, ...) __attribute__((format(printf, 4, 5)));
-  void finishMotion(const char* why);
-  void beginWaypoint();
-  void publish(std::int64_t nowNs);
-  void retire(std::shared_ptr<const Program>& p);
 
   const Manipulator& m_;
   Backend& backend_;
@@ -261,10 +263,9 @@ class Runtime {
   mutable TripleBuffer<RuntimeSnapshot> snapshots_;
   std::mutex eventReadMutex_;
   SpscRing<Event, 512> events_;
-  std::unique_ptr<Histogram> periodHist_, execHist_;
-  std::atomic<std::uint64_t> cycles_{0}, overruns_{0};
+  LoopMonitor loop_;
   SafetySupervisor supervisor_;
-  std::unique_ptr<Recorder> recorder_;
+  std::unique_ptr<CycleRecorder> recorder_;
 
   // ---- the loop's own ----
   std::array<Request, kRequests> pending_{};
@@ -282,7 +283,7 @@ class Runtime {
   bool enablePending_ = false;
   std::int64_t enableSinceNs_ = 0;
   bool connected_ = false, connecting_ = false, commandsActive_ = false, synced_ = false;
-  std::int64_t connectNs_ = 0, lastCycleNs_ = -1;
+  std::int64_t connectNs_ = 0;
   std::uint64_t cycle_ = 0, lastSequence_ = 0;
   JointVector phi_, realCmd_, measured_, reading_, syncReal_;  // measured_: the last valid sample
   BackendStatus status_;
@@ -292,13 +293,7 @@ class Runtime {
   ControlResult result_;
   int limitJoint_ = -1;
   bool limitAtMax_ = false, singular_ = false;
-  // Moves and programs.
-  MoveTarget moveTarget_;
-  bool paused_ = false, moveFresh_ = false;
-  std::shared_ptr<const Program> program_;
-  std::size_t waypoint_ = 0;
-  bool singleStep_ = false, dwelling_ = false;
-  double dwellLeft_ = 0.0;
+  ProgramPlayer player_;  // moves and programs
 };
 
 }  // namespace vgt

@@ -7,12 +7,20 @@
 
 namespace vgt {
 
+// The default deadman: a motion command not refreshed within this stops. A console that
+// repeats a held button's command refreshes well inside it.
+inline constexpr double kDefaultDeadmanTimeout = 0.150;  // s
+// The speed override's range: Runtime::setSpeedOverride() clamps into it, and a ControlLaw
+// scales every rate and speed by the override it is handed (ControlCommand::scale).
+inline constexpr double kMinSpeedOverride = 0.01;
+inline constexpr double kMaxSpeedOverride = 1.0;
+
 struct RuntimeConfig {
-  double period = 1.0 / 250.0;         // s
-  double deadmanTimeout = 0.150;       // s: a motion command not refreshed within this stops
-  double followingErrorLength = 0.25;  // in
-  double followingErrorAngle = degToRad(2.0);  // rad
-  int followingErrorCycles = 10;               // consecutive cycles beyond tolerance before a fault
+  double period = 1.0 / 250.0;                     // s
+  double deadmanTimeout = kDefaultDeadmanTimeout;  // s
+  double followingErrorLength = 0.25;              // in
+  double followingErrorAngle = degToRad(2.0);      // rad
+  int followingErrorCycles = 10;  // consecutive cycles beyond tolerance before a fault
   int feedbackMissingCycles = 5;  // consecutive cycles without new feedback before a fault
   double connectTimeout = 2.0;    // s from connect() to the first feedback; also how long
                                   // enable() waits for the backend to be Ready

@@ -42,7 +42,7 @@ class RuntimeConsole final : public ConsoleBackend {
  public:
   struct Options {
     std::string backend = "sim";    // a name in the backend registry
-    BackendOptions backendOptions;  // the description, CAN plugin/interface/bitrate, extras
+    BackendOptions backendOptions;  // the description and the backend's own parameters
     bool virtualTime = false;       // tests: nothing runs until advance()
     RuntimeConfig runtime;          // period, deadman, fault thresholds
     // The controller's settings; the console's limit mode, null space and obstacles replace

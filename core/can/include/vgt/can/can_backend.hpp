@@ -28,7 +28,7 @@ class CanBackend final : public Backend {
   std::string name() const override { return "can"; }
   // Creates the device and starts connecting; configuration (SDO), NMT start and the CiA 402
   // enable sequence follow on the bus thread. Ready once every drive is Operation enabled.
-  bool connect(std::string* error) override;
+  Result<> connect() override;
   void disconnect() override;
   bool readMeasured(JointVector& measured, BackendStatus& status) override;
   // Refuses (and latches a fault) on a non-finite value or one outside the joint's limits:
@@ -40,7 +40,7 @@ class CanBackend final : public Backend {
   // Fault reset of the drives, then the enable sequence again. Until fresh, consistent feedback
   // of that sequence is in, the drives hold the last commanded target; then the target is the
   // measured position if it lies inside the limits. Returns at once; Connecting until Ready.
-  bool resetFault(std::string* error) override;
+  Result<> resetFault() override;
 
   // The recovery permission for real joint `joint`: the next connect or fault reset may enable
   // its drive although it is measured outside the joint's limits. Its targets then start at
@@ -48,7 +48,7 @@ class CanBackend final : public Backend {
   // out, and the range they may take shrinks as they move in); commands outside the limits are
   // accepted for that joint only within that shrinking range. The permission ends by itself
   // once the joint is back inside its limits. Refused while Ready (docs/can-interface.md).
-  bool permitRecovery(int joint, std::string* error) override;
+  Result<> permitRecovery(int joint) override;
 
   // --- Beyond vgt::Backend: tools, tests, diagnostics. Not for the control loop. ---
   const CanConfig& config() const { return config_; }
@@ -105,8 +105,8 @@ std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::stri
 
 // Registers "can" with vgt::registerBackend (vgt/runtime/backend_registry.hpp). The core
 // cannot do it itself, because it does not depend on Qt; programs that offer `--backend can`
-// call this once at startup. Uses BackendOptions::configDescription, canPlugin, canInterface
-// and canBitrate (empty or 0 keeps the config's), and period: the SYNC runs at the runtime's
+// call this once at startup. Uses BackendOptions::configDescription, the parameters "plugin",
+// "interface" and "bitrate" (absent keeps the config's), and period: the SYNC runs at the runtime's
 // control rate, whatever the section's control_rate_hz says, since a SYNC slower or faster
 // than the loop would drop or repeat set-points.
 void registerCanBackend();

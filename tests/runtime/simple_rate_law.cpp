@@ -1,4 +1,4 @@
-#include "vgt/runtime/simple_rate_law.hpp"
+#include "simple_rate_law.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-namespace vgt {
+namespace vgt::test {
 namespace {
 using Small6 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
 
@@ -291,4 +291,4 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
   return r;
 }
 
-}  // namespace vgt
+}  // namespace vgt::test

@@ -1,14 +1,14 @@
 #pragma once
-// A deliberately small ControlLaw: damped least squares on the virtual chain, no null-space
-// objective, and the paper's `stop` limit behaviour (a step that would cross a real limit is
-// not taken). It lets the runtime, its tests and the GUI tests run without the full
-// resolved-rate controller; production uses ResolvedRateLaw (resolved_rate_law.hpp).
-// Nothing in step() allocates: every matrix has a fixed capacity.
+// A test fake: a deliberately small ControlLaw (damped least squares on the virtual chain, no
+// null-space objective, the paper's `stop` limit behaviour). The runtime's tests run on the
+// product's law, ResolvedRateLaw; this one is for the tests that want a second law whose
+// workings they know, e.g. to tell the runtime's own allocations from a law's. Nothing in
+// step() allocates: every matrix has a fixed capacity.
 
 #include "vgt/manipulator.hpp"
 #include "vgt/runtime/control_law.hpp"
 
-namespace vgt {
+namespace vgt::test {
 
 struct SimpleRateLawOptions {
   VirtualModel model = VirtualModel::Exact;
@@ -54,4 +54,4 @@ class SimpleRateLaw final : public ControlLaw {
   double profile_ = 0.0;  // MoveTo speed factor, ramps with `acceleration`
 };
 
-}  // namespace vgt
+}  // namespace vgt::test
