@@ -76,6 +76,18 @@ void Runtime::step(int cycles) {
 
 // ---- commands ---------------------------------------------------------------------------------
 
+namespace {
+
+ControlCommand jointJog(ControlCommand::Kind kind, int joint, double rate) {
+  ControlCommand c;
+  c.kind = kind;
+  c.joint = joint;
+  c.jointRate = rate;
+  return c;
+}
+
+}  // namespace
+
 void Runtime::post(Request r) {
   std::shared_ptr<const Program> drop[kRequests + 2];
   {
@@ -154,18 +166,10 @@ void Runtime::jogCartesian(const Twist& rate, const ControlFrame& frame) {
   postJog(c);
 }
 void Runtime::jogVirtual(int joint, double rate) {
-  ControlCommand c;
-  c.kind = ControlCommand::Kind::VirtualJog;
-  c.joint = joint;
-  c.jointRate = rate;
-  postJog(c);
+  postJog(jointJog(ControlCommand::Kind::VirtualJog, joint, rate));
 }
 void Runtime::jogReal(int joint, double rate) {
-  ControlCommand c;
-  c.kind = ControlCommand::Kind::RealJog;
-  c.joint = joint;
-  c.jointRate = rate;
-  postJog(c);
+  postJog(jointJog(ControlCommand::Kind::RealJog, joint, rate));
 }
 
 void Runtime::deadman() {
