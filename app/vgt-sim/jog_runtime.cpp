@@ -143,19 +143,20 @@ int runThroughRuntime(const JogOptions& o, const Manipulator& m, const Controlle
   }
   BackendOptions options;
   options.configDescription = o.config;
-  options.canPlugin = o.canPlugin;
-  options.canInterface = o.canInterface;
-  options.canBitrate = o.canBitrate;
+  // The CAN backend's own settings (core/can/src/can_registration.cpp).
+  if (!o.canPlugin.empty()) options.parameters["plugin"] = o.canPlugin;
+  if (!o.canInterface.empty()) options.parameters["interface"] = o.canInterface;
+  if (o.canBitrate > 0) options.parameters["bitrate"] = std::to_string(o.canBitrate);
   options.period = o.dt;
 
   SteadyClock clock;
-  std::string err;
   // Declared before the runtime, which refers to it and disconnects it when destroyed.
-  std::unique_ptr<Backend> backend = createBackend(o.backend, m, clock, options, &err);
-  if (!backend) {
-    std::cerr << "vgt-sim jog: --backend " << o.backend << ": " << err << "\n";
+  Result<std::unique_ptr<Backend>> made = createBackend(o.backend, m, clock, options);
+  if (!made) {
+    std::cerr << "vgt-sim jog: --backend " << o.backend << ": " << made.error() << "\n";
     return 1;
   }
+  std::unique_ptr<Backend> backend = std::move(made.value());
   ResolvedRateLaw law(m, settings);
   JogMeter meter(law, o.maxSteps, o.untilStop, ring ? &*ring : nullptr);
   RuntimeConfig rc;
@@ -168,7 +169,8 @@ int runThroughRuntime(const JogOptions& o, const Manipulator& m, const Controlle
     rt.stop();
     return 1;
   };
-  if (!rt.connect(&err) || !rt.start(&err)) return fail(err);
+  if (const Result<> connected = rt.connect(); !connected) return fail(connected.error());
+  if (const Result<> started = rt.start(); !started) return fail(started.error());
 
   RuntimeSnapshot s;
   const auto modeIs = [&](std::initializer_list<Mode> modes) {

@@ -46,7 +46,7 @@ JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleComman
   // The deadman: a held command is re-sent well within the runtime's timeout, but
   // only while the guard finds its input live; if the re-sends stop (a frozen UI), the
   // runtime stops the motion on its own.
-  refresh_.setInterval(HoldGuard::refreshIntervalMs(RuntimeConfig{}.deadmanTimeout));
+  refresh_.setInterval(HoldGuard::refreshIntervalMs(kDefaultDeadmanTimeout));
   connect(&refresh_, &QTimer::timeout, this, &JogPanel::tick);
   connect(&guard_, &HoldGuard::lost, this, &JogPanel::lose);
   // Space held while the window loses the keyboard is released where this cannot see it:

@@ -141,7 +141,7 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
   status_ = new QLabel(this);
   status_->setObjectName("wpStatus");
   lay->addWidget(status_);
-  refresh_.setInterval(HoldGuard::refreshIntervalMs(RuntimeConfig{}.deadmanTimeout));
+  refresh_.setInterval(HoldGuard::refreshIntervalMs(kDefaultDeadmanTimeout));
   connect(&refresh_, &QTimer::timeout, this, &WaypointsPanel::tick);
   connect(&guard_, &HoldGuard::lost, this, &WaypointsPanel::loseHold);
   refreshList();

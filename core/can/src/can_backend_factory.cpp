@@ -30,14 +30,5 @@ Result<std::unique_ptr<CanBackend>> makeCanBackend(const Manipulator& m,
   return makeCanBackend(m, description, o);
 }
 
-std::unique_ptr<CanBackend> makeCanBackend(const Manipulator& m, const std::string& description,
-                                           const CanOverrides& o, std::string* error) {
-  auto made = makeCanBackend(m, description, o);
-  if (!made) {
-    if (error) *error = made.error();
-    return nullptr;
-  }
-  return std::move(made).value();
-}
 
 }  // namespace vgt::can

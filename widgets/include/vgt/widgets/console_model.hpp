@@ -87,7 +87,7 @@ struct ConsoleState {
   int programIndex = -1;  // waypoint being played or approached, -1 if none
   LoopStatistics loop;
   // The runtime's deadman timeout: hold-to-run controls refresh well within it.
-  double deadmanTimeout = RuntimeConfig{}.deadmanTimeout;  // s
+  double deadmanTimeout = kDefaultDeadmanTimeout;  // s
   std::vector<ConsoleEvent> events;                        // the most recent events, oldest first
   std::vector<Obstacle> obstacles;
 };
