@@ -65,6 +65,9 @@ target_sources(vgt_core PUBLIC
     include/vgt/runtime/resolved_rate_law.hpp
     include/vgt/runtime/program.hpp
     include/vgt/runtime/runtime_config.hpp
+    include/vgt/runtime/mode_machine.hpp
+    include/vgt/runtime/loop_statistics.hpp
+    include/vgt/runtime/program_player.hpp
     include/vgt/runtime/safety_supervisor.hpp
     include/vgt/runtime/runtime.hpp
     include/vgt/runtime/backend_registry.hpp)

@@ -3,13 +3,13 @@
 #include "vgt/can/can_backend.hpp"
 #include "vgt/config.hpp"
 
-#include <map>
 #include <QCanBus>
 #include <QElapsedTimer>
 #include <QEventLoop>
 #include <QObject>
 #include <QProgressDialog>
 #include <QTimer>
+#include <map>
 
 #include <mutex>
 #include <string>
@@ -68,14 +68,14 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
   }
   ro.virtualTime = !threaded;
   ro.runtime.realtimePriority = o.realtimePriority;
-  std::string why;
-  s.backend = RuntimeConsole::create(s.manipulator, ro, &why);
-  if (!s.backend) {
+  auto made = RuntimeConsole::create(s.manipulator, ro);
+  if (!made) {
     if (error)
       *error = QString("The %1 backend cannot be opened.\n\n%2\nProblem: %3")
-                   .arg(o.backend, backendDescription(o), QString::fromStdString(why));
+                   .arg(o.backend, backendDescription(o), QString::fromStdString(made.error()));
     return std::nullopt;
   }
+  s.backend = std::move(made).value();
   s.backend->connect();
   return s;
 }

@@ -66,7 +66,7 @@ void parseNullspace(const std::string& text, NullspaceSettings& ns) {
 
 std::string oneOf(const Options& opts, const std::string& name, const std::string& fallback,
                   const std::vector<std::string>& allowed, const std::string& spelled) {
-  const std::string v = opts.get(name, fallback);
+  std::string v = opts.get(name, fallback);
   if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
     throw UsageError("bad value for --" + name + ": '" + v + "' (" + spelled + ")");
   return v;

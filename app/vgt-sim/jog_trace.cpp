@@ -14,22 +14,25 @@ double display(bool isAngle, double v) {
 
 }  // namespace
 
-JogTrace::JogTrace(const Manipulator& m, const std::string& path) : m_(m), file_(path) {
+JogTrace::JogTrace(const Manipulator& m, const std::string& path) : manipulator_(m), file_(path) {
   text_.precision(10);
   text_ << "t[s]";
-  for (int i = 0; i < m_.virtualDof(); ++i)
-    text_ << ",phi." << m_.virtualNames()[static_cast<std::size_t>(i)]
-          << unit(m_.virtualIsAngle(i));
-  for (int i = 0; i < m_.realDof(); ++i)
-    text_ << ",L." << m_.realNames()[static_cast<std::size_t>(i)] << unit(m_.realIsAngle(i));
+  for (int i = 0; i < manipulator_.virtualDof(); ++i)
+    text_ << ",phi." << manipulator_.virtualNames()[static_cast<std::size_t>(i)]
+          << unit(manipulator_.virtualIsAngle(i));
+  for (int i = 0; i < manipulator_.realDof(); ++i)
+    text_ << ",L." << manipulator_.realNames()[static_cast<std::size_t>(i)]
+          << unit(manipulator_.realIsAngle(i));
   text_ << ",P.x[in],P.y[in],P.z[in]\n";
 }
 
 void JogTrace::row(double t, const JointVector& phi, const JointVector& real,
                    const Eigen::Vector3d& p) {
   text_ << t;
-  for (int i = 0; i < m_.virtualDof(); ++i) text_ << ',' << display(m_.virtualIsAngle(i), phi[i]);
-  for (int i = 0; i < m_.realDof(); ++i) text_ << ',' << display(m_.realIsAngle(i), real[i]);
+  for (int i = 0; i < manipulator_.virtualDof(); ++i)
+    text_ << ',' << display(manipulator_.virtualIsAngle(i), phi[i]);
+  for (int i = 0; i < manipulator_.realDof(); ++i)
+    text_ << ',' << display(manipulator_.realIsAngle(i), real[i]);
   text_ << ',' << p.x() << ',' << p.y() << ',' << p.z() << '\n';
   flush(false);
 }

@@ -34,7 +34,7 @@ class JogTrace {
  private:
   void flush(bool force);
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   AtomicFile file_;
   std::ostringstream text_;
 };

@@ -150,10 +150,11 @@ bool AtomicFile::commit() {
   return true;
 }
 
-SaveResult saveFileAtomically(const std::string& path, std::string_view contents) {
+Result<> saveFileAtomically(const std::string& path, std::string_view contents) {
   AtomicFile f(path);
   if (f.write(contents)) f.commit();
-  return SaveResult{f.error()};
+  if (!f.ok()) return vgt::fail(f.error());
+  return {};
 }
 
 }  // namespace vgt

@@ -300,7 +300,7 @@ void kdlBench(benchmark::State& state, const std::string& name) {
 // Jacobian by central differences, then the pseudoinverse with the joint-limit objective.
 class TraditionalController {
  public:
-  explicit TraditionalController(const Manipulator& m) : m_(m) {
+  explicit TraditionalController(const Manipulator& m) : manipulator_(m) {
     for (const auto& e : m.elements()) {
       std::vector<ChainStep> steps;
       e->appendSteps(VirtualModel::Exact, 0, steps);
@@ -309,9 +309,9 @@ class TraditionalController {
   }
   bool forward(const JointVector& real, Pose& out) const {
     Pose t = Pose::Identity();
-    for (std::size_t e = 0; e < m_.elements().size(); ++e) {
-      const ChainElement& el = *m_.elements()[e];
-      const int ro = m_.slice(static_cast<int>(e)).realOffset;
+    for (std::size_t e = 0; e < manipulator_.elements().size(); ++e) {
+      const ChainElement& el = *manipulator_.elements()[e];
+      const int ro = manipulator_.slice(static_cast<int>(e)).realOffset;
       if (const auto* dom = dynamic_cast<const DoubleOctahedralModule*>(&el)) {
         DoubleOctahedralNodes nd;
         if (!solveTrussNodes(*dom, real.data() + ro, nd)) return false;
@@ -322,12 +322,12 @@ class TraditionalController {
         t = t * local_[e].forward(q);
       }
     }
-    out = t * m_.tool();
+    out = t * manipulator_.tool();
     return true;
   }
   // One step: dL = J+ dX + (z - J+ J z), J = dX/dL by central differences (6 x nReal).
   void step(JointVector& real, const Twist& xdot, double dt) const {
-    const int n = m_.realDof();
+    const int n = manipulator_.realDof();
     Pose p0;
     forward(real, p0);
     Eigen::MatrixXd j(6, n);
@@ -352,14 +352,16 @@ class TraditionalController {
     x << v, w.tail<2>();
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jp, Eigen::ComputeThinU | Eigen::ComputeThinV);
     Eigen::VectorXd z(n);
-    for (int i = 0; i < n; ++i) z[i] = -(real[i] - 0.5 * (m_.realMin()[i] + m_.realMax()[i]));
+    for (int i = 0; i < n; ++i)
+      z[i] = -(real[i] - 0.5 * (manipulator_.realMin()[i] + manipulator_.realMax()[i]));
     const Eigen::VectorXd dl = svd.solve(x) + z - svd.solve(jp * z);
     for (int i = 0; i < n; ++i)
-      real[i] = std::clamp(real[i] + dt * dl[i], m_.realMin()[i], m_.realMax()[i]);
+      real[i] =
+          std::clamp(real[i] + dt * dl[i], manipulator_.realMin()[i], manipulator_.realMax()[i]);
   }
 
  private:
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   std::vector<VirtualChain> local_;
 };
 

@@ -65,7 +65,7 @@ bool BusTap::start(std::string* error) {
         TapFrame t{f.frameId(), f.payload(), std::chrono::steady_clock::now()};
         Reaction r;
         {
-          std::lock_guard lock(m_);
+          std::lock_guard lock(mutex_);
           frames_.push_back(t);
           r = reaction_;
         }
@@ -73,7 +73,7 @@ bool BusTap::start(std::string* error) {
       }
       for (const auto& f : out) {
         attacker_->writeFrame(QCanBusFrame(f.id, f.payload));
-        std::lock_guard lock(m_);
+        std::lock_guard lock(mutex_);
         ++sent_;
       }
     });
@@ -90,12 +90,12 @@ bool BusTap::start(std::string* error) {
 }
 
 std::vector<TapFrame> BusTap::frames() const {
-  std::lock_guard lock(m_);
+  std::lock_guard lock(mutex_);
   return frames_;
 }
 
 void BusTap::setReaction(Reaction r) {
-  std::lock_guard lock(m_);
+  std::lock_guard lock(mutex_);
   reaction_ = std::move(r);
 }
 
@@ -103,14 +103,14 @@ void BusTap::send(std::vector<TapFrame> frames) {
   thread_->post([this, frames = std::move(frames)] {
     for (const auto& f : frames) {
       attacker_->writeFrame(QCanBusFrame(f.id, f.payload));
-      std::lock_guard lock(m_);
+      std::lock_guard lock(mutex_);
       ++sent_;
     }
   });
 }
 
 std::uint64_t BusTap::sent() const {
-  std::lock_guard lock(m_);
+  std::lock_guard lock(mutex_);
   return sent_;
 }
 

@@ -53,7 +53,7 @@ class BusTap {
   std::unique_ptr<BusThread> thread_;
   QCanBusDevice* listener_ = nullptr;
   QCanBusDevice* attacker_ = nullptr;
-  mutable std::mutex m_;
+  mutable std::mutex mutex_;
   std::vector<TapFrame> frames_;
   Reaction reaction_;
   std::uint64_t sent_ = 0;

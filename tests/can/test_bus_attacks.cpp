@@ -366,7 +366,6 @@ TEST(CanBusAttack, ASecondDriveWithTheSameNodeIdIsDetected) {
   const auto started = second.start();
   ASSERT_TRUE(started.ok()) << started.error();
   std::string err;
-  ASSERT_TRUE(second.start(&err)) << err;
   const Result<> connected = a.rig.backend->connect();
   ASSERT_TRUE(connected) << connected.error();
   const bool ready = becomesReady(*a.rig.backend, 3000, err);

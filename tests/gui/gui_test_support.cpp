@@ -145,12 +145,12 @@ int countHue(const QImage& img, const QColor& c, int hueTol, int minSat, int min
 std::unique_ptr<RuntimeConsole> virtualConsole(std::shared_ptr<const Manipulator> m) {
   RuntimeConsole::Options o;
   o.virtualTime = true;
-  std::string err;
-  auto rc = RuntimeConsole::create(std::move(m), o, &err);
-  if (!rc) {
-    ADD_FAILURE() << "console: " << err;
+  auto made = RuntimeConsole::create(std::move(m), o);
+  if (!made) {
+    ADD_FAILURE() << "console: " << made.error();
     return nullptr;
   }
+  auto rc = std::move(made).value();
   rc->connect();
   ConsoleState s;
   for (int i = 0; i < 10 && !s.connected; ++i) {

@@ -43,9 +43,9 @@ class RecoveryConsole : public ::testing::Test {
     RuntimeConsole::Options o;
     o.virtualTime = true;
     o.backend = "sim-l11-outside";
-    std::string err;
-    session.backend = RuntimeConsole::create(session.manipulator, o, &err);
-    ASSERT_TRUE(session.backend) << err;
+    auto made = RuntimeConsole::create(session.manipulator, o);
+    ASSERT_TRUE(made) << made.error();
+    session.backend = std::move(made).value();
     rc = session.backend.get();
     rc->connect();
     // The start-up opens the main window for a joint outside its limits: it does not count

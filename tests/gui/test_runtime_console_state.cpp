@@ -19,10 +19,10 @@ std::unique_ptr<RuntimeConsole> connectedConsole(double deadman) {
   RuntimeConsole::Options o;
   o.virtualTime = true;
   o.runtime.deadmanTimeout = deadman;
-  std::string err;
-  auto rc = RuntimeConsole::create(test::sers(), o, &err);
-  EXPECT_TRUE(rc) << err;
-  if (!rc) return nullptr;
+  auto made = RuntimeConsole::create(test::sers(), o);
+  EXPECT_TRUE(made) << made.error();
+  if (!made) return nullptr;
+  auto rc = std::move(made).value();
   rc->connect();
   rc->advance(0.1);
   return rc;

@@ -32,9 +32,9 @@ class RuntimeConsoleThreads : public ::testing::Test {
   void SetUp() override {
     RuntimeConsole::Options o;
     o.virtualTime = false;
-    std::string err;
-    rc = RuntimeConsole::create(sers(), o, &err);
-    ASSERT_TRUE(rc) << err;
+    auto made = RuntimeConsole::create(sers(), o);
+    ASSERT_TRUE(made) << made.error();
+    rc = std::move(made).value();
   }
 
   // Poll snapshots (every 2 ms, as a busy UI would) until `done` or `seconds` have passed;

@@ -33,17 +33,18 @@ Twist rotate(const Eigen::Matrix3d& r, const Twist& t) {
 }  // namespace
 
 SimpleRateLaw::SimpleRateLaw(const Manipulator& manipulator, SimpleRateLawOptions options)
-    : m_(manipulator), o_(options) {
-  reset(m_.neutralVirtual());
+    : manipulator_(manipulator), o_(options) {
+  reset(manipulator_.neutralVirtual());
 }
 
 double SimpleRateLaw::maxRate(int i) const {
-  return m_.virtualIsAngle(i) ? o_.maxAngleRate : o_.maxLengthRate;
+  return manipulator_.virtualIsAngle(i) ? o_.maxAngleRate : o_.maxLengthRate;
 }
 
 void SimpleRateLaw::reset(const JointVector& phi) {
   phi_ = phi;
-  if (m_.virtualToReal(phi_, real_) != KinematicsStatus::Ok) real_.setZero(m_.realDof());
+  if (manipulator_.virtualToReal(phi_, real_) != KinematicsStatus::Ok)
+    real_.setZero(manipulator_.realDof());
   profile_ = 0.0;
 }
 
@@ -54,8 +55,8 @@ void SimpleRateLaw::resolve(const Twist& twistBase, const Pose& pose, JointVecto
   const Eigen::Matrix3d rPB = pose.linear().transpose();
   rotateJacobian(rPB, jacobian_);
   const Twist xP = rotate(rPB, twistBase);
-  const TaskSelection sel = m_.task();
-  const int rows = sel.count(), n = m_.virtualDof();
+  const TaskSelection sel = manipulator_.task();
+  const int rows = sel.count(), n = manipulator_.virtualDof();
   task_.resize(rows, n);
   TaskVector x(rows);
   int k = 0;
@@ -89,13 +90,14 @@ bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bo
   // every actuator within its rate (with a small margin for the curvature).
   for (int pass = 0; pass < 3; ++pass) {
     candidatePhi_ = phi_ + dPhi;
-    if (m_.virtualToReal(candidatePhi_, candidateReal_) != KinematicsStatus::Ok) {
+    if (manipulator_.virtualToReal(candidatePhi_, candidateReal_) != KinematicsStatus::Ok) {
       r.status.code = StepCode::Unassemblable;
       return false;
     }
     double worst = 0.0;
-    for (int j = 0; j < m_.realDof(); ++j) {
-      const double maxStep = (m_.realIsAngle(j) ? o_.maxRealAngleRate : o_.maxRealLengthRate) * dt;
+    for (int j = 0; j < manipulator_.realDof(); ++j) {
+      const double maxStep =
+          (manipulator_.realIsAngle(j) ? o_.maxRealAngleRate : o_.maxRealLengthRate) * dt;
       worst = std::max(worst, std::abs(candidateReal_[j] - real_[j]) / maxStep);
     }
     if (worst <= 1.0) break;
@@ -106,9 +108,9 @@ bool SimpleRateLaw::tryCommit(JointVector& dPhi, double dt, ControlResult& r, bo
     dPhi /= worst * 1.01;
     if (scaled) *scaled = true;
   }
-  const JointVector& lo = m_.realMin();
-  const JointVector& hi = m_.realMax();
-  for (int j = 0; j < m_.realDof(); ++j) {
+  const JointVector& lo = manipulator_.realMin();
+  const JointVector& hi = manipulator_.realMax();
+  for (int j = 0; j < manipulator_.realDof(); ++j) {
     if (candidateReal_[j] < lo[j] || candidateReal_[j] > hi[j]) {
       r.status.code = StepCode::JointLimit;
       r.status.joint = j;
@@ -125,7 +127,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
                                   JointVector& real) {
   ControlResult r;
   r.sigmaMin = std::numeric_limits<double>::quiet_NaN();
-  const int n = m_.virtualDof();
+  const int n = manipulator_.virtualDof();
   const double scale = std::clamp(c.scale, 0.0, 1.0);
   dPhi_.setZero(n);
   if (c.fresh) profile_ = 0.0;
@@ -155,19 +157,19 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
     case ControlCommand::Kind::RealJog: {
       // Through the module Jacobian: the jogged actuator moves, the module's others hold.
       int element = -1;
-      for (int e = 0; e < static_cast<int>(m_.elements().size()); ++e) {
-        const auto& sl = m_.slice(e);
-        const int rc = m_.elements()[static_cast<std::size_t>(e)]->realCount();
+      for (int e = 0; e < static_cast<int>(manipulator_.elements().size()); ++e) {
+        const auto& sl = manipulator_.slice(e);
+        const int rc = manipulator_.elements()[static_cast<std::size_t>(e)]->realCount();
         if (c.joint >= sl.realOffset && c.joint < sl.realOffset + rc) element = e;
       }
       const auto* el =
-          element >= 0 ? m_.elements()[static_cast<std::size_t>(element)].get() : nullptr;
+          element >= 0 ? manipulator_.elements()[static_cast<std::size_t>(element)].get() : nullptr;
       if (!el || el->realCount() != el->virtualCount() || el->realCount() > 9) {
         r.status.code = StepCode::InvalidCommand;
         break;
       }
-      m_.virtualToReal(phi_, candidateReal_, &moduleJacobian_);
-      const auto& sl = m_.slice(element);
+      manipulator_.virtualToReal(phi_, candidateReal_, &moduleJacobian_);
+      const auto& sl = manipulator_.slice(element);
       const int k = el->realCount();
       SmallSquare b(k, k);
       for (int i = 0; i < k; ++i)
@@ -193,7 +195,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
 
     case ControlCommand::Kind::CartesianJog: {
       Pose pose;
-      m_.chain(o_.model).evaluate(phi_, pose, jacobian_);
+      manipulator_.chain(o_.model).evaluate(phi_, pose, jacobian_);
       const Eigen::Matrix3d rBF = frameInBase(c.frame, pose);
       const Twist xB = rotate(rBF, c.twist * scale);
       r.status.code = StepCode::Ok;
@@ -201,7 +203,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       const Twist xP = rotate(pose.linear().transpose(), xB);
       Twist lost = Twist::Zero();
       for (int i = 0; i < 6; ++i)
-        if (!m_.task().controls(static_cast<TaskComponent>(i))) lost[i] = xP[i];
+        if (!manipulator_.task().controls(static_cast<TaskComponent>(i))) lost[i] = xP[i];
       r.unfollowable = rotate(rBF.transpose() * pose.linear(), lost);
       resolve(xB, pose, dPhi_, r);
       commitWithinRates();
@@ -213,7 +215,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       const double speed = std::clamp(t.speed, 0.0, 1.0) * scale;
       if (t.kind == MoveTarget::Kind::Cartesian) {
         Pose pose;
-        m_.chain(o_.model).evaluate(phi_, pose, jacobian_);
+        manipulator_.chain(o_.model).evaluate(phi_, pose, jacobian_);
         const Pose frame = t.frame.kind == ControlFrame::Kind::User   ? t.frame.pose
                            : t.frame.kind == ControlFrame::Kind::Tool ? pose
                                                                       : Pose::Identity();
@@ -226,7 +228,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         const Twist errP = rotate(pose.linear().transpose(), err);
         double worst = 0.0;
         for (int i = 0; i < 6; ++i)
-          if (m_.task().controls(static_cast<TaskComponent>(i)))
+          if (manipulator_.task().controls(static_cast<TaskComponent>(i)))
             worst = std::max(worst, std::abs(errP[i]));
         if (worst < o_.poseTolerance) {
           r.status.code = StepCode::TargetReached;
@@ -246,7 +248,8 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
       if (c.fresh || targetPhi_.size() != n) {
         if (t.kind == MoveTarget::Kind::Virtual) {
           targetPhi_ = t.joints;
-        } else if (m_.realToVirtual(t.joints, targetPhi_, &phi_) != KinematicsStatus::Ok) {
+        } else if (manipulator_.realToVirtual(t.joints, targetPhi_, &phi_) !=
+                   KinematicsStatus::Ok) {
           r.status.code = StepCode::Unreachable;
           break;
         }
@@ -274,7 +277,7 @@ ControlResult SimpleRateLaw::step(const ControlCommand& c, double dt, JointVecto
         bool scaled = false;
         if (tryCommit(dPhi_, dt, r, &scaled) && !scaled) {
           phi_ = targetPhi_;
-          if (m_.virtualToReal(phi_, real_) != KinematicsStatus::Ok)
+          if (manipulator_.virtualToReal(phi_, real_) != KinematicsStatus::Ok)
             r.status.code = StepCode::Unreachable;
           else
             r.status.code = StepCode::TargetReached;

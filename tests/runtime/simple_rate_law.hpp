@@ -45,7 +45,7 @@ class SimpleRateLaw final : public ControlLaw {
   // return true. `scaled` tells whether the step was shortened.
   bool tryCommit(JointVector& dPhi, double dt, ControlResult& r, bool* scaled = nullptr);
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   SimpleRateLawOptions o_;
   JointVector phi_, real_, candidatePhi_, candidateReal_, targetPhi_, dPhi_;
   Jacobian jacobian_;

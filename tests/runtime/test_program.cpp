@@ -171,7 +171,7 @@ TEST_F(ProgramFiles, SaveLoadRoundTrip) {
   p.waypoints.push_back(teachWaypoint("B", *m, phi, real));
   p.waypoints.back().target = MoveTarget::Kind::Cartesian;
   const fs::path file = dir / "prog.json";
-  saveProgramFile(p, *m, file.string());
+  ASSERT_TRUE(saveProgramFile(p, *m, file.string()).ok());
   const Program q = loadProgramFile(file.string(), *m);
   ASSERT_EQ(q.waypoints.size(), 2U);
   EXPECT_EQ(q.waypoints[1].name, "B");
@@ -185,15 +185,19 @@ TEST_F(ProgramFiles, SaveLoadRoundTrip) {
 TEST_F(ProgramFiles, FailedSaveLeavesTheOldFileUntouched) {
   const fs::path file = dir / "prog.json";
   Program good = parseProgram(validText(), "x", *m);
-  saveProgramFile(good, *m, file.string());
+  ASSERT_TRUE(saveProgramFile(good, *m, file.string()).ok());
   const std::string before = read(file);
   // An invalid program (a NaN joint) is refused before anything is written.
   Program bad = good;
   (*bad.waypoints[0].realJoints)[2] = std::nan("");
-  EXPECT_THROW(saveProgramFile(bad, *m, file.string()), ProgramError);
+  const Result<> refused = saveProgramFile(bad, *m, file.string());
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().find(file.string()), std::string::npos) << refused.error();
   EXPECT_EQ(read(file), before);
   // Nor does an unwritable destination disturb anything.
-  EXPECT_THROW(saveProgramFile(good, *m, (dir / "missing" / "prog.json").string()), ProgramError);
+  const Result<> unwritable = saveProgramFile(good, *m, (dir / "missing" / "prog.json").string());
+  EXPECT_FALSE(unwritable.ok());
+  EXPECT_NE(unwritable.error().find("missing"), std::string::npos) << unwritable.error();
   EXPECT_EQ(read(file), before);
   // No temporary file is left behind.
   int files = 0;
@@ -204,12 +208,12 @@ TEST_F(ProgramFiles, FailedSaveLeavesTheOldFileUntouched) {
 TEST_F(ProgramFiles, SaveReplacesAtomically) {
   const fs::path file = dir / "prog.json";
   Program a = parseProgram(validText(), "x", *m);
-  saveProgramFile(a, *m, file.string());
+  ASSERT_TRUE(saveProgramFile(a, *m, file.string()).ok());
   // A reader that opened the old file keeps reading the old contents: rename replaces the
   // directory entry, never the bytes under an open file.
   std::ifstream old(file);
   a.name = "renamed";
-  saveProgramFile(a, *m, file.string());
+  ASSERT_TRUE(saveProgramFile(a, *m, file.string()).ok());
   std::stringstream ss;
   ss << old.rdbuf();
   EXPECT_NE(ss.str().find("\"demo\""), std::string::npos);

@@ -67,8 +67,8 @@ int failAt(SaveStep s) {
 TEST_F(AtomicSave, WritesAndReplacesTheWholeContent) {
   ASSERT_TRUE(saveFileAtomically(file, "old\n").ok());
   EXPECT_EQ(read(file), "old\n");
-  const SaveResult r = saveFileAtomically(file, std::string(100000, 'n'));
-  ASSERT_TRUE(r.ok()) << r.error;
+  const Result<> r = saveFileAtomically(file, std::string(100000, 'n'));
+  ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ(read(file), std::string(100000, 'n'));
   EXPECT_EQ(entries(), 1);  // no temporary file left
   EXPECT_EQ(fs::status(file).permissions() & fs::perms::owner_write, fs::perms::owner_write);
@@ -81,21 +81,21 @@ TEST_F(AtomicSave, AFailureAtAnyStepKeepsTheOldFileAndLeaksNothing) {
   for (SaveStep step :
        {SaveStep::Create, SaveStep::Write, SaveStep::Sync, SaveStep::Close, SaveStep::Rename}) {
     g_failAt = step;
-    const SaveResult r = saveFileAtomically(file, "new content\n");
+    const Result<> r = saveFileAtomically(file, "new content\n");
     EXPECT_FALSE(r.ok()) << static_cast<int>(step);
     // The error names the file and gives the system's reason.
-    EXPECT_EQ(r.error.rfind(file + ": ", 0), 0u) << r.error;
-    EXPECT_NE(r.error.find("Input/output error"), std::string::npos) << r.error;
-    EXPECT_EQ(read(file), "old content\n") << r.error;
-    EXPECT_EQ(entries(), 1) << "a temporary file was left after: " << r.error;
-    EXPECT_EQ(openDescriptors(), fds) << "a descriptor leaked after: " << r.error;
+    EXPECT_EQ(r.error().rfind(file + ": ", 0), 0u) << r.error();
+    EXPECT_NE(r.error().find("Input/output error"), std::string::npos) << r.error();
+    EXPECT_EQ(read(file), "old content\n") << r.error();
+    EXPECT_EQ(entries(), 1) << "a temporary file was left after: " << r.error();
+    EXPECT_EQ(openDescriptors(), fds) << "a descriptor leaked after: " << r.error();
   }
   // Past the rename the new content is in place; a directory that cannot be synced is still
   // reported, because the save is not durable.
   g_failAt = SaveStep::SyncDirectory;
-  const SaveResult r = saveFileAtomically(file, "new content\n");
+  const Result<> r = saveFileAtomically(file, "new content\n");
   EXPECT_FALSE(r.ok());
-  EXPECT_NE(r.error.find("directory"), std::string::npos) << r.error;
+  EXPECT_NE(r.error().find("directory"), std::string::npos) << r.error();
   EXPECT_EQ(read(file), "new content\n");
   EXPECT_EQ(entries(), 1);
   EXPECT_EQ(openDescriptors(), fds);
@@ -103,10 +103,10 @@ TEST_F(AtomicSave, AFailureAtAnyStepKeepsTheOldFileAndLeaksNothing) {
 
 TEST_F(AtomicSave, AnUnwritablePlaceIsNamed) {
   const std::string missing = (dir / "no-such-dir" / "cell.json").string();
-  const SaveResult r = saveFileAtomically(missing, "x");
+  const Result<> r = saveFileAtomically(missing, "x");
   EXPECT_FALSE(r.ok());
-  EXPECT_EQ(r.error.rfind(missing + ": cannot create a temporary file", 0), 0u) << r.error;
-  EXPECT_NE(r.error.find("No such file or directory"), std::string::npos) << r.error;
+  EXPECT_EQ(r.error().rfind(missing + ": cannot create a temporary file", 0), 0u) << r.error();
+  EXPECT_NE(r.error().find("No such file or directory"), std::string::npos) << r.error();
   EXPECT_FALSE(saveFileAtomically(dir.string() + "/", "x").ok());
 }
 

@@ -149,19 +149,16 @@ TEST_F(ProgramFile, SaveGoesThroughTheAtomicSave) {
   fs::create_directories(dir);
   const std::string path = (dir / "p.json").string();
   Program p = parseProgram(program(real), "x", *m);
-  saveProgramFile(p, *m, path);
+  ASSERT_TRUE(saveProgramFile(p, *m, path).ok());
   const Program before = loadProgramFile(path, *m);
   // A failing fsync: the save is refused with the file and the reason, the old program stays.
   detail::setSaveFaultHook(
       [](detail::SaveStep s) { return s == detail::SaveStep::Sync ? ENOSPC : 0; });
   p.waypoints[0].speed = 0.75;
-  try {
-    saveProgramFile(p, *m, path);
-    ADD_FAILURE() << "saved despite a failing fsync";
-  } catch (const ProgramError& e) {
-    EXPECT_NE(e.reason().find("fsync failed: No space left on device"), std::string::npos)
-        << e.what();
-  }
+  const Result<> saved = saveProgramFile(p, *m, path);
+  EXPECT_FALSE(saved.ok()) << "saved despite a failing fsync";
+  EXPECT_NE(saved.error().find("fsync failed: No space left on device"), std::string::npos)
+      << saved.error();
   detail::setSaveFaultHook(nullptr);
   EXPECT_DOUBLE_EQ(loadProgramFile(path, *m).waypoints[0].speed, before.waypoints[0].speed);
   int entries = 0;

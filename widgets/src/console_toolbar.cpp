@@ -1,4 +1,5 @@
 #include "vgt/widgets/console_toolbar.hpp"
+#include "vgt/runtime/runtime_config.hpp"
 
 #include <QAction>
 #include <QComboBox>
@@ -46,7 +47,9 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent)
   addWidget(new QLabel(tr(" Override "), this));
   override_ = new QSpinBox(this);
   override_->setObjectName("override");
-  override_->setRange(1, 100);
+  // The runtime's own range, in percent.
+  override_->setRange(static_cast<int>(std::lround(100.0 * kMinSpeedOverride)),
+                      static_cast<int>(std::lround(100.0 * kMaxSpeedOverride)));
   override_->setSuffix(" %");
   override_->setValue(25);  // reduced speed by default while teaching
   override_->setToolTip(tr("Speed override, 1 to 100 % (Ctrl+Up / Ctrl+Down)"));

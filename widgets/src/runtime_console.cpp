@@ -194,8 +194,8 @@ struct RuntimeConsole::Impl {
   }
 };
 
-std::unique_ptr<RuntimeConsole> RuntimeConsole::create(
-    std::shared_ptr<const Manipulator> manipulator, Options options, std::string* error) {
+Result<std::unique_ptr<RuntimeConsole>> RuntimeConsole::create(
+    std::shared_ptr<const Manipulator> manipulator, Options options) {
   auto d = std::make_unique<Impl>();
   d->m = std::move(manipulator);
   d->o = std::move(options);
@@ -210,12 +210,9 @@ std::unique_ptr<RuntimeConsole> RuntimeConsole::create(
   bo.period = d->o.runtime.period;
   if (bo.configDescription.empty()) bo.configDescription = d->m->name();
   Result<std::unique_ptr<Backend>> made = createBackend(d->o.backend, *d->m, *d->clock, bo);
-  if (!made) {
-    if (error)
-      *error = made.error().empty() ? "backend \"" + d->o.backend + "\" cannot be created"
-                                    : made.error();
-    return nullptr;
-  }
+  if (!made)
+    return fail(made.error().empty() ? "backend \"" + d->o.backend + "\" cannot be created"
+                                     : made.error());
   d->backend = std::move(made.value());
   d->law = std::make_unique<ResolvedRateLaw>(*d->m);
   // Before the loop exists the controller may be set directly.

@@ -225,13 +225,9 @@ void WaypointsPanel::rename(int r, const QString& name) {
 }
 
 bool WaypointsPanel::save(const QString& path, QString* error) {
-  QString err;
-  try {
-    saveProgramFile(program_, *manip_, path.toStdString());
-  } catch (const std::exception& e) {  // ProgramError: the file, the field, the reason
-    err = QString::fromStdString(e.what());
-  }
-  if (!err.isEmpty()) {
+  const Result<> saved = saveProgramFile(program_, *manip_, path.toStdString());
+  if (!saved) {  // the file, the field, the reason
+    const QString err = QString::fromStdString(saved.error());
     if (error) *error = err;
     status_->setText(tr("Save failed: %1").arg(err));
     return false;

@@ -53,8 +53,8 @@ Result<> CanBackend::connect() {
                                config_.bitrate, config_.heartbeatProducerMs);
   // virtualcan has no bitrate; on a real bus a load over 100 % cannot work at all.
   if (config_.plugin != "virtualcan" && load.load > 1.0) {
-    return fail("bus load " + fixed(100.0 * load.load, 0) + " % at " + fixed(config_.controlRateHz, 0) +
-                " Hz and " + std::to_string(config_.bitrate) +
+    return fail("bus load " + fixed(100.0 * load.load, 0) + " % at " +
+                fixed(config_.controlRateHz, 0) + " Hz and " + std::to_string(config_.bitrate) +
                 " bit/s; this bitrate allows at most " + fixed(load.maxRateHz, 0) + " Hz");
   }
   thread_ = std::make_unique<BusThread>("vgt-can-bus");

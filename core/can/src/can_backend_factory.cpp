@@ -30,5 +30,4 @@ Result<std::unique_ptr<CanBackend>> makeCanBackend(const Manipulator& m,
   return makeCanBackend(m, description, o);
 }
 
-
 }  // namespace vgt::can

@@ -6,20 +6,16 @@
 // or a power cut at any moment leaves either the old file or the new one, never a mix, and a
 // failure leaves the old file untouched and no temporary file behind.
 
+#include "vgt/result.hpp"
+
 #include <string>
 #include <string_view>
 
 namespace vgt {
 
-struct SaveResult {
-  // Empty on success; otherwise names the file and the reason with the errno text, e.g.
-  // "/data/cell.json: cannot create a temporary file in /data: Permission denied".
-  std::string error;
-  bool ok() const { return error.empty(); }
-};
-
-// The whole content at once.
-SaveResult saveFileAtomically(const std::string& path, std::string_view contents);
+// The whole content at once. A failure names the file and the reason with the errno text, e.g.
+// "/data/cell.json: cannot create a temporary file in /data: Permission denied".
+Result<> saveFileAtomically(const std::string& path, std::string_view contents);
 
 // The same procedure for content produced piece by piece (a recording written as it runs):
 // the temporary file is created by the constructor, filled by write() and becomes the file

@@ -66,7 +66,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
 ResolvedRateController::ResolvedRateController(const Manipulator& manipulator,
-                                               ControllerSettings settings)
+                                               const ControllerSettings& settings)
     : manipulator_(manipulator),
       model_(std::make_unique<detail::ControllerModel>(manipulator)),
       data_(std::make_unique<detail::ControllerData>(manipulator)) {

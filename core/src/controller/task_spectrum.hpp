@@ -119,30 +119,30 @@ class SmallCholesky {
   // False when a pivot is not positive (A + shift I is not positive definite to round-off).
   // sign = -1 factors shift I - A instead.
   bool compute(const SmallMatrix& a, double shift = 0.0, double sign = 1.0) {
-    m_ = static_cast<int>(a.rows());
+    size_ = static_cast<int>(a.rows());
     ok_ = withTaskSize(
-        m_, [&](auto size) { return factor<decltype(size)::value>(a.data(), shift, sign); });
+        size_, [&](auto size) { return factor<decltype(size)::value>(a.data(), shift, sign); });
     return ok_;
   }
   bool ok() const { return ok_; }
-  int size() const { return m_; }
+  int size() const { return size_; }
   // L_ii of the Cholesky factor.
   double diagonal(int i) const { return std::sqrt(d_[static_cast<std::size_t>(i)]); }
   // sqrt(det(A + shift I)) = prod L_ii = sqrt(prod D_ii).
   double sqrtDeterminant() const {
     double p = 1.0;
-    for (int i = 0; i < m_; ++i) p *= d_[static_cast<std::size_t>(i)];
+    for (int i = 0; i < size_; ++i) p *= d_[static_cast<std::size_t>(i)];
     return std::sqrt(p);
   }
   // x = (A + shift I)^-1 b; x may alias b.
   template <class In, class Out>
   void solve(const In& b, Out& x) const {
-    x.resize(m_);
+    x.resize(size_);
     // The copies inside the size dispatch: with a constant count they are a few moves, not a
     // call to memcpy.
-    withTaskSize(m_, [&](auto size) {
+    withTaskSize(size_, [&](auto size) {
       constexpr int M = decltype(size)::value;
-      const int m = M ? M : m_;
+      const int m = M ? M : size_;
       std::array<double, 6> y;
       for (int i = 0; i < m; ++i) y[static_cast<std::size_t>(i)] = b[i];
       substitute<M>(y.data());
@@ -155,7 +155,7 @@ class SmallCholesky {
 
   template <int M>
   bool factor(const double* ad, double shift, double sign) {
-    const int m = M ? M : m_;
+    const int m = M ? M : size_;
     // w_(i,k) = U_(i,k) D_k, kept next to U so that each inner product is one multiply-add.
     // Not zeroed: column k of w is written before any column after it reads it, and zeroing
     // it cost a sixth of the factor's time (Part/Spectrum).
@@ -180,7 +180,7 @@ class SmallCholesky {
   // In place: forward with U, scale by D^-1, back with U^T.
   template <int M>
   void substitute(double* y) const {
-    const int m = M ? M : m_;
+    const int m = M ? M : size_;
     for (int i = 0; i < m; ++i) {
       double s = y[i];
       for (int k = 0; k < i; ++k) s -= u_[idx(i, k)] * y[k];
@@ -194,13 +194,13 @@ class SmallCholesky {
     }
   }
 
-  // Written by compute() before anything reads them (every read is bounded by m_, which is 0
+  // Written by compute() before anything reads them (every read is bounded by size_, which is 0
   // until then). Not zero-initialized: the step constructs a factor on the stack for each
   // shifted inverse iteration, and clearing 400 bytes each time showed in the profile.
   std::array<double, 36> u_;
   std::array<double, 6> d_;
   std::array<double, 6> inv_;  // 1 / D_ii: the solves then multiply
-  int m_ = 0;
+  int size_ = 0;
   bool ok_ = false;
 };
 

@@ -9,17 +9,17 @@ namespace vgt {
 
 SimBackend::SimBackend(const Manipulator& manipulator, const Clock& clock,
                        SimBackendOptions options)
-    : m_(manipulator), clock_(clock), o_(std::move(options)), rng_(o_.seed) {
+    : manipulator_(manipulator), clock_(clock), o_(std::move(options)), rng_(o_.seed) {
   JointVector start;
   if (o_.start) {
     start = *o_.start;
-  } else if (m_.startReal) {
-    start = *m_.startReal;
+  } else if (manipulator_.startReal) {
+    start = *manipulator_.startReal;
   } else {
-    m_.virtualToReal(m_.neutralVirtual(), start);
+    manipulator_.virtualToReal(manipulator_.neutralVirtual(), start);
   }
-  for (int j = 0; j < m_.realDof(); ++j) {
-    const bool angle = m_.realIsAngle(j);
+  for (int j = 0; j < manipulator_.realDof(); ++j) {
+    const bool angle = manipulator_.realIsAngle(j);
     ServoParameters p;
     p.rateLimit = angle ? o_.angleRateLimit : o_.lengthRateLimit;
     p.timeConstant = o_.timeConstant;
@@ -70,8 +70,8 @@ bool SimBackend::readMeasured(JointVector& measured, BackendStatus& status) {
   }
   if (!feedbackLost_) {
     ++sequence_;
-    measured.resize(m_.realDof());
-    for (int j = 0; j < m_.realDof(); ++j)
+    measured.resize(manipulator_.realDof());
+    for (int j = 0; j < manipulator_.realDof(); ++j)
       measured[j] = servos_[static_cast<std::size_t>(j)].measure(rng_);
   }
   status.feedbackSequence = sequence_;
@@ -94,21 +94,21 @@ void SimBackend::writeCommand(const JointVector& commanded) {
   std::lock_guard lock(mutex_);
   advanceLocked(clock_.nowNs());
   ++commands_;
-  if (commanded.size() != m_.realDof()) {
+  if (commanded.size() != manipulator_.realDof()) {
     ++refused_;
     otherFault_ = true;
     faultMessage_ = "command has the wrong number of joints";
     return;
   }
-  for (int j = 0; j < m_.realDof(); ++j) {
-    if (!(commanded[j] >= m_.realMin()[j] && commanded[j] <= m_.realMax()[j]) &&
+  for (int j = 0; j < manipulator_.realDof(); ++j) {
+    if (!(commanded[j] >= manipulator_.realMin()[j] && commanded[j] <= manipulator_.realMax()[j]) &&
         !recoveryAdmitsLocked(j, commanded[j])) {
       ++refused_;
       otherFault_ = true;
       char buf[160];
       std::snprintf(buf, sizeof buf, "%s: command %.4f outside its limits [%.4f, %.4f], refused",
-                    m_.realNames()[static_cast<std::size_t>(j)].c_str(), commanded[j],
-                    m_.realMin()[j], m_.realMax()[j]);
+                    manipulator_.realNames()[static_cast<std::size_t>(j)].c_str(), commanded[j],
+                    manipulator_.realMin()[j], manipulator_.realMax()[j]);
       faultMessage_ = buf;
       for (auto& s : servos_) s.setTarget(s.position());
       return;
@@ -118,14 +118,14 @@ void SimBackend::writeCommand(const JointVector& commanded) {
   if (recovery_ >= 0) {
     const auto k = static_cast<std::size_t>(recovery_);
     const double v = commanded[recovery_], x = servos_[k].position();
-    if (v < m_.realMin()[recovery_] || v > m_.realMax()[recovery_])
+    if (v < manipulator_.realMin()[recovery_] || v > manipulator_.realMax()[recovery_])
       recoveryBound_ = v;
-    else if (x >= m_.realMin()[recovery_] && x <= m_.realMax()[recovery_])
+    else if (x >= manipulator_.realMin()[recovery_] && x <= manipulator_.realMax()[recovery_])
       recovery_ = -1;  // commanded and standing inside: used up
   }
   // A faulted or quick-stopped drive holds where it is and ignores targets.
   if (quickStop_ || driveFault_ >= 0 || otherFault_) return;
-  for (int j = 0; j < m_.realDof(); ++j)
+  for (int j = 0; j < manipulator_.realDof(); ++j)
     servos_[static_cast<std::size_t>(j)].setTarget(commanded[j]);
 }
 
@@ -148,21 +148,23 @@ Result<> SimBackend::resetFault() {
 
 bool SimBackend::recoveryAdmitsLocked(int j, double v) const {
   if (j != recovery_ || !std::isfinite(v)) return false;
-  if (v > m_.realMax()[j]) return recoveryBound_ > m_.realMax()[j] && v <= recoveryBound_;
-  return recoveryBound_ < m_.realMin()[j] && v >= recoveryBound_;
+  if (v > manipulator_.realMax()[j])
+    return recoveryBound_ > manipulator_.realMax()[j] && v <= recoveryBound_;
+  return recoveryBound_ < manipulator_.realMin()[j] && v >= recoveryBound_;
 }
 
 Result<> SimBackend::permitRecovery(int joint) {
   std::lock_guard lock(mutex_);
   advanceLocked(clock_.nowNs());
-  if (joint < 0 || joint >= m_.realDof())
+  if (joint < 0 || joint >= manipulator_.realDof())
     return fail("there is no real joint " + std::to_string(joint));
   const auto k = static_cast<std::size_t>(joint);
   const double x = servos_[k].position();
-  const bool above = x > m_.realMax()[joint], below = x < m_.realMin()[joint];
-  if (!above && !below) return fail(m_.realNames()[k] + " is inside its limits");
+  const bool above = x > manipulator_.realMax()[joint], below = x < manipulator_.realMin()[joint];
+  if (!above && !below) return fail(manipulator_.realNames()[k] + " is inside its limits");
   // One encoder count outwards: the position as measured may read that much further out.
-  const double count = std::max(m_.realIsAngle(joint) ? o_.angleQuantum : o_.lengthQuantum, 1e-9);
+  const double count =
+      std::max(manipulator_.realIsAngle(joint) ? o_.angleQuantum : o_.lengthQuantum, 1e-9);
   recovery_ = joint;
   recoveryBound_ = above ? x + count : x - count;
   return {};
@@ -188,7 +190,7 @@ void SimBackend::injectDriveFault(int realJoint) {
   driveFault_ = realJoint;
   char buf[160];
   std::snprintf(buf, sizeof buf, "%s: drive fault (injected)",
-                m_.realNames()[static_cast<std::size_t>(realJoint)].c_str());
+                manipulator_.realNames()[static_cast<std::size_t>(realJoint)].c_str());
   faultMessage_ = buf;
   holdAllLocked();
 }
@@ -203,8 +205,9 @@ void SimBackend::clearInjections() {
 
 JointVector SimBackend::truePositions() const {
   std::lock_guard lock(mutex_);
-  JointVector p(m_.realDof());
-  for (int j = 0; j < m_.realDof(); ++j) p[j] = servos_[static_cast<std::size_t>(j)].position();
+  JointVector p(manipulator_.realDof());
+  for (int j = 0; j < manipulator_.realDof(); ++j)
+    p[j] = servos_[static_cast<std::size_t>(j)].position();
   return p;
 }
 JointVector SimBackend::lastCommand() const {

@@ -6,9 +6,9 @@ Result<> CycleRecorder::start(const std::string& path) {
   (void)stop();
   file_ = std::make_unique<AtomicFile>(path);
   std::string header = "t,cycle,mode";
-  for (const auto& n : m_.virtualNames()) header += "," + n;
-  for (const auto& n : m_.realNames()) header += "," + n + "_cmd";
-  for (const auto& n : m_.realNames()) header += "," + n + "_meas";
+  for (const auto& n : manipulator_.virtualNames()) header += "," + n;
+  for (const auto& n : manipulator_.realNames()) header += "," + n + "_cmd";
+  for (const auto& n : manipulator_.realNames()) header += "," + n + "_meas";
   header += ",x,y,z\n";
   if (!file_->write(header)) {
     std::string error = file_->error();

@@ -24,7 +24,7 @@ namespace vgt {
 class CycleRecorder {
  public:
   CycleRecorder(const Manipulator& m, bool waitWhenFull)
-      : m_(m),
+      : manipulator_(m),
         width_(3 + m.virtualDof() + 2 * m.realDof() + 3),
         data_(kRows * width_),
         wait_(waitWhenFull) {}
@@ -55,9 +55,9 @@ class CycleRecorder {
     row[k++] = t;
     row[k++] = static_cast<double>(cycle);
     row[k++] = static_cast<double>(static_cast<int>(mode));
-    for (int i = 0; i < m_.virtualDof(); ++i) row[k++] = phi.size() > i ? phi[i] : 0.0;
-    for (int i = 0; i < m_.realDof(); ++i) row[k++] = cmd.size() > i ? cmd[i] : 0.0;
-    for (int i = 0; i < m_.realDof(); ++i) row[k++] = meas.size() > i ? meas[i] : 0.0;
+    for (int i = 0; i < manipulator_.virtualDof(); ++i) row[k++] = phi.size() > i ? phi[i] : 0.0;
+    for (int i = 0; i < manipulator_.realDof(); ++i) row[k++] = cmd.size() > i ? cmd[i] : 0.0;
+    for (int i = 0; i < manipulator_.realDof(); ++i) row[k++] = meas.size() > i ? meas[i] : 0.0;
     row[k++] = p.x();
     row[k++] = p.y();
     row[k++] = p.z();
@@ -71,7 +71,7 @@ class CycleRecorder {
 
   void run(std::uint32_t session);
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   std::size_t width_;
   std::vector<double> data_;
   std::array<std::uint32_t, kRows> sessions_{};

@@ -39,7 +39,7 @@ std::string fmt(double v) {
 
 class Reader {
  public:
-  Reader(std::string source, const Manipulator& m) : src_(std::move(source)), m_(m) {}
+  Reader(std::string source, const Manipulator& m) : src_(std::move(source)), manipulator_(m) {}
   [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
     throw ProgramError(src_, path, reason);
   }
@@ -69,15 +69,15 @@ class Reader {
   }
   // A joint vector in file units (degrees for angles), returned in core units.
   JointVector joints(const json& v, const std::string& path, bool real) const {
-    const int n = real ? m_.realDof() : m_.virtualDof();
+    const int n = real ? manipulator_.realDof() : manipulator_.virtualDof();
     if (!v.is_array()) fail(path, std::string("expected an array, found ") + v.type_name());
     if (static_cast<int>(v.size()) != n)
       fail(path, "expected " + std::to_string(n) + (real ? " real" : " virtual") + " joints for " +
-                     m_.name() + ", found " + std::to_string(v.size()));
+                     manipulator_.name() + ", found " + std::to_string(v.size()));
     JointVector q(n);
     for (int i = 0; i < n; ++i) {
       const double d = number(v[static_cast<std::size_t>(i)], path + "/" + std::to_string(i));
-      const bool angle = real ? m_.realIsAngle(i) : m_.virtualIsAngle(i);
+      const bool angle = real ? manipulator_.realIsAngle(i) : manipulator_.virtualIsAngle(i);
       q[i] = angle ? degToRad(d) : d;
     }
     return q;
@@ -100,33 +100,34 @@ class Reader {
   // them, the console shows the other.
   void checkAgree(const JointVector& needed, const JointVector& given,
                   const std::string& path) const {
-    for (int j = 0; j < m_.realDof(); ++j) {
-      const bool a = m_.realIsAngle(j);
+    for (int j = 0; j < manipulator_.realDof(); ++j) {
+      const bool a = manipulator_.realIsAngle(j);
       const double diff = std::abs(needed[j] - given[j]);
       const double tol = a ? degToRad(kWaypointJointTolerance) : kWaypointJointTolerance;
       if (!(diff <= tol)) {
         auto u = [&](double x) { return fmt(a ? radToDeg(x) : x); };
-        fail(path, "the virtual joints need " + m_.realNames()[static_cast<std::size_t>(j)] +
-                       " = " + u(needed[j]) + ", but the real joints give " + u(given[j]) +
-                       " (tolerance " + fmt(kWaypointJointTolerance) + (a ? " deg)" : " in)"));
+        fail(path, "the virtual joints need " +
+                       manipulator_.realNames()[static_cast<std::size_t>(j)] + " = " +
+                       u(needed[j]) + ", but the real joints give " + u(given[j]) + " (tolerance " +
+                       fmt(kWaypointJointTolerance) + (a ? " deg)" : " in)"));
       }
     }
   }
   void checkReal(const JointVector& l, const std::string& path, const char* what) const {
-    for (int j = 0; j < m_.realDof(); ++j) {
-      if (l[j] < m_.realMin()[j] - 1e-9 || l[j] > m_.realMax()[j] + 1e-9) {
-        const bool a = m_.realIsAngle(j);
+    for (int j = 0; j < manipulator_.realDof(); ++j) {
+      if (l[j] < manipulator_.realMin()[j] - 1e-9 || l[j] > manipulator_.realMax()[j] + 1e-9) {
+        const bool a = manipulator_.realIsAngle(j);
         auto u = [&](double x) { return fmt(a ? radToDeg(x) : x); };
-        fail(path, std::string(what) + " " + m_.realNames()[static_cast<std::size_t>(j)] + " = " +
-                       u(l[j]) + " is outside its limits [" + u(m_.realMin()[j]) + ", " +
-                       u(m_.realMax()[j]) + "]");
+        fail(path, std::string(what) + " " + manipulator_.realNames()[static_cast<std::size_t>(j)] +
+                       " = " + u(l[j]) + " is outside its limits [" + u(manipulator_.realMin()[j]) +
+                       ", " + u(manipulator_.realMax()[j]) + "]");
       }
     }
   }
 
  private:
   std::string src_;
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
 };
 
 json jointsJson(const Manipulator& m, const JointVector& q, bool real) {
@@ -301,14 +302,16 @@ std::string serializeProgram(const Program& p, const Manipulator& m) {
   return doc.dump(2) + "\n";
 }
 
-void saveProgramFile(const Program& p, const Manipulator& m, const std::string& path) {
+Result<> saveProgramFile(const Program& p, const Manipulator& m, const std::string& path) {
   // Validate by a round trip first: never write a file this build would refuse to load.
   // (A NaN would be written as null by the serializer and fail here.)
   const std::string text = serializeProgram(p, m);
-  parseProgram(text, path, m);
-
-  const SaveResult saved = saveFileAtomically(path, text);
-  if (!saved.ok()) throw ProgramError(path, "", saved.error);
+  try {
+    parseProgram(text, path, m);
+  } catch (const ProgramError& e) {
+    return vgt::fail(e.what());
+  }
+  return saveFileAtomically(path, text);
 }
 
 Waypoint teachWaypoint(std::string name, const Manipulator& m, const JointVector& phi,

@@ -6,7 +6,7 @@
 namespace vgt {
 
 ResolvedRateLaw::ResolvedRateLaw(const Manipulator& manipulator, ControllerSettings settings)
-    : m_(manipulator), controller_(manipulator, std::move(settings)) {}
+    : manipulator_(manipulator), controller_(manipulator, std::move(settings)) {}
 
 void ResolvedRateLaw::reset(const JointVector& phi) {
   // Settings chosen while disabled apply from the first cycle after enable.
@@ -97,7 +97,7 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
             ok = controller_.setTarget(t.joints, p);
             break;
           case MoveTarget::Kind::Real:
-            ok = m_.realToVirtual(t.joints, phiTarget_, &controller_.state().phi) ==
+            ok = manipulator_.realToVirtual(t.joints, phiTarget_, &controller_.state().phi) ==
                      KinematicsStatus::Ok &&
                  controller_.setTarget(phiTarget_, p);
             break;

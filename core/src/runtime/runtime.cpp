@@ -18,7 +18,7 @@ namespace vgt {
 
 Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& law,
                  const Clock& clock, RuntimeConfig config)
-    : m_(manipulator),
+    : manipulator_(manipulator),
       backend_(backend),
       law_(law),
       clock_(clock),
@@ -27,9 +27,9 @@ Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& l
       periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))),
       loop_(periodNs_, virtualClock_ != nullptr),
       supervisor_(manipulator, backend, config_),
-      recorder_(std::make_unique<CycleRecorder>(m_, virtualClock_ != nullptr)) {
-  phi_ = m_.neutralVirtual();
-  m_.virtualToReal(phi_, realCmd_);
+      recorder_(std::make_unique<CycleRecorder>(manipulator_, virtualClock_ != nullptr)) {
+  phi_ = manipulator_.neutralVirtual();
+  manipulator_.virtualToReal(phi_, realCmd_);
   measured_ = reading_ = syncReal_ = realCmd_;
   supervisor_.arm(realCmd_);
   status_.message.reserve(256);
@@ -118,7 +118,7 @@ void Runtime::cycle() {
 
 bool Runtime::readFeedback() {
   const bool got = backend_.readMeasured(reading_, status_);
-  if (got) haveReading_ = reading_.size() == m_.realDof();
+  if (got) haveReading_ = reading_.size() == manipulator_.realDof();
   return got;
 }
 
@@ -316,10 +316,11 @@ void Runtime::reportStep() {
   if (out.code == StepCode::JointLimit) {
     if (limitJoint_ != out.joint || limitAtMax_ != out.atMax) {
       const int j = out.joint;
-      const bool a = j >= 0 && m_.realIsAngle(j);
-      const double lim = j < 0 ? 0.0 : (out.atMax ? m_.realMax()[j] : m_.realMin()[j]);
+      const bool a = j >= 0 && manipulator_.realIsAngle(j);
+      const double lim =
+          j < 0 ? 0.0 : (out.atMax ? manipulator_.realMax()[j] : manipulator_.realMin()[j]);
       event(Severity::Warning, EventKind::LimitReached, "limit reached: %s %s (%.3f %s)",
-            j >= 0 ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?",
+            j >= 0 ? manipulator_.realNames()[static_cast<std::size_t>(j)].c_str() : "?",
             out.atMax ? "max" : "min", a ? radToDeg(lim) : lim, a ? "deg" : "in");
     }
     limitJoint_ = out.joint;
@@ -358,15 +359,17 @@ bool Runtime::resync(const char* why) {
   // command is the measured position itself: whatever the model says, nothing jumps.
   // A joint under a recovery permission starts where it stands: clamping it would be the jump.
   syncReal_ = measured_;
-  for (int j = 0; j < m_.realDof(); ++j)
+  for (int j = 0; j < manipulator_.realDof(); ++j)
     if (j != supervisor_.recoveryJoint())
-      syncReal_[j] = std::clamp(syncReal_[j], m_.realMin()[j], m_.realMax()[j]);
-  const int failed = m_.realToVirtual(syncReal_, phi_, &phi_).element;
+      syncReal_[j] = std::clamp(syncReal_[j], manipulator_.realMin()[j], manipulator_.realMax()[j]);
+  const int failed = manipulator_.realToVirtual(syncReal_, phi_, &phi_).element;
   if (failed != -1) {
     char text[160];
-    std::snprintf(
-        text, sizeof text, "%s: module FK failed for %s: the measured lengths cannot be assembled",
-        why, failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
+    std::snprintf(text, sizeof text,
+                  "%s: module FK failed for %s: the measured lengths cannot be assembled", why,
+                  failed >= 0
+                      ? manipulator_.elements()[static_cast<std::size_t>(failed)]->name().c_str()
+                      : "?");
     enterFault(FaultKind::Kinematics, text);
     return false;
   }
@@ -488,7 +491,7 @@ void Runtime::publish(std::int64_t nowNs) {
   s.phi = phi_;
   s.realCommanded = supervisor_.lastSent();
   s.realMeasured = measured_;
-  s.pose = m_.chain(config_.model).forward(phi_);
+  s.pose = manipulator_.chain(config_.model).forward(phi_);
   s.sigmaMin = result_.sigmaMin;
   s.conditionNumber = result_.conditionNumber;
   s.singular = singular_;

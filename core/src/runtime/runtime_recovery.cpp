@@ -28,9 +28,10 @@ Shown limitsOf(const Manipulator& m, int j) {
 
 void Runtime::handleRecover(int joint) {
   if (check(ModeEvent::Recover).kind == Transition::Kind::Refuse) return;
-  if (joint < 0 || joint >= m_.realDof()) {
+  if (joint < 0 || joint >= manipulator_.realDof()) {
     event(Severity::Warning, EventKind::Refused,
-          "recovery refused: there is no real joint %d (0 to %d)", joint, m_.realDof() - 1);
+          "recovery refused: there is no real joint %d (0 to %d)", joint,
+          manipulator_.realDof() - 1);
     return;
   }
   // The latest reading, refused or not: a joint outside its limits faults the measurement
@@ -67,7 +68,7 @@ void Runtime::handleRecover(int joint) {
     connecting_ = true;
     connectNs_ = clock_.nowNs();
   }
-  const Shown l = limitsOf(m_, joint);
+  const Shown l = limitsOf(manipulator_, joint);
   event(Severity::Warning, EventKind::Fault,
         "recovery permitted: %s may move only toward its limits [%.3f, %.3f] %s; reset the fault, "
         "enable and jog %s",
@@ -87,7 +88,8 @@ int Runtime::recoverableJoint() const {
     return -1;
   if (haveReading_) return supervisor_.recoverableJoint(reading_);
   const int j = status_.state == BackendState::Fault ? status_.faultJoint : -1;
-  return j >= 0 && j < m_.realDof() && supervisor_.outsideWithinMargin(j, status_.faultPosition)
+  return j >= 0 && j < manipulator_.realDof() &&
+                 supervisor_.outsideWithinMargin(j, status_.faultPosition)
              ? j
              : -1;
 }
@@ -113,20 +115,22 @@ bool Runtime::stepRecoveryJog() {
   if (mode_ != Mode::Jogging || command_.kind != ControlCommand::Kind::RealJog ||
       command_.joint != j)
     return true;
-  const double cap = m_.realIsAngle(j) ? config_.recoveryAngleRate : config_.recoveryLengthRate;
+  const double cap =
+      manipulator_.realIsAngle(j) ? config_.recoveryAngleRate : config_.recoveryLengthRate;
   const double rate = std::clamp(command_.jointRate * command_.scale, -cap, cap);
   double x = realCmd_[j] + rate * config_.period;
   // Inward only (recoveryAdmits checked the sign); never on through the far limit.
-  x = rate < 0.0 ? std::max(x, m_.realMin()[j]) : std::min(x, m_.realMax()[j]);
+  x = rate < 0.0 ? std::max(x, manipulator_.realMin()[j]) : std::min(x, manipulator_.realMax()[j]);
   realCmd_[j] = x;
   result_.status = StepStatus{StepCode::Ok};
-  const int failed = m_.realToVirtual(realCmd_, phi_, &phi_).element;
+  const int failed = manipulator_.realToVirtual(realCmd_, phi_, &phi_).element;
   if (failed != -1) {
     char text[160];
-    std::snprintf(
-        text, sizeof text, "recovery: module FK failed for %s at %s = %.3f",
-        failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?",
-        supervisor_.name(j), x);
+    std::snprintf(text, sizeof text, "recovery: module FK failed for %s at %s = %.3f",
+                  failed >= 0
+                      ? manipulator_.elements()[static_cast<std::size_t>(failed)]->name().c_str()
+                      : "?",
+                  supervisor_.name(j), x);
     enterFault(FaultKind::Kinematics, text);
     return false;
   }
@@ -144,12 +148,13 @@ void Runtime::checkRecoveryDone(bool fresh) {
   // The law takes over from the last command, which is inside the limits; the next cycle
   // sends that command itself, so nothing jumps.
   realCmd_ = supervisor_.lastSent();
-  const int failed = m_.realToVirtual(realCmd_, phi_, &phi_).element;
+  const int failed = manipulator_.realToVirtual(realCmd_, phi_, &phi_).element;
   if (failed != -1) {
     char text[160];
-    std::snprintf(
-        text, sizeof text, "recovery ended: module FK failed for %s",
-        failed >= 0 ? m_.elements()[static_cast<std::size_t>(failed)]->name().c_str() : "?");
+    std::snprintf(text, sizeof text, "recovery ended: module FK failed for %s",
+                  failed >= 0
+                      ? manipulator_.elements()[static_cast<std::size_t>(failed)]->name().c_str()
+                      : "?");
     enterFault(FaultKind::Kinematics, text);
     return;
   }

@@ -43,24 +43,24 @@ void finding(SafetyFinding& f, FaultKind kind, int joint) {
 
 SafetySupervisor::SafetySupervisor(const Manipulator& manipulator, Backend& backend,
                                    const RuntimeConfig& config)
-    : m_(manipulator), backend_(backend), config_(config) {
-  m_.virtualToReal(m_.neutralVirtual(), lastSent_);
+    : manipulator_(manipulator), backend_(backend), config_(config) {
+  manipulator_.virtualToReal(manipulator_.neutralVirtual(), lastSent_);
 }
 
 double SafetySupervisor::show(int j, double v) const {
-  return m_.realIsAngle(j) ? radToDeg(v) : v;
+  return manipulator_.realIsAngle(j) ? radToDeg(v) : v;
 }
 const char* SafetySupervisor::unit(int j) const {
-  return m_.realIsAngle(j) ? "deg" : "in";
+  return manipulator_.realIsAngle(j) ? "deg" : "in";
 }
 
 void SafetySupervisor::describe(char* buf, std::size_t n, int j, double v) const {
-  std::snprintf(buf, n, "%s = %.3f %s", m_.realNames()[static_cast<std::size_t>(j)].c_str(),
-                show(j, v), unit(j));
+  std::snprintf(buf, n, "%s = %.3f %s",
+                manipulator_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, v), unit(j));
 }
 
 double SafetySupervisor::maxStep(int j) const {
-  return (m_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) *
+  return (manipulator_.realIsAngle(j) ? config_.maxRealAngleRate : config_.maxRealLengthRate) *
          config_.period;
 }
 
@@ -97,15 +97,17 @@ bool SafetySupervisor::checkJog(const ControlCommand& c, char* why, std::size_t 
     case ControlCommand::Kind::VirtualJog:
     case ControlCommand::Kind::RealJog: {
       const bool real = c.kind == ControlCommand::Kind::RealJog;
-      const int dof = real ? m_.realDof() : m_.virtualDof();
+      const int dof = real ? manipulator_.realDof() : manipulator_.virtualDof();
       if (c.joint < 0 || c.joint >= dof) {
         std::snprintf(why, n, "jog refused: there is no %s joint %d (0 to %d)",
                       real ? "real" : "virtual", c.joint, dof - 1);
         return false;
       }
       const auto k = static_cast<std::size_t>(c.joint);
-      const char* name = real ? m_.realNames()[k].c_str() : m_.virtualNames()[k].c_str();
-      const bool angle = real ? m_.realIsAngle(c.joint) : m_.virtualIsAngle(c.joint);
+      const char* name =
+          real ? manipulator_.realNames()[k].c_str() : manipulator_.virtualNames()[k].c_str();
+      const bool angle =
+          real ? manipulator_.realIsAngle(c.joint) : manipulator_.virtualIsAngle(c.joint);
       if (!std::isfinite(c.jointRate)) {
         std::snprintf(why, n, "jog refused: rate of %s = %g is not finite", name, c.jointRate);
         return false;
@@ -131,31 +133,32 @@ bool SafetySupervisor::checkMoveTarget(const MoveTarget& t, char* why, std::size
   }
   switch (t.kind) {
     case MoveTarget::Kind::Virtual:
-      if (t.joints.size() != m_.virtualDof()) {
+      if (t.joints.size() != manipulator_.virtualDof()) {
         std::snprintf(why, n, "move refused: %d virtual joints given, the manipulator has %d",
-                      static_cast<int>(t.joints.size()), m_.virtualDof());
+                      static_cast<int>(t.joints.size()), manipulator_.virtualDof());
         return false;
       }
-      for (int j = 0; j < m_.virtualDof(); ++j)
+      for (int j = 0; j < manipulator_.virtualDof(); ++j)
         if (!std::isfinite(t.joints[j])) {
           std::snprintf(why, n, "move refused: target %s = %g is not finite",
-                        m_.virtualNames()[static_cast<std::size_t>(j)].c_str(), t.joints[j]);
+                        manipulator_.virtualNames()[static_cast<std::size_t>(j)].c_str(),
+                        t.joints[j]);
           return false;
         }
       return true;
     case MoveTarget::Kind::Real:
-      if (t.joints.size() != m_.realDof()) {
+      if (t.joints.size() != manipulator_.realDof()) {
         std::snprintf(why, n, "move refused: %d real joints given, the manipulator has %d",
-                      static_cast<int>(t.joints.size()), m_.realDof());
+                      static_cast<int>(t.joints.size()), manipulator_.realDof());
         return false;
       }
-      for (int j = 0; j < m_.realDof(); ++j) {
+      for (int j = 0; j < manipulator_.realDof(); ++j) {
         const double v = t.joints[j];
-        if (!(v >= m_.realMin()[j] && v <= m_.realMax()[j])) {
+        if (!(v >= manipulator_.realMin()[j] && v <= manipulator_.realMax()[j])) {
           char d[64];
           describe(d, sizeof d, j, v);
           std::snprintf(why, n, "move refused: target %s is outside [%.3f, %.3f]", d,
-                        show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));
+                        show(j, manipulator_.realMin()[j]), show(j, manipulator_.realMax()[j]));
           return false;
         }
       }
@@ -180,22 +183,24 @@ bool SafetySupervisor::checkSpeedOverride(double f, char* why, std::size_t n) co
 // ---- measurements -----------------------------------------------------------------------------
 
 bool SafetySupervisor::checkMeasurement(const JointVector& l, SafetyFinding& f) const {
-  if (l.size() != m_.realDof()) {
+  if (l.size() != manipulator_.realDof()) {
     finding(f, FaultKind::Measurement, -1);
     std::snprintf(f.text, sizeof f.text, "measurement refused: %d values for %d real joints",
-                  static_cast<int>(l.size()), m_.realDof());
+                  static_cast<int>(l.size()), manipulator_.realDof());
     return false;
   }
-  for (int j = 0; j < m_.realDof(); ++j) {
+  for (int j = 0; j < manipulator_.realDof(); ++j) {
     const double v = l[j];
     const bool recovering = j == recovery_;
-    const double tol = recovering ? (m_.realIsAngle(j) ? config_.recoveryMarginAngle
-                                                       : config_.recoveryMarginLength)
-                                  : (m_.realIsAngle(j) ? config_.measurementToleranceAngle
-                                                       : config_.measurementToleranceLength);
-    if (v >= m_.realMin()[j] - tol && v <= m_.realMax()[j] + tol) continue;  // NaN fails both
+    const double tol = recovering
+                           ? (manipulator_.realIsAngle(j) ? config_.recoveryMarginAngle
+                                                          : config_.recoveryMarginLength)
+                           : (manipulator_.realIsAngle(j) ? config_.measurementToleranceAngle
+                                                          : config_.measurementToleranceLength);
+    if (v >= manipulator_.realMin()[j] - tol && v <= manipulator_.realMax()[j] + tol)
+      continue;  // NaN fails both
     finding(f, FaultKind::Measurement, j);
-    const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
+    const char* name = manipulator_.realNames()[static_cast<std::size_t>(j)].c_str();
     if (!std::isfinite(v))
       std::snprintf(f.text, sizeof f.text, "measurement refused: %s measured %g, not a position",
                     name, v);
@@ -203,8 +208,9 @@ bool SafetySupervisor::checkMeasurement(const JointVector& l, SafetyFinding& f) 
       std::snprintf(
           f.text, sizeof f.text,
           "measurement refused: %s measured %.3f %s, outside [%.3f, %.3f] by more than %.3f%s",
-          name, show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]),
-          show(j, tol), recovering ? " (the recovery margin)" : "");
+          name, show(j, v), unit(j), show(j, manipulator_.realMin()[j]),
+          show(j, manipulator_.realMax()[j]), show(j, tol),
+          recovering ? " (the recovery margin)" : "");
     return false;
   }
   return true;
@@ -252,9 +258,9 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
     followCount_.fill(0);
     return true;
   }
-  for (int j = 0; j < m_.realDof(); ++j) {
+  for (int j = 0; j < manipulator_.realDof(); ++j) {
     const double tol =
-        m_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
+        manipulator_.realIsAngle(j) ? config_.followingErrorAngle : config_.followingErrorLength;
     const double err = lastSent_[j] - measured[j];
     auto& n = followCount_[static_cast<std::size_t>(j)];
     // Written so that a NaN counts as beyond the tolerance (the measurement check faults on
@@ -265,7 +271,7 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
       std::snprintf(
           f.text, sizeof f.text,
           "following error: %s does not follow: commanded %.3f, measured %.3f %s for %d cycles",
-          m_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, lastSent_[j]),
+          manipulator_.realNames()[static_cast<std::size_t>(j)].c_str(), show(j, lastSent_[j]),
           show(j, measured[j]), unit(j), n);
       return false;
     }
@@ -276,16 +282,18 @@ bool SafetySupervisor::supervise(const BackendStatus& status, bool commandsActiv
 // ---- recovery ---------------------------------------------------------------------------------
 
 const char* SafetySupervisor::name(int j) const {
-  return j >= 0 && j < m_.realDof() ? m_.realNames()[static_cast<std::size_t>(j)].c_str() : "?";
+  return j >= 0 && j < manipulator_.realDof()
+             ? manipulator_.realNames()[static_cast<std::size_t>(j)].c_str()
+             : "?";
 }
 
 bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) const {
-  if (j < 0 || j >= m_.realDof()) {
+  if (j < 0 || j >= manipulator_.realDof()) {
     std::snprintf(why, n, "recovery refused: there is no real joint %d (0 to %d)", j,
-                  m_.realDof() - 1);
+                  manipulator_.realDof() - 1);
     return false;
   }
-  const double lo = m_.realMin()[j], hi = m_.realMax()[j];
+  const double lo = manipulator_.realMin()[j], hi = manipulator_.realMax()[j];
   if (!std::isfinite(v)) {
     std::snprintf(why, n, "recovery refused: %s measured %g, not a position", name(j), v);
     return false;
@@ -296,7 +304,7 @@ bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) co
     return false;
   }
   const double margin =
-      m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+      manipulator_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
   if (v < lo - margin || v > hi + margin) {
     std::snprintf(why, n,
                   "recovery refused: %s measured %.3f %s is more than %.3f outside [%.3f, %.3f]: "
@@ -308,30 +316,30 @@ bool SafetySupervisor::recoverable(int j, double v, char* why, std::size_t n) co
 }
 
 int SafetySupervisor::recoverableJoint(const JointVector& l) const {
-  if (l.size() != m_.realDof()) return -1;
-  for (int j = 0; j < m_.realDof(); ++j)
+  if (l.size() != manipulator_.realDof()) return -1;
+  for (int j = 0; j < manipulator_.realDof(); ++j)
     if (outsideWithinMargin(j, l[j])) return j;
   return -1;
 }
 
 bool SafetySupervisor::outsideWithinMargin(int j, double v) const {
-  const double lo = m_.realMin()[j], hi = m_.realMax()[j];
+  const double lo = manipulator_.realMin()[j], hi = manipulator_.realMax()[j];
   const double margin =
-      m_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
+      manipulator_.realIsAngle(j) ? config_.recoveryMarginAngle : config_.recoveryMarginLength;
   return (v < lo && v >= lo - margin) || (v > hi && v <= hi + margin);  // NaN fails both
 }
 
 bool SafetySupervisor::recoveryAdmits(const ControlCommand& c, double measured) const {
   if (recovery_ < 0 || c.kind != ControlCommand::Kind::RealJog || c.joint != recovery_)
     return false;
-  if (measured > m_.realMax()[recovery_]) return c.jointRate < 0.0;
-  if (measured < m_.realMin()[recovery_]) return c.jointRate > 0.0;
+  if (measured > manipulator_.realMax()[recovery_]) return c.jointRate < 0.0;
+  if (measured < manipulator_.realMin()[recovery_]) return c.jointRate > 0.0;
   return false;  // inside: the recovery is about to end; the jog starts again under the law
 }
 
 bool SafetySupervisor::recoveryDone(double measured, bool commandsActive) const {
   if (recovery_ < 0) return false;
-  const double lo = m_.realMin()[recovery_], hi = m_.realMax()[recovery_];
+  const double lo = manipulator_.realMin()[recovery_], hi = manipulator_.realMax()[recovery_];
   const double last = lastSent_.size() > recovery_ ? lastSent_[recovery_] : measured;
   return measured >= lo && measured <= hi && (!commandsActive || (last >= lo && last <= hi));
 }
@@ -344,15 +352,15 @@ void SafetySupervisor::arm(const JointVector& hold) {
 }
 
 bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
-  if (cmd.size() != m_.realDof() || lastSent_.size() != m_.realDof()) {
+  if (cmd.size() != manipulator_.realDof() || lastSent_.size() != manipulator_.realDof()) {
     finding(f, FaultKind::CommandRefused, -1);
     std::snprintf(f.text, sizeof f.text, "command refused: %d values for %d real joints",
-                  static_cast<int>(cmd.size()), m_.realDof());
+                  static_cast<int>(cmd.size()), manipulator_.realDof());
     return false;
   }
-  for (int j = 0; j < m_.realDof(); ++j) {
+  for (int j = 0; j < manipulator_.realDof(); ++j) {
     const double v = cmd[j], prev = lastSent_[j];
-    const char* name = m_.realNames()[static_cast<std::size_t>(j)].c_str();
+    const char* name = manipulator_.realNames()[static_cast<std::size_t>(j)].c_str();
     if (!std::isfinite(v)) {
       finding(f, FaultKind::CommandRefused, j);
       std::snprintf(f.text, sizeof f.text,
@@ -363,22 +371,25 @@ bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
     // During a recovery its joint may be commanded outside [min, max], but only on the side
     // it came from and never further out than the previous command: monotonically inward.
     const bool inward =
-        j == recovery_ && ((v > m_.realMax()[j] && prev > m_.realMax()[j] && v <= prev) ||
-                           (v < m_.realMin()[j] && prev < m_.realMin()[j] && v >= prev));
-    if ((v < m_.realMin()[j] || v > m_.realMax()[j]) && j == recovery_ && !inward) {
+        j == recovery_ &&
+        ((v > manipulator_.realMax()[j] && prev > manipulator_.realMax()[j] && v <= prev) ||
+         (v < manipulator_.realMin()[j] && prev < manipulator_.realMin()[j] && v >= prev));
+    if ((v < manipulator_.realMin()[j] || v > manipulator_.realMax()[j]) && j == recovery_ &&
+        !inward) {
       finding(f, FaultKind::CommandRefused, j);
       std::snprintf(f.text, sizeof f.text,
                     "command refused: %s = %.4f %s moves away from its limits [%.4f, %.4f] during "
                     "recovery (last %.4f)",
-                    name, show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]),
-                    show(j, prev));
+                    name, show(j, v), unit(j), show(j, manipulator_.realMin()[j]),
+                    show(j, manipulator_.realMax()[j]), show(j, prev));
       return false;
     }
-    if ((v < m_.realMin()[j] || v > m_.realMax()[j]) && !inward) {
+    if ((v < manipulator_.realMin()[j] || v > manipulator_.realMax()[j]) && !inward) {
       finding(f, FaultKind::CommandRefused, j);
       std::snprintf(f.text, sizeof f.text,
                     "command refused: %s = %.4f %s is outside its limits [%.4f, %.4f]", name,
-                    show(j, v), unit(j), show(j, m_.realMin()[j]), show(j, m_.realMax()[j]));
+                    show(j, v), unit(j), show(j, manipulator_.realMin()[j]),
+                    show(j, manipulator_.realMax()[j]));
       return false;
     }
     const double step = std::abs(v - prev), allowed = maxStep(j) + kCommandRounding;

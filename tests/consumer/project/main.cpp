@@ -77,9 +77,8 @@ bool jogThroughTheRuntime(const vgt::Manipulator& m) {
   config.period = kPeriod;
   vgt::Runtime rt(m, backend, law, clock, config);
 
-  std::string error;
-  if (!rt.connect(&error)) {
-    std::fprintf(stderr, "Runtime::connect: %s\n", error.c_str());
+  if (const vgt::Result<> connected = rt.connect(); !connected) {
+    std::fprintf(stderr, "Runtime::connect: %s\n", connected.error().c_str());
     return false;
   }
   if (!stepUntil(rt, 500, [](const vgt::RuntimeSnapshot& s) { return s.connected; })) {

@@ -67,7 +67,8 @@ struct MoveProfile {
 
 class ResolvedRateController {
  public:
-  explicit ResolvedRateController(const Manipulator& manipulator, ControllerSettings settings = {});
+  explicit ResolvedRateController(const Manipulator& manipulator,
+                                  const ControllerSettings& settings = {});
   ~ResolvedRateController();
   ResolvedRateController(const ResolvedRateController&) = delete;
   ResolvedRateController& operator=(const ResolvedRateController&) = delete;

@@ -75,7 +75,7 @@ class SimBackend final : public Backend {
   void holdAllLocked();
   bool recoveryAdmitsLocked(int joint, double v) const;
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   const Clock& clock_;
   SimBackendOptions o_;
   mutable std::mutex mutex_;  // the runtime's thread and the injecting thread

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 
 namespace vgt {
@@ -41,7 +42,7 @@ class VirtualClock final : public Clock {
   explicit VirtualClock(std::int64_t startNs = 0) : ns_(startNs) {}
   std::int64_t nowNs() const override { return ns_.load(std::memory_order_acquire); }
   void advanceNs(std::int64_t dt) { ns_.fetch_add(dt, std::memory_order_acq_rel); }
-  void advance(double seconds) { advanceNs(static_cast<std::int64_t>(seconds * 1e9 + 0.5)); }
+  void advance(double seconds) { advanceNs(std::llround(seconds * 1e9)); }
 
  private:
   std::atomic<std::int64_t> ns_;

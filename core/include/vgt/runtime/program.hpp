@@ -9,6 +9,7 @@
 // units (radians, inches).
 
 #include "vgt/manipulator.hpp"
+#include "vgt/result.hpp"
 #include "vgt/runtime/control_law.hpp"
 
 #include <optional>
@@ -71,10 +72,10 @@ Program parseProgram(const std::string& text, const std::string& source,
                      const Manipulator& manipulator);
 Program loadProgramFile(const std::string& path, const Manipulator& manipulator);
 std::string serializeProgram(const Program& program, const Manipulator& manipulator);
-// Atomic save. Throws ProgramError (with the reason) and leaves any existing file untouched
+// Atomic save. Fails (with the file and the reason) and leaves any existing file untouched
 // when the program is invalid or the file cannot be written.
-void saveProgramFile(const Program& program, const Manipulator& manipulator,
-                     const std::string& path);
+Result<> saveProgramFile(const Program& program, const Manipulator& manipulator,
+                         const std::string& path);
 
 // A waypoint from the present state (the "teach" button).
 Waypoint teachWaypoint(std::string name, const Manipulator& manipulator, const JointVector& phi,

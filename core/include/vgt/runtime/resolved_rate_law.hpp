@@ -45,7 +45,7 @@ class ResolvedRateLaw final : public ControlLaw {
 
   void applyRequestedSettings();
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   ResolvedRateController controller_;
   JointVector phiTarget_;
   std::mutex requestMutex_;

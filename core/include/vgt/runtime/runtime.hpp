@@ -169,7 +169,7 @@ class Runtime {
   LoopStatistics statistics() const;
 
   const RuntimeConfig& config() const { return config_; }
-  const Manipulator& manipulator() const { return m_; }
+  const Manipulator& manipulator() const { return manipulator_; }
   const char* lawName() const { return law_.name(); }
 
  private:
@@ -237,7 +237,7 @@ class Runtime {
   bool stepRecoveryJog();
   void checkRecoveryDone(bool fresh);
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   Backend& backend_;
   ControlLaw& law_;
   const Clock& clock_;

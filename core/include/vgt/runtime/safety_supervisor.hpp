@@ -123,7 +123,7 @@ class SafetySupervisor {
   double show(int joint, double v) const;
   const char* unit(int joint) const;
 
-  const Manipulator& m_;
+  const Manipulator& manipulator_;
   Backend& backend_;
   const RuntimeConfig config_;
   JointVector lastSent_;

@@ -88,7 +88,7 @@ struct ConsoleState {
   LoopStatistics loop;
   // The runtime's deadman timeout: hold-to-run controls refresh well within it.
   double deadmanTimeout = kDefaultDeadmanTimeout;  // s
-  std::vector<ConsoleEvent> events;                        // the most recent events, oldest first
+  std::vector<ConsoleEvent> events;                // the most recent events, oldest first
   std::vector<Obstacle> obstacles;
 };
 

@@ -54,10 +54,10 @@ class RuntimeConsole final : public ConsoleBackend {
     double maxJointLinear = 1.0;   // in/s, battens and extensions
   };
 
-  // Null (with the reason) when the backend cannot be created: an unknown name, a bad
+  // Fails, with the reason, when the backend cannot be created: an unknown name, a bad
   // hardware section of the description.
-  static std::unique_ptr<RuntimeConsole> create(std::shared_ptr<const Manipulator> manipulator,
-                                                Options options, std::string* error);
+  static Result<std::unique_ptr<RuntimeConsole>> create(
+      std::shared_ptr<const Manipulator> manipulator, Options options);
   ~RuntimeConsole() override;
   RuntimeConsole(const RuntimeConsole&) = delete;
   RuntimeConsole& operator=(const RuntimeConsole&) = delete;

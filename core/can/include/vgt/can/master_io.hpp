@@ -24,17 +24,17 @@ class PiMutex {
     pthread_mutexattr_t a;
     pthread_mutexattr_init(&a);
     pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
-    pthread_mutex_init(&m_, &a);
+    pthread_mutex_init(&mutex_, &a);
     pthread_mutexattr_destroy(&a);
   }
-  ~PiMutex() { pthread_mutex_destroy(&m_); }
+  ~PiMutex() { pthread_mutex_destroy(&mutex_); }
   PiMutex(const PiMutex&) = delete;
   PiMutex& operator=(const PiMutex&) = delete;
-  void lock() { pthread_mutex_lock(&m_); }
-  void unlock() { pthread_mutex_unlock(&m_); }
+  void lock() { pthread_mutex_lock(&mutex_); }
+  void unlock() { pthread_mutex_unlock(&mutex_); }
 
  private:
-  pthread_mutex_t m_;
+  pthread_mutex_t mutex_;
 };
 
 struct SharedIo {
