@@ -386,7 +386,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const std::string n = r.benchmark_name();
       if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
       std::string base = n.substr(0, n.find("_median"));
-      times_[base] = r.GetAdjustedRealTime();
+      // CPU time, as the figures in docs/performance.md: wall time counts the preemptions of a
+      // loaded host against whichever benchmark they hit.
+      times_[base] = r.GetAdjustedCPUTime();
     }
     ConsoleReporter::ReportRuns(runs);
   }
