@@ -5,8 +5,8 @@
 
 namespace vgt {
 
-ResolvedRateLaw::ResolvedRateLaw(const Manipulator& manipulator, ControllerSettings settings)
-    : manipulator_(manipulator), controller_(manipulator, std::move(settings)) {}
+ResolvedRateLaw::ResolvedRateLaw(const Manipulator& manipulator, const ControllerSettings& settings)
+    : manipulator_(manipulator), controller_(manipulator, settings) {}
 
 void ResolvedRateLaw::reset(const JointVector& phi) {
   // Settings chosen while disabled apply from the first cycle after enable.

@@ -22,7 +22,7 @@ namespace vgt {
 
 class ResolvedRateLaw final : public ControlLaw {
  public:
-  explicit ResolvedRateLaw(const Manipulator& manipulator, ControllerSettings settings = {});
+  explicit ResolvedRateLaw(const Manipulator& manipulator, const ControllerSettings& settings = {});
 
   const char* name() const override { return "resolved-rate"; }
   void reset(const JointVector& phi) override;
