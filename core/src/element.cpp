@@ -1,17 +1,19 @@
 #include "vgt/element.hpp"
 
+#include "enum_names.hpp"
+
+#include <array>
+
 namespace vgt {
 
+namespace {
+constexpr std::array<std::string_view, 3> kStatusNames{
+    "ok", "the lengths cannot be assembled", "module forward kinematics did not converge"};
+static_assert(kStatusNames.size() == detail::countUpTo(KinematicsStatus::NoConvergence));
+}  // namespace
+
 std::string_view toString(KinematicsStatus s) {
-  switch (s) {
-    case KinematicsStatus::Ok:
-      return "ok";
-    case KinematicsStatus::Unassemblable:
-      return "the lengths cannot be assembled";
-    case KinematicsStatus::NoConvergence:
-      return "module forward kinematics did not converge";
-  }
-  return "unknown";
+  return detail::nameOf(s, kStatusNames);
 }
 
 void ChainElement::appendGeometry(const double* phi, const Pose& base, const Pose& end,

@@ -1,5 +1,7 @@
 #include "vgt/can/canopen.hpp"
 
+#include <array>
+#include <cstddef>
 #include <cstdio>
 
 namespace vgt::can {
@@ -151,26 +153,17 @@ std::optional<Message> decode(const std::uint8_t* data, int length, bool fromSer
 
 }  // namespace sdo
 
+namespace {
+// In DriveState's order; the static_assert keeps a new state from going without a name.
+constexpr std::array<const char*, 8> kDriveStateNames{
+    "Not ready to switch on", "Switch on disabled", "Ready to switch on",    "Switched on",
+    "Operation enabled",      "Quick stop active",  "Fault reaction active", "Fault"};
+static_assert(kDriveStateNames.size() == static_cast<std::size_t>(DriveState::Fault) + 1);
+}  // namespace
+
 const char* driveStateName(DriveState s) {
-  switch (s) {
-    case DriveState::NotReadyToSwitchOn:
-      return "Not ready to switch on";
-    case DriveState::SwitchOnDisabled:
-      return "Switch on disabled";
-    case DriveState::ReadyToSwitchOn:
-      return "Ready to switch on";
-    case DriveState::SwitchedOn:
-      return "Switched on";
-    case DriveState::OperationEnabled:
-      return "Operation enabled";
-    case DriveState::QuickStopActive:
-      return "Quick stop active";
-    case DriveState::FaultReactionActive:
-      return "Fault reaction active";
-    case DriveState::Fault:
-      return "Fault";
-  }
-  return "unknown";
+  const auto i = static_cast<std::size_t>(s);
+  return i < kDriveStateNames.size() ? kDriveStateNames[i] : "unknown";
 }
 
 // CiA 402 table 30: the state is coded in bits 0-3, 5 and 6.

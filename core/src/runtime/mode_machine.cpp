@@ -1,4 +1,5 @@
 #include "vgt/runtime/mode_machine.hpp"
+#include "enum_names.hpp"
 
 #include <array>
 
@@ -42,46 +43,20 @@ Transition transition(Mode from, ModeEvent event) {
   return kTable[m][e];
 }
 
+constexpr std::array<std::string_view, 6> kModeNames{"Disabled",       "Enabled",        "Jogging",
+                                                     "MovingToTarget", "PlayingProgram", "Fault"};
+static_assert(kModeNames.size() == detail::countUpTo(Mode::Fault));
+
 std::string_view toString(Mode m) {
-  switch (m) {
-    case Mode::Disabled:
-      return "Disabled";
-    case Mode::Enabled:
-      return "Enabled";
-    case Mode::Jogging:
-      return "Jogging";
-    case Mode::MovingToTarget:
-      return "MovingToTarget";
-    case Mode::PlayingProgram:
-      return "PlayingProgram";
-    case Mode::Fault:
-      return "Fault";
-  }
-  return "?";
+  return detail::nameOf(m, kModeNames);
 }
 
+constexpr std::array<std::string_view, 9> kModeEventNames{
+    "enable", "disable", "jog", "move", "program", "motion ended", "fault", "reset", "recovery"};
+static_assert(kModeEventNames.size() == detail::countUpTo(ModeEvent::Recover));
+
 std::string_view toString(ModeEvent e) {
-  switch (e) {
-    case ModeEvent::Enable:
-      return "enable";
-    case ModeEvent::Disable:
-      return "disable";
-    case ModeEvent::Jog:
-      return "jog";
-    case ModeEvent::MoveTo:
-      return "move";
-    case ModeEvent::Play:
-      return "program";
-    case ModeEvent::MotionEnded:
-      return "motion ended";
-    case ModeEvent::Fault:
-      return "fault";
-    case ModeEvent::Reset:
-      return "reset";
-    case ModeEvent::Recover:
-      return "recovery";
-  }
-  return "?";
+  return detail::nameOf(e, kModeEventNames);
 }
 
 }  // namespace vgt

@@ -2,6 +2,7 @@
 // commands (checked by the SafetySupervisor, then posted into the mailbox) and the outputs
 // (snapshot, events, statistics). The loop is runtime.cpp.
 #include "cycle_recorder.hpp"
+#include "enum_names.hpp"
 #include "vgt/runtime/runtime.hpp"
 
 #include <algorithm>
@@ -9,38 +10,19 @@
 
 namespace vgt {
 
+constexpr std::array<std::string_view, 3> kSeverityNames{"info", "warning", "error"};
+static_assert(kSeverityNames.size() == detail::countUpTo(Severity::Error));
+
 std::string_view toString(Severity s) {
-  switch (s) {
-    case Severity::Info:
-      return "info";
-    case Severity::Warning:
-      return "warning";
-    case Severity::Error:
-      return "error";
-  }
-  return "?";
+  return detail::nameOf(s, kSeverityNames);
 }
 
+constexpr std::array<std::string_view, 8> kEventKindNames{
+    "mode", "limit", "singularity", "fault", "deadman", "program", "connection", "refused"};
+static_assert(kEventKindNames.size() == detail::countUpTo(EventKind::Refused));
+
 std::string_view toString(EventKind k) {
-  switch (k) {
-    case EventKind::ModeChange:
-      return "mode";
-    case EventKind::LimitReached:
-      return "limit";
-    case EventKind::Singularity:
-      return "singularity";
-    case EventKind::Fault:
-      return "fault";
-    case EventKind::Deadman:
-      return "deadman";
-    case EventKind::Program:
-      return "program";
-    case EventKind::Connection:
-      return "connection";
-    case EventKind::Refused:
-      return "refused";
-  }
-  return "?";
+  return detail::nameOf(k, kEventKindNames);
 }
 
 Result<> Runtime::connect() {

@@ -1,4 +1,5 @@
 #include "vgt/runtime/safety_supervisor.hpp"
+#include "enum_names.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,30 +7,20 @@
 
 namespace vgt {
 
+constexpr std::array<std::string_view, 10> kFaultKindNames{"none",
+                                                           "E-stop",
+                                                           "backend fault",
+                                                           "feedback missing",
+                                                           "following error",
+                                                           "connect timeout",
+                                                           "kinematics",
+                                                           "command refused",
+                                                           "measurement",
+                                                           "overrun"};
+static_assert(kFaultKindNames.size() == detail::countUpTo(FaultKind::Overrun));
+
 std::string_view toString(FaultKind f) {
-  switch (f) {
-    case FaultKind::None:
-      return "none";
-    case FaultKind::EStop:
-      return "E-stop";
-    case FaultKind::Backend:
-      return "backend fault";
-    case FaultKind::FeedbackMissing:
-      return "feedback missing";
-    case FaultKind::FollowingError:
-      return "following error";
-    case FaultKind::ConnectTimeout:
-      return "connect timeout";
-    case FaultKind::Kinematics:
-      return "kinematics";
-    case FaultKind::CommandRefused:
-      return "command refused";
-    case FaultKind::Measurement:
-      return "measurement";
-    case FaultKind::Overrun:
-      return "overrun";
-  }
-  return "?";
+  return detail::nameOf(f, kFaultKindNames);
 }
 
 namespace {
