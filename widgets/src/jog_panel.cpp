@@ -62,6 +62,14 @@ JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleComman
   qApp->installEventFilter(this);
 }
 
+JogPanel::~JogPanel() {
+  // QWidget's destructor hides the widget, which moves the focus and emits the application's
+  // focus signals, after this class's members are gone: cut those connections and the
+  // event filter while they are still valid.
+  QObject::disconnect(qApp, nullptr, this, nullptr);
+  qApp->removeEventFilter(this);
+}
+
 QToolButton* JogPanel::cartesianButton(int c, int sign) const {
   return cart_[c][sign > 0 ? 1 : 0];
 }

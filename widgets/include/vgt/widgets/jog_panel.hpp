@@ -27,6 +27,7 @@ class JogPanel : public QWidget {
  public:
   JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleCommands* commands,
            QWidget* parent = nullptr);
+  ~JogPanel() override;
 
   void setState(const ConsoleState& state);
   void setIncrement(JogIncrement inc) { increment_ = inc; }
