@@ -14,6 +14,16 @@ namespace vgt::detail {
 
 namespace {
 
+// v -= J+ (J v): the part of v that moves {P} taken out (the pseudoinverse's null-space
+// projector applied in place). `scratch` is overwritten.
+void removeTaskMotion(const TaskJacobian& j, const TaskPseudoinverse& pinv, JointVector& v,
+                      JointVector& scratch) {
+  TaskVector jv;
+  taskTimes(j, v, jv);
+  pinv.applyNullspace(jv, scratch);
+  v -= scratch;
+}
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // The real rates that keep every actuator inside its range and speed limit this step. A
@@ -132,12 +142,7 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
     // The held actuators' rates and the task's compensation of them; the objectives are added
     // after the loop, as the lowest priority.
     d.basePart = w.dPhiN;
-    {
-      TaskVector jb;
-      taskTimes(d.J, d.basePart, jb);
-      pinv->applyNullspace(jb, d.work2);
-      d.basePart -= d.work2;
-    }
+    removeTaskMotion(d.J, *pinv, d.basePart, d.work2);
     jac.apply(d.taskPart, d.aReal);
     jac.apply(d.basePart, d.bReal);
     // Largest task scale s in [0, 1] with lo <= b + s a <= hi for the free actuators.
@@ -181,10 +186,7 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
               w.projector[static_cast<std::size_t>(b)].topLeftCorner(bl.cols, bl.cols) *
               d.z.segment(bl.virtualOffset, bl.cols);
         }
-        TaskVector jh;
-        taskTimes(d.J, d.work, jh);
-        pinv->applyNullspace(jh, d.work2);
-        d.work -= d.work2;
+        removeTaskMotion(d.J, *pinv, d.work, d.work2);
         jac.apply(d.dPhi, d.aReal);
         jac.apply(d.work, d.bReal);
         const double beta = feasibleFraction(d.aReal, d.bReal, d.lo, d.hi);
