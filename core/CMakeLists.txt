@@ -57,6 +57,7 @@ target_sources(vgt_core PUBLIC
     include/vgt/controller/resolved_rate_controller.hpp
     include/vgt/controller/settings.hpp
     include/vgt/controller/obstacle_file.hpp
+    include/vgt/controller/clearance.hpp
     include/vgt/hardware/backend.hpp
     include/vgt/hardware/actuator_servo.hpp
     include/vgt/hardware/sim_backend.hpp

@@ -178,8 +178,11 @@ TrussGeometry Manipulator::geometry(const JointVector& phi) const {
   const std::vector<Pose> frames = elementFrames(phi);
   TrussGeometry g;
   for (std::size_t e = 0; e < elements_.size(); ++e) {
+    const std::size_t first = g.members.size();
     elements_[e]->appendGeometry(phi.data() + slices_[e].virtualOffset, frames[e], frames[e + 1],
                                  slices_[e].realOffset, g);
+    for (std::size_t k = first; k < g.members.size(); ++k)
+      g.members[k].element = static_cast<int>(e);
   }
   return g;
 }

@@ -23,8 +23,10 @@ const char* toString(SentCommand::Kind k) {
       return "LimitMode";
     case K::NullSpace:
       return "NullSpace";
-    case K::Obstacles:
-      return "Obstacles";
+    case K::Cell:
+      return "Cell";
+    case K::Clearance:
+      return "Clearance";
     case K::JogCartesian:
       return "JogCartesian";
     case K::JogVirtual:
@@ -120,8 +122,13 @@ void FakeConsole::setNullSpace(NullSpaceObjective objective, double gain) {
   c.nullSpace = objective;
   c.value = gain;
 }
-void FakeConsole::setObstacles(std::vector<Obstacle> obstacles) {
-  record(Kind::Obstacles).obstacles = std::move(obstacles);
+void FakeConsole::setCell(ObstacleSet cell, const std::string& source) {
+  SentCommand& c = record(Kind::Cell);
+  c.cell = std::move(cell);
+  c.text = source;
+}
+void FakeConsole::setClearance(double inches) {
+  record(Kind::Clearance).value = inches;
 }
 void FakeConsole::jogCartesian(const Twist& unitRate) {
   record(Kind::JogCartesian).twist = unitRate;

@@ -23,7 +23,8 @@ struct SentCommand {
     JogFrame,
     LimitMode,
     NullSpace,
-    Obstacles,
+    Cell,
+    Clearance,
     JogCartesian,
     JogVirtual,
     JogReal,
@@ -46,7 +47,7 @@ struct SentCommand {
   std::string text;             // JogFrame: the frame's name; HoldLost: why
   LimitMode limitMode = LimitMode::Stop;
   NullSpaceObjective nullSpace = NullSpaceObjective::None;
-  std::vector<Obstacle> obstacles;
+  ObstacleSet cell;  // Cell (text: its source)
   MoveTarget target;
   std::shared_ptr<const Program> program;
   bool singleStep = false;
@@ -77,7 +78,8 @@ class FakeConsole final : public ConsoleBackend {
   void setJogFrame(const ControlFrame& frame, const std::string& name) override;
   void setLimitMode(LimitMode mode) override;
   void setNullSpace(NullSpaceObjective objective, double gain) override;
-  void setObstacles(std::vector<Obstacle> obstacles) override;
+  void setCell(ObstacleSet cell, const std::string& source) override;
+  void setClearance(double inches) override;
   void jogCartesian(const Twist& unitRate) override;
   void jogVirtual(int joint, double unitRate) override;
   void jogReal(int joint, double unitRate) override;

@@ -230,7 +230,7 @@ TEST_F(Console, LimitModeNullSpaceAndObstaclesReachTheController) {
   limits->setCurrentIndex(limits->findText("sns"));
   ns->setCurrentIndex(ns->findText("limits"));
   gain->setValue(0.35);
-  rc->setObstacles({SphereObstacle{Eigen::Vector3d(150, 60, 0), 12.0}});
+  rc->setCell({{SphereObstacle{Eigen::Vector3d(150, 60, 0), 12.0}}, {"tank"}}, "");
   enableAt100();  // chosen while disabled, taken over by the controller at the enable
   EXPECT_EQ(cs.limits.mode, vgt::LimitMode::Sns);
   EXPECT_DOUBLE_EQ(cs.nullspace.limits, 0.35);

@@ -81,8 +81,10 @@ TEST(RuntimeConsoleState, TheJogFrameAndItsNameAndEveryObstacleShape) {
   ASSERT_TRUE(rc->snapshot(s));
   EXPECT_TRUE(s.frameInBase.isApprox(s.toolInBase));
 
-  rc->setObstacles({SphereObstacle{Eigen::Vector3d(150, 60, 0), 12.0},
-                    CapsuleObstacle{Eigen::Vector3d(0, 0, 50), Eigen::Vector3d(10, 0, 50), 2.0}});
+  rc->setCell({{SphereObstacle{Eigen::Vector3d(150, 60, 0), 12.0},
+                CapsuleObstacle{Eigen::Vector3d(0, 0, 50), Eigen::Vector3d(10, 0, 50), 2.0}},
+               {"tank", ""}},
+              "cell.json");
   rc->enable(true);
   rc->advance(0.1);  // the loop takes the settings over between two cycles
   const ControllerSettings& cs = rc->law().controller().settings();
@@ -91,7 +93,10 @@ TEST(RuntimeConsoleState, TheJogFrameAndItsNameAndEveryObstacleShape) {
   // 3 in above the capsule's axis: 1 in from its surface.
   EXPECT_DOUBLE_EQ(distanceToObstacle(cs.obstacles[1], Eigen::Vector3d(5, 0, 53)), 1.0);
   ASSERT_TRUE(rc->snapshot(s));
-  EXPECT_EQ(s.obstacles.size(), 2U);
+  ASSERT_EQ(s.cell.obstacles.size(), 2U);
+  EXPECT_EQ(s.cellSource, "cell.json");
+  EXPECT_EQ(s.cell.names[0], "tank");
+  EXPECT_EQ(s.cell.names[1], "obstacle 2");  // unnamed: numbered as files number them
 }
 
 }  // namespace

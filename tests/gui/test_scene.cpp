@@ -91,10 +91,10 @@ TEST(TrussScene, ActuatorColourFollowsTheMarginOfTheMeasuredLength) {
 TEST(TrussScene, OverlaysAppearOnlyWhenEnabled) {
   const auto m = test::sers();
   ConsoleState s = test::startState();
-  s.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
+  s.cell.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
   Pose box = Pose::Identity();
   box.translation() = Eigen::Vector3d(100, -50, 0);
-  s.obstacles.push_back(BoxObstacle{box, Eigen::Vector3d(10, 10, 20)});
+  s.cell.obstacles.push_back(BoxObstacle{box, Eigen::Vector3d(10, 10, 20)});
   s.frame = ControlFrame::user(Pose::Identity());
   s.frameName = "u1";
   std::vector<Eigen::Vector3d> path = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};

@@ -166,12 +166,12 @@ TEST_F(HubView, TheHubHandsOutEachSnapshotAndKeepsTheLastWhenBusy) {
 
 TEST_F(SceneView, TheSceneDrawsEveryObstacleShapeOfTheState) {
   ConsoleState s = fake.state;
-  s.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
+  s.cell.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
   Pose boxPose = Pose::Identity();
   boxPose.translation() = Eigen::Vector3d(100, -50, 0);
   boxPose.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  s.obstacles.push_back(BoxObstacle{boxPose, Eigen::Vector3d(10, 5, 20)});
-  s.obstacles.push_back(
+  s.cell.obstacles.push_back(BoxObstacle{boxPose, Eigen::Vector3d(10, 5, 20)});
+  s.cell.obstacles.push_back(
       CapsuleObstacle{Eigen::Vector3d(0, 80, 10), Eigen::Vector3d(60, 80, 10), 4.0});
   serve(s);
   TrussScene scene(m);

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <numbers>
 #include <thread>
+#include <utility>
 
 namespace vgt::gui {
 
@@ -88,7 +89,9 @@ struct RuntimeConsole::Impl {
   std::vector<ConsoleEvent> events;
   std::uint64_t nextId = 1;
   std::vector<Event> polled;
-  std::vector<Obstacle> obstacles;
+  ObstacleSet cell;
+  std::string cellSource;
+  double clearance = kDefaultClearance;
   LimitMode limitMode = LimitMode::Stop;
   NullSpaceObjective nullSpace = NullSpaceObjective::None;
   double nullSpaceGain = 0.0;
@@ -107,12 +110,13 @@ struct RuntimeConsole::Impl {
     cs.nullspace.manipulability =
         nullSpace == NullSpaceObjective::Manipulability ? nullSpaceGain : 0.0;
     cs.nullspace.obstacles = nullSpace == NullSpaceObjective::Obstacles ? nullSpaceGain : 0.0;
-    cs.obstacles = obstacles;
+    cs.obstacles = cell.obstacles;
+    cs.clearance = clearance;
     return cs;
   }
   // The loop picks the settings up between two cycles; nothing here waits for it.
   // A refused request (more obstacles than the cap) keeps the settings the law runs with.
-  void settingsChanged() { (void)law->requestSettings(settings()); }
+  Result<> settingsChanged() { return law->requestSettings(settings()); }
 
   Pose frameInBase(const Pose& tool) const {
     switch (frame.kind) {
@@ -336,7 +340,19 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.phiMin = d_->phiMin;
   s.phiMax = d_->phiMax;
   s.events = d_->events;
-  s.obstacles = d_->obstacles;
+  s.cell = d_->cell;
+  s.cellSource = d_->cellSource;
+  s.clearance = d_->clearance;
+  // The readout's nearest pair, on the configuration the truss is in (display rate, UI
+  // thread: the loop keeps its own allocation-free measure).
+  if (!d_->cell.obstacles.empty() && r.phi.size() == m.virtualDof()) {
+    const TrussGeometry g = m.geometry(r.phi);
+    s.nearest = trussClearance(g, d_->cell.obstacles);
+    s.nearestMember = memberName(m, g, s.nearest.member);
+    s.nearestObstacle = s.nearest.valid()
+                            ? d_->cell.names[static_cast<std::size_t>(s.nearest.obstacle)]
+                            : std::string();
+  }
   return true;
 }
 
@@ -379,18 +395,36 @@ void RuntimeConsole::setJogFrame(const ControlFrame& frame, const std::string& n
 
 void RuntimeConsole::setLimitMode(LimitMode mode) {
   d_->limitMode = mode;
-  d_->settingsChanged();
+  (void)d_->settingsChanged();
 }
 
 void RuntimeConsole::setNullSpace(NullSpaceObjective o, double gain) {
   d_->nullSpace = o;
   d_->nullSpaceGain = gain;
-  d_->settingsChanged();
+  (void)d_->settingsChanged();
 }
 
-void RuntimeConsole::setObstacles(std::vector<Obstacle> obstacles) {
-  d_->obstacles = std::move(obstacles);
-  d_->settingsChanged();
+void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
+  cell.names.resize(cell.obstacles.size());
+  for (std::size_t k = 0; k < cell.names.size(); ++k)
+    if (cell.names[k].empty()) cell.names[k] = "obstacle " + std::to_string(k + 1);
+  ObstacleSet previous = std::exchange(d_->cell, std::move(cell));
+  if (Result<> r = d_->settingsChanged(); !r) {
+    d_->cell = std::move(previous);
+    d_->note(Severity::Warning, EventKind::Refused, "cell refused: " + r.error(), d_->clock->now());
+    return;
+  }
+  d_->cellSource = source;
+}
+
+void RuntimeConsole::setClearance(double inches) {
+  if (!(inches >= 0.0) || !std::isfinite(inches)) {
+    d_->note(Severity::Warning, EventKind::Refused,
+             "clearance refused: it must be a finite distance of 0 in or more", d_->clock->now());
+    return;
+  }
+  d_->clearance = inches;
+  (void)d_->settingsChanged();
 }
 
 void RuntimeConsole::jogCartesian(const Twist& unit) {

@@ -297,7 +297,7 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
           {toQt(w.translation()), ext * 0.008f, palette::waypoint, 0.9f, SceneRole::Waypoint});
 
   if (options.obstacles)
-    for (const Obstacle& o : state.obstacles) addObstacle(c, o);
+    for (const Obstacle& o : state.cell.obstacles) addObstacle(c, o);
 
   if (options.grid) {
     const float sp = static_cast<float>(gridSpacing_), z = static_cast<float>(floorZ_),

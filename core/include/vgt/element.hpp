@@ -26,6 +26,7 @@ struct TrussMember {
   int b = 0;
   MemberKind kind = MemberKind::Rigid;
   int realIndex = -1;  // for actuators: index into the manipulator's real joints L
+  int element = -1;    // in a TrussGeometry: index of the element in Manipulator::elements()
 };
 
 // Real nodes and members of a manipulator, for drawing and for distance queries.

@@ -97,12 +97,17 @@ struct MotionLimits {
   bool rampJogs = false;
 };
 
+// The hard minimum clearance between every real truss member and every obstacle, in inches:
+// no limit mode commands a configuration closer than this (docs/safety.md).
+inline constexpr double kDefaultClearance = 2.0;
+
 struct ControllerSettings {
   VirtualModel model = VirtualModel::Exact;
   DampingSettings damping;
   LimitSettings limits;
   NullspaceSettings nullspace;
   std::vector<Obstacle> obstacles;
+  double clearance = kDefaultClearance;  // in, the hard minimum member-obstacle distance
   // Cartesian drift correction: the commanded rate gets + driftGain * (X_ref - X) in the
   // controlled rows, with X_ref integrated from the commanded rate, so that jogging one axis
   // holds the others. 1/s; 0 switches it off (the paper's open-loop integration).

@@ -10,6 +10,8 @@
 //
 // Units are the core's (inches, radians); the views convert angles to degrees for people.
 
+#include "vgt/controller/clearance.hpp"
+#include "vgt/controller/obstacle_file.hpp"
 #include "vgt/controller/settings.hpp"
 #include "vgt/frame.hpp"
 #include "vgt/runtime/program.hpp"
@@ -89,7 +91,16 @@ struct ConsoleState {
   // The runtime's deadman timeout: hold-to-run controls refresh well within it.
   double deadmanTimeout = kDefaultDeadmanTimeout;  // s
   std::vector<ConsoleEvent> events;                // the most recent events, oldest first
-  std::vector<Obstacle> obstacles;
+
+  // The work cell: its obstacles in {B} with their names, and where it was loaded from
+  // (empty: none, or not saved yet).
+  ObstacleSet cell;
+  std::string cellSource;
+  double clearance = kDefaultClearance;  // the hard minimum member-obstacle distance, in
+  // The nearest member-obstacle pair now (from the measured configuration; not valid without
+  // a cell), and their names for the readout ("module 2 batten L22", "pipe").
+  Clearance nearest;
+  std::string nearestMember, nearestObstacle;
 };
 
 // What the views may ask for. Every call returns at once; effects show in later snapshots.
@@ -113,7 +124,12 @@ class ConsoleCommands {
   virtual void setJogFrame(const ControlFrame& frame, const std::string& name) = 0;
   virtual void setLimitMode(LimitMode mode) = 0;
   virtual void setNullSpace(NullSpaceObjective objective, double gain) = 0;
-  virtual void setObstacles(std::vector<Obstacle> obstacles) = 0;
+  // The work cell the controller avoids and the clearance it keeps to it; both take effect
+  // from the next control cycle. `source` is the file it came from (for the views), or empty.
+  // A cell the controller refuses (more than kMaxObstacles) keeps the old one, with an event
+  // saying why.
+  virtual void setCell(ObstacleSet cell, const std::string& source) = 0;
+  virtual void setClearance(double inches) = 0;
 
   // Continuous jogs, unitless in [-1, 1] per component, scaled by the maximum rates and the
   // override. Cartesian: (vx, vy, vz, wx, wy, wz) in {F}.

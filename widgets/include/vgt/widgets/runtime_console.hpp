@@ -84,7 +84,8 @@ class RuntimeConsole final : public ConsoleBackend {
   void setJogFrame(const ControlFrame& frame, const std::string& name) override;
   void setLimitMode(LimitMode mode) override;
   void setNullSpace(NullSpaceObjective objective, double gain) override;
-  void setObstacles(std::vector<Obstacle> obstacles) override;
+  void setCell(ObstacleSet cell, const std::string& source) override;
+  void setClearance(double inches) override;
   void jogCartesian(const Twist& unitRate) override;
   void jogVirtual(int joint, double unitRate) override;
   void jogReal(int joint, double unitRate) override;
