@@ -105,22 +105,38 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   return $status
 }
 
+# How long each stage took, printed as it ends and summed up at the end (docs/packaging.md
+# quotes these figures for CI).
+STAGE_LOG=()
+stage() {  # stage NAME COMMAND...: run it, note its duration; the suite goes on if it fails
+  local name=$1 start=$SECONDS rc=0
+  shift
+  echo "== $name =="
+  "$@" || rc=$?
+  STAGE_LOG+=("$(printf '%-55s %4d s%s' "$name" $((SECONDS - start)) "$([ $rc -ne 0 ] && echo '  FAILED')")")
+  return $rc
+}
+
+release_stage() { build ci && ctest --preset ci -j "$JOBS"; }
+# The sanitizer builds use -O1 -g1 (the presets): half the compile time of -O2 -g, and the
+# reports keep file and line.
+asan_stage() { build asan && ctest --preset asan -j "$JOBS"; }
+tsan_stage() {
+  build tsan vgt_runtime_tests vgt_can_tests vgt_console_thread_tests && ctest --preset tsan -j "$JOBS"
+}
+fuzz_stage() { build fuzz vgt_fuzzers && ctest --preset fuzz -j "$JOBS"; }
+
 run_tests() {
-  deps
-  local status=0
-  check || status=1
-  echo "== release build (warnings are errors) =="
-  build ci
-  ctest --preset ci -j "$JOBS" || status=1
-  echo "== AddressSanitizer + UndefinedBehaviorSanitizer build =="
-  build asan
-  ctest --preset asan -j "$JOBS" || status=1
-  echo "== ThreadSanitizer build (runtime, CAN backend, the console's runtime adapter) =="
-  build tsan vgt_runtime_tests vgt_can_tests vgt_console_thread_tests
-  ctest --preset tsan -j "$JOBS" || status=1
-  echo "== libFuzzer harnesses (clang-14, ASan + UBSan), a short fixed budget each =="
-  build fuzz vgt_fuzzers
-  ctest --preset fuzz -j "$JOBS" || status=1
+  local status=0 start=$SECONDS
+  stage "packages" deps || return 1
+  stage "check: clang-format-14 and clang-tidy-14" check || status=1
+  stage "release build (warnings are errors) and tests" release_stage || status=1
+  stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests" asan_stage || status=1
+  stage "ThreadSanitizer build (runtime, CAN, console adapter) and tests" tsan_stage || status=1
+  stage "libFuzzer harnesses (clang-14), a short fixed budget each" fuzz_stage || status=1
+  echo "== stages =="
+  printf '%s\n' "${STAGE_LOG[@]}"
+  printf '%-55s %4d s\n' "total" $((SECONDS - start))
   return $status
 }
 
