@@ -8,6 +8,10 @@
 
 #include <QtMath>
 
+#include <algorithm>
+#include <limits>
+#include <variant>
+
 using namespace vgt;
 using namespace vgt::gui;
 
@@ -208,4 +212,87 @@ TEST(CameraRig, OrbitPanZoom) {
   const auto q = *rig.project(old, 500, 500);
   EXPECT_NEAR(q.x(), 250 + 50, 1.0);
   EXPECT_NEAR(q.y(), 250, 1.0);
+}
+
+namespace {
+// The distance of the segment a-b to a sphere, computed here from the segment's closest point.
+double segmentToSphere(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                       double r) {
+  const Eigen::Vector3d d = b - a;
+  const double t = std::clamp((c - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (a + t * d - c).norm() - r;
+}
+}  // namespace
+
+TEST(TrussScene, MembersNearTheCellTakeProximityColours) {
+  const auto m = test::sers();
+  ConsoleState s = test::startState();
+  const TrussGeometry g = m->geometry(s.phi);
+  // A sphere 1.5 in from the middle of a rigid member (under the 2 in minimum: red) and one
+  // 3 in from the middle of a batten (under twice the minimum: amber), each pushed out along a
+  // direction perpendicular to its member.
+  int rigid = -1, batten = -1;
+  for (std::size_t k = 0; k < g.members.size(); ++k) {
+    if (g.members[k].kind == MemberKind::Rigid && rigid < 0) rigid = static_cast<int>(k);
+    if (g.members[k].kind == MemberKind::Actuator) batten = static_cast<int>(k);
+  }
+  ASSERT_GE(rigid, 0);
+  ASSERT_GE(batten, 0);
+  auto beside = [&](int k, double gap, double radius) {
+    const Eigen::Vector3d a = g.nodes[static_cast<std::size_t>(g.members[k].a)];
+    const Eigen::Vector3d b = g.nodes[static_cast<std::size_t>(g.members[k].b)];
+    const Eigen::Vector3d out = (b - a).cross(Eigen::Vector3d::UnitZ()).normalized();
+    return SphereObstacle{0.5 * (a + b) + out * (gap + radius), radius};
+  };
+  s.cell.obstacles = {beside(rigid, 1.5, 3.0), beside(batten, 3.0, 2.0)};
+  s.cell.names = {"valve", "flange"};
+  s.clearance = 2.0;
+  TrussScene scene(m);
+  const SceneContent c = scene.build(s, {}, {});
+  int red = 0, amber = 0, members = 0;
+  for (const auto& cy : c.cylinders) {
+    if (cy.member < 0) continue;
+    ++members;
+    const TrussMember& mem = g.members[static_cast<std::size_t>(cy.member)];
+    const Eigen::Vector3d a = g.nodes[static_cast<std::size_t>(mem.a)];
+    const Eigen::Vector3d b = g.nodes[static_cast<std::size_t>(mem.b)];
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& o : s.cell.obstacles) {
+      const auto& sp = std::get<SphereObstacle>(o);
+      d = std::min(d, segmentToSphere(a, b, sp.centre, sp.radius));
+    }
+    EXPECT_NEAR(cy.clearance, d, 1e-3) << "member " << cy.member;
+    // Members within a hair of a threshold could fall either way in floating point.
+    if (std::abs(d - 2.0) < 1e-3 || std::abs(d - 4.0) < 1e-3) continue;
+    if (d < 2.0) {
+      ++red;
+      EXPECT_EQ(cy.color, palette::actuatorRed) << "member " << cy.member << " at " << d;
+    } else if (d < 4.0) {
+      ++amber;
+      EXPECT_EQ(cy.color, palette::actuatorAmber) << "member " << cy.member << " at " << d;
+    } else if (mem.kind == MemberKind::Actuator) {
+      EXPECT_EQ(cy.color, palette::actuatorGreen) << "member " << cy.member << " at " << d;
+    } else {
+      EXPECT_TRUE(cy.color == palette::rigid || cy.color == palette::nodeOffset)
+          << "member " << cy.member << " at " << d;
+    }
+  }
+  EXPECT_EQ(members, static_cast<int>(g.members.size()));
+  EXPECT_GE(red, 1);
+  EXPECT_GE(amber, 1);
+  // Without the cell, the same truss has no proximity colour at all.
+  s.cell = {};
+  for (const auto& cy : scene.build(s, {}, {}).cylinders)
+    if (cy.role == SceneRole::Rigid) {
+      EXPECT_EQ(cy.color, palette::rigid);
+    }
+}
+
+TEST(ClearanceBand, TwiceTheMinimumIsAmberTheMinimumIsRed) {
+  EXPECT_EQ(clearanceBand(4.01, 2.0), MarginBand::Green);
+  EXPECT_EQ(clearanceBand(3.99, 2.0), MarginBand::Amber);
+  EXPECT_EQ(clearanceBand(2.0, 2.0), MarginBand::Amber);
+  EXPECT_EQ(clearanceBand(1.99, 2.0), MarginBand::Red);
+  EXPECT_EQ(clearanceBand(-1.0, 2.0), MarginBand::Red);
+  EXPECT_EQ(clearanceBand(std::numeric_limits<double>::infinity(), 2.0), MarginBand::Green);
 }

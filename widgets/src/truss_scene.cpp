@@ -35,6 +35,12 @@ QColor bandColor(MarginBand band) {
   return palette::actuatorRed;
 }
 
+MarginBand clearanceBand(double distance, double minimum) {
+  if (distance < minimum) return MarginBand::Red;
+  if (distance < 2.0 * minimum) return MarginBand::Amber;
+  return MarginBand::Green;
+}
+
 void PathTrail::add(const Eigen::Vector3d& p) {
   if (!points_.empty() && (points_.back() - p).norm() < minStep_) return;
   points_.push_back(p);
@@ -107,7 +113,8 @@ void TrussScene::addObstacle(SceneContent& c, const Obstacle& obstacle) {
         } else {
           // A capsule: its segment as a cylinder of its radius, closed by a sphere at each end.
           const float r = static_cast<float>(o.radius);
-          c.cylinders.push_back({toQt(o.a), toQt(o.b), r, col, alpha, SceneRole::Obstacle, -1});
+          SceneCylinder cy{toQt(o.a), toQt(o.b), r, col, alpha, SceneRole::Obstacle};
+          c.cylinders.push_back(cy);
           c.spheres.push_back({toQt(o.a), r, col, alpha, SceneRole::Obstacle});
           c.spheres.push_back({toQt(o.b), r, col, alpha, SceneRole::Obstacle});
         }
@@ -159,8 +166,16 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
   c.boundsMin = mn;
   c.boundsMax = mx;
 
-  for (const auto& mem : g.members) {
+  // Proximity colours: a member nearer the cell than twice the minimum clearance is amber, one
+  // nearer than the minimum red. They win over an actuator's margin colour, since the margin
+  // has its own readout and a member about to touch a pipe does not; a member clear of the
+  // cell keeps its normal colour (grey, or the actuator's margin colour).
+  std::vector<double> clearances;
+  if (!state.cell.obstacles.empty()) trussClearance(g, state.cell.obstacles, &clearances);
+  for (std::size_t k = 0; k < g.members.size(); ++k) {
+    const TrussMember& mem = g.members[k];
     SceneCylinder cy;
+    cy.member = static_cast<int>(k);
     cy.a = toQt(g.nodes[static_cast<std::size_t>(mem.a)]);
     cy.b = toQt(g.nodes[static_cast<std::size_t>(mem.b)]);
     cy.realIndex = mem.realIndex;
@@ -183,6 +198,11 @@ SceneContent TrussScene::build(const ConsoleState& state, const std::vector<Eige
         cy.color = bandColor(marginBand(v, m.realMin()[i], m.realMax()[i], thresholds));
         break;
       }
+    }
+    if (k < clearances.size()) {
+      cy.clearance = clearances[k];
+      cy.clearanceBand = clearanceBand(cy.clearance, state.clearance);
+      if (cy.clearanceBand != MarginBand::Green) cy.color = bandColor(cy.clearanceBand);
     }
     c.cylinders.push_back(cy);
   }

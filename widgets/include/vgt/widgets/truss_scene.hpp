@@ -11,6 +11,7 @@
 #include <QQuaternion>
 #include <QVector3D>
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -27,6 +28,10 @@ double marginFraction(double value, double min, double max);
 MarginBand marginBand(double value, double min, double max, MarginThresholds t = {});
 QColor bandColor(MarginBand band);
 
+// A member's clearance to the cell against the minimum clearance `c`: green (normal) at 2c
+// and beyond, amber under 2c, red under c (and inside an obstacle).
+MarginBand clearanceBand(double distance, double minimum);
+
 // Fixed colours, shared by the views and by the screenshot tests that look for them.
 namespace palette {
 inline const QColor rigid{150, 150, 155};
@@ -39,7 +44,8 @@ inline const QColor tool{230, 0, 230};  // the {P} marker; the tests find it in 
 inline const QColor ghost{70, 160, 255};
 inline const QColor path{255, 200, 0};
 inline const QColor waypoint{0, 200, 220};
-inline const QColor obstacle{220, 60, 40};
+// Violet: apart from the amber and red of the proximity colours that members near it take.
+inline const QColor obstacle{120, 90, 220};
 inline const QColor grid{95, 100, 112};
 inline const QColor axisX{220, 40, 40};
 inline const QColor axisY{40, 180, 40};
@@ -75,6 +81,10 @@ struct SceneCylinder {
   float alpha = 1.0f;
   SceneRole role = SceneRole::Rigid;
   int realIndex = -1;  // actuators: the real joint
+  int member = -1;     // truss members: the index into TrussGeometry::members
+  // Truss members: the distance to the nearest obstacle (infinity without a cell), and its band.
+  double clearance = std::numeric_limits<double>::infinity();
+  MarginBand clearanceBand = MarginBand::Green;
 };
 
 struct SceneSphere {
@@ -107,7 +117,7 @@ struct SceneOptions {
   bool frames = true;  // {B}, {P}, {F}
   bool path = true;    // the path of {P}
   bool waypoints = true;
-  bool obstacles = true;
+  bool obstacles = true;  // the cell (drawn; members take their proximity colours regardless)
   bool grid = true;
 };
 
