@@ -17,4 +17,5 @@ target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
 vgt_set_warnings(vgt_widgets)
 # The Qt3D renderer's shaders, compiled in and read from :/vgt/shaders at run time.
 qt_add_resources(vgt_widgets vgt_widgets_shaders PREFIX /vgt/shaders BASE resources/shaders
-  FILES resources/shaders/unlit_vertex_color.vert resources/shaders/unlit_vertex_color.frag)
+  FILES resources/shaders/unlit_vertex_color.vert resources/shaders/unlit_vertex_color.frag
+  resources/shaders/lit_vertex_color.vert resources/shaders/lit_vertex_color.frag)

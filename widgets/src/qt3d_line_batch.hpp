@@ -31,6 +31,8 @@ class LineBatch {
   // Uploads the lines added since begin(), unless they are the ones already uploaded.
   void end();
 
+  Qt3DCore::QEntity* entity() const { return entity_; }
+
  private:
   Qt3DCore::QEntity* entity_ = nullptr;
   Qt3DCore::QBuffer* buffer_ = nullptr;

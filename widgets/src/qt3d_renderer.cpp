@@ -1,20 +1,19 @@
 #include "qt3d_line_batch.hpp"
+#include "qt3d_mesh_batch.hpp"
 #include "vgt/widgets/truss_renderer.hpp"
 
 #include <Qt3DCore/QEntity>
-#include <Qt3DCore/QTransform>
-#include <Qt3DExtras/QCuboidMesh>
-#include <Qt3DExtras/QCylinderMesh>
-#include <Qt3DExtras/QForwardRenderer>
-#include <Qt3DExtras/QPhongAlphaMaterial>
-#include <Qt3DExtras/QPhongMaterial>
-#include <Qt3DExtras/QSphereMesh>
 #include <Qt3DExtras/Qt3DWindow>
 #include <Qt3DLogic/QFrameAction>
 #include <Qt3DRender/QCamera>
-#include <Qt3DRender/QDirectionalLight>
-#include <Qt3DRender/QPointLight>
+#include <Qt3DRender/QCameraSelector>
+#include <Qt3DRender/QClearBuffers>
+#include <Qt3DRender/QLayer>
+#include <Qt3DRender/QLayerFilter>
+#include <Qt3DRender/QNoDraw>
 #include <Qt3DRender/QRenderCapture>
+#include <Qt3DRender/QRenderSurfaceSelector>
+#include <Qt3DRender/QViewport>
 
 #include <QElapsedTimer>
 #include <QFile>
@@ -24,6 +23,7 @@
 
 #include <algorithm>
 #include <deque>
+#include <utility>
 #include <vector>
 
 namespace vgt::gui {
@@ -46,57 +46,28 @@ bool drawnAsLine(const SceneCylinder& cy) {
   return cy.role == SceneRole::Grid || cy.role == SceneRole::Path;
 }
 
-// Pools of entities (one shared unit mesh per shape, a transform and a material each), updated
-// in place, so a new snapshot costs transform writes, not allocations.
+struct Shaders {
+  QByteArray lineVertex, lineFragment, litVertex, litFragment;
+};
+
+// Three batches, each one entity, one buffer and one draw call: the lines, the opaque shapes
+// and the translucent ones. The frame graph draws the opaque layer first and the translucent
+// layer after it, sorted back to front and without depth writes, so the cell shows the truss
+// inside and behind it. One entity per shape, as before, cost Qt3D per-entity work each frame
+// that held llvmpipe far under 60 fps.
 class Qt3DRenderer final : public QObject, public TrussRenderer {
  public:
-  struct Item {
-    Qt3DCore::QEntity* entity = nullptr;
-    Qt3DCore::QTransform* transform = nullptr;
-    Qt3DExtras::QPhongMaterial* opaque = nullptr;
-    Qt3DExtras::QPhongAlphaMaterial* translucent = nullptr;
-  };
-  enum Shape { Cylinder, Sphere, Box, ShapeCount };
-
-  Qt3DRenderer(QWidget* parent, TrussInput& input, const QByteArray& lineVertexShader,
-               const QByteArray& lineFragmentShader)
-      : input_(input) {
+  Qt3DRenderer(QWidget* parent, TrussInput& input, const Shaders& shaders) : input_(input) {
     // Qt 6.4's default Qt3D renderer (RHI) draws on the GUI thread. With a software GL
     // (llvmpipe) a frame takes tens of milliseconds, and frames back to back held the 50 ms
     // hold-to-run refreshes past the runtime's 150 ms deadman: jogs stopped by themselves.
     // The OpenGL renderer draws on a thread of its own. QT3D_RENDERER, when set, still wins.
     if (!qEnvironmentVariableIsSet("QT3D_RENDERER")) qputenv("QT3D_RENDERER", "opengl");
     window_ = new Qt3DExtras::Qt3DWindow();
-    window_->defaultFrameGraph()->setClearColor(palette::background);
-    capture_ = new Qt3DRender::QRenderCapture();
-    window_->activeFrameGraph()->setParent(capture_);
-    window_->setActiveFrameGraph(capture_);
     root_ = new Qt3DCore::QEntity();
-    auto* cyl = new Qt3DExtras::QCylinderMesh(root_);
-    cyl->setRadius(1.0f);
-    cyl->setLength(1.0f);
-    cyl->setSlices(14);
-    cyl->setRings(2);
-    auto* sph = new Qt3DExtras::QSphereMesh(root_);
-    sph->setRadius(1.0f);
-    sph->setSlices(18);
-    sph->setRings(12);
-    auto* box = new Qt3DExtras::QCuboidMesh(root_);
-    meshes_[Cylinder] = cyl;
-    meshes_[Sphere] = sph;
-    meshes_[Box] = box;
-
-    auto* lightEntity = new Qt3DCore::QEntity(root_);
-    auto* sun = new Qt3DRender::QDirectionalLight(lightEntity);
-    sun->setWorldDirection(QVector3D(-0.3f, 0.4f, -1.0f));
-    sun->setIntensity(0.7f);
-    lightEntity->addComponent(sun);
-    headEntity_ = new Qt3DCore::QEntity(root_);
-    auto* head = new Qt3DRender::QPointLight(headEntity_);
-    head->setIntensity(0.6f);
-    headTransform_ = new Qt3DCore::QTransform(headEntity_);
-    headEntity_->addComponent(head);
-    headEntity_->addComponent(headTransform_);
+    opaqueLayer_ = new Qt3DRender::QLayer(root_);
+    translucentLayer_ = new Qt3DRender::QLayer(root_);
+    buildFrameGraph();
 
     auto* frames = new Qt3DLogic::QFrameAction(root_);
     root_->addComponent(frames);
@@ -106,7 +77,14 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
       while (!frameTimes_.empty() && now - frameTimes_.front() > 1000) frameTimes_.pop_front();
     });
     clock_.start();
-    lines_ = std::make_unique<LineBatch>(root_, lineVertexShader, lineFragmentShader);
+    lines_ = std::make_unique<LineBatch>(root_, shaders.lineVertex, shaders.lineFragment);
+    lines_->entity()->addComponent(opaqueLayer_);
+    opaque_ = std::make_unique<MeshBatch>(
+        root_, litVertexColorMaterial(root_, shaders.litVertex, shaders.litFragment, false),
+        opaqueLayer_);
+    translucent_ = std::make_unique<MeshBatch>(
+        root_, litVertexColorMaterial(root_, shaders.litVertex, shaders.litFragment, true),
+        translucentLayer_);
     window_->setRootEntity(root_);
     window_->installEventFilter(this);
     container_ = QWidget::createWindowContainer(window_, parent);
@@ -131,48 +109,45 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
     cam->setPosition(rig.position());
     cam->setUpVector(rig.up());
     cam->setViewCenter(rig.target);
-    headTransform_->setTranslation(rig.position());
+    // Back to front depends on where the eye is.
+    if (eye_ != rig.position()) {
+      eye_ = rig.position();
+      drawTranslucent();
+    }
   }
 
   void setScene(const SceneContent& c) override {
     lines_->begin();
+    opaque_->begin();
+    // The translucent shapes are kept, to be sorted again when the camera moves.
+    glassContent_.cylinders.clear();
+    glassContent_.spheres.clear();
+    glassContent_.boxes.clear();
     for (const auto& cy : c.cylinders) {
       if (drawnAsLine(cy)) {
         // Unlit, the grey grid would sink into the background; lit, it looked this bright.
         lines_->add(cy.a, cy.b, cy.role == SceneRole::Grid ? cy.color.lighter(160) : cy.color);
-        continue;
+      } else if (cy.alpha < 1.0f) {
+        glassContent_.cylinders.push_back(cy);
+      } else {
+        opaque_->addCylinder(cy.a, cy.b, cy.radius, cy.color, 1.0f);
       }
-      const QVector3D d = cy.b - cy.a;
-      const float len = d.length();
-      if (len < 1e-6f) continue;
-      Item& it = take(Cylinder, cy.alpha < 1.0f);
-      it.transform->setTranslation(0.5f * (cy.a + cy.b));
-      it.transform->setRotation(QQuaternion::rotationTo(QVector3D(0, 1, 0), d / len));
-      it.transform->setScale3D(QVector3D(cy.radius, len, cy.radius));
-      paint(it, cy.color, cy.alpha);
     }
     for (const auto& s : c.spheres) {
-      Item& it = take(Sphere, s.alpha < 1.0f);
-      it.transform->setTranslation(s.center);
-      it.transform->setRotation(QQuaternion());
-      it.transform->setScale(s.radius);
-      paint(it, s.color, s.alpha);
+      if (s.alpha < 1.0f)
+        glassContent_.spheres.push_back(s);
+      else
+        opaque_->addSphere(s.center, s.radius, s.color, 1.0f);
     }
     for (const auto& b : c.boxes) {
-      Item& it = take(Box, b.alpha < 1.0f);
-      it.transform->setTranslation(b.center);
-      it.transform->setRotation(b.rotation);
-      it.transform->setScale3D(b.size);
-      paint(it, b.color, b.alpha);
+      if (b.alpha < 1.0f)
+        glassContent_.boxes.push_back(b);
+      else
+        opaque_->addBox(b.center, b.size, b.rotation, b.color, 1.0f);
     }
-    for (int s = 0; s < ShapeCount; ++s)
-      for (int t = 0; t < 2; ++t) {
-        auto& pool = pools_[s][t];
-        const std::size_t n = usedNow_[s][t];
-        for (std::size_t i = n; i < pool.size(); ++i) pool[i].entity->setEnabled(false);
-        usedNow_[s][t] = 0;
-      }
     lines_->end();
+    opaque_->end();
+    drawTranslucent();
   }
 
   void capture(std::function<void(const QImage&)> done) override {
@@ -214,46 +189,61 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
   }
 
  private:
-  // The i-th item of a shape, from the opaque or the translucent pool (materials differ in
-  // type in Qt3D, so the pools are separate).
-  Item& take(Shape s, bool translucent) {
-    auto& pool = pools_[s][translucent ? 1 : 0];
-    std::size_t& n = usedNow_[s][translucent ? 1 : 0];
-    if (n == pool.size()) {
-      Item it;
-      it.entity = new Qt3DCore::QEntity(root_);
-      it.transform = new Qt3DCore::QTransform(it.entity);
-      it.entity->addComponent(meshes_[s]);
-      it.entity->addComponent(it.transform);
-      if (translucent) {
-        it.translucent = new Qt3DExtras::QPhongAlphaMaterial(it.entity);
-        it.entity->addComponent(it.translucent);
-      } else {
-        it.opaque = new Qt3DExtras::QPhongMaterial(it.entity);
-        it.opaque->setShininess(30.0f);
-        it.entity->addComponent(it.opaque);
-      }
-      pool.push_back(it);
-    }
-    Item& it = pool[n++];
-    it.entity->setEnabled(true);
-    return it;
+  struct Glass {
+    const SceneCylinder* cylinder;
+    const SceneSphere* sphere;
+    const SceneBox* box;
+    QVector3D centre;
+  };
+
+  // One viewport and camera: clear, the opaque layer, the translucent layer, in this order (a
+  // frame graph's branches run in the order of its children). The capture sits on the last
+  // branch: on the root it read the framebuffer after the first, which only clears.
+  void buildFrameGraph() {
+    auto* surface = new Qt3DRender::QRenderSurfaceSelector();
+    surface->setSurface(window_);
+    auto* viewport = new Qt3DRender::QViewport(surface);
+    viewport->setNormalizedRect(QRectF(0, 0, 1, 1));
+    auto* camera = new Qt3DRender::QCameraSelector(viewport);
+    // Qt3DWindow parents its camera to its own frame graph, which is no longer drawn: into
+    // the scene with it, or it never reaches the renderer.
+    window_->camera()->setParent(root_);
+    camera->setCamera(window_->camera());
+    auto* clear = new Qt3DRender::QClearBuffers(camera);
+    clear->setBuffers(Qt3DRender::QClearBuffers::ColorDepthBuffer);
+    clear->setClearColor(palette::background);
+    new Qt3DRender::QNoDraw(clear);
+    auto* opaque = new Qt3DRender::QLayerFilter(camera);
+    opaque->addLayer(opaqueLayer_);
+    auto* translucent = new Qt3DRender::QLayerFilter(camera);
+    translucent->addLayer(translucentLayer_);
+    capture_ = new Qt3DRender::QRenderCapture(translucent);
+    window_->setActiveFrameGraph(surface);
   }
 
-  static void paint(Item& it, const QColor& c, float alpha) {
-    const QColor ambient =
-        QColor::fromRgbF(c.redF() * 0.45f, c.greenF() * 0.45f, c.blueF() * 0.45f);
-    if (it.opaque) {
-      if (it.opaque->diffuse() != c) {
-        it.opaque->setDiffuse(c);
-        it.opaque->setAmbient(ambient);
-        it.opaque->setSpecular(QColor(40, 40, 40));
-      }
-    } else if (it.translucent) {
-      it.translucent->setDiffuse(c);
-      it.translucent->setAmbient(ambient);
-      it.translucent->setAlpha(alpha);
+  // The translucent shapes, farthest from the eye first.
+  void drawTranslucent() {
+    glass_.clear();
+    for (const auto& cy : glassContent_.cylinders)
+      glass_.push_back({&cy, nullptr, nullptr, 0.5f * (cy.a + cy.b)});
+    for (const auto& s : glassContent_.spheres) glass_.push_back({nullptr, &s, nullptr, s.center});
+    for (const auto& b : glassContent_.boxes) glass_.push_back({nullptr, nullptr, &b, b.center});
+    std::sort(glass_.begin(), glass_.end(), [this](const Glass& a, const Glass& b) {
+      return (a.centre - eye_).lengthSquared() > (b.centre - eye_).lengthSquared();
+    });
+    translucent_->begin();
+    for (const Glass& g : glass_) {
+      if (g.cylinder)
+        translucent_->addCylinder(g.cylinder->a, g.cylinder->b, g.cylinder->radius,
+                                  g.cylinder->color, g.cylinder->alpha);
+      else if (g.sphere)
+        translucent_->addSphere(g.sphere->center, g.sphere->radius, g.sphere->color,
+                                g.sphere->alpha);
+      else
+        translucent_->addBox(g.box->center, g.box->size, g.box->rotation, g.box->color,
+                             g.box->alpha);
     }
+    translucent_->end();
   }
 
   TrussInput& input_;
@@ -261,12 +251,13 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
   QWidget* container_ = nullptr;
   Qt3DRender::QRenderCapture* capture_ = nullptr;
   Qt3DCore::QEntity* root_ = nullptr;
-  Qt3DCore::QEntity* headEntity_ = nullptr;
-  Qt3DCore::QTransform* headTransform_ = nullptr;
-  Qt3DCore::QComponent* meshes_[ShapeCount] = {};
-  std::vector<Item> pools_[ShapeCount][2];
-  std::size_t usedNow_[ShapeCount][2] = {};
+  Qt3DRender::QLayer* opaqueLayer_ = nullptr;
+  Qt3DRender::QLayer* translucentLayer_ = nullptr;
   std::unique_ptr<LineBatch> lines_;
+  std::unique_ptr<MeshBatch> opaque_, translucent_;
+  std::vector<Glass> glass_;
+  SceneContent glassContent_;
+  QVector3D eye_;
   QElapsedTimer clock_;
   std::deque<qint64> frameTimes_;
 };
@@ -274,12 +265,18 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
 }  // namespace
 
 Result<std::unique_ptr<TrussRenderer>> makeQt3DRenderer(QWidget* parent, TrussInput& input) {
-  const Result<QByteArray> vertex = loadShader(QStringLiteral("unlit_vertex_color.vert"));
-  if (!vertex) return fail(vertex.error());
-  const Result<QByteArray> fragment = loadShader(QStringLiteral("unlit_vertex_color.frag"));
-  if (!fragment) return fail(fragment.error());
-  return std::unique_ptr<TrussRenderer>(
-      std::make_unique<Qt3DRenderer>(parent, input, *vertex, *fragment));
+  Shaders shaders;
+  const std::pair<const char*, QByteArray*> files[] = {
+      {"unlit_vertex_color.vert", &shaders.lineVertex},
+      {"unlit_vertex_color.frag", &shaders.lineFragment},
+      {"lit_vertex_color.vert", &shaders.litVertex},
+      {"lit_vertex_color.frag", &shaders.litFragment}};
+  for (const auto& [file, source] : files) {
+    Result<QByteArray> loaded = loadShader(QString::fromLatin1(file));
+    if (!loaded) return fail(loaded.error());
+    *source = std::move(*loaded);
+  }
+  return std::unique_ptr<TrussRenderer>(std::make_unique<Qt3DRenderer>(parent, input, shaders));
 }
 
 }  // namespace vgt::gui
