@@ -3,7 +3,8 @@
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets SerialBus)
 add_library(vgt_console_app STATIC
   start_options.cpp start_options.hpp session.cpp session.hpp start_dialog.cpp start_dialog.hpp
-  main_window.cpp main_window.hpp self_test.cpp self_test.hpp console_app.cpp console_app.hpp)
+  main_window.cpp main_window.hpp self_test.cpp self_test.hpp self_test_report.cpp
+  self_test_report.hpp console_app.cpp console_app.hpp)
 set_target_properties(vgt_console_app PROPERTIES AUTOMOC ON)
 target_include_directories(vgt_console_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # vgt::can: the "can" backend, registered at startup and created by name like "sim".

@@ -1,6 +1,7 @@
 #include "self_test.hpp"
 
 #include "main_window.hpp"
+#include "self_test_report.hpp"
 #include "session.hpp"
 #include "vgt/widgets/panels.hpp"
 #include "vgt/widgets/truss_view.hpp"
@@ -14,6 +15,7 @@
 #include <QTimer>
 
 #include <sched.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -75,29 +77,16 @@ struct MeasuredJog {
   }
 };
 
-void printReport(const StartOptions& o, const QImage& img, const char* renderer,
-                 std::vector<double> fps, const MeasuredJog& jog, int deadmanStops,
-                 const LoopStatistics& st) {
-  double mean = 0.0;
-  for (double f : fps) mean += f / static_cast<double>(fps.size());
-  std::printf(
-      "{\"screenshot\": \"%s\", \"width\": %d, \"height\": %d, \"renderer\": \"%s\", "
-      "\"fps\": %.1f, \"fps_min\": %.1f, \"fps_samples\": %zu, \"jogged_in\": %.2f, "
-      "\"deadman_stops\": %d, "
-      "\"ui_gap_max_ms\": %lld, \"ui_gaps_over_100ms\": %d, \"loadavg\": \"%s\", "
-      "\"realtime\": \"%s\", "
-      "\"loop\": {\"nominal_ms\": %.3f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": "
-      "%.3f, "
-      "\"overruns\": %llu, \"cycles\": %llu, \"exec_p50_ms\": %.3f, \"exec_p99_ms\": %.3f, "
-      "\"exec_max_ms\": %.3f}}\n",
-      o.selfTest.toLocal8Bit().constData(), img.width(), img.height(), renderer, mean,
-      *std::min_element(fps.begin(), fps.end()), fps.size(), jog.travel, deadmanStops,
-      static_cast<long long>(jog.worstGapMs), jog.lateTicks, loadAverage().c_str(),
-      realtimeState(o.realtimePriority), st.nominalPeriod * 1e3, st.periodP50 * 1e3,
-      st.periodP99 * 1e3, st.periodMax * 1e3, static_cast<unsigned long long>(st.overruns),
-      static_cast<unsigned long long>(st.cycles), st.execP50 * 1e3, st.execP99 * 1e3,
-      st.execMax * 1e3);
-  std::fflush(stdout);
+// The CPU time of the whole process (every thread: the UI, Qt3D's renderer and llvmpipe's
+// rasterisers, the control loop), in ms. Per frame it tells what a frame costs however busy
+// the machine is with other work, which the frame rate alone does not.
+double processCpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto ms = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_usec) * 1e-3;
+  };
+  return ms(u.ru_utime) + ms(u.ru_stime);
 }
 
 }  // namespace
@@ -126,6 +115,7 @@ int runSelfTest(const StartOptions& o) {
   const int warmUpMs = 1500;
   QTimer jogTimer, sample;
   std::vector<double> fps;
+  double cpuAtWarmUp = -1.0;
   MeasuredJog jog(w.hub()->state().toolInBase.translation());
   if (o.measureSeconds > 0) {
     session->backend->enable(true);
@@ -135,13 +125,24 @@ int runSelfTest(const StartOptions& o) {
     });
     jogTimer.start(50);
     QObject::connect(&sample, &QTimer::timeout, [&] {
-      if (clock.elapsed() > warmUpMs) fps.push_back(w.trussView()->framesPerSecond());
+      if (clock.elapsed() <= warmUpMs) return;
+      if (cpuAtWarmUp < 0) {
+        cpuAtWarmUp = processCpuMs();
+        return;
+      }
+      fps.push_back(w.trussView()->framesPerSecond());
     });
     sample.start(1000);
   }
   const int waitMs = warmUpMs + static_cast<int>(o.measureSeconds * 1000);
   int stops = 0;
+  double cpuMsPerFrame = 0.0;
   QTimer::singleShot(waitMs, &w, [&] {
+    // Each sample is the rate over the second before it, so their sum counts the frames since
+    // the CPU time was first read.
+    double frames = 0.0;
+    for (double f : fps) frames += f;
+    if (cpuAtWarmUp >= 0 && frames > 0) cpuMsPerFrame = (processCpuMs() - cpuAtWarmUp) / frames;
     jogTimer.stop();
     sample.stop();
     // Counted now: releasing the jog to end the measurement stops it 150 ms later, and that
@@ -161,8 +162,23 @@ int runSelfTest(const StartOptions& o) {
                      o.selfTest.toLocal8Bit().constData());
       } else {
         if (fps.empty()) fps.push_back(w.trussView()->framesPerSecond());
-        printReport(o, img, w.trussView()->uses3D() ? "qt3d" : "painter", fps, jog, stops,
-                    session->backend->runtime().statistics());
+        SelfTestFigures f;
+        f.screenshot = o.selfTest;
+        f.image = img.size();
+        f.view = w.trussView()->viewportSize();
+        f.window = w.size();
+        f.renderer = w.trussView()->uses3D() ? "qt3d" : "painter";
+        f.fps = fps;
+        f.cpuMsPerFrame = cpuMsPerFrame;
+        f.joggedInches = jog.travel;
+        f.deadmanStops = stops;
+        f.uiGapMaxMs = jog.worstGapMs;
+        f.uiGapsOver100ms = jog.lateTicks;
+        f.loadAverage = loadAverage();
+        f.realtime = realtimeState(o.realtimePriority);
+        f.loop = session->backend->runtime().statistics();
+        std::printf("%s\n", selfTestReport(f).c_str());
+        std::fflush(stdout);
         rc = 0;
       }
       qApp->exit(rc);

@@ -58,12 +58,13 @@ if(XVFB_RUN)
     ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb;${VGT_GUI_XVFB_ASAN}")
   # The console's own smoke test: start on the runtime, enable, jog {P} for 3 s (--measure),
   # render, screenshot (the README's picture, tests/gui/update-doc-images.sh), exit 0. It
-  # fails, too, when the output shows no Qt3D frames or {P} not having moved an inch.
+  # fails, too, when the output shows no Qt3D frames, {P} not having moved an inch, or a 3D view
+  # under 100 px wide or high (the keys themselves: test_self_test.cpp).
   add_test(NAME gui.self_test
     COMMAND ${XVFB_RUN} -a -s "-screen 0 1600x1000x24" $<TARGET_FILE:vgt-console>
             --self-test ${VGT_GUI_ARTIFACTS}/console-selftest.png --size 1280x720 --measure 3)
   set_tests_properties(gui.self_test PROPERTIES LABELS "gui;xvfb" TIMEOUT 120
-    FAIL_REGULAR_EXPRESSION "\"renderer\": \"painter\"|\"fps\": 0\\.0,|\"jogged_in\": 0\\."
+    FAIL_REGULAR_EXPRESSION "\"renderer\": \"painter\"|\"fps\": 0\\.0,|\"jogged_in\": 0\\.|\"view_(width|height)\": [0-9]?[0-9],"
     ENVIRONMENT "LIBGL_ALWAYS_SOFTWARE=1;QT_QPA_PLATFORM=xcb;${VGT_GUI_XVFB_ASAN}")
 else()
   message(WARNING "xvfb-run not found: the Qt3D screenshot tests are not registered")
