@@ -20,7 +20,7 @@ namespace {
 
 // Qt3DExtras' per-vertex-colour material lights its colours with the vertex normals, and
 // lines have none: they came out dark. Lines take their colour as it is, two pixels wide
-// (one pixel, blended by multisampling, fades to a dim thread).
+// (one pixel is a thread too dim to see on the dark background).
 Qt3DRender::QMaterial* unlitVertexColorMaterial(Qt3DCore::QNode* parent,
                                                 const QByteArray& vertexShader,
                                                 const QByteArray& fragmentShader) {

@@ -24,8 +24,8 @@ namespace vgt::gui {
 
 namespace {
 
-// A unit shape: positions (also the normals, for the sphere and the cylinder's side) and
-// triangles, made once.
+// A unit shape: positions, normals and triangles, made once; every triangle counter-clockwise
+// seen from outside, so that back faces can be culled.
 struct UnitShape {
   std::vector<QVector3D> points, normals;
   std::vector<std::uint32_t> triangles;
@@ -46,7 +46,7 @@ const UnitShape& unitCylinder() {
     }
     for (std::uint32_t i = 0; i < kSides; ++i) {
       const std::uint32_t a = 2 * i, b = 2 * ((i + 1) % kSides);
-      s.triangles.insert(s.triangles.end(), {a, b, a + 1, a + 1, b, b + 1});
+      s.triangles.insert(s.triangles.end(), {a, a + 1, b, a + 1, b + 1, b});
     }
     return s;
   }();
@@ -71,7 +71,7 @@ const UnitShape& unitSphere() {
     for (std::uint32_t r = 0; r < kRings; ++r)
       for (std::uint32_t k = 0; k < kSlices; ++k) {
         const std::uint32_t a = r * (kSlices + 1) + k, b = a + kSlices + 1;
-        s.triangles.insert(s.triangles.end(), {a, b, a + 1, a + 1, b, b + 1});
+        s.triangles.insert(s.triangles.end(), {a, a + 1, b, a + 1, b + 1, b});
       }
     return s;
   }();
@@ -94,8 +94,12 @@ const UnitShape& unitBox() {
             s.points.push_back(0.5f * n + a * u + b * v);
             s.normals.push_back(n);
           }
-        s.triangles.insert(s.triangles.end(),
-                           {base, base + 1, base + 2, base + 2, base + 1, base + 3});
+        if (side < 0)
+          s.triangles.insert(s.triangles.end(),
+                             {base, base + 1, base + 2, base + 2, base + 1, base + 3});
+        else
+          s.triangles.insert(s.triangles.end(),
+                             {base, base + 2, base + 1, base + 2, base + 3, base + 1});
       }
     return s;
   }();
@@ -227,10 +231,10 @@ Qt3DRender::QMaterial* litVertexColorMaterial(Qt3DCore::QEntity* parent,
   program->setVertexShaderCode(vertexShader);
   program->setFragmentShaderCode(fragmentShader);
   pass->setShaderProgram(program);
-  // Qt3D culls back faces unless told otherwise; the faces are lit from both sides instead, so
-  // their winding does not matter and open cylinders show their inside.
+  // Back faces culled: llvmpipe's time goes into pixels, and a translucent shape then blends
+  // its near side only, once, instead of its far side under it.
   auto* cull = new Qt3DRender::QCullFace(pass);
-  cull->setMode(Qt3DRender::QCullFace::NoCulling);
+  cull->setMode(Qt3DRender::QCullFace::Back);
   pass->addRenderState(cull);
   auto* depth = new Qt3DRender::QDepthTest(pass);
   depth->setDepthFunction(Qt3DRender::QDepthTest::LessOrEqual);

@@ -18,6 +18,7 @@
 #include <QElapsedTimer>
 #include <QFile>
 #include <QMouseEvent>
+#include <QSurfaceFormat>
 #include <QWheelEvent>
 #include <QWidget>
 
@@ -64,6 +65,14 @@ class Qt3DRenderer final : public QObject, public TrussRenderer {
     // The OpenGL renderer draws on a thread of its own. QT3D_RENDERER, when set, still wins.
     if (!qEnvironmentVariableIsSet("QT3D_RENDERER")) qputenv("QT3D_RENDERER", "opengl");
     window_ = new Qt3DExtras::Qt3DWindow();
+    // No multisampling: Qt3DWindow asks for 4 samples, and llvmpipe then spent three times as
+    // long on a frame (63 against 21 ms of CPU at 1280x585); the lines are two pixels wide
+    // instead. Qt3DWindow also makes its format the default one, which the renderer's context
+    // follows, so both are set.
+    QSurfaceFormat format = window_->format();
+    format.setSamples(0);
+    window_->setFormat(format);
+    QSurfaceFormat::setDefaultFormat(format);
     root_ = new Qt3DCore::QEntity();
     opaqueLayer_ = new Qt3DRender::QLayer(root_);
     translucentLayer_ = new Qt3DRender::QLayer(root_);
