@@ -221,3 +221,63 @@ int freePort() {
 }
 
 }  // namespace vgt::gui::test
+
+namespace vgt::gui::test {
+
+TranslucencyCase translucencyCase(int width, int height) {
+  TranslucencyCase c;
+  c.rig.setPreset(ViewPreset::Top);
+  c.rig.target = QVector3D(0, 0, 0);
+  c.rig.distance = 120.0f;
+  c.rig.aspect = static_cast<float>(width) / static_cast<float>(height);
+  SceneCylinder member;
+  member.a = QVector3D(-40, 0, 0);
+  member.b = QVector3D(40, 0, 0);
+  member.radius = 2.5f;
+  member.color = palette::actuatorGreen;
+  member.role = SceneRole::Actuator;
+  SceneSphere sphere;
+  sphere.center = QVector3D(0, 0, 12);
+  sphere.radius = 9.0f;
+  sphere.color = palette::obstacle;
+  sphere.alpha = c.alpha;
+  sphere.role = SceneRole::Obstacle;
+  c.memberOnly.cylinders = {member};
+  c.glass = c.memberOnly;
+  c.glass.spheres = {sphere};
+  c.opaque = c.glass;
+  c.opaque.spheres[0].alpha = 1.0f;
+  const auto px = [&](const QVector3D& p) {
+    const auto q = c.rig.project(p, width, height);
+    return q ? q->toPoint() : QPoint(-1, -1);
+  };
+  c.overMember = px(QVector3D(0, 0, 0));
+  c.overBackground = px(QVector3D(0, 5.5f, 12));
+  return c;
+}
+
+void expectBlended(const TranslucencyCase& c, const QImage& glass, const QImage& opaque,
+                   const QImage& memberOnly, int tolerance) {
+  const auto check = [&](QPoint p, const QColor& under, const char* what) {
+    ASSERT_TRUE(glass.rect().contains(p)) << what << " is outside the image";
+    const QColor g = glass.pixelColor(p), o = opaque.pixelColor(p);
+    const auto mix = [&](int top, int below) {
+      return c.alpha * static_cast<float>(top) + (1.0f - c.alpha) * static_cast<float>(below);
+    };
+    EXPECT_NEAR(g.red(), mix(o.red(), under.red()), tolerance) << what;
+    EXPECT_NEAR(g.green(), mix(o.green(), under.green()), tolerance) << what;
+    EXPECT_NEAR(g.blue(), mix(o.blue(), under.blue()), tolerance) << what;
+    // Not simply the opaque sphere or what is under it.
+    EXPECT_GT(std::abs(g.red() - o.red()) + std::abs(g.green() - o.green()) +
+                  std::abs(g.blue() - o.blue()),
+              3 * tolerance)
+        << what << ": drawn opaque";
+  };
+  check(c.overBackground, palette::background, "over the background");
+  check(c.overMember, memberOnly.pixelColor(c.overMember), "over the member");
+  // The probes are where the test means them: the member is there, and only there.
+  EXPECT_GT(memberOnly.pixelColor(c.overMember).green(), 120);
+  EXPECT_EQ(memberOnly.pixelColor(c.overBackground).rgb(), palette::background.rgb());
+}
+
+}  // namespace vgt::gui::test

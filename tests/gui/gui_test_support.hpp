@@ -4,10 +4,13 @@
 // Fig. 9 +z jog).
 
 #include "vgt/manipulator.hpp"
+#include "vgt/widgets/camera_rig.hpp"
 #include "vgt/widgets/console_model.hpp"
+#include "vgt/widgets/truss_scene.hpp"
 
 #include <QColor>
 #include <QImage>
+#include <QPoint>
 #include <QPointF>
 #include <QString>
 
@@ -63,5 +66,25 @@ ConsoleState fig9EndState(std::vector<Eigen::Vector3d>* path = nullptr, double* 
 
 // A TCP port on the loopback that nobody listens on (a private virtualcan bus).
 int freePort();
+
+}  // namespace vgt::gui::test
+
+namespace vgt::gui::test {
+
+// A translucent sphere (alpha 0.4) in front of an opaque member, seen from the top: the scene
+// with it, with the sphere opaque and without it, the camera, and two pixels to probe: one
+// where the sphere covers the member and one where it covers only the background.
+struct TranslucencyCase {
+  SceneContent glass, opaque, memberOnly;
+  CameraRig rig;
+  QPoint overMember, overBackground;
+  float alpha = 0.4f;
+};
+TranslucencyCase translucencyCase(int width, int height);
+// Over the background the translucent pixel is alpha * opaque + (1 - alpha) * background, and
+// over the member alpha * opaque + (1 - alpha) * member: the sphere is blended once, after the
+// member (which its missing depth writes do not hide), whatever the order of the scene's lists.
+void expectBlended(const TranslucencyCase& c, const QImage& glass, const QImage& opaque,
+                   const QImage& memberOnly, int tolerance);
 
 }  // namespace vgt::gui::test

@@ -3,6 +3,7 @@
 // are present, and {P} projected by CameraRig lands on the tool marker in the image.
 #include "gui_test_support.hpp"
 
+#include "vgt/widgets/truss_renderer.hpp"
 #include "vgt/widgets/truss_view.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 #include <QEventLoop>
 #include <QGuiApplication>
 #include <QTimer>
+
+#include <limits>
 
 using namespace vgt;
 using namespace vgt::gui;
@@ -130,7 +133,123 @@ void checkPathDrawn(const ConsoleState& end, const std::vector<Eigen::Vector3d>&
       << "path pixels span x " << x0 << ".." << x1 << ", y " << y0 << ".." << y1;
 }
 
+struct NoInput final : TrussInput {
+  void handleMousePress(QPoint, Qt::MouseButtons) override {}
+  void handleMouseMove(QPoint, Qt::MouseButtons, Qt::KeyboardModifiers) override {}
+  void handleWheel(double) override {}
+};
+
+QImage renderAlone(TrussRenderer& r, const SceneContent& scene, const CameraRig& rig) {
+  r.setScene(scene);
+  r.setCamera(rig);
+  QElapsedTimer t;
+  t.start();
+  while (t.elapsed() < 800) QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+  QImage out;
+  bool done = false;
+  r.capture([&](const QImage& img) {
+    out = img;
+    done = true;
+  });
+  t.restart();
+  while (!done && t.elapsed() < 30000) QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+  return out;
+}
+
+// The start pose in a cell: a sphere 1 in beside a rigid member of module 1 (under the 2 in
+// minimum clearance) and the example cell's vessel floor under the truss.
+ConsoleState startInACell(SphereObstacle* near) {
+  ConsoleState s = test::startState();
+  const TrussGeometry g = test::sers()->geometry(s.phi);
+  // A member across the view, halfway along the truss, so that the sphere beside it hides
+  // neither it nor is hidden by the pedestal.
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& mem : g.members) {
+    if (mem.kind != MemberKind::Rigid) continue;
+    const Eigen::Vector3d a = g.nodes[static_cast<std::size_t>(mem.a)];
+    const Eigen::Vector3d b = g.nodes[static_cast<std::size_t>(mem.b)];
+    const Eigen::Vector3d mid = 0.5 * (a + b);
+    if (std::abs((b - a).normalized().z()) > 0.5 || std::abs(mid.x() - 110.0) > best) continue;
+    best = std::abs(mid.x() - 110.0);
+    const Eigen::Vector3d out = (b - a).cross(Eigen::Vector3d::UnitZ()).normalized();
+    *near = SphereObstacle{mid + out * 7.0, 6.0};
+  }
+  Pose floor = Pose::Identity();
+  floor.translation() = Eigen::Vector3d(120, 0, -40);
+  s.cell.obstacles = {*near, BoxObstacle{floor, Eigen::Vector3d(120, 80, 2)}};
+  s.cell.names = {"valve", "vessel floor"};
+  s.clearance = 2.0;
+  ++s.sequence;
+  return s;
+}
+
 }  // namespace
+
+// Both layers of the Qt3D view: the opaque member first, then the translucent sphere blended
+// over it once, without hiding it.
+TEST(Render3D, TranslucentShapesBlendOverTheTrussBehindThem) {
+  QWidget host;
+  host.resize(400, 300);
+  NoInput input;
+  auto r = makeQt3DRenderer(&host, input);
+  ASSERT_TRUE(r) << r.error();
+  (*r)->widget()->resize(400, 300);
+  host.show();
+  const test::TranslucencyCase c = test::translucencyCase(400, 300);
+  const QImage glass = renderAlone(**r, c.glass, c.rig);
+  const QImage opaque = renderAlone(**r, c.opaque, c.rig);
+  const QImage member = renderAlone(**r, c.memberOnly, c.rig);
+  ASSERT_FALSE(glass.isNull());
+  ASSERT_EQ(glass.size(), QSize(400, 300));
+  glass.save(test::artifactPath("view3d-translucency"));
+  test::expectBlended(c, glass, opaque, member, 6);
+}
+
+// The cell is drawn, translucent, and the member beside the valve is red.
+TEST(Render3D, TheCellAndTheProximityColours) {
+  SphereObstacle valve;
+  ConsoleState s = startInACell(&valve);
+  TrussView view(test::sers(), TrussView::Renderer::Qt3D);
+  ASSERT_TRUE(view.uses3D());
+  view.resize(960, 640);
+  view.show();
+  view.setState(s);
+  view.setPreset(ViewPreset::Iso);
+  view.scene().options = SceneOptions{false, false, false, false, true, true};
+  ++s.sequence;  // a new snapshot: the view rebuilds its scene
+  view.setState(s);
+  const QImage img = captureAfter(view, 2000);
+  ASSERT_FALSE(img.isNull());
+  img.save(test::artifactPath("console-view3d-cell-truss"));
+  // Red members: at the start pose none is red by its margin (StartPoseOfSection41), so these
+  // are the proximity colour.
+  const int red = test::countHue(img, palette::actuatorRed, 8, 150, 80);
+  EXPECT_GT(red, 30) << "the member beside the valve is not drawn red";
+  // Where the valve's centre projects: the valve's violet over the dark background, neither the
+  // background nor the opaque violet.
+  const QSize vs = view.viewportSize();
+  const auto centre = view.camera().project(toQt(valve.centre), vs.width(), vs.height());
+  ASSERT_TRUE(centre);
+  const QColor seen = img.pixelColor(centre->toPoint());
+  EXPECT_NE(seen.rgb(), palette::background.rgb());
+  EXPECT_NEAR(seen.hueF(), palette::obstacle.hueF(), 0.06) << seen.name().toStdString();
+  EXPECT_LT(seen.value(), palette::obstacle.value() - 40) << "drawn opaque";
+  EXPECT_GT(seen.value(), palette::background.value() + 10) << "not drawn";
+  // And with the Cell overlay off, no violet at all, while the member stays red.
+  view.scene().options.obstacles = false;
+  ++s.sequence;
+  view.setState(s);
+  const QImage off = captureAfter(view, 1000);
+  EXPECT_LT(test::countHue(off, palette::obstacle, 10, 80, 60), 20);
+  EXPECT_GT(test::countHue(off, palette::actuatorRed, 8, 150, 80), 30);
+  // The whole view, for the golden and the user guide.
+  view.scene().options = SceneOptions{};
+  ++s.sequence;
+  view.setState(s);
+  const QImage full = captureAfter(view, 1000);
+  const std::string why = test::checkGolden(full, "console-view3d-cell", 0.02, 6.0);
+  EXPECT_TRUE(why.empty()) << why;
+}
 
 TEST(Render3D, StartPoseOfSection41) {
   const ConsoleState s = test::startState();

@@ -157,3 +157,21 @@ TEST(PainterRenderer, HandsTheMouseToItsInput) {
   QCoreApplication::sendEvent(r->widget(), &wheel);
   EXPECT_DOUBLE_EQ(input.wheel, 2.0);
 }
+
+TEST(PainterRenderer, BlendsTranslucentShapesOverWhatIsBehindThem) {
+  QWidget parent;
+  RecordingInput input;
+  const std::unique_ptr<TrussRenderer> r = makePainterRenderer(&parent, input);
+  r->widget()->resize(400, 300);
+  const test::TranslucencyCase c = test::translucencyCase(400, 300);
+  r->setCamera(c.rig);
+  auto render = [&](const SceneContent& scene) {
+    r->setScene(scene);
+    QImage img;
+    r->capture([&](const QImage& i) { img = i; });
+    return img;
+  };
+  const QImage glass = render(c.glass), opaque = render(c.opaque), member = render(c.memberOnly);
+  ASSERT_FALSE(glass.isNull());
+  test::expectBlended(c, glass, opaque, member, 3);
+}

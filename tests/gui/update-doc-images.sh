@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Refresh the screenshots of README.md and docs/user-guide.md from the GUI tests' own output:
 # runs the two Xvfb tests (gui.self_test: the whole console window after a short jog on the
-# simulated SERS; gui.render3d: the Qt3D view at the Sec. 4.1 start and at the end of the
-# Fig. 9 jog) and copies the PNGs they wrote into docs/images/. Review the diff before
+# simulated SERS; gui.render3d: the Qt3D view at the Sec. 4.1 start, at the end of the
+# Fig. 9 jog, and at the start in a cell with a member nearer than the minimum clearance) and copies the PNGs they wrote into docs/images/. Review the diff before
 # committing: `git diff --stat docs/images`, and look at the pictures.
 #
 #   tests/gui/update-doc-images.sh [BUILD_DIR]     (default build/dev)
@@ -14,4 +14,5 @@ art="$build/gui-artifacts"
 cp "$art/console-selftest-window.png" docs/images/console-window.png
 cp "$art/console-view3d-start.png" docs/images/console-view3d-start.png
 cp "$art/console-view3d-fig9-end.png" docs/images/console-view3d-fig9-end.png
+cp "$art/console-view3d-cell.png" docs/images/console-view3d-cell.png
 echo "docs/images updated from $art"
