@@ -59,7 +59,7 @@ TrussView::TrussView(std::shared_ptr<const Manipulator> manipulator, Renderer re
   addToggle("Frames {B}, {P}, {F}", &SceneOptions::frames);
   addToggle("Path of {P}", &SceneOptions::path);
   addToggle("Waypoints", &SceneOptions::waypoints);
-  addToggle("Obstacles", &SceneOptions::obstacles);
+  addToggle("Cell (obstacles)", &SceneOptions::obstacles);
   addToggle("Floor grid", &SceneOptions::grid);
   menu->addSeparator();
   connect(menu->addAction("Clear path"), &QAction::triggered, this, [this] { clearPath(); });
