@@ -66,6 +66,22 @@ TEST(ShaderResources, TheLineShadersAreCompiledIn) {
   EXPECT_TRUE(fragment->contains("out vec4 fragColor;"));
 }
 
+TEST(ShaderResources, TheMeshShadersAreCompiledIn) {
+  const Result<QByteArray> vertex = loadShader("lit_vertex_color.vert");
+  const Result<QByteArray> fragment = loadShader("lit_vertex_color.frag");
+  ASSERT_TRUE(vertex) << vertex.error();
+  ASSERT_TRUE(fragment) << fragment.error();
+  EXPECT_TRUE(vertex->startsWith("#version 150 core\n"));
+  EXPECT_TRUE(fragment->startsWith("#version 150 core\n"));
+  // What MeshBatch's buffer holds (Qt3D's default names) and the uniforms Qt3D sets.
+  for (const char* decl :
+       {"in vec3 vertexPosition;", "in vec3 vertexNormal;", "in vec4 vertexColor;",
+        "uniform mat4 modelViewProjection;", "uniform vec3 eyePosition;", "out vec4 color;"})
+    EXPECT_TRUE(vertex->contains(decl)) << decl;
+  EXPECT_TRUE(fragment->contains("in vec4 color;"));
+  EXPECT_TRUE(fragment->contains("out vec4 fragColor;"));
+}
+
 TEST(ShaderResources, AMissingShaderIsAnErrorNamingIt) {
   const Result<QByteArray> missing = loadShader("no_such_shader.frag");
   ASSERT_FALSE(missing);
