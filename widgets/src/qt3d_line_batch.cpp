@@ -1,18 +1,15 @@
 #include "qt3d_line_batch.hpp"
 
+#include "qt3d_material.hpp"
+
 #include <Qt3DCore/QAttribute>
 #include <Qt3DCore/QBuffer>
 #include <Qt3DCore/QEntity>
 #include <Qt3DCore/QGeometry>
-#include <Qt3DRender/QEffect>
-#include <Qt3DRender/QFilterKey>
 #include <Qt3DRender/QGeometryRenderer>
-#include <Qt3DRender/QGraphicsApiFilter>
 #include <Qt3DRender/QLineWidth>
 #include <Qt3DRender/QMaterial>
 #include <Qt3DRender/QRenderPass>
-#include <Qt3DRender/QShaderProgram>
-#include <Qt3DRender/QTechnique>
 
 namespace vgt::gui {
 
@@ -24,29 +21,11 @@ namespace {
 Qt3DRender::QMaterial* unlitVertexColorMaterial(Qt3DCore::QNode* parent,
                                                 const QByteArray& vertexShader,
                                                 const QByteArray& fragmentShader) {
-  auto* material = new Qt3DRender::QMaterial(parent);
-  auto* effect = new Qt3DRender::QEffect(material);
-  auto* technique = new Qt3DRender::QTechnique(effect);
-  technique->graphicsApiFilter()->setApi(Qt3DRender::QGraphicsApiFilter::OpenGL);
-  technique->graphicsApiFilter()->setProfile(Qt3DRender::QGraphicsApiFilter::CoreProfile);
-  technique->graphicsApiFilter()->setMajorVersion(3);
-  technique->graphicsApiFilter()->setMinorVersion(2);
-  auto* forward = new Qt3DRender::QFilterKey(technique);
-  forward->setName(QStringLiteral("renderingStyle"));
-  forward->setValue(QStringLiteral("forward"));  // what Qt3DExtras::QForwardRenderer selects
-  technique->addFilterKey(forward);
-  auto* pass = new Qt3DRender::QRenderPass(technique);
-  auto* program = new Qt3DRender::QShaderProgram(pass);
-  program->setVertexShaderCode(vertexShader);
-  program->setFragmentShaderCode(fragmentShader);
-  pass->setShaderProgram(program);
-  auto* width = new Qt3DRender::QLineWidth(pass);
+  const ShaderMaterial m = shaderMaterial(parent, vertexShader, fragmentShader);
+  auto* width = new Qt3DRender::QLineWidth(m.pass);
   width->setValue(2.0f);
-  pass->addRenderState(width);
-  technique->addRenderPass(pass);
-  effect->addTechnique(technique);
-  material->setEffect(effect);
-  return material;
+  m.pass->addRenderState(width);
+  return m.material;
 }
 
 }  // namespace

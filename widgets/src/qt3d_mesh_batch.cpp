@@ -1,5 +1,7 @@
 #include "qt3d_mesh_batch.hpp"
 
+#include "qt3d_material.hpp"
+
 #include <Qt3DCore/QAttribute>
 #include <Qt3DCore/QBuffer>
 #include <Qt3DCore/QEntity>
@@ -8,14 +10,10 @@
 #include <Qt3DRender/QBlendEquationArguments>
 #include <Qt3DRender/QCullFace>
 #include <Qt3DRender/QDepthTest>
-#include <Qt3DRender/QEffect>
 #include <Qt3DRender/QGeometryRenderer>
-#include <Qt3DRender/QGraphicsApiFilter>
 #include <Qt3DRender/QMaterial>
 #include <Qt3DRender/QNoDepthMask>
 #include <Qt3DRender/QRenderPass>
-#include <Qt3DRender/QShaderProgram>
-#include <Qt3DRender/QTechnique>
 
 #include <cmath>
 #include <numbers>
@@ -219,18 +217,8 @@ void MeshBatch::end() {
 Qt3DRender::QMaterial* litVertexColorMaterial(Qt3DCore::QEntity* parent,
                                               const QByteArray& vertexShader,
                                               const QByteArray& fragmentShader, bool translucent) {
-  auto* material = new Qt3DRender::QMaterial(parent);
-  auto* effect = new Qt3DRender::QEffect(material);
-  auto* technique = new Qt3DRender::QTechnique(effect);
-  technique->graphicsApiFilter()->setApi(Qt3DRender::QGraphicsApiFilter::OpenGL);
-  technique->graphicsApiFilter()->setProfile(Qt3DRender::QGraphicsApiFilter::CoreProfile);
-  technique->graphicsApiFilter()->setMajorVersion(3);
-  technique->graphicsApiFilter()->setMinorVersion(2);
-  auto* pass = new Qt3DRender::QRenderPass(technique);
-  auto* program = new Qt3DRender::QShaderProgram(pass);
-  program->setVertexShaderCode(vertexShader);
-  program->setFragmentShaderCode(fragmentShader);
-  pass->setShaderProgram(program);
+  const ShaderMaterial m = shaderMaterial(parent, vertexShader, fragmentShader);
+  Qt3DRender::QRenderPass* pass = m.pass;
   // Back faces culled: llvmpipe's time goes into pixels, and a translucent shape then blends
   // its near side only, once, instead of its far side under it.
   auto* cull = new Qt3DRender::QCullFace(pass);
@@ -251,10 +239,7 @@ Qt3DRender::QMaterial* litVertexColorMaterial(Qt3DCore::QEntity* parent,
     pass->addRenderState(arguments);
     pass->addRenderState(new Qt3DRender::QNoDepthMask(pass));
   }
-  technique->addRenderPass(pass);
-  effect->addTechnique(technique);
-  material->setEffect(effect);
-  return material;
+  return m.material;
 }
 
 }  // namespace vgt::gui
