@@ -1,6 +1,7 @@
 # vgt::core — the manipulator model, virtual serial kinematics, module kinematics and the
 # resolved-rate controller. Plain C++20 with Eigen and nlohmann-json; no Qt.
-file(GLOB VGT_BUILTIN_CONFIGS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/resources/configs/*.json")
+file(GLOB VGT_BUILTIN_CONFIGS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/resources/configs/*.json"
+     "${PROJECT_SOURCE_DIR}/resources/configs/obstacles/*.json")
 set(VGT_BUILTIN_CPP "${CMAKE_CURRENT_BINARY_DIR}/builtin_configs.cpp")
 add_custom_command(
   OUTPUT "${VGT_BUILTIN_CPP}"

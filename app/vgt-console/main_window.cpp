@@ -1,6 +1,7 @@
 #include "main_window.hpp"
 
 #include "vgt/version.hpp"
+#include "vgt/widgets/cell_editor_panel.hpp"
 #include "vgt/widgets/panels.hpp"
 #include "vgt/widgets/truss_view.hpp"
 
@@ -35,6 +36,7 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   events_ = new EventLogPanel(cmd, this);
   charts_ = new ChartsPanel(session.manipulator, this);
   status_ = new ConsoleStatus(statusBar());
+  cellEditor_ = new CellEditorPanel(cmd, this);
 
   QDockWidget* jogDock = dock(jog_, tr("Jog"), "dockJog", Qt::LeftDockWidgetArea);
   QDockWidget* wpDock = dock(waypoints_, tr("Waypoints"), "dockWaypoints", Qt::LeftDockWidgetArea);
@@ -42,7 +44,9 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   QDockWidget* evDock =
       dock(events_, tr("Events and faults"), "dockEvents", Qt::BottomDockWidgetArea);
   QDockWidget* chDock = dock(charts_, tr("Strip charts"), "dockCharts", Qt::BottomDockWidgetArea);
+  QDockWidget* cellDock = dock(cellEditor_, tr("Cell"), "dockCell", Qt::LeftDockWidgetArea);
   tabifyDockWidget(jogDock, wpDock);
+  tabifyDockWidget(jogDock, cellDock);
   jogDock->raise();
   splitDockWidget(evDock, chDock, Qt::Horizontal);
   // The 3D view gets most of the window; the docks start narrow.
@@ -57,12 +61,13 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   connect(hub_, &ConsoleHub::stateChanged, charts_, &ChartsPanel::setState);
   connect(hub_, &ConsoleHub::stateChanged, toolbar_, &ConsoleToolBar::setState);
   connect(hub_, &ConsoleHub::stateChanged, status_, &ConsoleStatus::setState);
+  connect(hub_, &ConsoleHub::stateChanged, cellEditor_, &CellEditorPanel::setState);
   connect(toolbar_, &ConsoleToolBar::incrementChanged, jog_, &JogPanel::setIncrement);
   connect(waypoints_, &WaypointsPanel::waypointsChanged, truss_, &TrussView::setWaypoints);
   connect(waypoints_, &WaypointsPanel::dirtyChanged, this,
           [this](bool d) { setWindowModified(d); });
 
-  buildMenus({jogDock, wpDock, roDock, evDock, chDock});
+  buildMenus({jogDock, wpDock, cellDock, roDock, evDock, chDock});
 
   // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
   defaultState_ = saveState();
@@ -94,8 +99,13 @@ void MainWindow::buildMenus(const std::vector<QDockWidget*>& docks) {
   connect(file->addAction(tr("&Load program…"), QKeySequence::Open), &QAction::triggered,
           waypoints_, [this] { waypoints_->findChild<QPushButton*>("wpLoad")->click(); });
   file->addSeparator();
+  file->addActions({cellEditor_->openAction(), cellEditor_->saveAction(),
+                    cellEditor_->saveAsAction()});
+  file->addSeparator();
   connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this,
           &QWidget::close);
+  menuBar()->addMenu(tr("&Edit"))->addActions(
+      {cellEditor_->undoAction(), cellEditor_->redoAction()});
   QMenu* view = menuBar()->addMenu(tr("&View"));
   connect(view->addAction(tr("Iso"), QKeySequence(Qt::Key_F5)), &QAction::triggered, truss_,
           [this] { truss_->setPreset(ViewPreset::Iso); });

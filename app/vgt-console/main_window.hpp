@@ -22,6 +22,7 @@ class EventLogPanel;
 class ChartsPanel;
 class ConsoleToolBar;
 class ConsoleStatus;
+class CellEditorPanel;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -39,6 +40,7 @@ class MainWindow : public QMainWindow {
   EventLogPanel* events() const { return events_; }
   ConsoleToolBar* consoleToolBar() const { return toolbar_; }
   ConsoleStatus* status() const { return status_; }
+  CellEditorPanel* cellEditor() const { return cellEditor_; }
   void resetLayout();
 
  protected:
@@ -58,6 +60,7 @@ class MainWindow : public QMainWindow {
   ChartsPanel* charts_ = nullptr;
   ConsoleToolBar* toolbar_ = nullptr;
   ConsoleStatus* status_ = nullptr;
+  CellEditorPanel* cellEditor_ = nullptr;
   QByteArray defaultState_;
 };
 

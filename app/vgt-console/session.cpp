@@ -2,6 +2,7 @@
 
 #include "vgt/can/can_backend.hpp"
 #include "vgt/config.hpp"
+#include "vgt/widgets/cell_file.hpp"
 
 #include <QCanBus>
 #include <QElapsedTimer>
@@ -76,6 +77,24 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
     return std::nullopt;
   }
   s.backend = std::move(made).value();
+  // The cell before the first cycle: the controller never runs without the obstacles it was
+  // given.
+  if (!o.obstacles.isEmpty()) {
+    CellLoad cell = loadCellFile(o.obstacles);
+    if (!cell.ok()) {
+      if (error) *error = cell.error;
+      return std::nullopt;
+    }
+    s.backend->setCell(std::move(cell.cell), o.obstacles.toStdString());
+  } else {
+    CellLoad cell = loadDescriptionCell(*s.manipulator);
+    if (!cell.ok()) {
+      if (error) *error = cell.error;
+      return std::nullopt;
+    }
+    if (!cell.source.isEmpty()) s.backend->setCell(std::move(cell.cell), cell.source.toStdString());
+  }
+  if (o.clearance >= 0.0) s.backend->setClearance(o.clearance);
   s.backend->connect();
   return s;
 }

@@ -1,5 +1,7 @@
 #include "start_options.hpp"
 
+#include "vgt/widgets/console_toolbar.hpp"
+
 #include <QCommandLineParser>
 
 namespace vgt::gui {
@@ -31,8 +33,14 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       "0: ordinary scheduling). Needs CAP_SYS_NICE or an rtprio limit, "
       "else a warning and ordinary scheduling.",
       "priority");
-  p.addOptions(
-      {version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
+  const QCommandLineOption obstacles("obstacles",
+                           "Work cell: a vgt-obstacles file (default: the cell the description "
+                           "names, if any).",
+                           "file");
+  const QCommandLineOption clearance(
+      "clearance", "Hard minimum clearance between truss and cell, in inches (default 2).", "in");
+  p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime,
+                obstacles, clearance});
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -67,6 +75,15 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       return false;
     }
     o.size = QSize(wh[0].toInt(), wh[1].toInt());
+  }
+  if (p.isSet(obstacles)) o.obstacles = p.value(obstacles);
+  if (p.isSet(clearance)) {
+    bool ok = false;
+    o.clearance = p.value(clearance).toDouble(&ok);
+    if (!ok || !(o.clearance >= 0.0) || o.clearance > kMaxClearanceSetting) {
+      if (error) *error = QString("--clearance: expected a distance from 0 to %1 in").arg(kMaxClearanceSetting);
+      return false;
+    }
   }
   if (p.isSet(measure)) o.measureSeconds = p.value(measure).toDouble();
   if (p.isSet(realtime)) {

@@ -16,6 +16,10 @@ struct StartOptions {
   QString canInterface;
   int canBitrate = 0;
   bool skipDialog = false;  // --config or --backend given
+  // --obstacles: the work cell, a vgt-obstacles file; empty: the one the description names,
+  // if any. --clearance: the hard minimum clearance in inches; negative: the default.
+  QString obstacles;
+  double clearance = -1.0;
   QString selfTest;         // path of the screenshot, or empty
   QSize size{1280, 800};
   double measureSeconds = 0.0;  // --measure: report fps and loop statistics

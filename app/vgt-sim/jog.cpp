@@ -52,15 +52,24 @@ int runJog(int argc, char** argv) {
                          : o.limits == "scale" ? LimitMode::Scale
                                                : LimitMode::Sns;
   settings.nullspace = o.nullspace;
+  // --obstacles, or else the cell the description names.
   ObstacleSet obstacles;
-  if (!o.obstaclesPath.empty()) {
-    try {
+  try {
+    if (!o.obstaclesPath.empty())
       obstacles = loadObstacleSet(o.obstaclesPath);
-      settings.obstacles = obstacles.obstacles;
-    } catch (const std::exception& e) {
-      std::cerr << "vgt-sim jog: bad value for --obstacles: " << e.what() << "\n";
-      return 2;
-    }
+    else if (auto cell = loadManipulatorCell(*m))
+      obstacles = std::move(*cell);
+    settings.obstacles = obstacles.obstacles;
+  } catch (const std::exception& e) {
+    std::cerr << "vgt-sim jog: bad value for " << (o.obstaclesPath.empty() ? "--config" : "--obstacles")
+              << ": " << e.what() << "\n";
+    return 2;
+  }
+  // An objective without anything to avoid would silently do nothing.
+  if (o.nullspace.obstacles != 0.0 && obstacles.obstacles.empty()) {
+    std::cerr << "vgt-sim jog: bad value for --nullspace: obstacles:K needs --obstacles FILE or a "
+                 "description that names its cell\n";
+    return 2;
   }
 
   Twist command;

@@ -26,7 +26,8 @@ const char* const kJogUsage =
     "--dt in [0.0001, 1] s (default 0.01), --duration in (0, 3600] s; a run takes at most 1000000 "
     "steps\n"
     "--obstacles FILE: spheres, boxes and capsules in {B} (docs/config-format.md) for the\n"
-    "obstacles objective; the output then has the smallest member-obstacle distance.\n"
+    "obstacles objective (default: the cell the description names, if any); the output then\n"
+    "has the smallest member-obstacle distance.\n"
     "--csv FILE: one row per step, t[s], phi.<joint>[unit], L.<joint>[unit], P.x[in], P.y[in],\n"
     "P.z[in] (units deg or in), the same columns for every run.\n"
     "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
@@ -152,9 +153,6 @@ JogOptions parseJogOptions(int argc, char** argv) {
   o.maxSteps = jogSteps(o.dt, o.haveDuration, o.duration);
   if (!o.realStart.empty() && !o.virtualStart.empty())
     throw UsageError("bad value for --virtual: give --real or --virtual, not both");
-  // An objective without anything to avoid would silently do nothing.
-  if (o.nullspace.obstacles != 0.0 && o.obstaclesPath.empty())
-    throw UsageError("bad value for --nullspace: obstacles:K needs --obstacles FILE");
   checkBackend(o);
   for (const char* can : {"can-plugin", "can-interface", "can-bitrate"})
     if (opts.has(can) && o.backend != "can")

@@ -23,6 +23,8 @@ struct Entry {
 };
 extern const Entry kEntries[];
 extern const int kEntryCount;
+extern const Entry kCells[];
+extern const int kCellCount;
 }  // namespace builtin
 
 ConfigError::ConfigError(std::string file, std::string path, std::string reason)
@@ -146,7 +148,8 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
   r.object(doc, "");
   r.onlyKeys(
       doc, "",
-      {"format", "version", "name", "description", "units", "chain", "tool", "start", "hardware"});
+      {"format", "version", "name", "description", "units", "chain", "tool", "start", "hardware",
+       "cell"});
   if (r.string(doc, "", "format") != "vgt-manipulator")
     r.fail("/format", "expected \"vgt-manipulator\"");
   r.version(doc, kConfigFormatVersion);
@@ -264,11 +267,21 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
     }
     m->startReal = real;
   }
+  if (doc.contains("cell")) {
+    m->cell = r.string(doc, "", "cell");
+    if (m->cell.empty()) r.fail("/cell", "expected the path of a vgt-obstacles file, found \"\"");
+  }
   return m;
 }
 
 std::unique_ptr<Manipulator> loadManipulatorFile(const std::string& path) {
-  return parseManipulator(detail::readTextFile(path), path);
+  auto m = parseManipulator(detail::readTextFile(path), path);
+  // A description and its cell travel together: a relative cell is next to the description.
+  if (!m->cell.empty() && m->cell.front() != '/') {
+    const auto slash = path.rfind('/');
+    if (slash != std::string::npos) m->cell = path.substr(0, slash + 1) + m->cell;
+  }
+  return m;
 }
 
 std::vector<std::string> builtinConfigNames() {
@@ -283,10 +296,18 @@ std::string builtinConfigText(const std::string& name) {
   return {};
 }
 
+std::string builtinCellText(const std::string& relativePath) {
+  for (int i = 0; i < builtin::kCellCount; ++i)
+    if (relativePath == builtin::kCells[i].name) return builtin::kCells[i].text;
+  return {};
+}
+
 std::unique_ptr<Manipulator> loadManipulator(const std::string& nameOrPath) {
   const std::string text = builtinConfigText(nameOrPath);
-  if (!text.empty()) return parseManipulator(text, "built-in config '" + nameOrPath + "'");
-  return loadManipulatorFile(nameOrPath);
+  if (text.empty()) return loadManipulatorFile(nameOrPath);
+  auto m = parseManipulator(text, "built-in config '" + nameOrPath + "'");
+  m->cellBuiltin = !m->cell.empty();
+  return m;
 }
 
 }  // namespace vgt

@@ -49,6 +49,8 @@ const char* toString(SentCommand::Kind k) {
       return "StopMotion";
     case K::HoldLost:
       return "HoldLost";
+    case K::NoteWarning:
+      return "NoteWarning";
   }
   return "?";
 }
@@ -176,6 +178,9 @@ void FakeConsole::stopMotion() {
 }
 void FakeConsole::holdLost(const std::string& why) {
   record(Kind::HoldLost).text = why;
+}
+void FakeConsole::noteWarning(const std::string& text) {
+  record(Kind::NoteWarning).text = text;
 }
 
 }  // namespace vgt::gui::test

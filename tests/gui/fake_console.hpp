@@ -36,6 +36,7 @@ struct SentCommand {
     RefreshHold,
     StopMotion,
     HoldLost,
+    NoteWarning,
   };
   Kind kind = Kind::StopMotion;
   bool on = false;              // Enable
@@ -44,7 +45,7 @@ struct SentCommand {
   std::uint64_t eventId = 0;    // Acknowledge
   Twist twist = Twist::Zero();  // JogCartesian
   ControlFrame frame;           // JogFrame
-  std::string text;             // JogFrame: the frame's name; HoldLost: why
+  std::string text;             // JogFrame: the frame's name; HoldLost: why; NoteWarning
   LimitMode limitMode = LimitMode::Stop;
   NullSpaceObjective nullSpace = NullSpaceObjective::None;
   ObstacleSet cell;  // Cell (text: its source)
@@ -91,6 +92,7 @@ class FakeConsole final : public ConsoleBackend {
   void refreshHold() override;
   void stopMotion() override;
   void holdLost(const std::string& why) override;
+  void noteWarning(const std::string& text) override;
 
  private:
   SentCommand& record(Kind k);

@@ -133,6 +133,21 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent)
   connect(limits_, &QComboBox::currentIndexChanged, this,
           [this](int i) { commands_->setLimitMode(static_cast<LimitMode>(i)); });
   addWidget(limits_);
+
+  addWidget(new QLabel(tr(" Clearance "), this));
+  clearance_ = new QDoubleSpinBox(this);
+  clearance_->setObjectName("clearance");
+  clearance_->setRange(0.0, kMaxClearanceSetting);
+  clearance_->setDecimals(2);
+  clearance_->setSingleStep(0.5);
+  clearance_->setSuffix(" in");
+  clearance_->setValue(kDefaultClearance);
+  clearance_->setKeyboardTracking(false);
+  clearance_->setToolTip(
+      tr("Hard minimum clearance between every truss member and every obstacle of the cell"));
+  connect(clearance_, &QDoubleSpinBox::valueChanged, this,
+          [this](double v) { commands_->setClearance(v); });
+  addWidget(clearance_);
   commands_->setSpeedOverride(override_->value() / 100.0);
 }
 
@@ -201,6 +216,11 @@ void ConsoleToolBar::setState(const ConsoleState& s) {
   if (!override_->hasFocus() && override_->value() != pct) {
     const QSignalBlocker block(override_);
     override_->setValue(pct);
+  }
+  // The clearance the controller keeps (--clearance sets it before the window exists).
+  if (!clearance_->hasFocus() && std::abs(clearance_->value() - s.clearance) > 0.005) {
+    const QSignalBlocker block(clearance_);
+    clearance_->setValue(s.clearance);
   }
 }
 

@@ -504,6 +504,10 @@ void RuntimeConsole::stopMotion() {
   d_->runtime->stopMotion();
 }
 
+void RuntimeConsole::noteWarning(const std::string& text) {
+  d_->note(Severity::Warning, EventKind::Refused, text, d_->clock->now());
+}
+
 void RuntimeConsole::holdLost(const std::string& why) {
   stopMotion();
   d_->note(Severity::Warning, EventKind::Deadman, why, d_->clock->now());

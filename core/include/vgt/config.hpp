@@ -40,5 +40,8 @@ std::unique_ptr<Manipulator> loadManipulator(const std::string& nameOrPath);
 std::vector<std::string> builtinConfigNames();
 // The JSON text of a built-in description, or empty if there is none of that name.
 std::string builtinConfigText(const std::string& name);
+// The text of a built-in cell (resources/configs/obstacles, embedded like the descriptions),
+// by its path relative to resources/configs ("obstacles/sers-cell.json"); empty if none.
+std::string builtinCellText(const std::string& relativePath);
 
 }  // namespace vgt

@@ -102,6 +102,12 @@ class Manipulator {
 
   // Start configuration (real joints) given by the description, if any.
   std::optional<JointVector> startReal;
+  // The work cell the description names ("cell"), empty if none: a vgt-obstacles file, its
+  // path resolved against the description's directory; for a built-in description
+  // (cellBuiltin) the name of a built-in cell, e.g. "obstacles/sers-cell.json". Read it with
+  // loadManipulatorCell (vgt/controller/obstacle_file.hpp).
+  std::string cell;
+  bool cellBuiltin = false;
 
  private:
   std::string name_;

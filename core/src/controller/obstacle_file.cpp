@@ -21,6 +21,7 @@ ObstacleSet parseObstacleSet(const std::string& text, const std::string& source)
                              std::to_string(kMaxObstacles) +
                              " the controller can check every cycle");
   ObstacleSet out;
+  if (doc.contains("description")) out.description = r.string(doc, "", "description");
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string p = "/obstacles/" + std::to_string(i);
     const json& o = r.object(list[i], p);
@@ -58,6 +59,17 @@ ObstacleSet parseObstacleSet(const std::string& text, const std::string& source)
 
 ObstacleSet loadObstacleSet(const std::string& path) {
   return parseObstacleSet(detail::readTextFile(path), path);
+}
+
+std::optional<ObstacleSet> loadManipulatorCell(const Manipulator& m) {
+  if (m.cell.empty()) return std::nullopt;
+  if (!m.cellBuiltin) return loadObstacleSet(m.cell);
+  const std::string text = builtinCellText(m.cell);
+  const std::string source = "built-in cell '" + m.cell + "'";
+  if (text.empty())
+    throw ConfigError("built-in config '" + m.name() + "'", "/cell",
+                      "there is no built-in cell \"" + m.cell + "\"");
+  return parseObstacleSet(text, source);
 }
 
 std::vector<Obstacle> parseObstacles(const std::string& text, const std::string& source) {

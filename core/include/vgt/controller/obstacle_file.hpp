@@ -5,7 +5,9 @@
 // kMaxObstacles obstacles is refused.
 #include "vgt/config.hpp"
 #include "vgt/controller/settings.hpp"
+#include "vgt/result.hpp"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,7 @@ inline constexpr int kObstacleFormatVersion = 1;
 struct ObstacleSet {
   std::vector<Obstacle> obstacles;
   std::vector<std::string> names;
+  std::string description = {};  // the file's "description", kept when saved again
 };
 
 ObstacleSet parseObstacleSet(const std::string& text, const std::string& source);
@@ -25,5 +28,18 @@ ObstacleSet loadObstacleSet(const std::string& path);
 // The shapes alone.
 std::vector<Obstacle> parseObstacles(const std::string& text, const std::string& source);
 std::vector<Obstacle> loadObstacles(const std::string& path);
+
+// The set as a vgt-obstacles file (version kObstacleFormatVersion, inches and degrees, a box's
+// orientation as rpy), which parseObstacleSet reads back to the same shapes and names. An
+// empty name is written as the one the reader would give it ("obstacle N").
+std::string writeObstacleSet(const ObstacleSet& set);
+// writeObstacleSet saved through saveFileAtomically: on failure the old file is untouched and
+// the error names the file and the reason.
+Result<> saveObstacleSet(const std::string& path, const ObstacleSet& set);
+
+// The cell a manipulator description names (Manipulator::cell), read from its file or, for a
+// built-in description, from the built-in cells; nothing when it names none. A missing or bad
+// cell raises ConfigError naming the cell's file, the field and the reason.
+std::optional<ObstacleSet> loadManipulatorCell(const Manipulator& manipulator);
 
 }  // namespace vgt

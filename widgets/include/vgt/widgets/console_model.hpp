@@ -153,6 +153,9 @@ class ConsoleCommands {
   // the focus, the button was hidden; HoldGuard). `why` is for the operator: it goes to the
   // event log and becomes the stop reason.
   virtual void holdLost(const std::string& why) = 0;
+  // A problem a view met that the operator should find in the event log too (a cell file
+  // that cannot be read): a warning event, nothing else changes.
+  virtual void noteWarning(const std::string& text) = 0;
 };
 
 class ConsoleBackend : public ConsoleCommands {

@@ -1,6 +1,6 @@
 #pragma once
 // The console toolbar: the operator's settings (enable, E-stop, override, {F}, jog mode,
-// null space, limit mode) as ConsoleCommands calls, and their present state shown.
+// null space, limit mode, clearance) as ConsoleCommands calls, and their present state shown.
 
 #include "vgt/widgets/console_model.hpp"
 #include "vgt/widgets/jog_increment.hpp"
@@ -17,7 +17,10 @@ class QSpinBox;
 
 namespace vgt::gui {
 
-// Enable, E-stop, override, jog frame, jog mode, null space and limit mode.
+// Enable, E-stop, override, jog frame, jog mode, null space, limit mode and clearance.
+// The largest clearance the toolbar offers, inches: more than a module's length is a typo.
+inline constexpr double kMaxClearanceSetting = 100.0;
+
 class ConsoleToolBar : public QToolBar {
   Q_OBJECT
  public:
@@ -42,6 +45,7 @@ class ConsoleToolBar : public QToolBar {
   QComboBox* nullSpace_ = nullptr;
   QDoubleSpinBox* gain_ = nullptr;
   QComboBox* limits_ = nullptr;
+  QDoubleSpinBox* clearance_ = nullptr;
   struct UserFrame {
     std::string name;
     Pose poseInBase;

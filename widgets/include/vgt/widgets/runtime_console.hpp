@@ -97,6 +97,7 @@ class RuntimeConsole final : public ConsoleBackend {
   void refreshHold() override;
   void stopMotion() override;
   void holdLost(const std::string& why) override;
+  void noteWarning(const std::string& text) override;
 
  private:
   struct Impl;
