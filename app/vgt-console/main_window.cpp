@@ -99,13 +99,14 @@ void MainWindow::buildMenus(const std::vector<QDockWidget*>& docks) {
   connect(file->addAction(tr("&Load program…"), QKeySequence::Open), &QAction::triggered,
           waypoints_, [this] { waypoints_->findChild<QPushButton*>("wpLoad")->click(); });
   file->addSeparator();
-  file->addActions({cellEditor_->openAction(), cellEditor_->saveAction(),
-                    cellEditor_->saveAsAction()});
+  file->addActions(
+      {cellEditor_->openAction(), cellEditor_->saveAction(), cellEditor_->saveAsAction()});
   file->addSeparator();
   connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this,
           &QWidget::close);
-  menuBar()->addMenu(tr("&Edit"))->addActions(
-      {cellEditor_->undoAction(), cellEditor_->redoAction()});
+  menuBar()
+      ->addMenu(tr("&Edit"))
+      ->addActions({cellEditor_->undoAction(), cellEditor_->redoAction()});
   QMenu* view = menuBar()->addMenu(tr("&View"));
   connect(view->addAction(tr("Iso"), QKeySequence(Qt::Key_F5)), &QAction::triggered, truss_,
           [this] { truss_->setPreset(ViewPreset::Iso); });

@@ -33,10 +33,11 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       "0: ordinary scheduling). Needs CAP_SYS_NICE or an rtprio limit, "
       "else a warning and ordinary scheduling.",
       "priority");
-  const QCommandLineOption obstacles("obstacles",
-                           "Work cell: a vgt-obstacles file (default: the cell the description "
-                           "names, if any).",
-                           "file");
+  const QCommandLineOption obstacles(
+      "obstacles",
+      "Work cell: a vgt-obstacles file (default: the cell the description "
+      "names, if any).",
+      "file");
   const QCommandLineOption clearance(
       "clearance", "Hard minimum clearance between truss and cell, in inches (default 2).", "in");
   p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime,
@@ -81,7 +82,9 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
     bool ok = false;
     o.clearance = p.value(clearance).toDouble(&ok);
     if (!ok || !(o.clearance >= 0.0) || o.clearance > kMaxClearanceSetting) {
-      if (error) *error = QString("--clearance: expected a distance from 0 to %1 in").arg(kMaxClearanceSetting);
+      if (error)
+        *error =
+            QString("--clearance: expected a distance from 0 to %1 in").arg(kMaxClearanceSetting);
       return false;
     }
   }

@@ -20,7 +20,7 @@ struct StartOptions {
   // if any. --clearance: the hard minimum clearance in inches; negative: the default.
   QString obstacles;
   double clearance = -1.0;
-  QString selfTest;         // path of the screenshot, or empty
+  QString selfTest;  // path of the screenshot, or empty
   QSize size{1280, 800};
   double measureSeconds = 0.0;  // --measure: report fps and loop statistics
   // SCHED_FIFO priority of the control loop; 0: ordinary. On by default, as in ros2_control:

@@ -61,8 +61,8 @@ int runJog(int argc, char** argv) {
       obstacles = std::move(*cell);
     settings.obstacles = obstacles.obstacles;
   } catch (const std::exception& e) {
-    std::cerr << "vgt-sim jog: bad value for " << (o.obstaclesPath.empty() ? "--config" : "--obstacles")
-              << ": " << e.what() << "\n";
+    std::cerr << "vgt-sim jog: bad value for "
+              << (o.obstaclesPath.empty() ? "--config" : "--obstacles") << ": " << e.what() << "\n";
     return 2;
   }
   // An objective without anything to avoid would silently do nothing.

@@ -146,10 +146,9 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
   Reader r(source);
   const json doc = r.parse(text);
   r.object(doc, "");
-  r.onlyKeys(
-      doc, "",
-      {"format", "version", "name", "description", "units", "chain", "tool", "start", "hardware",
-       "cell"});
+  r.onlyKeys(doc, "",
+             {"format", "version", "name", "description", "units", "chain", "tool", "start",
+              "hardware", "cell"});
   if (r.string(doc, "", "format") != "vgt-manipulator")
     r.fail("/format", "expected \"vgt-manipulator\"");
   r.version(doc, kConfigFormatVersion);

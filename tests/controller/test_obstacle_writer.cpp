@@ -60,9 +60,8 @@ ObstacleSet randomSet(unsigned seed, int count) {
         break;
       case 1: {
         BoxObstacle b;
-        b.pose = xyzRpyTransform(point(),
-                                 Eigen::Vector3d(degToRad(ang(rng)), degToRad(pitch(rng)),
-                                                 degToRad(ang(rng))));
+        b.pose = xyzRpyTransform(
+            point(), Eigen::Vector3d(degToRad(ang(rng)), degToRad(pitch(rng)), degToRad(ang(rng))));
         b.halfExtents = Eigen::Vector3d(size(rng), size(rng), size(rng));
         set.obstacles.push_back(b);
         break;

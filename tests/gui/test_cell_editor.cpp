@@ -65,8 +65,7 @@ class CellEditorView : public ViewTest {
     serve();
   }
   void connect() {
-    QObject::connect(hub.get(), &ConsoleHub::stateChanged, panel.get(),
-                     &CellEditorPanel::setState);
+    QObject::connect(hub.get(), &ConsoleHub::stateChanged, panel.get(), &CellEditorPanel::setState);
   }
   const ObstacleSet& sent() const {
     const SentCommand* c = fake.last(SentCommand::Kind::Cell);
@@ -310,7 +309,8 @@ class CellJog {
       rc->advance(0.02);
       window->hub()->pump();
       QCoreApplication::processEvents();
-      clearances.push_back(trussClearance(*session.manipulator, state().phi, cell.obstacles).distance);
+      clearances.push_back(
+          trussClearance(*session.manipulator, state().phi, cell.obstacles).distance);
     }
   }
   void shot(const char* name) const {
@@ -361,8 +361,8 @@ TEST(CellObjective, TheObstaclesObjectiveKeepsTheTrussFurtherFromTheCell) {
 TEST(StartOptions, ObstaclesAndClearance) {
   StartOptions o;
   QString err;
-  ASSERT_TRUE(parseStartOptions({"vgt-console", "--obstacles", "cell.json", "--clearance", "3.5"},
-                                o, &err))
+  ASSERT_TRUE(
+      parseStartOptions({"vgt-console", "--obstacles", "cell.json", "--clearance", "3.5"}, o, &err))
       << err.toStdString();
   EXPECT_EQ(o.obstacles, "cell.json");
   EXPECT_DOUBLE_EQ(o.clearance, 3.5);

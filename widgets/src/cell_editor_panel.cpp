@@ -78,8 +78,7 @@ CellEditorPanel::CellEditorPanel(ConsoleCommands* commands, QWidget* parent)
   list_->setSelectionBehavior(QAbstractItemView::SelectRows);
   list_->setSelectionMode(QAbstractItemView::SingleSelection);
   list_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-  connect(list_, &QTableWidget::currentCellChanged, this,
-          [this](int row) { select(row); });
+  connect(list_, &QTableWidget::currentCellChanged, this, [this](int row) { select(row); });
   top->addWidget(list_, 1);
 
   auto* edits = new QHBoxLayout;
@@ -134,8 +133,8 @@ void CellEditorPanel::apply(const ObstacleSet& cell, int selected) {
 void CellEditorPanel::push(const QString& text, ObstacleSet after, int selected, int mergeKey) {
   adopted_ = true;
   undo_->push(new CellEditCommand(
-      text, cell_, std::move(after), selected,
-      [this](const ObstacleSet& c, int s) { apply(c, s); }, mergeKey));
+      text, cell_, std::move(after), selected, [this](const ObstacleSet& c, int s) { apply(c, s); },
+      mergeKey));
 }
 
 void CellEditorPanel::add(ShapeKind kind) {
@@ -208,8 +207,9 @@ bool CellEditorPanel::saveTo(const QString& path, QString* error) {
   const Result<> r = saveObstacleSet(path.toStdString(), cell_);
   if (!r) {
     commands_->noteWarning("cell not saved: " + r.error());
-    if (error) *error = tr("The cell was not saved; the file keeps what it had.\n\n%1")
-                            .arg(QString::fromStdString(r.error()));
+    if (error)
+      *error = tr("The cell was not saved; the file keeps what it had.\n\n%1")
+                   .arg(QString::fromStdString(r.error()));
     return false;
   }
   adopted_ = true;
@@ -253,8 +253,8 @@ void CellEditorPanel::setState(const ConsoleState& s) {
 void CellEditorPanel::refresh() {
   const int n = static_cast<int>(cell_.obstacles.size());
   cell_.names.resize(cell_.obstacles.size());
-  source_->setText(path_.isEmpty() ? tr("Cell: not saved") : tr("Cell: %1").arg(path_) +
-                                                                  (isModified() ? " *" : ""));
+  source_->setText(path_.isEmpty() ? tr("Cell: not saved")
+                                   : tr("Cell: %1").arg(path_) + (isModified() ? " *" : ""));
   {
     const QSignalBlocker block(list_);
     list_->setRowCount(n);

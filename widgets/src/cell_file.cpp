@@ -14,11 +14,11 @@ CellLoad guarded(const std::function<CellLoad()>& load) {
   try {
     return load();
   } catch (const ConfigError& e) {
-    out.error = QObject::tr("The cell cannot be used.\n\nFile: %1\nField: %2\nProblem: %3")
-                    .arg(QString::fromStdString(e.file()),
-                         e.path().empty() ? QObject::tr("(whole file)")
-                                          : QString::fromStdString(e.path()),
-                         QString::fromStdString(e.reason()));
+    out.error =
+        QObject::tr("The cell cannot be used.\n\nFile: %1\nField: %2\nProblem: %3")
+            .arg(QString::fromStdString(e.file()),
+                 e.path().empty() ? QObject::tr("(whole file)") : QString::fromStdString(e.path()),
+                 QString::fromStdString(e.reason()));
   } catch (const std::exception& e) {
     out.error = QObject::tr("The cell cannot be used:\n%1").arg(e.what());
   }

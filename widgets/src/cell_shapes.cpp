@@ -14,18 +14,18 @@ constexpr double kL = kMaxLength;
 constexpr double kA = kMaxAngleDeg;
 constexpr double kSmall = 0.01;
 
-const ShapeField kSphere[] = {
-    {"centre x (in)", -kL, kL}, {"centre y (in)", -kL, kL}, {"centre z (in)", -kL, kL},
-    {"radius (in)", kSmall, kL}};
-const ShapeField kBox[] = {{"centre x (in)", -kL, kL},     {"centre y (in)", -kL, kL},
-                           {"centre z (in)", -kL, kL},     {"roll (deg)", -kA, kA},
-                           {"pitch (deg)", -kA, kA},       {"yaw (deg)", -kA, kA},
+const ShapeField kSphere[] = {{"centre x (in)", -kL, kL},
+                              {"centre y (in)", -kL, kL},
+                              {"centre z (in)", -kL, kL},
+                              {"radius (in)", kSmall, kL}};
+const ShapeField kBox[] = {{"centre x (in)", -kL, kL},         {"centre y (in)", -kL, kL},
+                           {"centre z (in)", -kL, kL},         {"roll (deg)", -kA, kA},
+                           {"pitch (deg)", -kA, kA},           {"yaw (deg)", -kA, kA},
                            {"half extent x (in)", kSmall, kL}, {"half extent y (in)", kSmall, kL},
                            {"half extent z (in)", kSmall, kL}};
-const ShapeField kCapsule[] = {{"a x (in)", -kL, kL}, {"a y (in)", -kL, kL},
-                               {"a z (in)", -kL, kL}, {"b x (in)", -kL, kL},
-                               {"b y (in)", -kL, kL}, {"b z (in)", -kL, kL},
-                               {"radius (in)", kSmall, kL}};
+const ShapeField kCapsule[] = {
+    {"a x (in)", -kL, kL}, {"a y (in)", -kL, kL}, {"a z (in)", -kL, kL},      {"b x (in)", -kL, kL},
+    {"b y (in)", -kL, kL}, {"b z (in)", -kL, kL}, {"radius (in)", kSmall, kL}};
 
 }  // namespace
 
@@ -83,8 +83,8 @@ Obstacle shapeFromValues(ShapeKind k, const ShapeValues& v) {
       return SphereObstacle{{v[0], v[1], v[2]}, v[3]};
     case ShapeKind::Box: {
       BoxObstacle b;
-      b.pose = xyzRpyTransform({v[0], v[1], v[2]},
-                               {degToRad(v[3]), degToRad(v[4]), degToRad(v[5])});
+      b.pose =
+          xyzRpyTransform({v[0], v[1], v[2]}, {degToRad(v[3]), degToRad(v[4]), degToRad(v[5])});
       b.halfExtents = {v[6], v[7], v[8]};
       return b;
     }

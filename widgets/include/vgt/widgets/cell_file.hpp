@@ -14,7 +14,7 @@ struct CellLoad {
   ObstacleSet cell;
   // The file it came from; "built-in NAME" for a built-in cell; empty: there is none.
   QString source;
-  QString error;   // empty when it loaded
+  QString error;  // empty when it loaded
   bool ok() const { return error.isEmpty(); }
 };
 
