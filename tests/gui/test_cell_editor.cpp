@@ -5,14 +5,18 @@
 #include "view_fixture.hpp"
 
 #include "start_options.hpp"
+#include "vgt/config.hpp"
 #include "vgt/controller/clearance.hpp"
 #include "vgt/controller/obstacle_file.hpp"
+#include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/widgets/cell_editor_panel.hpp"
 #include "vgt/widgets/console_toolbar.hpp"
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QLineEdit>
+#include <QMenu>
+#include <QMenuBar>
 #include <QTableWidget>
 #include <QUndoStack>
 
@@ -128,7 +132,7 @@ TEST_F(CellEditorView, AddMoveResizeDeleteAndUndoRedoChangeWhatIsSent) {
   panel->redoAction()->trigger();
   ASSERT_EQ(sent().obstacles.size(), 1U);
   EXPECT_DOUBLE_EQ(std::get<SphereObstacle>(sent().obstacles[0]).centre.x(), 100.5);
-  EXPECT_DOUBLE_EQ(std::get<SphereObstacle>(sent().obstacles[0]).radius, 1.0 * 4.0);
+  EXPECT_DOUBLE_EQ(std::get<SphereObstacle>(sent().obstacles[0]).radius, 4.0);
   while (u->canRedo()) panel->redoAction()->trigger();
   EXPECT_EQ(sent().obstacles.size(), 2U);
   EXPECT_DOUBLE_EQ(std::get<SphereObstacle>(sent().obstacles[0]).radius, 7.25);
@@ -231,6 +235,7 @@ TEST_F(CellEditorView, TheToolbarClearanceIsSentAndShowsTheConsoles) {
 TEST_F(Console, CellEditsAndTheClearanceReachTheController) {
   CellEditorPanel* panel = window->cellEditor();
   ASSERT_NE(panel, nullptr);
+  enableAt100();
   const ControllerSettings& cs = rc->law().controller().settings();
   QString err;
   ASSERT_TRUE(panel->open(kExampleCell, &err)) << err.toStdString();
@@ -371,6 +376,60 @@ TEST(StartOptions, ObstaclesAndClearance) {
     EXPECT_FALSE(parseStartOptions({"vgt-console", "--clearance", bad}, b, &err)) << bad;
     EXPECT_TRUE(err.contains("--clearance")) << err.toStdString();
   }
+}
+
+}  // namespace vgt::gui::test
+
+namespace vgt::gui::test {
+
+// A cell at start: from --obstacles, or from the description; a bad one is a message naming
+// the file, the field and the reason, and no session.
+TEST(CellStartup, TheCellAndTheClearanceReachTheControllerBeforeTheFirstCycle) {
+  StartOptions o;
+  o.obstacles = kExampleCell;
+  o.clearance = 3.25;
+  QString err;
+  auto s = startSession(o, &err, false);
+  ASSERT_TRUE(s) << err.toStdString();
+  const ControllerSettings& cs = s->backend->law().controller().settings();
+  ASSERT_EQ(cs.obstacles.size(), 3U);
+  EXPECT_DOUBLE_EQ(cs.clearance, 3.25);
+  ConsoleState st;
+  ASSERT_TRUE(s->backend->snapshot(st));
+  EXPECT_EQ(st.cellSource, kExampleCell);
+  EXPECT_EQ(st.cell.names, loadObstacleSet(kExampleCell).names);
+}
+
+TEST(CellStartup, ABadCellIsNamedWithItsFieldAndNoSessionStarts) {
+  const TempDir t;
+  std::ofstream(t.dir / "bad.json")
+      << R"({"format": "vgt-obstacles", "version": 1, "obstacles": [{"type": "cylinder"}]})";
+  StartOptions o;
+  o.obstacles = QString::fromStdString((t.dir / "bad.json").string());
+  QString err;
+  EXPECT_FALSE(openSession(o, &err, false));
+  EXPECT_TRUE(err.contains(o.obstacles)) << err.toStdString();
+  EXPECT_TRUE(err.contains("/obstacles/0/type")) << err.toStdString();
+  EXPECT_TRUE(err.contains("cylinder")) << err.toStdString();
+
+  // A description that names a cell that is not there: the cell's file.
+  std::string text = builtinConfigText("sers-8dof");
+  text.insert(text.rfind('}'), ", \"cell\": \"missing.json\"\n");
+  std::ofstream(t.dir / "arm.json") << text;
+  StartOptions d;
+  d.config = QString::fromStdString((t.dir / "arm.json").string());
+  EXPECT_FALSE(openSession(d, &err, false));
+  EXPECT_TRUE(err.contains(QString::fromStdString((t.dir / "missing.json").string())))
+      << err.toStdString();
+
+  // ...and that names one that is: it is the console's cell.
+  fs::copy_file(kExampleCell, t.dir / "missing.json");
+  auto s = startSession(d, &err, false);
+  ASSERT_TRUE(s) << err.toStdString();
+  ConsoleState st;
+  ASSERT_TRUE(s->backend->snapshot(st));
+  EXPECT_EQ(st.cell.obstacles.size(), 3U);
+  EXPECT_EQ(st.cellSource, (t.dir / "missing.json").string());
 }
 
 }  // namespace vgt::gui::test
