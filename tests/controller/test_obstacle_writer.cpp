@@ -1,11 +1,13 @@
 // Writing work cells: a written set reads back to the same shapes and names, a save is atomic,
 // and a description names its cell relative to its own file (or a built-in cell).
+#include "vgt/atomic_file.hpp"
 #include "vgt/config.hpp"
 #include "vgt/controller/obstacle_file.hpp"
 #include "vgt/elements/serial_joint.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -129,12 +131,21 @@ TEST(ObstacleWriter, SavesAtomicallyAndAFailedSaveKeepsTheOldFile) {
   ASSERT_TRUE(saveObstacleSet(path, first).ok());
   expectEqual(loadObstacleSet(path), first);
   const std::string before = readAll(path);
-  if (::geteuid() == 0) GTEST_SKIP() << "root may write into a read-only directory";
-  fs::permissions(t.dir, fs::perms::owner_read | fs::perms::owner_exec);
+  // The directory cannot be written: made so by the save's own fault hook, since chmod does
+  // not stop root.
+  detail::setSaveFaultHook(
+      [](detail::SaveStep step) { return step == detail::SaveStep::Create ? EACCES : 0; });
   const Result<> r = saveObstacleSet(path, second);
+  detail::setSaveFaultHook(nullptr);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
   EXPECT_NE(r.error().find("Permission denied"), std::string::npos) << r.error();
+  // Failing at the last step but one, the rename, leaves the old file and no temporary.
+  detail::setSaveFaultHook(
+      [](detail::SaveStep step) { return step == detail::SaveStep::Rename ? EIO : 0; });
+  EXPECT_FALSE(saveObstacleSet(path, second).ok());
+  detail::setSaveFaultHook(nullptr);
+  EXPECT_EQ(std::distance(fs::directory_iterator(t.dir), fs::directory_iterator()), 1);
   EXPECT_EQ(readAll(path), before);
 }
 

@@ -5,6 +5,7 @@
 #include "view_fixture.hpp"
 
 #include "start_options.hpp"
+#include "vgt/atomic_file.hpp"
 #include "vgt/config.hpp"
 #include "vgt/controller/clearance.hpp"
 #include "vgt/controller/obstacle_file.hpp"
@@ -20,6 +21,7 @@
 #include <QTableWidget>
 #include <QUndoStack>
 
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 
@@ -197,7 +199,6 @@ TEST_F(CellEditorView, AdoptsTheCellGivenAtStartAndOpensAndSavesFiles) {
 }
 
 TEST_F(CellEditorView, AFailedSaveKeepsTheOldFileAndSaysWhy) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root may write into a read-only directory";
   const TempDir t;
   const QString path = QString::fromStdString((t.dir / "cell.json").string());
   panel->add(ShapeKind::Sphere);
@@ -205,8 +206,12 @@ TEST_F(CellEditorView, AFailedSaveKeepsTheOldFileAndSaysWhy) {
   ASSERT_TRUE(panel->saveTo(path, &err));
   const std::string before = readAll(t.dir / "cell.json");
   panel->add(ShapeKind::Box);
-  fs::permissions(t.dir, fs::perms::owner_read | fs::perms::owner_exec);
-  EXPECT_FALSE(panel->saveTo(path, &err));
+  // An unwritable directory, by the save's fault hook (chmod does not stop root).
+  detail::setSaveFaultHook(
+      [](detail::SaveStep step) { return step == detail::SaveStep::Create ? EACCES : 0; });
+  const bool saved = panel->saveTo(path, &err);
+  detail::setSaveFaultHook(nullptr);
+  EXPECT_FALSE(saved);
   EXPECT_TRUE(err.contains(path)) << err.toStdString();
   EXPECT_TRUE(err.contains("Permission denied")) << err.toStdString();
   EXPECT_TRUE(panel->isModified());
