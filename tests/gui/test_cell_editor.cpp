@@ -92,7 +92,7 @@ TEST_F(CellEditorView, AddMoveResizeDeleteAndUndoRedoChangeWhatIsSent) {
   const Eigen::Vector3d tool = fake.state.toolInBase.translation();
   QTest::mouseClick(panel->findChild<QPushButton*>("cellAddSphere"), Qt::LeftButton);
   ASSERT_EQ(sent().obstacles.size(), 1U);
-  const auto& s0 = std::get<SphereObstacle>(sent().obstacles[0]);
+  const SphereObstacle s0 = std::get<SphereObstacle>(sent().obstacles[0]);  // a copy: more follow
   // Above the tool, clear of the truss.
   EXPECT_NEAR((s0.centre - tool - Eigen::Vector3d(0, 0, 48)).norm(), 0.0, 1e-12);
   EXPECT_EQ(panel->findChild<QTableWidget*>("cellList")->rowCount(), 1);
@@ -110,7 +110,7 @@ TEST_F(CellEditorView, AddMoveResizeDeleteAndUndoRedoChangeWhatIsSent) {
   value(5)->setValue(30.0);
   QTest::mouseClick(panel->findChild<QPushButton*>("cellAddCapsule"), Qt::LeftButton);
   ASSERT_EQ(sent().obstacles.size(), 3U);
-  const auto& box = std::get<BoxObstacle>(sent().obstacles[1]);
+  const BoxObstacle box = std::get<BoxObstacle>(sent().obstacles[1]);
   EXPECT_NEAR(box.pose.linear()(1, 0), std::sin(30.0 * M_PI / 180.0), 1e-12);
   EXPECT_NEAR(box.pose.linear()(0, 0), std::cos(30.0 * M_PI / 180.0), 1e-12);
   EXPECT_TRUE(std::holds_alternative<CapsuleObstacle>(sent().obstacles[2]));
@@ -241,38 +241,44 @@ TEST_F(Console, CellEditsAndTheClearanceReachTheController) {
   CellEditorPanel* panel = window->cellEditor();
   ASSERT_NE(panel, nullptr);
   enableAt100();
-  const ControllerSettings& cs = rc->law().controller().settings();
+  // The settings the controller runs with now (a change replaces them between two cycles).
+  const auto settings = [this]() -> const ControllerSettings& {
+    return rc->law().controller().settings();
+  };
   QString err;
   ASSERT_TRUE(panel->open(kExampleCell, &err)) << err.toStdString();
   run(0.05);
-  ASSERT_EQ(cs.obstacles.size(), 3U);
+  ASSERT_EQ(settings().obstacles.size(), 3U);
   EXPECT_EQ(state().cellSource, kExampleCell);
   // Move the valve (sphere) to x = 200 and make it 6 in: a point 1 in beyond its surface.
   panel->setValue(0, 0, 200.0);
   panel->setValue(0, 3, 6.0);
   run(0.05);
-  const auto& valve = std::get<SphereObstacle>(loadObstacleSet(kExampleCell).obstacles[0]);
-  EXPECT_NEAR(distanceToObstacle(cs.obstacles[0],
+  const ObstacleSet example = loadObstacleSet(kExampleCell);
+  const auto& valve = std::get<SphereObstacle>(example.obstacles[0]);
+  EXPECT_NEAR(distanceToObstacle(settings().obstacles[0],
                                  Eigen::Vector3d(207.0, valve.centre.y(), valve.centre.z())),
               1.0, 1e-12);
   panel->remove(2);
   run(0.05);
-  EXPECT_EQ(cs.obstacles.size(), 2U);
+  EXPECT_EQ(settings().obstacles.size(), 2U);
   panel->undoAction()->trigger();
   run(0.05);
-  ASSERT_EQ(cs.obstacles.size(), 3U);
-  EXPECT_NEAR(distanceToObstacle(cs.obstacles[2], Eigen::Vector3d(120, 0, -38.0 + 5.0)), 5.0,
+  ASSERT_EQ(settings().obstacles.size(), 3U);
+  EXPECT_NEAR(distanceToObstacle(settings().obstacles[2], Eigen::Vector3d(120, 0, -38.0 + 5.0)),
+              5.0,
               1e-12);  // the vessel floor is back: its top at z = -38
   while (panel->undoStack()->canUndo()) panel->undoAction()->trigger();
   run(0.05);
-  EXPECT_NEAR(distanceToObstacle(cs.obstacles[0], valve.centre + Eigen::Vector3d(5, 0, 0)), 1.0,
+  EXPECT_NEAR(distanceToObstacle(settings().obstacles[0], valve.centre + Eigen::Vector3d(5, 0, 0)),
+              1.0,
               1e-12);  // the valve as the file has it: radius 4
 
   auto* clearance = window->findChild<QDoubleSpinBox*>("clearance");
   ASSERT_NE(clearance, nullptr);
   clearance->setValue(3.0);
   run(0.05);
-  EXPECT_DOUBLE_EQ(cs.clearance, 3.0);
+  EXPECT_DOUBLE_EQ(settings().clearance, 3.0);
   EXPECT_DOUBLE_EQ(state().clearance, 3.0);
 }
 

@@ -119,6 +119,12 @@ CellEditorPanel::CellEditorPanel(ConsoleCommands* commands, QWidget* parent)
   refresh();
 }
 
+// The undo stack is a child: QWidget deletes it after this class is gone, and its clear() would
+// still signal cleanChanged into refresh().
+CellEditorPanel::~CellEditorPanel() {
+  undo_->disconnect(this);
+}
+
 bool CellEditorPanel::isModified() const {
   return !undo_->isClean();
 }

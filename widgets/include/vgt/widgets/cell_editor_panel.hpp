@@ -26,6 +26,7 @@ class CellEditorPanel : public QWidget {
   Q_OBJECT
  public:
   explicit CellEditorPanel(ConsoleCommands* commands, QWidget* parent = nullptr);
+  ~CellEditorPanel() override;
 
   const ObstacleSet& cell() const { return cell_; }
   const QString& path() const { return path_; }  // where Save writes; empty: ask
