@@ -14,6 +14,7 @@
 #include "vgt/widgets/console_toolbar.hpp"
 
 #include <QComboBox>
+#include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QLineEdit>
 #include <QMenu>
@@ -22,6 +23,7 @@
 #include <QUndoStack>
 
 #include <cerrno>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -295,8 +297,9 @@ TEST_F(Console, TheEditMenuAndFileMenuCarryTheCellActions) {
   EXPECT_TRUE(open);
 }
 
-// The console with the example cell opened in its editor, jogged through the real runtime in
-// virtual time: up and sideways in {B} at 25 %, which in the exact model passes the pipe.
+// The console with the example cell opened in its editor and its pipe moved down to z = 25 in
+// (both ends), into the path of the truss, jogged up along z of {B} at 25 % (3 in/s) through
+// the real runtime in virtual time.
 class CellJog {
  public:
   explicit CellJog(const char* objective) {
@@ -306,11 +309,22 @@ class CellJog {
     window = std::make_unique<MainWindow>(session, static_cast<int>(TrussView::Renderer::Painter));
     window->resize(1280, 720);
     window->show();
+    CellEditorPanel* editor = window->cellEditor();
     QString err;
-    EXPECT_TRUE(window->cellEditor()->open(kExampleCell, &err)) << err.toStdString();
+    EXPECT_TRUE(editor->open(kExampleCell, &err)) << err.toStdString();
+    EXPECT_EQ(editor->cell().names[1], "pipe");
+    editor->select(1);
+    editor->findChild<QDoubleSpinBox*>("cellValue2")->setValue(25.0);  // a z
+    editor->findChild<QDoubleSpinBox*>("cellValue5")->setValue(25.0);  // b z
+    cell = editor->cell();
+    if (auto* dock = window->findChild<QDockWidget*>("dockCell")) dock->raise();
     auto* ns = window->findChild<QComboBox*>("nullSpace");
     ns->setCurrentIndex(ns->findText(objective));
     window->findChild<QDoubleSpinBox*>("nullSpaceGain")->setValue(1.0);
+    // sns: the objective pushes theta2 onto its lower limit, where the jog carries on with
+    // the redundancy left (with stop, it would end there).
+    auto* limits = window->findChild<QComboBox*>("limitMode");
+    limits->setCurrentIndex(limits->findText("sns"));
     window->findChild<QSpinBox*>("override")->setValue(25);
     window->consoleToolBar()->enableAction()->trigger();
     step(5, false);
@@ -321,7 +335,7 @@ class CellJog {
   // of the measured Phi.
   void step(int cycles, bool jog = true) {
     for (int i = 0; i < cycles; ++i) {
-      if (jog) rc->jogCartesian((Twist() << 0, 1, 1, 0, 0, 0).finished());
+      if (jog) rc->jogCartesian((Twist() << 0, 0, 1, 0, 0, 0).finished());
       rc->advance(0.02);
       window->hub()->pump();
       QCoreApplication::processEvents();
@@ -333,22 +347,25 @@ class CellJog {
     window->grab().save(QString(VGT_GUI_ARTIFACTS) + "/" + name);
   }
 
-  ObstacleSet cell = loadObstacleSet(kExampleCell);
+  ObstacleSet cell;
   Session session;
   RuntimeConsole* rc = nullptr;
   std::unique_ptr<MainWindow> window;
   std::vector<double> clearances;
 };
 
-// With the example cell and the obstacles objective on, the same jog keeps the truss further
-// from the cell than without it. The two pictures (the user guide's) show both at the moment
-// the jog without the objective comes closest.
+// With the pipe in the way and the obstacles objective on, the same jog keeps the truss
+// further from the cell than without it. The two pictures (the user guide's) show both at the
+// moment the jog without the objective comes closest.
 TEST(CellObjective, TheObstaclesObjectiveKeepsTheTrussFurtherFromTheCell) {
   QSettings().clear();
-  constexpr int kCycles = 200;
+  constexpr int kCycles = 400;
   CellJog without("none");
   ASSERT_EQ(without.state().mode, Mode::Enabled);
-  EXPECT_DOUBLE_EQ(without.rc->law().controller().settings().nullspace.obstacles, 0.0);
+  const ControllerSettings& plain = without.rc->law().controller().settings();
+  EXPECT_DOUBLE_EQ(plain.nullspace.obstacles, 0.0);
+  ASSERT_EQ(plain.obstacles.size(), 3U);
+  EXPECT_DOUBLE_EQ(std::get<CapsuleObstacle>(plain.obstacles[1]).a.z(), 25.0);
   without.step(kCycles);
   const auto closest = std::min_element(without.clearances.begin() + 5, without.clearances.end());
   const int at = static_cast<int>(closest - without.clearances.begin());
@@ -362,16 +379,22 @@ TEST(CellObjective, TheObstaclesObjectiveKeepsTheTrussFurtherFromTheCell) {
   CellJog with("obstacles");
   ASSERT_EQ(with.state().mode, Mode::Enabled);
   EXPECT_DOUBLE_EQ(with.rc->law().controller().settings().nullspace.obstacles, 1.0);
-  ASSERT_EQ(with.rc->law().controller().settings().obstacles.size(), 3U);
   with.step(at - 5 + 1);
   with.shot("console-cell-jog-with.png");
   with.step(kCycles - (at - 5 + 1));
   const double least = *std::min_element(with.clearances.begin() + 5, with.clearances.end());
-  EXPECT_LT(*closest, 2.5);
+  std::printf("clearance over the jog: without the objective %.2f in, with it %.2f in\n", *closest,
+              least);
   // Without the objective the jog runs a member into the pipe (or, with the hard clearance,
-  // stops at it); with it the self-motion keeps the truss clear by more than half an inch more.
-  EXPECT_GT(least, *closest + 0.5) << "without " << *closest << " in, with " << least << " in";
+  // stops at it); with it the self-motion keeps the truss clear by more than an inch more.
+  EXPECT_LT(*closest, 2.5);
+  EXPECT_GT(least, *closest + 1.0) << "without " << *closest << " in, with " << least << " in";
   EXPECT_GT(least, kDefaultClearance);
+  // The same jog: {P} went up as far in both (the objective moves only the null space).
+  EXPECT_GT(with.state().toolInBase.translation().z(), 14.0);  // from 3.8 in
+  EXPECT_NEAR(with.state().toolInBase.translation().z(),
+              without.state().toolInBase.translation().z(), 0.05);
+  EXPECT_EQ(with.state().mode, Mode::Jogging);
 }
 
 TEST(StartOptions, ObstaclesAndClearance) {
