@@ -122,6 +122,12 @@ TEST(ObstacleWriter, UnnamedObstaclesGetTheNamesTheReaderGives) {
   set.names = {"", "tank"};
   const ObstacleSet back = parseObstacleSet(writeObstacleSet(set), "written");
   EXPECT_EQ(back.names, (std::vector<std::string>{"obstacle 1", "tank"}));
+  // The reader does the same with a name given empty.
+  EXPECT_EQ(parseObstacleSet(R"({"format": "vgt-obstacles", "version": 1, "obstacles": [
+      {"type": "sphere", "name": "", "centre": [0, 0, 0], "radius": 1}]})",
+                             "empty.json")
+                .names,
+            std::vector<std::string>{"obstacle 1"});
 }
 
 TEST(ObstacleWriter, SavesAtomicallyAndAFailedSaveKeepsTheOldFile) {

@@ -27,5 +27,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         distanceToObstacle(o, Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(-4.0, 5.0, 6.0));
     fuzz::check(std::isfinite(d), "an obstacle with a non-finite distance");
   }
+  // What the cell editor would save reads back: the same count and names.
+  try {
+    const ObstacleSet back = parseObstacleSet(writeObstacleSet(set), fuzz::kSource);
+    fuzz::check(back.obstacles.size() == set.obstacles.size() && back.names == set.names,
+                "a written set reads back different");
+  } catch (const std::exception& e) {
+    fuzz::finding("a written set does not read back", e.what());
+  }
   return 0;
 }

@@ -51,8 +51,9 @@ ObstacleSet parseObstacleSet(const std::string& text, const std::string& source)
       r.fail(p + "/type",
              "unknown obstacle type \"" + type + "\" (expected sphere, box or capsule)");
     }
-    out.names.push_back(o.contains("name") ? r.string(o, p, "name")
-                                           : "obstacle " + std::to_string(i + 1));
+    // An empty name would say nothing in a message: it gets the default too.
+    std::string name = o.contains("name") ? r.string(o, p, "name") : std::string();
+    out.names.push_back(name.empty() ? "obstacle " + std::to_string(i + 1) : std::move(name));
   }
   return out;
 }
