@@ -14,6 +14,7 @@
 #include <QLineEdit>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QStyle>
 #include <QTableWidget>
 #include <QToolButton>
 #include <QUndoStack>
@@ -61,8 +62,17 @@ CellEditorPanel::CellEditorPanel(ConsoleCommands* commands, QWidget* parent)
 
   auto* top = new QVBoxLayout(this);
   auto* files = new QHBoxLayout;
-  for (QAction* a : {openAction_, saveAction_, saveAsAction_, undoAction_, redoAction_})
+  for (QAction* a : {openAction_, saveAction_, saveAsAction_})
     files->addWidget(toolButton(a, this));
+  // Undo and redo name the edit ("Undo cell edit Change radius (in) of valve"): as icons with
+  // that text as their tooltip, so that the dock keeps its width.
+  undoAction_->setIcon(style()->standardIcon(QStyle::SP_ArrowBack));
+  redoAction_->setIcon(style()->standardIcon(QStyle::SP_ArrowForward));
+  for (QAction* a : {undoAction_, redoAction_}) {
+    QToolButton* b = toolButton(a, this);
+    b->setToolButtonStyle(Qt::ToolButtonIconOnly);
+    files->addWidget(b);
+  }
   files->addStretch();
   top->addLayout(files);
   source_ = new QLabel(this);
