@@ -16,7 +16,11 @@ struct StartOptions {
   QString canInterface;
   int canBitrate = 0;
   bool skipDialog = false;  // --config or --backend given
-  QString selfTest;         // path of the screenshot, or empty
+  // --obstacles: the work cell, a vgt-obstacles file; empty: the one the description names,
+  // if any. --clearance: the hard minimum clearance in inches; negative: the default.
+  QString obstacles;
+  double clearance = -1.0;
+  QString selfTest;  // path of the screenshot, or empty
   QSize size{1280, 800};
   double measureSeconds = 0.0;  // --measure: report fps and loop statistics
   // SCHED_FIFO priority of the control loop; 0: ordinary. On by default, as in ros2_control:
