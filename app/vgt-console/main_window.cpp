@@ -7,13 +7,25 @@
 #include <QAction>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QGuiApplication>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QScreen>
 #include <QSettings>
 #include <QStatusBar>
+#include <QStyle>
+
+#include <algorithm>
 
 namespace vgt::gui {
+
+namespace {
+
+constexpr double kScreenFraction = 0.85;
+const QSize kLargestDefaultSize{2560, 1440};
+
+}  // namespace
 
 MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
     : QMainWindow(parent), session_(session) {
@@ -36,18 +48,28 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   charts_ = new ChartsPanel(session.manipulator, this);
   status_ = new ConsoleStatus(statusBar());
 
+  // The 3D view gets the largest part of the window: one narrow column of tabbed docks on
+  // each side and none below it, so that at 1280x720 it keeps at least 800x500 px. Left, what
+  // the operator works with: jog, waypoints, events; right, the readouts (every joint in
+  // compact rows from top to bottom) with the charts behind them.
   QDockWidget* jogDock = dock(jog_, tr("Jog"), "dockJog", Qt::LeftDockWidgetArea);
   QDockWidget* wpDock = dock(waypoints_, tr("Waypoints"), "dockWaypoints", Qt::LeftDockWidgetArea);
+  // Short titles: a dock is never narrower than its title bar, tabbed or not, and the tabs
+  // of a column share its width.
+  QDockWidget* evDock = dock(events_, tr("Events"), "dockEvents", Qt::LeftDockWidgetArea);
   QDockWidget* roDock = dock(readouts_, tr("Readouts"), "dockReadouts", Qt::RightDockWidgetArea);
-  QDockWidget* evDock =
-      dock(events_, tr("Events and faults"), "dockEvents", Qt::BottomDockWidgetArea);
-  QDockWidget* chDock = dock(charts_, tr("Strip charts"), "dockCharts", Qt::BottomDockWidgetArea);
+  QDockWidget* chDock = dock(charts_, tr("Charts"), "dockCharts", Qt::RightDockWidgetArea);
   tabifyDockWidget(jogDock, wpDock);
+  tabifyDockWidget(wpDock, evDock);
+  tabifyDockWidget(roDock, chDock);
   jogDock->raise();
-  splitDockWidget(evDock, chDock, Qt::Horizontal);
-  // The 3D view gets most of the window; the docks start narrow.
-  resizeDocks({jogDock, roDock}, {300, 430}, Qt::Horizontal);
-  resizeDocks({evDock}, {190}, Qt::Vertical);
+  roDock->raise();
+  // Both columns as narrow as their panels allow: the rest is the 3D view's.
+  resizeDocks({jogDock, roDock},
+              {std::max({jog_->minimumSizeHint().width(), waypoints_->minimumSizeHint().width(),
+                         events_->minimumSizeHint().width()}),
+               std::max(readouts_->minimumSizeHint().width(), charts_->minimumSizeHint().width())},
+              Qt::Horizontal);
 
   connect(hub_, &ConsoleHub::stateChanged, truss_, &TrussView::setState);
   connect(hub_, &ConsoleHub::stateChanged, jog_, &JogPanel::setState);
@@ -57,6 +79,14 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   connect(hub_, &ConsoleHub::stateChanged, charts_, &ChartsPanel::setState);
   connect(hub_, &ConsoleHub::stateChanged, toolbar_, &ConsoleToolBar::setState);
   connect(hub_, &ConsoleHub::stateChanged, status_, &ConsoleStatus::setState);
+  // A fault, or a joint the operator may recover, is never behind another tab: the events
+  // dock comes to the front when one appears (a hold-to-run control it covers stops anyway).
+  connect(hub_, &ConsoleHub::stateChanged, evDock,
+          [evDock, shown = false](const ConsoleState& s) mutable {
+            const bool needed = s.mode == Mode::Fault || s.recoverableJoint >= 0;
+            if (needed && !shown) evDock->raise();
+            shown = needed;
+          });
   connect(toolbar_, &ConsoleToolBar::incrementChanged, jog_, &JogPanel::setIncrement);
   connect(waypoints_, &WaypointsPanel::waypointsChanged, truss_, &TrussView::setWaypoints);
   connect(waypoints_, &WaypointsPanel::dirtyChanged, this,
@@ -67,12 +97,28 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
   defaultState_ = saveState();
   QSettings settings;
-  restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
+  if (!restoreGeometry(settings.value("mainWindow/geometry").toByteArray())) placeOnScreen();
   restoreState(settings.value("mainWindow/state").toByteArray());
   hub_->pump();
 }
 
 MainWindow::~MainWindow() = default;
+
+QRect defaultWindowGeometry(const QRect& available, const QSize& minimum) {
+  // Most of the screen, leaving the desktop visible around it; on a very large screen no
+  // larger than a window a person still takes in at a glance; never smaller than the window
+  // can be. A window larger than the screen keeps its title bar on it.
+  const QSize size =
+      (available.size() * kScreenFraction).boundedTo(kLargestDefaultSize).expandedTo(minimum);
+  QRect g = QStyle::alignedRect(Qt::LeftToRight, Qt::AlignCenter, size, available);
+  g.moveTopLeft(QPoint(std::max(g.left(), available.left()), std::max(g.top(), available.top())));
+  return g;
+}
+
+void MainWindow::placeOnScreen() {
+  const QScreen* scr = screen() ? screen() : QGuiApplication::primaryScreen();
+  if (scr) setGeometry(defaultWindowGeometry(scr->availableGeometry(), minimumSizeHint()));
+}
 
 QDockWidget* MainWindow::dock(QWidget* w, const QString& title, const char* name,
                               Qt::DockWidgetArea area) {

@@ -1,11 +1,14 @@
 #pragma once
-// The console's main window: the 3D view in the centre, the panels in docks, the menus. Only
+// The console's main window: the 3D view in the centre and largest, the panels in docks on
+// either side, the menus. Only
 // wiring: every behaviour lives in the views or behind ConsoleCommands.
 
 #include "session.hpp"
 
 #include <QByteArray>
 #include <QMainWindow>
+#include <QRect>
+#include <QSize>
 
 #include <vector>
 
@@ -23,6 +26,10 @@ class ChartsPanel;
 class ConsoleToolBar;
 class ConsoleStatus;
 
+// Where the window opens without a saved geometry, on a screen whose available geometry is
+// `available`: centred, 85 % of each side, at most 2560x1440, at least `minimum`.
+QRect defaultWindowGeometry(const QRect& available, const QSize& minimum);
+
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
@@ -37,9 +44,13 @@ class MainWindow : public QMainWindow {
   ReadoutsPanel* readouts() const { return readouts_; }
   WaypointsPanel* waypoints() const { return waypoints_; }
   EventLogPanel* events() const { return events_; }
+  ChartsPanel* charts() const { return charts_; }
   ConsoleToolBar* consoleToolBar() const { return toolbar_; }
   ConsoleStatus* status() const { return status_; }
   void resetLayout();
+  // Size the window to most of its screen's available geometry, centred (what it opens at
+  // when no saved geometry is restored).
+  void placeOnScreen();
 
  protected:
   void closeEvent(QCloseEvent* e) override;

@@ -1,12 +1,15 @@
 // What RuntimeConsole puts into the console state in the core's own types: the runtime's
 // configured deadman, the events' kinds, the jog frame with its name, and every obstacle
-// shape handed on to the controller.
+// shape handed on to the controller, and the singularity metrics from the first snapshot
+// after connecting.
 #include "gui_test_support.hpp"
 
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/widgets/runtime_console.hpp"
 
 #include <gtest/gtest.h>
+
+#include <Eigen/SVD>
 
 #include <variant>
 
@@ -97,6 +100,44 @@ TEST(RuntimeConsoleState, TheJogFrameAndItsNameAndEveryObstacleShape) {
   EXPECT_EQ(s.cellSource, "cell.json");
   EXPECT_EQ(s.cell.names[0], "tank");
   EXPECT_EQ(s.cell.names[1], "obstacle 2");  // unnamed: numbered as files number them
+}
+
+TEST(RuntimeConsoleState, TheSingularityMetricsAreThoseOfTheMeasuredPoseBeforeAnyStep) {
+  RuntimeConsole::Options o;
+  o.virtualTime = true;
+  auto made = RuntimeConsole::create(test::sers(), o);
+  ASSERT_TRUE(made) << made.error();
+  auto rc = std::move(made).value();
+  ConsoleState s;
+  ASSERT_TRUE(rc->snapshot(s));
+  EXPECT_FALSE(s.connected);  // nothing measured yet: the readout shows no number
+  rc->connect();
+  rc->advance(0.1);
+  ASSERT_TRUE(rc->snapshot(s));
+  ASSERT_TRUE(s.connected) << s.connectError;
+  ASSERT_EQ(s.mode, Mode::Disabled);  // never enabled: the law has not stepped
+  // The task Jacobian ^P J of Phi with the task's rows (Eq. 6), and its singular values by
+  // Eigen's SVD, not by the controller's own spectrum.
+  const auto manipulator = test::sers();
+  const Manipulator& m = *manipulator;
+  Pose pose;
+  Jacobian j;
+  m.chain(VirtualModel::Exact).evaluate(s.phi, pose, j);
+  rotateJacobian(pose.linear().transpose(), j);
+  TaskJacobian rows;
+  selectTaskRows(j, m.task(), rows);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd{Eigen::MatrixXd(rows)};
+  const double sigmaMin = svd.singularValues().minCoeff();
+  const double sigmaMax = svd.singularValues().maxCoeff();
+  ASSERT_GT(sigmaMin, 0.0);
+  EXPECT_NEAR(s.sigmaMin, sigmaMin, 1e-9 * sigmaMax);
+  EXPECT_NEAR(s.conditionNumber, sigmaMax / sigmaMin, 1e-6 * sigmaMax / sigmaMin);
+  // And the same after a first cycle that holds.
+  rc->enable(true);
+  rc->advance(0.1);
+  ASSERT_TRUE(rc->snapshot(s));
+  ASSERT_EQ(s.mode, Mode::Enabled);
+  EXPECT_NEAR(s.sigmaMin, sigmaMin, 1e-6 * sigmaMax);
 }
 
 }  // namespace

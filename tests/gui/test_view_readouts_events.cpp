@@ -92,15 +92,63 @@ TEST_F(ReadoutsView, SingularityColourAndLoopStatistics) {
   s.loop.overruns = 3;
   s.loop.cycles = 12000;
   serve(s);
-  EXPECT_NE(label("singularity").indexOf("#e01e1e"), -1);
+  EXPECT_NE(label("singularity").indexOf(palette::actuatorRed.name()), -1);
   EXPECT_EQ(label("loopStats").toStdString(),
             "nominal 4.00 ms · p50 4.000 · p99 4.200 · max 6.100 ms · 3 overruns · 12000 cycles");
   s.sigmaMin = 0.03;  // amber
   serve(s);
-  EXPECT_NE(label("singularity").indexOf("#ffa500"), -1);
+  EXPECT_NE(label("singularity").indexOf(palette::actuatorAmber.name()), -1);
   s.sigmaMin = 0.2;
   serve(s);
-  EXPECT_NE(label("singularity").indexOf("#28c83c"), -1);
+  EXPECT_NE(label("singularity").indexOf(palette::actuatorGreen.name()), -1);
+}
+
+TEST_F(ReadoutsView, NoSingularityNumberBeforeTheBackendIsConnected) {
+  ConsoleState s = fake.state;
+  s.connected = false;
+  s.sigmaMin = 0.0;  // what a snapshot holds before any configuration is known
+  s.conditionNumber = 0.0;
+  serve(s);
+  EXPECT_EQ(label("singularity").toStdString(), "—");
+  s.connected = true;
+  s.sigmaMin = 0.5;
+  s.conditionNumber = 12.34;
+  serve(s);
+  EXPECT_NE(label("singularity").indexOf("sigma_min 0.5, condition 12.3"), -1)
+      << label("singularity").toStdString();
+  EXPECT_NE(label("singularity").indexOf(palette::actuatorGreen.name()), -1);
+}
+
+TEST_F(ReadoutsView, TheClearanceNamesTheMemberAndTheObstacleInItsBand) {
+  ConsoleState s = fake.state;
+  serve(s);
+  EXPECT_EQ(label("clearanceReadout").toStdString(), "no cell");
+  s.cell.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
+  s.cell.names.push_back("pipe");
+  s.clearance = 2.0;
+  s.nearest.member = 7;
+  s.nearest.obstacle = 0;
+  s.nearestMember = "module 2 batten L22";
+  s.nearestObstacle = "pipe";
+  // Green from twice the clearance on, amber under it, red under the clearance itself.
+  const struct {
+    double distance;
+    QColor colour;
+    const char* shown;
+  } cases[] = {{5.3, palette::actuatorGreen, "5.3"},  {4.0, palette::actuatorGreen, "4.0"},
+               {3.96, palette::actuatorAmber, "4.0"}, {2.0, palette::actuatorAmber, "2.0"},
+               {1.94, palette::actuatorRed, "1.9"},   {-0.5, palette::actuatorRed, "-0.5"}};
+  for (const auto& c : cases) {
+    s.nearest.distance = c.distance;
+    serve(s);
+    const QString text = label("clearanceReadout");
+    EXPECT_NE(text.indexOf(QString("%1 in — module 2 batten L22 to pipe").arg(c.shown)), -1)
+        << text.toStdString();
+    EXPECT_NE(text.indexOf(c.colour.name()), -1) << c.distance << " " << text.toStdString();
+  }
+  s.nearest = Clearance{};  // a cell but no pair (not assembled)
+  serve(s);
+  EXPECT_EQ(label("clearanceReadout").toStdString(), "—");
 }
 
 // ---------------------------------------------------------------------------------------------

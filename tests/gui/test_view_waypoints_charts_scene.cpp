@@ -4,14 +4,22 @@
 
 #include "vgt/widgets/charts_panel.hpp"
 #include "vgt/widgets/truss_scene.hpp"
+#include "vgt/widgets/waypoint_table.hpp"
 #include "vgt/widgets/waypoints_panel.hpp"
 
 #include <QChart>
 #include <QChartView>
+#include <QLabel>
+#include <QLineEdit>
 #include <QLineSeries>
+#include <QListWidget>
 #include <QPushButton>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QValueAxis>
 
 #include <cmath>
+#include <set>
 
 using namespace vgt;
 using namespace vgt::gui;
@@ -110,6 +118,115 @@ TEST_F(WaypointsView, AHoldWhoseButtonIsHiddenStopsWithTheReason) {
   EXPECT_EQ(fake.latest()->text.rfind("program stopped: ", 0), 0U) << fake.latest()->text;
 }
 
+// Type `text` into the editor of the table's cell and press Enter, as the operator does.
+void typeInto(QTableWidget* table, int row, int column, const QString& text) {
+  QTableWidgetItem* item = table->item(row, column);
+  ASSERT_TRUE(item);
+  table->setCurrentItem(item);
+  table->editItem(item);
+  auto* editor = table->viewport()->findChild<QLineEdit*>();
+  ASSERT_TRUE(editor) << "no editor for column " << column;
+  editor->selectAll();
+  QTest::keyClicks(editor, text);
+  QTest::keyClick(editor, Qt::Key_Return);
+  QCoreApplication::processEvents();
+  QCoreApplication::sendPostedEvents(nullptr, QEvent::DeferredDelete);  // the closed editor
+}
+
+TEST_F(WaypointsView, TheTableShowsEachWaypointsTargetPoseSpeedAndDwell) {
+  teachAt(0, 0.0);
+  teachAt(1, 0.05);
+  auto* table = panel->findChild<QTableWidget*>("waypointTable");
+  ASSERT_TRUE(table);
+  ASSERT_EQ(table->rowCount(), 2);
+  for (int r = 0; r < 2; ++r) {
+    const Waypoint& w = panel->program().waypoints[static_cast<std::size_t>(r)];
+    ASSERT_TRUE(w.virtualJoints);
+    EXPECT_EQ(table->item(r, WaypointTable::Name)->text().toStdString(), w.name);
+    EXPECT_EQ(table->item(r, WaypointTable::Kind)->text(), "joints Phi");
+    // {P} by forward kinematics of the taught Phi, in inches and degrees.
+    const Pose p = m->chain(VirtualModel::Exact).forward(*w.virtualJoints);
+    const QStringList xyz = table->item(r, WaypointTable::Position)->text().split(' ');
+    ASSERT_EQ(xyz.size(), 3);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(xyz[k].toDouble(), p.translation()[k], 0.006);
+    const QStringList rpy = table->item(r, WaypointTable::Rotation)->text().split(' ');
+    ASSERT_EQ(rpy.size(), 3);
+    const Eigen::Vector3d angles = rpyFromRotation(p.linear()) * 180.0 / M_PI;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(rpy[k].toDouble(), angles[k], 0.06);
+    EXPECT_EQ(table->item(r, WaypointTable::Speed)->text(), "50");
+    EXPECT_EQ(table->item(r, WaypointTable::Dwell)->text(), "0");
+  }
+  // The two waypoints differ where the taught Phi did.
+  EXPECT_NE(table->item(0, WaypointTable::Rotation)->text(),
+            table->item(1, WaypointTable::Rotation)->text());
+}
+
+TEST_F(WaypointsView, SpeedAndDwellEditedInPlaceChangeTheProgramAndAreSavedWithIt) {
+  teachAt(0, 0.0);
+  teachAt(0, 0.05);
+  auto* table = panel->findChild<QTableWidget*>("waypointTable");
+  ASSERT_TRUE(table);
+  bool dirty = false;
+  QObject::connect(panel.get(), &WaypointsPanel::dirtyChanged, [&dirty](bool d) { dirty = d; });
+  QTemporaryDir dir;
+  ASSERT_TRUE(panel->save(dir.filePath("before.json")));
+  ASSERT_FALSE(dirty);
+  typeInto(table, 1, WaypointTable::Speed, "35");
+  typeInto(table, 1, WaypointTable::Dwell, "2.5");
+  EXPECT_DOUBLE_EQ(panel->program().waypoints[1].speed, 0.35);
+  EXPECT_DOUBLE_EQ(panel->program().waypoints[1].dwell, 2.5);
+  EXPECT_DOUBLE_EQ(panel->program().waypoints[0].speed, 0.5);  // the other one as it was
+  EXPECT_DOUBLE_EQ(panel->program().waypoints[0].dwell, 0.0);
+  EXPECT_TRUE(dirty);
+  EXPECT_TRUE(panel->dirty());
+  EXPECT_EQ(table->item(1, WaypointTable::Speed)->text(), "35");
+  // Saved with the program, and read back by the core's parser.
+  const QString file = dir.filePath("edited.json");
+  ASSERT_TRUE(panel->save(file));
+  EXPECT_FALSE(panel->dirty());
+  const Program back = loadProgramFile(file.toStdString(), *m);
+  ASSERT_EQ(back.waypoints.size(), 2U);
+  EXPECT_DOUBLE_EQ(back.waypoints[1].speed, 0.35);
+  EXPECT_DOUBLE_EQ(back.waypoints[1].dwell, 2.5);
+  EXPECT_DOUBLE_EQ(back.waypoints[0].speed, 0.5);
+  // And a go-to moves at the edited speed.
+  panel->setCurrentRow(1);
+  fake.sent.clear();
+  QTest::mousePress(push("wpGoTo"), Qt::LeftButton);
+  QTest::mouseRelease(push("wpGoTo"), Qt::LeftButton);
+  ASSERT_EQ(fake.sequence(), "MoveTo StopMotion");
+  EXPECT_DOUBLE_EQ(fake.sent.front().target.speed, 0.35);
+}
+
+TEST_F(WaypointsView, ABadSpeedOrDwellIsRefusedWithTheReasonAndChangesNothing) {
+  teachAt(0, 0.0);
+  auto* table = panel->findChild<QTableWidget*>("waypointTable");
+  ASSERT_TRUE(table);
+  auto* status = panel->findChild<QLabel*>("wpStatus");
+  ASSERT_TRUE(status);
+  const struct {
+    int column;
+    const char* text;
+  } bad[] = {{WaypointTable::Speed, "0"},    {WaypointTable::Speed, "101"},
+             {WaypointTable::Speed, "fast"}, {WaypointTable::Speed, "nan"},
+             {WaypointTable::Dwell, "-1"},   {WaypointTable::Dwell, "3601"},
+             {WaypointTable::Dwell, "inf"},  {WaypointTable::Speed, "0.05"}};
+  for (const auto& b : bad) {
+    status->clear();
+    typeInto(table, 0, b.column, b.text);
+    EXPECT_DOUBLE_EQ(panel->program().waypoints[0].speed, 0.5) << b.text;
+    EXPECT_DOUBLE_EQ(panel->program().waypoints[0].dwell, 0.0) << b.text;
+    EXPECT_EQ(table->item(0, WaypointTable::Speed)->text(), "50") << b.text;
+    EXPECT_EQ(table->item(0, WaypointTable::Dwell)->text(), "0") << b.text;
+    EXPECT_NE(status->text().indexOf("refused"), -1)
+        << b.text << ": " << status->text().toStdString();
+    EXPECT_NE(status->text().indexOf(b.text), -1) << status->text().toStdString();
+  }
+  // The smallest speed the program format takes is taken.
+  typeInto(table, 0, WaypointTable::Speed, "0.1");
+  EXPECT_DOUBLE_EQ(panel->program().waypoints[0].speed, kMinWaypointSpeed);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 using ChartsView = test::ViewTest;
@@ -134,14 +251,71 @@ TEST_F(ChartsView, ChartsPlotEachShownJointAsAFractionOfItsRange) {
   serve(s);
   serve(s);
   const auto series = view->chart()->series();
-  ASSERT_EQ(series.size(), static_cast<qsizetype>(2 + shown.size()));  // min, max, the joints
+  // min, max, the joints, the clearance and the minimum clearance
+  ASSERT_EQ(series.size(), static_cast<qsizetype>(2 + shown.size() + 2));
   for (std::size_t k = 0; k < shown.size(); ++k) {
     auto* line = static_cast<QLineSeries*>(series[static_cast<qsizetype>(2 + k)]);
     EXPECT_EQ(line->name().toStdString(), m->realNames()[static_cast<std::size_t>(shown[k])]);
     ASSERT_EQ(line->count(), 2);
     EXPECT_NEAR(line->at(1).y(), fraction[k], 1e-12);
-    EXPECT_DOUBLE_EQ(line->at(1).x(), fake.state.time);
+    // The time axis ends at now: the latest sample at 0 s, the one before 0.5 s earlier.
+    EXPECT_DOUBLE_EQ(line->at(1).x(), 0.0);
+    EXPECT_DOUBLE_EQ(line->at(0).x(), -0.5);
   }
+  auto* axis = static_cast<QValueAxis*>(view->chart()->axes(Qt::Horizontal).front());
+  EXPECT_DOUBLE_EQ(axis->max(), 0.0);
+  EXPECT_DOUBLE_EQ(axis->min(), -30.0);  // the default window
+  // Every line has a colour of its own: the two limits too.
+  std::set<QRgb> colours;
+  for (QAbstractSeries* a : series) {
+    auto* line = static_cast<QLineSeries*>(a);
+    if (line->name() != "min clearance") colours.insert(line->pen().color().rgb());
+  }
+  EXPECT_EQ(colours.size(), static_cast<std::size_t>(series.size() - 1)) << "colours repeat";
+  EXPECT_NE(static_cast<QLineSeries*>(series[0])->pen().color(),
+            static_cast<QLineSeries*>(series[1])->pen().color());
+}
+
+TEST_F(ChartsView, TheClearanceChannelPlotsTheNearestDistanceAgainstTheMinimum) {
+  ChartsPanel charts(m);
+  QObject::connect(hub.get(), &ConsoleHub::stateChanged, &charts, &ChartsPanel::setState);
+  auto* view = charts.findChild<QChartView*>("chartView");
+  ASSERT_TRUE(view);
+  QLineSeries* clearance = nullptr;
+  QLineSeries* minimum = nullptr;
+  for (QAbstractSeries* a : view->chart()->series()) {
+    if (a->name() == "clearance") clearance = static_cast<QLineSeries*>(a);
+    if (a->name() == "min clearance") minimum = static_cast<QLineSeries*>(a);
+  }
+  ASSERT_TRUE(clearance);
+  ASSERT_TRUE(minimum);
+  ConsoleState s = fake.state;
+  serve(s);  // no cell: nothing to plot
+  EXPECT_EQ(clearance->count(), 0);
+  s.cell.obstacles.push_back(SphereObstacle{Eigen::Vector3d(150, 40, 0), 10.0});
+  s.clearance = 3.0;
+  s.nearest.member = 4;
+  s.nearest.obstacle = 0;
+  for (double d : {9.0, 6.5, 2.5}) {
+    s.nearest.distance = d;
+    serve(s);
+  }
+  ASSERT_EQ(clearance->count(), 3);
+  EXPECT_DOUBLE_EQ(clearance->at(0).y(), 9.0);
+  EXPECT_DOUBLE_EQ(clearance->at(2).y(), 2.5);
+  EXPECT_DOUBLE_EQ(clearance->at(2).x(), 0.0);
+  EXPECT_DOUBLE_EQ(clearance->at(0).x(), -1.0);
+  ASSERT_EQ(minimum->count(), 2);
+  EXPECT_DOUBLE_EQ(minimum->at(0).y(), 3.0);
+  EXPECT_DOUBLE_EQ(minimum->at(1).y(), 3.0);
+  // Its own axis in inches, with the largest distance and the minimum on it.
+  auto* axis = static_cast<QValueAxis*>(clearance->attachedAxes().back());
+  EXPECT_LE(axis->min(), 0.0);
+  EXPECT_GE(axis->max(), 9.0);
+  // Unchecked, it leaves the chart.
+  auto* list = charts.findChild<QListWidget*>("chartJoints");
+  list->item(charts.clearanceRow())->setCheckState(Qt::Unchecked);
+  for (QAbstractSeries* a : view->chart()->series()) EXPECT_NE(a->name(), "clearance");
 }
 
 TEST_F(HubView, TheHubHandsOutEachSnapshotAndKeepsTheLastWhenBusy) {

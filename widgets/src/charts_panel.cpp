@@ -9,25 +9,61 @@
 #include <QVBoxLayout>
 #include <QValueAxis>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+
 namespace vgt::gui {
+
+namespace {
+
+// The limits are dashed, blue for min and red for max (low and high); the channels take
+// solid colours that are neither, distinct from one another.
+const QColor kMinColor{40, 90, 220};
+const QColor kMaxColor{215, 40, 40};
+const QColor kClearanceColor{140, 60, 200};
+const std::array<QColor, 8> kChannelColors{{{30, 160, 60},
+                                            {240, 140, 0},
+                                            {0, 160, 170},
+                                            {120, 80, 40},
+                                            {230, 80, 170},
+                                            {120, 130, 20},
+                                            {90, 90, 90},
+                                            {0, 110, 110}}};
+
+// A tick step of 1, 2 or 5 times a power of ten giving about six intervals over `span`.
+double niceStep(double span) {
+  const double raw = span / 6.0;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (m * p >= raw) return m * p;
+  return 10.0 * p;
+}
+
+}  // namespace
 
 ChartsPanel::ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget* parent)
     : QWidget(parent), manip_(std::move(manipulator)) {
   setObjectName("chartsPanel");
   auto* lay = new QHBoxLayout(this);
+  lay->setContentsMargins(4, 4, 4, 4);
   auto* side = new QVBoxLayout();
-  joints_ = new QListWidget(this);
-  joints_->setObjectName("chartJoints");
-  joints_->setMaximumWidth(130);
+  channels_ = new QListWidget(this);
+  channels_->setObjectName("chartJoints");
+  channels_->setMaximumWidth(90);
   for (int i = 0; i < manip_->realDof(); ++i) {
     auto* it = new QListWidgetItem(
-        QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]), joints_);
+        QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]), channels_);
     it->setFlags(it->flags() | Qt::ItemIsUserCheckable);
     it->setCheckState(!manip_->realIsAngle(i) && i >= manip_->realDof() - 3 ? Qt::Checked
                                                                             : Qt::Unchecked);
   }
-  connect(joints_, &QListWidget::itemChanged, this, [this] { rebuildSeries(); });
-  side->addWidget(joints_);
+  auto* clearance = new QListWidgetItem(tr("clearance"), channels_);
+  clearance->setFlags(clearance->flags() | Qt::ItemIsUserCheckable);
+  clearance->setCheckState(Qt::Checked);
+  clearance->setToolTip(tr("The smallest member-obstacle distance, in inches (right axis)"));
+  connect(channels_, &QListWidget::itemChanged, this, [this] { rebuildSeries(); });
+  side->addWidget(channels_);
   window_ = new QSpinBox(this);
   window_->setRange(5, 600);
   window_->setValue(30);
@@ -38,76 +74,128 @@ ChartsPanel::ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget
   auto* chart = new QChart();
   chart->legend()->setAlignment(Qt::AlignRight);
   chart->setMargins(QMargins(2, 2, 2, 2));
+  // The chart squeezes into a narrow dock (its legend and axes would ask for more; the view
+  // takes the chart's minimum as its own).
+  chart->setMinimumSize(100, 150);
   axisX_ = new QValueAxis();
-  axisX_->setTitleText(tr("t (s)"));
+  axisX_->setTitleText(tr("t − now (s)"));
+  axisX_->setTickType(QValueAxis::TicksDynamic);
+  axisX_->setTickAnchor(0.0);
+  axisX_->setLabelFormat("%.0f");
   axisY_ = new QValueAxis();
-  axisY_->setTitleText(tr("fraction of range (0 = min, 1 = max)"));
+  axisY_->setTitleText(tr("fraction of range"));
   axisY_->setRange(-0.05, 1.05);
+  axisClearance_ = new QValueAxis();
+  axisClearance_->setTitleText(tr("clearance (in)"));
+  axisClearance_->setLabelFormat("%.1f");
   chart->addAxis(axisX_, Qt::AlignBottom);
   chart->addAxis(axisY_, Qt::AlignLeft);
+  chart->addAxis(axisClearance_, Qt::AlignRight);
   view_ = new QChartView(chart, this);
   view_->setObjectName("chartView");
   view_->setRenderHint(QPainter::Antialiasing);
-  view_->setMinimumHeight(160);
+  view_->setMinimumSize(100, 160);
   lay->addWidget(view_, 1);
   rebuildSeries();
 }
 
+int ChartsPanel::clearanceRow() const {
+  return manip_->realDof();
+}
+
+QLineSeries* ChartsPanel::addLine(const QString& name, const QColor& color, Qt::PenStyle style,
+                                  int width, QValueAxis* axis) {
+  auto* s = new QLineSeries();
+  s->setName(name);
+  QPen pen(color);
+  pen.setStyle(style);
+  pen.setWidth(width);
+  s->setPen(pen);
+  view_->chart()->addSeries(s);
+  s->attachAxis(axisX_);
+  s->attachAxis(axis);
+  return s;
+}
+
 void ChartsPanel::rebuildSeries() {
   QChart* chart = view_->chart();
-  for (auto* s : series_) {
+  for (QAbstractSeries* s : chart->series()) {
     chart->removeSeries(s);
     delete s;
   }
-  series_.clear();
+  std::vector<Channel> old = std::move(shown_);
   shown_.clear();
+  clearanceLine_ = nullptr;
   // Limits as two dashed lines at 0 and 1: every joint is plotted as a fraction of its range,
   // so lengths and angles share one axis and the limits are the same lines for all.
-  for (double level : {0.0, 1.0}) {
-    auto* lim = new QLineSeries();
-    lim->setName(level == 0.0 ? tr("min") : tr("max"));
-    QPen pen(QColor(200, 40, 40));
-    pen.setStyle(Qt::DashLine);
-    lim->setPen(pen);
-    chart->addSeries(lim);
-    lim->attachAxis(axisX_);
-    lim->attachAxis(axisY_);
-    series_.push_back(lim);
+  minLine_ = addLine(tr("min"), kMinColor, Qt::DashLine, 1, axisY_);
+  maxLine_ = addLine(tr("max"), kMaxColor, Qt::DashLine, 1, axisY_);
+  std::size_t colour = 0;
+  for (int i = 0; i < channels_->count(); ++i) {
+    if (channels_->item(i)->checkState() != Qt::Checked) continue;
+    Channel c;
+    c.row = i;
+    const bool isClearance = i == clearanceRow();
+    c.series =
+        isClearance
+            ? addLine(tr("clearance"), kClearanceColor, Qt::SolidLine, 2, axisClearance_)
+            : addLine(channels_->item(i)->text(), kChannelColors[colour++ % kChannelColors.size()],
+                      Qt::SolidLine, 2, axisY_);
+    for (const Channel& o : old)
+      if (o.row == i) c.samples = o.samples;  // a channel shown before keeps its history
+    shown_.push_back(c);
+    if (isClearance)
+      clearanceLine_ =
+          addLine(tr("min clearance"), kClearanceColor, Qt::DotLine, 1, axisClearance_);
   }
-  for (int i = 0; i < joints_->count(); ++i) {
-    if (joints_->item(i)->checkState() != Qt::Checked) continue;
-    auto* s = new QLineSeries();
-    s->setName(joints_->item(i)->text());
-    chart->addSeries(s);
-    s->attachAxis(axisX_);
-    s->attachAxis(axisY_);
-    series_.push_back(s);
-    shown_.push_back(i);
-  }
+  axisClearance_->setVisible(clearanceLine_ != nullptr);
+  if (lastSample_ >= 0) redraw(lastSample_);
 }
 
 void ChartsPanel::setState(const ConsoleState& s) {
   if (s.realMeasured.size() != manip_->realDof()) return;
   if (lastSample_ >= 0 && s.time - lastSample_ < 0.05 && s.time >= lastSample_) return;  // 20 Hz
+  if (s.time < lastSample_)
+    for (Channel& c : shown_) c.samples.clear();  // a new backend: its clock starts again
   lastSample_ = s.time;
-  const double t0 = s.time - window_->value();
-  auto trim = [t0](QLineSeries* ser) {
-    int drop = 0;
-    while (drop < ser->count() && ser->at(drop).x() < t0) ++drop;
-    if (drop) ser->removePoints(0, drop);
-  };
-  for (std::size_t k = 0; k < shown_.size(); ++k) {
-    const int i = shown_[k];
+  clearance_ = s.clearance;
+  for (Channel& c : shown_) {
+    if (c.row == clearanceRow()) {
+      if (s.nearest.valid()) c.samples.append({s.time, s.nearest.distance});
+      continue;
+    }
+    const int i = c.row;
     const double range = manip_->realMax()[i] - manip_->realMin()[i];
-    QLineSeries* ser = series_[k + 2];
-    ser->append(s.time, range > 0 ? (s.realMeasured[i] - manip_->realMin()[i]) / range : 0.0);
-    trim(ser);
+    c.samples.append(
+        {s.time, range > 0 ? (s.realMeasured[i] - manip_->realMin()[i]) / range : 0.0});
   }
-  for (int l = 0; l < 2; ++l) {
-    series_[static_cast<std::size_t>(l)]->replace(
-        QList<QPointF>{{t0, double(l)}, {s.time, double(l)}});
+  redraw(s.time);
+}
+
+void ChartsPanel::redraw(double now) {
+  const double span = window_->value();
+  const double t0 = now - span;
+  double most = 0.0;  // the largest clearance in the window
+  for (Channel& c : shown_) {
+    int drop = 0;
+    while (drop < c.samples.size() && c.samples[drop].x() < t0) ++drop;
+    if (drop) c.samples.remove(0, drop);
+    QList<QPointF> points;
+    points.reserve(c.samples.size());
+    for (const QPointF& p : c.samples) points.append({p.x() - now, p.y()});
+    if (c.row == clearanceRow())
+      for (const QPointF& p : c.samples) most = std::max(most, p.y());
+    c.series->replace(points);
   }
-  axisX_->setRange(t0, s.time);
+  minLine_->replace(QList<QPointF>{{-span, 0.0}, {0.0, 0.0}});
+  maxLine_->replace(QList<QPointF>{{-span, 1.0}, {0.0, 1.0}});
+  if (clearanceLine_) {
+    clearanceLine_->replace(QList<QPointF>{{-span, clearance_}, {0.0, clearance_}});
+    // The minimum clearance low on the axis, and room for the largest distance shown.
+    axisClearance_->setRange(0.0, std::max({4.0 * clearance_, 1.1 * most, 1.0}));
+  }
+  axisX_->setRange(-span, 0.0);
+  axisX_->setTickInterval(niceStep(span));
 }
 
 }  // namespace vgt::gui

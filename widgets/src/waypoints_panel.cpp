@@ -1,11 +1,12 @@
 #include "vgt/widgets/waypoints_panel.hpp"
 
+#include "vgt/widgets/waypoint_table.hpp"
+
 #include <QDoubleSpinBox>
 #include <QFileDialog>
-#include <QFormLayout>
+#include <QGridLayout>
 #include <QHBoxLayout>
 #include <QLabel>
-#include <QListWidget>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QVBoxLayout>
@@ -16,18 +17,7 @@
 namespace vgt::gui {
 
 namespace {
-
-// Where {P} is at a waypoint, for its marker and tooltip: the taught pose, else the forward
-// kinematics of what the file gives (a hand-written program may give only Phi or L).
-Pose waypointPose(const Manipulator& m, const Waypoint& w) {
-  if (w.pose) return *w.pose;
-  JointVector phi;
-  if (w.virtualJoints) return m.chain(VirtualModel::Exact).forward(*w.virtualJoints);
-  if (w.realJoints && m.realToVirtual(*w.realJoints, phi) == KinematicsStatus::Ok)
-    return m.chain(VirtualModel::Exact).forward(phi);
-  return Pose::Identity();
-}
-
+constexpr int kButtonWidth = 56;  // px
 }  // namespace
 
 WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
@@ -43,82 +33,90 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
                                   : (r == QMessageBox::Discard ? Choice::Discard : Choice::Cancel);
   };
   auto* lay = new QVBoxLayout(this);
-  list_ = new QListWidget(this);
-  list_->setObjectName("waypointList");
-  list_->setEditTriggers(QAbstractItemView::DoubleClicked | QAbstractItemView::EditKeyPressed);
-  connect(list_, &QListWidget::itemChanged, this, [this](QListWidgetItem* it) {
-    if (!updatingList_) rename(list_->row(it), it->text());
+  table_ = new WaypointTable(this);
+  connect(table_, &WaypointTable::renamed, this, &WaypointsPanel::rename);
+  connect(table_, &WaypointTable::speedEdited, this, [this](int r, double fraction) {
+    program_.waypoints[static_cast<std::size_t>(r)].speed = fraction;
+    refreshList();
+    setDirty(true);
   });
-  connect(list_, &QListWidget::currentRowChanged, this, [this](int r) {
-    if (r < 0 || r >= static_cast<int>(program_.waypoints.size())) return;
-    const QSignalBlocker b1(speed_), b2(dwell_);
-    speed_->setValue(program_.waypoints[static_cast<std::size_t>(r)].speed * 100);
-    dwell_->setValue(program_.waypoints[static_cast<std::size_t>(r)].dwell);
+  connect(table_, &WaypointTable::dwellEdited, this, [this](int r, double seconds) {
+    program_.waypoints[static_cast<std::size_t>(r)].dwell = seconds;
+    refreshList();
+    setDirty(true);
   });
-  lay->addWidget(list_);
+  connect(table_, &WaypointTable::refused, this,
+          [this](const QString& why) { status_->setText(why); });
+  lay->addWidget(table_, 1);
 
-  auto* row1 = new QHBoxLayout();
-  auto button = [this](QLayout* l, const QString& text, const QString& name, const QString& tip) {
+  // Buttons in a grid of three columns: the dock stays narrow beside the 3D view.
+  auto* grid = new QGridLayout();
+  grid->setSpacing(3);
+  int cell = 0;
+  auto button = [this, grid, &cell](const QString& text, const QString& name, const QString& tip) {
     auto* b = new QPushButton(text, this);
     b->setObjectName(name);
     b->setToolTip(tip);
-    l->addWidget(b);
+    b->setMinimumWidth(kButtonWidth);  // narrower than its text's margins want, still legible
+    grid->addWidget(b, cell / 3, cell % 3);
+    ++cell;
     return b;
   };
-  connect(button(row1, tr("Teach"), "wpTeach",
-                 tr("Record the current state as a new waypoint (Ctrl+T)")),
+  connect(button(tr("Teach"), "wpTeach", tr("Record the current state as a new waypoint (Ctrl+T)")),
           &QPushButton::clicked, this, [this] { teach(); });
-  connect(button(row1, tr("Touch up"), "wpTouchUp",
+  connect(button(tr("Touch up"), "wpTouchUp",
                  tr("Replace the selected waypoint with the current state")),
           &QPushButton::clicked, this, [this] { touchUp(currentRow()); });
-  connect(button(row1, tr("Delete"), "wpDelete", tr("Delete the selected waypoint")),
+  connect(button(tr("Delete"), "wpDelete", tr("Delete the selected waypoint")),
           &QPushButton::clicked, this, [this] { remove(currentRow()); });
-  connect(button(row1, tr("Up"), "wpUp", tr("Move up")), &QPushButton::clicked, this,
+  connect(button(tr("Up"), "wpUp", tr("Move up")), &QPushButton::clicked, this,
           [this] { moveRow(currentRow(), -1); });
-  connect(button(row1, tr("Down"), "wpDown", tr("Move down")), &QPushButton::clicked, this,
+  connect(button(tr("Down"), "wpDown", tr("Move down")), &QPushButton::clicked, this,
           [this] { moveRow(currentRow(), +1); });
-  lay->addLayout(row1);
-
-  auto* row2 = new QHBoxLayout();
-  auto* go = button(row2, tr("Go to (hold)"), "wpGoTo",
-                    tr("Hold to move to the selected waypoint; release to stop"));
+  ++cell;
+  auto* go =
+      button(tr("Go to ▶"), "wpGoTo", tr("Hold to move to the selected waypoint; release to stop"));
   connect(go, &QPushButton::pressed, this, [this, go] { beginGoTo(currentRow(), go); });
   connect(go, &QPushButton::released, this, &WaypointsPanel::endHold);
-  auto* play = button(row2, tr("Play (hold)"), "wpPlay",
+  auto* play = button(tr("Play ▶"), "wpPlay",
                       tr("Hold to play the program from the selected waypoint; release to pause"));
   connect(play, &QPushButton::pressed, this, [this, play] { beginPlay(false, play); });
   connect(play, &QPushButton::released, this, &WaypointsPanel::endHold);
-  auto* step = button(row2, tr("Step (hold)"), "wpStep",
+  auto* step = button(tr("Step ▶"), "wpStep",
                       tr("Hold to go to the selected waypoint, then select the next"));
   connect(step, &QPushButton::pressed, this, [this, step] { beginPlay(true, step); });
   connect(step, &QPushButton::released, this, &WaypointsPanel::endHold);
   for (QPushButton* b : {go, play, step}) b->setFocusPolicy(Qt::NoFocus);
-  lay->addLayout(row2);
+  auto* holdNote = new QLabel(tr("▶: hold to run, release to stop"), this);
+  holdNote->setEnabled(false);  // greyed: a note, not a control
+  holdNote->setWordWrap(true);
+  grid->addWidget(holdNote, 3, 0, 1, 3);
+  lay->addLayout(grid);
 
-  auto* form = new QFormLayout();
+  // What newly taught waypoints get; each waypoint's own are edited in the table.
+  auto* defaults = new QHBoxLayout();
+  defaults->addWidget(new QLabel(tr("New:"), this));
   speed_ = new QDoubleSpinBox(this);
-  speed_->setRange(1, 100);
+  speed_->setObjectName("wpNewSpeed");
+  speed_->setRange(kMinWaypointSpeed * 100.0, 100);
   speed_->setSuffix(" %");
   speed_->setValue(50);
+  speed_->setToolTip(tr("Speed of newly taught waypoints"));
   dwell_ = new QDoubleSpinBox(this);
-  dwell_->setRange(0, 600);
+  dwell_->setObjectName("wpNewDwell");
+  dwell_->setRange(0, kMaxDwell);
   dwell_->setSuffix(" s");
-  auto setParam = [this] {
-    const int r = currentRow();
-    if (r < 0) return;
-    auto& w = program_.waypoints[static_cast<std::size_t>(r)];
-    w.speed = speed_->value() / 100.0;
-    w.dwell = dwell_->value();
-    setDirty(true);
-  };
-  connect(speed_, &QDoubleSpinBox::valueChanged, this, setParam);
-  connect(dwell_, &QDoubleSpinBox::valueChanged, this, setParam);
-  form->addRow(tr("Speed"), speed_);
-  form->addRow(tr("Dwell"), dwell_);
-  lay->addLayout(form);
+  dwell_->setToolTip(tr("Dwell of newly taught waypoints"));
+  for (QDoubleSpinBox* b : {speed_, dwell_}) {
+    b->setDecimals(1);
+    b->setMinimumWidth(kButtonWidth);
+  }
+  defaults->addWidget(speed_, 1);
+  defaults->addWidget(dwell_, 1);
+  lay->addLayout(defaults);
 
-  auto* row3 = new QHBoxLayout();
-  connect(button(row3, tr("Save…"), "wpSave", tr("Save the program as JSON (Ctrl+S)")),
+  cell = 12;  // the fifth row
+  connect(button(tr("Save…"), "wpSave", tr("Save the program as JSON (Ctrl+S)")),
           &QPushButton::clicked, this, [this] {
             QString path = file_.isEmpty()
                                ? QFileDialog::getSaveFileName(this, tr("Save program"), {},
@@ -128,8 +126,8 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
             QString err;
             if (!save(path, &err)) QMessageBox::critical(this, tr("Save failed"), err);
           });
-  connect(button(row3, tr("Load…"), "wpLoad", tr("Load a program (Ctrl+O)")), &QPushButton::clicked,
-          this, [this] {
+  connect(button(tr("Load…"), "wpLoad", tr("Load a program (Ctrl+O)")), &QPushButton::clicked, this,
+          [this] {
             if (!maybeKeepChanges()) return;
             const QString path =
                 QFileDialog::getOpenFileName(this, tr("Load program"), {}, tr("Programs (*.json)"));
@@ -137,9 +135,9 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
             QString err;
             if (!load(path, &err)) QMessageBox::critical(this, tr("Load failed"), err);
           });
-  lay->addLayout(row3);
   status_ = new QLabel(this);
   status_->setObjectName("wpStatus");
+  status_->setWordWrap(true);  // a long file name or reason must not widen the dock
   lay->addWidget(status_);
   refresh_.setInterval(HoldGuard::refreshIntervalMs(kDefaultDeadmanTimeout));
   connect(&refresh_, &QTimer::timeout, this, &WaypointsPanel::tick);
@@ -148,19 +146,19 @@ WaypointsPanel::WaypointsPanel(std::shared_ptr<const Manipulator> manipulator,
 }
 
 int WaypointsPanel::currentRow() const {
-  return list_->currentRow();
+  return table_->currentRow();
 }
 void WaypointsPanel::setCurrentRow(int r) {
-  list_->setCurrentRow(r);
+  table_->setCurrentCell(r, 0);
 }
 
 void WaypointsPanel::setState(const ConsoleState& s) {
   state_ = s;
   if (const int ms = HoldGuard::refreshIntervalMs(s.deadmanTimeout); ms != refresh_.interval())
     refresh_.setInterval(ms);
-  if (holding_ && s.programIndex >= 0 && s.programIndex != list_->currentRow() &&
+  if (holding_ && s.programIndex >= 0 && s.programIndex != currentRow() &&
       s.mode == Mode::PlayingProgram)
-    list_->setCurrentRow(s.programIndex);
+    setCurrentRow(s.programIndex);
 }
 
 void WaypointsPanel::teach(const QString& name) {
@@ -175,7 +173,7 @@ void WaypointsPanel::teach(const QString& name) {
   const int at = currentRow() < 0 ? static_cast<int>(program_.waypoints.size()) : currentRow() + 1;
   program_.waypoints.insert(program_.waypoints.begin() + at, w);
   refreshList();
-  list_->setCurrentRow(at);
+  setCurrentRow(at);
   setDirty(true);
 }
 
@@ -197,7 +195,7 @@ void WaypointsPanel::remove(int r) {
   if (r < 0 || r >= static_cast<int>(program_.waypoints.size())) return;
   program_.waypoints.erase(program_.waypoints.begin() + r);
   refreshList();
-  list_->setCurrentRow(std::min(r, static_cast<int>(program_.waypoints.size()) - 1));
+  setCurrentRow(std::min(r, static_cast<int>(program_.waypoints.size()) - 1));
   setDirty(true);
 }
 
@@ -207,7 +205,7 @@ void WaypointsPanel::moveRow(int r, int d) {
   std::swap(program_.waypoints[static_cast<std::size_t>(r)],
             program_.waypoints[static_cast<std::size_t>(to)]);
   refreshList();
-  list_->setCurrentRow(to);
+  setCurrentRow(to);
   setDirty(true);
 }
 
@@ -318,7 +316,7 @@ void WaypointsPanel::endHold() {
   // After a single step, select the next waypoint so the next press goes on.
   if (state_.stopReason == "step done" &&
       currentRow() + 1 < static_cast<int>(program_.waypoints.size()))
-    list_->setCurrentRow(currentRow() + 1);
+    setCurrentRow(currentRow() + 1);
 }
 
 void WaypointsPanel::tick() {
@@ -331,25 +329,10 @@ void WaypointsPanel::tick() {
 }
 
 void WaypointsPanel::refreshList() {
-  updatingList_ = true;
-  const int cur = list_->currentRow();
-  list_->clear();
   std::vector<Pose> poses;
-  for (const auto& w : program_.waypoints) {
-    auto* it = new QListWidgetItem(QString::fromStdString(w.name), list_);
-    it->setFlags(it->flags() | Qt::ItemIsEditable);
-    const Pose pose = waypointPose(*manip_, w);
-    const Eigen::Vector3d p = pose.translation();
-    it->setToolTip(QString("{P} at (%1, %2, %3) in {B}, speed %4 %, dwell %5 s")
-                       .arg(p.x(), 0, 'f', 2)
-                       .arg(p.y(), 0, 'f', 2)
-                       .arg(p.z(), 0, 'f', 2)
-                       .arg(w.speed * 100, 0, 'f', 0)
-                       .arg(w.dwell));
-    poses.push_back(pose);
-  }
-  list_->setCurrentRow(std::min(cur, list_->count() - 1));
-  updatingList_ = false;
+  poses.reserve(program_.waypoints.size());
+  for (const auto& w : program_.waypoints) poses.push_back(waypointPose(*manip_, w));
+  table_->setProgram(program_, poses);
   emit waypointsChanged(poses);
 }
 

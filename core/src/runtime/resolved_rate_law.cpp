@@ -29,6 +29,17 @@ ControlResult ResolvedRateLaw::translate(const StepResult& s) const {
   return r;
 }
 
+ControlResult ResolvedRateLaw::held() const {
+  // The controller evaluates the task at reset and after each step: its metrics are those of
+  // the Phi it holds.
+  const StepResult& s = controller_.state();
+  ControlResult r;
+  r.status.code = StepCode::Held;
+  r.sigmaMin = s.sigmaMin;
+  r.conditionNumber = s.conditionNumber;
+  return r;
+}
+
 Result<> ResolvedRateLaw::requestSettings(const ControllerSettings& settings) {
   if (settings.obstacles.size() > kMaxObstacles)
     return fail(std::to_string(settings.obstacles.size()) + " obstacles refused: at most " +
@@ -56,13 +67,9 @@ ControlResult ResolvedRateLaw::step(const ControlCommand& c, double dt, JointVec
   switch (c.kind) {
     case ControlCommand::Kind::Hold: {
       controller_.cancelTarget();
-      const StepResult& s = controller_.state();
-      phi = s.phi;
-      real = s.real;
-      r.status.code = StepCode::Held;
-      r.sigmaMin = s.sigmaMin;
-      r.conditionNumber = s.conditionNumber;
-      return r;
+      phi = controller_.state().phi;
+      real = controller_.state().real;
+      return held();
     }
     case ControlCommand::Kind::CartesianJog:
       r = translate(controller_.stepCartesian(c.twist * scale, c.frame, dt));

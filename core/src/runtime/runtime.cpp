@@ -374,6 +374,7 @@ bool Runtime::resync(const char* why) {
     return false;
   }
   law_.reset(phi_);
+  result_ = law_.held();  // the singularity metrics of this Phi before the first step
   realCmd_ = syncReal_;
   supervisor_.arm(syncReal_);
   synced_ = true;  // this cycle sends syncReal_ itself, not the law's IK(FK(L))

@@ -16,6 +16,7 @@
 #include "vgt/types.hpp"
 
 #include <cstdint>
+#include <limits>
 
 namespace vgt {
 
@@ -70,6 +71,15 @@ class ControlLaw {
   // One control cycle. `phi` and `real` receive the new virtual and commanded real joints.
   virtual ControlResult step(const ControlCommand& command, double dt, JointVector& phi,
                              JointVector& real) = 0;
+  // What a Hold step would report now, without stepping: after reset(phi), the metrics of
+  // that Phi, so that the singularity readout is true before the first control cycle. A law
+  // that does not know them reports NaN.
+  virtual ControlResult held() const {
+    ControlResult r;
+    r.status.code = StepCode::Held;
+    r.sigmaMin = r.conditionNumber = std::numeric_limits<double>::quiet_NaN();
+    return r;
+  }
 };
 
 }  // namespace vgt

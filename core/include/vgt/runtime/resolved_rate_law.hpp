@@ -28,6 +28,7 @@ class ResolvedRateLaw final : public ControlLaw {
   void reset(const JointVector& phi) override;
   ControlResult step(const ControlCommand& command, double dt, JointVector& phi,
                      JointVector& real) override;
+  ControlResult held() const override;
 
   // Direct access: only between cycles of a stepped runtime, or with the runtime stopped (the
   // controller is not thread-safe).

@@ -1,9 +1,12 @@
 #pragma once
-// The strip charts dock: chosen real joints over time against their limits. It sends nothing.
+// The strip charts dock: chosen real joints over time against their limits, and the clearance
+// of the truss to the cell. It sends nothing.
 
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
 
+#include <QList>
+#include <QPointF>
 #include <QWidget>
 
 #include <memory>
@@ -17,24 +20,40 @@ class QValueAxis;
 
 namespace vgt::gui {
 
-// Strip charts of chosen real joints against their limits over the last N seconds.
+// Strip charts of the last N seconds, the time axis ending at now (0 s, the latest sample):
+// chosen real joints as fractions of their ranges against their limits (left axis), and the
+// clearance to the cell against the minimum clearance, in inches (right axis).
 class ChartsPanel : public QWidget {
   Q_OBJECT
  public:
   ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget* parent = nullptr);
   void setState(const ConsoleState& state);
+  // The row of the clearance channel in the channel list (after the real joints).
+  int clearanceRow() const;
 
  private:
+  struct Channel {
+    int row = -1;  // in the channel list: a real joint, or clearanceRow()
+    QLineSeries* series = nullptr;
+    QList<QPointF> samples;  // (time since the backend started, value)
+  };
   void rebuildSeries();
+  void redraw(double now);
+  QLineSeries* addLine(const QString& name, const QColor& color, Qt::PenStyle style, int width,
+                       QValueAxis* axis);
   std::shared_ptr<const Manipulator> manip_;
-  QListWidget* joints_ = nullptr;
+  QListWidget* channels_ = nullptr;
   QSpinBox* window_ = nullptr;
   QChartView* view_ = nullptr;
-  std::vector<QLineSeries*> series_;
-  std::vector<int> shown_;
+  QLineSeries* minLine_ = nullptr;
+  QLineSeries* maxLine_ = nullptr;
+  QLineSeries* clearanceLine_ = nullptr;  // the minimum clearance, when the channel is shown
+  std::vector<Channel> shown_;
   QValueAxis* axisX_ = nullptr;
   QValueAxis* axisY_ = nullptr;
+  QValueAxis* axisClearance_ = nullptr;
   double lastSample_ = -1.0;
+  double clearance_ = kDefaultClearance;
 };
 
 }  // namespace vgt::gui

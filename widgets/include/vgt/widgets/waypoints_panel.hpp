@@ -1,5 +1,5 @@
 #pragma once
-// The waypoint list, a thin view over the console state: it keeps the program being taught
+// The waypoint table, a thin view over the console state: it keeps the program being taught
 // and sends go-to and play as hold-to-run ConsoleCommands.
 
 #include "vgt/manipulator.hpp"
@@ -16,11 +16,13 @@
 
 class QDoubleSpinBox;
 class QLabel;
-class QListWidget;
 
 namespace vgt::gui {
 
-// The teach / touch-up / go-to / play list of waypoints, and program files (the core's program
+class WaypointTable;
+
+// The teach / touch-up / go-to / play table of waypoints (name, target, pose of {P}, speed
+// and dwell, the last two edited in place), and program files (the core's program
 // format, vgt/runtime/program.hpp: validated on load, saved atomically).
 class WaypointsPanel : public QWidget {
   Q_OBJECT
@@ -75,11 +77,10 @@ class WaypointsPanel : public QWidget {
   bool playing_ = false;
   QTimer refresh_;
   HoldGuard guard_;
-  QListWidget* list_ = nullptr;
+  WaypointTable* table_ = nullptr;
   QDoubleSpinBox* speed_ = nullptr;
   QDoubleSpinBox* dwell_ = nullptr;
   QLabel* status_ = nullptr;
-  bool updatingList_ = false;
 };
 
 }  // namespace vgt::gui
