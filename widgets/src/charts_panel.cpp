@@ -3,8 +3,12 @@
 #include <QChart>
 #include <QChartView>
 #include <QHBoxLayout>
+#include <QIcon>
+#include <QLabel>
 #include <QLineSeries>
 #include <QListWidget>
+#include <QPixmap>
+#include <QSignalBlocker>
 #include <QSpinBox>
 #include <QVBoxLayout>
 #include <QValueAxis>
@@ -31,6 +35,13 @@ const std::array<QColor, 8> kChannelColors{{{30, 160, 60},
                                             {90, 90, 90},
                                             {0, 110, 110}}};
 
+// The channel's colour as a square before its name: the list is the chart's legend.
+void swatch(QListWidgetItem* item, const QColor& color) {
+  QPixmap square(10, 10);
+  square.fill(color);
+  item->setIcon(QIcon(square));
+}
+
 // A tick step of 1, 2 or 5 times a power of ten giving about six intervals over `span`.
 double niceStep(double span) {
   const double raw = span / 6.0;
@@ -45,12 +56,16 @@ double niceStep(double span) {
 ChartsPanel::ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget* parent)
     : QWidget(parent), manip_(std::move(manipulator)) {
   setObjectName("chartsPanel");
-  auto* lay = new QHBoxLayout(this);
+  // The channels above the chart, wrapped in rows, and the chart below: the dock is a
+  // narrow column beside the 3D view, tall rather than wide.
+  auto* lay = new QVBoxLayout(this);
   lay->setContentsMargins(4, 4, 4, 4);
-  auto* side = new QVBoxLayout();
   channels_ = new QListWidget(this);
   channels_->setObjectName("chartJoints");
-  channels_->setMaximumWidth(90);
+  channels_->setFlow(QListView::LeftToRight);
+  channels_->setWrapping(true);
+  channels_->setResizeMode(QListView::Adjust);
+  channels_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Fixed);
   for (int i = 0; i < manip_->realDof(); ++i) {
     auto* it = new QListWidgetItem(
         QString::fromStdString(manip_->realNames()[static_cast<std::size_t>(i)]), channels_);
@@ -62,17 +77,32 @@ ChartsPanel::ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget
   clearance->setFlags(clearance->flags() | Qt::ItemIsUserCheckable);
   clearance->setCheckState(Qt::Checked);
   clearance->setToolTip(tr("The smallest member-obstacle distance, in inches (right axis)"));
+  // Room for every channel in rows of two (more where the dock is wider).
+  const int rowHeight = channels_->sizeHintForRow(0);
+  channels_->setFixedHeight(rowHeight * ((channels_->count() + 1) / 2) +
+                            2 * channels_->frameWidth() + 4);
   connect(channels_, &QListWidget::itemChanged, this, [this] { rebuildSeries(); });
-  side->addWidget(channels_);
+  auto* top = new QHBoxLayout();
+  top->addWidget(channels_, 1);
   window_ = new QSpinBox(this);
   window_->setRange(5, 600);
   window_->setValue(30);
   window_->setSuffix(" s");
   window_->setToolTip(tr("Time window of the charts"));
-  side->addWidget(window_);
-  lay->addLayout(side);
+  top->addWidget(window_, 0, Qt::AlignTop);
+  lay->addLayout(top);
+  auto* note = new QLabel(
+      tr("<span style='color:%1'>- - min</span> &nbsp; <span style='color:%2'>- - max</span> "
+         "&nbsp; <span style='color:%3'>··· min clearance</span>")
+          .arg(kMinColor.name(), kMaxColor.name(), kClearanceColor.name()),
+      this);
+  note->setObjectName("chartLimits");
+  note->setWordWrap(true);
+  lay->addWidget(note);
   auto* chart = new QChart();
-  chart->legend()->setAlignment(Qt::AlignRight);
+  // The channel list is the legend (each shown channel with its colour), and a note names
+  // the limit lines: a legend inside the chart would take the narrow dock's width.
+  chart->legend()->setVisible(false);
   chart->setMargins(QMargins(2, 2, 2, 2));
   // The chart squeezes into a narrow dock (its legend and axes would ask for more; the view
   // takes the chart's minimum as its own).
@@ -85,6 +115,10 @@ ChartsPanel::ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget
   axisY_ = new QValueAxis();
   axisY_->setTitleText(tr("fraction of range"));
   axisY_->setRange(-0.05, 1.05);
+  axisY_->setTickType(QValueAxis::TicksDynamic);
+  axisY_->setTickAnchor(0.0);
+  axisY_->setTickInterval(0.5);
+  axisY_->setLabelFormat("%.1f");
   axisClearance_ = new QValueAxis();
   axisClearance_->setTitleText(tr("clearance (in)"));
   axisClearance_->setLabelFormat("%.1f");
@@ -131,8 +165,12 @@ void ChartsPanel::rebuildSeries() {
   minLine_ = addLine(tr("min"), kMinColor, Qt::DashLine, 1, axisY_);
   maxLine_ = addLine(tr("max"), kMaxColor, Qt::DashLine, 1, axisY_);
   std::size_t colour = 0;
+  const QSignalBlocker quiet(channels_);  // the swatches are no change of the checks
   for (int i = 0; i < channels_->count(); ++i) {
-    if (channels_->item(i)->checkState() != Qt::Checked) continue;
+    if (channels_->item(i)->checkState() != Qt::Checked) {
+      channels_->item(i)->setIcon(QIcon());
+      continue;
+    }
     Channel c;
     c.row = i;
     const bool isClearance = i == clearanceRow();
@@ -143,6 +181,7 @@ void ChartsPanel::rebuildSeries() {
                       Qt::SolidLine, 2, axisY_);
     for (const Channel& o : old)
       if (o.row == i) c.samples = o.samples;  // a channel shown before keeps its history
+    swatch(channels_->item(i), c.series->pen().color());
     shown_.push_back(c);
     if (isClearance)
       clearanceLine_ =
