@@ -41,6 +41,7 @@ class JogMeter final : public ControlLaw {
 
   const char* name() const override { return law_.name(); }
   void reset(const JointVector& phi) override { law_.reset(phi); }
+  ControlResult held() const override { return law_.held(); }
   ControlResult step(const ControlCommand& c, double dt, JointVector& phi,
                      JointVector& real) override {
     if (c.kind != ControlCommand::Kind::CartesianJog ||
