@@ -3,8 +3,8 @@
 # (include/vgt/widgets/console_model.hpp); RuntimeConsole implements both over vgt::Runtime.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts 3DCore 3DRender 3DExtras 3DLogic 3DInput)
 
-file(GLOB VGT_WIDGETS_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-file(GLOB VGT_WIDGETS_HEADERS CONFIGURE_DEPENDS include/vgt/widgets/*.hpp)
+file(GLOB VGT_WIDGETS_SOURCES CONFIGURE_DEPENDS src/*.cpp src/teleop/*.cpp)
+file(GLOB VGT_WIDGETS_HEADERS CONFIGURE_DEPENDS include/vgt/widgets/*.hpp include/vgt/widgets/teleop/*.hpp)
 add_library(vgt_widgets ${VGT_WIDGETS_SOURCES} ${VGT_WIDGETS_HEADERS})
 add_library(vgt::widgets ALIAS vgt_widgets)
 set_target_properties(vgt_widgets PROPERTIES AUTOMOC ON EXPORT_NAME widgets OUTPUT_NAME vgt-widgets)
@@ -14,6 +14,9 @@ target_link_libraries(vgt_widgets
   PRIVATE Qt6::Charts Qt6::3DCore Qt6::3DRender Qt6::3DExtras Qt6::3DLogic Qt6::3DInput)
 find_package(Threads REQUIRED)
 target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
+# Teleoperation input (widgets/src/teleop): gamepads through SDL2, the SpaceMouse through libspnav.
+find_package(SDL2 REQUIRED)
+target_link_libraries(vgt_widgets PRIVATE SDL2::SDL2)
 vgt_set_warnings(vgt_widgets)
 # The Qt3D renderer's shaders, compiled in and read from :/vgt/shaders at run time.
 qt_add_resources(vgt_widgets vgt_widgets_shaders PREFIX /vgt/shaders BASE resources/shaders

@@ -31,6 +31,15 @@ target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
 
+# Teleoperation input: the gamepad through SDL's virtual joystick, the SpaceMouse through the
+# real libspnav against an emulated spacenavd.
+vgt_gui_test(vgt_teleop_tests test_teleop_gamepad.cpp)
+find_package(SDL2 REQUIRED)
+target_link_libraries(vgt_teleop_tests PRIVATE SDL2::SDL2)
+target_compile_definitions(vgt_teleop_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
+gtest_discover_tests(vgt_teleop_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
+
 # The console's runtime adapter in its threaded mode (no Qt event loop, no display): the
 # runtime's loop and connector threads against the UI thread's calls. Label tsan-console: the
 # tsan preset's build runs it under ThreadSanitizer (tsan.supp: Qt is not instrumented).
