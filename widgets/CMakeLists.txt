@@ -17,6 +17,10 @@ target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
 # Teleoperation input (widgets/src/teleop): gamepads through SDL2, the SpaceMouse through libspnav.
 find_package(SDL2 REQUIRED)
 target_link_libraries(vgt_widgets PRIVATE SDL2::SDL2)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SPNAV REQUIRED IMPORTED_TARGET spnav)
+find_package(X11 REQUIRED)  # Debian's libspnav is built with its X11 protocol too
+target_link_libraries(vgt_widgets PRIVATE PkgConfig::SPNAV X11::X11)
 vgt_set_warnings(vgt_widgets)
 # The Qt3D renderer's shaders, compiled in and read from :/vgt/shaders at run time.
 qt_add_resources(vgt_widgets vgt_widgets_shaders PREFIX /vgt/shaders BASE resources/shaders
