@@ -1,6 +1,7 @@
 #include "console_app.hpp"
 
 #include "vgt/widgets/panels.hpp"
+#include "vgt/widgets/teleop/teleop_panel.hpp"
 
 #include <QApplication>
 #include <QMessageBox>
@@ -26,6 +27,7 @@ int runConsole(StartOptions o) {
       continue;
     }
     MainWindow w(*session);
+    installTeleop(&w, w.hub(), o.input);
     w.show();
     w.hub()->start();
     return qApp->exec();

@@ -1,6 +1,7 @@
 #include "start_dialog.hpp"
 
 #include "vgt/config.hpp"
+#include "vgt/widgets/teleop/teleop_panel.hpp"
 
 #include <QCanBus>
 #include <QComboBox>
@@ -96,6 +97,13 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent)
   connect(can_, &QRadioButton::toggled, this, syncCan);
   syncCan();
   lay->addWidget(be);
+  input_ = new QComboBox(this);
+  input_->setObjectName("startInput");
+  input_->addItems(teleopInputKinds());
+  input_->setCurrentText(initial.input);
+  auto* inputForm = new QFormLayout();
+  inputForm->addRow(tr("Teleoperation input"), input_);
+  lay->addLayout(inputForm);
   message_ = new QLabel(this);
   message_->setObjectName("startMessage");
   message_->setWordWrap(true);
@@ -122,6 +130,7 @@ StartOptions StartDialog::options() const {
   o.canPlugin = plugin_->currentData().toString();
   o.canInterface = interface_->text().trimmed();
   o.canBitrate = bitrate_->currentData().toInt();
+  o.input = input_->currentText();
   return o;
 }
 

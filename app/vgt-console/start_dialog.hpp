@@ -29,6 +29,7 @@ class StartDialog : public QDialog {
   QComboBox* plugin_ = nullptr;
   QLineEdit* interface_ = nullptr;
   QComboBox* bitrate_ = nullptr;
+  QComboBox* input_ = nullptr;
   QLabel* message_ = nullptr;
 };
 

@@ -1,5 +1,7 @@
 #include "start_options.hpp"
 
+#include "vgt/widgets/teleop/teleop_panel.hpp"
+
 #include <QCommandLineParser>
 
 namespace vgt::gui {
@@ -33,6 +35,10 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       "priority");
   p.addOptions(
       {version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime});
+  const QCommandLineOption input(
+      "input", "Teleoperation device: spacemouse, gamepad or none (default: buttons and keys).",
+      "spacemouse|gamepad|none");
+  p.addOption(input);
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -56,6 +62,11 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   }
   if (o.backend != "sim" && o.backend != "can") {
     if (error) *error = QString("--backend: \"%1\" is not sim or can").arg(o.backend);
+    return false;
+  }
+  if (p.isSet(input)) o.input = p.value(input);
+  if (!teleopInputKinds().contains(o.input)) {
+    if (error) *error = QString("--input: \"%1\" is not spacemouse, gamepad or none").arg(o.input);
     return false;
   }
   o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface);

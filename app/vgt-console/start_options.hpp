@@ -24,6 +24,7 @@ struct StartOptions {
   // (docs/performance.md, Console).
   int realtimePriority = 20;
   bool version = false;
+  QString input = "none";  // --input: the teleoperation device (spacemouse | gamepad | none)
 };
 
 // Parse the command line; false and a message on a bad flag (the help text for --help).

@@ -33,7 +33,7 @@ gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
 
 # Teleoperation input: the gamepad through SDL's virtual joystick, the SpaceMouse through the
 # real libspnav against an emulated spacenavd.
-vgt_gui_test(vgt_teleop_tests test_teleop_gamepad.cpp test_teleop_spacemouse.cpp)
+vgt_gui_test(vgt_teleop_tests test_teleop_gamepad.cpp test_teleop_spacemouse.cpp test_teleop_console.cpp)
 find_package(SDL2 REQUIRED)
 target_link_libraries(vgt_teleop_tests PRIVATE SDL2::SDL2)
 target_compile_definitions(vgt_teleop_tests PRIVATE VGT_GUI_PLATFORM="offscreen")

@@ -10,8 +10,11 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 build="${1:-build/dev}"
 ctest --test-dir "$build" -R '^gui\.(self_test|render3d)$' --output-on-failure
+# The teleoperation input display (offscreen, a virtual gamepad).
+ctest --test-dir "$build" -R 'TeleopPanelView\.DisplayShows' --output-on-failure
 art="$build/gui-artifacts"
 cp "$art/console-selftest-window.png" docs/images/console-window.png
 cp "$art/console-view3d-start.png" docs/images/console-view3d-start.png
 cp "$art/console-view3d-fig9-end.png" docs/images/console-view3d-fig9-end.png
+cp "$art/teleop-input.png" docs/images/teleop-input.png
 echo "docs/images updated from $art"
