@@ -279,7 +279,9 @@ if(TARGET vgt-console)
   # Not needed to run on X11 or Wayland, but the usual companions of a Qt 6 desktop program:
   # the VNC platform and the Qt 3D geometry loaders (for meshes from files), and the SVG
   # image plugin for the scalable icon.
-  set(CPACK_DEBIAN_CONSOLE_PACKAGE_RECOMMENDS "qt6-qpa-plugins, libqt6svg6")
+  # spacenavd: the daemon the SpaceMouse input talks to (--input spacemouse); its library
+  # (libspnav0) and SDL2 (libsdl2-2.0-0, gamepads) come into Depends through dpkg-shlibdeps.
+  set(CPACK_DEBIAN_CONSOLE_PACKAGE_RECOMMENDS "qt6-qpa-plugins, libqt6svg6, spacenavd")
   set(CPACK_DEBIAN_CONSOLE_PACKAGE_SUGGESTS "qt6-3d-defaultgeometryloader-plugin")
 endif()
 # The first line is the Debian summary (cpack-project-config.cmake keeps CPack from putting

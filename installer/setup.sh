@@ -21,6 +21,8 @@ PACKAGES=(
   # libraries
   libeigen3-dev nlohmann-json3-dev
   qt6-base-dev qt6-3d-dev qt6-serialbus-dev libqt6serialbus6 qt6-charts-dev libqt6opengl6-dev qt6-svg-dev qt6-qpa-plugins
+  # teleoperation input: gamepads (SDL2 GameController) and the SpaceMouse (libspnav, spacenavd)
+  libsdl2-dev libspnav-dev
   # tests, benchmarks and their baselines
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   # fuzzing (libFuzzer) and the compiler cache of the test builds
