@@ -167,6 +167,35 @@ TEST_F(Gamepad, DeflectedAtEnableDoesNotMoveUntilNeutral) {
   EXPECT_GT(lastJog()->twist[1], 0.8);
 }
 
+// The jog's own rule, without the runtime's refusal of a jog held through a fault: after
+// the console's mode stops and starts sending commands, the held stick sends nothing until
+// it has been back at neutral.
+TEST_F(Gamepad, ModeChangesWhileDeflectedWaitForNeutral) {
+  attach();
+  makeJog(&fake);
+  fake.state.mode = Mode::Enabled;
+  jog->setState(fake.state);
+  jog->tick();
+  holdEnabling(true);
+  jog->tick();
+  setAxis(SDL_CONTROLLER_AXIS_LEFTX, 1.0);
+  jog->tick();
+  ASSERT_EQ(fake.count(Kind::JogCartesian), 1);
+  fake.state.mode = Mode::Fault;  // an E-stop
+  jog->setState(fake.state);
+  EXPECT_EQ(fake.latest()->kind, Kind::StopMotion) << fake.sequence();
+  jog->tick();
+  fake.state.mode = Mode::Enabled;  // reset and enabled, stick and button still held
+  jog->setState(fake.state);
+  for (int k = 0; k < 5; ++k) jog->tick();
+  EXPECT_EQ(fake.count(Kind::JogCartesian), 1) << fake.sequence();
+  setAxis(SDL_CONTROLLER_AXIS_LEFTX, 0.0);
+  jog->tick();
+  setAxis(SDL_CONTROLLER_AXIS_LEFTX, 1.0);
+  jog->tick();
+  EXPECT_EQ(fake.count(Kind::JogCartesian), 2);
+}
+
 TEST_F(Gamepad, FocusLossEndsTheJog) {
   attach();
   makeJog(&fake);

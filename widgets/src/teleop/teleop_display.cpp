@@ -55,7 +55,7 @@ void TeleopDisplay::paintEvent(QPaintEvent*) {
              fm.elidedText(headline(sample_), Qt::ElideRight, width() - 8));
   p.setPen(QColor(110, 110, 110));
   p.drawText(QRect(4, line + 4, width() - 8, line), Qt::AlignLeft | Qt::AlignVCenter,
-             fm.elidedText(tr("grey: deflection, green: commanded; right: not followed by {P} "
+             fm.elidedText(tr("grey: deflection, green: sent; right: not followed "
                               "(in/s, deg/s)"),
                            Qt::ElideRight, width() - 8));
   const int top = 2 * line + 10;
