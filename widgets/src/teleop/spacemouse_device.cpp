@@ -66,6 +66,8 @@ void SpaceMouseDevice::drain() {
           buttons_ = ev.button.press ? (buttons_ | bit) : (buttons_ & ~bit);
         }
         break;
+      // spacenavd sends device events to protocol-1 clients by default; one of protocol 0
+      // does not, and then only the daemon's exit is seen.
       case SPNAV_EVENT_DEV:
         devicePresent_ = ev.dev.op == SPNAV_DEV_ADD;
         deflection_.setZero();
