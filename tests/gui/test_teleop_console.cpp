@@ -12,6 +12,8 @@
 
 #include <SDL.h>
 
+#include <QDockWidget>
+#include <QMainWindow>
 #include <QPushButton>
 #include <QTemporaryDir>
 
@@ -111,6 +113,25 @@ class TeleopPanelView : public test::TeleopFixture {
   SDL_Joystick* pad = nullptr;
   TeleopPanel* panel = nullptr;
 };
+
+TEST_F(TeleopPanelView, InstalledInTheMainWindowAsItsOwnDockUnlessNone) {
+  QMainWindow main;
+  ConsoleHub hub(&fake);
+  EXPECT_EQ(installTeleop(&main, &hub, "none"), nullptr);
+  EXPECT_EQ(main.findChild<QDockWidget*>("dockTeleop"), nullptr);
+  TeleopPanel* p = installTeleop(&main, &hub, "gamepad");
+  ASSERT_NE(p, nullptr);
+  auto* dock = main.findChild<QDockWidget*>("dockTeleop");
+  ASSERT_NE(dock, nullptr);
+  EXPECT_EQ(dock->widget(), p);
+  EXPECT_EQ(p->jog()->device()->kind(), "gamepad");
+  // The hub's states reach the jog (and through it the display).
+  fake.state.mode = Mode::Enabled;
+  fake.state.unfollowed[3] = 0.25;
+  hub.pump();
+  p->jog()->tick();
+  EXPECT_EQ(p->jog()->sample().unfollowed[3], 0.25);
+}
 
 TEST_F(TeleopPanelView, CalibratedNeutralIsWhereTheDeviceRests) {
   // A pad whose left stick rests off-centre: without calibration it reads as deflected.

@@ -9,6 +9,8 @@
 
 #include <SDL.h>
 
+#include <QKeyEvent>
+
 #include <cmath>
 
 using namespace vgt;
@@ -194,6 +196,33 @@ TEST_F(Gamepad, ModeChangesWhileDeflectedWaitForNeutral) {
   setAxis(SDL_CONTROLLER_AXIS_LEFTX, 1.0);
   jog->tick();
   EXPECT_EQ(fake.count(Kind::JogCartesian), 2);
+}
+
+TEST_F(Gamepad, SpaceAsTheEnablingControl) {
+  attach();
+  makeJog(&fake);
+  TeleopSettings s = jog->settings();
+  s.enabling = EnablingControl::SpaceKey;
+  jog->setSettings(s);
+  jog->tick();
+  holdEnabling(true);  // the shoulder button no longer enables
+  setAxis(SDL_CONTROLLER_AXIS_LEFTX, 1.0);
+  for (int k = 0; k < 3; ++k) jog->tick();
+  EXPECT_EQ(fake.count(Kind::JogCartesian), 0) << fake.sequence();
+  setAxis(SDL_CONTROLLER_AXIS_LEFTX, 0.0);
+  QTest::keyPress(window.get(), Qt::Key_Space);
+  jog->tick();
+  setAxis(SDL_CONTROLLER_AXIS_LEFTX, 1.0);
+  jog->tick();
+  EXPECT_EQ(fake.count(Kind::JogCartesian), 1) << fake.sequence();
+  QTest::keyRelease(window.get(), Qt::Key_Space);
+  jog->tick();
+  EXPECT_EQ(fake.latest()->kind, Kind::StopMotion) << fake.sequence();
+  // An auto-repeat alone is not a press.
+  QKeyEvent repeat(QEvent::KeyPress, Qt::Key_Space, Qt::NoModifier, " ", true);
+  QApplication::sendEvent(window.get(), &repeat);
+  jog->tick();
+  EXPECT_EQ(fake.count(Kind::JogCartesian), 1) << fake.sequence();
 }
 
 TEST_F(Gamepad, FocusLossEndsTheJog) {
