@@ -1,6 +1,7 @@
 #include "start_options.hpp"
 
 #include "vgt/widgets/console_toolbar.hpp"
+#include "vgt/widgets/teleop/teleop_panel.hpp"
 
 #include <QCommandLineParser>
 
@@ -42,6 +43,10 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       "clearance", "Hard minimum clearance between truss and cell, in inches (default 2).", "in");
   p.addOptions({version, config, backend, plugin, iface, bitrate, selfTest, size, measure, realtime,
                 obstacles, clearance});
+  const QCommandLineOption input(
+      "input", "Teleoperation device: spacemouse, gamepad or none (default: buttons and keys).",
+      "spacemouse|gamepad|none");
+  p.addOption(input);
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -65,6 +70,11 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   }
   if (o.backend != "sim" && o.backend != "can") {
     if (error) *error = QString("--backend: \"%1\" is not sim or can").arg(o.backend);
+    return false;
+  }
+  if (p.isSet(input)) o.input = p.value(input);
+  if (!teleopInputKinds().contains(o.input)) {
+    if (error) *error = QString("--input: \"%1\" is not spacemouse, gamepad or none").arg(o.input);
     return false;
   }
   o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface);
