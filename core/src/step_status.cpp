@@ -8,13 +8,13 @@ namespace vgt {
 
 namespace {
 
-constexpr std::array<const char*, 9> kCodeNames{"none",        "held",      "target_reached",
-                                                "joint_limit", "singular",  "unassemblable",
-                                                "unreachable", "no_target", "invalid_command"};
-static_assert(kCodeNames.size() == detail::countUpTo(StepCode::InvalidCommand));
+constexpr std::array<const char*, 10> kCodeNames{
+    "none",          "held",        "target_reached", "joint_limit",     "singular",
+    "unassemblable", "unreachable", "no_target",      "invalid_command", "clearance"};
+static_assert(kCodeNames.size() == detail::countUpTo(StepCode::Clearance));
 
 // nullptr: nothing to tell the operator.
-constexpr std::array<const char*, 9> kReasons{
+constexpr std::array<const char*, 10> kReasons{
     nullptr,
     nullptr,
     "target reached",
@@ -23,7 +23,8 @@ constexpr std::array<const char*, 9> kReasons{
     "a module cannot be assembled there",
     "the target cannot be reached (no solution or wrong size)",
     "no target",
-    "invalid command"};
+    "invalid command",
+    "a truss member would come closer to an obstacle than the minimum clearance"};
 static_assert(kReasons.size() == kCodeNames.size());
 
 }  // namespace

@@ -17,6 +17,8 @@ enum class StepCode : std::uint8_t {
   Unreachable,     // a target with no solution or of the wrong size; nothing moved
   NoTarget,        // a step towards a target while there is none
   InvalidCommand,  // a non-finite rate, dt <= 0, a joint index or speed out of range
+  Clearance,       // a truss member would come closer to an obstacle than the clearance
+                   // (member, obstacle)
 };
 
 // "none", "joint_limit", ...: the names the command-line tools print.
@@ -29,6 +31,12 @@ struct StepStatus {
   int joint = -1;
   bool atMax = false;  // the side of `joint`'s limit
   int element = -1;    // Unassemblable: the chain element that cannot be assembled, or -1
+  // The truss member (index into Manipulator::geometry()'s members) and the obstacle (index
+  // into the settings' obstacles) at the clearance: the pair that stops the motion
+  // (Clearance), or, while sns carries the motion on along an obstacle, the pair it holds at
+  // the clearance. -1: none.
+  int member = -1;
+  int obstacle = -1;
 
   // The motion ended (or never started) because of this step: everything but Ok and Held.
   // TargetReached is an end as well, a wanted one.

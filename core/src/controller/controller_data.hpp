@@ -4,6 +4,7 @@
 // between steps and the per-step workspace, allocated once with the controller. No step
 // allocates: every buffer here has fixed capacity or is sized before the first step.
 
+#include "controller/clearance_constraint.hpp"
 #include "controller/obstacle_objective.hpp"
 #include "controller/target_profile.hpp"
 #include "controller/task_pseudoinverse.hpp"
@@ -42,12 +43,14 @@ struct SnsWorkspace {
   std::array<Eigen::Matrix3d, kMaxJoints> projector;
   JointVector saturatedRate;  // the held actuators' rates
   JointVector dPhiN, bestDPhi;
+  JointVector dPhiNc;      // dPhiN with the held clearance rows' rates added
   TaskJacobian jw;         // J P
   TaskPseudoinverse pinv;  // of J P
 };
 
 struct ControllerData {
-  explicit ControllerData(const Manipulator& manipulator) : obstacles(manipulator) {}
+  explicit ControllerData(const Manipulator& manipulator)
+      : obstacles(manipulator), clearance(obstacles.memberCapacity()) {}
 
   // From the settings (setSettings).
   const VirtualChain* chain = nullptr;
@@ -77,6 +80,7 @@ struct ControllerData {
   JointVector taskPart, basePart, aReal, bReal;
   SnsWorkspace sns;
   ObstacleObjective obstacles;
+  ClearanceWorkspace clearance;  // after `obstacles`: sized by it
 
   const ModuleJacobian& jacobian() const { return dRealdPhi[static_cast<std::size_t>(current)]; }
   ModuleJacobian& trialJacobian() { return dRealdPhi[static_cast<std::size_t>(1 - current)]; }

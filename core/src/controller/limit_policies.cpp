@@ -131,9 +131,10 @@ class ScalePolicy final : public LimitPolicy {
       d.result.status.atMax = atMax;
       if (f * std::abs(d.dReal[joint]) * dt < 1e-12) return false;  // already there: stop
       d.dPhi *= f;
+      d.dReal *= f;
       scale *= f;
     }
-    return true;
+    return scaleForClearance(c, dt, scale);
   }
   bool stopsAtLimit() const override { return false; }
 };

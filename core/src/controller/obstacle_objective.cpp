@@ -94,4 +94,45 @@ double ObstacleObjective::measure(const JointVector& phi, double rho, double* mi
   return h;
 }
 
+int ObstacleObjective::clearance(const JointVector& phi, double* perMember, int* perObstacle,
+                                 Clearance& nearest) {
+  nearest = Clearance{};
+  std::fill(perMember, perMember + segA_.size(), kInf);
+  std::fill(perObstacle, perObstacle + segA_.size(), -1);
+  const int count = members(phi);
+  if (count < 0) return -1;
+  const std::vector<Obstacle>& obstacles = *obstacles_;
+  for (int s = 0; s < count; ++s) {
+    const Eigen::Vector3d& a = segA_[static_cast<std::size_t>(s)];
+    const Eigen::Vector3d& b = segB_[static_cast<std::size_t>(s)];
+    const Eigen::Vector3d ab = b - a;
+    const double ab2 = ab.squaredNorm();
+    double& best = perMember[s];
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+      // Outside the bounding sphere its distance is a lower bound of the true one.
+      const Eigen::Vector3d c = bounds_[k].head<3>();
+      const double t = ab2 > 0.0 ? std::clamp((c - a).dot(ab) / ab2, 0.0, 1.0) : 0.0;
+      const double bound = (a + t * ab - c).norm() - bounds_[k][3];
+      if (bound > 0.0 && bound >= best) continue;
+      const double d = distanceToObstacle(obstacles[k], a, b);
+      if (d < best) {
+        best = d;
+        perObstacle[s] = static_cast<int>(k);
+      }
+    }
+    if (best < nearest.distance) {
+      nearest.distance = best;
+      nearest.member = s;
+      nearest.obstacle = perObstacle[s];
+    }
+  }
+  return count;
+}
+
+double ObstacleObjective::pairDistance(int member, int obstacle) const {
+  return distanceToObstacle((*obstacles_)[static_cast<std::size_t>(obstacle)],
+                            segA_[static_cast<std::size_t>(member)],
+                            segB_[static_cast<std::size_t>(member)]);
+}
+
 }  // namespace vgt::detail

@@ -5,6 +5,7 @@
 // geometry draws. Buffers are sized by the constructor and configure(); measure() does not
 // allocate.
 
+#include "vgt/controller/clearance.hpp"
 #include "vgt/controller/settings.hpp"
 #include "vgt/manipulator.hpp"
 
@@ -29,10 +30,20 @@ class ObstacleObjective {
   // `minDistance` (may be null) receives the smallest distance of the obstacles looked at.
   double measure(const JointVector& phi, double rho, double* minDistance, ObstacleScan scan);
 
- private:
-  // The members' end points in {B} at phi into segA_/segB_; their count, or -1.
-  int members(const JointVector& phi);
+  // The hard clearance: each member's exact distance to its nearest obstacle and which one
+  // (perMember/perObstacle, memberCapacity() entries; infinity and -1 without obstacles), and
+  // the nearest pair. A pair whose bounding sphere is farther than the member's nearest so far
+  // is skipped, which keeps the result exact. Returns the member count, or -1 when the truss
+  // cannot be assembled at phi.
+  int clearance(const JointVector& phi, double* perMember, int* perObstacle, Clearance& nearest);
 
+  // The members' end points in {B} at phi, kept for pairDistance(); their count, or -1.
+  int members(const JointVector& phi);
+  // The distance of member `member` (as the last members() built it) to obstacle `obstacle`.
+  double pairDistance(int member, int obstacle) const;
+  std::size_t memberCapacity() const { return segA_.size(); }
+
+ private:
   const Manipulator& manipulator_;
   const std::vector<Obstacle>* obstacles_ = nullptr;
   std::vector<Pose> stepFrames_, elementFrames_;

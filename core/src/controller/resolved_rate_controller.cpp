@@ -107,7 +107,10 @@ bool ResolvedRateController::setSettings(const ControllerSettings& settings) {
   for (int i = 0; i < model_->nReal; ++i)
     d.realSpeed[i] = manipulator_.realIsAngle(i) ? settings_.motion.realAngularSpeed
                                                  : settings_.motion.realLinearSpeed;
-  if (d.valid) evaluateTask();  // the model may have changed: the cached Jacobian with it
+  if (d.valid) {
+    evaluateTask();  // the model may have changed: the cached Jacobian with it
+    detail::measureClearance(d, settings_);
+  }
   return true;
 }
 
@@ -126,6 +129,7 @@ KinematicsStatus ResolvedRateController::reset(const JointVector& phi) {
   d.sns.pinv.invalidate();
   d.valid = true;
   evaluateTask();
+  detail::measureClearance(d, settings_);
   d.reference = d.pose;
   d.lastCommandBase.setZero();
   d.lastJointRate.setZero(model_->n);
@@ -171,6 +175,8 @@ void ResolvedRateController::beginStep() {
   r.status.joint = -1;
   r.status.atMax = false;
   r.status.element = -1;
+  r.status.member = -1;
+  r.status.obstacle = -1;
   r.moved = false;
   r.taskScale = 1.0;
   r.saturatedCount = 0;
@@ -307,6 +313,29 @@ const StepResult& ResolvedRateController::cartesianStep(const Twist& rateBase, d
 }
 
 bool ResolvedRateController::commit(double dt) {
+  // The exact clearance check comes after the joint limits': stop refuses the step; scale and
+  // sns, whose first-order predictions aimed above the clearance, shorten it until it keeps it.
+  detail::ControllerData& d = *data_;
+  const StepStatus before = d.result.status;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    if (!commitTrial(dt)) return false;
+    if (detail::trialKeepsClearance(d, settings_)) {
+      if (attempt > 0) {
+        const StepStatus at = d.result.status;
+        d.result.status = before;
+        d.result.status.member = at.member;
+        d.result.status.obstacle = at.obstacle;
+      }
+      accept(dt);
+      return true;
+    }
+    if (d.policy->stopsAtLimit()) return false;
+    d.dPhi *= 0.5;
+  }
+  return false;
+}
+
+bool ResolvedRateController::commitTrial(double dt) {
   // Integrate, run module inverse kinematics, and make sure the commanded real joints are
   // inside their limits exactly: the policies' predictions are first-order, so the last word
   // is the exact L(Phi).
@@ -383,7 +412,6 @@ bool ResolvedRateController::commit(double dt) {
       for (int j = 0; j < bl.cols; ++j) d.phiTrial[bl.virtualOffset + j] = phiBlock[j];
     }
   }
-  accept(dt);
   return true;
 }
 
@@ -396,6 +424,7 @@ void ResolvedRateController::accept(double dt) {
   r.real = d.realTrial;
   d.current = 1 - d.current;
   evaluateTask();
+  detail::acceptClearance(d);
 }
 
 const StepResult& ResolvedRateController::stepVirtualJoint(int i, double rate, double dt) {
@@ -469,6 +498,10 @@ const StepResult& ResolvedRateController::stepRealJoint(int i, double rate, doub
     return r;
   }
   for (int j = 0; j < bl.cols; ++j) d.phiTrial[bl.virtualOffset + j] = phiBlock[j];
+  if (!detail::trialKeepsClearance(d, settings_)) {
+    d.reference = d.pose;
+    return r;
+  }
   const StepCode reason = r.status.code;
   accept(dt);
   r.status.code = reason;
@@ -530,7 +563,8 @@ const StepResult& ResolvedRateController::stepToTarget(double dt) {
     cartesianStep(ff, dt);
     r.commanded = ff;
   }
-  const bool blocked = r.status.code == StepCode::JointLimit && !r.moved;
+  const bool blocked =
+      (r.status.code == StepCode::JointLimit || r.status.code == StepCode::Clearance) && !r.moved;
   if (blocked || r.status.code == StepCode::Unassemblable || r.status.code == StepCode::Singular) {
     t.active = false;
     return r;

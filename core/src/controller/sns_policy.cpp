@@ -103,6 +103,69 @@ void projectSaturated(const ControllerModel& model, const ControllerData& d, con
   }
 }
 
+// v = P_B v: the virtual rates that move no held actuator (the block projectors in place).
+void holdActuators(const ControllerModel& model, const ControllerData& d, JointVector& v) {
+  const ModuleJacobian& jac = d.jacobian();
+  for (int b = 0; b < model.blockCount; ++b) {
+    if (!d.sns.blockSaturated[static_cast<std::size_t>(b)]) continue;
+    const ModuleJacobian::Block& bl = jac.block(b);
+    v.segment(bl.virtualOffset, bl.cols) =
+        d.sns.projector[static_cast<std::size_t>(b)].topLeftCorner(bl.cols, bl.cols) *
+        v.segment(bl.virtualOffset, bl.cols);
+  }
+}
+
+// v -= U U^T v: the held clearance rows' directions taken out as well.
+void holdClearance(const ClearanceWorkspace& cw, JointVector& v) {
+  for (int r = 0; r < cw.rowCount; ++r)
+    if (cw.inBasis[static_cast<std::size_t>(r)])
+      v -= cw.basis[static_cast<std::size_t>(r)].dot(v) * cw.basis[static_cast<std::size_t>(r)];
+}
+
+// The held clearance rows g_r^T dPhi = lo_r on top of the held actuators: an orthonormal basis
+// u_r of the rows' directions within P_B (Gram-Schmidt), so that P = P_B - U U^T; then
+// jw = J P_B - (J U) U^T and dPhiNc = dPhiN + sum u_r a_r with the a_r solving the rows (the
+// system is triangular: u_r is orthogonal to P_B g_q for q < r). A row that depends on the
+// others adds no direction of its own and is left to the exact check of the commit.
+void holdClearanceRows(const ControllerModel& model, ControllerData& d) {
+  SnsWorkspace& w = d.sns;
+  ClearanceWorkspace& cw = d.clearance;
+  cw.inBasis.fill(0);
+  w.dPhiNc = w.dPhiN;
+  for (int r = 0; r < cw.rowCount; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (!cw.active[k]) continue;
+    const ClearanceRow& row = cw.rows[k];
+    JointVector& u = cw.basis[k];
+    u = row.gradient;
+    holdActuators(model, d, u);
+    holdClearance(cw, u);
+    const double norm = u.norm();
+    if (!(norm > 1e-9 * std::max(1.0, row.gradient.norm()))) continue;
+    u /= norm;
+    cw.inBasis[k] = 1;
+    w.dPhiNc += ((row.lo - row.gradient.dot(w.dPhiNc)) / row.gradient.dot(u)) * u;
+    TaskVector ju;
+    taskTimes(d.J, u, ju);
+    w.jw.noalias() -= ju * u.transpose();
+  }
+}
+
+// The largest beta in [0, 1] that keeps every free clearance row at or above its bound for
+// dPhi + beta dir.
+double clearanceFraction(const ClearanceWorkspace& cw, const JointVector& dPhi,
+                         const JointVector& dir) {
+  double beta = 1.0;
+  for (int r = 0; r < cw.rowCount; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (cw.active[k]) continue;
+    const double gd = cw.rows[k].gradient.dot(dir);
+    if (gd < 0.0)
+      beta = std::min(beta, std::max(0.0, (cw.rows[k].gradient.dot(dPhi) - cw.rows[k].lo) / -gd));
+  }
+  return beta;
+}
+
 }  // namespace
 
 bool snsSolve(StepContext& c, double dt, double& scale) {
@@ -114,6 +177,8 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
   const ModuleJacobian& jac = d.jacobian();
   const int nReal = model.nReal;
   rateBounds(model, d, dt);
+  ClearanceWorkspace& cw = d.clearance;
+  const int rows = buildClearanceRows(c, std::max(c.settings.limits.clearanceBand, 0.0), dt);
   std::fill(w.saturated.begin(), w.saturated.begin() + nReal, 0);
   std::fill(w.blockSaturated.begin(), w.blockSaturated.begin() + model.blockCount, 0);
   w.dPhiN.setZero(model.n);
@@ -122,11 +187,13 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
   int critical = -1;
   bool criticalAtMax = false, bestFound = false;
   const bool paper = c.settings.damping.mode == DampingMode::Paper;
-  for (int iter = 0; iter <= nReal; ++iter) {
+  for (int iter = 0; iter <= nReal + rows; ++iter) {
     double sigmaMin = result.sigmaMin;
     TaskPseudoinverse* pinv = &d.pinv;
+    w.dPhiNc = w.dPhiN;
     if (iter > 0) {
       projectSaturated(model, d, d.J, w.jw);
+      holdClearanceRows(model, d);
       pinv = &w.pinv;
       // sigma_min of J P, warm-started along the motion like that of J.
       pinv->analyse(w.jw, false);
@@ -141,7 +208,7 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
     pinv->apply(d.xdot, d.taskPart);
     // The held actuators' rates and the task's compensation of them; the objectives are added
     // after the loop, as the lowest priority.
-    d.basePart = w.dPhiN;
+    d.basePart = w.dPhiNc;
     removeTaskMotion(d.J, *pinv, d.basePart, d.work2);
     jac.apply(d.taskPart, d.aReal);
     jac.apply(d.basePart, d.bReal);
@@ -171,6 +238,22 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
         worstAtMax = atMax;
       }
     }
+    // The free clearance rows: g b + s g a >= lo, numbered after the actuators.
+    for (int r = 0; r < rows; ++r) {
+      const auto k = static_cast<std::size_t>(r);
+      if (cw.active[k]) continue;
+      const double a = cw.rows[k].gradient.dot(d.taskPart), b = cw.rows[k].gradient.dot(d.basePart);
+      double si = kInf;
+      if (b < cw.rows[k].lo - tol)
+        si = 0.0;
+      else if (a < -tol)
+        si = (cw.rows[k].lo - b) / a;
+      if (si < smax) {
+        smax = std::max(si, 0.0);
+        worst = nReal + r;
+        worstAtMax = false;
+      }
+    }
     if (worst < 0) {  // the full task fits
       d.dPhi = d.basePart + d.taskPart;
       scale = 1.0;
@@ -179,17 +262,13 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
       if (d.z.squaredNorm() > 0.0) {
         // h = P z - (J P)+ (J P z): moves no held actuator and not {P}; add as much as fits.
         d.work = d.z;
-        for (int b = 0; b < model.blockCount; ++b) {
-          if (!w.blockSaturated[static_cast<std::size_t>(b)]) continue;
-          const ModuleJacobian::Block& bl = jac.block(b);
-          d.work.segment(bl.virtualOffset, bl.cols) =
-              w.projector[static_cast<std::size_t>(b)].topLeftCorner(bl.cols, bl.cols) *
-              d.z.segment(bl.virtualOffset, bl.cols);
-        }
+        holdActuators(model, d, d.work);
+        holdClearance(cw, d.work);
         removeTaskMotion(d.J, *pinv, d.work, d.work2);
         jac.apply(d.dPhi, d.aReal);
         jac.apply(d.work, d.bReal);
-        const double beta = feasibleFraction(d.aReal, d.bReal, d.lo, d.hi);
+        const double beta = std::min(feasibleFraction(d.aReal, d.bReal, d.lo, d.hi),
+                                     clearanceFraction(cw, d.dPhi, d.work));
         d.dPhi += beta * d.work;
       }
       break;
@@ -201,24 +280,42 @@ bool snsSolve(StepContext& c, double dt, double& scale) {
       critical = worst;
       criticalAtMax = worstAtMax;
     }
+    if (worst >= nReal) {  // hold the clearance row at its bound and try again
+      cw.active[static_cast<std::size_t>(worst - nReal)] = 1;
+      continue;
+    }
     // Saturate the most critical actuator at the bound it would cross and try again.
     w.saturated[static_cast<std::size_t>(worst)] = 1;
     w.saturatedRate[worst] = worstAtMax ? d.hi[worst] : d.lo[worst];
     updateProjector(d, model.blockOfReal[static_cast<std::size_t>(worst)]);
     ++result.saturatedCount;
   }
+  // The pair it holds at the clearance, or the one that scaled or stopped the task.
+  for (int r = rows - 1; r >= 0; --r)
+    if (cw.active[static_cast<std::size_t>(r)] || critical == nReal + r) {
+      result.status.member = cw.rows[static_cast<std::size_t>(r)].member;
+      result.status.obstacle = cw.rows[static_cast<std::size_t>(r)].obstacle;
+    }
   if (best < 1.0) {
+    const bool byClearance = critical >= nReal;
     if (!bestFound || best < 1e-3) {
       // No redundancy left to carry the task on: this is where sns stops.
-      result.status.code = StepCode::JointLimit;
-      result.status.joint = critical;
-      result.status.atMax = criticalAtMax;
+      result.status.code = byClearance ? StepCode::Clearance : StepCode::JointLimit;
+      if (byClearance) {
+        result.status.member = cw.rows[static_cast<std::size_t>(critical - nReal)].member;
+        result.status.obstacle = cw.rows[static_cast<std::size_t>(critical - nReal)].obstacle;
+      } else {
+        result.status.joint = critical;
+        result.status.atMax = criticalAtMax;
+      }
       return false;
     }
     d.dPhi = w.bestDPhi;
     scale = best;
-    result.status.joint = critical;
-    result.status.atMax = criticalAtMax;
+    if (!byClearance) {
+      result.status.joint = critical;
+      result.status.atMax = criticalAtMax;
+    }
   }
   return true;
 }

@@ -14,6 +14,7 @@
 // controller and uses the fixed-capacity types of vgt/types.hpp. Not thread-safe; one
 // controller per loop.
 
+#include "vgt/controller/clearance.hpp"
 #include "vgt/controller/settings.hpp"
 #include "vgt/frame.hpp"
 #include "vgt/manipulator.hpp"
@@ -50,6 +51,9 @@ struct StepResult {
   // sns reduced it.
   double taskScale = 1.0;
   int saturatedCount = 0;  // sns: real joints held at a limit this step
+  // The nearest member-obstacle pair after the step (member indices as
+  // Manipulator::geometry() orders them); not valid without obstacles.
+  Clearance clearance;
   // Why the step stopped, or Ok. StepCode::Held never comes from the controller: a step with
   // nothing to do is Ok.
   StepStatus status{StepCode::Ok};
@@ -140,6 +144,7 @@ class ResolvedRateController {
   const StepResult& cartesianStep(const Twist& rateBase, double dt);
   const StepResult& jointStep(double dt);
   bool commit(double dt);
+  bool commitTrial(double dt);
   void accept(double dt);
 
   const Manipulator& manipulator_;

@@ -49,6 +49,11 @@ struct LimitSettings {
   // Scale mode: the slowest speed factor inside the band, so that the limit is reached in
   // finite time instead of approached asymptotically.
   double minScale = 0.05;
+  // Scale mode: width of the slow-down band above the minimum clearance
+  // (ControllerSettings::clearance), in inches: a member approaching an obstacle slows down
+  // in proportion to its distance above the clearance inside the band (down to minScale) and
+  // stops on the clearance. Sns builds its clearance rows for the members inside it.
+  double clearanceBand = 2.0;
 };
 
 // Null-space objectives (Eq. 3's z), combinable: z is the sum of the enabled terms. A gain of
