@@ -7,6 +7,7 @@
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
 #include "vgt/config.hpp"
+#include "vgt/controller/clearance.hpp"
 #include "vgt/controller/controller.hpp"
 
 #include <gtest/gtest.h>
@@ -14,6 +15,8 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
+#include <vector>
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define VGT_COUNT_MALLOC 0
@@ -114,6 +117,7 @@ TEST(Allocation, StepsAllocateNothing) {
       s.obstacles = {SphereObstacle{Eigen::Vector3d(100, 0, 30), 10.0}, CapsuleObstacle{},
                      BoxObstacle{}};
       ResolvedRateController c(*m, s);
+      const JointVector phi0 = c.state().phi;
       JointVector goal = c.state().phi;
       goal[0] += 0.05;
       const Twist rate = (Twist() << 0, 0, 6.5, 0, 0.01, 0).finished();
@@ -138,6 +142,46 @@ TEST(Allocation, StepsAllocateNothing) {
                   for (int k = 0; k < 5; ++k) c.stepCartesian(-rate, ControlFrame::base(), 0.01);
                 }),
                 0);
+      // The clearance engaged: a sphere just above {P}, jogged into (rows, saturation in the
+      // null space, the commit's exact check, shortened steps).
+      // The member that moves farthest in 80 steps, and a sphere where its midpoint passes,
+      // as early on its path as leaves the truss 0.5 in beyond the clearance at the start.
+      ASSERT_EQ(c.reset(phi0), KinematicsStatus::Ok);
+      std::vector<TrussGeometry> path{m->geometry(phi0)};
+      for (int k = 0; k < 80; ++k)
+        path.push_back(m->geometry(c.stepCartesian(rate, ControlFrame::base(), 0.01).phi));
+      auto mid = [&](const TrussGeometry& g, std::size_t k) -> Eigen::Vector3d {
+        return 0.5 * (g.nodes[static_cast<std::size_t>(g.members[k].a)] +
+                      g.nodes[static_cast<std::size_t>(g.members[k].b)]);
+      };
+      std::size_t mover = 0;
+      for (std::size_t k = 0; k < path[0].members.size(); ++k)
+        if ((mid(path.back(), k) - mid(path[0], k)).norm() >
+            (mid(path.back(), mover) - mid(path[0], mover)).norm())
+          mover = k;
+      Eigen::Vector3d centre = mid(path.back(), mover);
+      for (const TrussGeometry& g : path) {
+        centre = mid(g, mover);
+        if (trussClearance(path[0], {SphereObstacle{centre, 1.0}}).distance > s.clearance + 0.5)
+          break;
+      }
+      ASSERT_EQ(c.reset(phi0), KinematicsStatus::Ok);
+      ControllerSettings near = s;
+      near.obstacles = {SphereObstacle{centre, 1.0}, BoxObstacle{}, CapsuleObstacle{}};
+      c.setSettings(near);
+      bool engaged = false;
+      EXPECT_EQ(countDuring([&] {
+                  for (int k = 0; k < 60; ++k) {
+                    const StepResult& r = c.stepCartesian(rate, ControlFrame::base(), 0.01);
+                    engaged = engaged || r.status.member >= 0;
+                  }
+                  for (int k = 0; k < 10; ++k) c.stepRealJoint(m->realDof() - 1, 1.0, 0.01);
+                  for (int k = 0; k < 10; ++k) c.stepVirtualJoint(1, 0.2, 0.01);
+                }),
+                0);
+      // On SERS the sphere is known to be reached (tests/controller/test_clearance_constraint.cpp
+      // drives the same geometry); the other chains are counted as they come.
+      if (std::string(config) == "sers-8dof") EXPECT_TRUE(engaged) << "the clearance never engaged";
       c.setSettings(s);
       ASSERT_TRUE(c.setTarget(goal));
       EXPECT_EQ(countDuring([&] {

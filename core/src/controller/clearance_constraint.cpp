@@ -75,20 +75,34 @@ int buildClearanceRows(StepContext& c, double band, double dt) {
   w.active.fill(0);
   w.inBasis.fill(0);
   if (s.obstacles.empty()) return 0;
-  // The nearest members within the band, nearest first (insertion into a short list).
-  for (std::size_t m = 0; m < w.current.size(); ++m) {
-    const double dist = w.current[m];
-    if (!(dist < s.clearance + band) || w.currentObstacle[m] < 0) continue;
+  // The members within the band, each ranked by how many members within the band are nearer
+  // the same obstacle: every obstacle's nearest members first, so that members resting in
+  // one obstacle cannot crowd another obstacle's out of the rows. Nearest first within a rank.
+  int candidates = 0;
+  for (std::size_t m = 0; m < w.current.size(); ++m)
+    if (w.current[m] < s.clearance + band && w.currentObstacle[m] >= 0)
+      w.candidate[static_cast<std::size_t>(candidates++)] = static_cast<int>(m);
+  for (int i = 0; i < candidates; ++i) {
+    const auto mi = static_cast<std::size_t>(w.candidate[static_cast<std::size_t>(i)]);
+    int rank = 0;
+    for (int j = 0; j < candidates; ++j) {
+      const auto mj = static_cast<std::size_t>(w.candidate[static_cast<std::size_t>(j)]);
+      if (w.currentObstacle[mj] == w.currentObstacle[mi] &&
+          (w.current[mj] < w.current[mi] || (w.current[mj] == w.current[mi] && mj < mi)))
+        ++rank;
+    }
+    const double key = rank * 1e6 + w.current[mi];
     int at = w.rowCount;
-    while (at > 0 && w.rows[static_cast<std::size_t>(at - 1)].distance > dist) --at;
+    while (at > 0 && w.rows[static_cast<std::size_t>(at - 1)].lo > key) --at;
     if (at >= kMaxClearanceRows) continue;
     const int last = std::min(w.rowCount, kMaxClearanceRows - 1);
     for (int k = last; k > at; --k)
       w.rows[static_cast<std::size_t>(k)] = w.rows[static_cast<std::size_t>(k - 1)];
     ClearanceRow& row = w.rows[static_cast<std::size_t>(at)];
-    row.member = static_cast<int>(m);
-    row.obstacle = w.currentObstacle[m];
-    row.distance = dist;
+    row.member = static_cast<int>(mi);
+    row.obstacle = w.currentObstacle[mi];
+    row.distance = w.current[mi];
+    row.lo = key;  // the sort key until the bound is set below
     w.rowCount = std::min(w.rowCount + 1, kMaxClearanceRows);
   }
   const int n = c.model.n;
@@ -108,6 +122,15 @@ int buildClearanceRows(StepContext& c, double band, double dt) {
           (d.obstacles.pairDistance(row.member, row.obstacle) - row.distance) / kDifferenceStep;
     }
   }
+  // Rows that Phi does not move cannot be violated: dropped, so that the sns loop and the
+  // scale factors see only the members that can come closer.
+  int kept = 0;
+  for (int r = 0; r < w.rowCount; ++r) {
+    if (!(w.rows[static_cast<std::size_t>(r)].gradient.squaredNorm() > 1e-18)) continue;
+    if (kept != r) w.rows[static_cast<std::size_t>(kept)] = w.rows[static_cast<std::size_t>(r)];
+    ++kept;
+  }
+  w.rowCount = kept;
   return w.rowCount;
 }
 

@@ -21,8 +21,9 @@ struct StepContext;
 struct ControllerData;
 class ObstacleObjective;
 
-// Members within the band whose rows a step builds at most: the nearest first.
-inline constexpr int kMaxClearanceRows = 4;
+// Members within the band whose rows a step builds at most: the nearest first. Members that
+// Phi does not move (a fixed base section) cannot come closer and get no row.
+inline constexpr int kMaxClearanceRows = 12;
 // Where the first-order predictions of scale and sns aim: this far above the clearance, so
 // that the curvature of d(Phi) over one step does not take the exact check below it.
 inline constexpr double kClearanceAim = 1e-3;  // in
@@ -37,11 +38,16 @@ struct ClearanceRow {
 
 struct ClearanceWorkspace {
   explicit ClearanceWorkspace(std::size_t members)
-      : current(members), trial(members), currentObstacle(members), trialObstacle(members) {}
+      : current(members),
+        trial(members),
+        currentObstacle(members),
+        trialObstacle(members),
+        candidate(members) {}
   // Each member's distance to its nearest obstacle, and which, at the present Phi and at the
   // trial Phi of the commit.
   std::vector<double> current, trial;
   std::vector<int> currentObstacle, trialObstacle;
+  std::vector<int> candidate;  // members within the band this step
   Clearance nearestTrial;
   std::array<ClearanceRow, kMaxClearanceRows> rows;
   int rowCount = 0;
