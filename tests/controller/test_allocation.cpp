@@ -181,7 +181,9 @@ TEST(Allocation, StepsAllocateNothing) {
                 0);
       // On SERS the sphere is known to be reached (tests/controller/test_clearance_constraint.cpp
       // drives the same geometry); the other chains are counted as they come.
-      if (std::string(config) == "sers-8dof") EXPECT_TRUE(engaged) << "the clearance never engaged";
+      if (std::string(config) == "sers-8dof") {
+        EXPECT_TRUE(engaged) << "the clearance never engaged";
+      }
       c.setSettings(s);
       ASSERT_TRUE(c.setTarget(goal));
       EXPECT_EQ(countDuring([&] {
