@@ -52,6 +52,7 @@ int runJog(int argc, char** argv) {
                          : o.limits == "scale" ? LimitMode::Scale
                                                : LimitMode::Sns;
   settings.nullspace = o.nullspace;
+  settings.clearance = o.clearance;
   ObstacleSet obstacles;
   if (!o.obstaclesPath.empty()) {
     try {

@@ -27,6 +27,8 @@ const char* const kJogUsage =
     "steps\n"
     "--obstacles FILE: spheres, boxes and capsules in {B} (docs/config-format.md) for the\n"
     "obstacles objective; the output then has the smallest member-obstacle distance.\n"
+    "--clearance IN: the hard minimum member-obstacle distance (default 2, at least 0); a jog\n"
+    "that would go closer stops with stop_reason \"clearance\" naming the member and obstacle.\n"
     "--csv FILE: one row per step, t[s], phi.<joint>[unit], L.<joint>[unit], P.x[in], P.y[in],\n"
     "P.z[in] (units deg or in), the same columns for every run.\n"
     "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
@@ -112,11 +114,11 @@ JogOptions parseJogOptions(int argc, char** argv) {
       o.help = true;
       return o;
     }
-  const Options opts(
-      argc, argv,
-      {"config", "frame", "rate", "duration", "limits", "model", "dt", "csv", "real", "virtual",
-       "nullspace", "obstacles", "backend", "can-plugin", "can-interface", "can-bitrate"},
-      {"until-stop", "realtime"});
+  const Options opts(argc, argv,
+                     {"config", "frame", "rate", "duration", "limits", "model", "dt", "csv", "real",
+                      "virtual", "nullspace", "obstacles", "clearance", "backend", "can-plugin",
+                      "can-interface", "can-bitrate"},
+                     {"until-stop", "realtime"});
   o.config = opts.get("config", o.config);
   o.frame = oneOf(opts, "frame", o.frame, {"base", "tool"}, "base or tool");
   if (opts.has("rate")) {
@@ -136,6 +138,9 @@ JogOptions parseJogOptions(int argc, char** argv) {
   if (opts.has("virtual")) o.virtualStart = opts.list("virtual");
   if (opts.has("nullspace")) parseNullspace(opts.get("nullspace"), o.nullspace);
   o.obstaclesPath = opts.get("obstacles");
+  o.clearance = opts.number("clearance", o.clearance);
+  if (!(o.clearance >= 0.0 && o.clearance <= 1000.0))
+    throw UsageError("bad value for --clearance: expected inches in [0, 1000]");
   o.backend = opts.get("backend", o.backend);
   o.realtime = opts.has("realtime");
   o.canPlugin = opts.get("can-plugin");

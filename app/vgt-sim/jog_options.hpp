@@ -21,6 +21,7 @@ struct JogOptions {
   double duration = 0.0, dt = 0.01;  // s
   long maxSteps = 0;                 // of control, from --dt and --duration (jogSteps)
   NullspaceSettings nullspace;
+  double clearance = kDefaultClearance;  // in, the hard minimum member-obstacle distance
   // A run through vgt::Runtime: the backend by name, and the CAN bus of --backend can.
   std::string backend = "sim";
   bool realtime = false;

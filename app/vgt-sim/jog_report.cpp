@@ -22,6 +22,29 @@ nlohmann::json poseJson(const Pose& pose) {
           {"yaw", radToDeg(yaw)}};
 }
 
+void addClearanceReport(nlohmann::json& out, const Manipulator& m, const JointVector& phi,
+                        const ObstacleSet& cell, double clearance, const Clearance& smallest,
+                        const StepStatus& clearanceStop) {
+  const TrussGeometry truss = m.geometry(phi);
+  auto obstacleName = [&](int k) -> nlohmann::json {
+    if (k < 0 || static_cast<std::size_t>(k) >= cell.names.size()) return nullptr;
+    return cell.names[static_cast<std::size_t>(k)];
+  };
+  out["clearance"] = clearance;
+  out["smallest_clearance"] =
+      smallest.valid() ? nlohmann::json{{"distance", smallest.distance},
+                                        {"member", memberName(m, truss, smallest.member)},
+                                        {"obstacle", obstacleName(smallest.obstacle)}}
+                       : nlohmann::json(nullptr);
+  out["clearance_stop"] =
+      clearanceStop.code == StepCode::Clearance
+          ? nlohmann::json{{"member", memberName(m, truss, clearanceStop.member)},
+                           {"member_index", clearanceStop.member},
+                           {"obstacle", obstacleName(clearanceStop.obstacle)},
+                           {"obstacle_index", clearanceStop.obstacle}}
+          : nlohmann::json(nullptr);
+}
+
 nlohmann::json jogReport(const JogOptions& o, const Manipulator& m, const JogOutcome& outcome,
                          const StepResult& last) {
   nlohmann::json out;

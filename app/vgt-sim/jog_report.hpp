@@ -7,6 +7,9 @@
 #include "vgt/controller/resolved_rate_controller.hpp"
 #include "vgt/manipulator.hpp"
 
+#include "vgt/controller/clearance.hpp"
+#include "vgt/controller/obstacle_file.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <string>
@@ -22,6 +25,13 @@ struct JogOutcome {
 };
 
 nlohmann::json poseJson(const Pose& pose);
+
+// The clearance part of a run with obstacles: "clearance" (the setting), "smallest_clearance"
+// (distance, member and obstacle by name) and "clearance_stop" (the pair a Clearance step
+// named, or null).
+void addClearanceReport(nlohmann::json& out, const Manipulator& m, const JointVector& phi,
+                        const ObstacleSet& cell, double clearance, const Clearance& smallest,
+                        const StepStatus& clearanceStop);
 
 // `last`: the controller's state at the end.
 nlohmann::json jogReport(const JogOptions& o, const Manipulator& m, const JogOutcome& outcome,

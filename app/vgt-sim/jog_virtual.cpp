@@ -65,8 +65,9 @@ int runVirtualTime(const JogOptions& o, const Manipulator& m, const ControllerSe
   // --until-stop without --duration still ends: after ten simulated minutes (jogSteps).
   outcome.stopReason = o.haveDuration ? "duration" : "timeout";
   const bool watchObstacles = !settings.obstacles.empty();
-  // Over the whole run: how close the truss came to an obstacle.
-  double minObstacleDistance = watchObstacles ? ctl->obstacleDistance() : 0.0;
+  // Over the whole run: how close the truss came to an obstacle, and which pair.
+  Clearance smallest = ctl->state().clearance;
+  StepStatus clearanceStop;
   for (long k = 0; k < o.maxSteps; ++k) {
     const Eigen::Vector3d before = ctl->state().pose.translation();
     const StepResult& r = ctl->stepCartesian(command, frame, o.dt);
@@ -80,8 +81,8 @@ int runVirtualTime(const JogOptions& o, const Manipulator& m, const ControllerSe
                    r.pose.translation());
     }
     if (stop) outcome.limit = ctl->limitLabel(r);
-    if (watchObstacles)
-      minObstacleDistance = std::min(minObstacleDistance, ctl->obstacleDistance());
+    if (r.status.code == StepCode::Clearance) clearanceStop = r.status;
+    if (r.clearance.distance < smallest.distance) smallest = r.clearance;
     if (stop && o.untilStop) {
       outcome.stopReason = toString(r.status.code);
       break;
@@ -93,8 +94,10 @@ int runVirtualTime(const JogOptions& o, const Manipulator& m, const ControllerSe
   }
   nlohmann::json out = jogReport(o, m, outcome, ctl->state());
   if (watchObstacles) {
-    out["obstacle_distance"] = ctl->obstacleDistance();
-    out["obstacle_distance_min"] = minObstacleDistance;
+    out["obstacle_distance"] = ctl->state().clearance.distance;
+    out["obstacle_distance_min"] = smallest.distance;
+    addClearanceReport(out, m, ctl->state().phi, obstacles, settings.clearance, smallest,
+                       clearanceStop);
   }
   std::cout << out.dump(2) << "\n";
   return 0;

@@ -1,6 +1,6 @@
 # Tests of the vgt-sim command line: end to end, running the built program (test_vgt_sim.cpp),
 # and in process, linking its subcommands' library vgt_sim_cli (test_jog_cli.cpp).
-add_executable(vgt_cli_tests test_vgt_sim.cpp test_jog_cli.cpp)
+add_executable(vgt_cli_tests test_vgt_sim.cpp test_vgt_sim_clearance.cpp test_jog_cli.cpp)
 target_compile_definitions(vgt_cli_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vgt_cli_tests PRIVATE vgt_sim_cli vgt::core nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(vgt_cli_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt-sim>")
