@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 namespace {
 thread_local bool tCounting = false;
@@ -118,6 +119,27 @@ TEST_P(CycleAllocations, NoneWhileRecoveringAJointFromOutsideItsLimits) {
   EXPECT_EQ(runtime->snapshot().recoveryJoint, -1);
   total += countedSteps(60);
   EXPECT_NE(runtime->snapshot().mode, Mode::Fault) << runtime->snapshot().faultText;
+  EXPECT_EQ(total, 0);
+}
+
+TEST_P(CycleAllocations, NoneWithTheCellInTheFinalCheck) {
+  // The example cell, set outside the count (the guard is built on the caller's thread); its
+  // swap into the loop, the clearance of every command and the hold at arm are counted.
+  const ObstacleSet cell =
+      loadObstacleSet(std::string(VGT_SOURCE_DIR) + "/resources/configs/obstacles/sers-cell.json");
+  ASSERT_FALSE(cell.obstacles.empty());
+  runtime->setCell(cell, kDefaultClearance);
+  long total = countedSteps(1);
+  connectAndEnable();
+  for (int i = 0; i < 20; ++i) {
+    runtime->jogCartesian((Twist() << 0.5, 0, 1.0, 0, 0.02, 0).finished(), {});
+    total += countedSteps(10);
+  }
+  for (int i = 0; i < 20; ++i) {
+    runtime->jogReal(6, 1.0);
+    total += countedSteps(10);
+  }
+  ASSERT_NE(runtime->snapshot().mode, Mode::Fault) << runtime->snapshot().faultText;
   EXPECT_EQ(total, 0);
 }
 

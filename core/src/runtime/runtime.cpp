@@ -163,6 +163,10 @@ void Runtime::intake() {
   for (std::size_t i = 0; i < requestCount_; ++i)
     pending_[pendingCount_++] = std::move(requests_[i]);
   requestCount_ = 0;
+  if (cellPending_) {  // a pointer swap: the old guard goes back to be freed by the caller
+    supervisor_.swapClearanceGuard(cellMailbox_);
+    cellPending_ = false;
+  }
   if (droppedRequests_ != droppedSeen_) {
     event(Severity::Warning, EventKind::Refused,
           "%llu request(s) dropped: posted faster than the loop runs",

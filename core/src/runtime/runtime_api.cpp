@@ -118,6 +118,19 @@ void Runtime::postJog(const ControlCommand& jog) {
   deadman();
 }
 
+void Runtime::setCell(const ObstacleSet& cell, double clearance) {
+  std::unique_ptr<ClearanceGuard> guard;
+  if (!cell.obstacles.empty())
+    guard = std::make_unique<ClearanceGuard>(manipulator_, cell, clearance);
+  {
+    std::lock_guard lock(inMutex_);
+    std::swap(cellMailbox_, guard);
+    cellPending_ = true;
+  }
+  // `guard` now holds the previous mailbox (a guard the loop swapped out, or one never
+  // taken): freed here, on the caller's thread.
+}
+
 void Runtime::enable() {
   post({RequestType::Enable, {}, nullptr, 0, false});
 }

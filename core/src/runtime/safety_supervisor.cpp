@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 namespace vgt {
 
@@ -340,6 +341,12 @@ bool SafetySupervisor::recoveryDone(double measured, bool commandsActive) const 
 void SafetySupervisor::arm(const JointVector& hold) {
   lastSent_ = hold;
   followCount_.fill(0);
+  if (clearance_) clearance_->rebase(hold);
+}
+
+void SafetySupervisor::swapClearanceGuard(std::unique_ptr<ClearanceGuard>& guard) {
+  std::swap(clearance_, guard);
+  if (clearance_ && lastSent_.size() == manipulator_.realDof()) clearance_->rebase(lastSent_);
 }
 
 bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
@@ -393,8 +400,14 @@ bool SafetySupervisor::send(const JointVector& cmd, SafetyFinding& f) {
       return false;
     }
   }
+  // Last, the work cell: what the per-joint checks cannot see.
+  if (clearance_ && !clearance_->admits(cmd, f.text, sizeof f.text)) {
+    finding(f, FaultKind::CommandRefused, -1);
+    return false;
+  }
   backend_.writeCommand(cmd);
   lastSent_ = cmd;
+  if (clearance_) clearance_->accept();
   return true;
 }
 

@@ -127,6 +127,12 @@ class Runtime {
   // measurement; the first command is that measured position.
   void enable();
   void disable();
+  // The work cell for the final check of every command (docs/safety.md): from the next
+  // cycle, no command brings a truss member closer than `clearance` (in) to an obstacle of
+  // `cell` unless it moves that member away; a refused command holds with a CommandRefused
+  // fault naming the member and the obstacle. An empty cell switches the check off. The
+  // check is built here, on the caller's thread; the loop only swaps it in.
+  void setCell(const ObstacleSet& cell, double clearance);
   // Holds at once (next cycle); latches until a resetFault() handled in a later cycle than
   // the one that latched it. Never queued: it cannot be lost to a full mailbox.
   void emergencyStop();
@@ -247,6 +253,8 @@ class Runtime {
 
   // ---- shared with callers ----
   std::mutex inMutex_;
+  std::unique_ptr<ClearanceGuard> cellMailbox_;  // setCell's guard, or the one it replaced
+  bool cellPending_ = false;
   std::array<Request, kRequests> requests_{};
   std::size_t requestCount_ = 0;
   ControlCommand jogMailbox_;

@@ -14,12 +14,14 @@
 
 #include "vgt/hardware/backend.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/runtime/clearance_guard.hpp"
 #include "vgt/runtime/control_law.hpp"
 #include "vgt/runtime/runtime_config.hpp"
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string_view>
 
 namespace vgt {
@@ -111,6 +113,11 @@ class SafetySupervisor {
   // and returns false with the finding.
   bool send(const JointVector& command, SafetyFinding& f);
   const JointVector& lastSent() const { return lastSent_; }
+  // The work cell's minimum clearance in send() (clearance_guard.hpp): `guard` (null: none)
+  // takes the place of the present one, which is handed back in `guard` to be freed outside
+  // the loop; the new one's reference is the last command sent.
+  void swapClearanceGuard(std::unique_ptr<ClearanceGuard>& guard);
+  const ClearanceGuard* clearanceGuard() const { return clearance_.get(); }
   // The largest step joint j may take in one period.
   double maxStep(int j) const;
 
@@ -130,6 +137,7 @@ class SafetySupervisor {
   std::array<int, kMaxJoints> followCount_{};
   int missedFeedback_ = 0, resetGrace_ = 0, overrunStreak_ = 0;
   int recovery_ = -1;  // the real joint with the recovery permission, or -1
+  std::unique_ptr<ClearanceGuard> clearance_;
 };
 
 }  // namespace vgt
