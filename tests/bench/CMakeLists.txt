@@ -7,4 +7,5 @@ target_include_directories(vgt_controller_bench PRIVATE ${orocos_kdl_INCLUDE_DIR
 target_link_libraries(vgt_controller_bench PRIVATE vgt::core benchmark::benchmark ${orocos_kdl_LIBRARIES})
 # Part/Spectrum times a private header (controller/task_spectrum.hpp).
 target_include_directories(vgt_controller_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+target_compile_definitions(vgt_controller_bench PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vgt_set_warnings(vgt_controller_bench)

@@ -8,12 +8,18 @@
 //  - ObstacleCap/<config>: Step/<config> with the obstacle objective on and kMaxObstacles
 //    obstacles, one of them within the influence distance (the worst case: every obstacle is
 //    measured 2n + 1 times for the central differences);
+//  - Cell/sers-8dof, CellNoClearance/sers-8dof: Sns/sers-8dof from the description's start
+//    with the example cell (resources/configs/obstacles/sers-cell.json), with the hard
+//    minimum clearance of 2 in, and with the clearance at minus infinity (the per-member
+//    distances are still measured for StepResult::clearance, no constraint rows are built);
+//    NoCell/sers-8dof is the same motion without a cell;
 //  - Traditional/sers-8dof: the paper's Eq. 2, a Jacobian of the real truss by central
 //    differences of the real-truss FK (solveTrussNodes for every module).
 // The ratios are printed after the run, from the medians of this same run.
 #include "controller/task_spectrum.hpp"
 #include "vgt/config.hpp"
 #include "vgt/controller/controller.hpp"
+#include "vgt/controller/obstacle_file.hpp"
 #include "vgt/elements/double_octahedral_module.hpp"
 #include "vgt/elements/serial_joint.hpp"
 
@@ -25,6 +31,7 @@
 #include <Eigen/SVD>
 
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -138,6 +145,32 @@ void obstacleCapBench(benchmark::State& state, const std::string& name) {
   }
   state.counters["obstacles"] = static_cast<double>(s.obstacles.size());
   f.c->reset(start);
+}
+
+// Sns from the description's start (the Sec. 4.1 start the example cell is drawn around),
+// back and forth along {P}'s y and z: the tip module passes the valve.
+void cellBench(benchmark::State& state, bool withCell, double clearance) {
+  const auto m = loadManipulator("sers-8dof");
+  ControllerSettings s;
+  s.limits.mode = LimitMode::Sns;
+  s.nullspace.limits = 1.0;
+  if (withCell)
+    s.obstacles =
+        loadObstacles(std::string(VGT_SOURCE_DIR) + "/resources/configs/obstacles/sers-cell.json");
+  s.clearance = clearance;
+  ResolvedRateController c(*m, s);
+  const JointVector start = c.state().phi;
+  const Twist move = (Twist() << 0, 3.0, 2.0, 0, 0, 0).finished();
+  long k = 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (auto _ : state) {
+    const double sign = ((k++ / 200) % 2) ? -1.0 : 1.0;
+    const StepResult& r = c.stepCartesian(sign * move, ControlFrame::base(), 0.004);
+    nearest = std::min(nearest, r.clearance.distance);
+    benchmark::DoNotOptimize(r.phi.data());
+  }
+  if (withCell) state.counters["nearest_in"] = nearest;
+  c.reset(start);
 }
 
 // The parts of a step on their own, along the same back-and-forth motion: where the time of
@@ -434,6 +467,15 @@ int main(int argc, char** argv) {
       obstacleCapBench(s, c);
     })->Unit(benchmark::kMicrosecond);
   }
+  benchmark::RegisterBenchmark("NoCell/sers-8dof", [](benchmark::State& s) {
+    cellBench(s, false, kDefaultClearance);
+  })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("Cell/sers-8dof", [](benchmark::State& s) {
+    cellBench(s, true, kDefaultClearance);
+  })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("CellNoClearance/sers-8dof", [](benchmark::State& s) {
+    cellBench(s, true, -std::numeric_limits<double>::infinity());
+  })->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("Part/Chain/sers-8dof", [](benchmark::State& s) {
     chainPartBench(s, "sers-8dof");
   })->Unit(benchmark::kMicrosecond);

@@ -21,6 +21,12 @@ constexpr double kRoundingSlack = 1e-9;  // in
 // golden-section tolerance does not swamp the quotient, small against the truss's curvature.
 constexpr double kDifferenceStep = 1e-5;
 
+// Members farther than this may carry a lower bound of their distance: the check needs them
+// exact only below the clearance, the rows only inside the band.
+double exactBelow(const ControllerSettings& s) {
+  return s.clearance + std::max(s.limits.clearanceBand, 0.0);
+}
+
 }  // namespace
 
 void measureClearance(ControllerData& d, const ControllerSettings& s) {
@@ -31,7 +37,7 @@ void measureClearance(ControllerData& d, const ControllerSettings& s) {
     d.result.clearance = Clearance{};
     return;
   }
-  d.obstacles.clearance(d.result.phi, w.current.data(), w.currentObstacle.data(),
+  d.obstacles.clearance(d.result.phi, exactBelow(s), w.current.data(), w.currentObstacle.data(),
                         d.result.clearance);
 }
 
@@ -50,8 +56,8 @@ bool trialKeepsClearance(ControllerData& d, const ControllerSettings& s) {
     w.nearestTrial = Clearance{};
     return true;
   }
-  const int count =
-      d.obstacles.clearance(d.phiTrial, w.trial.data(), w.trialObstacle.data(), w.nearestTrial);
+  const int count = d.obstacles.clearance(d.phiTrial, exactBelow(s), w.trial.data(),
+                                          w.trialObstacle.data(), w.nearestTrial);
   int worst = -1;
   for (int m = 0; m < count; ++m) {
     const auto k = static_cast<std::size_t>(m);

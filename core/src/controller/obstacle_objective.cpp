@@ -23,6 +23,7 @@ ObstacleObjective::ObstacleObjective(const Manipulator& manipulator) : manipulat
 void ObstacleObjective::configure(const std::vector<Obstacle>& obstacles) {
   obstacles_ = &obstacles;
   bounds_.resize(obstacles.size());
+  boxInverse_.assign(obstacles.size(), Pose::Identity());
   near_.assign(obstacles.size(), 0);
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     Eigen::Vector4d& b = bounds_[k];
@@ -33,6 +34,7 @@ void ObstacleObjective::configure(const std::vector<Obstacle>& obstacles) {
     } else {
       const auto& box = std::get<BoxObstacle>(obstacles[k]);
       b << box.pose.translation(), box.halfExtents.norm();
+      boxInverse_[k] = box.pose.inverse();
     }
   }
 }
@@ -94,8 +96,8 @@ double ObstacleObjective::measure(const JointVector& phi, double rho, double* mi
   return h;
 }
 
-int ObstacleObjective::clearance(const JointVector& phi, double* perMember, int* perObstacle,
-                                 Clearance& nearest) {
+int ObstacleObjective::clearance(const JointVector& phi, double exactBelow, double* perMember,
+                                 int* perObstacle, Clearance& nearest) {
   nearest = Clearance{};
   std::fill(perMember, perMember + segA_.size(), kInf);
   std::fill(perObstacle, perObstacle + segA_.size(), -1);
@@ -109,11 +111,28 @@ int ObstacleObjective::clearance(const JointVector& phi, double* perMember, int*
     const double ab2 = ab.squaredNorm();
     double& best = perMember[s];
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
-      // Outside the bounding sphere its distance is a lower bound of the true one.
+      // Outside the bounding sphere its distance is a lower bound of the true one; for a box,
+      // so is the gap between the box and the segment along each of the box's axes (a flat
+      // floor's bounding sphere holds the whole truss).
       const Eigen::Vector3d c = bounds_[k].head<3>();
       const double t = ab2 > 0.0 ? std::clamp((c - a).dot(ab) / ab2, 0.0, 1.0) : 0.0;
-      const double bound = (a + t * ab - c).norm() - bounds_[k][3];
+      double bound = (a + t * ab - c).norm() - bounds_[k][3];
+      if (const auto* box = std::get_if<BoxObstacle>(&obstacles[k])) {
+        const Eigen::Vector3d la = boxInverse_[k] * a, lb = boxInverse_[k] * b;
+        for (int i = 0; i < 3; ++i) {
+          const double h = box->halfExtents[i];
+          bound =
+              std::max(bound, std::max(std::min(la[i], lb[i]) - h, -h - std::max(la[i], lb[i])));
+        }
+      }
       if (bound > 0.0 && bound >= best) continue;
+      if (bound > 0.0 && bound >= exactBelow && bound >= nearest.distance) {
+        if (bound < best) {  // a lower bound, above exactBelow
+          best = bound;
+          perObstacle[s] = static_cast<int>(k);
+        }
+        continue;
+      }
       const double d = distanceToObstacle(obstacles[k], a, b);
       if (d < best) {
         best = d;

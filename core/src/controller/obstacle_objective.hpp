@@ -30,12 +30,14 @@ class ObstacleObjective {
   // `minDistance` (may be null) receives the smallest distance of the obstacles looked at.
   double measure(const JointVector& phi, double rho, double* minDistance, ObstacleScan scan);
 
-  // The hard clearance: each member's exact distance to its nearest obstacle and which one
+  // The hard clearance: each member's distance to its nearest obstacle and which one
   // (perMember/perObstacle, memberCapacity() entries; infinity and -1 without obstacles), and
-  // the nearest pair. A pair whose bounding sphere is farther than the member's nearest so far
-  // is skipped, which keeps the result exact. Returns the member count, or -1 when the truss
-  // cannot be assembled at phi.
-  int clearance(const JointVector& phi, double* perMember, int* perObstacle, Clearance& nearest);
+  // the nearest pair, exact. A member's value is exact where it is below `exactBelow`; above,
+  // it may be a lower bound (a bounding sphere, or for a box its separation along one of its
+  // axes), which is all a check against a clearance below `exactBelow` needs. Returns the
+  // member count, or -1 when the truss cannot be assembled at phi.
+  int clearance(const JointVector& phi, double exactBelow, double* perMember, int* perObstacle,
+                Clearance& nearest);
 
   // The members' end points in {B} at phi, kept for pairDistance(); their count, or -1.
   int members(const JointVector& phi);
@@ -51,6 +53,7 @@ class ObstacleObjective {
   // Per obstacle: a bounding sphere (centre, radius), and whether it is near the truss this
   // step.
   std::vector<Eigen::Vector4d> bounds_;
+  std::vector<Pose> boxInverse_;  // per obstacle: {B} to the box's axes (identity otherwise)
   std::vector<std::uint8_t> near_;
 };
 

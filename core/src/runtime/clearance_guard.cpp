@@ -40,7 +40,7 @@ ClearanceGuard::~ClearanceGuard() = default;
 bool ClearanceGuard::measure(const JointVector& real, std::vector<double>& into,
                              std::vector<int>& obstacle) {
   if (!manipulator_.realToVirtual(real, phi_, &guess_).ok()) return false;
-  return truss_->clearance(phi_, into.data(), obstacle.data(), trialNearest_) >= 0;
+  return truss_->clearance(phi_, clearance_, into.data(), obstacle.data(), trialNearest_) >= 0;
 }
 
 void ClearanceGuard::rebase(const JointVector& real) {
