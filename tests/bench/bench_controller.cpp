@@ -12,7 +12,10 @@
 //    with the example cell (resources/configs/obstacles/sers-cell.json), with the hard
 //    minimum clearance of 2 in, and with the clearance at minus infinity (the per-member
 //    distances are still measured for StepResult::clearance, no constraint rows are built);
-//    NoCell/sers-8dof is the same motion without a cell;
+//    NoCell/sers-8dof is the same motion without a cell; CellEngaged/sers-8dof with a
+//    clearance of 5.7 in, which the motion (5.52 in from the valve at its nearest without it)
+//    runs into: rows, gradients and saturation in the null space (held_steps: the fraction
+//    of steps with a member held at the clearance);
 //  - Traditional/sers-8dof: the paper's Eq. 2, a Jacobian of the real truss by central
 //    differences of the real-truss FK (solveTrussNodes for every module).
 // The ratios are printed after the run, from the medians of this same run.
@@ -161,15 +164,19 @@ void cellBench(benchmark::State& state, bool withCell, double clearance) {
   ResolvedRateController c(*m, s);
   const JointVector start = c.state().phi;
   const Twist move = (Twist() << 0, 3.0, 2.0, 0, 0, 0).finished();
-  long k = 0;
+  long k = 0, held = 0;
   double nearest = std::numeric_limits<double>::infinity();
   for (auto _ : state) {
     const double sign = ((k++ / 200) % 2) ? -1.0 : 1.0;
     const StepResult& r = c.stepCartesian(sign * move, ControlFrame::base(), 0.004);
     nearest = std::min(nearest, r.clearance.distance);
+    held += r.status.member >= 0 ? 1 : 0;
     benchmark::DoNotOptimize(r.phi.data());
   }
-  if (withCell) state.counters["nearest_in"] = nearest;
+  if (withCell) {
+    state.counters["nearest_in"] = nearest;
+    state.counters["held_steps"] = static_cast<double>(held) / static_cast<double>(k);
+  }
   c.reset(start);
 }
 
@@ -472,6 +479,9 @@ int main(int argc, char** argv) {
   })->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("Cell/sers-8dof", [](benchmark::State& s) {
     cellBench(s, true, kDefaultClearance);
+  })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("CellEngaged/sers-8dof", [](benchmark::State& s) {
+    cellBench(s, true, 5.7);
   })->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark("CellNoClearance/sers-8dof", [](benchmark::State& s) {
     cellBench(s, true, -std::numeric_limits<double>::infinity());
