@@ -161,6 +161,12 @@ TEST_F(ClearanceGuardTest, TheLawThatKnowsTheCellStopsFirstAndTheRuntimeNeverFau
   enable();
   jog(400, 1.0);
   EXPECT_NE(runtime->snapshot().mode, Mode::Fault) << runtime->snapshot().faultText;
+  std::vector<Event> events;
+  runtime->pollEvents(events);
+  bool named = false;
+  for (const Event& e : events)
+    named = named || std::string(e.message()).find("obstacle 1)") != std::string::npos;
+  EXPECT_TRUE(named) << "the law's clearance stop names the obstacle";
   EXPECT_GE(distance(sim->lastCommand()), kClearance - 1e-6);
   EXPECT_LT(distance(sim->lastCommand()), kClearance + 0.1);
 }

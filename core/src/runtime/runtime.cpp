@@ -347,6 +347,11 @@ void Runtime::reportStep() {
                player_.arrived() == ProgramPlayer::Progress::Finished) {
       finishMotion("target reached");
     }
+  } else if (mode_ == Mode::Jogging && out.failed() && out.code == StepCode::Clearance) {
+    // Indices as Manipulator::geometry orders the members and the cell its obstacles.
+    event(Severity::Warning, EventKind::Refused, "jog stopped: %s (member %d, obstacle %d)",
+          out.reason(), out.member, out.obstacle);
+    finishMotion(nullptr);
   } else if (mode_ == Mode::Jogging && out.failed() && out.code != StepCode::JointLimit) {
     event(Severity::Warning, EventKind::Refused, "jog stopped: %s", out.reason());
     finishMotion(nullptr);
