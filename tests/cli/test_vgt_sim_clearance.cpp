@@ -166,7 +166,7 @@ Cell placeOnThePath(Shape shape) {
 }
 
 struct Jog {
-  nlohmann::json report;
+  std::string out;  // the JSON report as printed
   std::vector<std::vector<double>> rows;
 };
 
@@ -179,7 +179,7 @@ Jog jogInto(const Cell& c, const std::string& limits, double duration) {
   std::remove(cell.c_str());
   EXPECT_EQ(r.exitCode, 0) << r.out;
   Jog j;
-  j.report = nlohmann::json::parse(r.out, nullptr, false);
+  j.out = r.out;
   j.rows = realRows(csv);
   std::remove(csv.c_str());
   // Every recorded step keeps the clearance (tolerance: the CSV's printed digits, 1e-5).
@@ -199,11 +199,12 @@ TEST(VgtSimClearance, StopReportsTheMemberAndObstacleScaleAndSnsKeepTheClearance
     SCOPED_TRACE(name(shape));
     const Cell c = placeOnThePath(shape);
     const Jog stop = jogInto(c, "stop", 5.0);
-    ASSERT_TRUE(stop.report.is_object());
-    EXPECT_EQ(stop.report.at("stop_reason"), "clearance");
-    EXPECT_EQ(stop.report.at("clearance"), kClearance);
-    const auto& named = stop.report.at("clearance_stop");
-    ASSERT_TRUE(named.is_object()) << stop.report.dump();
+    const auto report = nlohmann::json::parse(stop.out, nullptr, false);
+    ASSERT_TRUE(report.is_object()) << stop.out;
+    EXPECT_EQ(report.at("stop_reason"), "clearance");
+    EXPECT_EQ(report.at("clearance"), kClearance);
+    const auto& named = report.at("clearance_stop");
+    ASSERT_TRUE(named.is_object()) << stop.out;
     EXPECT_EQ(named.at("obstacle"), "pipe");
     // The member named is one of the first module's, within one step's approach of the
     // clearance where it stopped, by the test's distance.
@@ -211,15 +212,16 @@ TEST(VgtSimClearance, StopReportsTheMemberAndObstacleScaleAndSnsKeepTheClearance
     EXPECT_EQ(member.rfind("module 1 ", 0), 0u) << member;
     const std::vector<Member> last = trussAt(stop.rows.back());
     EXPECT_LT(c.nearest(last), kClearance + 0.3);
-    const auto& smallest = stop.report.at("smallest_clearance");
+    const auto& smallest = report.at("smallest_clearance");
     EXPECT_NEAR(smallest.at("distance").get<double>(), c.nearest(last), 1e-3);
     EXPECT_EQ(smallest.at("obstacle"), "pipe");
 
     const Jog scale = jogInto(c, "scale", 10.0);
-    EXPECT_EQ(scale.report.at("stop_reason"), "clearance");
+    EXPECT_EQ(nlohmann::json::parse(scale.out).at("stop_reason"), "clearance");
     // sns goes on along the obstacle: {P} rises farther than with stop.
     const Jog sns = jogInto(c, "sns", 5.0);
-    EXPECT_GT(sns.report.at("travel").get<double>(), stop.report.at("travel").get<double>() + 1.0);
+    EXPECT_GT(nlohmann::json::parse(sns.out).at("travel").get<double>(),
+              report.at("travel").get<double>() + 1.0);
   }
 }
 

@@ -191,7 +191,7 @@ Placed atThePath(Shape shape, std::size_t k) {
 // the clearance from (the test's own distances).
 Placed inThePath(Shape shape, double gap) {
   for (std::size_t k = 1; k + 1 < firstModulePath().mid.size(); ++k) {
-    const Placed o = atThePath(shape, k);
+    Placed o = atThePath(shape, k);
     if (nearest(startPhi(), {o}).distance >= kDefaultClearance + gap) return o;
   }
   ADD_FAILURE() << "no place on the path";
