@@ -164,6 +164,9 @@ int runThroughRuntime(const JogOptions& o, const Manipulator& m, const Controlle
   rc.model = settings.model;
   rc.connectTimeout = kConnectTimeout;
   Runtime rt(m, *backend, meter, clock, rc);
+  // The final check keeps the clearance too, whatever the law does.
+  if (!settings.obstacles.empty())
+    rt.setCell(ObstacleSet{settings.obstacles, {}}, settings.clearance);
   const auto fail = [&](const std::string& why) {
     std::cerr << "vgt-sim jog: --backend " << o.backend << ": " << why << "\n";
     rt.stop();
