@@ -52,6 +52,7 @@ int runJog(int argc, char** argv) {
                          : o.limits == "scale" ? LimitMode::Scale
                                                : LimitMode::Sns;
   settings.nullspace = o.nullspace;
+  settings.clearance = o.clearance;
   // --obstacles, or else the cell the description names.
   ObstacleSet obstacles;
   try {

@@ -163,6 +163,10 @@ void Runtime::intake() {
   for (std::size_t i = 0; i < requestCount_; ++i)
     pending_[pendingCount_++] = std::move(requests_[i]);
   requestCount_ = 0;
+  if (cellPending_) {  // a pointer swap: the old guard goes back to be freed by the caller
+    supervisor_.swapClearanceGuard(cellMailbox_);
+    cellPending_ = false;
+  }
   if (droppedRequests_ != droppedSeen_) {
     event(Severity::Warning, EventKind::Refused,
           "%llu request(s) dropped: posted faster than the loop runs",
@@ -343,6 +347,11 @@ void Runtime::reportStep() {
                player_.arrived() == ProgramPlayer::Progress::Finished) {
       finishMotion("target reached");
     }
+  } else if (mode_ == Mode::Jogging && out.failed() && out.code == StepCode::Clearance) {
+    // Indices as Manipulator::geometry orders the members and the cell its obstacles.
+    event(Severity::Warning, EventKind::Refused, "jog stopped: %s (member %d, obstacle %d)",
+          out.reason(), out.member, out.obstacle);
+    finishMotion(nullptr);
   } else if (mode_ == Mode::Jogging && out.failed() && out.code != StepCode::JointLimit) {
     event(Severity::Warning, EventKind::Refused, "jog stopped: %s", out.reason());
     finishMotion(nullptr);
