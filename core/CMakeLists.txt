@@ -71,6 +71,7 @@ target_sources(vgt_core PUBLIC
     include/vgt/runtime/loop_statistics.hpp
     include/vgt/runtime/program_player.hpp
     include/vgt/runtime/safety_supervisor.hpp
+    include/vgt/runtime/clearance_guard.hpp
     include/vgt/runtime/runtime.hpp
     include/vgt/runtime/backend_registry.hpp)
 # Not part of the API: headers that a public header still includes for its private members,

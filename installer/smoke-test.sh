@@ -105,7 +105,7 @@ if [[ -n "$console_deb" ]]; then
   for exe in "$tmp_x"/usr/bin/*; do
     for lib in $(readelf -d "$exe" 2>/dev/null | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
       owner=$(dpkg -S "*/$lib" 2>/dev/null | awk -v l="$lib" -v ma="$multiarch" \
-        '$NF == "/lib/" ma "/" l || $NF == "/usr/lib/" ma "/" l { sub(/:.*/, "", $1); print $1; exit }')
+        '$NF == "/lib/" ma "/" l || $NF == "/usr/lib/" ma "/" l || $NF == "/usr/lib/" l { sub(/:.*/, "", $1); print $1; exit }')
       if [[ -z "$owner" ]]; then
         fail "$(basename "$exe") needs $lib, which no Debian package provides"
       elif [[ "$dep_names" == *" $owner "* ]]; then

@@ -53,7 +53,8 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   // The 3D view gets the largest part of the window: one narrow column of tabbed docks on
   // each side and none below it, so that at 1280x720 it keeps at least 800x500 px. Left, what
   // the operator works with: jog, waypoints, events; right, the readouts (every joint in
-  // compact rows from top to bottom) with the charts and the cell editor behind them.
+  // compact rows from top to bottom) with the charts (and the cell editor, when open) behind
+  // them.
   QDockWidget* jogDock = dock(jog_, tr("Jog"), "dockJog", Qt::LeftDockWidgetArea);
   QDockWidget* wpDock = dock(waypoints_, tr("Waypoints"), "dockWaypoints", Qt::LeftDockWidgetArea);
   // Short titles: a dock is never narrower than its title bar, tabbed or not, and the tabs
@@ -66,14 +67,16 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   QDockWidget* cellDock = dock(cellEditor_, tr("Cell"), "dockCell", Qt::RightDockWidgetArea);
   tabifyDockWidget(roDock, chDock);
   tabifyDockWidget(chDock, cellDock);
+  // The cell editor is for preparing a cell, not for jogging: it starts closed (View → Cell),
+  // so that its fields do not widen the column the 3D view shares the window with.
+  cellDock->hide();
   jogDock->raise();
   roDock->raise();
   // Both columns as narrow as their panels allow: the rest is the 3D view's.
   resizeDocks({jogDock, roDock},
               {std::max({jog_->minimumSizeHint().width(), waypoints_->minimumSizeHint().width(),
                          events_->minimumSizeHint().width()}),
-               std::max({readouts_->minimumSizeHint().width(), charts_->minimumSizeHint().width(),
-                         cellEditor_->minimumSizeHint().width()})},
+               std::max(readouts_->minimumSizeHint().width(), charts_->minimumSizeHint().width())},
               Qt::Horizontal);
 
   connect(hub_, &ConsoleHub::stateChanged, truss_, &TrussView::setState);

@@ -317,7 +317,10 @@ class CellJog {
     editor->findChild<QDoubleSpinBox*>("cellValue2")->setValue(25.0);  // a z
     editor->findChild<QDoubleSpinBox*>("cellValue5")->setValue(25.0);  // b z
     cell = editor->cell();
-    if (auto* dock = window->findChild<QDockWidget*>("dockCell")) dock->raise();
+    if (auto* dock = window->findChild<QDockWidget*>("dockCell")) {
+      dock->show();  // closed by default
+      dock->raise();
+    }
     auto* ns = window->findChild<QComboBox*>("nullSpace");
     ns->setCurrentIndex(ns->findText(objective));
     window->findChild<QDoubleSpinBox*>("nullSpaceGain")->setValue(1.0);

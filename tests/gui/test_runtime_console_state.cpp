@@ -11,6 +11,7 @@
 
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <variant>
 
 using namespace vgt;
@@ -138,6 +139,68 @@ TEST(RuntimeConsoleState, TheSingularityMetricsAreThoseOfTheMeasuredPoseBeforeAn
   ASSERT_TRUE(rc->snapshot(s));
   ASSERT_EQ(s.mode, Mode::Enabled);
   EXPECT_NEAR(s.sigmaMin, sigmaMin, 1e-6 * sigmaMax);
+}
+
+}  // namespace
+
+namespace {
+
+// The batten L11's midpoint at real joints L (the test's own reading of the truss).
+Eigen::Vector3d battenMid(const Manipulator& m, const JointVector& real, int joint) {
+  JointVector phi;
+  EXPECT_TRUE(m.realToVirtual(real, phi).ok());
+  const TrussGeometry g = m.geometry(phi);
+  for (const TrussMember& mem : g.members)
+    if (mem.kind == MemberKind::Actuator && mem.realIndex == joint)
+      return 0.5 *
+             (g.nodes[static_cast<std::size_t>(mem.a)] + g.nodes[static_cast<std::size_t>(mem.b)]);
+  ADD_FAILURE() << "no batten " << joint;
+  return Eigen::Vector3d::Zero();
+}
+
+// The console hands its cell to the runtime's final check as well as to the law: with the
+// law's own copy of the cell taken away (a law that does not keep the clearance), a jog of a
+// batten towards a sphere is held by the runtime, which names the obstacle.
+TEST(RuntimeConsoleState, TheCellReachesTheRuntimesFinalCheckAsWellAsTheLaw) {
+  auto rc = connectedConsole(0.15);
+  ASSERT_TRUE(rc);
+  ConsoleState s;
+  ASSERT_TRUE(rc->snapshot(s));
+  const Manipulator& m = *test::sers();
+  constexpr int kL11 = 2;
+  JointVector longer = s.realMeasured;
+  longer[kL11] += 1.0;
+  const Eigen::Vector3d mid0 = battenMid(m, s.realMeasured, kL11);
+  const Eigen::Vector3d dir = (battenMid(m, longer, kL11) - mid0).normalized();
+  // 4 in ahead of the batten's middle, radius 1.5: about 2.5 in clear of it, and in its way.
+  rc->setCell({{SphereObstacle{mid0 + 4.0 * dir, 1.5}}, {"pipe"}}, "");
+  rc->setClearance(2.0);
+  rc->enable(true);
+  rc->advance(0.05);
+  ControllerSettings blind = rc->law().controller().settings();
+  ASSERT_EQ(blind.obstacles.size(), 1U);  // the law had it
+  blind.obstacles.clear();
+  ASSERT_TRUE(rc->law().requestSettings(blind));
+  for (int i = 0; i < 60; ++i) {  // 3 s at 1 in/s, refreshed well within the deadman
+    rc->jogReal(kL11, 1.0);
+    rc->advance(0.05);
+  }
+  ASSERT_TRUE(rc->snapshot(s));
+  EXPECT_EQ(s.mode, Mode::Fault);
+  EXPECT_NE(s.faultReason.find("'pipe'"), std::string::npos) << s.faultReason;
+  // Nothing sent came closer than the clearance (the test's distance, segment to sphere).
+  const TrussGeometry g = [&] {
+    JointVector phi;
+    EXPECT_TRUE(m.realToVirtual(s.realCommanded, phi).ok());
+    return m.geometry(phi);
+  }();
+  const Eigen::Vector3d c = mid0 + 4.0 * dir;
+  for (const TrussMember& mem : g.members) {
+    const Eigen::Vector3d a = g.nodes[static_cast<std::size_t>(mem.a)];
+    const Eigen::Vector3d b = g.nodes[static_cast<std::size_t>(mem.b)];
+    const double t = std::clamp((c - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    EXPECT_GE((a + t * (b - a) - c).norm() - 1.5, 2.0 - 1e-6);
+  }
 }
 
 }  // namespace

@@ -66,7 +66,7 @@ class ClearanceGuardTest : public ::testing::Test {
     ASSERT_TRUE(manipulator->realToVirtual(real, phi).ok());
     ASSERT_TRUE(manipulator->realToVirtual(longer, phi2).ok());
     const TrussGeometry g0 = manipulator->geometry(phi), g1 = manipulator->geometry(phi2);
-    Eigen::Vector3d mid0, mid1;
+    Eigen::Vector3d mid0 = Eigen::Vector3d::Zero(), mid1 = Eigen::Vector3d::Zero();
     for (const TrussMember& m : g0.members)
       if (m.kind == MemberKind::Actuator && m.realIndex == kL11)
         mid0 = 0.5 *

@@ -93,14 +93,6 @@ void fitTable(QTableWidget* t) {
   t->setFixedHeight(h);
 }
 
-// The clearance band as the 3D view colours members: red under the minimum clearance, amber
-// under twice it.
-MarginBand clearanceBand(double distance, double clearance) {
-  if (distance < clearance) return MarginBand::Red;
-  if (distance < 2.0 * clearance) return MarginBand::Amber;
-  return MarginBand::Green;
-}
-
 QString swatch(const QColor& c) {
   return QString("<span style='background:%1'>&nbsp;&nbsp;&nbsp;</span> ").arg(c.name());
 }

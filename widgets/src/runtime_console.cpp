@@ -415,6 +415,8 @@ void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
     return;
   }
   d_->cellSource = source;
+  // The runtime's final check keeps the clearance even if the law did not.
+  d_->runtime->setCell(d_->cell, d_->clearance);
 }
 
 void RuntimeConsole::setClearance(double inches) {
@@ -425,6 +427,7 @@ void RuntimeConsole::setClearance(double inches) {
   }
   d_->clearance = inches;
   (void)d_->settingsChanged();
+  d_->runtime->setCell(d_->cell, d_->clearance);
 }
 
 void RuntimeConsole::jogCartesian(const Twist& unit) {
