@@ -269,8 +269,11 @@ void CellEditorPanel::setState(const ConsoleState& s) {
 void CellEditorPanel::refresh() {
   const int n = static_cast<int>(cell_.obstacles.size());
   cell_.names.resize(cell_.obstacles.size());
+  // The file's name fits the narrow dock; where it is, in the tooltip.
   source_->setText(path_.isEmpty() ? tr("Cell: not saved")
-                                   : tr("Cell: %1").arg(path_) + (isModified() ? " *" : ""));
+                                   : tr("Cell: %1").arg(QFileInfo(path_).fileName()) +
+                                         (isModified() ? " *" : ""));
+  source_->setToolTip(path_);
   {
     const QSignalBlocker block(list_);
     list_->setRowCount(n);
