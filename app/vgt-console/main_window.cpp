@@ -16,8 +16,10 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QStyle>
+#include <QTimer>
 
 #include <algorithm>
+#include <utility>
 
 namespace vgt::gui {
 
@@ -25,6 +27,9 @@ namespace {
 
 constexpr double kScreenFraction = 0.85;
 const QSize kLargestDefaultSize{2560, 1440};
+// The window the layout is made for: on a screen this small or smaller the window takes all
+// of it rather than 85 %.
+const QSize kLayoutSize{1280, 720};
 
 }  // namespace
 
@@ -106,19 +111,29 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
   defaultState_ = saveState();
   QSettings settings;
-  if (!restoreGeometry(settings.value("mainWindow/geometry").toByteArray())) placeOnScreen();
+  placeWhenShown_ = !restoreGeometry(settings.value("mainWindow/geometry").toByteArray());
   restoreState(settings.value("mainWindow/state").toByteArray());
   hub_->pump();
 }
 
 MainWindow::~MainWindow() = default;
 
+void MainWindow::showEvent(QShowEvent* e) {
+  QMainWindow::showEvent(e);
+  // Placed once the shown layout has its real minimum: before the first show, tabbed docks
+  // still count as stacked, and a window sized then stays taller than a 720 px screen.
+  if (std::exchange(placeWhenShown_, false))
+    QTimer::singleShot(0, this, &MainWindow::placeOnScreen);
+}
+
 QRect defaultWindowGeometry(const QRect& available, const QSize& minimum) {
   // Most of the screen, leaving the desktop visible around it; on a very large screen no
   // larger than a window a person still takes in at a glance; never smaller than the window
   // can be. A window larger than the screen keeps its title bar on it.
-  const QSize size =
-      (available.size() * kScreenFraction).boundedTo(kLargestDefaultSize).expandedTo(minimum);
+  const QSize size = (available.size() * kScreenFraction)
+                         .expandedTo(available.size().boundedTo(kLayoutSize))
+                         .boundedTo(kLargestDefaultSize)
+                         .expandedTo(minimum);
   QRect g = QStyle::alignedRect(Qt::LeftToRight, Qt::AlignCenter, size, available);
   g.moveTopLeft(QPoint(std::max(g.left(), available.left()), std::max(g.top(), available.top())));
   return g;

@@ -56,6 +56,7 @@ class MainWindow : public QMainWindow {
 
  protected:
   void closeEvent(QCloseEvent* e) override;
+  void showEvent(QShowEvent* e) override;
 
  private:
   QDockWidget* dock(QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area);
@@ -73,6 +74,7 @@ class MainWindow : public QMainWindow {
   ConsoleStatus* status_ = nullptr;
   CellEditorPanel* cellEditor_ = nullptr;
   QByteArray defaultState_;
+  bool placeWhenShown_ = false;  // no saved geometry: placeOnScreen() at the first show
 };
 
 }  // namespace vgt::gui

@@ -7,6 +7,7 @@
 #include "vgt/widgets/truss_view.hpp"
 
 #include <QApplication>
+#include <QCoreApplication>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
@@ -105,8 +106,10 @@ int runSelfTest(const StartOptions& o) {
     return 2;
   }
   MainWindow w(*session);
-  w.resize(o.size);
   w.show();
+  // Sized once shown, after the window has placed itself: the layout's minimum is right then.
+  QCoreApplication::processEvents();
+  w.resize(o.size);
   w.hub()->start();
   QElapsedTimer clock;
   clock.start();

@@ -129,7 +129,8 @@ TEST(WindowGeometry, TheWindowOpensCentredOnMostOfItsScreen) {
   } cases[] = {
       {{0, 0, 1920, 1040}, {1632, 884}},    // a full-HD desktop with a panel
       {{0, 28, 1920, 1052}, {1632, 894}},   // the panel at the top
-      {{1920, 0, 1280, 720}, {1088, 680}},  // a second, small screen: the minimum height
+      {{1920, 0, 1280, 720}, {1280, 720}},  // a second, small screen: all of it
+      {{0, 0, 1366, 768}, {1280, 720}},     // a laptop: 85 %, but no less than 1280x720
       {{0, 0, 3840, 2160}, {2560, 1440}},   // a 4K screen: capped
       {{0, 0, 800, 600}, {861, 680}},       // smaller than the window can be
   };

@@ -93,7 +93,8 @@ TEST_F(ReadoutsView, SingularityColourAndLoopStatistics) {
   s.loop.cycles = 12000;
   serve(s);
   EXPECT_NE(label("singularity").indexOf(palette::actuatorRed.name()), -1);
-  EXPECT_EQ(label("loopStats").toStdString(),
+  EXPECT_EQ(label("loopStats").toStdString(), "p99 4.200 of 4.00 ms · 3 overruns");
+  EXPECT_EQ(panel->findChild<QLabel*>("loopStats")->toolTip().toStdString(),
             "nominal 4.00 ms · p50 4.000 · p99 4.200 · max 6.100 ms · 3 overruns · 12000 cycles");
   s.sigmaMin = 0.03;  // amber
   serve(s);

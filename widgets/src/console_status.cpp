@@ -27,6 +27,7 @@ void ConsoleStatus::setState(const ConsoleState& s) {
   backend_->setText(
       QString("Backend: %1 (%2)")
           .arg(QString::fromStdString(s.backend), QString::fromStdString(s.backendState)));
+  backend_->setToolTip(QString::fromStdString(s.backendMessage));
   const bool recovering = s.recoveryJoint >= 0;
   mode_->setText(recovering ? QString("Mode: %1 | RECOVERY %2")
                                   .arg(modeLabel(s.mode), QString::fromStdString(s.recoveryName))

@@ -178,16 +178,13 @@ ReadoutsPanel::ReadoutsPanel(std::shared_ptr<const Manipulator> manipulator, QWi
   discrepancy_->setToolTip(tr("{P} of Table 1 of the paper vs the exact model"));
   loop_ = new QLabel(this);
   loop_->setObjectName("loopStats");
-  backend_ = new QLabel(this);
-  backend_->setObjectName("backendReadout");
-  for (QLabel* l : {pose_, singular_, clearance_, discrepancy_, loop_, backend_})
+  for (QLabel* l : {pose_, singular_, clearance_, discrepancy_, loop_})
     l->setWordWrap(true);  // never widen the dock
   form->addRow(tr("{P} in {F}"), pose_);
   form->addRow(tr("Singularity"), singular_);
   form->addRow(tr("Clearance"), clearance_);
   form->addRow(tr("Paper/exact"), discrepancy_);
   form->addRow(tr("Loop"), loop_);
-  form->addRow(tr("Backend"), backend_);
   lay->addLayout(form);
   lay->addStretch(1);
 }
@@ -232,7 +229,7 @@ void ReadoutsPanel::setState(const ConsoleState& s) {
   const Pose inF = s.frameInBase.inverse() * s.toolInBase;
   const Eigen::Vector3d p = inF.translation();
   const Eigen::Vector3d rpy = rpyFromRotation(inF.linear());
-  pose_->setText(QString("x %1  y %2  z %3 in\nroll %4  pitch %5  yaw %6 deg   (in %7)")
+  pose_->setText(QString("x %1  y %2  z %3 in\nroll %4  pitch %5  yaw %6 deg (in %7)")
                      .arg(p.x(), 0, 'f', 3)
                      .arg(p.y(), 0, 'f', 3)
                      .arg(p.z(), 0, 'f', 3)
@@ -263,17 +260,19 @@ void ReadoutsPanel::setState(const ConsoleState& s) {
                                  QString::fromStdString(s.nearestObstacle).toHtmlEscaped()));
   }
   discrepancy_->setText(QString("%1 in").arg(s.paperDiscrepancy, 0, 'f', 4));
-  loop_->setText(QString("nominal %1 ms · p50 %2 · p99 %3 · max %4 ms · %5 overruns · %6 cycles")
-                     .arg(s.loop.nominalPeriod * 1e3, 0, 'f', 2)
-                     .arg(s.loop.periodP50 * 1e3, 0, 'f', 3)
+  // One line in the narrow column (what tells of a late loop: p99 against the period, and
+  // overruns); the whole statistics in the tooltip. The backend is in the status bar.
+  loop_->setText(QString("p99 %1 of %2 ms · %3 overruns")
                      .arg(s.loop.periodP99 * 1e3, 0, 'f', 3)
-                     .arg(s.loop.periodMax * 1e3, 0, 'f', 3)
-                     .arg(s.loop.overruns)
-                     .arg(s.loop.cycles));
-  backend_->setText(QString("%1: %2 %3")
-                        .arg(QString::fromStdString(s.backend),
-                             QString::fromStdString(s.backendState),
-                             QString::fromStdString(s.backendMessage)));
+                     .arg(s.loop.nominalPeriod * 1e3, 0, 'f', 2)
+                     .arg(s.loop.overruns));
+  loop_->setToolTip(QString("nominal %1 ms · p50 %2 · p99 %3 · max %4 ms · %5 overruns · %6 cycles")
+                        .arg(s.loop.nominalPeriod * 1e3, 0, 'f', 2)
+                        .arg(s.loop.periodP50 * 1e3, 0, 'f', 3)
+                        .arg(s.loop.periodP99 * 1e3, 0, 'f', 3)
+                        .arg(s.loop.periodMax * 1e3, 0, 'f', 3)
+                        .arg(s.loop.overruns)
+                        .arg(s.loop.cycles));
 }
 
 }  // namespace vgt::gui

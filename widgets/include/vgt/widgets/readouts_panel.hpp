@@ -40,7 +40,6 @@ class ReadoutsPanel : public QWidget {
   QLabel* clearance_ = nullptr;
   QLabel* discrepancy_ = nullptr;
   QLabel* loop_ = nullptr;
-  QLabel* backend_ = nullptr;
   double lastUpdate_ = -1.0;
   int commandedWidth_ = 0;
 };
