@@ -271,6 +271,11 @@ endmacro()
 vgt_plugin_depends("vgt-console" Qt6::Gui libqt6gui6)                    # platforms
 vgt_plugin_depends("vgt-console" Qt6::3DRender libqt63drender6)          # Qt 3D renderers
 vgt_plugin_depends("vgt-console;vgt-drive-sim" Qt6::SerialBus libqt6serialbus6)  # CAN buses
+# The teleoperation input opens SDL2 (gamepads) and libspnav (the SpaceMouse) at run time
+# (widgets/src/teleop/sdl_api.hpp), which dpkg-shlibdeps cannot see: they are declared here.
+if(TARGET vgt-console)
+  list(APPEND VGT_DEB_QT_DEPENDS "libsdl2-2.0-0 (>= 2.26)" "libspnav0 (>= 1.0)")
+endif()
 list(JOIN VGT_DEB_QT_DEPENDS ", " CPACK_DEBIAN_CONSOLE_PACKAGE_DEPENDS)
 if(VGT_DEB_QT_DEPENDS)
   message(STATUS "vgt-console package: Depends from dpkg-shlibdeps, plus ${CPACK_DEBIAN_CONSOLE_PACKAGE_DEPENDS}")
@@ -280,7 +285,7 @@ if(TARGET vgt-console)
   # the VNC platform and the Qt 3D geometry loaders (for meshes from files), and the SVG
   # image plugin for the scalable icon.
   # spacenavd: the daemon the SpaceMouse input talks to (--input spacemouse); its library
-  # (libspnav0) and SDL2 (libsdl2-2.0-0, gamepads) come into Depends through dpkg-shlibdeps.
+  # (libspnav0) and SDL2 (libsdl2-2.0-0, gamepads) are in Depends (above).
   set(CPACK_DEBIAN_CONSOLE_PACKAGE_RECOMMENDS "qt6-qpa-plugins, libqt6svg6, spacenavd")
   set(CPACK_DEBIAN_CONSOLE_PACKAGE_SUGGESTS "qt6-3d-defaultgeometryloader-plugin")
 endif()

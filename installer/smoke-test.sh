@@ -116,8 +116,9 @@ if [[ -n "$console_deb" ]]; then
     done
   done
   if [[ -x "$tmp_x/usr/bin/vgt-console" ]]; then
-    for pkg in libqt6gui6 libqt63drender6 libqt6serialbus6; do
-      [[ "$dep_names" == *" $pkg "* ]] && pass "Depends has the plugin package $pkg" || fail "Depends lacks $pkg"
+    # Qt's plugin packages, and the input libraries the console opens at run time.
+    for pkg in libqt6gui6 libqt63drender6 libqt6serialbus6 libsdl2-2.0-0 libspnav0; do
+      [[ "$dep_names" == *" $pkg "* ]] && pass "Depends has $pkg, which the console loads at run time" || fail "Depends lacks $pkg"
     done
   fi
 fi

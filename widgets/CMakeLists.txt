@@ -14,13 +14,14 @@ target_link_libraries(vgt_widgets
   PRIVATE Qt6::Charts Qt6::3DCore Qt6::3DRender Qt6::3DExtras Qt6::3DLogic Qt6::3DInput)
 find_package(Threads REQUIRED)
 target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
-# Teleoperation input (widgets/src/teleop): gamepads through SDL2, the SpaceMouse through libspnav.
+# Teleoperation input (widgets/src/teleop): gamepads through SDL2, the SpaceMouse through
+# libspnav. Only their headers are used at build time: the libraries are opened at run time
+# (sdl_api.hpp, spnav_api.hpp), so that the console runs without them, with buttons and keys.
 find_package(SDL2 REQUIRED)
-target_link_libraries(vgt_widgets PRIVATE SDL2::SDL2)
+target_include_directories(vgt_widgets PRIVATE $<TARGET_PROPERTY:SDL2::SDL2,INTERFACE_INCLUDE_DIRECTORIES>)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(SPNAV REQUIRED IMPORTED_TARGET spnav)
-find_package(X11 REQUIRED)  # Debian's libspnav is built with its X11 protocol too
-target_link_libraries(vgt_widgets PRIVATE PkgConfig::SPNAV X11::X11)
+pkg_check_modules(SPNAV REQUIRED spnav)
+target_include_directories(vgt_widgets PRIVATE ${SPNAV_INCLUDE_DIRS})
 vgt_set_warnings(vgt_widgets)
 # The Qt3D renderer's shaders, compiled in and read from :/vgt/shaders at run time.
 qt_add_resources(vgt_widgets vgt_widgets_shaders PREFIX /vgt/shaders BASE resources/shaders

@@ -34,12 +34,19 @@ gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
 
 # Teleoperation input: the gamepad through SDL's virtual joystick, the SpaceMouse through the
 # real libspnav against an emulated spacenavd.
-vgt_gui_test(vgt_teleop_tests test_teleop_gamepad.cpp test_teleop_spacemouse.cpp test_teleop_console.cpp)
+vgt_gui_test(vgt_teleop_tests test_teleop_gamepad.cpp test_teleop_spacemouse.cpp test_teleop_console.cpp
+             test_teleop_libraries.cpp)
 find_package(SDL2 REQUIRED)
 target_link_libraries(vgt_teleop_tests PRIVATE SDL2::SDL2)
 target_compile_definitions(vgt_teleop_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_teleop_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
+# ... and the console opens both libraries at run time, so it runs where they are missing: its
+# ELF must not need them (nor libX11, which only libspnav's X11 protocol brought in).
+add_test(NAME teleop.console_needs_neither_input_library
+  COMMAND sh -c "readelf -d \"$1\" | grep -q NEEDED && ! readelf -d \"$1\" | grep -E 'NEEDED.*(SDL2|spnav|libX11)'"
+          sh $<TARGET_FILE:vgt-console>)
+set_tests_properties(teleop.console_needs_neither_input_library PROPERTIES LABELS "gui")
 
 # The console's runtime adapter in its threaded mode (no Qt event loop, no display): the
 # runtime's loop and connector threads against the UI thread's calls. Label tsan-console: the

@@ -1,5 +1,5 @@
-// The SpaceMouse through the real libspnav (Debian's libspnav 1.0, linked as the console
-// links it) against an emulated spacenavd on a socket of the test's own
+// The SpaceMouse through the real libspnav (Debian's libspnav 1.0, opened at run time as the
+// console opens it) against an emulated spacenavd on a socket of the test's own
 // (spacenavd_emulator.hpp; libspnav is pointed at it through $SPNAV_SOCKET). The console's
 // side is exactly what it runs: spnav_open, the protocol handshake, a QSocketNotifier on
 // spnav_fd(), spnav_poll_event. Expected rates follow from the documented full scale (350

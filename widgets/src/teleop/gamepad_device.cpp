@@ -1,6 +1,6 @@
 #include "vgt/widgets/teleop/gamepad_device.hpp"
 
-#include <SDL.h>
+#include "sdl_api.hpp"
 
 #include <algorithm>
 
@@ -10,42 +10,50 @@ const int GamepadDevice::kDefaultEnablingButton = SDL_CONTROLLER_BUTTON_RIGHTSHO
 
 namespace {
 
-double axis(SDL_GameController* pad, SDL_GameControllerAxis a) {
-  return std::clamp(SDL_GameControllerGetAxis(pad, a) / 32767.0, -1.0, 1.0);
+double axis(const SdlApi& sdl, SDL_GameController* pad, SDL_GameControllerAxis a) {
+  return std::clamp(sdl.gameControllerGetAxis(pad, a) / 32767.0, -1.0, 1.0);
 }
 
-bool button(SDL_GameController* pad, SDL_GameControllerButton b) {
-  return SDL_GameControllerGetButton(pad, b) != 0;
+bool button(const SdlApi& sdl, SDL_GameController* pad, SDL_GameControllerButton b) {
+  return sdl.gameControllerGetButton(pad, b) != 0;
 }
 
 }  // namespace
 
 struct GamepadDevice::Pad {
-  explicit Pad(SDL_GameController* c) : pad(c) {}
-  ~Pad() { SDL_GameControllerClose(pad); }
+  Pad(const SdlApi& s, SDL_GameController* c) : sdl(s), pad(c) {}
+  ~Pad() { sdl.gameControllerClose(pad); }
   Pad(const Pad&) = delete;
   Pad& operator=(const Pad&) = delete;
+  const SdlApi& sdl;
   SDL_GameController* pad;
 };
 
 GamepadDevice::GamepadDevice(QObject* parent) : InputDevice(parent) {
+  QString why;
+  auto api = std::make_unique<SdlApi>();
+  if (loadSdlApi(*api, why)) sdl_ = std::move(api);
+  if (!sdl_) {
+    status_ = tr("gamepad input unavailable: SDL2 not loaded (%1)").arg(why);
+    return;
+  }
   // SDL must not take SIGINT/SIGTERM from the console, and it runs no video here.
-  SDL_SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
-  SDL_SetHint(SDL_HINT_JOYSTICK_ALLOW_BACKGROUND_EVENTS, "1");
-  started_ = SDL_InitSubSystem(SDL_INIT_GAMECONTROLLER) == 0;
+  sdl_->setHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
+  sdl_->setHint(SDL_HINT_JOYSTICK_ALLOW_BACKGROUND_EVENTS, "1");
+  started_ = sdl_->initSubSystem(SDL_INIT_GAMECONTROLLER) == 0;
   if (!started_) {
-    status_ = tr("gamepad input unavailable: %1").arg(QString::fromUtf8(SDL_GetError()));
+    status_ = tr("gamepad input unavailable: %1").arg(QString::fromUtf8(sdl_->getError()));
     return;
   }
   // The state is read by polling; queued events would only pile up unread.
-  SDL_GameControllerEventState(SDL_IGNORE);
-  SDL_JoystickEventState(SDL_IGNORE);
+  sdl_->gameControllerEventState(SDL_IGNORE);
+  sdl_->joystickEventState(SDL_IGNORE);
   status_ = tr("no gamepad connected");
 }
 
 GamepadDevice::~GamepadDevice() {
   pad_.reset();
-  if (started_) SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER);
+  if (started_) sdl_->quitSubSystem(SDL_INIT_GAMECONTROLLER);
 }
 
 void GamepadDevice::close(const QString& why) {
@@ -63,30 +71,32 @@ DeviceReading GamepadDevice::read() {
   // SDL offers no file descriptor to wait on for joystick input (it reads evdev and udev
   // internally), so it is polled here, on the UI thread's jog refresh timer, which has to run
   // anyway to refresh the deadman: no extra thread, and a frozen UI stops the jog.
-  SDL_GameControllerUpdate();
-  if (pad_ && !SDL_GameControllerGetAttached(pad_->pad)) close(tr("gamepad disconnected"));
+  const SdlApi& sdl = *sdl_;
+  sdl.gameControllerUpdate();
+  if (pad_ && !sdl.gameControllerGetAttached(pad_->pad)) close(tr("gamepad disconnected"));
   if (!pad_) {
-    for (int i = 0; i < SDL_NumJoysticks() && !pad_; ++i)
-      if (SDL_IsGameController(i))
-        if (SDL_GameController* c = SDL_GameControllerOpen(i)) pad_ = std::make_unique<Pad>(c);
+    for (int i = 0; i < sdl.numJoysticks() && !pad_; ++i)
+      if (sdl.isGameController(i))
+        if (SDL_GameController* c = sdl.gameControllerOpen(i)) pad_ = std::make_unique<Pad>(sdl, c);
     if (!pad_) {
       r.status = status_;
       return r;
     }
-    status_ = QString::fromUtf8(SDL_GameControllerName(pad_->pad));
+    status_ = QString::fromUtf8(sdl.gameControllerName(pad_->pad));
     emit statusChanged(status_);
   }
   SDL_GameController* pad = pad_->pad;
   Twist& d = r.deflection;
-  d[0] = axis(pad, SDL_CONTROLLER_AXIS_LEFTX);
-  d[1] = -axis(pad, SDL_CONTROLLER_AXIS_LEFTY);  // SDL's y grows downwards
-  d[2] = axis(pad, SDL_CONTROLLER_AXIS_TRIGGERRIGHT) - axis(pad, SDL_CONTROLLER_AXIS_TRIGGERLEFT);
-  d[3] = -axis(pad, SDL_CONTROLLER_AXIS_RIGHTY);
-  d[4] = axis(pad, SDL_CONTROLLER_AXIS_RIGHTX);
-  d[5] = (button(pad, SDL_CONTROLLER_BUTTON_DPAD_RIGHT) ? 1.0 : 0.0) -
-         (button(pad, SDL_CONTROLLER_BUTTON_DPAD_LEFT) ? 1.0 : 0.0);
+  d[0] = axis(sdl, pad, SDL_CONTROLLER_AXIS_LEFTX);
+  d[1] = -axis(sdl, pad, SDL_CONTROLLER_AXIS_LEFTY);  // SDL's y grows downwards
+  d[2] = axis(sdl, pad, SDL_CONTROLLER_AXIS_TRIGGERRIGHT) -
+         axis(sdl, pad, SDL_CONTROLLER_AXIS_TRIGGERLEFT);
+  d[3] = -axis(sdl, pad, SDL_CONTROLLER_AXIS_RIGHTY);
+  d[4] = axis(sdl, pad, SDL_CONTROLLER_AXIS_RIGHTX);
+  d[5] = (button(sdl, pad, SDL_CONTROLLER_BUTTON_DPAD_RIGHT) ? 1.0 : 0.0) -
+         (button(sdl, pad, SDL_CONTROLLER_BUTTON_DPAD_LEFT) ? 1.0 : 0.0);
   for (int b = 0; b < SDL_CONTROLLER_BUTTON_MAX; ++b)
-    if (button(pad, static_cast<SDL_GameControllerButton>(b))) r.buttons |= 1U << b;
+    if (button(sdl, pad, static_cast<SDL_GameControllerButton>(b))) r.buttons |= 1U << b;
   r.live = true;
   r.status = status_;
   return r;

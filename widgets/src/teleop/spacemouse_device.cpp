@@ -1,6 +1,7 @@
 #include "vgt/widgets/teleop/spacemouse_device.hpp"
 
-#include <spnav.h>
+#include "spnav_api.hpp"
+
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -9,12 +10,19 @@
 namespace vgt::gui {
 
 SpaceMouseDevice::SpaceMouseDevice(QObject* parent) : InputDevice(parent) {
+  QString why;
+  auto api = std::make_unique<SpnavApi>();
+  if (loadSpnavApi(*api, why)) spnav_ = std::move(api);
+  if (!spnav_) {
+    setStatus(tr("SpaceMouse input unavailable: libspnav not loaded (%1)").arg(why));
+    return;
+  }
   open();
 }
 
 SpaceMouseDevice::~SpaceMouseDevice() {
   notifier_.reset();
-  if (connected_) spnav_close();
+  if (connected_) spnav_->close();
 }
 
 void SpaceMouseDevice::setStatus(const QString& s) {
@@ -25,16 +33,16 @@ void SpaceMouseDevice::setStatus(const QString& s) {
 
 bool SpaceMouseDevice::open() {
   sinceAttempt_.start();
-  if (spnav_open() == -1) {
+  if (spnav_->open() == -1) {
     setStatus(tr("spacenavd is not running (no SpaceMouse input)"));
     return false;
   }
   connected_ = true;
   devicePresent_ = true;  // spacenavd says so with a removal event when it is not
-  protocol_ = spnav_protocol();
+  protocol_ = spnav_->protocol();
   deflection_.setZero();
   buttons_ = 0;
-  notifier_ = std::make_unique<QSocketNotifier>(spnav_fd(), QSocketNotifier::Read);
+  notifier_ = std::make_unique<QSocketNotifier>(spnav_->fd(), QSocketNotifier::Read);
   connect(notifier_.get(), &QSocketNotifier::activated, this, &SpaceMouseDevice::drain);
   setStatus(tr("SpaceMouse (spacenavd)"));
   return true;
@@ -42,7 +50,7 @@ bool SpaceMouseDevice::open() {
 
 void SpaceMouseDevice::lose(const QString& why) {
   notifier_.reset();
-  spnav_close();
+  spnav_->close();
   connected_ = false;
   deflection_.setZero();
   buttons_ = 0;
@@ -52,7 +60,7 @@ void SpaceMouseDevice::lose(const QString& why) {
 
 void SpaceMouseDevice::drain() {
   spnav_event ev{};
-  while (connected_ && spnav_poll_event(&ev) != 0) {
+  while (connected_ && spnav_->pollEvent(&ev) != 0) {
     switch (ev.type) {
       case SPNAV_EVENT_MOTION: {
         const int v[6] = {ev.motion.x,  ev.motion.y,  ev.motion.z,
@@ -83,7 +91,7 @@ void SpaceMouseDevice::drain() {
   // libspnav reports a closed connection as "no event"; a readable socket with nothing to
   // read is the daemon gone.
   char c = 0;
-  const ssize_t n = ::recv(spnav_fd(), &c, 1, MSG_PEEK | MSG_DONTWAIT);
+  const ssize_t n = ::recv(spnav_->fd(), &c, 1, MSG_PEEK | MSG_DONTWAIT);
   if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR))
     lose(tr("spacenavd went away (no SpaceMouse input)"));
 }
@@ -91,7 +99,7 @@ void SpaceMouseDevice::drain() {
 DeviceReading SpaceMouseDevice::read() {
   // Reconnecting from the refresh timer, not a thread: a connect to an AF_UNIX socket does
   // not wait, and libspnav's protocol handshake waits for at most 300 ms, once per attempt.
-  if (!connected_ && sinceAttempt_.elapsed() >= kReconnectMs) open();
+  if (spnav_ && !connected_ && sinceAttempt_.elapsed() >= kReconnectMs) open();
   DeviceReading r;
   r.live = connected_ && devicePresent_;
   r.deflection = r.live ? deflection_ : Twist::Zero();

@@ -15,6 +15,8 @@
 
 namespace vgt::gui {
 
+struct SdlApi;  // widgets/src/teleop/sdl_api.hpp
+
 class GamepadDevice final : public InputDevice {
   Q_OBJECT
  public:
@@ -34,6 +36,7 @@ class GamepadDevice final : public InputDevice {
   struct Pad;  // the open SDL_GameController, kept out of this header
   void close(const QString& why);
 
+  std::unique_ptr<SdlApi> sdl_;  // empty: SDL2 could not be loaded
   bool started_ = false;
   std::unique_ptr<Pad> pad_;
   QString status_;

@@ -22,6 +22,8 @@
 
 namespace vgt::gui {
 
+struct SpnavApi;  // widgets/src/teleop/spnav_api.hpp
+
 class SpaceMouseDevice final : public InputDevice {
   Q_OBJECT
  public:
@@ -49,6 +51,7 @@ class SpaceMouseDevice final : public InputDevice {
   void setStatus(const QString& s);
 
   std::unique_ptr<QSocketNotifier> notifier_;
+  std::unique_ptr<SpnavApi> spnav_;  // empty: libspnav could not be loaded
   bool connected_ = false;
   bool devicePresent_ = false;
   int protocol_ = -1;
