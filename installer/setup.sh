@@ -29,6 +29,8 @@ PACKAGES=(
   clang-14 libfuzzer-14-dev libclang-rt-14-dev ccache
   # the check stage: formatting (.clang-format) and static analysis (.clang-tidy)
   clang-format-14 clang-tidy-14
+  # the MCAP project's reference reader (@mcap/core) that the recording tests check files with
+  nodejs npm
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks
