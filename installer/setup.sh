@@ -38,10 +38,19 @@ PACKAGES=(
 )
 
 deps() {
-  if dpkg-query -W -f='${Status}\n' "${PACKAGES[@]}" 2>/dev/null | grep -qv 'install ok installed' ||
-     [ "$(dpkg-query -W -f='${Status}\n' "${PACKAGES[@]}" 2>/dev/null | wc -l)" -ne "${#PACKAGES[@]}" ]; then
+  local wanted=("${PACKAGES[@]}")
+  # A Node.js that brings its own npm (such a nodejs package conflicts with Debian's npm) serves
+  # the reference reader as well: then neither is asked of apt.
+  if command -v node >/dev/null && command -v npm >/dev/null; then
+    wanted=()
+    for p in "${PACKAGES[@]}"; do
+      case $p in nodejs | npm) ;; *) wanted+=("$p") ;; esac
+    done
+  fi
+  if dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null | grep -qv 'install ok installed' ||
+     [ "$(dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null | wc -l)" -ne "${#wanted[@]}" ]; then
     $SUDO apt-get update
-    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${PACKAGES[@]}"
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${wanted[@]}"
   fi
 }
 
