@@ -9,3 +9,9 @@ target_link_libraries(vgt_controller_bench PRIVATE vgt::core benchmark::benchmar
 target_include_directories(vgt_controller_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(vgt_controller_bench PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vgt_set_warnings(vgt_controller_bench)
+
+# The MCAP writer's message rate and the reader's open (summary and scan paths). Not part of
+# ctest: run build/<preset>/tests/bench/vgt_mcap_bench.
+add_executable(vgt_mcap_bench bench_mcap.cpp)
+target_link_libraries(vgt_mcap_bench PRIVATE vgt::core benchmark::benchmark)
+vgt_set_warnings(vgt_mcap_bench)
