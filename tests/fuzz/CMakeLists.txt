@@ -38,6 +38,8 @@ vgt_add_fuzzer(can_section
   SOURCES ${PROJECT_SOURCE_DIR}/core/can/src/can_config.cpp
   INCLUDES ${PROJECT_SOURCE_DIR}/core/can/include ${PROJECT_SOURCE_DIR}/core/src
   LIBRARIES vgt::core nlohmann_json::nlohmann_json)
+# The MCAP reader: binary input, its seeds are small files written by McapWriter (whole, cut).
+vgt_add_fuzzer(mcap_reader LIBRARIES vgt::core)
 
 # The CAN master's frame intake needs the CAN library (Qt SerialBus), hence VGT_BUILD_GUI.
 if(VGT_BUILD_GUI AND TARGET vgt_can AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_can_frames.cpp)
