@@ -81,13 +81,15 @@ BENCHMARK(BM_WriteSync)
     ->Arg(200000)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
-    ->Repetitions(5);
+    ->Repetitions(5)
+    ->UseRealTime();
 BENCHMARK(BM_WriteNoSync)
     ->Name("Write/nosync")
     ->Arg(200000)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
-    ->Repetitions(5);
+    ->Repetitions(5)
+    ->UseRealTime();
 
 // The large file, written once: complete, and a copy cut by one byte.
 struct LargeFile {
@@ -138,8 +140,16 @@ void BM_OpenSummary(benchmark::State& state) {
 void BM_OpenScan(benchmark::State& state) {
   openFile(state, true);
 }
-BENCHMARK(BM_OpenSummary)->Name("Open/summary")->Unit(benchmark::kMillisecond)->Repetitions(5);
-BENCHMARK(BM_OpenScan)->Name("Open/scan")->Unit(benchmark::kMillisecond)->Repetitions(5);
+BENCHMARK(BM_OpenSummary)
+    ->Name("Open/summary")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->UseRealTime();
+BENCHMARK(BM_OpenScan)
+    ->Name("Open/scan")
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->UseRealTime();
 
 }  // namespace
 

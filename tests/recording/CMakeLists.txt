@@ -7,6 +7,8 @@ add_executable(vgt_mcap_tests ${VGT_MCAP_TEST_SOURCES})
 target_link_libraries(vgt_mcap_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main Threads::Threads
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(vgt_mcap_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The CRC test checks the core's private record layout helpers (core/src/recording/).
+target_include_directories(vgt_mcap_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 vgt_set_warnings(vgt_mcap_tests)
 gtest_discover_tests(vgt_mcap_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "recording")
 
