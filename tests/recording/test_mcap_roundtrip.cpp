@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <csignal>
+#include <memory>
 
 #include <sys/resource.h>
 
@@ -242,12 +243,25 @@ TEST(McapWriter, RefusesUnknownChannelsAndSchemas) {
 TEST(McapWriter, AWriteFailurePropagates) {
   const ScratchDir dir;
   const std::string file = dir.path("full.mcap");
-  struct rlimit saved {};
-  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
-  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
-  struct rlimit small = saved;
-  small.rlim_cur = 4096;
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  // Restored however the test ends, so that a failure here does not limit the next tests.
+  struct SizeLimit {
+    struct rlimit saved {};
+    void (*previous)(int) = SIG_DFL;
+    bool set = false;
+    explicit SizeLimit(rlim_t bytes) {
+      if (::getrlimit(RLIMIT_FSIZE, &saved) != 0) return;
+      previous = std::signal(SIGXFSZ, SIG_IGN);
+      struct rlimit small = saved;
+      small.rlim_cur = bytes;
+      set = ::setrlimit(RLIMIT_FSIZE, &small) == 0;
+    }
+    ~SizeLimit() {
+      ::setrlimit(RLIMIT_FSIZE, &saved);
+      std::signal(SIGXFSZ, previous);
+    }
+  };
+  auto limit = std::make_unique<SizeLimit>(4096);
+  ASSERT_TRUE(limit->set);
   std::string firstError;
   {
     McapWriter w;
@@ -267,8 +281,7 @@ TEST(McapWriter, AWriteFailurePropagates) {
     EXPECT_EQ(closed.error(), firstError);
     EXPECT_FALSE(w.isOpen());
   }
-  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &saved), 0);
-  std::signal(SIGXFSZ, previous);
+  limit.reset();
   EXPECT_NE(firstError.find(file), std::string::npos) << firstError;
   EXPECT_NE(firstError.find("write at byte"), std::string::npos) << firstError;
   EXPECT_NE(firstError.find("File too large"), std::string::npos) << firstError;
