@@ -35,8 +35,7 @@ struct Record {
   std::string content;
 };
 
-// A chunk's records, checked: its messages go to `onMessage` with their offset in the records,
-// its schemas and channels to the reader's lists.
+// A chunk's time range and its records (a view into the chunk record's content).
 struct ChunkBody {
   std::uint64_t startTime = 0, endTime = 0;
   std::string_view records;
