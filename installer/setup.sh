@@ -29,6 +29,8 @@ PACKAGES=(
   clang-14 libfuzzer-14-dev libclang-rt-14-dev ccache
   # the check stage: formatting (.clang-format) and static analysis (.clang-tidy)
   clang-format-14 clang-tidy-14
+  # the MCAP project's reference reader (@mcap/core) that the recording tests check files with
+  nodejs npm
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks
@@ -36,10 +38,19 @@ PACKAGES=(
 )
 
 deps() {
-  if dpkg-query -W -f='${Status}\n' "${PACKAGES[@]}" 2>/dev/null | grep -qv 'install ok installed' ||
-     [ "$(dpkg-query -W -f='${Status}\n' "${PACKAGES[@]}" 2>/dev/null | wc -l)" -ne "${#PACKAGES[@]}" ]; then
+  local wanted=("${PACKAGES[@]}")
+  # A Node.js that brings its own npm (such a nodejs package conflicts with Debian's npm) serves
+  # the reference reader as well: then neither is asked of apt.
+  if command -v node >/dev/null && command -v npm >/dev/null; then
+    wanted=()
+    for p in "${PACKAGES[@]}"; do
+      case $p in nodejs | npm) ;; *) wanted+=("$p") ;; esac
+    done
+  fi
+  if dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null | grep -qv 'install ok installed' ||
+     [ "$(dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null | wc -l)" -ne "${#wanted[@]}" ]; then
     $SUDO apt-get update
-    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${PACKAGES[@]}"
+    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${wanted[@]}"
   fi
 }
 
