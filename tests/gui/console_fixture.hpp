@@ -33,11 +33,14 @@ class Console : public ::testing::Test {
     ASSERT_TRUE(session.backend);
     rc = session.backend.get();
     window = std::make_unique<MainWindow>(session, static_cast<int>(TrussView::Renderer::Painter));
-    window->resize(1280, 800);
     window->show();
     // The operator works in this window: it has the keyboard, as on a desk.
     window->activateWindow();
     ASSERT_TRUE(QTest::qWaitForWindowActive(window.get()));
+    // The window places itself on its screen once shown; then the tests' size.
+    QCoreApplication::processEvents();
+    window->resize(1280, 800);
+    QCoreApplication::processEvents();
     window->waypoints()->confirm = [this] { return choice; };
     // The hold guards measure input silence on the test's virtual clock.
     window->jogPanel()->holdGuard().setClock(

@@ -183,6 +183,9 @@ TEST_F(Recovery, AJointOutsideItsLimitsIsJoggedBackAndNothingElseMoves) {
   EXPECT_GE(cmdAfterIn,
             kStart - runtime->config().recoveryLengthRate * 250 * runtime->config().period - 1e-9);
   EXPECT_LT(sim->truePositions()[kL11], kStart - 0.3);
+  // The law does not step a recovery: the singularity readout has nothing (NaN, shown as a
+  // dash), not a false 0 that reads as singular.
+  EXPECT_TRUE(std::isnan(runtime->snapshot().sigmaMin)) << runtime->snapshot().sigmaMin;
 
   // Away from the range: refused, and L11 is never commanded outward.
   runtime->jogReal(kL11, +1.0);

@@ -28,9 +28,15 @@ JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleComman
   setObjectName("jogPanel");
   auto* lay = new QVBoxLayout(this);
   tabs_ = new QTabWidget(this);
-  tabs_->addTab(buildCartesianTab(), "Cartesian");
-  tabs_->addTab(buildJointTab(false), "Virtual joints");
-  tabs_->addTab(buildJointTab(true), "Real actuators");
+  // Short labels in the paper's symbols: the three tabs fit the dock's width without scroll
+  // arrows; the tooltips spell them out.
+  tabs_->addTab(buildCartesianTab(), tr("Cartesian"));
+  tabs_->addTab(buildJointTab(false), tr("Joints Phi"));
+  tabs_->addTab(buildJointTab(true), tr("Actuators L"));
+  tabs_->setTabToolTip(0, tr("Cartesian jog of {P} in the chosen frame {F}"));
+  tabs_->setTabToolTip(1, tr("Virtual joints Phi, one at a time"));
+  tabs_->setTabToolTip(
+      2, tr("Real actuators L, one at a time (a batten jog holds its module's others)"));
   lay->addWidget(tabs_);
   unfollowed_ = new QLabel(this);
   unfollowed_->setObjectName("jogUnfollowed");

@@ -111,6 +111,8 @@ bool Runtime::stepRecoveryJog() {
   realCmd_ = supervisor_.lastSent();
   result_ = ControlResult{};
   result_.status = StepStatus{};
+  // The law does not step a recovery, so there are no singularity metrics: unknown, not 0.
+  result_.sigmaMin = result_.conditionNumber = std::numeric_limits<double>::quiet_NaN();
   limitJoint_ = -1;
   if (mode_ != Mode::Jogging || command_.kind != ControlCommand::Kind::RealJog ||
       command_.joint != j)
