@@ -3,12 +3,15 @@
 #include "vgt/version.hpp"
 #include "vgt/widgets/cell_editor_panel.hpp"
 #include "vgt/widgets/panels.hpp"
+#include "vgt/widgets/timeline_panel.hpp"
 #include "vgt/widgets/truss_view.hpp"
 
 #include <QAction>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QFileInfo>
 #include <QGuiApplication>
+#include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
@@ -17,6 +20,7 @@
 #include <QStatusBar>
 #include <QStyle>
 #include <QTimer>
+#include <QToolBar>
 
 #include <algorithm>
 #include <utility>
@@ -36,11 +40,16 @@ const QSize kLayoutSize{1280, 720};
 MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
     : QMainWindow(parent), session_(session) {
   setObjectName("mainWindow");
-  setWindowTitle(
-      QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
+  if (session.replay)
+    setWindowTitle(
+        QString("REPLAY — %1 [*]")
+            .arg(QFileInfo(QString::fromStdString(session.replay->source().name())).fileName()));
+  else
+    setWindowTitle(
+        QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
   setDockOptions(AnimatedDocks | AllowNestedDocks | AllowTabbedDocks);
-  ConsoleCommands* cmd = session.backend.get();
-  hub_ = new ConsoleHub(session.backend.get(), this);
+  ConsoleCommands* cmd = session.console();
+  hub_ = new ConsoleHub(session.console(), this);
 
   truss_ =
       new TrussView(session.manipulator, static_cast<TrussView::Renderer>(rendererChoice), this);
@@ -107,6 +116,7 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
           [this](bool d) { setWindowModified(d); });
 
   buildMenus({jogDock, wpDock, cellDock, roDock, evDock, chDock});
+  if (session.replay) buildReplay(jogDock);
 
   // The layout as the code builds it, for "Reset layout"; then the operator's saved one.
   defaultState_ = saveState();
@@ -167,6 +177,13 @@ void MainWindow::buildMenus(const std::vector<QDockWidget*>& docks) {
   file->addActions(
       {cellEditor_->openAction(), cellEditor_->saveAction(), cellEditor_->saveAsAction()});
   file->addSeparator();
+  QAction* openRecording = file->addAction(tr("Open &recording…"));
+  openRecording->setObjectName("openRecording");
+  connect(openRecording, &QAction::triggered, this, [this] {
+    const QString path = chooseRecording ? chooseRecording() : QString();
+    if (!path.isEmpty()) emit recordingChosen(path);
+  });
+  file->addSeparator();
   connect(file->addAction(tr("&Quit"), QKeySequence::Quit), &QAction::triggered, this,
           &QWidget::close);
   menuBar()
@@ -192,6 +209,32 @@ void MainWindow::buildMenus(const std::vector<QDockWidget*>& docks) {
   });
 }
 
+void MainWindow::buildReplay(QDockWidget* jogDock) {
+  ReplayConsole* replay = session_.replay.get();
+  timeline_ = new TimelinePanel(replay, this);
+  auto* bar = new QToolBar(tr("Timeline"), this);
+  bar->setObjectName("timelineBar");
+  bar->setMovable(false);
+  bar->addWidget(timeline_);
+  addToolBar(Qt::BottomToolBarArea, bar);
+  replayBanner_ = new QLabel(tr(" REPLAY "), this);
+  replayBanner_->setObjectName("replayBanner");
+  replayBanner_->setToolTip(QString::fromStdString(replay->source().name()));
+  replayBanner_->setStyleSheet(QString("QLabel { background: %1; color: white; font-weight: bold; "
+                                       "padding: 2px 12px; }")
+                                   .arg(replayBannerColor().name()));
+  statusBar()->insertPermanentWidget(0, replayBanner_);
+  // Nothing can be commanded: the jog dock and the settings toolbar are greyed out (their
+  // commands would be refused anyway, with a note in the event log).
+  jog_->setEnabled(false);
+  jogDock->setWindowTitle(tr("Jog (replay)"));
+  toolbar_->setEnabled(false);
+  connect(hub_, &ConsoleHub::stateChanged, timeline_, &TimelinePanel::setState);
+  connect(events_, &EventLogPanel::eventActivated, timeline_,
+          [this](std::uint64_t, double time) { timeline_->jumpTo(time); });
+  replay->forgetRefusals();
+}
+
 void MainWindow::resetLayout() {
   restoreState(defaultState_);
 }
@@ -201,10 +244,13 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     e->ignore();
     return;
   }
-  QSettings settings;
-  settings.setValue("mainWindow/geometry", saveGeometry());
-  settings.setValue("mainWindow/state", saveState());
-  session_.backend->stopMotion();
+  // A replay window leaves the operator's layout of the live console as it was.
+  if (!session_.replay) {
+    QSettings settings;
+    settings.setValue("mainWindow/geometry", saveGeometry());
+    settings.setValue("mainWindow/state", saveState());
+  }
+  session_.console()->stopMotion();
   e->accept();
 }
 

@@ -9,10 +9,14 @@
 #include <QMainWindow>
 #include <QRect>
 #include <QSize>
+#include <QString>
+
+#include <functional>
 
 #include <vector>
 
 class QDockWidget;
+class QLabel;
 
 namespace vgt::gui {
 
@@ -26,6 +30,7 @@ class ChartsPanel;
 class ConsoleToolBar;
 class ConsoleStatus;
 class CellEditorPanel;
+class TimelinePanel;
 
 // Where the window opens without a saved geometry, on a screen whose available geometry is
 // `available`: centred, 85 % of each side, at most 2560x1440, at least `minimum`.
@@ -49,10 +54,20 @@ class MainWindow : public QMainWindow {
   ConsoleToolBar* consoleToolBar() const { return toolbar_; }
   ConsoleStatus* status() const { return status_; }
   CellEditorPanel* cellEditor() const { return cellEditor_; }
+  // Replaying: the timeline and the REPLAY banner; null otherwise.
+  TimelinePanel* timeline() const { return timeline_; }
+  QLabel* replayBanner() const { return replayBanner_; }
+  // File → Open recording… asks for the file with this (an open dialog by default; tests
+  // replace it); an empty answer does nothing.
+  std::function<QString()> chooseRecording;
   void resetLayout();
   // Size the window to most of its screen's available geometry, centred (what it opens at
   // when no saved geometry is restored).
   void placeOnScreen();
+
+ signals:
+  // File → Open recording…: the operator chose this file (the application opens it).
+  void recordingChosen(const QString& path);
 
  protected:
   void closeEvent(QCloseEvent* e) override;
@@ -61,6 +76,7 @@ class MainWindow : public QMainWindow {
  private:
   QDockWidget* dock(QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area);
   void buildMenus(const std::vector<QDockWidget*>& docks);
+  void buildReplay(QDockWidget* jogDock);
 
   Session& session_;
   ConsoleHub* hub_ = nullptr;
@@ -73,6 +89,8 @@ class MainWindow : public QMainWindow {
   ConsoleToolBar* toolbar_ = nullptr;
   ConsoleStatus* status_ = nullptr;
   CellEditorPanel* cellEditor_ = nullptr;
+  TimelinePanel* timeline_ = nullptr;
+  QLabel* replayBanner_ = nullptr;
   QByteArray defaultState_;
   bool placeWhenShown_ = false;  // no saved geometry: placeOnScreen() at the first show
 };

@@ -4,6 +4,7 @@
 
 #include "start_options.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/widgets/replay_console.hpp"
 #include "vgt/widgets/runtime_console.hpp"
 
 #include <QString>
@@ -13,10 +14,16 @@
 
 namespace vgt::gui {
 
-// What a session needs: the manipulator and the runtime with its backend.
+// What a session needs: the manipulator and the runtime with its backend; or, replaying a
+// recording, the manipulator it recorded and the replay (then there is no runtime).
 struct Session {
   std::shared_ptr<const Manipulator> manipulator;
   std::unique_ptr<RuntimeConsole> backend;
+  std::unique_ptr<ReplayConsole> replay;
+  // What the views read and command: the replay if there is one, else the runtime.
+  ConsoleBackend* console() const {
+    return replay ? static_cast<ConsoleBackend*>(replay.get()) : backend.get();
+  }
 };
 
 // Registers the backends the console offers beyond the core's "sim" ("can"); once per process.

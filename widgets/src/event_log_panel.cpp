@@ -9,6 +9,12 @@
 
 namespace vgt::gui {
 
+namespace {
+// Where a row keeps its event's id and time (exact, unlike the rounded text).
+constexpr int kIdRole = Qt::UserRole;
+constexpr int kTimeRole = Qt::UserRole + 1;
+}  // namespace
+
 EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent)
     : QWidget(parent), commands_(commands) {
   setObjectName("eventLogPanel");
@@ -20,6 +26,11 @@ EventLogPanel::EventLogPanel(ConsoleCommands* commands, QWidget* parent)
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->horizontalHeader()->setStretchLastSection(true);
   lay->addWidget(table_);
+  connect(table_, &QTableWidget::cellClicked, this, [this](int r, int) {
+    const QTableWidgetItem* it = table_->item(r, 0);
+    if (!it) return;
+    emit eventActivated(it->data(kIdRole).toULongLong(), it->data(kTimeRole).toDouble());
+  });
   auto* row = new QHBoxLayout();
   ack_ = new QPushButton(tr("Acknowledge all"), this);
   ack_->setObjectName("ackFaults");
@@ -86,9 +97,11 @@ void EventLogPanel::setState(const ConsoleState& s) {
     recover_->setVisible(recoverable_ >= 0);
   }
   ack_->setEnabled(unacked > 0);
-  if (last == lastId_ && unacked == lastUnacked_) return;
+  // A replay scrubbed back shows fewer events, with a note that keeps the last id.
+  if (last == lastId_ && unacked == lastUnacked_ && s.events.size() == lastCount_) return;
   lastId_ = last;
   lastUnacked_ = unacked;
+  lastCount_ = s.events.size();
   table_->setRowCount(static_cast<int>(s.events.size()));
   // Newest first.
   for (std::size_t i = 0; i < s.events.size(); ++i) {
@@ -105,6 +118,8 @@ void EventLogPanel::setState(const ConsoleState& s) {
       it->setBackground(bg);
     };
     set(0, QString::number(e.time, 'f', 2));
+    table_->item(r, 0)->setData(kIdRole, QVariant::fromValue<qulonglong>(e.id));
+    table_->item(r, 0)->setData(kTimeRole, e.time);
     set(1, QString(severityLabel(e.severity)) +
                (e.severity == Severity::Error && !e.acknowledged ? " (unacknowledged)" : ""));
     set(2, QString::fromStdString(e.text));

@@ -2,6 +2,7 @@
 
 #include "vgt/runtime/clock.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
+#include "vgt/widgets/console_state_from_snapshot.hpp"
 
 #include <algorithm>
 #include <array>
@@ -283,52 +284,21 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
     std::lock_guard lock(d_->connectMutex);
     s.connectError = d_->connectError;
   }
+  fillFromSnapshot(m, r, d_->cell, d_->clearance, d_->frame, s);
   // A fault before the first feedback (timeout, the backend gave up): it will not connect.
   if (s.connectError.empty() && r.mode == Mode::Fault && !r.connected) s.connectError = r.faultText;
-  s.connected = r.connected;
   s.sequence = ++d_->sequence;
-  s.time = r.time;
-  s.manipulator = m.name();
   s.backend = d_->backend->name();
   s.backendState = !s.connectError.empty()                 ? "failed"
                    : r.backendState == BackendState::Fault ? "fault"
                    : r.connected                           ? "connected"
                                                            : "connecting";
   s.backendMessage = std::string("runtime, law: ") + d_->runtime->lawName();
-  s.mode = r.mode;
-  s.estopLatched = r.estop;
-  s.faultReason = r.mode == Mode::Fault ? std::string(r.faultText) : std::string();
   s.stopReason = d_->stopReason;
-  auto realName = [&m](int j) {
-    return j >= 0 && j < m.realDof() ? m.realNames()[static_cast<std::size_t>(j)] : std::string();
-  };
-  s.recoverableJoint = r.recoverableJoint;
-  s.recoveryJoint = r.recoveryJoint;
-  s.recoverableName = realName(r.recoverableJoint);
-  s.recoveryName = realName(r.recoveryJoint);
-  s.phi = r.phi;
-  s.realCommanded = r.realCommanded;
-  s.realMeasured = r.realMeasured;
-  s.realMin = m.realMin();
-  s.realMax = m.realMax();
-  s.toolInBase = r.pose;
-  s.frame = d_->frame;
   s.frameName = d_->frameName;
-  s.frameInBase = d_->frameInBase(r.pose);
-  s.sigmaMin = r.sigmaMin;
-  s.conditionNumber = r.conditionNumber;
-  s.paperDiscrepancy =
-      r.phi.size() == m.virtualDof()
-          ? (m.chain(VirtualModel::Paper).forward(r.phi).translation() - r.pose.translation())
-                .norm()
-          : 0.0;
-  s.unfollowed = r.unfollowable;
-  s.taskMask = m.task().mask;
-  s.speedOverride = r.speedOverride;
   s.limitMode = d_->limitMode;
   s.nullSpace = d_->nullSpace;
   s.nullSpaceGain = d_->nullSpaceGain;
-  s.programIndex = r.programIndex;
   s.loop = d_->runtime->statistics();
   s.deadmanTimeout = d_->runtime->config().deadmanTimeout;
   // The allowed ranges cost a few hundred module IK calls: 10 Hz is enough for a readout.
@@ -340,19 +310,7 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.phiMin = d_->phiMin;
   s.phiMax = d_->phiMax;
   s.events = d_->events;
-  s.cell = d_->cell;
   s.cellSource = d_->cellSource;
-  s.clearance = d_->clearance;
-  // The readout's nearest pair, on the configuration the truss is in (display rate, UI
-  // thread: the loop keeps its own allocation-free measure).
-  if (!d_->cell.obstacles.empty() && r.phi.size() == m.virtualDof()) {
-    const TrussGeometry g = m.geometry(r.phi);
-    s.nearest = trussClearance(g, d_->cell.obstacles);
-    s.nearestMember = memberName(m, g, s.nearest.member);
-    s.nearestObstacle = s.nearest.valid()
-                            ? d_->cell.names[static_cast<std::size_t>(s.nearest.obstacle)]
-                            : std::string();
-  }
   return true;
 }
 

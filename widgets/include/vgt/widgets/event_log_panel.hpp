@@ -30,6 +30,10 @@ class EventLogPanel : public QWidget {
   // tests replace it.
   std::function<bool(const QString& joint)> confirmRecovery;
 
+ signals:
+  // The operator clicked the row of this event (a replay jumps to its time).
+  void eventActivated(std::uint64_t id, double time);
+
  private:
   ConsoleCommands* commands_;
   QTableWidget* table_ = nullptr;
@@ -39,6 +43,7 @@ class EventLogPanel : public QWidget {
   int recoverable_ = -1;
   std::uint64_t lastId_ = 0;
   std::size_t lastUnacked_ = ~std::size_t{0};
+  std::size_t lastCount_ = ~std::size_t{0};
 };
 
 }  // namespace vgt::gui

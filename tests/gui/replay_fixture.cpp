@@ -1,0 +1,65 @@
+#include "replay_fixture.hpp"
+
+#include "vgt/hardware/sim_backend.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace vgt::gui::test {
+
+Result<RuntimeSnapshot> KeptRecording::stateAt(double time) const {
+  ++reads;
+  if (cycles.empty()) return fail(file + ": no cycles");
+  auto it = std::upper_bound(cycles.begin(), cycles.end(), time,
+                             [](double t, const RuntimeSnapshot& s) { return t < s.time; });
+  return it == cycles.begin() ? cycles.front() : *(it - 1);
+}
+
+LoopStatistics KeptRecording::loopAt(double) const {
+  return {};
+}
+
+RecordedRun recordRun(double jogSeconds, double afterSeconds) {
+  RecordedRun run;
+  auto rc = virtualConsole();
+  if (!rc) return run;
+  auto* sim = dynamic_cast<SimBackend*>(&rc->backend());
+  EXPECT_NE(sim, nullptr);
+  const double period = rc->options().runtime.period;
+  run.recording.controlPeriod = period;
+  std::uint64_t lastId = 0;
+  ConsoleState cs;
+  auto keep = [&] {
+    run.recording.cycles.push_back(rc->runtime().snapshot());
+    rc->snapshot(cs);
+    for (const ConsoleEvent& e : cs.events) {
+      if (e.id <= lastId) continue;
+      lastId = e.id;
+      Event ev;
+      ev.time = e.time;
+      ev.severity = e.severity;
+      ev.kind = e.kind;
+      std::strncpy(ev.text, e.text.c_str(), sizeof ev.text - 1);
+      run.recording.log.push_back(ev);
+      if (e.severity == Severity::Error && run.faultTime < 0) run.faultTime = e.time;
+    }
+    run.live.push_back(cs);
+  };
+  rc->setSpeedOverride(1.0);
+  rc->enable(true);
+  const int jogCycles = static_cast<int>(std::lround(jogSeconds / period));
+  const int afterCycles = static_cast<int>(std::lround(afterSeconds / period));
+  for (int i = 0; i < jogCycles + afterCycles; ++i) {
+    if (i >= 10 && i < jogCycles && i % 5 == 0)
+      rc->jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished());
+    if (i == jogCycles && sim) sim->injectDriveFault(rc->runtime().manipulator().realIndex("L22"));
+    rc->advance(period);
+    keep();
+  }
+  return run;
+}
+
+}  // namespace vgt::gui::test
