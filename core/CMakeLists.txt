@@ -73,7 +73,9 @@ target_sources(vgt_core PUBLIC
     include/vgt/runtime/safety_supervisor.hpp
     include/vgt/runtime/clearance_guard.hpp
     include/vgt/runtime/runtime.hpp
-    include/vgt/runtime/backend_registry.hpp)
+    include/vgt/runtime/backend_registry.hpp
+    include/vgt/recording/session_recorder.hpp
+    include/vgt/recording/session_recording.hpp)
 # Not part of the API: headers that a public header still includes for its private members,
 # installed at their include path only so that it compiles. Each leaves this list when the
 # public header stops including it: runtime.hpp holds its lock-free buffers by value.

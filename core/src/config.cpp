@@ -227,6 +227,7 @@ std::unique_ptr<Manipulator> parseManipulator(const std::string& text, const std
   } catch (const std::length_error& e) {
     r.fail("/chain", e.what());
   }
+  m->source = text;
   if (doc.contains("description")) m->description = r.string(doc, "", "description");
   if (task.count() > m->virtualDof()) {
     r.fail("/tool/controlled", "controls " + std::to_string(task.count()) +

@@ -60,6 +60,9 @@ class Manipulator {
 
   const std::string& name() const { return name_; }
   std::string description;
+  // The description's JSON text as it was parsed (empty for one built in code): a session
+  // recording stores it, so that the recording replays on its own.
+  std::string source;
 
   int virtualDof() const { return virtualDof_; }
   int realDof() const { return realDof_; }

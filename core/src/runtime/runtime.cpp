@@ -3,7 +3,7 @@
 // runtime_api.cpp; recovery is runtime_recovery.cpp.
 #include "vgt/runtime/runtime.hpp"
 
-#include "cycle_recorder.hpp"
+#include "vgt/recording/session_recorder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -26,8 +26,15 @@ Runtime::Runtime(const Manipulator& manipulator, Backend& backend, ControlLaw& l
       config_(config),
       periodNs_(static_cast<std::int64_t>(std::llround(config.period * 1e9))),
       loop_(periodNs_, virtualClock_ != nullptr),
-      supervisor_(manipulator, backend, config_),
-      recorder_(std::make_unique<CycleRecorder>(manipulator_, virtualClock_ != nullptr)) {
+      supervisor_(manipulator, backend, config_) {
+  SessionRecorder::Context context;
+  context.manipulator = &manipulator_;
+  context.config = config_;
+  context.backend = backend_.name();
+  context.law = law_.name();
+  context.statistics = [this] { return statistics(); };
+  context.waitWhenFull = virtualClock_ != nullptr;
+  recorder_ = std::make_unique<SessionRecorder>(std::move(context));
   phi_ = manipulator_.neutralVirtual();
   manipulator_.virtualToReal(phi_, realCmd_);
   measured_ = reading_ = syncReal_ = realCmd_;
@@ -114,6 +121,9 @@ void Runtime::cycle() {
                         std::chrono::steady_clock::now() - wallStart)
                         .count();
   supervisor_.noteCycleEnd(loop_.endCycle(now, work));
+  // 11. The recording gets this cycle with its timing, and the runtime says if it cannot.
+  recordCycle(now, work);
+  watchRecording(now);
 }
 
 bool Runtime::readFeedback() {
@@ -130,6 +140,9 @@ void Runtime::latchEStop() {
   estopSeen_ = presses;
   estopLatched_ = true;
   estopCycle_ = cycle_;
+  CommandRecord c;
+  c.kind = CommandRecord::Kind::EStop;
+  recordCommand(c);
   enterFault(FaultKind::EStop, "E-stop pressed");
 }
 
@@ -160,12 +173,21 @@ void Runtime::intake() {
   // try_lock: a caller holding the mailbox delays its own command by one cycle, never the loop.
   std::unique_lock lock(inMutex_, std::try_to_lock);
   if (!lock.owns_lock()) return;
-  for (std::size_t i = 0; i < requestCount_; ++i)
+  for (std::size_t i = 0; i < requestCount_; ++i) {
+    recordRequest(requests_[i]);
     pending_[pendingCount_++] = std::move(requests_[i]);
+  }
   requestCount_ = 0;
   if (cellPending_) {  // a pointer swap: the old guard goes back to be freed by the caller
     supervisor_.swapClearanceGuard(cellMailbox_);
     cellPending_ = false;
+    CommandRecord c;
+    c.kind = CommandRecord::Kind::Cell;
+    if (const ClearanceGuard* g = supervisor_.clearanceGuard()) {
+      c.obstacles = g->obstacleCount();
+      c.value = g->clearance();
+    }
+    recordCommand(c);
   }
   if (droppedRequests_ != droppedSeen_) {
     event(Severity::Warning, EventKind::Refused,
@@ -177,6 +199,7 @@ void Runtime::intake() {
     const bool same = jog_.kind == jogMailbox_.kind && jog_.joint == jogMailbox_.joint &&
                       jog_.frame.kind == jogMailbox_.frame.kind;
     jogFresh_ = jogFresh_ || !same;
+    recordJog(jogMailbox_);
     jog_ = jogMailbox_;
     jogSeen_ = jogSerial_;
   }
@@ -473,6 +496,7 @@ void Runtime::event(Severity s, EventKind k, const char* fmt, ...) {
   std::vsnprintf(e.text, sizeof e.text, fmt, ap);
   va_end(ap);
   events_.push(e);
+  recorder_->pushEvent(e);
 }
 
 void Runtime::retire(std::shared_ptr<const Program> p) {
@@ -508,6 +532,16 @@ void Runtime::publish(std::int64_t nowNs) {
   s.limitJoint = limitJoint_;
   s.limitAtMax = limitAtMax_;
   s.unfollowable = result_.unfollowable;
+  if (const ClearanceGuard* g = supervisor_.clearanceGuard()) {
+    s.clearance = g->nearest().distance;
+    s.clearanceMember = g->nearest().member;
+    s.clearanceObstacle = g->nearest().obstacle;
+  } else {
+    s.clearance = std::numeric_limits<double>::infinity();
+    s.clearanceMember = s.clearanceObstacle = -1;
+  }
+  s.bindingMember = result_.status.member;
+  s.bindingObstacle = result_.status.obstacle;
   s.speedOverride = speedOverride_.load(std::memory_order_relaxed);
   s.recoveryJoint = supervisor_.recoveryJoint();
   s.recoverableJoint = recoverableJoint();
@@ -516,9 +550,20 @@ void Runtime::publish(std::int64_t nowNs) {
   s.programSize = program ? static_cast<int>(program->waypoints.size()) : 0;
   s.dwelling = player_.dwelling();
   s.overruns = loop_.overruns();
+  if (s.speedOverride != recordedOverride_) {
+    recordedOverride_ = s.speedOverride;
+    CommandRecord c;
+    c.kind = CommandRecord::Kind::SpeedOverride;
+    c.value = s.speedOverride;
+    recordCommand(c);
+  }
+  // The slot is filled now and handed over at the cycle's end, with the cycle's timing.
+  recordSlot_ = recorder_->beginCycle();
+  if (recordSlot_) {
+    recordSlot_->state = s;
+    recordSlot_->timeNs = nowNs;
+  }
   snapshots_.publish();
-  recorder_->push(s.time, cycle_, mode_, phi_, supervisor_.lastSent(), measured_,
-                  s.pose.translation());
 }
 
 }  // namespace vgt

@@ -1,8 +1,8 @@
 // The runtime's side that callers run on their own threads: connecting and starting, the
 // commands (checked by the SafetySupervisor, then posted into the mailbox) and the outputs
 // (snapshot, events, statistics). The loop is runtime.cpp.
-#include "cycle_recorder.hpp"
 #include "enum_names.hpp"
+#include "vgt/recording/session_recorder.hpp"
 #include "vgt/runtime/runtime.hpp"
 
 #include <algorithm>
@@ -17,9 +17,10 @@ std::string_view toString(Severity s) {
   return detail::nameOf(s, kSeverityNames);
 }
 
-constexpr std::array<std::string_view, 8> kEventKindNames{
-    "mode", "limit", "singularity", "fault", "deadman", "program", "connection", "refused"};
-static_assert(kEventKindNames.size() == detail::countUpTo(EventKind::Refused));
+constexpr std::array<std::string_view, 9> kEventKindNames{"mode",       "limit",   "singularity",
+                                                          "fault",      "deadman", "program",
+                                                          "connection", "refused", "recording"};
+static_assert(kEventKindNames.size() == detail::countUpTo(EventKind::Recording));
 
 std::string_view toString(EventKind k) {
   return detail::nameOf(k, kEventKindNames);
@@ -195,13 +196,6 @@ void Runtime::setSpeedOverride(double f) {
   }
   speedOverride_.store(std::clamp(f, kMinSpeedOverride, kMaxSpeedOverride),
                        std::memory_order_relaxed);
-}
-
-Result<> Runtime::startRecording(const std::string& path) {
-  return recorder_->start(path);
-}
-Result<> Runtime::stopRecording() {
-  return recorder_->stop();
 }
 
 // ---- outputs ----------------------------------------------------------------------------------

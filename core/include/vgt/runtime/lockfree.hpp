@@ -75,6 +75,27 @@ class SpscRing {
   }
   std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 
+  // The same hand-off in place, for an item too large to build and then copy.
+  // Producer: the free slot to fill, or nullptr if the ring is full (not counted: the caller
+  // decides); commit() hands it over.
+  T* claim() {
+    const std::uint64_t h = head_.load(std::memory_order_relaxed);
+    if (h - tail_.load(std::memory_order_acquire) >= N) return nullptr;
+    return &items_[h & (N - 1)];
+  }
+  void commit() {
+    head_.store(head_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  }
+  // Consumer: the oldest item, or nullptr if empty; release() frees its slot.
+  const T* front() const {
+    const std::uint64_t t = tail_.load(std::memory_order_relaxed);
+    if (t == head_.load(std::memory_order_acquire)) return nullptr;
+    return &items_[t & (N - 1)];
+  }
+  void release() {
+    tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  }
+
  private:
   std::array<T, N> items_{};
   std::atomic<std::uint64_t> head_{0}, tail_{0};

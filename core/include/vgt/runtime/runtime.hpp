@@ -2,8 +2,8 @@
 // The controller runtime: the fixed-period control loop between the operator console and a
 // Backend. It orchestrates its components, each in a file of its own: the modes and their
 // transition table (mode_machine.hpp), the safety supervisor (safety_supervisor.hpp), the
-// program player (program_player.hpp), the loop statistics (loop_statistics.hpp) and the CSV
-// recorder (core/src/runtime/cycle_recorder.hpp); it keeps the deadman, the mailbox, the
+// program player (program_player.hpp), the loop statistics (loop_statistics.hpp) and the session
+// recorder (recording/session_recorder.hpp); it keeps the deadman, the mailbox, the
 // fault reactions and the event log. See docs/runtime.md.
 //
 // Threads. The loop runs either on its own thread (start(): absolute-time sleeps at the
@@ -34,6 +34,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -43,7 +44,10 @@
 
 namespace vgt {
 
-class CycleRecorder;  // core/src/runtime/cycle_recorder.hpp
+class SessionRecorder;  // vgt/recording/session_recorder.hpp
+struct RecordingOptions;
+struct CycleRecord;
+struct CommandRecord;
 
 // Mode and its transitions: runtime/mode_machine.hpp. FaultKind: runtime/safety_supervisor.hpp.
 
@@ -56,7 +60,8 @@ enum class EventKind : std::uint8_t {
   Deadman,
   Program,
   Connection,
-  Refused
+  Refused,
+  Recording  // the session recorder fell behind or failed (session_recorder.hpp)
 };
 std::string_view toString(Severity s);
 std::string_view toString(EventKind k);
@@ -92,6 +97,13 @@ struct RuntimeSnapshot {
   int limitJoint = -1;  // real joint holding the motion at its limit, or -1
   bool limitAtMax = false;
   Twist unfollowable = Twist::Zero();
+  // The work cell's nearest member-obstacle pair at the last command the final check passed
+  // (ClearanceGuard::nearest): the distance, in (infinity without a cell), and the member
+  // (Manipulator::geometry's order) and obstacle (the cell's order), or -1.
+  double clearance = std::numeric_limits<double>::infinity();
+  int clearanceMember = -1, clearanceObstacle = -1;
+  // The pair at the clearance that bound this cycle's step (StepStatus::member, obstacle), or -1.
+  int bindingMember = -1, bindingObstacle = -1;
   double speedOverride = 1.0;
   int recoveryJoint = -1;  // real joint with the recovery permission, or -1
   // A real joint permitRecovery() would accept now (Fault or Disabled, no recovery yet, its
@@ -162,10 +174,21 @@ class Runtime {
   // are not posted: they are refused with a Refused event naming the reason, and a refused
   // jog or move does not refresh the deadman.
 
-  Result<> startRecording(const std::string& csvPath);
-  // The recording appears under its name only here (an atomic save: docs/safety.md); fails,
-  // with the reason, if it could not be written, and then an older file of that name is kept.
+  // The session recording (docs/recording.md): every cycle's state, every event and every
+  // operator command into an MCAP file, by a writer thread; the loop never waits for it.
+  // Returns the first file's path; fails, naming the file and the reason, if it cannot be
+  // created (a recording is never written over an existing file).
+  Result<std::string> startRecording(const RecordingOptions& options);
+  Result<> startRecording(const std::string& mcapPath);  // one file at mcapPath, defaults else
+  // Ends the file (its summary and index). Fails with the reason if the recording had stopped
+  // early (a write error, a writer behind the loop: each was also a Warning event).
   Result<> stopRecording();
+  bool recording() const;
+  std::vector<std::string> recordingFiles() const;  // every part of the recording so far
+  // A console-side command the runtime does not see (acknowledge, limit mode, null space, jog
+  // frame, clearance, ...), recorded with the operator's commands: `fields` a JSON object, or
+  // empty. From any thread but the loop's; it may take a lock.
+  void noteOperator(const std::string& kind, const std::string& fields = {});
 
   // ---- outputs, from any thread ----
   RuntimeSnapshot snapshot() const;
@@ -224,6 +247,11 @@ class Runtime {
   void runLaw();  // 9
   void reportStep();
   void publish(std::int64_t nowNs);  // 10
+  void recordCycle(std::int64_t nowNs, std::int64_t workNs);
+  void recordCommand(CommandRecord& c);
+  void recordRequest(const Request& r);
+  void recordJog(const ControlCommand& jog);
+  void watchRecording(std::int64_t nowNs);
   // Mode changes, all through the transition table.
   Transition check(ModeEvent e);  // the table's answer; a refusal is reported
   bool apply(ModeEvent e);        // check(), and the change if it is a Go
@@ -273,7 +301,7 @@ class Runtime {
   SpscRing<Event, 512> events_;
   LoopMonitor loop_;
   SafetySupervisor supervisor_;
-  std::unique_ptr<CycleRecorder> recorder_;
+  std::unique_ptr<SessionRecorder> recorder_;
 
   // ---- the loop's own ----
   std::array<Request, kRequests> pending_{};
@@ -302,6 +330,16 @@ class Runtime {
   int limitJoint_ = -1;
   bool limitAtMax_ = false, singular_ = false;
   ProgramPlayer player_;  // moves and programs
+  // The recording's, loop-side: the claimed cycle slot, the last jog and override recorded,
+  // what was reported of the present recording.
+  CycleRecord* recordSlot_ = nullptr;
+  std::int64_t lastCycleNs_ = -1;
+  ControlCommand recordedJog_;
+  double recordedOverride_ = 1.0;
+  std::uint32_t recordingSeen_ = 0;
+  std::uint64_t dropsReported_ = 0;
+  std::int64_t firstDropNs_ = 0;
+  bool recordingFailureReported_ = false;
 };
 
 }  // namespace vgt
