@@ -3,6 +3,7 @@
 #include "runtime_fixture.hpp"
 
 #include "vgt/atomic_file.hpp"
+#include "vgt/recording/session_recording.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -271,86 +272,43 @@ TEST(ThreadedRuntime, VirtualClockRuntimeCannotBeStarted) {
   EXPECT_FALSE(started.error().empty());
 }
 
-TEST_F(RuntimeFixture, RecordsEveryCycleToCsv) {
+TEST_F(RuntimeFixture, RecordsEveryCycleToMcap) {
   const auto path = std::filesystem::temp_directory_path() /
-                    ("vgt-record-" + std::to_string(::getpid()) + ".csv");
+                    ("vgt-record-" + std::to_string(::getpid()) + ".mcap");
+  std::filesystem::remove(path);
   const Result<> recording = runtime->startRecording(path.string());
   ASSERT_TRUE(recording) << recording.error();
-  connectAndEnable();  // a few cycles
-  const std::uint64_t first = runtime->snapshot().cycle;
+  std::vector<std::uint64_t> cycles;
   for (int i = 0; i < 300; ++i) {
-    if (i % 10 == 0) runtime->jogReal(2, 1.0);
+    if (i == 5) runtime->enable();
+    if (i > 10 && i % 10 == 0) runtime->jogReal(2, 1.0);
     step();
+    cycles.push_back(runtime->snapshot().cycle);
   }
   ASSERT_TRUE(runtime->stopRecording());
   step(20);  // not recorded
-  std::ifstream in(path);
-  std::string header, line;
-  std::getline(in, header);
-  EXPECT_EQ(header.rfind("t,cycle,mode,theta1,", 0), 0U) << header;
-  EXPECT_NE(header.find("L32_cmd"), std::string::npos);
-  EXPECT_NE(header.find("L32_meas,x,y,z"), std::string::npos);
-  const auto columns = static_cast<std::size_t>(std::count(header.begin(), header.end(), ',') + 1);
-  EXPECT_EQ(columns, 3U + 8U + 16U + 3U);
-  std::size_t rows = 0;
-  std::uint64_t lastCycle = 0;
-  while (std::getline(in, line)) {
-    ++rows;
-    EXPECT_EQ(static_cast<std::size_t>(std::count(line.begin(), line.end(), ',') + 1), columns);
-    const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
-    const std::uint64_t cyc = std::stoull(line.substr(c1 + 1, c2 - c1 - 1));
-    if (rows > 1) {
-      EXPECT_EQ(cyc, lastCycle + 1);  // every cycle, none skipped
-    }
-    lastCycle = cyc;
-  }
-  EXPECT_EQ(rows, 300U + first);
+  const Result<SessionRecording> r = SessionRecording::open(path.string());
+  ASSERT_TRUE(r) << r.error();
+  EXPECT_EQ(r->cycleCount(), cycles.size());
+  EXPECT_EQ(r->stateAt(r->startTime())->cycle, cycles.front());
+  EXPECT_EQ(r->stateAt(r->endTime())->cycle, cycles.back());
   EXPECT_EQ(runtime->statistics().droppedRecords, 0U);
   std::filesystem::remove(path);
 }
 
-namespace {
-std::string readAll(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-}  // namespace
-
-TEST_F(RuntimeFixture, ARecordingReplacesAnOlderFileOnlyWhenItStopsAndAFailedOneKeepsIt) {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("vgt-record-atomic-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const auto path = dir / "run.csv";
+TEST_F(RuntimeFixture, ARecordingNeverReplacesAnExistingFile) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("vgt-record-existing-" + std::to_string(::getpid()) + ".mcap");
   { std::ofstream(path) << "an earlier recording\n"; }
-  const Result<> first = runtime->startRecording(path.string());
-  ASSERT_TRUE(first) << first.error();
-  connectAndEnable();
-  step(50);
-  // Still recording: the name holds the earlier file, whole.
-  EXPECT_EQ(readAll(path), "an earlier recording\n");
-  const Result<> firstStopped = runtime->stopRecording();
-  ASSERT_TRUE(firstStopped) << firstStopped.error();
-  const std::string firstFile = readAll(path);
-  EXPECT_EQ(firstFile.rfind("t,cycle,mode,", 0), 0U);
-  EXPECT_GT(std::count(firstFile.begin(), firstFile.end(), '\n'), 50);
-
-  // The rename fails: the recording is reported lost and the file of that name is kept.
-  const Result<> second = runtime->startRecording(path.string());
-  ASSERT_TRUE(second) << second.error();
-  step(20);
-  vgt::detail::setSaveFaultHook(
-      [](vgt::detail::SaveStep s) { return s == vgt::detail::SaveStep::Rename ? EIO : 0; });
-  const Result<> stopped = runtime->stopRecording();
-  vgt::detail::setSaveFaultHook(nullptr);
-  EXPECT_FALSE(stopped);
-  EXPECT_NE(stopped.error().find("run.csv"), std::string::npos) << stopped.error();
-  EXPECT_EQ(readAll(path), firstFile);
-  // And nothing is left behind next to it.
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
-                          std::filesystem::directory_iterator()),
-            1);
-  std::filesystem::remove_all(dir);
+  const Result<> started = runtime->startRecording(path.string());
+  EXPECT_FALSE(started);
+  EXPECT_NE(started.error().find(path.string()), std::string::npos) << started.error();
+  step(10);  // the loop runs on, unrecorded
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "an earlier recording");
+  std::filesystem::remove(path);
 }
 
 }  // namespace
