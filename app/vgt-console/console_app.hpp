@@ -9,10 +9,24 @@
 #include "start_dialog.hpp"
 #include "start_options.hpp"
 
+#include <QString>
+
+#include <memory>
+
 namespace vgt::gui {
 
 // The interactive program: the start dialog (unless the command line chose), the session, the
 // main window; a session that does not start returns to the dialog with the reason.
 int runConsole(StartOptions options);
+
+// A replay: the recording's session and the window over it (the window goes first).
+struct ReplayWindow {
+  std::unique_ptr<Session> session;
+  std::unique_ptr<MainWindow> window;
+};
+// Opens `path` for replay in a new window (not shown yet); nothing and the message (the file
+// and the reason) if it cannot be replayed.
+std::unique_ptr<ReplayWindow> openReplayWindow(const QString& path, QString* error,
+                                               int rendererChoice = 0);
 
 }  // namespace vgt::gui

@@ -1,5 +1,6 @@
 #include "main_window.hpp"
 
+#include "vgt/recording/session_recorder.hpp"
 #include "vgt/version.hpp"
 #include "vgt/widgets/cell_editor_panel.hpp"
 #include "vgt/widgets/panels.hpp"
@@ -9,6 +10,7 @@
 #include <QAction>
 #include <QCloseEvent>
 #include <QDockWidget>
+#include <QFileDialog>
 #include <QFileInfo>
 #include <QGuiApplication>
 #include <QLabel>
@@ -47,6 +49,11 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   else
     setWindowTitle(
         QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
+  chooseRecording = [this] {
+    return QFileDialog::getOpenFileName(this, tr("Open recording"),
+                                        QString::fromStdString(defaultRecordingDirectory()),
+                                        tr("Session recordings (*.mcap);;All files (*)"));
+  };
   setDockOptions(AnimatedDocks | AllowNestedDocks | AllowTabbedDocks);
   ConsoleCommands* cmd = session.console();
   hub_ = new ConsoleHub(session.console(), this);

@@ -3,6 +3,7 @@
 #include "vgt/can/can_backend.hpp"
 #include "vgt/config.hpp"
 #include "vgt/widgets/cell_file.hpp"
+#include "vgt/widgets/recorded_session.hpp"
 
 #include <QCanBus>
 #include <QElapsedTimer>
@@ -156,6 +157,20 @@ std::optional<Session> startSession(const StartOptions& o, QString* error, bool 
   auto session = openSession(o, error, threaded);
   if (!session || !waitForConnection(*session, o, error)) return std::nullopt;
   return session;
+}
+
+std::optional<Session> openReplaySession(const QString& path, QString* error) {
+  Result<RecordedSession> r = openRecordedSession(path.toStdString());
+  if (!r) {
+    if (error)
+      *error = QString("The recording cannot be replayed.\n\nFile: %1\nProblem: %2")
+                   .arg(path, QString::fromStdString(r.error()));
+    return std::nullopt;
+  }
+  Session s;
+  s.manipulator = std::move(r->manipulator);
+  s.replay = std::move(r->console);
+  return s;
 }
 
 }  // namespace vgt::gui

@@ -42,5 +42,8 @@ bool waitForConnection(Session& session, const StartOptions& options, QString* e
 // openSession and waitForConnection: a connected session, or nothing and the message.
 std::optional<Session> startSession(const StartOptions& options, QString* error,
                                     bool threaded = true);
+// A recorded session (an MCAP file) to replay: the manipulator and the cell from the
+// recording itself, no runtime. On failure: nothing, and a message naming the file and why.
+std::optional<Session> openReplaySession(const QString& path, QString* error);
 
 }  // namespace vgt::gui

@@ -47,6 +47,9 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       "input", "Teleoperation device: spacemouse, gamepad or none (default: buttons and keys).",
       "spacemouse|gamepad|none");
   p.addOption(input);
+  const QCommandLineOption replay(
+      "replay", "Replay a session recording (.mcap) instead of starting a session.", "file");
+  p.addOption(replay);
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -56,6 +59,7 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
     return false;
   }
   o.version = p.isSet(version);
+  if (p.isSet(replay)) o.replay = p.value(replay);
   if (p.isSet(config)) o.config = p.value(config);
   if (p.isSet(backend)) o.backend = p.value(backend);
   if (p.isSet(plugin)) o.canPlugin = p.value(plugin);

@@ -28,7 +28,9 @@ struct StartOptions {
   // (docs/performance.md, Console).
   int realtimePriority = 20;
   bool version = false;
-  QString input = "none";  // --input: the teleoperation device (spacemouse | gamepad | none)
+  QString input = "none";
+  // --replay: a session recording (MCAP) to replay instead of starting a session.
+  QString replay;  // --input: the teleoperation device (spacemouse | gamepad | none)
 };
 
 // Parse the command line; false and a message on a bad flag (the help text for --help).

@@ -22,7 +22,7 @@ LoopStatistics KeptRecording::loopAt(double) const {
   return {};
 }
 
-RecordedRun recordRun(double jogSeconds, double afterSeconds) {
+RecordedRun recordRun(double jogSeconds, double afterSeconds, const std::string& mcapPath) {
   RecordedRun run;
   auto rc = virtualConsole();
   if (!rc) return run;
@@ -48,6 +48,12 @@ RecordedRun recordRun(double jogSeconds, double afterSeconds) {
     }
     run.live.push_back(cs);
   };
+  rc->snapshot(cs);
+  run.eventsBefore = cs.events.size();
+  if (!mcapPath.empty()) {
+    const Result<> started = rc->runtime().startRecording(mcapPath);
+    EXPECT_TRUE(started) << started.error();
+  }
   rc->setSpeedOverride(1.0);
   rc->enable(true);
   const int jogCycles = static_cast<int>(std::lround(jogSeconds / period));
@@ -58,6 +64,10 @@ RecordedRun recordRun(double jogSeconds, double afterSeconds) {
     if (i == jogCycles && sim) sim->injectDriveFault(rc->runtime().manipulator().realIndex("L22"));
     rc->advance(period);
     keep();
+  }
+  if (!mcapPath.empty()) {
+    const Result<> stopped = rc->runtime().stopRecording();
+    EXPECT_TRUE(stopped) << stopped.error();
   }
   return run;
 }

@@ -38,10 +38,13 @@ struct RecordedRun {
   KeptRecording recording;
   std::vector<ConsoleState> live;  // RuntimeConsole::snapshot() after each kept cycle
   double faultTime = -1.0;         // the drive fault's event
+  std::size_t eventsBefore = 0;    // the live console's events before the recording started
 };
 
 // Enable, jog {P} up for `jogSeconds`, inject a drive fault into L22, then `afterSeconds`
-// more, all on the SERS.
-RecordedRun recordRun(double jogSeconds = 0.6, double afterSeconds = 0.3);
+// more, all on the SERS. With `mcapPath`, the runtime's session recorder also records the
+// run into that file (Runtime::startRecording) and ends it.
+RecordedRun recordRun(double jogSeconds = 0.6, double afterSeconds = 0.3,
+                      const std::string& mcapPath = {});
 
 }  // namespace vgt::gui::test

@@ -22,6 +22,7 @@
 #include <QLabel>
 #include <QSettings>
 #include <QTableWidget>
+#include <QTemporaryDir>
 #include <QTest>
 #include <QToolButton>
 
@@ -36,6 +37,17 @@ namespace {
 const RecordedRun& run() {
   static const RecordedRun r = recordRun();
   return r;
+}
+
+// The same run recorded by the runtime's session recorder into an MCAP file, for the window.
+struct RecordedFile {
+  QTemporaryDir dir;
+  QString path = dir.filePath("vgt-replay-test.mcap");
+  RecordedRun run = recordRun(0.6, 0.3, path.toStdString());
+};
+const RecordedFile& recordedFile() {
+  static const RecordedFile f;
+  return f;
 }
 
 std::unique_ptr<ReplayConsole> replayOf(const RecordedRun& r) {
@@ -315,8 +327,10 @@ class ReplayWindow : public ::testing::Test {
  protected:
   void SetUp() override {
     QSettings().clear();
-    session.manipulator = sers();
-    session.replay = replayOf(run());
+    QString err;
+    std::optional<Session> opened = openReplaySession(recordedFile().path, &err);
+    ASSERT_TRUE(opened) << err.toStdString();
+    session = std::move(*opened);
     replay = session.replay.get();
     window = std::make_unique<MainWindow>(session, static_cast<int>(TrussView::Renderer::Painter));
     window->resize(1280, 800);
@@ -363,7 +377,7 @@ TEST_F(ReplayWindow, IsMarkedReplayAndCommandsNothing) {
 }
 
 TEST_F(ReplayWindow, ClickingAnEventGoesToItsTime) {
-  const RecordedRun& r = run();
+  const RecordedRun& r = recordedFile().run;
   replay->clock().seek(replay->clock().end());
   pump();
   auto* table = window->events()->findChild<QTableWidget*>("eventTable");
@@ -384,7 +398,7 @@ TEST_F(ReplayWindow, ClickingAnEventGoesToItsTime) {
 }
 
 TEST_F(ReplayWindow, Screenshot) {
-  const RecordedRun& r = run();
+  const RecordedRun& r = recordedFile().run;
   replay->clock().seek(r.faultTime + 0.15);
   pump();
   window->trussView()->fit();

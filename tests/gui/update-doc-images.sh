@@ -16,6 +16,8 @@ ctest --test-dir "$build" -R '^gui\.(self_test|render3d)$' --output-on-failure
 ctest --test-dir "$build" -R '^CellObjective\.' --output-on-failure
 # The teleoperation input display (offscreen, a virtual gamepad).
 ctest --test-dir "$build" -R 'TeleopPanelView\.DisplayShows' --output-on-failure
+# The replay window with its timeline (offscreen, a run of the simulated SERS recorded into an MCAP file).
+ctest --test-dir "$build" -R '^ReplayWindow\.Screenshot$' --output-on-failure
 art="$build/gui-artifacts"
 cp "$art/console-selftest-window.png" docs/images/console-window.png
 cp "$art/console-view3d-start.png" docs/images/console-view3d-start.png
@@ -24,4 +26,5 @@ cp "$art/console-view3d-cell.png" docs/images/console-view3d-cell.png
 cp "$art/console-cell-jog-without.png" docs/images/console-cell-jog-without.png
 cp "$art/console-cell-jog-with.png" docs/images/console-cell-jog-with.png
 cp "$art/teleop-input.png" docs/images/teleop-input.png
+cp "$art/console-replay.png" docs/images/console-replay.png
 echo "docs/images updated from $art"

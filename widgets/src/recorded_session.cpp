@@ -22,8 +22,8 @@ std::string configProblem(const std::string& recording, const char* attachment,
          (e.path().empty() ? std::string("(whole text)") : e.path()) + ": " + e.reason();
 }
 
-// The clearance the session kept, from its settings: "clearance" at the top or under
-// "controller". Absent: the default; present but not a distance: an error.
+// The clearance the session kept, from its settings (see the header); absent: the default;
+// present but not a distance: an error naming the field.
 Result<double> settingsClearance(const std::string& recording, const std::string& settings) {
   if (settings.empty()) return kDefaultClearance;
   QJsonParseError pe{};
@@ -31,18 +31,24 @@ Result<double> settingsClearance(const std::string& recording, const std::string
   if (pe.error != QJsonParseError::NoError || !doc.isObject())
     return fail(recording + ": the settings attachment is not a JSON object (offset " +
                 std::to_string(pe.offset) + ": " + pe.errorString().toStdString() + ")");
-  QJsonObject o = doc.object();
-  const char* field = "/clearance";
-  if (!o.contains("clearance") && o.value("controller").isObject()) {
-    o = o.value("controller").toObject();
-    field = "/controller/clearance";
+  const QJsonObject top = doc.object();
+  const QJsonObject session = top.value("session").toObject();
+  const struct {
+    const char* field;
+    QJsonObject object;
+  } places[] = {{"/clearance", top},
+                {"/session/clearance", session},
+                {"/session/console/clearance", session.value("console").toObject()},
+                {"/session/controller/clearance", session.value("controller").toObject()}};
+  for (const auto& p : places) {
+    if (!p.object.contains("clearance")) continue;
+    const QJsonValue v = p.object.value("clearance");
+    if (!v.isDouble() || !(v.toDouble() >= 0.0) || !std::isfinite(v.toDouble()))
+      return fail(recording + ": the settings attachment, field " + p.field +
+                  ": expected a distance of 0 in or more");
+    return v.toDouble();
   }
-  if (!o.contains("clearance")) return kDefaultClearance;
-  const QJsonValue v = o.value("clearance");
-  if (!v.isDouble() || !(v.toDouble() >= 0.0) || !std::isfinite(v.toDouble()))
-    return fail(recording + ": the settings attachment, field " + field +
-                ": expected a distance of 0 in or more");
-  return v.toDouble();
+  return kDefaultClearance;
 }
 
 }  // namespace

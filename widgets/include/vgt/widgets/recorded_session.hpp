@@ -19,12 +19,16 @@ struct RecordedSession {
 };
 
 // The attachments as text: the manipulator description (JSON), the cell (a vgt-obstacles
-// file, or empty: none) and the session's settings (JSON; its "clearance", in inches, if
-// any). A bad attachment is an error naming the recording, the attachment, the field and the
-// reason.
+// file, or empty: none) and the session's settings (JSON; the clearance, in inches, as
+// "clearance" at its top, in its "session" object or that object's "console" or
+// "controller"; the default if none). A bad attachment is an error naming the recording, the
+// attachment, the field and the reason.
 Result<RecordedSession> replayRecordedSession(std::unique_ptr<ReplaySource> source,
                                               const std::string& manipulatorDescription,
                                               const std::string& cellDescription,
                                               const std::string& settings);
+
+// An MCAP recording of a session (vgt::SessionRecording). Errors name the file and the reason.
+Result<RecordedSession> openRecordedSession(const std::string& path);
 
 }  // namespace vgt::gui

@@ -1,0 +1,117 @@
+// The replay of a real recording: a session of the runtime in virtual time, recorded by its
+// session recorder into an MCAP file, opened as vgt-console --replay opens it, shows at every
+// cycle what the live console showed then. And a file that is no recording is refused with
+// its name and the reason.
+#include "console_app.hpp"
+#include "replay_fixture.hpp"
+
+#include "vgt/widgets/jog_panel.hpp"
+#include "vgt/widgets/timeline_panel.hpp"
+#include "vgt/widgets/truss_view.hpp"
+
+#include <gtest/gtest.h>
+
+#include <QFile>
+#include <QLabel>
+#include <QTemporaryDir>
+
+#include <string>
+
+namespace vgt::gui::test {
+namespace {
+
+TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
+  QTemporaryDir dir;
+  ASSERT_TRUE(dir.isValid());
+  const QString path = dir.filePath("session.mcap");
+  const RecordedRun run = recordRun(0.6, 0.3, path.toStdString());
+  ASSERT_GT(run.faultTime, 0.0);
+  QString err;
+  std::optional<Session> session = openReplaySession(path, &err);
+  ASSERT_TRUE(session) << err.toStdString();
+  ASSERT_TRUE(session->replay);
+  EXPECT_FALSE(session->backend);
+  EXPECT_EQ(session->manipulator->name(), sers()->name());
+  ReplayConsole& replay = *session->replay;
+  // The recording's own period and span hold the recorded cycles.
+  EXPECT_DOUBLE_EQ(replay.clock().period(), run.recording.controlPeriod);
+  EXPECT_LE(replay.clock().start(), run.recording.cycles.front().time + 1e-9);
+  EXPECT_GE(replay.clock().end(), run.recording.cycles.back().time - 1e-9);
+  ConsoleState s;
+  int compared = 0;
+  for (std::size_t k = 0; k < run.recording.cycles.size(); k += 5) {
+    const RuntimeSnapshot& cycle = run.recording.cycles[k];
+    const ConsoleState& live = run.live[k];
+    replay.clock().seek(cycle.time);
+    ASSERT_TRUE(replay.snapshot(s));
+    ASSERT_TRUE(replay.readError().empty()) << replay.readError();
+    EXPECT_EQ(replay.cycle(), cycle.cycle);
+    EXPECT_EQ(s.mode, live.mode) << k;
+    EXPECT_EQ(s.faultReason, live.faultReason) << k;
+    for (int j = 0; j < live.phi.size(); ++j) EXPECT_NEAR(s.phi[j], live.phi[j], 1e-12) << k;
+    for (int j = 0; j < live.realCommanded.size(); ++j) {
+      EXPECT_NEAR(s.realCommanded[j], live.realCommanded[j], 1e-12) << k;
+      EXPECT_NEAR(s.realMeasured[j], live.realMeasured[j], 1e-12) << k;
+    }
+    EXPECT_LT((s.toolInBase.translation() - live.toolInBase.translation()).norm(), 1e-9) << k;
+    EXPECT_NEAR(s.sigmaMin, live.sigmaMin, 1e-12);
+    EXPECT_NEAR(s.speedOverride, live.speedOverride, 1e-12);
+    // The runtime's events up to this cycle, in order, as the live console had them (since
+    // the recording started: the connection came before).
+    std::vector<std::string> replayed, shown;
+    for (const ConsoleEvent& e : s.events)
+      if (e.kind != EventKind::Recording) replayed.push_back(e.text);
+    for (std::size_t i = run.eventsBefore; i < live.events.size(); ++i)
+      shown.push_back(live.events[i].text);
+    EXPECT_EQ(replayed, shown) << "cycle " << k;
+    ++compared;
+  }
+  EXPECT_GT(compared, 40);
+  // The fault is on the timeline where it happened.
+  bool faultMarked = false;
+  for (const Event& e : replay.source().events())
+    faultMarked |= e.severity == Severity::Error && std::abs(e.time - run.faultTime) < 1e-9;
+  EXPECT_TRUE(faultMarked);
+}
+
+TEST(ReplayOfARecording, OpensInAReplayWindow) {
+  QTemporaryDir dir;
+  const QString path = dir.filePath("window.mcap");
+  recordRun(0.2, 0.1, path.toStdString());
+  QString err;
+  auto w = openReplayWindow(path, &err, static_cast<int>(TrussView::Renderer::Painter));
+  ASSERT_TRUE(w) << err.toStdString();
+  EXPECT_TRUE(w->window->windowTitle().startsWith("REPLAY — window.mcap"));
+  ASSERT_NE(w->window->timeline(), nullptr);
+  ASSERT_NE(w->window->replayBanner(), nullptr);
+  EXPECT_FALSE(w->window->jogPanel()->isEnabled());
+}
+
+TEST(ReplayOfARecording, AFileThatIsNoRecordingIsRefusedWithItsNameAndWhy) {
+  QTemporaryDir dir;
+  const QString path = dir.filePath("notes.mcap");
+  QFile f(path);
+  ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+  f.write("these are my notes, not a recording\n");
+  f.close();
+  QString err;
+  EXPECT_FALSE(openReplayWindow(path, &err));
+  EXPECT_NE(err.indexOf(path), -1) << err.toStdString();
+  EXPECT_NE(err.indexOf("Problem:"), -1) << err.toStdString();
+  EXPECT_FALSE(openReplaySession(dir.filePath("missing.mcap"), &err));
+  EXPECT_NE(err.indexOf("missing.mcap"), -1) << err.toStdString();
+}
+
+TEST(ReplayOfARecording, TheCommandLineOption) {
+  StartOptions o;
+  QString err;
+  ASSERT_TRUE(parseStartOptions({"vgt-console", "--replay", "/tmp/s.mcap"}, o, &err))
+      << err.toStdString();
+  EXPECT_EQ(o.replay, "/tmp/s.mcap");
+  StartOptions none;
+  ASSERT_TRUE(parseStartOptions({"vgt-console"}, none, &err));
+  EXPECT_TRUE(none.replay.isEmpty());
+}
+
+}  // namespace
+}  // namespace vgt::gui::test
