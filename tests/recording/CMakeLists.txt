@@ -63,6 +63,8 @@ if(VGT_SESSION_TEST_SOURCES)
   target_link_libraries(vgt_session_recording_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main
                         Threads::Threads nlohmann_json::nlohmann_json)
   target_compile_definitions(vgt_session_recording_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  vgt_use_mcap_reference(vgt_session_recording_tests)
   vgt_set_warnings(vgt_session_recording_tests)
-  gtest_discover_tests(vgt_session_recording_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "recording")
+  gtest_discover_tests(vgt_session_recording_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "recording" FIXTURES_REQUIRED mcap_reference)
 endif()

@@ -118,33 +118,45 @@ Result<Block> SessionRecording::Impl::decode(std::size_t chunk) const {
 
 Result<RuntimeSnapshot> SessionRecording::Impl::at(std::uint64_t t) const {
   if (chunks.empty()) return fail(path + ": no cycles recorded");
-  // The last chunk starting at or before t (the first one for an earlier time).
-  auto it =
-      std::upper_bound(chunks.begin(), chunks.end(), t,
-                       [](std::uint64_t v, const mcap::ChunkInfo& c) { return v < c.startTime; });
-  std::size_t k = it == chunks.begin() ? 0 : static_cast<std::size_t>(it - chunks.begin()) - 1;
+  // Chunks may overlap in time (a command noted late). Among the chunks that start at or
+  // before t, the one reaching furthest holds the last cycle at or before t in its range
+  // (decode() reads the range from every chunk that overlaps it).
+  auto pick = [&](std::uint64_t before) {
+    std::size_t best = chunks.size();
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+      if (chunks[i].startTime > before) continue;
+      if (best == chunks.size() || chunks[i].endTime > chunks[best].endTime) best = i;
+    }
+    return best;
+  };
+  std::size_t k = pick(t);
   std::lock_guard lock(cacheMutex);
-  for (;;) {
-    const Block* b = cached(k);
-    if (!b) {
-      Result<Block> decoded = decode(k);
-      if (!decoded) return fail(decoded.error());
-      cache.push_front(std::move(*decoded));
-      if (cache.size() > kCachedBlocks) cache.pop_back();
-      b = &cache.front();
-    }
-    const auto after = std::upper_bound(b->times.begin(), b->times.end(), t);
-    if (after != b->times.begin())
-      return b->states[static_cast<std::size_t>(after - b->times.begin()) - 1];
-    // Before this chunk's first whole cycle: the previous chunk's last, or the first of all.
-    if (k == 0) {
-      if (!b->states.empty()) return b->states.front();
-      if (chunks.size() == 1) return fail(path + ": no whole cycle recorded");
-      ++k;  // the first chunk holds no cycle (only events): look at the next
-      continue;
-    }
-    --k;
+  auto block = [&](std::size_t i) -> Result<const Block*> {
+    if (const Block* b = cached(i)) return b;
+    Result<Block> decoded = decode(i);
+    if (!decoded) return fail(decoded.error());
+    cache.push_front(std::move(*decoded));
+    if (cache.size() > kCachedBlocks) cache.pop_back();
+    return &cache.front();
+  };
+  while (k < chunks.size()) {
+    const Result<const Block*> b = block(k);
+    if (!b) return fail(b.error());
+    const auto& times = (*b)->times;
+    const auto after = std::upper_bound(times.begin(), times.end(), t);
+    if (after != times.begin())
+      return (*b)->states[static_cast<std::size_t>(after - times.begin()) - 1];
+    // No whole cycle at or before t in this range: the ranges that end before it.
+    if (chunks[k].startTime == 0) break;
+    k = pick(chunks[k].startTime - 1);
   }
+  // Before the first cycle: the first cycle, from the chunks in start order.
+  for (std::size_t i = 0; i < chunks.size(); ++i) {
+    const Result<const Block*> b = block(i);
+    if (!b) return fail(b.error());
+    if (!(*b)->states.empty()) return (*b)->states.front();
+  }
+  return fail(path + ": no whole cycle recorded");
 }
 
 SessionRecording::SessionRecording() : d_(std::make_unique<Impl>()) {}

@@ -6,6 +6,7 @@
 #include "session_codec.hpp"
 #include "vgt/version.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 
@@ -28,6 +29,8 @@ std::string utcText(std::time_t t, bool forFileName) {
 }  // namespace recording
 
 namespace {
+
+std::atomic<detail::RecorderWriterHook> gWriterHook{nullptr};
 
 std::string joinNames(const std::vector<std::string>& names) {
   std::string s;
@@ -95,6 +98,10 @@ Result<> SessionRecorder::Writer::openPart(const std::string& target, const Cont
   return file->addMetadata(meta);
 }
 
+void detail::setRecorderWriterHook(RecorderWriterHook hook) {
+  gWriterHook.store(hook, std::memory_order_release);
+}
+
 void SessionRecorder::setFailure(const std::string& reason) {
   if (failed_.load(std::memory_order_relaxed)) return;
   // The warning names the file even where the reason does not.
@@ -148,13 +155,52 @@ void SessionRecorder::run(std::uint32_t session) {
     }
     publishPath(next);
   };
+  auto flushIfDue = [&] {
+    if (ok && Steady::now() - lastFlush >= flushEvery) {
+      check(w.file->flush());
+      lastFlush = Steady::now();
+    }
+  };
   for (;;) {
+    if (const auto hook = gWriterHook.load(std::memory_order_acquire)) hook();
     // Read before draining: whatever the loop handed over before stop() is in the rings now.
     const bool quitting = quit_.load(std::memory_order_acquire);
     const bool taking = ok && !abandoned_.load(std::memory_order_acquire);
     bool any = false;
+    // Events and commands up to a cycle go before it: the loop hands a cycle over at its end,
+    // after its events, so the file stays in time order (and its chunks' ranges apart).
+    auto drainUpTo = [&](std::uint64_t cycle) {
+      while (const EventRecord* r = events_->front()) {
+        if (r->event.cycle > cycle) break;
+        any = true;
+        if (r->session == session && taking)
+          put(w.events, std::llround(r->event.time * 1e9), recording::encodeEvent(r->event));
+        events_->release();
+      }
+      while (const CommandRecord* r = commands_->front()) {
+        if (r->cycle > cycle) break;
+        any = true;
+        if (r->session == session && taking)
+          put(w.commands, r->timeNs, recording::encodeCommand(*r, m));
+        commands_->release();
+      }
+      {
+        std::lock_guard lock(notesMutex_);
+        while (!notes_.empty() && notes_.front().cycle <= cycle) {
+          notes.push_back(std::move(notes_.front()));
+          notes_.pop_front();
+        }
+      }
+      for (const Note& n : notes) {
+        any = true;
+        if (taking)
+          put(w.commands, n.timeNs, recording::encodeNote(n.timeNs, n.cycle, n.kind, n.json));
+      }
+      notes.clear();
+    };
     while (const CycleRecord* r = cycles_->front()) {
       any = true;
+      drainUpTo(r->state.cycle);
       if (r->session == session && taking) {
         put(w.joints, r->timeNs, recording::encodeJoints(*r));
         put(w.pose, r->timeNs, recording::encodePose(*r));
@@ -167,33 +213,11 @@ void SessionRecorder::run(std::uint32_t session) {
         rotate();
       }
       cycles_->release();
+      flushIfDue();
     }
-    while (const EventRecord* r = events_->front()) {
-      any = true;
-      if (r->session == session && taking)
-        put(w.events, std::llround(r->event.time * 1e9), recording::encodeEvent(r->event));
-      events_->release();
-    }
-    while (const CommandRecord* r = commands_->front()) {
-      any = true;
-      if (r->session == session && taking)
-        put(w.commands, r->timeNs, recording::encodeCommand(*r, m));
-      commands_->release();
-    }
-    {
-      std::lock_guard lock(notesMutex_);
-      notes.swap(notes_);
-    }
-    for (const Note& n : notes) {
-      any = true;
-      if (taking)
-        put(w.commands, n.timeNs, recording::encodeNote(n.timeNs, n.cycle, n.kind, n.json));
-    }
-    notes.clear();
-    if (ok && Steady::now() - lastFlush >= flushEvery) {
-      check(w.file->flush());
-      lastFlush = Steady::now();
-    }
+    // The rest (a cycle not handed over yet, or dropped) may go now: nothing older follows.
+    drainUpTo(UINT64_MAX);
+    flushIfDue();
     if (quitting) break;
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }

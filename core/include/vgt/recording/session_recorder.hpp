@@ -24,6 +24,7 @@
 #include <atomic>
 #include <cstdint>
 #include <ctime>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -173,11 +174,20 @@ class SessionRecorder {
   char paths_[2][256] = {};
   std::atomic<int> pathIndex_{0};
   mutable std::mutex notesMutex_;  // notes_; the paths' strings (never the loop)
-  std::vector<Note> notes_;
+  std::deque<Note> notes_;
   std::vector<std::string> files_;
   std::string stopError_;
   std::unique_ptr<Writer> writer_;
   std::thread thread_;
 };
+
+namespace detail {
+
+// For tests: called by the writer thread before each pass over the rings, so that a test can
+// stall the writer there and make the loop's side overflow. nullptr: none.
+using RecorderWriterHook = void (*)();
+void setRecorderWriterHook(RecorderWriterHook hook);
+
+}  // namespace detail
 
 }  // namespace vgt
