@@ -2,6 +2,7 @@
 # and the tests (which drive `jog` without the program's main()) link the same objects.
 add_library(vgt_sim_cli STATIC
   cli.cpp
+  export.cpp
   jog.cpp
   jog_checks.cpp
   jog_options.cpp

@@ -16,7 +16,7 @@ const char* const kJogUsage =
     "usage: vgt-sim jog [--config NAME|FILE] [--frame base|tool] [--rate vx,vy,vz,wx,wy,wz]\n"
     "                   (--until-stop | --duration T) [--limits stop|scale|sns] [--model "
     "paper|exact]\n"
-    "                   [--dt S] [--csv FILE] [--real v,...|--virtual v,...]\n"
+    "                   [--dt S] [--csv FILE] [--mcap FILE] [--real v,...|--virtual v,...]\n"
     "                   [--nullspace none|ones:K|limits:K|manip:K|obstacles:K[,...]] [--obstacles "
     "FILE]\n"
     "                   [--backend sim|can] [--realtime]\n"
@@ -32,6 +32,9 @@ const char* const kJogUsage =
     "that would go closer stops with stop_reason \"clearance\" naming the member and obstacle.\n"
     "--csv FILE: one row per step, t[s], phi.<joint>[unit], L.<joint>[unit], P.x[in], P.y[in],\n"
     "P.z[in] (units deg or in), the same columns for every run.\n"
+    "--mcap FILE: the session recording (docs/recording.md), as the console writes it: every\n"
+    "cycle, event and command; runs through the runtime's control thread (as --realtime).\n"
+    "FILE must not exist. `vgt-sim export FILE --csv DIR` writes one CSV per channel.\n"
     "--backend sim (default) runs in virtual time, the controller alone. --backend can, or\n"
     "--realtime, runs through the runtime's control thread at the period --dt (1 to 100 ms),\n"
     "with the deadman held, and reads the real joints back from the actuators; it starts where\n"
@@ -116,9 +119,9 @@ JogOptions parseJogOptions(int argc, char** argv) {
       return o;
     }
   const Options opts(argc, argv,
-                     {"config", "frame", "rate", "duration", "limits", "model", "dt", "csv", "real",
-                      "virtual", "nullspace", "obstacles", "clearance", "backend", "can-plugin",
-                      "can-interface", "can-bitrate"},
+                     {"config", "frame", "rate", "duration", "limits", "model", "dt", "csv", "mcap",
+                      "real", "virtual", "nullspace", "obstacles", "clearance", "backend",
+                      "can-plugin", "can-interface", "can-bitrate"},
                      {"until-stop", "realtime"});
   o.config = opts.get("config", o.config);
   o.frame = oneOf(opts, "frame", o.frame, {"base", "tool"}, "base or tool");
@@ -135,6 +138,9 @@ JogOptions parseJogOptions(int argc, char** argv) {
   o.model = oneOf(opts, "model", o.model, {"paper", "exact"}, "paper or exact");
   o.dt = opts.number("dt", o.dt);
   o.csvPath = opts.get("csv");
+  o.mcapPath = opts.get("mcap");
+  if (opts.has("mcap") && o.mcapPath.empty())
+    throw UsageError("bad value for --mcap: expected the path of a new file");
   if (opts.has("real")) o.realStart = opts.list("real");
   if (opts.has("virtual")) o.virtualStart = opts.list("virtual");
   if (opts.has("nullspace")) parseNullspace(opts.get("nullspace"), o.nullspace);
@@ -162,7 +168,7 @@ JogOptions parseJogOptions(int argc, char** argv) {
   for (const char* can : {"can-plugin", "can-interface", "can-bitrate"})
     if (opts.has(can) && o.backend != "can")
       throw UsageError(std::string("bad value for --") + can + ": only with --backend can");
-  if (o.backend != "sim") o.realtime = true;
+  if (o.backend != "sim" || !o.mcapPath.empty()) o.realtime = true;
   if (o.realtime) checkRealtime(o);
   return o;
 }

@@ -15,6 +15,7 @@ struct JogOptions {
   std::string limits = "stop";  // stop, scale or sns
   std::string model = "exact";  // exact or paper
   std::string csvPath, obstaclesPath;
+  std::string mcapPath;  // the session recording (runs through the runtime)
   std::vector<double> rate = std::vector<double>(6, 0.0);  // in/s and deg/s
   std::vector<double> realStart, virtualStart;             // display units; empty: the config's
   bool untilStop = false, haveDuration = false;

@@ -5,6 +5,8 @@
 #include "jog_report.hpp"
 #include "jog_trace.hpp"
 
+#include "vgt/controller/obstacle_file.hpp"
+#include "vgt/recording/session_recorder.hpp"
 #include "vgt/runtime/backend_registry.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/runtime/runtime.hpp"
@@ -173,6 +175,22 @@ int runThroughRuntime(const JogOptions& o, const Manipulator& m, const Controlle
     rt.stop();
     return 1;
   };
+  // The recording starts before the connection, so that it holds every cycle of the run.
+  if (!o.mcapPath.empty()) {
+    RecordingOptions ro;
+    ro.path = o.mcapPath;
+    ro.sizeCap = 0;  // one file, as named
+    if (!settings.obstacles.empty())
+      ro.cell = writeObstacleSet(ObstacleSet{settings.obstacles, {}});
+    ro.settings =
+        nlohmann::json{{"program", "vgt-sim jog"}, {"frame", o.frame}, {"rate", o.rate},
+                       {"limits", o.limits},       {"model", o.model}, {"clearance", o.clearance}}
+            .dump();
+    if (const Result<std::string> started = rt.startRecording(ro); !started) {
+      std::cerr << "vgt-sim jog: bad value for --mcap: " << started.error() << "\n";
+      return 2;
+    }
+  }
   if (const Result<> connected = rt.connect(); !connected) return fail(connected.error());
   if (const Result<> started = rt.start(); !started) return fail(started.error());
 
@@ -273,6 +291,9 @@ int runThroughRuntime(const JogOptions& o, const Manipulator& m, const Controlle
   }
   rt.stop();
   // The loop's thread is joined: the meter and the controller may be read from here on.
+  std::string recordingError;
+  if (!o.mcapPath.empty())
+    if (const Result<> stopped = rt.stopRecording(); !stopped) recordingError = stopped.error();
   std::string traceError;
   if (ring) {
     ring->drainInto(*trace);
@@ -315,6 +336,10 @@ int runThroughRuntime(const JogOptions& o, const Manipulator& m, const Controlle
   }
   if (!traceError.empty()) {
     std::cerr << "vgt-sim jog: --csv: " << traceError << "\n";
+    return 1;
+  }
+  if (!recordingError.empty()) {
+    std::cerr << "vgt-sim jog: --mcap: " << recordingError << "\n";
     return 1;
   }
   return 0;

@@ -2,6 +2,7 @@
 // Angles are degrees and lengths inches on the command line and in the JSON it prints.
 
 #include "cli.hpp"
+#include "export.hpp"
 #include "jog.hpp"
 
 #include "vgt/config.hpp"
@@ -25,6 +26,7 @@ Commands:
   real-to-virtual --real L,...      module forward kinematics: real joints -> virtual joints
   virtual-to-real --virtual P,...   module inverse kinematics: virtual joints -> real joints
   jog [options]                     run the resolved-rate controller headless (vgt-sim jog --help)
+  export FILE.mcap --csv DIR        a session recording as one CSV per channel (vgt-sim export --help)
   configs                           list the built-in manipulator descriptions
 
 Common options:
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (command == "jog") return vgt::cli::runJog(argc - 1, argv + 1);
+    if (command == "export") return vgt::cli::runExport(argc - 1, argv + 1);
     std::cerr << "vgt-sim: unknown command '" << command << "' (try vgt-sim --help)\n";
     return 2;
   } catch (const vgt::cli::UsageError& e) {

@@ -68,3 +68,17 @@ if(VGT_SESSION_TEST_SOURCES)
   gtest_discover_tests(vgt_session_recording_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS "recording" FIXTURES_REQUIRED mcap_reference)
 endif()
+
+# `vgt-sim jog --mcap` and `vgt-sim export`, end to end through the built program, with the
+# file checked by the reference reader (here rather than in tests/cli: the fixture is here).
+if(TARGET vgt-sim)
+  add_executable(vgt_sim_recording_tests cli_vgt_sim_recording.cpp)
+  target_link_libraries(vgt_sim_recording_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main
+                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(vgt_sim_recording_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt-sim>")
+  add_dependencies(vgt_sim_recording_tests vgt-sim)
+  vgt_use_mcap_reference(vgt_sim_recording_tests)
+  vgt_set_warnings(vgt_sim_recording_tests)
+  gtest_discover_tests(vgt_sim_recording_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "cli;recording" FIXTURES_REQUIRED mcap_reference)
+endif()
