@@ -2,6 +2,8 @@
 
 #include "vgt/can/can_backend.hpp"
 #include "vgt/config.hpp"
+#include "vgt/controller/obstacle_file.hpp"
+#include "vgt/recording/session_recorder.hpp"
 #include "vgt/widgets/cell_file.hpp"
 
 #include <QCanBus>
@@ -32,6 +34,29 @@ QString backendDescription(const StartOptions& o) {
            o.canInterface.isEmpty() ? fromDescription : o.canInterface,
            o.canBitrate > 0 ? QString("%1 bit/s").arg(o.canBitrate) : fromDescription,
            QCanBus::instance()->plugins().join(", "));
+}
+
+// The session's recording, from before the first cycle (docs/recording.md). A recording that
+// cannot start does not stop the session: the event log says why.
+void startRecording(RuntimeConsole& rc, const StartOptions& o, const std::string& cellText,
+                    bool threaded) {
+  if (!o.record) {
+    rc.noteInfo("recording off (--no-record)");
+    return;
+  }
+  // Tests and self-tests do not fill the operator's recordings directory.
+  if (o.recordDir.isEmpty() && (!threaded || !o.selfTest.isEmpty())) return;
+  RecordingOptions ro;
+  ro.directory = o.recordDir.toStdString();
+  ro.cell = cellText;
+  ro.settings = QString(R"({"program": "vgt-console", "config": "%1", "backend": "%2"})")
+                    .arg(QString(o.config).replace('\\', "\\\\").replace('"', "\\\""), o.backend)
+                    .toStdString();
+  const Result<std::string> started = rc.runtime().startRecording(ro);
+  if (started)
+    rc.noteInfo("recording to " + *started);
+  else
+    rc.noteWarning("recording off: " + started.error());
 }
 }  // namespace
 
@@ -79,12 +104,14 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
   s.backend = std::move(made).value();
   // The cell before the first cycle: the controller never runs without the obstacles it was
   // given.
+  std::string cellText;  // for the recording
   if (!o.obstacles.isEmpty()) {
     CellLoad cell = loadCellFile(o.obstacles);
     if (!cell.ok()) {
       if (error) *error = cell.error;
       return std::nullopt;
     }
+    cellText = writeObstacleSet(cell.cell);
     s.backend->setCell(std::move(cell.cell), o.obstacles.toStdString());
   } else {
     CellLoad cell = loadDescriptionCell(*s.manipulator);
@@ -92,9 +119,13 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
       if (error) *error = cell.error;
       return std::nullopt;
     }
-    if (!cell.source.isEmpty()) s.backend->setCell(std::move(cell.cell), cell.source.toStdString());
+    if (!cell.source.isEmpty()) {
+      cellText = writeObstacleSet(cell.cell);
+      s.backend->setCell(std::move(cell.cell), cell.source.toStdString());
+    }
   }
   if (o.clearance >= 0.0) s.backend->setClearance(o.clearance);
+  startRecording(*s.backend, o, cellText, threaded);
   s.backend->connect();
   return s;
 }

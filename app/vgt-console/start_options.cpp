@@ -47,6 +47,14 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
       "input", "Teleoperation device: spacemouse, gamepad or none (default: buttons and keys).",
       "spacemouse|gamepad|none");
   p.addOption(input);
+  const QCommandLineOption noRecord(
+      "no-record", "Do not record the session (default: every session is recorded).");
+  const QCommandLineOption recordDir(
+      "record-dir",
+      "Where recordings go (default: $XDG_STATE_HOME/vgt/recordings, else "
+      "~/.local/state/vgt/recordings).",
+      "dir");
+  p.addOptions({noRecord, recordDir});
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -88,6 +96,14 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
     o.size = QSize(wh[0].toInt(), wh[1].toInt());
   }
   if (p.isSet(obstacles)) o.obstacles = p.value(obstacles);
+  o.record = !p.isSet(noRecord);
+  if (p.isSet(recordDir)) {
+    o.recordDir = p.value(recordDir);
+    if (o.recordDir.isEmpty()) {
+      if (error) *error = "--record-dir: expected a directory";
+      return false;
+    }
+  }
   if (p.isSet(clearance)) {
     bool ok = false;
     o.clearance = p.value(clearance).toDouble(&ok);

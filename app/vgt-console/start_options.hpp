@@ -29,6 +29,11 @@ struct StartOptions {
   int realtimePriority = 20;
   bool version = false;
   QString input = "none";  // --input: the teleoperation device (spacemouse | gamepad | none)
+  // The session recording (docs/recording.md): on unless --no-record; --record-dir: where
+  // (empty: the default, $XDG_STATE_HOME/vgt/recordings). A self-test, or a session in virtual
+  // time (tests), records only into a --record-dir given.
+  bool record = true;
+  QString recordDir;
 };
 
 // Parse the command line; false and a message on a bad flag (the help text for --help).

@@ -13,6 +13,28 @@
 
 namespace vgt::gui {
 
+namespace {
+
+// For the operator's notes in the recording (Runtime::noteOperator): a string inside JSON
+// quotes, and a number (JSON has no NaN or infinity).
+std::string jsonText(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out;
+}
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+}  // namespace
+
 void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin,
                           JointVector& phiMax) {
   const int n = m.virtualDof();
@@ -366,6 +388,8 @@ void RuntimeConsole::estop() {
 void RuntimeConsole::acknowledge(std::uint64_t id) {
   for (auto& e : d_->events)
     if (id == 0 || e.id == id) e.acknowledged = true;
+  d_->runtime->noteOperator("acknowledge", id == 0 ? std::string(R"({"event": "all"})")
+                                                   : R"({"event": )" + std::to_string(id) + "}");
 }
 
 void RuntimeConsole::reset() {
@@ -391,17 +415,24 @@ void RuntimeConsole::setJogFrame(const ControlFrame& frame, const std::string& n
   stopMotion();
   d_->frame = frame;
   d_->frameName = name;
+  d_->runtime->noteOperator("jog_frame", R"({"frame": ")" + jsonText(name) + "\"}");
 }
 
 void RuntimeConsole::setLimitMode(LimitMode mode) {
   d_->limitMode = mode;
   (void)d_->settingsChanged();
+  constexpr std::array<const char*, 3> kNames{"stop", "scale", "sns"};
+  const auto i = static_cast<std::size_t>(mode);
+  d_->runtime->noteOperator(
+      "limit_mode", std::string(R"({"mode": ")") + (i < kNames.size() ? kNames[i] : "?") + "\"}");
 }
 
 void RuntimeConsole::setNullSpace(NullSpaceObjective o, double gain) {
   d_->nullSpace = o;
   d_->nullSpaceGain = gain;
   (void)d_->settingsChanged();
+  d_->runtime->noteOperator("null_space", R"({"objective": ")" + jsonText(toString(o)) +
+                                              R"(", "gain": )" + jsonNumber(gain) + "}");
 }
 
 void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
@@ -417,6 +448,9 @@ void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
   d_->cellSource = source;
   // The runtime's final check keeps the clearance even if the law did not.
   d_->runtime->setCell(d_->cell, d_->clearance);
+  d_->runtime->noteOperator("set_cell", R"({"source": ")" + jsonText(source) +
+                                            R"(", "obstacles": )" +
+                                            std::to_string(d_->cell.obstacles.size()) + "}");
 }
 
 void RuntimeConsole::setClearance(double inches) {
@@ -428,6 +462,7 @@ void RuntimeConsole::setClearance(double inches) {
   d_->clearance = inches;
   (void)d_->settingsChanged();
   d_->runtime->setCell(d_->cell, d_->clearance);
+  d_->runtime->noteOperator("clearance", R"({"clearance": )" + jsonNumber(inches) + "}");
 }
 
 void RuntimeConsole::jogCartesian(const Twist& unit) {
@@ -509,6 +544,10 @@ void RuntimeConsole::stopMotion() {
 
 void RuntimeConsole::noteWarning(const std::string& text) {
   d_->note(Severity::Warning, EventKind::Refused, text, d_->clock->now());
+}
+
+void RuntimeConsole::noteInfo(const std::string& text) {
+  d_->note(Severity::Info, EventKind::Recording, text, d_->clock->now());
 }
 
 void RuntimeConsole::holdLost(const std::string& why) {

@@ -98,6 +98,8 @@ class RuntimeConsole final : public ConsoleBackend {
   void stopMotion() override;
   void holdLost(const std::string& why) override;
   void noteWarning(const std::string& text) override;
+  // An information line in the event log (where the session's recording goes).
+  void noteInfo(const std::string& text);
 
  private:
   struct Impl;
