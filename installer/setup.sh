@@ -135,7 +135,8 @@ release_stage() { build ci && ctest --preset ci -j "$JOBS"; }
 # reports keep file and line.
 asan_stage() { build asan && ctest --preset asan -j "$JOBS"; }
 tsan_stage() {
-  build tsan vgt_runtime_tests vgt_can_tests vgt_console_thread_tests && ctest --preset tsan -j "$JOBS"
+  build tsan vgt_runtime_tests vgt_can_tests vgt_console_thread_tests vgt_session_recording_tests &&
+    ctest --preset tsan -j "$JOBS"
 }
 fuzz_stage() { build fuzz vgt_fuzzers && ctest --preset fuzz -j "$JOBS"; }
 
@@ -145,7 +146,7 @@ run_tests() {
   stage "check: clang-format-14 and clang-tidy-14" check || status=1
   stage "release build (warnings are errors) and tests" release_stage || status=1
   stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests" asan_stage || status=1
-  stage "ThreadSanitizer build (runtime, CAN, console adapter) and tests" tsan_stage || status=1
+  stage "ThreadSanitizer build (runtime, CAN, console adapter, recorder) and tests" tsan_stage || status=1
   stage "libFuzzer harnesses (clang-14), a short fixed budget each" fuzz_stage || status=1
   echo "== stages =="
   printf '%s\n' "${STAGE_LOG[@]}"

@@ -65,8 +65,9 @@ if(VGT_SESSION_TEST_SOURCES)
   target_compile_definitions(vgt_session_recording_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vgt_use_mcap_reference(vgt_session_recording_tests)
   vgt_set_warnings(vgt_session_recording_tests)
+  # "session-recording": also run under ThreadSanitizer (the tsan test preset selects it).
   gtest_discover_tests(vgt_session_recording_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "recording" FIXTURES_REQUIRED mcap_reference)
+                       PROPERTIES LABELS "recording;session-recording" FIXTURES_REQUIRED mcap_reference)
 endif()
 
 # `vgt-sim jog --mcap` and `vgt-sim export`, end to end through the built program, with the

@@ -10,8 +10,11 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 #include <string>
+
+#include <unistd.h>
 
 namespace {
 thread_local bool tCounting = false;
@@ -140,6 +143,44 @@ TEST_P(CycleAllocations, NoneWithTheCellInTheFinalCheck) {
     total += countedSteps(10);
   }
   ASSERT_NE(runtime->snapshot().mode, Mode::Fault) << runtime->snapshot().faultText;
+  EXPECT_EQ(total, 0);
+}
+
+TEST_P(CycleAllocations, NoneWhileRecording) {
+  // The session recorder's hand-off on the loop's side (each cycle, each event, each command
+  // it picks up) is counted; the writer thread, which encodes and writes, is not the loop.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("vgt-alloc-" + std::to_string(::getpid()) + ".mcap");
+  std::filesystem::remove(path);
+  ASSERT_TRUE(runtime->startRecording(path.string()));
+  long total = countedSteps(1);
+  connectAndEnable();
+  for (int i = 0; i < 20; ++i) {
+    runtime->jogCartesian((Twist() << 0.5, 0, 1.0, 0, 0.02, 0).finished(), {});
+    total += countedSteps(10);
+  }
+  runtime->setSpeedOverride(0.5);
+  total += countedSteps(60);
+  for (int i = 0; i < 20; ++i) {
+    runtime->jogReal(6, i < 10 ? 1.0 : -1.0);
+    total += countedSteps(10);
+  }
+  MoveTarget t;
+  t.joints = runtime->snapshot().phi;
+  t.joints[0] += 0.02;
+  runtime->moveTo(t);
+  for (int i = 0; i < 40; ++i) {
+    runtime->deadman();
+    total += countedSteps(5);
+  }
+  runtime->emergencyStop();
+  total += countedSteps(3);
+  runtime->resetFault();
+  total += countedSteps(3);
+  runtime->enable();
+  total += countedSteps(3);
+  ASSERT_TRUE(runtime->stopRecording());
+  std::filesystem::remove(path);
   EXPECT_EQ(total, 0);
 }
 
