@@ -28,9 +28,14 @@ struct StartOptions {
   // (docs/performance.md, Console).
   int realtimePriority = 20;
   bool version = false;
-  QString input = "none";
+  QString input = "none";  // --input: the teleoperation device (spacemouse | gamepad | none)
+  // The session recording (docs/recording.md): on unless --no-record; --record-dir: where
+  // (empty: the default, $XDG_STATE_HOME/vgt/recordings). A self-test, or a session in virtual
+  // time (tests), records only into a --record-dir given.
+  bool record = true;
+  QString recordDir;
   // --replay: a session recording (MCAP) to replay instead of starting a session.
-  QString replay;  // --input: the teleoperation device (spacemouse | gamepad | none)
+  QString replay;
 };
 
 // Parse the command line; false and a message on a bad flag (the help text for --help).
