@@ -59,6 +59,11 @@ RecordedRun recordRun(double jogSeconds, double afterSeconds, const std::string&
   const int jogCycles = static_cast<int>(std::lround(jogSeconds / period));
   const int afterCycles = static_cast<int>(std::lround(afterSeconds / period));
   for (int i = 0; i < jogCycles + afterCycles; ++i) {
+    // The console's own settings, which the recording keeps among the operator's commands.
+    if (i == 2) rc->setLimitMode(LimitMode::Sns);
+    if (i == 3) rc->setNullSpace(NullSpaceObjective::Ones, 0.5);
+    if (i == 4) rc->setJogFrame(ControlFrame::user(Pose::Identity()), "user1");
+    if (i == 5) rc->setClearance(3.0);
     if (i >= 10 && i < jogCycles && i % 5 == 0)
       rc->jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished());
     if (i == jogCycles && sim) sim->injectDriveFault(rc->runtime().manipulator().realIndex("L22"));

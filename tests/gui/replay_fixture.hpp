@@ -22,6 +22,7 @@ class KeptRecording final : public ReplaySource {
   double controlPeriod = 0.004;
   std::vector<RuntimeSnapshot> cycles;
   std::vector<Event> log;
+  std::vector<RecordedCommand> orders;
   mutable int reads = 0;  // stateAt() calls
 
   std::string name() const override { return file; }
@@ -32,6 +33,7 @@ class KeptRecording final : public ReplaySource {
   Result<RuntimeSnapshot> stateAt(double time) const override;
   LoopStatistics loopAt(double time) const override;
   const std::vector<Event>& events() const override { return log; }
+  const std::vector<RecordedCommand>& commands() const override { return orders; }
 };
 
 struct RecordedRun {
@@ -41,9 +43,10 @@ struct RecordedRun {
   std::size_t eventsBefore = 0;    // the live console's events before the recording started
 };
 
-// Enable, jog {P} up for `jogSeconds`, inject a drive fault into L22, then `afterSeconds`
-// more, all on the SERS. With `mcapPath`, the runtime's session recorder also records the
-// run into that file (Runtime::startRecording) and ends it.
+// Enable, set the limit mode (sns), the null space (ones, 0.5), a user frame "user1" at {B}
+// and a clearance of 3 in, jog {P} up for `jogSeconds`, inject a drive fault into L22, then
+// `afterSeconds` more, all on the SERS. With `mcapPath`, the runtime's session recorder also
+// records the run into that file (Runtime::startRecording) and ends it.
 RecordedRun recordRun(double jogSeconds = 0.6, double afterSeconds = 0.3,
                       const std::string& mcapPath = {});
 

@@ -56,6 +56,14 @@ TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
     EXPECT_LT((s.toolInBase.translation() - live.toolInBase.translation()).norm(), 1e-9) << k;
     EXPECT_NEAR(s.sigmaMin, live.sigmaMin, 1e-12);
     EXPECT_NEAR(s.speedOverride, live.speedOverride, 1e-12);
+    // The console's settings, from the recorded commands.
+    EXPECT_EQ(s.frameName, live.frameName) << k;
+    EXPECT_EQ(s.frame.kind, live.frame.kind) << k;
+    EXPECT_TRUE(s.frame.pose.isApprox(live.frame.pose, 1e-12)) << k;
+    EXPECT_EQ(s.limitMode, live.limitMode) << k;
+    EXPECT_EQ(s.nullSpace, live.nullSpace) << k;
+    EXPECT_EQ(s.nullSpaceGain, live.nullSpaceGain) << k;
+    EXPECT_EQ(s.clearance, live.clearance) << k;
     // The runtime's events up to this cycle, in order, as the live console had them (since
     // the recording started: the connection came before).
     std::vector<std::string> replayed, shown;
@@ -67,6 +75,11 @@ TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
     ++compared;
   }
   EXPECT_GT(compared, 40);
+  // The settings were changed during the run, so the comparison above saw them change.
+  EXPECT_EQ(run.live.back().frameName, "user1");
+  EXPECT_EQ(run.live.back().limitMode, LimitMode::Sns);
+  EXPECT_EQ(run.live.back().clearance, 3.0);
+  EXPECT_EQ(run.live.front().clearance, kDefaultClearance);
   // The fault is on the timeline where it happened.
   bool faultMarked = false;
   for (const Event& e : replay.source().events())

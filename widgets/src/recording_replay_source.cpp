@@ -20,6 +20,7 @@ class RecordingSource final : public ReplaySource {
   Result<RuntimeSnapshot> stateAt(double time) const override { return r_.stateAt(time); }
   LoopStatistics loopAt(double time) const override { return r_.loopAt(time); }
   const std::vector<Event>& events() const override { return r_.events(); }
+  const std::vector<RecordedCommand>& commands() const override { return r_.commands(); }
   const SessionRecording& recording() const { return r_; }
 
  private:

@@ -20,8 +20,10 @@ ReplayConsole::ReplayConsole(std::unique_ptr<ReplaySource> source,
     : source_(std::move(source)),
       m_(std::move(m)),
       cell_(std::move(cell)),
-      clearance_(clearance),
       clock_(source_->startTime(), source_->endTime(), source_->period()) {
+  ReplaySettings initial;
+  initial.clearance = clearance;
+  settings_ = ReplaySettingsTrack(source_->commands(), initial);
   cell_.names.resize(cell_.obstacles.size());
   for (std::size_t k = 0; k < cell_.names.size(); ++k)
     if (cell_.names[k].empty()) cell_.names[k] = "obstacle " + std::to_string(k + 1);
@@ -39,14 +41,13 @@ void ReplayConsole::rebuild(ConsoleState& s) {
   const double at = clock_.position();
   shownAt_ = at;
   built_ = true;
+  const ReplaySettings& set = settings_.at(at);
   Result<RuntimeSnapshot> r = source_->stateAt(at);
   if (r) {
     readError_.clear();
     const RuntimeSnapshot& rs = r.value();
     cycle_ = rs.cycle;
-    // The jog frame is the console's setting, not the runtime's state: the replay shows
-    // {F} as {B}.
-    fillFromSnapshot(*m_, rs, cell_, clearance_, ControlFrame{}, s);
+    fillFromSnapshot(*m_, rs, cell_, set.clearance, set.frame, s);
     if (rs.phi.size() == m_->virtualDof()) allowedVirtualRanges(*m_, rs.phi, s.phiMin, s.phiMax);
   } else {
     // The last state read stays on show; the status bar says why it does not follow.
@@ -57,7 +58,10 @@ void ReplayConsole::rebuild(ConsoleState& s) {
   s.backendState = readError_.empty() ? "replay" : "replay: unreadable";
   s.backendMessage = readError_.empty() ? "replay of " + source_->name() : readError_;
   s.connectError.clear();
-  s.frameName = "base";
+  s.frameName = set.frameName;
+  s.limitMode = set.limitMode;
+  s.nullSpace = set.nullSpace;
+  s.nullSpaceGain = set.nullSpaceGain;
   s.stopReason.clear();
   s.loop = source_->loopAt(at);
 

@@ -11,6 +11,7 @@
 #include "vgt/manipulator.hpp"
 #include "vgt/widgets/console_model.hpp"
 #include "vgt/widgets/replay_clock.hpp"
+#include "vgt/widgets/replay_settings.hpp"
 #include "vgt/widgets/replay_source.hpp"
 
 #include <cstdint>
@@ -24,7 +25,8 @@ inline constexpr const char* kReplayRefusal = "replay: nothing can be commanded"
 
 class ReplayConsole final : public ConsoleBackend {
  public:
-  // `cell` and `clearance`: the session's, for the clearance readout and the view.
+  // `cell` and `clearance`: the session's at its start, for the clearance readout and the
+  // view; the console's settings then follow the recorded commands (replay_settings.hpp).
   ReplayConsole(std::unique_ptr<ReplaySource> source, std::shared_ptr<const Manipulator> m,
                 ObstacleSet cell = {}, double clearance = kDefaultClearance);
   ~ReplayConsole() override;
@@ -76,7 +78,7 @@ class ReplayConsole final : public ConsoleBackend {
   std::unique_ptr<ReplaySource> source_;
   std::shared_ptr<const Manipulator> m_;
   ObstacleSet cell_;
-  double clearance_;
+  ReplaySettingsTrack settings_;
   ReplayClock clock_;
   ConsoleState state_;  // at shownAt_
   double shownAt_ = 0.0;

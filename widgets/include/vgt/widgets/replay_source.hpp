@@ -3,6 +3,7 @@
 // state at a time, the loop statistics and the events. A vgt::SessionRecording (an MCAP file,
 // recording_replay_source.hpp) is the console's source; tests serve their own.
 
+#include "vgt/recording/session_recording.hpp"
 #include "vgt/result.hpp"
 #include "vgt/runtime/loop_statistics.hpp"
 #include "vgt/runtime/runtime.hpp"
@@ -23,8 +24,9 @@ class ReplaySource {
   // The state of the last cycle at or before `time` (the first for an earlier time).
   virtual Result<RuntimeSnapshot> stateAt(double time) const = 0;
   virtual LoopStatistics loopAt(double time) const = 0;
-  // Every event and fault, in time order.
+  // Every event and fault, and every operator command, in time order.
   virtual const std::vector<Event>& events() const = 0;
+  virtual const std::vector<RecordedCommand>& commands() const = 0;
 };
 
 }  // namespace vgt::gui
