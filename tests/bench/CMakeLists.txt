@@ -9,3 +9,8 @@ target_link_libraries(vgt_controller_bench PRIVATE vgt::core benchmark::benchmar
 target_include_directories(vgt_controller_bench PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(vgt_controller_bench PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vgt_set_warnings(vgt_controller_bench)
+
+# The control cycle with and without the session recording (docs/performance.md, "Recording").
+add_executable(vgt_recording_bench bench_recording.cpp)
+target_link_libraries(vgt_recording_bench PRIVATE vgt::core benchmark::benchmark)
+vgt_set_warnings(vgt_recording_bench)

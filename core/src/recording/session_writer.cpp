@@ -6,6 +6,7 @@
 #include "session_codec.hpp"
 #include "vgt/version.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -155,6 +156,8 @@ void SessionRecorder::run(std::uint32_t session) {
     }
     publishPath(next);
   };
+  const auto idle = std::chrono::duration_cast<Steady::duration>(std::chrono::duration<double>(
+      std::clamp(static_cast<double>(kCycles / 4) * context_.config.period, 0.002, 0.5)));
   auto flushIfDue = [&] {
     if (ok && Steady::now() - lastFlush >= flushEvery) {
       check(w.file->flush());
@@ -219,7 +222,10 @@ void SessionRecorder::run(std::uint32_t session) {
     drainUpTo(UINT64_MAX);
     flushIfDue();
     if (quitting) break;
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    // Idle: the writer works in batches, a quarter of the ring's room apart (at most half a
+    // second), so that its bursts, and what they do to the caches the loop shares, meet few
+    // of the loop's cycles (docs/performance.md, "Recording").
+    if (!any) std::this_thread::sleep_for(idle);
   }
   if (w.file->isOpen()) {
     const Result<> closed = w.file->close();
