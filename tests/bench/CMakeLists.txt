@@ -14,3 +14,9 @@ vgt_set_warnings(vgt_controller_bench)
 add_executable(vgt_recording_bench bench_recording.cpp)
 target_link_libraries(vgt_recording_bench PRIVATE vgt::core benchmark::benchmark)
 vgt_set_warnings(vgt_recording_bench)
+
+# The MCAP writer's message rate and the reader's open (summary and scan paths). Not part of
+# ctest: run build/<preset>/tests/bench/vgt_mcap_bench.
+add_executable(vgt_mcap_bench bench_mcap.cpp)
+target_link_libraries(vgt_mcap_bench PRIVATE vgt::core benchmark::benchmark)
+vgt_set_warnings(vgt_mcap_bench)
