@@ -29,7 +29,7 @@ namespace {
 using namespace vgt;
 using Steady = std::chrono::steady_clock;
 
-void cycleBench(benchmark::State& state, bool record) {
+void cycleBench(benchmark::State& state, bool record, bool sync) {
   // The loop thread's scheduling as the console gives it (SCHED_FIFO 20, its default) when
   // the host allows it; the counter fifo says which it was.
   sched_param sp{};
@@ -49,7 +49,10 @@ void cycleBench(benchmark::State& state, bool record) {
                             ("vgt-bench-" + std::to_string(::getpid()) + ".mcap"))
                                .string();
   std::filesystem::remove(path);
-  if (record && !rt.startRecording(path)) {
+  RecordingOptions ro;
+  ro.path = path;
+  ro.syncChunks = sync;
+  if (record && !rt.startRecording(ro)) {
     state.SkipWithError("recording failed to start");
     return;
   }
@@ -92,10 +95,14 @@ void cycleBench(benchmark::State& state, bool record) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(cycleBench, without_recording, false)
+BENCHMARK_CAPTURE(cycleBench, without_recording, false, false)
     ->Iterations(1500)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(cycleBench, with_recording, true)
+BENCHMARK_CAPTURE(cycleBench, with_recording, true, true)
+    ->Iterations(1500)
+    ->Unit(benchmark::kMicrosecond);
+// The same without fdatasync after each chunk: how much of the difference is the disk's.
+BENCHMARK_CAPTURE(cycleBench, with_recording_nosync, true, false)
     ->Iterations(1500)
     ->Unit(benchmark::kMicrosecond);
 
