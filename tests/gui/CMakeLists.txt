@@ -27,7 +27,7 @@ vgt_gui_test(vgt_gui_tests test_scene.cpp test_console.cpp test_hold_to_run.cpp 
   test_renderers.cpp test_self_test.cpp
   test_view_jog_panel.cpp test_view_toolbar_status.cpp test_view_readouts_events.cpp
   test_view_waypoints_charts_scene.cpp test_runtime_console_state.cpp test_layout.cpp
-  test_cell_editor.cpp test_replay.cpp test_replay_clock.cpp test_replay_recording.cpp replay_fixture.cpp)
+  test_cell_editor.cpp test_replay.cpp test_replay_clock.cpp test_replay_recording.cpp test_replay_settings.cpp replay_fixture.cpp)
 target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
