@@ -1,6 +1,7 @@
 #include "replay_fixture.hpp"
 
 #include "vgt/hardware/sim_backend.hpp"
+#include "vgt/recording/session_recorder.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,7 +52,12 @@ RecordedRun recordRun(double jogSeconds, double afterSeconds, const std::string&
   rc->snapshot(cs);
   run.eventsBefore = cs.events.size();
   if (!mcapPath.empty()) {
-    const Result<> started = rc->runtime().startRecording(mcapPath);
+    // Small chunks, so that even this short run has several (a cut file keeps some).
+    RecordingOptions ro;
+    ro.path = mcapPath;
+    ro.chunkSize = std::size_t{16} << 10;
+    ro.syncChunks = false;
+    const Result<std::string> started = rc->runtime().startRecording(ro);
     EXPECT_TRUE(started) << started.error();
   }
   rc->setSpeedOverride(1.0);

@@ -46,7 +46,7 @@ struct RecordedRun {
 // Enable, set the limit mode (sns), the null space (ones, 0.5), a user frame "user1" at {B}
 // and a clearance of 3 in, jog {P} up for `jogSeconds`, inject a drive fault into L22, then
 // `afterSeconds` more, all on the SERS. With `mcapPath`, the runtime's session recorder also
-// records the run into that file (Runtime::startRecording) and ends it.
+// records the run into that file (Runtime::startRecording, 16 KiB chunks) and ends it.
 RecordedRun recordRun(double jogSeconds = 0.6, double afterSeconds = 0.3,
                       const std::string& mcapPath = {});
 

@@ -87,6 +87,39 @@ TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
   EXPECT_TRUE(faultMarked);
 }
 
+TEST(ReplayOfARecording, AFileCutShortReplaysUpToItsLastCompleteChunkAndSaysSo) {
+  QTemporaryDir dir;
+  const QString whole = dir.filePath("whole.mcap");
+  const RecordedRun run = recordRun(0.6, 0.3, whole.toStdString());
+  QFile f(whole);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+  const QByteArray bytes = f.readAll();
+  // The run's chunks are small (recordRun): the first half of the file holds several whole.
+  const QString cut = dir.filePath("cut.mcap");
+  QFile c(cut);
+  ASSERT_TRUE(c.open(QIODevice::WriteOnly));
+  c.write(bytes.left(bytes.size() / 2));
+  c.close();
+  QString err;
+  std::optional<Session> s = openReplaySession(cut, &err);
+  ASSERT_TRUE(s) << err.toStdString();
+  ReplayConsole& replay = *s->replay;
+  EXPECT_TRUE(replay.source().truncated());
+  EXPECT_LE(replay.clock().end(), run.recording.cycles.back().time + 1e-9);
+  ConsoleState st;
+  replay.snapshot(st);
+  ASSERT_FALSE(st.events.empty());
+  EXPECT_EQ(st.events.front().text, kReplayTruncated);
+  // What it holds is what was recorded: the last cycle it has, as the live console showed it.
+  replay.clock().seek(replay.clock().end());
+  replay.snapshot(st);
+  ASSERT_TRUE(replay.readError().empty()) << replay.readError();
+  std::size_t k = 0;
+  while (k + 1 < run.recording.cycles.size() && run.recording.cycles[k].cycle < replay.cycle()) ++k;
+  ASSERT_EQ(run.recording.cycles[k].cycle, replay.cycle());
+  for (int j = 0; j < st.phi.size(); ++j) EXPECT_NEAR(st.phi[j], run.live[k].phi[j], 1e-12);
+}
+
 TEST(ReplayOfARecording, OpensInAReplayWindow) {
   QTemporaryDir dir;
   const QString path = dir.filePath("window.mcap");

@@ -14,6 +14,7 @@ class RecordingSource final : public ReplaySource {
   explicit RecordingSource(SessionRecording recording) : r_(std::move(recording)) {}
   std::string name() const override { return r_.path(); }
   std::string backend() const override { return r_.backend().empty() ? "recorded" : r_.backend(); }
+  bool truncated() const override { return r_.truncated(); }
   double startTime() const override { return r_.startTime(); }
   double endTime() const override { return r_.endTime(); }
   double period() const override { return r_.period(); }

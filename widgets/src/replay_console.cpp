@@ -72,6 +72,16 @@ void ReplayConsole::rebuild(ConsoleState& s) {
                          ? upTo - static_cast<std::ptrdiff_t>(kShownEvents)
                          : all.begin();
   s.events.clear();
+  if (source_->truncated()) {
+    ConsoleEvent e;
+    e.id = all.size() + 2;
+    e.time = clock_.start();
+    e.severity = Severity::Warning;
+    e.kind = EventKind::Recording;
+    e.text = kReplayTruncated;
+    e.acknowledged = true;
+    s.events.push_back(std::move(e));
+  }
   for (auto it = first; it != upTo; ++it) {
     ConsoleEvent e;
     // Ids by position in the recording: the same event keeps its id wherever one scrubs to.

@@ -22,6 +22,9 @@ namespace vgt::gui {
 
 // The note a refused command leaves.
 inline constexpr const char* kReplayRefusal = "replay: nothing can be commanded";
+// The note of a recording cut before its end, first in the event log.
+inline constexpr const char* kReplayTruncated =
+    "replay: the recording was cut before its end; it replays up to its last complete chunk";
 
 class ReplayConsole final : public ConsoleBackend {
  public:

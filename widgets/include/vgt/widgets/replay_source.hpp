@@ -18,7 +18,10 @@ class ReplaySource {
   virtual ~ReplaySource() = default;
   virtual std::string name() const = 0;     // the file, for the window's title and messages
   virtual std::string backend() const = 0;  // the backend the session ran on ("sim", "can")
-  virtual double startTime() const = 0;     // s, the runtime's clock
+  // The file was cut before its end (a power loss): what it holds up to its last complete
+  // chunk replays.
+  virtual bool truncated() const { return false; }
+  virtual double startTime() const = 0;  // s, the runtime's clock
   virtual double endTime() const = 0;
   virtual double period() const = 0;  // the control period, s
   // The state of the last cycle at or before `time` (the first for an earlier time).
