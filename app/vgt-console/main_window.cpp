@@ -236,6 +236,10 @@ void MainWindow::buildReplay(QDockWidget* jogDock) {
   jog_->setEnabled(false);
   jogDock->setWindowTitle(tr("Jog (replay)"));
   toolbar_->setEnabled(false);
+  // The E-stop keys (Esc, Pause) are application-wide: they stay the live session's, whose
+  // window may be open beside this one (two actions on one key: neither would fire).
+  toolbar_->estopAction()->setShortcuts({});
+  toolbar_->enableAction()->setShortcut({});
   connect(hub_, &ConsoleHub::stateChanged, timeline_, &TimelinePanel::setState);
   connect(events_, &EventLogPanel::eventActivated, timeline_,
           [this](std::uint64_t, double time) { timeline_->jumpTo(time); });

@@ -3,6 +3,7 @@
 // cycle what the live console showed then. And a file that is no recording is refused with
 // its name and the reason.
 #include "console_app.hpp"
+#include "console_fixture.hpp"
 #include "replay_fixture.hpp"
 
 #include "vgt/widgets/jog_panel.hpp"
@@ -146,6 +147,36 @@ TEST(ReplayOfARecording, AFileThatIsNoRecordingIsRefusedWithItsNameAndWhy) {
   EXPECT_NE(err.indexOf("Problem:"), -1) << err.toStdString();
   EXPECT_FALSE(openReplaySession(dir.filePath("missing.mcap"), &err));
   EXPECT_NE(err.indexOf("missing.mcap"), -1) << err.toStdString();
+}
+
+// The E-stop keys are application-wide: a replay window open beside the live one must not
+// take them (two actions on one key would make it ambiguous, and neither would stop).
+TEST_F(Console, TheEStopKeysStopTheLiveSessionWithAReplayWindowOpen) {
+  QTemporaryDir dir;
+  const QString path = dir.filePath("beside.mcap");
+  recordRun(0.1, 0.05, path.toStdString());
+  QString err;
+  auto replay = openReplayWindow(path, &err, static_cast<int>(TrussView::Renderer::Painter));
+  ASSERT_TRUE(replay) << err.toStdString();
+  replay->window->show();
+  enableAt100();
+  window->activateWindow();
+  ASSERT_TRUE(QTest::qWaitForWindowActive(window.get()));
+  QTest::keyClick(window.get(), Qt::Key_Escape);
+  run(0.05);
+  EXPECT_TRUE(state().estopLatched);
+  EXPECT_EQ(state().mode, Mode::Fault);
+  // Pause, the other E-stop key, from the replay window: the live session's E-stop too.
+  push("ackFaults")->click();
+  run(0.1);
+  push("resetFaults")->click();
+  run(0.1);
+  ASSERT_FALSE(state().estopLatched);
+  replay->window->activateWindow();
+  ASSERT_TRUE(QTest::qWaitForWindowActive(replay->window.get()));
+  QTest::keyClick(replay->window.get(), Qt::Key_Pause);
+  run(0.05, false);
+  EXPECT_TRUE(state().estopLatched);
 }
 
 TEST(ReplayOfARecording, TheCommandLineOption) {
