@@ -157,7 +157,7 @@ void SessionRecorder::run(std::uint32_t session) {
     publishPath(next);
   };
   const auto idle = std::chrono::duration_cast<Steady::duration>(std::chrono::duration<double>(
-      std::clamp(static_cast<double>(kCycles / 4) * context_.config.period, 0.002, 0.5)));
+      std::clamp(static_cast<double>(kCycles) / 4.0 * context_.config.period, 0.002, 0.5)));
   auto flushIfDue = [&] {
     if (ok && Steady::now() - lastFlush >= flushEvery) {
       check(w.file->flush());
