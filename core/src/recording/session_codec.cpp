@@ -7,7 +7,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -19,6 +21,83 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Text that is not UTF-8 (an event text cut inside a character) is written with U+FFFD
+// rather than failing the message.
+std::string text(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+// The per-cycle messages are written by hand, not through json objects: they are most of
+// what the writer thread does, and it shares the machine with the loop (docs/performance.md,
+// "Recording"). Numbers in the shortest form that reads back exactly (std::to_chars).
+class Out {
+ public:
+  explicit Out(std::size_t reserve) { s_.reserve(reserve); }
+  Out& raw(std::string_view t) {
+    s_ += t;
+    return *this;
+  }
+  Out& key(std::string_view k) {  // `k` with its leading ',' or '{'
+    s_ += k;
+    return *this;
+  }
+  Out& num(double v) {
+    if (!std::isfinite(v)) return raw("null");
+    char b[32];
+    const auto r = std::to_chars(b, b + sizeof b, v);
+    s_.append(b, r.ptr);
+    // JSON readers take 1e+20 and 3 as numbers; an integral double stays a double for nlohmann
+    // only with a fraction or an exponent.
+    if (std::string_view(b, static_cast<std::size_t>(r.ptr - b)).find_first_of(".eEn") ==
+        std::string_view::npos)
+      s_ += ".0";
+    return *this;
+  }
+  Out& integer(long long v) {
+    char b[24];
+    const auto r = std::to_chars(b, b + sizeof b, v);
+    s_.append(b, r.ptr);
+    return *this;
+  }
+  Out& boolean(bool v) { return raw(v ? "true" : "false"); }
+  Out& str(std::string_view t) {
+    const bool plain = std::all_of(t.begin(), t.end(), [](char c) {
+      const auto u = static_cast<unsigned char>(c);
+      return u >= 0x20 && u < 0x80 && c != '"' && c != '\\';
+    });
+    if (plain) {
+      s_ += '"';
+      s_ += t;
+      s_ += '"';
+    } else {
+      s_ += text(json(std::string(t)));
+    }
+    return *this;
+  }
+  Out& vec(const JointVector& v) {
+    s_ += '[';
+    for (int i = 0; i < v.size(); ++i) {
+      if (i) s_ += ',';
+      num(v[i]);
+    }
+    s_ += ']';
+    return *this;
+  }
+  Out& twist(const Twist& t) {
+    s_ += '[';
+    for (int i = 0; i < 6; ++i) {
+      if (i) s_ += ',';
+      num(t[i]);
+    }
+    s_ += ']';
+    return *this;
+  }
+  std::string take() { return std::move(s_); }
+
+ private:
+  std::string s_;
+};
 
 json number(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
@@ -160,54 +239,67 @@ std::string_view backendStateName(BackendState s) {
 
 std::string encodeJoints(const CycleRecord& r) {
   const RuntimeSnapshot& s = r.state;
-  const json j{{"cycle", s.cycle},
-               {"time", s.time},
-               {"phi", vector(s.phi)},
-               {"real_commanded", vector(s.realCommanded)},
-               {"real_measured", vector(s.realMeasured)}};
-  return j.dump();
+  Out o(64 + 24 * static_cast<std::size_t>(s.phi.size() + 2 * s.realMeasured.size()));
+  o.key(R"({"cycle":)").integer(static_cast<long long>(s.cycle));
+  o.key(R"(,"time":)").num(s.time);
+  o.key(R"(,"phi":)").vec(s.phi);
+  o.key(R"(,"real_commanded":)").vec(s.realCommanded);
+  o.key(R"(,"real_measured":)").vec(s.realMeasured);
+  return o.raw("}").take();
 }
 
 std::string encodePose(const CycleRecord& r) {
   const RuntimeSnapshot& s = r.state;
-  const json j{{"timestamp", {{"sec", r.timeNs / 1000000000}, {"nsec", r.timeNs % 1000000000}}},
-               {"frame_id", "B"},
-               {"pose", poseJson(s.pose)},
-               {"cycle", s.cycle}};
-  return j.dump();
+  const Eigen::Quaterniond q(s.pose.rotation());
+  const auto& p = s.pose.translation();
+  Out o(256);
+  o.key(R"({"timestamp":{"sec":)").integer(r.timeNs / 1000000000);
+  o.key(R"(,"nsec":)").integer(r.timeNs % 1000000000);
+  o.key(R"(},"frame_id":"B","pose":{"position":{"x":)").num(p.x());
+  o.key(R"(,"y":)").num(p.y());
+  o.key(R"(,"z":)").num(p.z());
+  o.key(R"(},"orientation":{"x":)").num(q.x());
+  o.key(R"(,"y":)").num(q.y());
+  o.key(R"(,"z":)").num(q.z());
+  o.key(R"(,"w":)").num(q.w());
+  o.key(R"(}},"cycle":)").integer(static_cast<long long>(s.cycle));
+  return o.raw("}").take();
 }
 
 std::string encodeStatus(const CycleRecord& r) {
   const RuntimeSnapshot& s = r.state;
-  const json j{
-      {"cycle", s.cycle},
-      {"time", s.time},
-      {"mode", toString(s.mode)},
-      {"fault", {{"kind", toString(s.fault)}, {"text", s.faultText}}},
-      {"estop", s.estop},
-      {"connected", s.connected},
-      {"backend_state", backendStateName(s.backendState)},
-      {"paused", s.paused},
-      {"jog_active", s.jogActive},
-      {"sigma_min", number(s.sigmaMin)},
-      {"condition_number", number(s.conditionNumber)},
-      {"singular", s.singular},
-      {"unfollowable", twist(s.unfollowable)},
-      {"limit", {{"joint", s.limitJoint}, {"at_max", s.limitAtMax}}},
-      {"clearance",
-       {{"distance", number(s.clearance)},
-        {"member", s.clearanceMember},
-        {"obstacle", s.clearanceObstacle},
-        {"binding_member", s.bindingMember},
-        {"binding_obstacle", s.bindingObstacle}}},
-      {"speed_override", s.speedOverride},
-      {"recovery_joint", s.recoveryJoint},
-      {"recoverable_joint", s.recoverableJoint},
-      {"program", {{"index", s.programIndex}, {"size", s.programSize}, {"dwelling", s.dwelling}}},
-      {"overruns", s.overruns},
-      {"cycle_period", r.period},
-      {"cycle_work", r.work}};
-  return j.dump();
+  Out o(768);
+  o.key(R"({"cycle":)").integer(static_cast<long long>(s.cycle));
+  o.key(R"(,"time":)").num(s.time);
+  o.key(R"(,"mode":)").str(toString(s.mode));
+  o.key(R"(,"fault":{"kind":)").str(toString(s.fault));
+  o.key(R"(,"text":)").str(s.faultText);
+  o.key(R"(},"estop":)").boolean(s.estop);
+  o.key(R"(,"connected":)").boolean(s.connected);
+  o.key(R"(,"backend_state":)").str(backendStateName(s.backendState));
+  o.key(R"(,"paused":)").boolean(s.paused);
+  o.key(R"(,"jog_active":)").boolean(s.jogActive);
+  o.key(R"(,"sigma_min":)").num(s.sigmaMin);
+  o.key(R"(,"condition_number":)").num(s.conditionNumber);
+  o.key(R"(,"singular":)").boolean(s.singular);
+  o.key(R"(,"unfollowable":)").twist(s.unfollowable);
+  o.key(R"(,"limit":{"joint":)").integer(s.limitJoint);
+  o.key(R"(,"at_max":)").boolean(s.limitAtMax);
+  o.key(R"(},"clearance":{"distance":)").num(s.clearance);
+  o.key(R"(,"member":)").integer(s.clearanceMember);
+  o.key(R"(,"obstacle":)").integer(s.clearanceObstacle);
+  o.key(R"(,"binding_member":)").integer(s.bindingMember);
+  o.key(R"(,"binding_obstacle":)").integer(s.bindingObstacle);
+  o.key(R"(},"speed_override":)").num(s.speedOverride);
+  o.key(R"(,"recovery_joint":)").integer(s.recoveryJoint);
+  o.key(R"(,"recoverable_joint":)").integer(s.recoverableJoint);
+  o.key(R"(,"program":{"index":)").integer(s.programIndex);
+  o.key(R"(,"size":)").integer(s.programSize);
+  o.key(R"(,"dwelling":)").boolean(s.dwelling);
+  o.key(R"(},"overruns":)").integer(static_cast<long long>(s.overruns));
+  o.key(R"(,"cycle_period":)").num(r.period);
+  o.key(R"(,"cycle_work":)").num(r.work);
+  return o.raw("}").take();
 }
 
 std::string encodeEvent(const Event& e) {
@@ -216,7 +308,7 @@ std::string encodeEvent(const Event& e) {
                {"severity", toString(e.severity)},
                {"kind", toString(e.kind)},
                {"text", e.text}};
-  return j.dump();
+  return text(j);
 }
 
 std::string encodeCommand(const CommandRecord& c, const Manipulator& m) {
@@ -291,7 +383,7 @@ std::string encodeCommand(const CommandRecord& c, const Manipulator& m) {
       break;
   }
   j["summary"] = summary;
-  return j.dump();
+  return text(j);
 }
 
 std::string encodeNote(std::int64_t timeNs, std::uint64_t cycle, const std::string& kind,
@@ -306,12 +398,12 @@ std::string encodeNote(std::int64_t timeNs, std::uint64_t cycle, const std::stri
   }
   std::string summary = kind;
   for (const auto& [k, v] : j.items())
-    summary += " " + k + " " + (v.is_string() ? v.get<std::string>() : v.dump());
+    summary += " " + k + " " + (v.is_string() ? v.get<std::string>() : text(v));
   j["time"] = seconds(timeNs);
   j["cycle"] = cycle;
   j["kind"] = kind;
   j["summary"] = summary;
-  return j.dump();
+  return text(j);
 }
 
 std::string encodeLoop(const LoopStatistics& s, std::int64_t timeNs, std::uint64_t cycle) {
@@ -328,7 +420,7 @@ std::string encodeLoop(const LoopStatistics& s, std::int64_t timeNs, std::uint64
                {"exec_max", s.execMax},
                {"dropped_events", s.droppedEvents},
                {"dropped_records", s.droppedRecords}};
-  return j.dump();
+  return text(j);
 }
 
 std::string encodeRuntimeConfig(const RuntimeConfig& c) {
@@ -352,7 +444,7 @@ std::string encodeRuntimeConfig(const RuntimeConfig& c) {
                {"max_jog_angular_rate", c.maxJogAngularRate},
                {"model", c.model == VirtualModel::Exact ? "exact" : "paper"},
                {"realtime_priority", c.realtimePriority}};
-  return j.dump();
+  return text(j);
 }
 
 // ---- reading ------------------------------------------------------------------------------

@@ -168,7 +168,10 @@ void SessionRecorder::run(std::uint32_t session) {
     if (const auto hook = gWriterHook.load(std::memory_order_acquire)) hook();
     // Read before draining: whatever the loop handed over before stop() is in the rings now.
     const bool quitting = quit_.load(std::memory_order_acquire);
-    const bool taking = ok && !abandoned_.load(std::memory_order_acquire);
+    // Abandoned by the loop: it hands over nothing more, and what it handed over before is
+    // written; then the file ends (below).
+    const bool abandoned = abandoned_.load(std::memory_order_acquire);
+    const bool taking = ok;
     bool any = false;
     // Events and commands up to a cycle go before it: the loop hands a cycle over at its end,
     // after its events, so the file stays in time order (and its chunks' ranges apart).
@@ -221,6 +224,15 @@ void SessionRecorder::run(std::uint32_t session) {
     // The rest (a cycle not handed over yet, or dropped) may go now: nothing older follows.
     drainUpTo(UINT64_MAX);
     flushIfDue();
+    if (abandoned && ok && w.file->isOpen()) {
+      const Result<> closed = w.file->close();
+      check(closed);
+      if (ok) {
+        std::lock_guard lock(notesMutex_);
+        stopError_ = w.path + ": recording stopped early: the writer fell behind the loop";
+      }
+      ok = false;  // nothing more goes in
+    }
     if (quitting) break;
     // Idle: the writer works in batches, a quarter of the ring's room apart (at most half a
     // second), so that its bursts, and what they do to the caches the loop shares, meet few
@@ -231,10 +243,7 @@ void SessionRecorder::run(std::uint32_t session) {
     const Result<> closed = w.file->close();
     if (ok) check(closed);
   }
-  if (ok && abandoned_.load(std::memory_order_acquire)) {
-    std::lock_guard lock(notesMutex_);
-    stopError_ = w.path + ": recording stopped early: the writer fell behind the loop";
-  }
+
   writerDone_.store(true, std::memory_order_release);
 }
 
