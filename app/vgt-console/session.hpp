@@ -4,6 +4,7 @@
 
 #include "start_options.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/widgets/replay_console.hpp"
 #include "vgt/widgets/runtime_console.hpp"
 
 #include <QString>
@@ -13,10 +14,16 @@
 
 namespace vgt::gui {
 
-// What a session needs: the manipulator and the runtime with its backend.
+// What a session needs: the manipulator and the runtime with its backend; or, replaying a
+// recording, the manipulator it recorded and the replay (then there is no runtime).
 struct Session {
   std::shared_ptr<const Manipulator> manipulator;
   std::unique_ptr<RuntimeConsole> backend;
+  std::unique_ptr<ReplayConsole> replay;
+  // What the views read and command: the replay if there is one, else the runtime.
+  ConsoleBackend* console() const {
+    return replay ? static_cast<ConsoleBackend*>(replay.get()) : backend.get();
+  }
 };
 
 // Registers the backends the console offers beyond the core's "sim" ("can"); once per process.
@@ -35,5 +42,8 @@ bool waitForConnection(Session& session, const StartOptions& options, QString* e
 // openSession and waitForConnection: a connected session, or nothing and the message.
 std::optional<Session> startSession(const StartOptions& options, QString* error,
                                     bool threaded = true);
+// A recorded session (an MCAP file) to replay: the manipulator and the cell from the
+// recording itself, no runtime. On failure: nothing, and a message naming the file and why.
+std::optional<Session> openReplaySession(const QString& path, QString* error);
 
 }  // namespace vgt::gui

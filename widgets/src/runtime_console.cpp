@@ -2,6 +2,7 @@
 
 #include "vgt/runtime/clock.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
+#include "vgt/widgets/console_state_from_snapshot.hpp"
 
 #include <algorithm>
 #include <array>
@@ -12,6 +13,28 @@
 #include <utility>
 
 namespace vgt::gui {
+
+namespace {
+
+// For the operator's notes in the recording (Runtime::noteOperator): a string inside JSON
+// quotes, and a number (JSON has no NaN or infinity).
+std::string jsonText(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) >= 0x20) out += c;
+  }
+  return out;
+}
+
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+}  // namespace
 
 void allowedVirtualRanges(const Manipulator& m, const JointVector& phi, JointVector& phiMin,
                           JointVector& phiMax) {
@@ -283,52 +306,21 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
     std::lock_guard lock(d_->connectMutex);
     s.connectError = d_->connectError;
   }
+  fillFromSnapshot(m, r, d_->cell, d_->clearance, d_->frame, s);
   // A fault before the first feedback (timeout, the backend gave up): it will not connect.
   if (s.connectError.empty() && r.mode == Mode::Fault && !r.connected) s.connectError = r.faultText;
-  s.connected = r.connected;
   s.sequence = ++d_->sequence;
-  s.time = r.time;
-  s.manipulator = m.name();
   s.backend = d_->backend->name();
   s.backendState = !s.connectError.empty()                 ? "failed"
                    : r.backendState == BackendState::Fault ? "fault"
                    : r.connected                           ? "connected"
                                                            : "connecting";
   s.backendMessage = std::string("runtime, law: ") + d_->runtime->lawName();
-  s.mode = r.mode;
-  s.estopLatched = r.estop;
-  s.faultReason = r.mode == Mode::Fault ? std::string(r.faultText) : std::string();
   s.stopReason = d_->stopReason;
-  auto realName = [&m](int j) {
-    return j >= 0 && j < m.realDof() ? m.realNames()[static_cast<std::size_t>(j)] : std::string();
-  };
-  s.recoverableJoint = r.recoverableJoint;
-  s.recoveryJoint = r.recoveryJoint;
-  s.recoverableName = realName(r.recoverableJoint);
-  s.recoveryName = realName(r.recoveryJoint);
-  s.phi = r.phi;
-  s.realCommanded = r.realCommanded;
-  s.realMeasured = r.realMeasured;
-  s.realMin = m.realMin();
-  s.realMax = m.realMax();
-  s.toolInBase = r.pose;
-  s.frame = d_->frame;
   s.frameName = d_->frameName;
-  s.frameInBase = d_->frameInBase(r.pose);
-  s.sigmaMin = r.sigmaMin;
-  s.conditionNumber = r.conditionNumber;
-  s.paperDiscrepancy =
-      r.phi.size() == m.virtualDof()
-          ? (m.chain(VirtualModel::Paper).forward(r.phi).translation() - r.pose.translation())
-                .norm()
-          : 0.0;
-  s.unfollowed = r.unfollowable;
-  s.taskMask = m.task().mask;
-  s.speedOverride = r.speedOverride;
   s.limitMode = d_->limitMode;
   s.nullSpace = d_->nullSpace;
   s.nullSpaceGain = d_->nullSpaceGain;
-  s.programIndex = r.programIndex;
   s.loop = d_->runtime->statistics();
   s.deadmanTimeout = d_->runtime->config().deadmanTimeout;
   // The allowed ranges cost a few hundred module IK calls: 10 Hz is enough for a readout.
@@ -340,19 +332,7 @@ bool RuntimeConsole::snapshot(ConsoleState& s) {
   s.phiMin = d_->phiMin;
   s.phiMax = d_->phiMax;
   s.events = d_->events;
-  s.cell = d_->cell;
   s.cellSource = d_->cellSource;
-  s.clearance = d_->clearance;
-  // The readout's nearest pair, on the configuration the truss is in (display rate, UI
-  // thread: the loop keeps its own allocation-free measure).
-  if (!d_->cell.obstacles.empty() && r.phi.size() == m.virtualDof()) {
-    const TrussGeometry g = m.geometry(r.phi);
-    s.nearest = trussClearance(g, d_->cell.obstacles);
-    s.nearestMember = memberName(m, g, s.nearest.member);
-    s.nearestObstacle = s.nearest.valid()
-                            ? d_->cell.names[static_cast<std::size_t>(s.nearest.obstacle)]
-                            : std::string();
-  }
   return true;
 }
 
@@ -366,6 +346,8 @@ void RuntimeConsole::estop() {
 void RuntimeConsole::acknowledge(std::uint64_t id) {
   for (auto& e : d_->events)
     if (id == 0 || e.id == id) e.acknowledged = true;
+  d_->runtime->noteOperator("acknowledge", id == 0 ? std::string(R"({"event": "all"})")
+                                                   : R"({"event": )" + std::to_string(id) + "}");
 }
 
 void RuntimeConsole::reset() {
@@ -391,17 +373,24 @@ void RuntimeConsole::setJogFrame(const ControlFrame& frame, const std::string& n
   stopMotion();
   d_->frame = frame;
   d_->frameName = name;
+  d_->runtime->noteOperator("jog_frame", R"({"frame": ")" + jsonText(name) + "\"}");
 }
 
 void RuntimeConsole::setLimitMode(LimitMode mode) {
   d_->limitMode = mode;
   (void)d_->settingsChanged();
+  constexpr std::array<const char*, 3> kNames{"stop", "scale", "sns"};
+  const auto i = static_cast<std::size_t>(mode);
+  d_->runtime->noteOperator(
+      "limit_mode", std::string(R"({"mode": ")") + (i < kNames.size() ? kNames[i] : "?") + "\"}");
 }
 
 void RuntimeConsole::setNullSpace(NullSpaceObjective o, double gain) {
   d_->nullSpace = o;
   d_->nullSpaceGain = gain;
   (void)d_->settingsChanged();
+  d_->runtime->noteOperator("null_space", R"({"objective": ")" + jsonText(toString(o)) +
+                                              R"(", "gain": )" + jsonNumber(gain) + "}");
 }
 
 void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
@@ -417,6 +406,9 @@ void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
   d_->cellSource = source;
   // The runtime's final check keeps the clearance even if the law did not.
   d_->runtime->setCell(d_->cell, d_->clearance);
+  d_->runtime->noteOperator("set_cell", R"({"source": ")" + jsonText(source) +
+                                            R"(", "obstacles": )" +
+                                            std::to_string(d_->cell.obstacles.size()) + "}");
 }
 
 void RuntimeConsole::setClearance(double inches) {
@@ -428,6 +420,7 @@ void RuntimeConsole::setClearance(double inches) {
   d_->clearance = inches;
   (void)d_->settingsChanged();
   d_->runtime->setCell(d_->cell, d_->clearance);
+  d_->runtime->noteOperator("clearance", R"({"clearance": )" + jsonNumber(inches) + "}");
 }
 
 void RuntimeConsole::jogCartesian(const Twist& unit) {
@@ -509,6 +502,10 @@ void RuntimeConsole::stopMotion() {
 
 void RuntimeConsole::noteWarning(const std::string& text) {
   d_->note(Severity::Warning, EventKind::Refused, text, d_->clock->now());
+}
+
+void RuntimeConsole::noteInfo(const std::string& text) {
+  d_->note(Severity::Info, EventKind::Recording, text, d_->clock->now());
 }
 
 void RuntimeConsole::holdLost(const std::string& why) {
