@@ -67,13 +67,15 @@ if(VGT_SESSION_TEST_SOURCES)
   target_compile_definitions(vgt_session_recording_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   vgt_use_mcap_reference(vgt_session_recording_tests)
   vgt_set_warnings(vgt_session_recording_tests)
-  # "session-recording": also run under ThreadSanitizer (the tsan test preset selects it).
+  # One label ("session-recording", which `ctest -L recording` matches too): a list of labels
+  # does not survive gtest_discover_tests' PROPERTIES. The tsan test preset selects it.
   gtest_discover_tests(vgt_session_recording_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "recording;session-recording" FIXTURES_REQUIRED mcap_reference)
+                       PROPERTIES LABELS "session-recording" FIXTURES_REQUIRED mcap_reference)
 endif()
 
 # `vgt-sim jog --mcap` and `vgt-sim export`, end to end through the built program, with the
 # file checked by the reference reader (here rather than in tests/cli: the fixture is here).
+# Label "cli-recording": `ctest -L cli` and `ctest -L recording` both select it.
 if(TARGET vgt-sim)
   add_executable(vgt_sim_recording_tests cli_vgt_sim_recording.cpp)
   target_link_libraries(vgt_sim_recording_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main
@@ -83,5 +85,5 @@ if(TARGET vgt-sim)
   vgt_use_mcap_reference(vgt_sim_recording_tests)
   vgt_set_warnings(vgt_sim_recording_tests)
   gtest_discover_tests(vgt_sim_recording_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "cli;recording" FIXTURES_REQUIRED mcap_reference)
+                       PROPERTIES LABELS "cli-recording" FIXTURES_REQUIRED mcap_reference)
 endif()
