@@ -79,7 +79,8 @@ target_sources(vgt_core PUBLIC
     include/vgt/recording/session_recording.hpp)
 # Not part of the API: headers that a public header still includes for its private members,
 # installed at their include path only so that it compiles. Each leaves this list when the
-# public header stops including it: runtime.hpp holds its lock-free buffers by value.
+# public header stops including it: runtime.hpp holds its lock-free buffers by value, and
+# recording/session_recorder.hpp its rings.
 target_sources(vgt_core PUBLIC
   FILE_SET internal_headers TYPE HEADERS
   BASE_DIRS include
