@@ -31,8 +31,8 @@ JogPanel::JogPanel(std::shared_ptr<const Manipulator> manipulator, ConsoleComman
   // Short labels in the paper's symbols: the three tabs fit the dock's width without scroll
   // arrows; the tooltips spell them out.
   tabs_->addTab(buildCartesianTab(), tr("Cartesian"));
-  tabs_->addTab(buildJointTab(false), tr("Joints Phi"));
-  tabs_->addTab(buildJointTab(true), tr("Actuators L"));
+  tabs_->addTab(buildJointTab(false), tr("Phi"));
+  tabs_->addTab(buildJointTab(true), tr("L"));
   tabs_->setTabToolTip(0, tr("Cartesian jog of {P} in the chosen frame {F}"));
   tabs_->setTabToolTip(1, tr("Virtual joints Phi, one at a time"));
   tabs_->setTabToolTip(
