@@ -141,17 +141,6 @@ struct RuntimeConsole::Impl {
   // A refused request (more obstacles than the cap) keeps the settings the law runs with.
   Result<> settingsChanged() { return law->requestSettings(settings()); }
 
-  Pose frameInBase(const Pose& tool) const {
-    switch (frame.kind) {
-      case ControlFrame::Kind::Base:
-        return Pose::Identity();
-      case ControlFrame::Kind::Tool:
-        return tool;
-      case ControlFrame::Kind::User:
-        return frame.pose;
-    }
-    return Pose::Identity();
-  }
   // A jog call is both the press and each refresh of a held button: only a press (the
   // runtime is not jogging yet) starts a new motion with no reason to have stopped.
   void jogPressed() {
@@ -454,7 +443,7 @@ void RuntimeConsole::stepCartesian(int c, double delta) {
   }
   d_->stepKey = key;
   const RuntimeSnapshot r = d_->runtime->snapshot();
-  const Pose f = d_->frameInBase(r.pose);
+  const Pose f = frameInBase(d_->frame, r.pose);
   MoveTarget t;
   t.kind = MoveTarget::Kind::Cartesian;
   t.frame.kind = ControlFrame::Kind::Base;
