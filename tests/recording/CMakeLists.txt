@@ -59,18 +59,28 @@ vgt_set_warnings(vgt_mcap_reference_tests)
 gtest_discover_tests(vgt_mcap_reference_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "recording" FIXTURES_REQUIRED mcap_reference)
 
+# The session recorder's own tests: no Node needed. Its reference-reader test is a target of
+# its own, so that only it waits for (and depends on) the reader's installation.
 file(GLOB VGT_SESSION_TEST_SOURCES CONFIGURE_DEPENDS test_session_*.cpp)
+list(FILTER VGT_SESSION_TEST_SOURCES EXCLUDE REGEX "test_session_reference\\.cpp$")
+add_executable(vgt_session_reference_tests test_session_reference.cpp)
+target_link_libraries(vgt_session_reference_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main
+                      Threads::Threads nlohmann_json::nlohmann_json)
+target_compile_definitions(vgt_session_reference_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+vgt_use_mcap_reference(vgt_session_reference_tests)
+vgt_set_warnings(vgt_session_reference_tests)
+gtest_discover_tests(vgt_session_reference_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "recording" FIXTURES_REQUIRED mcap_reference)
 if(VGT_SESSION_TEST_SOURCES)
   add_executable(vgt_session_recording_tests ${VGT_SESSION_TEST_SOURCES})
   target_link_libraries(vgt_session_recording_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main
                         Threads::Threads nlohmann_json::nlohmann_json)
   target_compile_definitions(vgt_session_recording_tests PRIVATE VGT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  vgt_use_mcap_reference(vgt_session_recording_tests)
   vgt_set_warnings(vgt_session_recording_tests)
   # One label ("session-recording", which `ctest -L recording` matches too): a list of labels
   # does not survive gtest_discover_tests' PROPERTIES. The tsan test preset selects it.
   gtest_discover_tests(vgt_session_recording_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "session-recording" FIXTURES_REQUIRED mcap_reference)
+                       PROPERTIES LABELS "session-recording")
 endif()
 
 # `vgt-sim jog --mcap` and `vgt-sim export`, end to end through the built program, with the
