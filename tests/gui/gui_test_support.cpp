@@ -145,6 +145,10 @@ int countHue(const QImage& img, const QColor& c, int hueTol, int minSat, int min
 std::unique_ptr<RuntimeConsole> virtualConsole(std::shared_ptr<const Manipulator> m) {
   RuntimeConsole::Options o;
   o.virtualTime = true;
+  // These tests are about what the console does, not about the loop's timing (the runtime's
+  // tests fault on overruns): under the sanitizers a cycle of sns with a cell takes longer than
+  // the 4 ms period, and 25 of them in a row must not end the test's jog with a fault.
+  o.runtime.overrunFaultCycles = 0;  // 0: off
   auto made = RuntimeConsole::create(std::move(m), o);
   if (!made) {
     ADD_FAILURE() << "console: " << made.error();

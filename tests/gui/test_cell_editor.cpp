@@ -397,7 +397,7 @@ TEST(CellObjective, TheObstaclesObjectiveKeepsTheTrussFurtherFromTheCell) {
   EXPECT_GT(with.state().toolInBase.translation().z(), 14.0);  // from 3.8 in
   EXPECT_NEAR(with.state().toolInBase.translation().z(),
               without.state().toolInBase.translation().z(), 0.05);
-  EXPECT_EQ(with.state().mode, Mode::Jogging);
+  EXPECT_EQ(with.state().mode, Mode::Jogging) << with.state().faultReason;
 }
 
 TEST(StartOptions, ObstaclesAndClearance) {
