@@ -556,8 +556,15 @@ Result<> McapReader::readMessages(std::uint64_t startTime, std::uint64_t endTime
         return d.at(c.offset, "chunk", "the chunk index points at a " + format::opName(rec->op));
       auto body = d.chunkBody(*rec);
       if (!body) return fail(body.error());
+      // The order above rests on each chunk's time range: a message outside it (a damaged or
+      // forged file) is refused rather than delivered out of order.
+      bool outsideRange = false;
       auto walked = d.walkChunk(
           *rec, *body, false, [&](const Message& m, std::string_view data, std::uint64_t at) {
+            if (m.logTime < c.startTime || m.logTime > c.endTime) {
+              outsideRange = true;
+              return false;
+            }
             if (m.logTime < startTime || m.logTime >= endTime) return true;
             if (!wanted.empty() && !std::binary_search(wanted.begin(), wanted.end(), m.channelId))
               return true;
@@ -567,6 +574,10 @@ Result<> McapReader::readMessages(std::uint64_t startTime, std::uint64_t endTime
             return true;
           });
       if (!walked) return walked;
+      if (outsideRange)
+        return d.at(c.offset, "chunk",
+                    "a message's log time lies outside the chunk's time range [" +
+                        std::to_string(c.startTime) + ", " + std::to_string(c.endTime) + "]");
     }
     if (pending.empty()) return {};
     Message m = pending.top().message;
