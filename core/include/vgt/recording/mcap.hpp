@@ -14,8 +14,10 @@
 // complete, so opening a one-hour file reads only its summary; messages are then read chunk by
 // chunk, by time, through the chunk indexes. A file without a valid summary (cut, or never
 // closed) is scanned record by record from the start instead, up to the last complete chunk,
-// and reports truncated(). Every CRC the writer stores is checked; a record that lies outside
-// the file or whose lengths disagree is an error naming the file, the offset and the reason,
+// and reports truncated(). The CRCs are checked where their records are read: the summary's
+// on opening, a chunk's or an attachment's when it is read, the data section's only by a scan
+// (checking it on the fast path would read the whole file). A record that lies outside the
+// file or whose lengths disagree is an error naming the file, the offset and the reason,
 // never a crash.
 
 #include "vgt/result.hpp"
