@@ -1,6 +1,8 @@
 // vgt-drive-sim's command line: every number is read whole and range-checked before any drive
 // starts, so a bad option is one line on stderr and exit 2, in bounded time, and never opens
 // the bus. (The drives themselves are tested in tests/can.)
+#include "run_command.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,22 +14,14 @@
 
 namespace {
 
-struct RunResult {
-  int exitCode;
-  std::string out;
-};
+using RunResult = vgt::test::CommandResult;
 
 // Under `timeout`: a program that started its drives instead of refusing the option would run
 // until killed (exit 124).
 RunResult run(const std::string& args) {
   const std::string cmd = "timeout 10 " + std::string(VGT_DRIVE_SIM_PATH) +
                           " --can-interface vgt-cli-test " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return vgt::test::runCommand(cmd);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 // Runs the vgt-sim program as a user would and checks what it prints against the paper's
 // Sec. 4.1 numbers and the spec's straight-module formula, not against the library.
+#include "run_command.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -17,20 +19,12 @@
 
 namespace {
 
-struct RunResult {
-  int exitCode;
-  std::string out;
-};
+using RunResult = vgt::test::CommandResult;
 
 RunResult run(const std::string& args, bool mergeStderr = false) {
   const std::string cmd =
       std::string(VGT_SIM_PATH) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return vgt::test::runCommand(cmd);
 }
 
 double straightR(double L0, double S, double L, double batten) {

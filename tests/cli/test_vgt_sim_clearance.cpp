@@ -4,6 +4,8 @@
 // independent_distance.hpp), not the program's.
 #include "../controller/independent_distance.hpp"
 
+#include "run_command.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -19,19 +21,11 @@
 
 namespace {
 
-struct RunResult {
-  int exitCode;
-  std::string out;
-};
+using RunResult = vgt::test::CommandResult;
 
 RunResult run(const std::string& args) {
   const std::string cmd = std::string(VGT_SIM_PATH) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return vgt::test::runCommand(cmd);
 }
 
 std::string tempPath(const std::string& name) {

@@ -91,6 +91,7 @@ if(TARGET vgt-sim)
   target_link_libraries(vgt_sim_recording_tests PRIVATE vgt::core GTest::gtest GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   target_compile_definitions(vgt_sim_recording_tests PRIVATE VGT_SIM_PATH="$<TARGET_FILE:vgt-sim>")
+  target_include_directories(vgt_sim_recording_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
   add_dependencies(vgt_sim_recording_tests vgt-sim)
   vgt_use_mcap_reference(vgt_sim_recording_tests)
   vgt_set_warnings(vgt_sim_recording_tests)

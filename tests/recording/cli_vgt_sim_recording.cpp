@@ -3,6 +3,8 @@
 // order); `vgt-sim export FILE --csv DIR` gives one CSV per channel with a row per message.
 #include "mcap_reference/reference_reader.hpp"
 
+#include "run_command.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -20,19 +22,11 @@ namespace {
 
 using nlohmann::json;
 
-struct SimRun {
-  int exitCode;
-  std::string out;
-};
+using SimRun = vgt::test::CommandResult;
 
 SimRun run(const std::string& args) {
   const std::string cmd = std::string(VGT_SIM_PATH) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return vgt::test::runCommand(cmd);
 }
 
 std::size_t lines(const std::string& path) {
