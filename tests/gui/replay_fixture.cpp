@@ -70,6 +70,15 @@ RecordedRun recordRun(double jogSeconds, double afterSeconds, const std::string&
     if (i == 3) rc->setNullSpace(NullSpaceObjective::Ones, 0.5);
     if (i == 4) rc->setJogFrame(ControlFrame::user(Pose::Identity()), "user1");
     if (i == 5) rc->setClearance(3.0);
+    // A cell loaded during the session, far from the truss: a sphere and a box.
+    if (i == 6) {
+      BoxObstacle box;
+      box.pose.translation() = Eigen::Vector3d(-400, 250, 30);
+      box.pose.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      box.halfExtents = Eigen::Vector3d(20, 10, 5);
+      rc->setCell({{SphereObstacle{Eigen::Vector3d(600, -300, 40), 25.0}, box}, {"tank", ""}},
+                  "mid-session.json");
+    }
     if (i >= 10 && i < jogCycles && i % 5 == 0)
       rc->jogCartesian((Twist() << 0, 0, 1.0, 0, 0, 0).finished());
     if (i == jogCycles && sim) sim->injectDriveFault(rc->runtime().manipulator().realIndex("L22"));

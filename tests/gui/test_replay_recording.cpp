@@ -16,10 +16,32 @@
 #include <QLabel>
 #include <QTemporaryDir>
 
+#include <cmath>
 #include <string>
+#include <variant>
 
 namespace vgt::gui::test {
 namespace {
+
+// The same kind of shape at the same place, to a micro-inch (the recording keeps the cell as a
+// vgt-obstacles file, in its decimal precision).
+bool sameShape(const Obstacle& a, const Obstacle& b) {
+  constexpr double tol = 1e-6;
+  if (a.index() != b.index()) return false;
+  if (const auto* s = std::get_if<SphereObstacle>(&a)) {
+    const auto& t = std::get<SphereObstacle>(b);
+    return (s->centre - t.centre).norm() < tol && std::abs(s->radius - t.radius) < tol;
+  }
+  if (const auto* x = std::get_if<BoxObstacle>(&a)) {
+    const auto& y = std::get<BoxObstacle>(b);
+    return (x->pose.matrix() - y.pose.matrix()).norm() < tol &&
+           (x->halfExtents - y.halfExtents).norm() < tol;
+  }
+  const auto& c = std::get<CapsuleObstacle>(a);
+  const auto& d = std::get<CapsuleObstacle>(b);
+  return (c.a - d.a).norm() < tol && (c.b - d.b).norm() < tol &&
+         std::abs(c.radius - d.radius) < tol;
+}
 
 TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
   QTemporaryDir dir;
@@ -65,6 +87,13 @@ TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
     EXPECT_EQ(s.nullSpace, live.nullSpace) << k;
     EXPECT_EQ(s.nullSpaceGain, live.nullSpaceGain) << k;
     EXPECT_EQ(s.clearance, live.clearance) << k;
+    // The cell, as loaded before or during the session.
+    ASSERT_EQ(s.cell.obstacles.size(), live.cell.obstacles.size()) << k;
+    EXPECT_EQ(s.cell.names, live.cell.names) << k;
+    EXPECT_EQ(s.cellSource, live.cellSource) << k;
+    for (std::size_t o = 0; o < live.cell.obstacles.size(); ++o)
+      EXPECT_TRUE(sameShape(s.cell.obstacles[o], live.cell.obstacles[o])) << k << " " << o;
+    EXPECT_EQ(s.nearestObstacle, live.nearestObstacle) << k;
     // The runtime's events up to this cycle, in order, as the live console had them (since
     // the recording started: the connection came before).
     std::vector<std::string> replayed, shown;
@@ -81,6 +110,9 @@ TEST(ReplayOfARecording, ShowsAtEachCycleWhatTheLiveConsoleShowed) {
   EXPECT_EQ(run.live.back().limitMode, LimitMode::Sns);
   EXPECT_EQ(run.live.back().clearance, 3.0);
   EXPECT_EQ(run.live.front().clearance, kDefaultClearance);
+  EXPECT_TRUE(run.live.front().cell.obstacles.empty());
+  EXPECT_EQ(run.live.back().cell.obstacles.size(), 2u);
+  EXPECT_EQ(run.live.back().cellSource, "mid-session.json");
   // The fault is on the timeline where it happened.
   bool faultMarked = false;
   for (const Event& e : replay.source().events())

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <variant>
+#include <vector>
 
 namespace vgt::gui {
 namespace {
@@ -41,7 +44,9 @@ TEST(ReplaySettings, EachSettingHoldsFromItsCommandsTime) {
   EXPECT_EQ(track.changes(), 7u);
   EXPECT_EQ(track.at(0.5).limitMode, LimitMode::Stop);
   EXPECT_EQ(track.at(0.5).clearance, 2.0);
-  EXPECT_EQ(track.at(1.0).limitMode, LimitMode::Scale);
+  // The console's note holds from just after its time: the cycle at 1.0 was shown before it.
+  EXPECT_EQ(track.at(1.0).limitMode, LimitMode::Stop);
+  EXPECT_EQ(track.at(1.0 + 1e-9).limitMode, LimitMode::Scale);
   EXPECT_EQ(track.at(1.5).nullSpace, NullSpaceObjective::None);
   EXPECT_EQ(track.at(2.5).nullSpace, NullSpaceObjective::Manipulability);
   EXPECT_EQ(track.at(2.5).nullSpaceGain, 0.25);
@@ -49,6 +54,8 @@ TEST(ReplaySettings, EachSettingHoldsFromItsCommandsTime) {
   EXPECT_EQ(track.at(3.5).frameName, "tool");
   EXPECT_EQ(track.at(4.2).frameName, "fixture");
   EXPECT_EQ(track.at(4.2).frame.kind, ControlFrame::Kind::User);
+  // The runtime's command holds in the cycle of its time.
+  EXPECT_EQ(track.at(4.5).frame.pose.translation().x(), 1.0);
   const Pose user = track.at(4.6).frame.pose;
   EXPECT_TRUE(user.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
   EXPECT_TRUE(user.linear().col(0).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
@@ -59,6 +66,40 @@ TEST(ReplaySettings, EachSettingHoldsFromItsCommandsTime) {
   EXPECT_EQ(track.at(9.9).limitMode, LimitMode::Scale);
   EXPECT_EQ(track.at(9.9).clearance, 1.25);
   EXPECT_EQ(track.at(9.9).nullSpace, NullSpaceObjective::Manipulability);
+}
+
+TEST(ReplaySettings, ACellSetDuringTheSessionHoldsFromJustAfterItsNote) {
+  const char* cell = R"({"source": "pipes.json", "obstacles": 2, "cell": {
+      "format": "vgt-obstacles", "version": 1, "units": {"length": "in", "angle": "deg"},
+      "obstacles": [{"type": "sphere", "name": "tank", "centre": [40, 0, 60], "radius": 8},
+                    {"type": "capsule", "a": [-20, -20, 0], "b": [-20, -20, 80], "radius": 3}]}})";
+  const ReplaySettingsTrack track(
+      {command(1.0, "set_cell", cell),
+       // A console that noted only the count: nothing to draw, the cell before stays.
+       command(2.0, "set_cell", R"({"source": "old.json", "obstacles": 3})"),
+       // A cell that does not parse (a radius below zero) changes nothing either.
+       command(3.0, "set_cell", R"({"source": "bad.json", "obstacles": 1, "cell": {
+           "format": "vgt-obstacles", "version": 1,
+           "obstacles": [{"type": "sphere", "centre": [0, 0, 0], "radius": -1}]}})"),
+       command(4.0, "set_cell", R"({"source": "", "obstacles": 0, "cell": {
+           "format": "vgt-obstacles", "version": 1, "obstacles": []}})")},
+      {});
+  EXPECT_EQ(track.changes(), 2u);
+  EXPECT_EQ(track.at(1.0).cell, nullptr);  // the recording's own cell until just after 1.0
+  const auto* set = track.at(1.5).cell.get();
+  ASSERT_NE(set, nullptr);
+  ASSERT_EQ(set->obstacles.size(), 2u);
+  EXPECT_EQ(set->names, (std::vector<std::string>{"tank", "obstacle 2"}));
+  const auto& sphere = std::get<SphereObstacle>(set->obstacles[0]);
+  EXPECT_EQ(sphere.centre, Eigen::Vector3d(40, 0, 60));
+  EXPECT_EQ(sphere.radius, 8.0);
+  const auto& capsule = std::get<CapsuleObstacle>(set->obstacles[1]);
+  EXPECT_EQ(capsule.b, Eigen::Vector3d(-20, -20, 80));
+  EXPECT_EQ(track.at(1.5).cellSource, "pipes.json");
+  EXPECT_EQ(track.at(3.5).cell.get(), set);
+  EXPECT_EQ(track.at(3.5).cellSource, "pipes.json");
+  ASSERT_NE(track.at(4.5).cell, nullptr);  // an empty cell set by the operator is a cell
+  EXPECT_TRUE(track.at(4.5).cell->obstacles.empty());
 }
 
 }  // namespace

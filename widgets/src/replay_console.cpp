@@ -47,7 +47,8 @@ void ReplayConsole::rebuild(ConsoleState& s) {
     readError_.clear();
     const RuntimeSnapshot& rs = r.value();
     cycle_ = rs.cycle;
-    fillFromSnapshot(*m_, rs, cell_, set.clearance, set.frame, s);
+    fillFromSnapshot(*m_, rs, set.cell ? *set.cell : cell_, set.clearance, set.frame, s);
+    s.cellSource = set.cell ? set.cellSource : std::string();
     if (rs.phi.size() == m_->virtualDof()) allowedVirtualRanges(*m_, rs.phi, s.phiMin, s.phiMax);
   } else {
     // The last state read stays on show; the status bar says why it does not follow.

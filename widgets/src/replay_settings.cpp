@@ -1,11 +1,16 @@
 #include "vgt/widgets/replay_settings.hpp"
 
+#include "vgt/controller/obstacle_file.hpp"
+
 #include <QByteArray>
 #include <QJsonDocument>
 #include <QJsonObject>
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <limits>
+#include <string>
 
 namespace vgt::gui {
 
@@ -22,6 +27,15 @@ bool poseFrom(const QJsonObject& o, Pose& out) {
   out.translation() =
       Eigen::Vector3d(p.value("x").toDouble(), p.value("y").toDouble(), p.value("z").toDouble());
   return true;
+}
+
+// The console's own notes (RuntimeConsole's noteOperator calls), as against the runtime's
+// commands. A note is stamped with the clock when the operator changed the setting, after the
+// cycle of that time was shown: it holds from the next cycle on. The runtime's commands take
+// effect in the cycle of their time.
+bool consoleNote(const std::string& kind) {
+  return kind == "jog_frame" || kind == "limit_mode" || kind == "null_space" ||
+         kind == "clearance" || kind == "set_cell";
 }
 
 // One command applied to `s`; false if it changes no setting.
@@ -69,6 +83,23 @@ bool apply(const RecordedCommand& c, ReplaySettings& s) {
       }
     return false;
   }
+  if (c.kind == "set_cell") {
+    const QJsonValue cell = j.value("cell");
+    if (!cell.isObject()) return false;  // a recording of a console that kept only the count
+    try {
+      auto set = std::make_shared<ObstacleSet>(parseObstacleSet(
+          QJsonDocument(cell.toObject()).toJson(QJsonDocument::Compact).toStdString(),
+          "the set_cell command at " + std::to_string(c.time) + " s"));
+      set->names.resize(set->obstacles.size());
+      for (std::size_t k = 0; k < set->names.size(); ++k)
+        if (set->names[k].empty()) set->names[k] = "obstacle " + std::to_string(k + 1);
+      s.cell = std::move(set);
+    } catch (const std::exception&) {
+      return false;  // a cell that does not parse changes nothing: the one before stays
+    }
+    s.cellSource = j.value("source").toString().toStdString();
+    return true;
+  }
   // The runtime's cell command carries the clearance of its final check, which an empty cell
   // switches off (then the value says nothing); the console's own note always has it.
   if (c.kind == "clearance" || (c.kind == "cell" && j.value("obstacles").toInt() > 0)) {
@@ -87,7 +118,11 @@ ReplaySettingsTrack::ReplaySettingsTrack(const std::vector<RecordedCommand>& com
     : initial_(std::move(initial)) {
   ReplaySettings s = initial_;
   for (const RecordedCommand& c : commands)
-    if (apply(c, s)) changes_.emplace_back(c.time, s);
+    if (apply(c, s))
+      changes_.emplace_back(consoleNote(c.kind)
+                                ? std::nextafter(c.time, std::numeric_limits<double>::infinity())
+                                : c.time,
+                            s);
   std::stable_sort(changes_.begin(), changes_.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
 }

@@ -1,5 +1,6 @@
 #include "vgt/widgets/runtime_console.hpp"
 
+#include "vgt/controller/obstacle_file.hpp"
 #include "vgt/runtime/clock.hpp"
 #include "vgt/runtime/resolved_rate_law.hpp"
 #include "vgt/widgets/console_state_from_snapshot.hpp"
@@ -395,9 +396,11 @@ void RuntimeConsole::setCell(ObstacleSet cell, const std::string& source) {
   d_->cellSource = source;
   // The runtime's final check keeps the clearance even if the law did not.
   d_->runtime->setCell(d_->cell, d_->clearance);
+  // The whole cell, so that a replay draws and measures against the cell set at this time.
   d_->runtime->noteOperator("set_cell", R"({"source": ")" + jsonText(source) +
                                             R"(", "obstacles": )" +
-                                            std::to_string(d_->cell.obstacles.size()) + "}");
+                                            std::to_string(d_->cell.obstacles.size()) +
+                                            R"(, "cell": )" + writeObstacleSet(d_->cell) + "}");
 }
 
 void RuntimeConsole::setClearance(double inches) {

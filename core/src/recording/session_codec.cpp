@@ -397,8 +397,10 @@ std::string encodeNote(std::int64_t timeNs, std::uint64_t cycle, const std::stri
       j["text"] = fields;
   }
   std::string summary = kind;
-  for (const auto& [k, v] : j.items())
+  for (const auto& [k, v] : j.items()) {
+    if (v.is_structured()) continue;  // a whole cell: the message has it, the summary its count
     summary += " " + k + " " + (v.is_string() ? v.get<std::string>() : text(v));
+  }
   j["time"] = seconds(timeNs);
   j["cycle"] = cycle;
   j["kind"] = kind;

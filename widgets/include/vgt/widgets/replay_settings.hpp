@@ -2,11 +2,13 @@
 // The console's own settings over a recorded session: the jog frame, the limit mode, the null
 // space and the clearance are the console's, not the runtime's cycle state, so a replay reads
 // them from the operator's recorded commands (docs/recording.md, /vgt/commands): each takes
-// effect at its command's time.
+// effect at its command's time (a console's note right after it: the cycle of that time was
+// shown before the change). So does a cell loaded during the session.
 
 #include "vgt/recording/session_recording.hpp"
 #include "vgt/widgets/console_model.hpp"
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,10 @@ struct ReplaySettings {
   NullSpaceObjective nullSpace = NullSpaceObjective::None;
   double nullSpaceGain = 0.0;
   double clearance = kDefaultClearance;
+  // The cell an operator set during the session (a set_cell command), or null: the cell the
+  // recording started with (its attachment).
+  std::shared_ptr<const ObstacleSet> cell;
+  std::string cellSource;
 };
 
 class ReplaySettingsTrack {
