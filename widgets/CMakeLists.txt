@@ -3,16 +3,31 @@
 # (include/vgt/widgets/console_model.hpp); RuntimeConsole implements both over vgt::Runtime.
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets Charts 3DCore 3DRender 3DExtras 3DLogic 3DInput)
 
+# The console's model and its runtime adapter, without Qt (vgt::console_backend): the state
+# the views read, the commands they write, and RuntimeConsole, which implements both over an
+# in-process vgt::Runtime. Its own library, so that the ThreadSanitizer build of the adapter's
+# thread tests compiles these three files and not every view.
+set(VGT_CONSOLE_BACKEND_SOURCES console_model.cpp console_state_from_snapshot.cpp
+  runtime_console.cpp)
+list(TRANSFORM VGT_CONSOLE_BACKEND_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/src/")
+add_library(vgt_console_backend ${VGT_CONSOLE_BACKEND_SOURCES})
+add_library(vgt::console_backend ALIAS vgt_console_backend)
+set_target_properties(vgt_console_backend PROPERTIES OUTPUT_NAME vgt-console-backend)
+target_include_directories(vgt_console_backend PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+find_package(Threads REQUIRED)
+target_link_libraries(vgt_console_backend PUBLIC vgt::core Threads::Threads)
+vgt_set_warnings(vgt_console_backend)
+
 file(GLOB VGT_WIDGETS_SOURCES CONFIGURE_DEPENDS src/*.cpp src/teleop/*.cpp)
+list(REMOVE_ITEM VGT_WIDGETS_SOURCES ${VGT_CONSOLE_BACKEND_SOURCES})
 file(GLOB VGT_WIDGETS_HEADERS CONFIGURE_DEPENDS include/vgt/widgets/*.hpp include/vgt/widgets/teleop/*.hpp)
 add_library(vgt_widgets ${VGT_WIDGETS_SOURCES} ${VGT_WIDGETS_HEADERS})
 add_library(vgt::widgets ALIAS vgt_widgets)
 set_target_properties(vgt_widgets PROPERTIES AUTOMOC ON EXPORT_NAME widgets OUTPUT_NAME vgt-widgets)
 target_include_directories(vgt_widgets PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(vgt_widgets
-  PUBLIC vgt::core Qt6::Core Qt6::Gui Qt6::Widgets
+  PUBLIC vgt::console_backend vgt::core Qt6::Core Qt6::Gui Qt6::Widgets
   PRIVATE Qt6::Charts Qt6::3DCore Qt6::3DRender Qt6::3DExtras Qt6::3DLogic Qt6::3DInput)
-find_package(Threads REQUIRED)
 target_link_libraries(vgt_widgets PUBLIC Threads::Threads)
 # Teleoperation input (widgets/src/teleop): gamepads through SDL2, the SpaceMouse through
 # libspnav. Only their headers are used at build time: the libraries are opened at run time

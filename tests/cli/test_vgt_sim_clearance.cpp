@@ -188,38 +188,43 @@ const char* name(Shape s) {
 
 }  // namespace
 
-TEST(VgtSimClearance, StopReportsTheMemberAndObstacleScaleAndSnsKeepTheClearance) {
-  for (Shape shape : {Shape::Sphere, Shape::Box, Shape::Capsule}) {
-    SCOPED_TRACE(name(shape));
-    const Cell c = placeOnThePath(shape);
-    const Jog stop = jogInto(c, "stop", 5.0);
-    const auto report = nlohmann::json::parse(stop.out, nullptr, false);
-    ASSERT_TRUE(report.is_object()) << stop.out;
-    EXPECT_EQ(report.at("stop_reason"), "clearance");
-    EXPECT_EQ(report.at("clearance"), kClearance);
-    const auto& named = report.at("clearance_stop");
-    ASSERT_TRUE(named.is_object()) << stop.out;
-    EXPECT_EQ(named.at("obstacle"), "pipe");
-    // The member named is one of the first module's, within one step's approach of the
-    // clearance where it stopped, by the test's distance.
-    const std::string member = named.at("member");
-    EXPECT_EQ(member.rfind("module 1 ", 0), 0u) << member;
-    const std::vector<Member> last = trussAt(stop.rows.back());
-    EXPECT_LT(c.nearest(last), kClearance + 0.3);
-    const auto& smallest = report.at("smallest_clearance");
-    EXPECT_NEAR(smallest.at("distance").get<double>(), c.nearest(last), 1e-3);
-    EXPECT_EQ(smallest.at("obstacle"), "pipe");
+// One test per shape, so that ctest runs the three (nine runs of vgt-sim) side by side.
+class VgtSimClearance : public ::testing::TestWithParam<Shape> {};
 
-    const Jog scale = jogInto(c, "scale", 10.0);
-    EXPECT_EQ(nlohmann::json::parse(scale.out).at("stop_reason"), "clearance");
-    // sns goes on along the obstacle: {P} rises farther than with stop.
-    const Jog sns = jogInto(c, "sns", 5.0);
-    EXPECT_GT(nlohmann::json::parse(sns.out).at("travel").get<double>(),
-              report.at("travel").get<double>() + 1.0);
-  }
+TEST_P(VgtSimClearance, StopReportsTheMemberAndObstacleScaleAndSnsKeepTheClearance) {
+  const Shape shape = GetParam();
+  const Cell c = placeOnThePath(shape);
+  const Jog stop = jogInto(c, "stop", 5.0);
+  const auto report = nlohmann::json::parse(stop.out, nullptr, false);
+  ASSERT_TRUE(report.is_object()) << stop.out;
+  EXPECT_EQ(report.at("stop_reason"), "clearance");
+  EXPECT_EQ(report.at("clearance"), kClearance);
+  const auto& named = report.at("clearance_stop");
+  ASSERT_TRUE(named.is_object()) << stop.out;
+  EXPECT_EQ(named.at("obstacle"), "pipe");
+  // The member named is one of the first module's, within one step's approach of the
+  // clearance where it stopped, by the test's distance.
+  const std::string member = named.at("member");
+  EXPECT_EQ(member.rfind("module 1 ", 0), 0u) << member;
+  const std::vector<Member> last = trussAt(stop.rows.back());
+  EXPECT_LT(c.nearest(last), kClearance + 0.3);
+  const auto& smallest = report.at("smallest_clearance");
+  EXPECT_NEAR(smallest.at("distance").get<double>(), c.nearest(last), 1e-3);
+  EXPECT_EQ(smallest.at("obstacle"), "pipe");
+
+  const Jog scale = jogInto(c, "scale", 10.0);
+  EXPECT_EQ(nlohmann::json::parse(scale.out).at("stop_reason"), "clearance");
+  // sns goes on along the obstacle: {P} rises farther than with stop.
+  const Jog sns = jogInto(c, "sns", 5.0);
+  EXPECT_GT(nlohmann::json::parse(sns.out).at("travel").get<double>(),
+            report.at("travel").get<double>() + 1.0);
 }
 
-TEST(VgtSimClearance, BadClearanceIsRefusedNamingTheOption) {
+INSTANTIATE_TEST_SUITE_P(EachShape, VgtSimClearance,
+                         ::testing::Values(Shape::Sphere, Shape::Box, Shape::Capsule),
+                         [](const ::testing::TestParamInfo<Shape>& i) { return name(i.param); });
+
+TEST(VgtSimClearanceOption, BadClearanceIsRefusedNamingTheOption) {
   const RunResult r = run("jog --rate 0,0,1,0,0,0 --duration 0.1 --clearance -1");
   EXPECT_EQ(r.exitCode, 2) << r.out;
   EXPECT_NE(r.out.find("bad value for --clearance"), std::string::npos) << r.out;

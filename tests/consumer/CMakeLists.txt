@@ -1,8 +1,10 @@
 # Installs this build tree into a scratch prefix, checks that the public headers and no private
 # ones are there, builds the stand-alone project in project/ against it with find_package(vgt)
 # (every installed header on its own, and a jog through the runtime) and runs it.
-# The consumer is built with this build's compiler and flags, so that it links against a
-# sanitizer build of the static core too.
+# The consumer is built with this build's compiler and flags, so that it links against the
+# static core of whatever build runs it. The asan test preset leaves the installer label out:
+# packages and their consumers are the release build's, and the core's code runs under the
+# sanitizers in every other suite.
 set(VGT_CONSUMER_WORK "${CMAKE_CURRENT_BINARY_DIR}/work")
 add_test(NAME installer.consumer
   COMMAND ${CMAKE_COMMAND}

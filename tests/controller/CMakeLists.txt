@@ -9,7 +9,11 @@ vgt_set_warnings(vgt_controller_tests)
 gtest_discover_tests(vgt_controller_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "controller")
 
 # Tools for docs/paper-run.md (not tests): a stand-alone runner of the jog subcommand, the
-# independent feasible-travel search, and the PNG plot of joints against their limits.
+# independent feasible-travel search, and the PNG plot of joints against their limits. No test
+# runs them, so the sanitizer builds leave them out.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  return()
+endif()
 add_executable(vgt-jog tools/jog_main.cpp)
 target_link_libraries(vgt-jog PRIVATE vgt_sim_cli vgt::core nlohmann_json::nlohmann_json)
 vgt_set_warnings(vgt-jog)

@@ -52,7 +52,7 @@ set_tests_properties(teleop.console_needs_neither_input_library PROPERTIES LABEL
 # runtime's loop and connector threads against the UI thread's calls. Label tsan-console: the
 # tsan preset's build runs it under ThreadSanitizer (tsan.supp: Qt is not instrumented).
 add_executable(vgt_console_thread_tests test_runtime_console_threads.cpp)
-target_link_libraries(vgt_console_thread_tests PRIVATE vgt::widgets vgt::core GTest::gtest GTest::gtest_main)
+target_link_libraries(vgt_console_thread_tests PRIVATE vgt::console_backend vgt::core GTest::gtest GTest::gtest_main)
 vgt_set_warnings(vgt_console_thread_tests)
 # One ctest entry for the whole binary: gtest_discover_tests would split the list-valued
 # LABELS and ENVIRONMENT below into separate properties.
