@@ -241,6 +241,8 @@ void MainWindow::buildReplay(QDockWidget* jogDock) {
   toolbar_->estopAction()->setShortcuts({});
   toolbar_->enableAction()->setShortcut({});
   connect(hub_, &ConsoleHub::stateChanged, timeline_, &TimelinePanel::setState);
+  charts_->setHistory(
+      [replay](double time, ConsoleState& out) { return replay->stateAt(time, out); });
   connect(events_, &EventLogPanel::eventActivated, timeline_,
           [this](std::uint64_t, double time) { timeline_->jumpTo(time); });
   replay->forgetRefusals();

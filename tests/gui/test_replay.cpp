@@ -5,6 +5,7 @@
 #include "console_app.hpp"
 #include "replay_fixture.hpp"
 
+#include "vgt/widgets/charts_panel.hpp"
 #include "vgt/widgets/event_log_panel.hpp"
 #include "vgt/widgets/panels.hpp"
 #include "vgt/widgets/recorded_session.hpp"
@@ -16,16 +17,19 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QChartView>
 #include <QComboBox>
 #include <QDockWidget>
 #include <QFile>
 #include <QLabel>
+#include <QLineSeries>
 #include <QSettings>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QToolButton>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -395,6 +399,49 @@ TEST_F(ReplayWindow, ClickingAnEventGoesToItsTime) {
   EXPECT_EQ(window->hub()->state().mode, Mode::Fault);
   EXPECT_TRUE(window->timeline()->readout().startsWith(QString::number(r.faultTime, 'f', 3)))
       << window->timeline()->readout().toStdString();
+}
+
+TEST_F(ReplayWindow, TheChartsDrawTheRecordedStretchAgainAfterAJumpBack) {
+  const RecordedRun& r = recordedFile().run;
+  const Manipulator& m = replay->manipulator();
+  auto* view = window->findChild<ChartsPanel*>()->findChild<QChartView*>("chartView");
+  ASSERT_NE(view, nullptr);
+  replay->clock().seek(replay->clock().end());
+  pump();
+  const double back = replay->clock().start() + 0.5;
+  replay->clock().seek(back);
+  pump();
+  // The first joint line (after the min and max lines): by default the last linear actuators.
+  auto* line = static_cast<QLineSeries*>(view->chart()->series()[2]);
+  int joint = -1;
+  for (int j = 0; j < m.realDof(); ++j)
+    if (line->name().toStdString() == m.realNames()[static_cast<std::size_t>(j)]) joint = j;
+  ASSERT_GE(joint, 0) << line->name().toStdString();
+  // Every 50 ms from the recording's start to the position, each the recorded value then: the
+  // last cycle at or before the sample's time, as a fraction of the joint's range.
+  ASSERT_GE(line->count(), 10);
+  EXPECT_LE(line->count(), 12);
+  const double range = m.realMax()[joint] - m.realMin()[joint];
+  const double now = window->hub()->state().time;  // the shown cycle's: the axis's 0 s
+  EXPECT_LE(now, back);
+  // A sample's time may fall on a cycle's: either side of it is the recorded value.
+  const auto recordedAt = [&](double t) {
+    const auto& cycles = r.recording.cycles;
+    auto it = std::upper_bound(cycles.begin(), cycles.end(), t,
+                               [](double v, const RuntimeSnapshot& s) { return v < s.time; });
+    return it == cycles.begin() ? -1.0
+                                : ((it - 1)->realMeasured[joint] - m.realMin()[joint]) / range;
+  };
+  for (int k = 0; k < line->count(); ++k) {
+    const QPointF p = line->at(k);
+    const double t = now + p.x();
+    EXPECT_GE(t, replay->clock().start() - 1e-9);
+    const double before = recordedAt(t - 1e-9), after = recordedAt(t + 1e-9);
+    EXPECT_TRUE(std::abs(p.y() - before) < 1e-12 || std::abs(p.y() - after) < 1e-12)
+        << "sample " << k << " at " << t << ": " << p.y() << " against " << before << " or "
+        << after;
+  }
+  EXPECT_DOUBLE_EQ(line->at(line->count() - 1).x(), 0.0);
 }
 
 TEST_F(ReplayWindow, Screenshot) {

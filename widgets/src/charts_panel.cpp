@@ -16,10 +16,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 
 namespace vgt::gui {
 
 namespace {
+
+constexpr double kSampleInterval = 0.05;  // s: the charts sample at 20 Hz
 
 // The limits are dashed, blue for min and red for max (low and high); the channels take
 // solid colours that are neither, distinct from one another.
@@ -191,13 +194,42 @@ void ChartsPanel::rebuildSeries() {
   if (lastSample_ >= 0) redraw(lastSample_);
 }
 
+void ChartsPanel::setHistory(History history) {
+  history_ = std::move(history);
+}
+
 void ChartsPanel::setState(const ConsoleState& s) {
   if (s.realMeasured.size() != manip_->realDof()) return;
-  if (lastSample_ >= 0 && s.time - lastSample_ < 0.05 && s.time >= lastSample_) return;  // 20 Hz
-  if (s.time < lastSample_)
-    for (Channel& c : shown_) c.samples.clear();  // a new backend: its clock starts again
+  if (lastSample_ >= 0 && s.time - lastSample_ < kSampleInterval && s.time >= lastSample_) return;
+  const bool jumped = lastSample_ >= 0 && (s.time < lastSample_ || s.time - lastSample_ > 1.0);
+  if (jumped && history_) {
+    refill(s.time);
+  } else {
+    if (s.time < lastSample_)
+      for (Channel& c : shown_) c.samples.clear();  // a new backend: its clock starts again
+    append(s);
+  }
   lastSample_ = s.time;
   clearance_ = s.clearance;
+  redraw(s.time);
+}
+
+void ChartsPanel::refill(double now) {
+  for (Channel& c : shown_) c.samples.clear();
+  ConsoleState past;
+  // Oldest first, on the same 20 Hz grid as live samples, ending at `now` itself.
+  const double span = window_->value();
+  const int n = static_cast<int>(std::floor(span / kSampleInterval));
+  for (int k = n; k >= 0; --k) {
+    const double t = now - k * kSampleInterval;
+    if (history_(t, past) && past.realMeasured.size() == manip_->realDof()) {
+      past.time = t;
+      append(past);
+    }
+  }
+}
+
+void ChartsPanel::append(const ConsoleState& s) {
   for (Channel& c : shown_) {
     if (c.row == clearanceRow()) {
       if (s.nearest.valid()) c.samples.append({s.time, s.nearest.distance});
@@ -208,7 +240,6 @@ void ChartsPanel::setState(const ConsoleState& s) {
     c.samples.append(
         {s.time, range > 0 ? (s.realMeasured[i] - manip_->realMin()[i]) / range : 0.0});
   }
-  redraw(s.time);
 }
 
 void ChartsPanel::redraw(double now) {

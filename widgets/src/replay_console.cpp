@@ -37,6 +37,21 @@ bool ReplayConsole::snapshot(ConsoleState& out) {
   return true;
 }
 
+bool ReplayConsole::stateAt(double time, ConsoleState& s) const {
+  if (!(time >= clock_.start() && time <= clock_.end())) return false;  // nothing recorded then
+  const Result<RuntimeSnapshot> r = source_->stateAt(time);
+  if (!r) return false;
+  fillRecorded(r.value(), settings_.at(time), s);
+  return true;
+}
+
+void ReplayConsole::fillRecorded(const RuntimeSnapshot& rs, const ReplaySettings& set,
+                                 ConsoleState& s) const {
+  fillFromSnapshot(*m_, rs, set.cell ? *set.cell : cell_, set.clearance, set.frame, s);
+  s.cellSource = set.cell ? set.cellSource : std::string();
+  if (rs.phi.size() == m_->virtualDof()) allowedVirtualRanges(*m_, rs.phi, s.phiMin, s.phiMax);
+}
+
 void ReplayConsole::rebuild(ConsoleState& s) {
   const double at = clock_.position();
   shownAt_ = at;
@@ -47,9 +62,7 @@ void ReplayConsole::rebuild(ConsoleState& s) {
     readError_.clear();
     const RuntimeSnapshot& rs = r.value();
     cycle_ = rs.cycle;
-    fillFromSnapshot(*m_, rs, set.cell ? *set.cell : cell_, set.clearance, set.frame, s);
-    s.cellSource = set.cell ? set.cellSource : std::string();
-    if (rs.phi.size() == m_->virtualDof()) allowedVirtualRanges(*m_, rs.phi, s.phiMin, s.phiMax);
+    fillRecorded(rs, set, s);
   } else {
     // The last state read stays on show; the status bar says why it does not follow.
     readError_ = r.error();

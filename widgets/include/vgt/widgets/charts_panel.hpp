@@ -9,6 +9,7 @@
 #include <QPointF>
 #include <QWidget>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -28,6 +29,12 @@ class ChartsPanel : public QWidget {
  public:
   ChartsPanel(std::shared_ptr<const Manipulator> manipulator, QWidget* parent = nullptr);
   void setState(const ConsoleState& state);
+  // Where the charts read the stretch before a jump from (a replay's recorded states): after a
+  // jump back, or forward by more than a second, they are drawn again over the whole window
+  // from it. Without one (a live backend, whose clock only jumps back when it starts again)
+  // they start again empty.
+  using History = std::function<bool(double time, ConsoleState& out)>;
+  void setHistory(History history);
   // The row of the clearance channel in the channel list (after the real joints).
   int clearanceRow() const;
 
@@ -38,6 +45,8 @@ class ChartsPanel : public QWidget {
     QList<QPointF> samples;  // (time since the backend started, value)
   };
   void rebuildSeries();
+  void append(const ConsoleState& s);
+  void refill(double now);
   void redraw(double now);
   QLineSeries* addLine(const QString& name, const QColor& color, Qt::PenStyle style, int width,
                        QValueAxis* axis);
@@ -53,6 +62,7 @@ class ChartsPanel : public QWidget {
   QValueAxis* axisY_ = nullptr;
   QValueAxis* axisClearance_ = nullptr;
   double lastSample_ = -1.0;
+  History history_;
   double clearance_ = kDefaultClearance;
 };
 

@@ -50,6 +50,10 @@ class ReplayConsole final : public ConsoleBackend {
   void forgetRefusals();
 
   bool snapshot(ConsoleState& out) override;
+  // The recorded state at `time` (joints, pose, the clearance to the cell in force then, the
+  // settings), without moving the position or reading the events: for views that draw a
+  // stretch of the recording, as the strip charts do after a jump. False if it cannot be read.
+  bool stateAt(double time, ConsoleState& out) const;
   void enable(bool on) override;
   void estop() override;
   void acknowledge(std::uint64_t eventId) override;
@@ -77,6 +81,8 @@ class ReplayConsole final : public ConsoleBackend {
  private:
   void refuse();
   void rebuild(ConsoleState& out);
+  void fillRecorded(const RuntimeSnapshot& state, const ReplaySettings& settings,
+                    ConsoleState& out) const;
 
   std::unique_ptr<ReplaySource> source_;
   std::shared_ptr<const Manipulator> m_;
