@@ -8,6 +8,10 @@ if(VGT_BUILD_GUI)
   # These need Qt: the CAN backend (Qt SerialBus) and the console.
   list(APPEND VGT_TEST_SUITES can gui)
 endif()
+if(TARGET vgt_dds)
+  # The DDS layer, when Cyclone DDS was found (VGT_BUILD_DDS).
+  list(APPEND VGT_TEST_SUITES dds)
+endif()
 foreach(suite IN LISTS VGT_TEST_SUITES)
   add_subdirectory(${suite})
 endforeach()

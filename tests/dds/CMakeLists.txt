@@ -1,0 +1,18 @@
+# The DDS layer over loopback: the runtime's ROS 2 topics read by a subscriber in another
+# process. Each test process sets CYCLONEDDS_URI to the loopback configuration and takes a DDS
+# domain of its own (from its pid), so that tests running in parallel stay apart.
+find_package(Threads REQUIRED)
+
+# The subscriber: the generated types and Cyclone only, none of the publisher's code.
+add_executable(vgt_dds_echo ros_echo.cpp)
+target_link_libraries(vgt_dds_echo PRIVATE vgt::dds_types)
+vgt_set_warnings(vgt_dds_echo)
+
+add_executable(vgt_dds_tests test_ros_topics.cpp)
+target_link_libraries(vgt_dds_tests PRIVATE vgt::dds vgt::core GTest::gtest GTest::gtest_main
+                      Threads::Threads)
+target_include_directories(vgt_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+target_compile_definitions(vgt_dds_tests PRIVATE VGT_DDS_ECHO="$<TARGET_FILE:vgt_dds_echo>")
+add_dependencies(vgt_dds_tests vgt_dds_echo)
+vgt_set_warnings(vgt_dds_tests)
+gtest_discover_tests(vgt_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds")
