@@ -23,6 +23,8 @@ PACKAGES=(
   qt6-base-dev qt6-3d-dev qt6-serialbus-dev libqt6serialbus6 qt6-charts-dev libqt6opengl6-dev qt6-svg-dev qt6-qpa-plugins
   # teleoperation input: gamepads (SDL2 GameController) and the SpaceMouse (libspnav, spacenavd)
   libsdl2-dev libspnav-dev
+  # DDS (core/dds: the ROS 2-compatible topics): Eclipse Cyclone DDS and its IDL compiler idlc
+  cyclonedds-dev cyclonedds-tools
   # tests, benchmarks and their baselines
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   # fuzzing (libFuzzer) and the compiler cache of the test builds
@@ -104,6 +106,11 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   # The ci preset's compile database; configuring also writes the generated headers
   # (vgt/version.hpp) that the sources include.
   configure ci
+  # The DDS types' headers are idlc's output at build time (core/dds): generated here when the
+  # DDS layer is configured, so that its sources can be read.
+  if cmake --build build/ci --target help | grep -q '^vgt_dds_idl_generate:'; then
+    cmake --build build/ci --target vgt_dds_idl_generate >/dev/null || status=1
+  fi
   # Only clang-tidy's own checks: the compiler's warnings are the GCC build's (warnings are
   # errors in the ci preset), and clang reads some of its flags differently (or not at all).
   # Every finding is an error (WarningsAsErrors in .clang-tidy). Sources generated into build/

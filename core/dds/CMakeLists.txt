@@ -20,7 +20,8 @@ set_target_properties(vgt_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The generated sources are the interface library's INTERFACE sources: linked privately, they
 # are compiled here only, and the generated headers' folder is published by hand.
 target_link_libraries(vgt_dds_types PRIVATE vgt_dds_idl PUBLIC CycloneDDS::ddsc)
-target_include_directories(vgt_dds_types PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
+# SYSTEM: generated code, not ours to lint or warn about.
+target_include_directories(vgt_dds_types SYSTEM PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
 
 add_library(vgt_dds src/participant.cpp src/ros_topics.cpp)
 add_library(vgt::dds ALIAS vgt_dds)

@@ -20,3 +20,10 @@ vgt_set_warnings(vgt_recording_bench)
 add_executable(vgt_mcap_bench bench_mcap.cpp)
 target_link_libraries(vgt_mcap_bench PRIVATE vgt::core benchmark::benchmark)
 vgt_set_warnings(vgt_mcap_bench)
+
+# One publish of the runtime's ROS 2 topics (docs/distributed.md, "Cost"), when core/dds is built.
+if(TARGET vgt_dds)
+  add_executable(vgt_dds_bench bench_dds.cpp)
+  target_link_libraries(vgt_dds_bench PRIVATE vgt::dds vgt::dds_types vgt::core benchmark::benchmark)
+  vgt_set_warnings(vgt_dds_bench)
+endif()

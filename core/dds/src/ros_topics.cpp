@@ -200,13 +200,19 @@ Result<> RosTopicPublisher::publish(const RuntimeSnapshot& s, std::int64_t stamp
   st.sigma_min = s.sigmaMin;
   st.condition_number = s.conditionNumber;
   st.singular = s.singular;
+  st.unfollowable.linear = {s.unfollowable[0] * kMetresPerInch, s.unfollowable[1] * kMetresPerInch,
+                            s.unfollowable[2] * kMetresPerInch};
+  st.unfollowable.angular = {s.unfollowable[3], s.unfollowable[4], s.unfollowable[5]};
   st.limit_joint = s.limitJoint;
   st.limit_at_max = s.limitAtMax;
   st.clearance = s.clearance * kMetresPerInch;
   st.clearance_member = s.clearanceMember;
   st.clearance_obstacle = s.clearanceObstacle;
+  st.binding_member = s.bindingMember;
+  st.binding_obstacle = s.bindingObstacle;
   st.speed_override = s.speedOverride;
   st.recovery_joint = s.recoveryJoint;
+  st.recoverable_joint = s.recoverableJoint;
   st.program_index = s.programIndex;
   st.program_size = s.programSize;
   st.dwelling = s.dwelling;
