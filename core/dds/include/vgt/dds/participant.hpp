@@ -45,7 +45,9 @@ class Participant {
   // A participant on `domain`. With a non-empty `configXml` (a Cyclone configuration, the text
   // itself, not a file name) the domain is created with it; otherwise Cyclone reads its usual
   // configuration (the CYCLONEDDS_URI environment variable, else its defaults). A domain that
-  // already exists in this process keeps its configuration.
+  // already exists in this process keeps its configuration. The participant that created the
+  // domain owns it: deleting that participant deletes the domain, and with it every other
+  // participant of this process on it, so it is the one to outlive the others.
   static Result<Participant> create(dds_domainid_t domain, const std::string& configXml = {});
 
   dds_entity_t handle() const { return participant_.get(); }
