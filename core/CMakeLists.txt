@@ -53,6 +53,7 @@ target_sources(vgt_core PUBLIC
     include/vgt/elements/planar_truss_module.hpp
     include/vgt/elements/serial_joint.hpp
     include/vgt/manipulator.hpp
+    include/vgt/urdf_export.hpp
     include/vgt/config.hpp
     include/vgt/controller/controller.hpp
     include/vgt/controller/resolved_rate_controller.hpp

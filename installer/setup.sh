@@ -31,6 +31,8 @@ PACKAGES=(
   clang-format-14 clang-tidy-14
   # the MCAP project's reference reader (@mcap/core) that the recording tests check files with
   nodejs npm
+  # the URDF export's tests: liburdfdom's C++ reader and its check_urdf (tests only, not the product)
+  liburdfdom-dev liburdfdom-tools
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks

@@ -3,7 +3,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(VGT_TEST_SUITES unit cli controller runtime recording consumer)
+set(VGT_TEST_SUITES unit cli urdf controller runtime recording consumer)
 if(VGT_BUILD_GUI)
   # These need Qt: the CAN backend (Qt SerialBus) and the console.
   list(APPEND VGT_TEST_SUITES can gui)

@@ -9,7 +9,8 @@ add_library(vgt_sim_cli STATIC
   jog_report.cpp
   jog_runtime.cpp
   jog_trace.cpp
-  jog_virtual.cpp)
+  jog_virtual.cpp
+  urdf.cpp)
 target_include_directories(vgt_sim_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vgt_sim_cli PUBLIC vgt::core nlohmann_json::nlohmann_json)
 vgt_set_warnings(vgt_sim_cli)

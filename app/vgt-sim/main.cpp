@@ -4,6 +4,7 @@
 #include "cli.hpp"
 #include "export.hpp"
 #include "jog.hpp"
+#include "urdf.hpp"
 
 #include "vgt/config.hpp"
 #include "vgt/version.hpp"
@@ -27,6 +28,7 @@ Commands:
   virtual-to-real --virtual P,...   module inverse kinematics: virtual joints -> real joints
   jog [options]                     run the resolved-rate controller headless (vgt-sim jog --help)
   export FILE.mcap --csv DIR        a session recording as one CSV per channel (vgt-sim export --help)
+  urdf [--output FILE]              the virtual serial chain as URDF (vgt-sim urdf --help)
   configs                           list the built-in manipulator descriptions
 
 Common options:
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
     }
     if (command == "jog") return vgt::cli::runJog(argc - 1, argv + 1);
     if (command == "export") return vgt::cli::runExport(argc - 1, argv + 1);
+    if (command == "urdf") return vgt::cli::runUrdf(argc - 1, argv + 1);
     std::cerr << "vgt-sim: unknown command '" << command << "' (try vgt-sim --help)\n";
     return 2;
   } catch (const vgt::cli::UsageError& e) {
