@@ -158,6 +158,11 @@ TEST_P(UrdfExport, ForwardKinematicsMatchesVgtAtRandomConfigurations) {
     }
   }
   ASSERT_GE(tested, 10);
+  // The figures docs/urdf.md quotes (--gtest_output=xml shows them).
+  RecordProperty("configurations", tested);
+  RecordProperty("worst_tool_m", testing::PrintToString(worstTool));
+  RecordProperty("worst_frame_m", testing::PrintToString(worstFrame));
+  RecordProperty("worst_visual_m", testing::PrintToString(worstVisual));
   if (model == VirtualModel::Exact) {
     EXPECT_GT(visuals, 0);
   }
