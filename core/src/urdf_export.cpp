@@ -209,6 +209,102 @@ int writeLink(std::ostringstream& xml, const std::string& name,
   return written;
 }
 
+// The element's members by the link that carries them: entry 0 is the element's base, entry
+// s + 1 the link after step s. A member goes to the first of those in which both its ends stay
+// put over all samples; one that moves relative to every link is counted in `omitted`.
+std::vector<std::vector<Visual>> placeMembers(const ChainElement& e, const VirtualChain& chain,
+                                              const VirtualChain& exact,
+                                              const std::vector<JointVector>& samples,
+                                              std::vector<std::string>& omitted) {
+  const int stepCount = chain.stepCount();
+  std::vector<std::vector<Visual>> out(static_cast<std::size_t>(stepCount) + 1);
+  // The truss is where the exact chain puts the element's end, whatever the exported model.
+  std::vector<ElementTruss> trusses;
+  std::vector<std::vector<Pose>> frames;
+  for (const JointVector& phi : samples) {
+    ElementTruss t;
+    if (!e.truss(phi.data(), Pose::Identity(), localFrames(exact, phi).back(), 0, t)) continue;
+    trusses.push_back(t);
+    frames.push_back(localFrames(chain, phi));
+  }
+  if (trusses.empty()) {
+    omitted.push_back(e.name() + ": the whole truss (does not assemble)");
+    return out;
+  }
+  const auto endsIn = [&](std::size_t j, int link, int member) {
+    const Pose inv =
+        link == 0 ? Pose::Identity() : frames[j][static_cast<std::size_t>(link - 1)].inverse();
+    const TrussMember& mem = trusses[j].members[static_cast<std::size_t>(member)];
+    return std::pair<Eigen::Vector3d, Eigen::Vector3d>{
+        inv * trusses[j].nodes[static_cast<std::size_t>(mem.a)],
+        inv * trusses[j].nodes[static_cast<std::size_t>(mem.b)]};
+  };
+  for (int k = 0; k < trusses[0].memberCount; ++k) {
+    const MemberKind kind = trusses[0].members[static_cast<std::size_t>(k)].kind;
+    bool placed = false;
+    for (int link = 0; !placed && link <= stepCount; ++link) {
+      const auto [a, b] = endsIn(0, link, k);
+      const double tol = 1e-9 * (1.0 + a.norm() + b.norm());
+      bool rigid = true;
+      for (std::size_t j = 1; rigid && j < trusses.size(); ++j) {
+        const auto [aj, bj] = endsIn(j, link, k);
+        rigid = (aj - a).norm() < tol && (bj - b).norm() < tol;
+      }
+      if (!rigid) continue;
+      placed = true;
+      if ((b - a).norm() > 1e-9) out[static_cast<std::size_t>(link)].push_back({a, b, kind});
+    }
+    if (!placed) omitted.push_back(e.name() + ": " + std::string(materialOf(kind)));
+  }
+  return out;
+}
+
+// What the file's header comment lists.
+struct ExportNotes {
+  const std::vector<std::string>& mimics;
+  const std::vector<std::string>& notExpressible;
+  const std::vector<std::string>& omitted;  // one entry per member left out
+  int drawn;
+};
+
+void writeHeader(std::ostringstream& xml, const Manipulator& m, VirtualModel model,
+                 const ExportNotes& notes) {
+  const auto& [mimics, notExpressible, omitted, drawn] = notes;
+  xml << "<?xml version=\"1.0\"?>\n<!--\n"
+      << commentText("The virtual serial chain of the manipulator description '" + m.name() +
+                     "', " + (model == VirtualModel::Exact ? "exact" : "paper") +
+                     " model, written by vgt (docs/urdf.md).")
+      << "\nLinks: B is {B}, P is {P}; the link named after an element is the frame at its end.\n"
+         "Lengths in metres (the description's inches times 0.0254), angles in radians.\n"
+         "Joints named after a virtual joint Phi take its value.\n";
+  xml << "\nMimic joints (linear couplings):\n";
+  if (mimics.empty()) xml << "  none\n";
+  for (const auto& s : mimics) xml << "  " << commentText(s) << "\n";
+  xml << "\nNot expressible in URDF:\n";
+  if (notExpressible.empty()) xml << "  nothing\n";
+  for (const auto& s : notExpressible) xml << "  " << commentText(s) << "\n";
+  xml << "\nLimits: the range of each joint over the module forward kinematics of a grid over\n"
+         "the real joints' limits. The reachable set of Phi is not a box: inside these\n"
+         "limits a real joint can still be out of its own. effort and velocity are not modelled\n"
+         "(0).\n"
+         "\nVisuals: the members of the real truss that are rigid with a link ("
+      << drawn
+      << "), drawn on it.\nMembers that move relative to every link, in a way no rigid visual\n"
+         "follows, are left out ("
+      << omitted.size() << (omitted.empty() ? ").\n" : "), per element and kind:\n");
+  // Counted per element and kind, not listed one by one.
+  std::vector<std::pair<std::string, int>> counts;
+  for (const auto& s : omitted) {
+    auto it =
+        std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == s; });
+    if (it == counts.end())
+      counts.emplace_back(s, 1);
+    else
+      ++it->second;
+  }
+  for (const auto& [what, n] : counts) xml << "  " << commentText(what) << " x" << n << "\n";
+}
+
 }  // namespace
 
 std::string exportUrdf(const Manipulator& m, VirtualModel model) {
@@ -230,54 +326,12 @@ std::string exportUrdf(const Manipulator& m, VirtualModel model) {
     const ChainElement& e = *elements[ei];
     const int phiOffset = m.slice(static_cast<int>(ei)).virtualOffset;
     const VirtualChain chain = localChain(e, model);
-    const VirtualChain exact = localChain(e, VirtualModel::Exact);
     const std::vector<JointVector> samples = sampleElement(e);
     const int stepCount = chain.stepCount();
 
-    // Which links of this element each member is rigid with: candidate 0 is the element's base,
-    // candidate s + 1 the frame after step s. The first one it is rigid with carries it.
-    std::vector<std::vector<Visual>> visuals(static_cast<std::size_t>(stepCount) + 1);
-    {
-      std::vector<ElementTruss> trusses(samples.size());
-      std::vector<std::vector<Pose>> frames(samples.size());
-      bool assembled = true;
-      for (std::size_t j = 0; j < samples.size(); ++j) {
-        frames[j] = localFrames(chain, samples[j]);
-        const std::vector<Pose> ex = localFrames(exact, samples[j]);
-        assembled =
-            assembled && e.truss(samples[j].data(), Pose::Identity(), ex.back(), 0, trusses[j]);
-      }
-      const ElementTruss& t0 = trusses[0];
-      for (int k = 0; assembled && k < t0.memberCount; ++k) {
-        const TrussMember& mem = t0.members[static_cast<std::size_t>(k)];
-        int carrier = -1;
-        Visual v{};
-        for (int c = 0; carrier < 0 && c <= stepCount; ++c) {
-          bool rigid = true;
-          for (std::size_t j = 0; rigid && j < samples.size(); ++j) {
-            const Pose inv =
-                c == 0 ? Pose::Identity() : frames[j][static_cast<std::size_t>(c - 1)].inverse();
-            const TrussMember& mj = trusses[j].members[static_cast<std::size_t>(k)];
-            const Eigen::Vector3d a = inv * trusses[j].nodes[static_cast<std::size_t>(mj.a)];
-            const Eigen::Vector3d b = inv * trusses[j].nodes[static_cast<std::size_t>(mj.b)];
-            if (j == 0) {
-              v = {a, b, mem.kind};
-            } else {
-              const double scale = 1.0 + v.a.norm() + v.b.norm();
-              rigid = (a - v.a).norm() < 1e-9 * scale && (b - v.b).norm() < 1e-9 * scale;
-            }
-          }
-          if (rigid) carrier = c;
-        }
-        if (carrier < 0 || (v.b - v.a).norm() < 1e-9) {
-          if (carrier < 0) omitted.push_back(e.name() + ": " + std::string(materialOf(mem.kind)));
-          continue;
-        }
-        visuals[static_cast<std::size_t>(carrier)].push_back(v);
-      }
-      if (!assembled) omitted.push_back(e.name() + ": the whole truss (does not assemble)");
-    }
-    for (Visual& v : visuals[0]) parentVisuals.push_back(v);
+    const std::vector<std::vector<Visual>> visuals =
+        placeMembers(e, chain, localChain(e, VirtualModel::Exact), samples, omitted);
+    for (const Visual& v : visuals[0]) parentVisuals.push_back(v);
     drawn += writeLink(body, parent, parentVisuals);
 
     // Per virtual joint of this element: the joint ranges over the samples, and the step that
@@ -362,39 +416,7 @@ std::string exportUrdf(const Manipulator& m, VirtualModel model) {
        << "\n  </joint>\n  <link name=\"" << kUrdfToolLink << "\"/>\n";
 
   std::ostringstream xml;
-  xml << "<?xml version=\"1.0\"?>\n<!--\n"
-      << commentText("The virtual serial chain of the manipulator description '" + m.name() +
-                     "', " + (model == VirtualModel::Exact ? "exact" : "paper") +
-                     " model, written by vgt (docs/urdf.md).")
-      << "\nLinks: B is {B}, P is {P}; the link named after an element is the frame at its end.\n"
-         "Lengths in metres (the description's inches times 0.0254), angles in radians.\n"
-         "Joints named after a virtual joint Phi take its value.\n";
-  xml << "\nMimic joints (linear couplings):\n";
-  if (mimics.empty()) xml << "  none\n";
-  for (const auto& s : mimics) xml << "  " << commentText(s) << "\n";
-  xml << "\nNot expressible in URDF:\n";
-  if (notExpressible.empty()) xml << "  nothing\n";
-  for (const auto& s : notExpressible) xml << "  " << commentText(s) << "\n";
-  xml << "\nLimits: the range of each joint over the module forward kinematics of a grid over\n"
-         "the real joints' limits. The reachable set of Phi is not a box: inside these\n"
-         "limits a real joint can still be out of its own. effort and velocity are not modelled\n"
-         "(0).\n"
-         "\nVisuals: the members of the real truss that are rigid with a link ("
-      << drawn
-      << "), drawn on it.\nMembers that move relative to every link, in a way no rigid visual\n"
-         "follows, are left out ("
-      << omitted.size() << (omitted.empty() ? ").\n" : "), per element and kind:\n");
-  // Counted per element and kind, not listed one by one.
-  std::vector<std::pair<std::string, int>> counts;
-  for (const auto& s : omitted) {
-    auto it =
-        std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == s; });
-    if (it == counts.end())
-      counts.emplace_back(s, 1);
-    else
-      ++it->second;
-  }
-  for (const auto& [what, n] : counts) xml << "  " << commentText(what) << " x" << n << "\n";
+  writeHeader(xml, m, model, {mimics, notExpressible, omitted, drawn});
   xml << "-->\n<robot name=\"" << attr(m.name()) << "\">\n"
       << "  <material name=\"rigid\"><color rgba=\"0.6 0.6 0.65 1\"/></material>\n"
       << "  <material name=\"node\"><color rgba=\"0.3 0.3 0.35 1\"/></material>\n"
