@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include <unistd.h>
@@ -22,7 +23,7 @@ namespace {
 
 // The largest difference between two obstacles' parameters; infinity if of different types.
 double difference(const Obstacle& x, const Obstacle& y) {
-  if (x.index() != y.index()) return INFINITY;
+  if (x.index() != y.index()) return std::numeric_limits<double>::infinity();
   if (const auto* s = std::get_if<SphereObstacle>(&x)) {
     const auto& t = std::get<SphereObstacle>(y);
     return std::max((s->centre - t.centre).cwiseAbs().maxCoeff(), std::abs(s->radius - t.radius));

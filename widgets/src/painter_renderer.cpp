@@ -49,7 +49,7 @@ class TrussCanvas final : public QWidget {
       if (!a || !b) continue;
       const float d = depthOf(0.5f * (cy.a + cy.b));
       if (d <= 0) continue;
-      const float w = std::max(1.0f, 2.0f * cy.radius * focal / d);
+      const auto w = static_cast<qreal>(std::max(1.0f, 2.0f * cy.radius * focal / d));
       const QColor col = colorOf(cy.color, cy.alpha);
       const QPointF pa = *a, pb = *b;
       items.push_back({d, [&p, pa, pb, w, col] {
@@ -61,7 +61,7 @@ class TrussCanvas final : public QWidget {
       const auto q = rig.project(s.center, width(), height());
       const float d = depthOf(s.center);
       if (!q || d <= 0) continue;
-      const float r = std::max(1.5f, s.radius * focal / d);
+      const auto r = static_cast<qreal>(std::max(1.5f, s.radius * focal / d));
       const QColor col = colorOf(s.color, s.alpha);
       const QPointF pc = *q;
       items.push_back({d - s.radius, [&p, pc, r, col] {
