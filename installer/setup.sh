@@ -113,7 +113,7 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   if cmake --build build/ci --target help | grep -q '^vgt_dds_idl_generate:'; then
     cmake --build build/ci --target vgt_dds_idl_generate >/dev/null || status=1
   fi
-  # Only clang-tidy's own checks: the compiler's warnings are the GCC build's (warnings are
+  # Only clang-tidy's own checks: the compilers' warnings are the builds' own (warnings are
   # errors in the ci preset), and clang reads some of its flags differently (or not at all).
   # Every finding is an error (WarningsAsErrors in .clang-tidy). Sources generated into build/
   # are not ours to lint.
@@ -141,7 +141,8 @@ stage() {  # stage NAME COMMAND...: run it, note its duration; the suite goes on
 
 release_stage() { build ci && ctest --preset ci -j "$JOBS"; }
 # The sanitizer builds use -O1 -g1 (the presets): half the compile time of -O2 -g, and the
-# reports keep file and line.
+# reports keep file and line. ASan + UBSan is clang-14's: it builds the tree in about 60 % of
+# GCC 12's time with the same sanitizers (a GCC release build keeps GCC's warnings in CI).
 asan_stage() { build asan && ctest --preset asan -j "$JOBS"; }
 tsan_stage() {
   build tsan vgt_runtime_tests vgt_can_tests vgt_console_thread_tests vgt_session_recording_tests &&
