@@ -1,5 +1,7 @@
 #include "vgt/urdf_export.hpp"
 
+#include "units.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -66,7 +68,7 @@ Eigen::Vector3d urdfRpy(const Eigen::Matrix3d& r) {
 }
 
 std::string originXml(const Pose& p) {
-  const Eigen::Vector3d t = p.translation() * kUrdfMetresPerInch;
+  const Eigen::Vector3d t = p.translation() * kMetresPerInch;
   const Eigen::Vector3d rpy = urdfRpy(p.linear());
   return "<origin xyz=\"" + num(t.x()) + " " + num(t.y()) + " " + num(t.z()) + "\" rpy=\"" +
          num(rpy.x()) + " " + num(rpy.y()) + " " + num(rpy.z()) + "\"/>";
@@ -88,7 +90,7 @@ bool prismatic(const ChainStep& s) {
 
 // A step's URDF joint value per unit of its own motion value: metres per inch or 1.
 double unitOf(const ChainStep& s) {
-  return prismatic(s) ? kUrdfMetresPerInch : 1.0;
+  return prismatic(s) ? kMetresPerInch : 1.0;
 }
 
 struct Range {
@@ -167,13 +169,13 @@ std::string_view materialOf(MemberKind k) {
 double radiusOf(MemberKind k) {
   switch (k) {
     case MemberKind::Actuator:
-      return 0.75 * kUrdfMetresPerInch;
+      return 0.75 * kMetresPerInch;
     case MemberKind::Node:
-      return 0.35 * kUrdfMetresPerInch;
+      return 0.35 * kMetresPerInch;
     case MemberKind::Rigid:
       break;
   }
-  return 0.5 * kUrdfMetresPerInch;
+  return 0.5 * kMetresPerInch;
 }
 
 // Returns the number of visuals written.
@@ -202,7 +204,7 @@ int writeLink(std::ostringstream& xml, const std::string& name,
         Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
     xml << "    <visual>\n      " << originXml(origin) << "\n"
         << "      <geometry><cylinder radius=\"" << num(radiusOf(v.kind)) << "\" length=\""
-        << num(d.norm() * kUrdfMetresPerInch) << "\"/></geometry>\n"
+        << num(d.norm() * kMetresPerInch) << "\"/></geometry>\n"
         << "      <material name=\"" << materialOf(v.kind) << "\"/>\n    </visual>\n";
   }
   xml << "  </link>\n";

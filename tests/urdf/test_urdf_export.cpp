@@ -21,7 +21,7 @@ using vgt::Pose;
 using vgt::VirtualModel;
 
 constexpr double kTol = 1e-9;  // metres, or radians of rotation
-constexpr double kM = vgt::kUrdfMetresPerInch;
+constexpr double kM = 0.0254;  // metres per inch, the URDF's unit against the core's
 
 Pose fromUrdf(const urdf::Pose& p) {
   Pose t = Pose::Identity();

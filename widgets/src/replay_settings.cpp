@@ -87,13 +87,10 @@ bool apply(const RecordedCommand& c, ReplaySettings& s) {
     const QJsonValue cell = j.value("cell");
     if (!cell.isObject()) return false;  // a recording of a console that kept only the count
     try {
-      auto set = std::make_shared<ObstacleSet>(parseObstacleSet(
+      // The reader names every obstacle (an unnamed one "obstacle N"), as the views expect.
+      s.cell = std::make_shared<const ObstacleSet>(parseObstacleSet(
           QJsonDocument(cell.toObject()).toJson(QJsonDocument::Compact).toStdString(),
           "the set_cell command at " + std::to_string(c.time) + " s"));
-      set->names.resize(set->obstacles.size());
-      for (std::size_t k = 0; k < set->names.size(); ++k)
-        if (set->names[k].empty()) set->names[k] = "obstacle " + std::to_string(k + 1);
-      s.cell = std::move(set);
     } catch (const std::exception&) {
       return false;  // a cell that does not parse changes nothing: the one before stays
     }

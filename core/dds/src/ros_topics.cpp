@@ -1,6 +1,7 @@
 #include "vgt/dds/ros_topics.hpp"
 
 #include "recording/session_codec.hpp"
+#include "units.hpp"
 
 #include "geometry_msgs.h"
 #include "sensor_msgs.h"
@@ -20,20 +21,17 @@ namespace {
 
 // The display-rate stream: only the newest sample matters, a lost one is replaced by the next
 // within a frame, and a reader that cannot keep up must never slow the writer.
-Entity stateWriter(dds_entity_t participant, Entity& topic, const dds_topic_descriptor_t* desc,
-                   const std::string& name, std::string& error) {
+Result<Entity> stateWriter(dds_entity_t participant, Entity& topic,
+                           const dds_topic_descriptor_t* desc, const std::string& name) {
   topic = Entity(dds_create_topic(participant, desc, name.c_str(), nullptr, nullptr));
-  if (!topic) {
-    error = "DDS topic " + name + ": " + errorText(topic.get());
-    return {};
-  }
+  if (!topic) return fail("DDS topic " + name + ": " + errorText(topic.get()));
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
   Entity w(dds_create_writer(participant, topic.get(), qos, nullptr));
   dds_delete_qos(qos);
-  if (!w) error = "DDS writer " + name + ": " + errorText(w.get());
+  if (!w) return fail("DDS writer " + name + ": " + errorText(w.get()));
   return w;
 }
 
@@ -128,20 +126,23 @@ Result<std::unique_ptr<RosTopicPublisher>> RosTopicPublisher::create(
   while (!ns.empty() && ns.back() == '/') ns.pop_back();
   impl->prefix = ns.empty() ? "rt/" : "rt/" + ns + "/";
 
-  std::string error;
-  const dds_entity_t p = participant.handle();
-  impl->realWriter = stateWriter(p, impl->realTopic, &sensor_msgs_msg_dds__JointState__desc,
-                                 impl->prefix + kRealJointsTopic, error);
-  if (!error.empty()) return fail(error);
-  impl->virtualWriter = stateWriter(p, impl->virtualTopic, &sensor_msgs_msg_dds__JointState__desc,
-                                    impl->prefix + kVirtualJointsTopic, error);
-  if (!error.empty()) return fail(error);
-  impl->poseWriter = stateWriter(p, impl->poseTopic, &geometry_msgs_msg_dds__PoseStamped__desc,
-                                 impl->prefix + kPoseTopic, error);
-  if (!error.empty()) return fail(error);
-  impl->statusWriter = stateWriter(p, impl->statusTopic, &vgt_msg_dds__Status__desc,
-                                   impl->prefix + kStatusTopic, error);
-  if (!error.empty()) return fail(error);
+  struct StateTopic {
+    Entity& topic;
+    Entity& writer;
+    const dds_topic_descriptor_t* type;
+    const char* name;
+  };
+  const StateTopic topics[] = {
+      {impl->realTopic, impl->realWriter, &sensor_msgs_msg_dds__JointState__desc, kRealJointsTopic},
+      {impl->virtualTopic, impl->virtualWriter, &sensor_msgs_msg_dds__JointState__desc,
+       kVirtualJointsTopic},
+      {impl->poseTopic, impl->poseWriter, &geometry_msgs_msg_dds__PoseStamped__desc, kPoseTopic},
+      {impl->statusTopic, impl->statusWriter, &vgt_msg_dds__Status__desc, kStatusTopic}};
+  for (const StateTopic& t : topics) {
+    Result<Entity> w = stateWriter(participant.handle(), t.topic, t.type, impl->prefix + t.name);
+    if (!w) return fail(w.error());
+    t.writer = std::move(w).value();
+  }
 
   std::vector<bool> realAngle, virtualAngle;
   for (int i = 0; i < manipulator.realDof(); ++i) realAngle.push_back(manipulator.realIsAngle(i));

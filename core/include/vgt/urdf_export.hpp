@@ -10,9 +10,6 @@
 
 namespace vgt {
 
-// Inches, the core's length unit, in metres.
-inline constexpr double kUrdfMetresPerInch = 0.0254;
-
 // The names the export gives: the link of {B} and of {P}; the link at the end of an element is
 // named after the element, a step's master joint after its virtual joint Phi, and a module's
 // dependent twist `<element>` + kUrdfTwistSuffix.

@@ -36,7 +36,6 @@ inline constexpr const char* kPoseTopic = "pose";      // geometry_msgs/PoseStam
 inline constexpr const char* kStatusTopic = "status";  // vgt/Status
 // The frame the pose is given in: {B}, as in the session recording.
 inline constexpr const char* kBaseFrame = "B";
-inline constexpr double kMetresPerInch = 0.0254;
 
 // `name` as a ROS 2 name token: lower case, anything outside [a-z0-9_] an underscore, a leading
 // digit prefixed with an underscore; empty stays empty.
