@@ -18,6 +18,18 @@ find_package(Threads REQUIRED)
 target_link_libraries(vgt_console_backend PUBLIC vgt::core Threads::Threads)
 vgt_set_warnings(vgt_console_backend)
 
+# The console protocol on DDS (src/remote; docs/distributed.md): the console's remote adapter
+# (RemoteConsole, the third ConsoleBackend), and the service that vgt-runtime runs over an
+# in-process RuntimeConsole, with the control authority. Without Qt, like the backend above.
+if(TARGET vgt::dds)
+  add_library(vgt_remote_console src/remote/console_wire.cpp src/remote/control_authority.cpp
+    src/remote/console_service.cpp src/remote/remote_console.cpp)
+  add_library(vgt::remote_console ALIAS vgt_remote_console)
+  set_target_properties(vgt_remote_console PROPERTIES OUTPUT_NAME vgt-remote-console)
+  target_link_libraries(vgt_remote_console PUBLIC vgt::console_backend vgt::dds PRIVATE vgt::dds_types)
+  vgt_set_warnings(vgt_remote_console)
+endif()
+
 file(GLOB VGT_WIDGETS_SOURCES CONFIGURE_DEPENDS src/*.cpp src/teleop/*.cpp)
 list(REMOVE_ITEM VGT_WIDGETS_SOURCES ${VGT_CONSOLE_BACKEND_SOURCES})
 file(GLOB VGT_WIDGETS_HEADERS CONFIGURE_DEPENDS include/vgt/widgets/*.hpp include/vgt/widgets/teleop/*.hpp)

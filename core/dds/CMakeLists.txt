@@ -10,7 +10,7 @@ find_package(Threads REQUIRED)
 
 set(VGT_DDS_IDL
   idl/builtin_interfaces.idl idl/std_msgs.idl idl/sensor_msgs.idl idl/geometry_msgs.idl
-  idl/vgt_msgs.idl)
+  idl/vgt_msgs.idl idl/vgt_console.idl)
 # ROS 2's messages are final (XCDR1, no member headers), which is what rmw_cyclonedds writes.
 idlc_generate(TARGET vgt_dds_idl FILES ${VGT_DDS_IDL} DEFAULT_EXTENSIBILITY final
               INCLUDES "${CMAKE_CURRENT_SOURCE_DIR}/idl")

@@ -16,3 +16,20 @@ target_compile_definitions(vgt_dds_tests PRIVATE VGT_DDS_ECHO="$<TARGET_FILE:vgt
 add_dependencies(vgt_dds_tests vgt_dds_echo)
 vgt_set_warnings(vgt_dds_tests)
 gtest_discover_tests(vgt_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds")
+
+# Distributed operation: vgt-runtime and consoles in separate processes over loopback.
+if(TARGET vgt::remote_console AND TARGET vgt-runtime)
+  add_executable(vgt_remote_jogger remote_jogger.cpp)
+  target_link_libraries(vgt_remote_jogger PRIVATE vgt::remote_console)
+  vgt_set_warnings(vgt_remote_jogger)
+
+  add_executable(vgt_remote_tests test_remote_console.cpp)
+  target_link_libraries(vgt_remote_tests PRIVATE vgt::remote_console vgt::core GTest::gtest
+                        GTest::gtest_main Threads::Threads)
+  target_compile_definitions(vgt_remote_tests PRIVATE VGT_RUNTIME="$<TARGET_FILE:vgt-runtime>"
+                             VGT_REMOTE_JOGGER="$<TARGET_FILE:vgt_remote_jogger>")
+  add_dependencies(vgt_remote_tests vgt-runtime vgt_remote_jogger)
+  vgt_set_warnings(vgt_remote_tests)
+  gtest_discover_tests(vgt_remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds;distributed"
+                       TIMEOUT 120)
+endif()

@@ -101,6 +101,13 @@ struct ConsoleState {
   // a cell), and their names for the readout ("module 2 batten L22", "pipe").
   Clearance nearest;
   std::string nearestMember, nearestObstacle;
+
+  // Control authority, with a runtime in another process (remote/remote_console.hpp): whether
+  // this console holds control (an in-process runtime: always), who does ("" nobody), and
+  // whether the holder accepts jogs from ROS 2 nodes.
+  bool inControl = true;
+  std::string controlHolder;
+  bool externalInput = false;
 };
 
 // What the views may ask for. Every call returns at once; effects show in later snapshots.
