@@ -8,7 +8,8 @@ add_library(vgt_console_app STATIC
 set_target_properties(vgt_console_app PROPERTIES AUTOMOC ON)
 target_include_directories(vgt_console_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # vgt::can: the "can" backend, registered at startup and created by name like "sim".
-target_link_libraries(vgt_console_app PUBLIC vgt::widgets vgt::core Qt6::Widgets PRIVATE vgt::can Qt6::SerialBus)
+target_link_libraries(vgt_console_app PUBLIC vgt::widgets vgt::core vgt::remote_console Qt6::Widgets
+                      PRIVATE vgt::can Qt6::SerialBus)
 vgt_set_warnings(vgt_console_app)
 
 add_executable(vgt-console main.cpp)

@@ -3,6 +3,7 @@
 #include "vgt/recording/session_recorder.hpp"
 #include "vgt/version.hpp"
 #include "vgt/widgets/cell_editor_panel.hpp"
+#include "vgt/widgets/control_authority_bar.hpp"
 #include "vgt/widgets/panels.hpp"
 #include "vgt/widgets/timeline_panel.hpp"
 #include "vgt/widgets/truss_view.hpp"
@@ -46,6 +47,10 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
     setWindowTitle(
         QString("REPLAY — %1 [*]")
             .arg(QFileInfo(QString::fromStdString(session.replay->source().name())).fileName()));
+  else if (session.remote)
+    setWindowTitle(QString("VGT console — %1 on %2 [*]")
+                       .arg(QString::fromStdString(session.manipulator->name()),
+                            QString::fromStdString(session.remote->runtimeName())));
   else
     setWindowTitle(
         QString("VGT console — %1 [*]").arg(QString::fromStdString(session.manipulator->name())));
@@ -63,6 +68,10 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   setCentralWidget(truss_);
   toolbar_ = new ConsoleToolBar(cmd, this);
   addToolBar(Qt::TopToolBarArea, toolbar_);
+  // A row of its own: who holds control must never be behind the toolbar's overflow.
+  addToolBarBreak(Qt::TopToolBarArea);
+  authority_ = new ControlAuthorityBar(cmd, this);
+  addToolBar(Qt::TopToolBarArea, authority_);
   jog_ = new JogPanel(session.manipulator, cmd, this);
   readouts_ = new ReadoutsPanel(session.manipulator, this);
   waypoints_ = new WaypointsPanel(session.manipulator, cmd, this);
@@ -107,6 +116,7 @@ MainWindow::MainWindow(Session& session, int rendererChoice, QWidget* parent)
   connect(hub_, &ConsoleHub::stateChanged, events_, &EventLogPanel::setState);
   connect(hub_, &ConsoleHub::stateChanged, charts_, &ChartsPanel::setState);
   connect(hub_, &ConsoleHub::stateChanged, toolbar_, &ConsoleToolBar::setState);
+  connect(hub_, &ConsoleHub::stateChanged, authority_, &ControlAuthorityBar::setState);
   connect(hub_, &ConsoleHub::stateChanged, status_, &ConsoleStatus::setState);
   connect(hub_, &ConsoleHub::stateChanged, cellEditor_, &CellEditorPanel::setState);
   // A fault, or a joint the operator may recover, is never behind another tab: the events

@@ -31,6 +31,7 @@ class ConsoleToolBar;
 class ConsoleStatus;
 class CellEditorPanel;
 class TimelinePanel;
+class ControlAuthorityBar;
 
 // Where the window opens without a saved geometry, on a screen whose available geometry is
 // `available`: centred, 85 % of each side, at most 2560x1440, at least `minimum`.
@@ -52,6 +53,7 @@ class MainWindow : public QMainWindow {
   EventLogPanel* events() const { return events_; }
   ChartsPanel* charts() const { return charts_; }
   ConsoleToolBar* consoleToolBar() const { return toolbar_; }
+  ControlAuthorityBar* authorityBar() const { return authority_; }
   ConsoleStatus* status() const { return status_; }
   CellEditorPanel* cellEditor() const { return cellEditor_; }
   // Replaying: the timeline and the REPLAY banner; null otherwise.
@@ -87,6 +89,7 @@ class MainWindow : public QMainWindow {
   EventLogPanel* events_ = nullptr;
   ChartsPanel* charts_ = nullptr;
   ConsoleToolBar* toolbar_ = nullptr;
+  ControlAuthorityBar* authority_ = nullptr;
   ConsoleStatus* status_ = nullptr;
   CellEditorPanel* cellEditor_ = nullptr;
   TimelinePanel* timeline_ = nullptr;

@@ -61,7 +61,28 @@ void startRecording(RuntimeConsole& rc, const StartOptions& o, const std::string
 }
 }  // namespace
 
+namespace {
+// A vgt-runtime elsewhere on the DDS domain: the manipulator is the one it runs.
+std::optional<Session> openRemoteSession(const StartOptions& o, QString* error) {
+  remote::RemoteOptions ro;
+  ro.runtime = o.connect.toStdString();
+  if (o.domain >= 0) ro.domain = static_cast<dds_domainid_t>(o.domain);
+  auto made = remote::RemoteConsole::connect(ro);
+  if (!made) {
+    if (error)
+      *error = QString("The remote runtime \"%1\" cannot be reached.\n\nProblem: %2")
+                   .arg(o.connect, QString::fromStdString(made.error()));
+    return std::nullopt;
+  }
+  Session s;
+  s.remote = std::move(made).value();
+  s.manipulator = s.remote->manipulator();
+  return s;
+}
+}  // namespace
+
 std::optional<Session> openSession(const StartOptions& o, QString* error, bool threaded) {
+  if (!o.connect.isEmpty()) return openRemoteSession(o, error);
   Session s;
   try {
     s.manipulator = std::shared_ptr<const Manipulator>(loadManipulator(o.config.toStdString()));
@@ -131,7 +152,33 @@ std::optional<Session> openSession(const StartOptions& o, QString* error, bool t
   return s;
 }
 
+namespace {
+// A remote runtime has connected its backend once its state says so.
+bool waitForRemote(remote::RemoteConsole& rc, const StartOptions& o, QString* error) {
+  QEventLoop loop;
+  QTimer poll;
+  QElapsedTimer clock;
+  clock.start();
+  ConsoleState s;
+  bool ok = false;
+  QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
+    rc.snapshot(s);
+    ok = s.connected || s.recoverableJoint >= 0;
+    if (ok || clock.elapsed() > 10000) loop.quit();
+  });
+  poll.start(20);
+  loop.exec();
+  if (!ok && error)
+    *error = QString("The remote runtime \"%1\" did not report a connected backend.\n\n"
+                     "State: %2\n%3")
+                 .arg(o.connect, QString::fromStdString(s.backendState),
+                      QString::fromStdString(s.backendMessage));
+  return ok;
+}
+}  // namespace
+
 bool waitForConnection(Session& session, const StartOptions& o, QString* error) {
+  if (session.remote) return waitForRemote(*session.remote, o, error);
   RuntimeConsole& rc = *session.backend;
   const bool virtualTime = rc.options().virtualTime;
   // The runtime fails by itself within its connect timeout; this bound only guards the UI

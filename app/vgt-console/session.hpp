@@ -4,6 +4,7 @@
 
 #include "start_options.hpp"
 #include "vgt/manipulator.hpp"
+#include "vgt/widgets/remote/remote_console.hpp"
 #include "vgt/widgets/replay_console.hpp"
 #include "vgt/widgets/runtime_console.hpp"
 
@@ -20,9 +21,13 @@ struct Session {
   std::shared_ptr<const Manipulator> manipulator;
   std::unique_ptr<RuntimeConsole> backend;
   std::unique_ptr<ReplayConsole> replay;
-  // What the views read and command: the replay if there is one, else the runtime.
+  // A runtime in another process (--connect): then there is no runtime here.
+  std::unique_ptr<remote::RemoteConsole> remote;
+  // What the views read and command: the replay, the remote runtime, or the runtime here.
   ConsoleBackend* console() const {
-    return replay ? static_cast<ConsoleBackend*>(replay.get()) : backend.get();
+    if (replay) return replay.get();
+    if (remote) return remote.get();
+    return backend.get();
   }
 };
 

@@ -65,9 +65,16 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent)
   can_ = new QRadioButton(tr("CAN (CANopen / CiA 402)"), be);
   sim_->setObjectName("startSim");
   can_->setObjectName("startCan");
-  (initial.backend == "can" ? can_ : sim_)->setChecked(true);
+  remote_ = new QRadioButton(tr("Remote runtime (vgt-runtime on the network)"), be);
+  remote_->setObjectName("startRemote");
+  (!initial.connect.isEmpty() ? remote_ : initial.backend == "can" ? can_ : sim_)->setChecked(true);
   bf->addRow(sim_);
   bf->addRow(can_);
+  bf->addRow(remote_);
+  remoteName_ = new QLineEdit(initial.connect, be);
+  remoteName_->setObjectName("startRemoteName");
+  remoteName_->setPlaceholderText(tr("its --name, e.g. sers_8dof"));
+  bf->addRow(tr("Runtime name"), remoteName_);
   // The first entry of each means "what the description's hardware.can section says".
   plugin_ = new QComboBox(be);
   plugin_->setObjectName("startCanPlugin");
@@ -96,6 +103,13 @@ StartDialog::StartDialog(const StartOptions& initial, QWidget* parent)
   };
   connect(can_, &QRadioButton::toggled, this, syncCan);
   syncCan();
+  // A remote runtime brings its own manipulator and backend.
+  auto syncRemote = [this, man] {
+    remoteName_->setEnabled(remote_->isChecked());
+    man->setEnabled(!remote_->isChecked());
+  };
+  connect(remote_, &QRadioButton::toggled, this, syncRemote);
+  syncRemote();
   lay->addWidget(be);
   input_ = new QComboBox(this);
   input_->setObjectName("startInput");
@@ -127,6 +141,7 @@ StartOptions StartDialog::options() const {
   o.config =
       config_->currentIndex() == config_->count() - 1 ? file_->text() : config_->currentText();
   o.backend = can_->isChecked() ? "can" : "sim";
+  o.connect = remote_->isChecked() ? remoteName_->text().trimmed() : QString();
   o.canPlugin = plugin_->currentData().toString();
   o.canInterface = interface_->text().trimmed();
   o.canBitrate = bitrate_->currentData().toInt();

@@ -26,6 +26,8 @@ class StartDialog : public QDialog {
   QLineEdit* file_ = nullptr;
   QRadioButton* sim_ = nullptr;
   QRadioButton* can_ = nullptr;
+  QRadioButton* remote_ = nullptr;  // a vgt-runtime on the network: remoteName_
+  QLineEdit* remoteName_ = nullptr;
   QComboBox* plugin_ = nullptr;
   QLineEdit* interface_ = nullptr;
   QComboBox* bitrate_ = nullptr;

@@ -58,6 +58,13 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   const QCommandLineOption replay(
       "replay", "Replay a session recording (.mcap) instead of starting a session.", "file");
   p.addOption(replay);
+  const QCommandLineOption connectTo(
+      "connect",
+      "Drive the vgt-runtime of this name on the DDS domain (another process or machine) "
+      "instead of a runtime of this console's own.",
+      "name");
+  const QCommandLineOption domain("domain", "DDS domain id for --connect (default: 0).", "id");
+  p.addOptions({connectTo, domain});
   if (!p.parse(args)) {
     if (error) *error = p.errorText();
     return false;
@@ -67,6 +74,21 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
     return false;
   }
   o.version = p.isSet(version);
+  if (p.isSet(connectTo)) {
+    o.connect = p.value(connectTo);
+    if (o.connect.isEmpty()) {
+      if (error) *error = "--connect: expected the runtime's name";
+      return false;
+    }
+  }
+  if (p.isSet(domain)) {
+    bool ok = false;
+    o.domain = p.value(domain).toInt(&ok);
+    if (!ok || o.domain < 0 || o.domain > 232) {
+      if (error) *error = "--domain: expected a DDS domain id from 0 to 232";
+      return false;
+    }
+  }
   if (p.isSet(replay)) o.replay = p.value(replay);
   if (p.isSet(config)) o.config = p.value(config);
   if (p.isSet(backend)) o.backend = p.value(backend);
@@ -89,7 +111,8 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
     if (error) *error = QString("--input: \"%1\" is not spacemouse, gamepad or none").arg(o.input);
     return false;
   }
-  o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface);
+  o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface) ||
+                 p.isSet(connectTo);
   o.selfTest = p.value(selfTest);
   if (p.isSet(size)) {
     const QStringList wh = p.value(size).split('x');

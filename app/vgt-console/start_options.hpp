@@ -36,6 +36,10 @@ struct StartOptions {
   QString recordDir;
   // --replay: a session recording (MCAP) to replay instead of starting a session.
   QString replay;
+  // --connect: the name of a vgt-runtime on the DDS domain to drive instead of a runtime of
+  // this process (docs/distributed.md); --domain: its DDS domain id (-1: CYCLONEDDS_URI's, else 0).
+  QString connect;
+  int domain = -1;
 };
 
 // Parse the command line; false and a message on a bad flag (the help text for --help).

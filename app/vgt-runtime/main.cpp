@@ -174,6 +174,8 @@ int run(const Options& o) {
     return 2;
   }
   if (o.clearance >= 0.0) console.setClearance(o.clearance);
+  // Reduced speed until an operator chooses otherwise, as a console of its own starts.
+  console.setSpeedOverride(kStartSpeedOverride);
   if (o.record) {
     RecordingOptions rec;
     rec.directory = o.recordDir;

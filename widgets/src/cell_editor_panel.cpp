@@ -256,6 +256,7 @@ bool CellEditorPanel::saveWithDialog(bool askForPath) {
 }
 
 void CellEditorPanel::setState(const ConsoleState& s) {
+  if (isEnabled() != s.inControl) setEnabled(s.inControl);  // observers set no cell
   tool_ = s.toolInBase.translation();
   if (adopted_) return;
   const QString source = QString::fromStdString(s.cellSource);

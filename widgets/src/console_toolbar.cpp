@@ -51,7 +51,7 @@ ConsoleToolBar::ConsoleToolBar(ConsoleCommands* commands, QWidget* parent)
   override_->setRange(static_cast<int>(std::lround(100.0 * kMinSpeedOverride)),
                       static_cast<int>(std::lround(100.0 * kMaxSpeedOverride)));
   override_->setSuffix(" %");
-  override_->setValue(25);  // reduced speed by default while teaching
+  override_->setValue(static_cast<int>(std::lround(100.0 * kStartSpeedOverride)));
   override_->setToolTip(tr("Speed override, 1 to 100 % (Ctrl+Up / Ctrl+Down)"));
   connect(override_, &QSpinBox::valueChanged, this,
           [this](int v) { commands_->setSpeedOverride(v / 100.0); });
@@ -209,7 +209,11 @@ void ConsoleToolBar::setState(const ConsoleState& s) {
   state_ = s;
   const bool enabled = s.mode != Mode::Disabled && s.mode != Mode::Fault;
   if (enable_->isChecked() != enabled) enable_->setChecked(enabled);
-  enable_->setEnabled(s.mode != Mode::Fault);
+  enable_->setEnabled(s.inControl && s.mode != Mode::Fault);
+  // An observer of a shared runtime commands nothing but the E-stop (control authority).
+  for (QWidget* w : std::initializer_list<QWidget*>{override_, frame_, mode_, nullSpace_, gain_,
+                                                    limits_, clearance_})
+    w->setEnabled(s.inControl);
   // Show the override the backend applies (it may have been set elsewhere), unless the
   // operator is editing it right now.
   const int pct = static_cast<int>(std::lround(s.speedOverride * 100));

@@ -85,7 +85,8 @@ void EventLogPanel::setState(const ConsoleState& s) {
   std::size_t unacked = 0;
   for (const auto& e : s.events) unacked += e.acknowledged ? 0 : 1;
   const std::uint64_t last = s.events.empty() ? 0 : s.events.back().id;
-  reset_->setEnabled(s.mode == Mode::Fault && unacked == 0);
+  // A console that observes a shared runtime commands nothing (control authority).
+  reset_->setEnabled(s.inControl && s.mode == Mode::Fault && unacked == 0);
   if (s.recoverableJoint != recoverable_) {
     recoverable_ = s.recoverableJoint;
     const QString joint = QString::fromStdString(s.recoverableName);
@@ -96,7 +97,8 @@ void EventLogPanel::setState(const ConsoleState& s) {
             .arg(joint));
     recover_->setVisible(recoverable_ >= 0);
   }
-  ack_->setEnabled(unacked > 0);
+  ack_->setEnabled(s.inControl && unacked > 0);
+  recover_->setEnabled(s.inControl);
   // A replay scrubbed back shows fewer events, with a note that keeps the last id.
   if (last == lastId_ && unacked == lastUnacked_ && s.events.size() == lastCount_) return;
   lastId_ = last;

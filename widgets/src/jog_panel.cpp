@@ -246,6 +246,9 @@ bool JogPanel::eventFilter(QObject* o, QEvent* e) {
 }
 
 void JogPanel::setState(const ConsoleState& s) {
+  // An observer of a shared runtime jogs nothing; a jog held when control goes stops (the hold
+  // guard sees its button disabled).
+  if (isEnabled() != s.inControl) setEnabled(s.inControl);
   if (const int ms = HoldGuard::refreshIntervalMs(s.deadmanTimeout); ms != refresh_.interval())
     refresh_.setInterval(ms);
   if (s.taskMask != taskMask_ || s.frame.kind != frameKind_) {

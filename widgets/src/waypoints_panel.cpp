@@ -154,6 +154,7 @@ void WaypointsPanel::setCurrentRow(int r) {
 
 void WaypointsPanel::setState(const ConsoleState& s) {
   state_ = s;
+  if (isEnabled() != s.inControl) setEnabled(s.inControl);  // observers play nothing
   if (const int ms = HoldGuard::refreshIntervalMs(s.deadmanTimeout); ms != refresh_.interval())
     refresh_.setInterval(ms);
   if (holding_ && s.programIndex >= 0 && s.programIndex != currentRow() &&

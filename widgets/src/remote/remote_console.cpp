@@ -162,6 +162,7 @@ std::shared_ptr<const Manipulator> RemoteConsole::manipulator() const {
 const std::string& RemoteConsole::consoleId() const {
   return d_->options.console;
 }
+const std::string& RemoteConsole::runtimeName() const { return d_->options.runtime; }
 AuthorityView RemoteConsole::authority() const {
   return d_->authority;
 }
@@ -232,6 +233,8 @@ bool RemoteConsole::snapshot(gui::ConsoleState& out) {
     d.haveState = true;
   }
   out = d.latest;
+  out.shared = true;
+  out.backend = d.options.runtime + " (" + d.latest.backend + ")";
   out.inControl = d.authority.holder == d.options.console;
   out.controlHolder = d.authority.holderName;
   out.externalInput = d.authority.externalInput;

@@ -14,6 +14,8 @@ inline constexpr double kDefaultDeadmanTimeout = 0.150;  // s
 // scales every rate and speed by the override it is handed (ControlCommand::scale).
 inline constexpr double kMinSpeedOverride = 0.01;
 inline constexpr double kMaxSpeedOverride = 1.0;
+// What a session starts at, the console's or vgt-runtime's: reduced speed while teaching.
+inline constexpr double kStartSpeedOverride = 0.25;
 
 struct RuntimeConfig {
   double period = 1.0 / 250.0;                     // s

@@ -105,6 +105,7 @@ struct ConsoleState {
   // Control authority, with a runtime in another process (remote/remote_console.hpp): whether
   // this console holds control (an in-process runtime: always), who does ("" nobody), and
   // whether the holder accepts jogs from ROS 2 nodes.
+  bool shared = false;  // the runtime is another process's, shared with other consoles
   bool inControl = true;
   std::string controlHolder;
   bool externalInput = false;
@@ -163,6 +164,13 @@ class ConsoleCommands {
   // A problem a view met that the operator should find in the event log too (a cell file
   // that cannot be read): a warning event, nothing else changes.
   virtual void noteWarning(const std::string& text) = 0;
+
+  // Control authority over a runtime that several consoles share (remote/remote_console.hpp):
+  // ask for control, give it up, accept jogs from ROS 2 nodes (TwistStamped). A runtime in
+  // this process is this console's alone, so they do nothing there.
+  virtual void takeControl() {}
+  virtual void releaseControl() {}
+  virtual void setExternalInput(bool /*on*/) {}
 };
 
 class ConsoleBackend : public ConsoleCommands {

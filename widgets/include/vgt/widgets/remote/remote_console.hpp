@@ -44,14 +44,15 @@ class RemoteConsole final : public gui::ConsoleBackend {
   // The manipulator the runtime runs, from its description.
   std::shared_ptr<const Manipulator> manipulator() const;
   const std::string& consoleId() const;
+  const std::string& runtimeName() const;
   // Who holds control, as the last state said, and whether it is this console.
   AuthorityView authority() const;
   bool holdsControl() const;
   bool linkLost() const;
 
-  void takeControl();
-  void releaseControl();
-  void setExternalInput(bool on);
+  void takeControl() override;
+  void releaseControl() override;
+  void setExternalInput(bool on) override;
 
   bool snapshot(gui::ConsoleState& out) override;
   void enable(bool on) override;
