@@ -35,6 +35,8 @@ PACKAGES=(
   nodejs npm
   # the URDF export's tests: liburdfdom's C++ reader and its check_urdf (tests only, not the product)
   liburdfdom-dev liburdfdom-tools
+  # the DDS Security tests: the openssl command line makes their CAs, identities and signed documents
+  openssl
   # offscreen and Xvfb rendering for the GUI and screenshot tests (Mesa llvmpipe)
   xvfb xauth libgl1-mesa-dri libglx-mesa0 fonts-dejavu-core
   # packaging checks

@@ -23,7 +23,7 @@ target_link_libraries(vgt_dds_types PRIVATE vgt_dds_idl PUBLIC CycloneDDS::ddsc)
 # SYSTEM: generated code, not ours to lint or warn about.
 target_include_directories(vgt_dds_types SYSTEM PUBLIC "${CMAKE_CURRENT_BINARY_DIR}")
 
-add_library(vgt_dds src/participant.cpp src/ros_topics.cpp)
+add_library(vgt_dds src/participant.cpp src/ros_topics.cpp src/security.cpp)
 add_library(vgt::dds ALIAS vgt_dds)
 set_target_properties(vgt_dds PROPERTIES EXPORT_NAME dds OUTPUT_NAME vgt-dds POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vgt_dds PUBLIC

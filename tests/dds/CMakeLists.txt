@@ -16,3 +16,19 @@ target_compile_definitions(vgt_dds_tests PRIVATE VGT_DDS_ECHO="$<TARGET_FILE:vgt
 add_dependencies(vgt_dds_tests vgt_dds_echo)
 vgt_set_warnings(vgt_dds_tests)
 gtest_discover_tests(vgt_dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds")
+
+# DDS Security: a PKI made with the openssl command line at test time, a secure writer here and
+# readers in another process (vgt_dds_listen, configured by CYCLONEDDS_URI alone).
+add_executable(vgt_dds_listen listen.cpp)
+target_link_libraries(vgt_dds_listen PRIVATE vgt::dds_types)
+vgt_set_warnings(vgt_dds_listen)
+
+add_executable(vgt_dds_security_tests test_dds_security.cpp)
+target_link_libraries(vgt_dds_security_tests PRIVATE vgt::dds vgt::dds_types GTest::gtest
+                      GTest::gtest_main Threads::Threads)
+target_include_directories(vgt_dds_security_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/cli)
+target_compile_definitions(vgt_dds_security_tests
+                           PRIVATE VGT_DDS_LISTEN="$<TARGET_FILE:vgt_dds_listen>")
+add_dependencies(vgt_dds_security_tests vgt_dds_listen)
+vgt_set_warnings(vgt_dds_security_tests)
+gtest_discover_tests(vgt_dds_security_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds")

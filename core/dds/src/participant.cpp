@@ -1,5 +1,7 @@
 #include "vgt/dds/participant.hpp"
 
+#include "domain_config.hpp"
+
 namespace vgt::dds {
 
 Entity& Entity::operator=(Entity&& other) noexcept {
@@ -16,16 +18,26 @@ void Entity::reset() {
   handle_ = 0;
 }
 
-std::string loopbackConfig() {
+namespace detail {
+
+std::string loopbackElements() {
   // MaxAutoParticipantIndex bounds the unicast discovery: Cyclone sends its SPDP to the
   // ports of indices 0..max on each peer, so it must exceed the participants one host runs.
-  return R"(<CycloneDDS><Domain Id="any">)"
-         R"(<General><Interfaces><NetworkInterface name="lo"/></Interfaces>)"
+  return R"(<General><Interfaces><NetworkInterface name="lo"/></Interfaces>)"
          R"(<AllowMulticast>false</AllowMulticast></General>)"
          R"(<Discovery><ParticipantIndex>auto</ParticipantIndex>)"
          R"(<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>)"
-         R"(<Peers><Peer address="127.0.0.1"/></Peers></Discovery>)"
-         R"(</Domain></CycloneDDS>)";
+         R"(<Peers><Peer address="127.0.0.1"/></Peers></Discovery>)";
+}
+
+std::string domainConfig(const std::string& elements) {
+  return R"(<CycloneDDS><Domain Id="any">)" + elements + "</Domain></CycloneDDS>";
+}
+
+}  // namespace detail
+
+std::string loopbackConfig() {
+  return detail::domainConfig(detail::loopbackElements());
 }
 
 std::string errorText(dds_return_t code) {
