@@ -277,6 +277,20 @@ TEST_F(DdsSecurityTest, ACopiedCertificateWithoutItsKeyIsNotMatched) {
   expectIntruderIsShutOut(*config);
 }
 
+TEST_F(DdsSecurityTest, AGovernanceSignedByAnotherCaIsRefused) {
+  {
+    auto good = dds::Participant::create(testDomain(), secureConfig("writer", "identity_ca"));
+    ASSERT_TRUE(good) << good.error();
+  }
+  openssl(
+      "smime -sign -text -in governance.xml -out governance.p7s -signer other_ca.pem -inkey "
+      "other_ca.key");
+  auto p = dds::Participant::create(testDomain(), secureConfig("writer", "identity_ca"));
+  ASSERT_FALSE(p);
+  EXPECT_TRUE(contains(p.error(), "DDS participant on domain " + std::to_string(testDomain())))
+      << p.error();
+}
+
 TEST_F(DdsSecurityTest, AMissingFileIsNamedWithItsField) {
   const std::vector<std::pair<const char*, std::string dds::SecurityFiles::*>> fields = {
       {"identityCa", &dds::SecurityFiles::identityCa},
