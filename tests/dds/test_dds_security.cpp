@@ -291,6 +291,49 @@ TEST_F(DdsSecurityTest, AGovernanceSignedByAnotherCaIsRefused) {
       << p.error();
 }
 
+// Copies of the writer's files in `folder` (under the test's directory), its SecurityFiles.
+dds::SecurityFiles copiedTo(const dds::SecurityFiles& original, const fs::path& folder) {
+  fs::create_directory(folder);
+  dds::SecurityFiles f = original;
+  for (std::string* p : {&f.identityCa, &f.identityCertificate, &f.privateKey, &f.permissionsCa,
+                         &f.governance, &f.permissions}) {
+    const fs::path copy = folder / fs::path(*p).filename();
+    fs::copy_file(*p, copy);
+    *p = copy.string();
+  }
+  return f;
+}
+
+TEST_F(DdsSecurityTest, PathsWithXmlSpecialCharactersAreReadAsTheyAre) {
+  const dds::SecurityFiles f =
+      copiedTo(files("writer", "identity_ca"), fs::path(dir) / "a & b <c> 'd'");
+  auto config = dds::secureLoopbackConfig(f);
+  ASSERT_TRUE(config) << config.error();
+  auto p = dds::Participant::create(testDomain(), *config);
+  EXPECT_TRUE(p) << p.error();
+}
+
+TEST_F(DdsSecurityTest, ADocumentPathWithADoubleQuoteIsRefused) {
+  const dds::SecurityFiles quoted =
+      copiedTo(files("writer", "identity_ca"), fs::path(dir) / "a \"b\"");
+  dds::SecurityFiles f = quoted;
+  f.governance = path("governance.p7s");
+  auto config = dds::secureLoopbackConfig(f);
+  ASSERT_FALSE(config);
+  EXPECT_TRUE(contains(config.error(), "permissions " + quoted.permissions)) << config.error();
+  f = quoted;
+  f.permissions = path("writer_permissions.p7s");
+  config = dds::secureLoopbackConfig(f);
+  ASSERT_FALSE(config);
+  EXPECT_TRUE(contains(config.error(), "governance " + quoted.governance)) << config.error();
+  // The certificates and the key may have one.
+  f.governance = path("governance.p7s");
+  config = dds::secureLoopbackConfig(f);
+  ASSERT_TRUE(config) << config.error();
+  auto p = dds::Participant::create(testDomain(), *config);
+  EXPECT_TRUE(p) << p.error();
+}
+
 TEST_F(DdsSecurityTest, AMissingFileIsNamedWithItsField) {
   const std::vector<std::pair<const char*, std::string dds::SecurityFiles::*>> fields = {
       {"identityCa", &dds::SecurityFiles::identityCa},

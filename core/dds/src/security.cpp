@@ -86,6 +86,13 @@ Result<std::string> securityElement(const SecurityFiles& files) {
     if (!path) return fail(path.error());
     f.uri = fileUri(*path);
   }
+  // Found by trying: the access control plugin does not find a document whose path has a '"'
+  // ("File could not be found"), escaped like the other paths, which take any character.
+  for (const Field* f : {&fields[4], &fields[5]}) {
+    if (f->path->find('"') != std::string::npos)
+      return fail(std::string("DDS Security: ") + f->name + " " + *f->path +
+                  ": Cyclone 0.10 does not open a document whose path has a '\"'");
+  }
   const std::string& dir = files.pluginDirectory;
   auto auth = library(dir, "dds_security_auth", "init_authentication", "finalize_authentication");
   if (!auth) return fail(auth.error());

@@ -12,7 +12,8 @@
 namespace vgt::dds {
 
 // The files one participant's identity and permissions are in. Paths may be relative (they are
-// made absolute); the private key must not be password-protected.
+// made absolute); the two documents' paths must not contain a '"', which Cyclone 0.10's access
+// control does not open. The private key must not be password-protected.
 struct SecurityFiles {
   std::string identityCa;           // PEM: the CA whose signature identities must carry
   std::string identityCertificate;  // PEM: this participant's certificate, signed by identityCa
