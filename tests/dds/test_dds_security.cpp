@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -275,6 +276,50 @@ TEST_F(DdsSecurityTest, ACopiedCertificateWithoutItsKeyIsNotMatched) {
   auto config = dds::secureLoopbackConfig(f);
   ASSERT_TRUE(config) << config.error();
   expectIntruderIsShutOut(*config);
+}
+
+// `config` with Cyclone writing every packet it sends and receives to `pcapFile`.
+std::string withPacketCapture(const std::string& config, const std::string& pcapFile) {
+  const std::string end = "</Domain>";
+  const std::size_t at = config.rfind(end);
+  EXPECT_NE(at, std::string::npos) << config;
+  if (at == std::string::npos) return config;
+  return config.substr(0, at) + "<Tracing><PacketCaptureFile>" + pcapFile +
+         "</PacketCaptureFile></Tracing>" + config.substr(at);
+}
+
+std::string fileText(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST_F(DdsSecurityTest, TheSampleIsNotOnTheWireInTheClear) {
+  // The writer's packets, as Cyclone sends them, with the secure configurations...
+  makeWriter(withPacketCapture(secureConfig("writer", "identity_ca"), path("secure.pcap")));
+  ASSERT_TRUE(writer);
+  const CommandResult secure = listenWhilePublishing(
+      "reader", secureConfig("reader", "identity_ca"), kAuthenticatedTimeoutS);
+  ASSERT_EQ(secure.exitCode, 0) << secure.out;
+  writer.reset();
+  participant.reset();  // the domain with it, which closes the capture
+  // ...and with the plain ones, where the nonce is in the packets as it was written.
+  makeWriter(withPacketCapture(dds::loopbackConfig(), path("plain.pcap")));
+  ASSERT_TRUE(writer);
+  const CommandResult plain =
+      listenWhilePublishing("plain", dds::loopbackConfig(), kAuthenticatedTimeoutS);
+  ASSERT_EQ(plain.exitCode, 0) << plain.out;
+  writer.reset();
+  participant.reset();
+
+  const std::string securePackets = fileText(path("secure.pcap"));
+  const std::string plainPackets = fileText(path("plain.pcap"));
+  EXPECT_TRUE(contains(plainPackets, nonce)) << plainPackets.size() << " bytes";
+  // Discovery and the handshake went through it: it is not empty.
+  EXPECT_GT(securePackets.size(), plainPackets.size() / 2);
+  EXPECT_FALSE(contains(securePackets, nonce));
+  // Nor the topic's name, which encrypted discovery keeps to the authenticated.
+  EXPECT_TRUE(contains(plainPackets, kTopic));
+  EXPECT_FALSE(contains(securePackets, kTopic));
 }
 
 TEST_F(DdsSecurityTest, AGovernanceSignedByAnotherCaIsRefused) {
