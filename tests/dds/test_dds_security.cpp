@@ -3,8 +3,10 @@
 // that protects the domain (join access control; discovery, liveliness, RTPS messages and topic
 // data encrypted) and permissions, signed S/MIME by the permissions CA. A writer in this process
 // publishes a nonce; readers in other processes (vgt_dds_listen, configured by CYCLONEDDS_URI
-// alone) show who gets it: an authenticated participant does, a participant without security
-// and one whose identity another CA signed neither match nor read.
+// alone) show who gets it: an authenticated participant does; a participant without security,
+// one whose identity another CA signed and one with a copied certificate but not its key
+// neither match nor read. Cyclone's own packet capture shows the nonce is not sent in the clear,
+// against a capture of the plain configuration that holds it.
 #include "run_command.hpp"
 
 #include "vgt/dds/participant.hpp"
@@ -18,10 +20,11 @@
 #include <unistd.h>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <thread>
 
