@@ -32,6 +32,16 @@ target_compile_definitions(vgt_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen")
 gtest_discover_tests(vgt_gui_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
 
+# The console over a vgt-runtime in another process (--connect), on a DDS domain of its own.
+if(TARGET vgt-runtime)
+  vgt_gui_test(vgt_remote_gui_tests test_remote_window.cpp)
+  target_compile_definitions(vgt_remote_gui_tests PRIVATE VGT_GUI_PLATFORM="offscreen"
+                             VGT_RUNTIME="$<TARGET_FILE:vgt-runtime>")
+  add_dependencies(vgt_remote_gui_tests vgt-runtime)
+  gtest_discover_tests(vgt_remote_gui_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "gui;distributed" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
+endif()
+
 # Teleoperation input: the gamepad through SDL's virtual joystick, the SpaceMouse through the
 # real libspnav against an emulated spacenavd.
 vgt_gui_test(vgt_teleop_tests test_teleop_gamepad.cpp test_teleop_spacemouse.cpp test_teleop_console.cpp
