@@ -48,4 +48,12 @@ if(TARGET vgt::remote_console AND TARGET vgt-runtime)
   vgt_set_warnings(vgt_remote_tests)
   gtest_discover_tests(vgt_remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds;distributed"
                        TIMEOUT 120)
+
+  # The protocol's encoding and the authority's rules, in one process; FakeConsole is the GUI
+  # tests' recording ConsoleBackend (Qt-free).
+  add_executable(vgt_console_wire_tests test_console_wire.cpp ../gui/fake_console.cpp)
+  target_link_libraries(vgt_console_wire_tests PRIVATE vgt::remote_console vgt::dds_types vgt::core
+                        GTest::gtest GTest::gtest_main)
+  vgt_set_warnings(vgt_console_wire_tests)
+  gtest_discover_tests(vgt_console_wire_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds;distributed")
 endif()
