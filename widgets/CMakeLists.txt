@@ -27,6 +27,8 @@ if(TARGET vgt::dds)
   add_library(vgt::remote_console ALIAS vgt_remote_console)
   set_target_properties(vgt_remote_console PROPERTIES OUTPUT_NAME vgt-remote-console)
   target_link_libraries(vgt_remote_console PUBLIC vgt::console_backend vgt::dds PRIVATE vgt::dds_types)
+  # The core's units (core/src/units.hpp): ROS 2's metres against the model's inches.
+  target_include_directories(vgt_remote_console PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
   vgt_set_warnings(vgt_remote_console)
 endif()
 

@@ -169,8 +169,9 @@ bool waitForRemote(remote::RemoteConsole& rc, const StartOptions& o, QString* er
   poll.start(20);
   loop.exec();
   if (!ok && error)
-    *error = QString("The remote runtime \"%1\" did not report a connected backend.\n\n"
-                     "State: %2\n%3")
+    *error = QString(
+                 "The remote runtime \"%1\" did not report a connected backend.\n\n"
+                 "State: %2\n%3")
                  .arg(o.connect, QString::fromStdString(s.backendState),
                       QString::fromStdString(s.backendMessage));
   return ok;

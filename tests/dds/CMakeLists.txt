@@ -40,7 +40,7 @@ if(TARGET vgt::remote_console AND TARGET vgt-runtime)
   vgt_set_warnings(vgt_remote_jogger)
 
   add_executable(vgt_remote_tests test_remote_console.cpp)
-  target_link_libraries(vgt_remote_tests PRIVATE vgt::remote_console vgt::core GTest::gtest
+  target_link_libraries(vgt_remote_tests PRIVATE vgt::remote_console vgt::dds_types vgt::core GTest::gtest
                         GTest::gtest_main Threads::Threads)
   target_compile_definitions(vgt_remote_tests PRIVATE VGT_RUNTIME="$<TARGET_FILE:vgt-runtime>"
                              VGT_REMOTE_JOGGER="$<TARGET_FILE:vgt_remote_jogger>")

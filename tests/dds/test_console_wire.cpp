@@ -61,7 +61,8 @@ void expectSame(const SentCommand& a, const SentCommand& b, const Manipulator& m
   // angles are degrees of roll, pitch and yaw: equal to within rounding.
   ASSERT_EQ(a.cell.names, b.cell.names);
   ASSERT_EQ(a.cell.obstacles.size(), b.cell.obstacles.size());
-  for (std::size_t i = 0; i < a.cell.obstacles.size(); ++i) expectNear(a.cell.obstacles[i], b.cell.obstacles[i]);
+  for (std::size_t i = 0; i < a.cell.obstacles.size(); ++i)
+    expectNear(a.cell.obstacles[i], b.cell.obstacles[i]);
   EXPECT_EQ(a.target.kind, b.target.kind);
   EXPECT_EQ(a.target.joints, b.target.joints);
   EXPECT_TRUE(a.target.pose.isApprox(b.target.pose, 1e-12));

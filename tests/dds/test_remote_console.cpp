@@ -10,6 +10,8 @@
 #include "vgt/widgets/remote/remote_console.hpp"
 #include "vgt/widgets/runtime_console.hpp"
 
+#include "geometry_msgs.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -291,6 +293,83 @@ TEST_F(Distributed, ALateJoinerReceivesTheEventHistory) {
     EXPECT_EQ(it->severity, e.severity);
   }
   EXPECT_TRUE(hasEvent(sl, "alice takes control"));
+}
+
+// A ROS 2 node's jog, as MoveIt Servo takes one: geometry_msgs/TwistStamped at 50 Hz.
+class TwistPublisher {
+ public:
+  TwistPublisher(int domain, const std::string& topic) {
+    Result<dds::Participant> p = dds::Participant::create(static_cast<dds_domainid_t>(domain));
+    EXPECT_TRUE(p) << (p ? "" : p.error());
+    participant_ = std::make_unique<dds::Participant>(std::move(*p));
+    topic_ = dds::Entity(dds_create_topic(participant_->handle(),
+                                          &geometry_msgs_msg_dds__TwistStamped__desc, topic.c_str(),
+                                          nullptr, nullptr));
+    writer_ =
+        dds::Entity(dds_create_writer(participant_->handle(), topic_.get(), nullptr, nullptr));
+    EXPECT_TRUE(writer_);
+  }
+  // Publishes linear z (m/s) in `frame` for `duration` s, polling `c` meanwhile.
+  void publish(double vz, const std::string& frame, double duration, RemoteConsole& c,
+               ConsoleState& s) {
+    std::string f = frame;
+    geometry_msgs_msg_dds__TwistStamped_ t{};
+    t.header.frame_id = f.data();
+    t.twist.linear.z = vz;
+    const auto until = Clock::now() + std::chrono::duration<double>(duration);
+    while (Clock::now() < until) {
+      dds_write(writer_.get(), &t);
+      c.snapshot(s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+ private:
+  std::unique_ptr<dds::Participant> participant_;
+  dds::Entity topic_, writer_;
+};
+
+TEST_F(Distributed, ATwistFromARos2NodeJogsOnlyWhileTheHolderHasExternalInputOn) {
+  auto a = console("alice");
+  ASSERT_TRUE(a);
+  ConsoleState s;
+  takeAndEnable(*a, s);
+  TwistPublisher ros(domain, "rt/" + name + "/delta_twist_cmds");
+  // Up, along z of {B}: the start configuration has theta2 at its lower limit, which a motion
+  // along x would need to pass.
+  const double vz = 0.02;  // m/s
+  // External input off: nothing moves, and the log says why.
+  const Eigen::Vector3d p0 = s.toolInBase.translation();
+  ros.publish(vz, "base", 0.5, *a, s);
+  EXPECT_EQ(s.mode, Mode::Enabled);
+  EXPECT_TRUE(s.toolInBase.translation().isApprox(p0, 1e-12));
+  EXPECT_TRUE(waitFor(*a, s, [](const ConsoleState& x) {
+    return hasEvent(x, "external twist refused: external input is off");
+  }));
+  a->setExternalInput(true);
+  ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) { return x.externalInput; }));
+  // A frame that is not {F}: refused.
+  ros.publish(vz, "world", 0.3, *a, s);
+  EXPECT_EQ(s.mode, Mode::Enabled);
+  EXPECT_TRUE(waitFor(*a, s, [](const ConsoleState& x) {
+    return hasEvent(x, "frame_id \"world\" is not the jog frame {F} (base)");
+  }));
+  // In {F}: {P} moves along z at the twist's speed times the operator's override, in inches.
+  ros.publish(vz, "base", 0.5, *a, s);
+  ASSERT_EQ(s.mode, Mode::Jogging);
+  const double t0 = s.time;
+  const Eigen::Vector3d p1 = s.toolInBase.translation();
+  ros.publish(vz, "base", 1.0, *a, s);
+  ASSERT_EQ(s.mode, Mode::Jogging);
+  const Eigen::Vector3d v = (s.toolInBase.translation() - p1) / (s.time - t0);
+  const double expected = vz / 0.0254 * s.speedOverride;
+  EXPECT_NEAR(v.z(), expected, 0.05 * expected) << v.transpose();
+  EXPECT_NEAR(v.x(), 0.0, 0.02 * expected);
+  EXPECT_NEAR(v.y(), 0.0, 0.02 * expected);
+  // The node stops publishing: the jog ends within the deadman.
+  const auto stopped = Clock::now();
+  ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) { return x.mode != Mode::Jogging; }));
+  EXPECT_LT(seconds(Clock::now() - stopped), s.deadmanTimeout + 2 * remote::kStatePeriod + 0.15);
 }
 
 TEST(DistributedConnect, NoRuntimeOfThatNameSaysSo) {

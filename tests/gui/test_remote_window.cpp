@@ -107,8 +107,8 @@ TEST_F(RemoteWindow, AnObserverSeesWhoHoldsControlAndCommandsOnlyTheEStop) {
     ASSERT_TRUE(estop);
     EXPECT_TRUE(estop->isEnabled());
     estop->trigger();
-    ASSERT_TRUE(waitUntil([&] { return w.hub()->state().estopLatched && sa.estopLatched; },
-                          heartbeat));
+    ASSERT_TRUE(
+        waitUntil([&] { return w.hub()->state().estopLatched && sa.estopLatched; }, heartbeat));
     EXPECT_EQ(sa.mode, Mode::Fault);
   }
 }

@@ -27,7 +27,8 @@ ControlAuthorityBar::ControlAuthorityBar(ConsoleCommands* commands, QWidget* par
   external_->setToolTip(
       tr("Accept Cartesian jogs (geometry_msgs/TwistStamped) from ROS 2 nodes, under the same "
          "deadman and limits, while this console holds control"));
-  connect(external_, &QAction::triggered, this, [this](bool on) { commands_->setExternalInput(on); });
+  connect(external_, &QAction::triggered, this,
+          [this](bool on) { commands_->setExternalInput(on); });
   setVisible(false);
 }
 
@@ -57,6 +58,8 @@ void ControlAuthorityBar::setState(const ConsoleState& s) {
     external_->setChecked(s.inControl && s.externalInput);
 }
 
-QString ControlAuthorityBar::text() const { return label_->text(); }
+QString ControlAuthorityBar::text() const {
+  return label_->text();
+}
 
 }  // namespace vgt::gui

@@ -1,12 +1,15 @@
 #include "vgt/widgets/remote/console_service.hpp"
 
+#include "units.hpp"
 #include "vgt/dds/ros_topics.hpp"
 
+#include "geometry_msgs.h"
 #include "vgt_console.h"
 
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <map>
 
 namespace vgt::remote {
@@ -29,6 +32,7 @@ struct ConsoleService::Impl {
   dds::Entity commandsTopic, stateTopic, eventsTopic, descriptionTopic;
   dds::Entity commands, state, events, description;
   dds::Entity waitset, readCondition;
+  dds::Entity twistTopic, twists, twistCondition;
   std::unique_ptr<dds::RosTopicPublisher> ros;
   ControlAuthority authority;
   StateMessage stateMessage;
@@ -48,6 +52,7 @@ struct ConsoleService::Impl {
   void refuse(const std::string& console, const std::string& who, const std::string& why,
               double now);
   void publish(double now);
+  void handleTwist(const geometry_msgs_msg_dds__TwistStamped_& t, double now);
 };
 
 Result<std::unique_ptr<ConsoleService>> ConsoleService::create(const dds::Participant& participant,
@@ -78,10 +83,24 @@ Result<std::unique_ptr<ConsoleService>> ConsoleService::create(const dds::Partic
     if (!e) return fail(topicName(name, m.topic) + ": " + e.error());
     *m.e = std::move(*e);
   }
+  // ROS 2 publishers are reliable or best effort; a best-effort reader matches both.
+  const std::string twistName = "rt/" + dds::rosName(name) + "/" + kExternalTwistTopic;
+  d->twistTopic = dds::Entity(dds_create_topic(p, &geometry_msgs_msg_dds__TwistStamped__desc,
+                                               twistName.c_str(), nullptr, nullptr));
+  if (!d->twistTopic)
+    return fail("DDS topic " + twistName + ": " + dds::errorText(d->twistTopic.get()));
+  {
+    dds_qos_t* q = makeQos(Stream::State, deadman);
+    d->twists = dds::Entity(dds_create_reader(p, d->twistTopic.get(), q, nullptr));
+    dds_delete_qos(q);
+  }
+  if (!d->twists) return fail("DDS reader " + twistName + ": " + dds::errorText(d->twists.get()));
   d->waitset = dds::Entity(dds_create_waitset(p));
   d->readCondition = dds::Entity(dds_create_readcondition(d->commands.get(), DDS_ANY_STATE));
-  if (!d->waitset || !d->readCondition ||
-      dds_waitset_attach(d->waitset.get(), d->readCondition.get(), 0) < 0)
+  d->twistCondition = dds::Entity(dds_create_readcondition(d->twists.get(), DDS_ANY_STATE));
+  if (!d->waitset || !d->readCondition || !d->twistCondition ||
+      dds_waitset_attach(d->waitset.get(), d->readCondition.get(), 0) < 0 ||
+      dds_waitset_attach(d->waitset.get(), d->twistCondition.get(), 1) < 0)
     return fail("DDS waitset on " + topicName(name, kCommandsTopic));
   if (d->options.rosTopics) {
     dds::RosTopicOptions ro;
@@ -176,6 +195,37 @@ void ConsoleService::Impl::handle(const vgt_console_Command& c, double now) {
     refuse(id, who, std::string(commandName(kind)) + ": " + r.error(), now);
 }
 
+void ConsoleService::Impl::handleTwist(const geometry_msgs_msg_dds__TwistStamped_& t, double now) {
+  const auto refused = [&](const std::string& why) {
+    ++stats.externalRefused;
+    double& last = refusalLogged[" external: " + why];
+    if (now - last < 1.0) return;
+    last = now;
+    console.noteWarning("external twist refused: " + why);
+  };
+  if (!authority.view().externalInput) return refused("external input is off");
+  const std::string frame = t.header.frame_id ? t.header.frame_id : "";
+  // {F} by the console's name for it, or {B} and {P} by theirs.
+  const bool sameFrame = frame == snapshot.frameName ||
+                         (frame == "B" && snapshot.frame.kind == ControlFrame::Kind::Base) ||
+                         (frame == "P" && snapshot.frame.kind == ControlFrame::Kind::Tool);
+  if (!sameFrame)
+    return refused("frame_id \"" + frame + "\" is not the jog frame {F} (" + snapshot.frameName +
+                   ")");
+  const gui::RuntimeConsole::Options& o = console.options();
+  Twist unit;
+  unit << t.twist.linear.x / kMetresPerInch / o.maxLinear,
+      t.twist.linear.y / kMetresPerInch / o.maxLinear,
+      t.twist.linear.z / kMetresPerInch / o.maxLinear, t.twist.angular.x / o.maxAngular,
+      t.twist.angular.y / o.maxAngular, t.twist.angular.z / o.maxAngular;
+  if (!unit.allFinite()) return refused("a value is not a finite number");
+  // Faster than the console's own jog allows: scaled down whole, so its direction is kept.
+  const double largest = unit.cwiseAbs().maxCoeff();
+  if (largest > 1.0) unit /= largest;
+  ++stats.externalTwists;
+  console.jogCartesian(unit);
+}
+
 void ConsoleService::Impl::publish(double now) {
   if (!console.snapshot(snapshot)) return;  // busy now: the next pass
   nextState = now + options.statePeriod;
@@ -218,11 +268,30 @@ void ConsoleService::spinOnce(double maxWait) {
                  now);
     dds_return_loan(d.commands.get(), samples.data(), n);
   }
+  for (;;) {
+    samples.fill(nullptr);
+    const dds_return_t n = dds_take(d.twists.get(), samples.data(), infos.data(), samples.size(),
+                                    static_cast<std::uint32_t>(samples.size()));
+    if (n <= 0) break;
+    now = steadyNow();
+    // Only the newest twist counts: the older ones of a burst were already superseded.
+    for (dds_return_t i = n - 1; i >= 0; --i)
+      if (infos[static_cast<std::size_t>(i)].valid_data) {
+        d.handleTwist(*static_cast<const geometry_msgs_msg_dds__TwistStamped_*>(
+                          samples[static_cast<std::size_t>(i)]),
+                      now);
+        break;
+      }
+    dds_return_loan(d.twists.get(), samples.data(), n);
+  }
   now = steadyNow();
   const double deadman = d.console.options().runtime.deadmanTimeout;
-  if (d.authority.lostHolder(now, deadman))
+  if (d.authority.lostHolder(now, deadman)) {
+    // Nobody watches the external input any more: it goes off with the holder's link.
+    d.authority.setExternalInput(d.authority.view().holder, false);
     d.console.holdLost("link lost to " + d.authority.view().holderName + ": nothing heard for " +
                        std::to_string(static_cast<int>(deadman * 1000)) + " ms");
+  }
   if (now >= d.nextState) d.publish(now);
 }
 

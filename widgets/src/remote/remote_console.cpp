@@ -162,7 +162,9 @@ std::shared_ptr<const Manipulator> RemoteConsole::manipulator() const {
 const std::string& RemoteConsole::consoleId() const {
   return d_->options.console;
 }
-const std::string& RemoteConsole::runtimeName() const { return d_->options.runtime; }
+const std::string& RemoteConsole::runtimeName() const {
+  return d_->options.runtime;
+}
 AuthorityView RemoteConsole::authority() const {
   return d_->authority;
 }

@@ -25,6 +25,13 @@
 
 namespace vgt::remote {
 
+// External jog input from ROS 2 nodes, in the manner of MoveIt Servo: geometry_msgs/TwistStamped
+// on "rt/<ns>/delta_twist_cmds" (ROS 2: /<ns>/delta_twist_cmds), in m/s and rad/s. Carried out
+// only while the console that holds control has switched external input on, in the jog frame
+// {F} that console has chosen (header.frame_id must name it), as a Cartesian jog under the same
+// deadman, override and limits; a holder whose link is lost switches it off.
+inline constexpr const char* kExternalTwistTopic = "delta_twist_cmds";
+
 struct ServiceOptions {
   std::string name;             // the runtime's name on the domain ("vgt/<name>/...")
   std::string descriptionJson;  // the manipulator description's text, for the consoles
@@ -38,6 +45,8 @@ struct ServiceStatistics {
   std::uint64_t deadlineMissed = 0;  // the commands reader's requested-deadline-missed count
   std::uint64_t statesPublished = 0;
   std::uint64_t eventsPublished = 0;
+  std::uint64_t externalTwists = 0;   // TwistStamped jogs carried out
+  std::uint64_t externalRefused = 0;  // TwistStamped samples refused (input off, frame, values)
 };
 
 class ConsoleService {
