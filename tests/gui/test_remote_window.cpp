@@ -3,6 +3,7 @@
 // is the real program, a child process on a DDS domain of this test's own over loopback.
 #include "../dds/child_process.hpp"
 #include "console_app.hpp"
+#include "gui_test_support.hpp"
 #include "main_window.hpp"
 #include "vgt/dds/participant.hpp"
 #include "vgt/widgets/console_hub.hpp"
@@ -99,6 +100,11 @@ TEST_F(RemoteWindow, AnObserverSeesWhoHoldsControlAndCommandsOnlyTheEStop) {
                           heartbeat))
         << w.authorityBar()->text().toStdString();
     EXPECT_TRUE(w.authorityBar()->isVisible());
+    // The bar as an observer sees it: amber, the holder named, Take control offered.
+    const QImage bar = w.authorityBar()->grab().toImage();
+    EXPECT_GT(test::countColor(bar, QColor("#ffb000"), 30), 500);
+    EXPECT_EQ(test::countColor(bar, QColor("#1a7f37"), 30), 0);
+    EXPECT_EQ(test::checkGolden(bar, "remote-bar-observer"), "");
     EXPECT_FALSE(w.jogPanel()->isEnabled());
     EXPECT_FALSE(w.consoleToolBar()->findChild<QSpinBox*>("override")->isEnabled());
     EXPECT_TRUE(w.windowTitle().contains(QString::fromStdString(name)));
@@ -128,11 +134,19 @@ TEST_F(RemoteWindow, TakingControlMakesTheViewsCommandTheRuntime) {
   ASSERT_TRUE(waitUntil([&] { return w.authorityBar()->text() == "Control: this console"; }));
   EXPECT_TRUE(w.jogPanel()->isEnabled());
   EXPECT_FALSE(take->isEnabled());
+  const QImage bar = w.authorityBar()->grab().toImage();
+  EXPECT_GT(test::countColor(bar, QColor("#1a7f37"), 30), 500);
+  EXPECT_EQ(test::countColor(bar, QColor("#ffb000"), 30), 0);
+  EXPECT_EQ(test::checkGolden(bar, "remote-bar-holder"), "");
   // The toolbar's Enable reaches the runtime in the other process.
   QAction* enable = w.consoleToolBar()->findChild<QAction*>("enable");
   ASSERT_TRUE(enable && enable->isEnabled());
   enable->trigger();
   ASSERT_TRUE(waitUntil([&] { return w.hub()->state().mode == Mode::Enabled; }));
+  // The whole window, for the user guide (update-doc-images.sh), at the guide's size.
+  w.resize(1280, 760);
+  QTest::qWait(200);
+  w.grab().save(test::artifactPath("console-remote"));
   // Releasing gives control up: the views go read-only again.
   w.authorityBar()->findChild<QAction*>("releaseControl")->trigger();
   ASSERT_TRUE(waitUntil([&] { return !w.jogPanel()->isEnabled(); }));

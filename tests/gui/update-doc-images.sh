@@ -18,6 +18,8 @@ ctest --test-dir "$build" -R '^CellObjective\.' --output-on-failure
 ctest --test-dir "$build" -R 'TeleopPanelView\.DisplayShows' --output-on-failure
 # The replay window with its timeline (offscreen, a run of the simulated SERS recorded into an MCAP file).
 ctest --test-dir "$build" -R '^ReplayWindow\.Screenshot$' --output-on-failure
+# The console over vgt-runtime in another process, holding control (offscreen).
+ctest --test-dir "$build" -R '^RemoteWindow\.TakingControl' --output-on-failure
 art="$build/gui-artifacts"
 cp "$art/console-selftest-window.png" docs/images/console-window.png
 cp "$art/console-view3d-start.png" docs/images/console-view3d-start.png
@@ -27,4 +29,5 @@ cp "$art/console-cell-jog-without.png" docs/images/console-cell-jog-without.png
 cp "$art/console-cell-jog-with.png" docs/images/console-cell-jog-with.png
 cp "$art/teleop-input.png" docs/images/teleop-input.png
 cp "$art/console-replay.png" docs/images/console-replay.png
+cp "$art/console-remote.png" docs/images/console-remote.png
 echo "docs/images updated from $art"
