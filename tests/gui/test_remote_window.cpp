@@ -36,7 +36,7 @@ class RemoteWindow : public ::testing::Test {
     domain = 1 + getpid() % 200;
     name = "gui_" + std::to_string(getpid());
     log = (std::filesystem::temp_directory_path() / (name + ".log")).string();
-    runtime = std::make_unique<test::ChildProcess>(
+    runtime = std::make_unique<vgt::test::ChildProcess>(
         std::vector<std::string>{VGT_RUNTIME, "--name", name, "--domain", std::to_string(domain),
                                  "--no-record", "--realtime-priority", "0"},
         log);
@@ -79,7 +79,7 @@ class RemoteWindow : public ::testing::Test {
 
   int domain = 0;
   std::string name, log;
-  std::unique_ptr<test::ChildProcess> runtime;
+  std::unique_ptr<vgt::test::ChildProcess> runtime;
 };
 
 TEST_F(RemoteWindow, AnObserverSeesWhoHoldsControlAndCommandsOnlyTheEStop) {
@@ -102,9 +102,9 @@ TEST_F(RemoteWindow, AnObserverSeesWhoHoldsControlAndCommandsOnlyTheEStop) {
     EXPECT_TRUE(w.authorityBar()->isVisible());
     // The bar as an observer sees it: amber, the holder named, Take control offered.
     const QImage bar = w.authorityBar()->grab().toImage();
-    EXPECT_GT(test::countColor(bar, QColor("#ffb000"), 30), 500);
-    EXPECT_EQ(test::countColor(bar, QColor("#1a7f37"), 30), 0);
-    EXPECT_EQ(test::checkGolden(bar, "remote-bar-observer"), "");
+    EXPECT_GT(gui::test::countColor(bar, QColor("#ffb000"), 30), 500);
+    EXPECT_EQ(gui::test::countColor(bar, QColor("#1a7f37"), 30), 0);
+    EXPECT_EQ(gui::test::checkGolden(bar, "remote-bar-observer"), "");
     EXPECT_FALSE(w.jogPanel()->isEnabled());
     EXPECT_FALSE(w.consoleToolBar()->findChild<QSpinBox*>("override")->isEnabled());
     EXPECT_TRUE(w.windowTitle().contains(QString::fromStdString(name)));
@@ -135,9 +135,9 @@ TEST_F(RemoteWindow, TakingControlMakesTheViewsCommandTheRuntime) {
   EXPECT_TRUE(w.jogPanel()->isEnabled());
   EXPECT_FALSE(take->isEnabled());
   const QImage bar = w.authorityBar()->grab().toImage();
-  EXPECT_GT(test::countColor(bar, QColor("#1a7f37"), 30), 500);
-  EXPECT_EQ(test::countColor(bar, QColor("#ffb000"), 30), 0);
-  EXPECT_EQ(test::checkGolden(bar, "remote-bar-holder"), "");
+  EXPECT_GT(gui::test::countColor(bar, QColor("#1a7f37"), 30), 500);
+  EXPECT_EQ(gui::test::countColor(bar, QColor("#ffb000"), 30), 0);
+  EXPECT_EQ(gui::test::checkGolden(bar, "remote-bar-holder"), "");
   // The toolbar's Enable reaches the runtime in the other process.
   QAction* enable = w.consoleToolBar()->findChild<QAction*>("enable");
   ASSERT_TRUE(enable && enable->isEnabled());
@@ -146,7 +146,7 @@ TEST_F(RemoteWindow, TakingControlMakesTheViewsCommandTheRuntime) {
   // The whole window, for the user guide (update-doc-images.sh), at the guide's size.
   w.resize(1280, 760);
   QTest::qWait(200);
-  w.grab().save(test::artifactPath("console-remote"));
+  w.grab().save(gui::test::artifactPath("console-remote"));
   // Releasing gives control up: the views go read-only again.
   w.authorityBar()->findChild<QAction*>("releaseControl")->trigger();
   ASSERT_TRUE(waitUntil([&] { return !w.jogPanel()->isEnabled(); }));

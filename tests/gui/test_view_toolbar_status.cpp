@@ -125,6 +125,47 @@ TEST_F(ToolBarView, LimitAndNullSpaceChoicesSendTheCoreValues) {
   EXPECT_DOUBLE_EQ(fake.latest()->value, 0.35);
 }
 
+TEST_F(ToolBarView, TheChoosersShowSettingsTheStateChangesWithoutSendingThem) {
+  // Settings the backend reports that this toolbar did not choose: a replay's recorded
+  // commands, another console's.
+  auto* frame = child<QComboBox>("jogFrame");
+  auto* limits = child<QComboBox>("limitMode");
+  auto* ns = child<QComboBox>("nullSpace");
+  auto* gain = child<QDoubleSpinBox>("nullSpaceGain");
+  fake.sent.clear();
+  ConsoleState s = fake.state;
+  Pose p = Pose::Identity();
+  p.translation() = Eigen::Vector3d(10, 20, 30);
+  s.frame = ControlFrame::user(p);
+  s.frameName = "fixture";
+  s.limitMode = LimitMode::Sns;
+  s.nullSpace = NullSpaceObjective::Limits;
+  s.nullSpaceGain = 0.35;
+  serve(s);
+  EXPECT_EQ(frame->currentText(), "fixture");
+  EXPECT_EQ(limits->currentText(), "sns");
+  EXPECT_EQ(ns->currentText(), "limits");
+  EXPECT_DOUBLE_EQ(gain->value(), 0.35);
+  EXPECT_EQ(fake.sequence(), "");  // shown, not sent back
+  // Choosing the listed user frame again sends its pose as the state gave it.
+  choose(frame, frame->findText("fixture"));
+  ASSERT_EQ(fake.sequence(), "JogFrame");
+  EXPECT_TRUE(fake.latest()->frame.pose.isApprox(p));
+  // The operator's own choice stands while the backend has not reported it yet...
+  fake.sent.clear();
+  limits->setCurrentIndex(limits->findText("scale"));
+  serve(s);  // still sns
+  EXPECT_EQ(limits->currentText(), "scale");
+  // ...and a later change of the state is shown.
+  s.limitMode = LimitMode::Stop;
+  s.frame = ControlFrame::tool();
+  s.frameName = "tool";
+  serve(s);
+  EXPECT_EQ(limits->currentText(), "stop");
+  EXPECT_EQ(frame->currentIndex(), 1);
+  EXPECT_EQ(fake.sequence(), "LimitMode");  // only the operator's scale
+}
+
 TEST_F(ToolBarView, EnableFollowsTheModeAndEstopIsSent) {
   QAction* enable = bar->enableAction();
   EXPECT_TRUE(enable->isChecked());  // the fake is Enabled

@@ -205,8 +205,42 @@ void ConsoleToolBar::applyFrame() {
   }
 }
 
+void ConsoleToolBar::showSettings(const ConsoleState& s) {
+  const Shown now{s.frameName, s.limitMode, s.nullSpace, s.nullSpaceGain};
+  const bool first = !shown_;
+  if (first || shown_->frameName != now.frameName) {
+    int index = s.frame.kind == ControlFrame::Kind::Tool ? 1 : 0;
+    if (s.frame.kind == ControlFrame::Kind::User) {
+      const auto it = std::find_if(userFrames_.begin(), userFrames_.end(),
+                                   [&](const UserFrame& u) { return u.name == s.frameName; });
+      if (it == userFrames_.end()) {
+        // A frame this toolbar did not make (recorded, or another console's): listed, not sent.
+        userFrames_.push_back({s.frameName, s.frame.pose});
+        frame_->insertItem(frame_->count() - 2, QString::fromStdString(s.frameName));
+        index = frame_->count() - 3;
+      } else {
+        index = 2 + static_cast<int>(it - userFrames_.begin());
+      }
+    }
+    const QSignalBlocker block(frame_);
+    frame_->setCurrentIndex(index);
+  }
+  if (first || shown_->limitMode != now.limitMode) {
+    const QSignalBlocker block(limits_);
+    limits_->setCurrentIndex(static_cast<int>(s.limitMode));
+  }
+  if (first || shown_->nullSpace != now.nullSpace || shown_->gain != now.gain) {
+    const QSignalBlocker b1(nullSpace_), b2(gain_);
+    nullSpace_->setCurrentIndex(static_cast<int>(s.nullSpace));
+    // No objective carries no gain: the spin box keeps the operator's for the next one.
+    if (s.nullSpace != NullSpaceObjective::None) gain_->setValue(s.nullSpaceGain);
+  }
+  shown_ = now;
+}
+
 void ConsoleToolBar::setState(const ConsoleState& s) {
   state_ = s;
+  showSettings(s);
   const bool enabled = s.mode != Mode::Disabled && s.mode != Mode::Fault;
   if (enable_->isChecked() != enabled) enable_->setChecked(enabled);
   enable_->setEnabled(s.inControl && s.mode != Mode::Fault);

@@ -34,6 +34,7 @@ ReplayConsole::~ReplayConsole() = default;
 bool ReplayConsole::snapshot(ConsoleState& out) {
   if (!built_ || clock_.position() != shownAt_) rebuild(state_);
   out = state_;
+  out.inControl = false;  // a recording commands nothing: the views say so by being read-only
   return true;
 }
 

@@ -7,6 +7,7 @@
 
 #include <QToolBar>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,17 @@ class ConsoleToolBar : public QToolBar {
   };
   std::vector<UserFrame> userFrames_;
   ConsoleState state_;
+  // The settings as the last state gave them: the choosers follow a change of the state (a
+  // replay's recorded command, another console's), never undo the operator's own choice
+  // before the backend has reported it.
+  struct Shown {
+    std::string frameName;
+    LimitMode limitMode = LimitMode::Stop;
+    NullSpaceObjective nullSpace = NullSpaceObjective::None;
+    double gain = 0.0;
+  };
+  std::optional<Shown> shown_;
+  void showSettings(const ConsoleState& s);
 };
 
 }  // namespace vgt::gui
