@@ -27,3 +27,21 @@ if(TARGET vgt_dds)
   target_link_libraries(vgt_dds_bench PRIVATE vgt::dds vgt::dds_types vgt::core benchmark::benchmark)
   vgt_set_warnings(vgt_dds_bench)
 endif()
+
+# Command-to-bus latency over loopback DDS, with a console in a process of its own
+# (remote_pinger.cpp), and the same commands posted in-process (docs/performance.md,
+# "Distributed operation"). Not part of ctest: run build/<preset>/tests/bench/vgt_remote_latency_bench.
+if(TARGET vgt::remote_console)
+  add_executable(vgt_remote_pinger remote_pinger.cpp)
+  target_link_libraries(vgt_remote_pinger PRIVATE vgt::remote_console vgt::dds_types)
+  vgt_set_warnings(vgt_remote_pinger)
+
+  add_executable(vgt_remote_latency_bench bench_remote_latency.cpp)
+  target_link_libraries(vgt_remote_latency_bench PRIVATE vgt::remote_console vgt::dds_types
+                        vgt::core benchmark::benchmark)
+  target_include_directories(vgt_remote_latency_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds)
+  target_compile_definitions(vgt_remote_latency_bench PRIVATE
+                             VGT_REMOTE_PINGER="$<TARGET_FILE:vgt_remote_pinger>")
+  add_dependencies(vgt_remote_latency_bench vgt_remote_pinger)
+  vgt_set_warnings(vgt_remote_latency_bench)
+endif()

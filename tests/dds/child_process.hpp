@@ -35,6 +35,15 @@ class ChildProcess {
   ChildProcess& operator=(const ChildProcess&) = delete;
 
   bool started() const { return pid_ > 0; }
+  // Whether it still runs, without waiting; once it has ended, stop() returns its exit status.
+  bool running() {
+    if (pid_ <= 0) return false;
+    int st = 0;
+    if (waitpid(pid_, &st, WNOHANG) != pid_) return true;
+    status_ = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    pid_ = -1;
+    return false;
+  }
   void signal(int sig) {
     if (pid_ > 0) ::kill(pid_, sig);
   }
