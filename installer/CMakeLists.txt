@@ -72,7 +72,7 @@ endif()
 
 # Man pages, one per program that this build makes, with the version and date filled in.
 set(VGT_MAN_GZ)
-foreach(page vgt-console vgt-sim vgt-drive-sim)
+foreach(page vgt-console vgt-sim vgt-drive-sim vgt-runtime)
   configure_file("man/${page}.1" "${gen}/man/${page}.1" @ONLY)
   vgt_gzip_file("${gen}/man/${page}.1" "${gen}/man/${page}.1.gz")
   if(TARGET ${page})
@@ -80,6 +80,35 @@ foreach(page vgt-console vgt-sim vgt-drive-sim)
   endif()
 endforeach()
 install(FILES ${VGT_MAN_GZ} DESTINATION "${CMAKE_INSTALL_MANDIR}/man1" COMPONENT runtime)
+
+# vgt-runtime as a systemd service (installer/systemd; docs/distributed.md): the unit, its
+# settings (/etc/default/vgt-runtime) and a Cyclone DDS template for a site network
+# (/etc/vgt/cyclonedds.xml). Under the /usr prefix (the packages: CPack installs the .deb's
+# tree with DESTDIR and the prefix /usr) they go where Debian keeps them, outside the prefix;
+# under any other prefix (cmake --install --prefix DIR, the tarball) below it, so that
+# installing into a scratch prefix never writes to the host's /etc.
+set(VGT_RUNTIME_CONFFILES /etc/default/vgt-runtime /etc/vgt/cyclonedds.xml)
+if(TARGET vgt-runtime)
+  set(sd "${CMAKE_CURRENT_SOURCE_DIR}/systemd")
+  install(CODE "
+    if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+      set(vgt_etc /etc)
+      set(vgt_units /lib/systemd/system)
+    else()
+      set(vgt_etc \"\${CMAKE_INSTALL_PREFIX}/etc\")
+      set(vgt_units \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\")
+    endif()
+    set(vgt_mode PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ)
+    file(INSTALL \"${sd}/vgt-runtime.service\" DESTINATION \"\${vgt_units}\" \${vgt_mode})
+    file(INSTALL \"${sd}/vgt-runtime.default\" DESTINATION \"\${vgt_etc}/default\"
+         RENAME vgt-runtime \${vgt_mode})
+    file(INSTALL \"${sd}/cyclonedds.xml\" DESTINATION \"\${vgt_etc}/vgt\" \${vgt_mode})
+  " COMPONENT runtime)
+  # dpkg keeps an administrator's changes to them on upgrade (lintian: file-in-etc-not-marked-
+  # as-conffile).
+  list(JOIN VGT_RUNTIME_CONFFILES "\n" conffiles)
+  file(WRITE "${gen}/conffiles" "${conffiles}\n")
+endif()
 
 # Icon: the SVG as drawn, and PNG sizes rendered from it at build time by a small Qt SVG
 # program (tools/svg2png.cpp); without Qt SVG, by rsvg-convert (Debian librsvg2-bin).
@@ -151,6 +180,7 @@ endforeach()
 
 add_custom_target(vgt_install_data ALL
   DEPENDS "${gen}/man/vgt-console.1.gz" "${gen}/man/vgt-sim.1.gz" "${gen}/man/vgt-drive-sim.1.gz"
+          "${gen}/man/vgt-runtime.1.gz"
           ${VGT_ICON_PNGS} "${gen}/changelog.Debian.gz"
   COMMENT "Man pages, icons and Debian documentation for the packages")
 
@@ -213,6 +243,10 @@ set(CPACK_DEBIAN_CONSOLE_PACKAGE_SECTION science)
 # only the VNC platform). Each plugin package is named here unless a packaged program
 # already links its library, in which case dpkg-shlibdeps lists it.
 set(CPACK_DEBIAN_CONSOLE_PACKAGE_SHLIBDEPS ON)
+if(TARGET vgt-runtime)
+  set(CPACK_DEBIAN_CONSOLE_PACKAGE_CONTROL_EXTRA "${gen}/conffiles")
+  set(CPACK_DEBIAN_CONSOLE_PACKAGE_CONTROL_STRICT_PERMISSION TRUE)
+endif()
 function(vgt_collect_links target out)  # every target a target links, transitively
   set(seen ${${out}})
   set(queue ${target})
@@ -251,7 +285,7 @@ function(vgt_collect_links target out)  # every target a target links, transitiv
   set(${out} ${seen} PARENT_SCOPE)
 endfunction()
 set(VGT_PACKAGED_LINKS)
-foreach(program vgt-console vgt-sim vgt-drive-sim)
+foreach(program vgt-console vgt-sim vgt-drive-sim vgt-runtime)
   if(TARGET ${program})
     vgt_collect_links(${program} VGT_PACKAGED_LINKS)
   endif()
@@ -270,7 +304,7 @@ macro(vgt_plugin_depends needed_by qt_target package)
 endmacro()
 vgt_plugin_depends("vgt-console" Qt6::Gui libqt6gui6)                    # platforms
 vgt_plugin_depends("vgt-console" Qt6::3DRender libqt63drender6)          # Qt 3D renderers
-vgt_plugin_depends("vgt-console;vgt-drive-sim" Qt6::SerialBus libqt6serialbus6)  # CAN buses
+vgt_plugin_depends("vgt-console;vgt-drive-sim;vgt-runtime" Qt6::SerialBus libqt6serialbus6)  # CAN buses
 # The teleoperation input opens SDL2 (gamepads) and libspnav (the SpaceMouse) at run time
 # (widgets/src/teleop/sdl_api.hpp), which dpkg-shlibdeps cannot see: they are declared here.
 if(TARGET vgt-console)
@@ -301,7 +335,9 @@ and limit readouts, and waypoint teaching and playback, on a simulated
 manipulator or on CANopen (CiA 402) drives over a CAN bus.
 .
 The package also contains vgt-sim, the command-line kinematics and headless
-simulation tool, and vgt-drive-sim, an emulator of the CANopen drives.")
+simulation tool, vgt-drive-sim, an emulator of the CANopen drives, and
+vgt-runtime, the control loop as a headless service next to the bus, which
+consoles on other machines connect to over DDS, with its systemd unit.")
 
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME ${VGT_DEB_DEV_NAME})
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)

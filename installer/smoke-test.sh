@@ -10,6 +10,9 @@
 #      vgt-sim real-to-virtual --real 0,1,45,45,45,34.62,34.62,34.62  -> r1 = 26.64, r2 = 20.72
 #      xvfb-run vgt-console --self-test DIR/self-test.png              -> exit 0 and a PNG
 #      vgt-drive-sim --help                                            -> exit 0 and a usage text
+#      vgt-runtime --help, and vgt-runtime on loopback with the packaged cyclonedds.xml
+#      (its interface set to lo)                                      -> serves, stops on SIGTERM
+#    and checks vgt-runtime's systemd unit with systemd-analyze verify.
 #    A program that this build does not make (vgt-console and vgt-drive-sim need Qt) is skipped
 #    with a message; vgt-sim is required.
 # 4. Checks that the -dev package holds the public headers and none of the core's own, and
@@ -148,6 +151,24 @@ if [[ -x "$ROOT/usr/bin/vgt-drive-sim" ]]; then
 else
   skip "man page of vgt-drive-sim: the program is not in this build"
 fi
+# vgt-runtime's service: the unit where Debian keeps units, its settings as conffiles (dpkg
+# keeps an administrator's edits), and the DDS library it links in Depends.
+RUNTIME_CONFFILES="/etc/default/vgt-runtime /etc/vgt/cyclonedds.xml"
+if [[ -x "$ROOT/usr/bin/vgt-runtime" ]]; then
+  for f in usr/share/man/man1/vgt-runtime.1.gz lib/systemd/system/vgt-runtime.service $RUNTIME_CONFFILES; do
+    expect_file "${f#/}"
+  done
+  if [[ -n "$console_deb" ]]; then
+    conffiles=$(dpkg-deb --info "$console_deb" conffiles 2>/dev/null)
+    for f in $RUNTIME_CONFFILES; do
+      grep -qx "$f" <<< "$conffiles" && pass "conffile $f" || fail "$f is not a conffile (conffiles: $conffiles)"
+    done
+    [[ "$dep_names" == *" libddsc0debian "* ]] && pass "Depends has libddsc0debian (Cyclone DDS, vgt-runtime)" \
+      || fail "Depends lacks libddsc0debian: $depends"
+  fi
+else
+  skip "vgt-runtime's unit, settings and man page: the program is not in this build"
+fi
 command -v man > /dev/null || skip "man pages not checked: man (Debian package man-db) is not installed"
 command -v man > /dev/null && for page in "$ROOT"/usr/share/man/man1/*.1.gz; do
   warnings=$(LC_ALL=C.UTF-8 MANWIDTH=80 man --warnings -E UTF-8 -l -Tutf8 -Z "$page" 2>&1 > /dev/null)
@@ -258,6 +279,62 @@ if [[ -x "$BIN/vgt-drive-sim" ]]; then
   if [[ $rc -eq 0 && -n "$out" ]]; then pass "vgt-drive-sim --help"; else fail "vgt-drive-sim --help exited $rc"; fi
 else
   skip "vgt-drive-sim: not in this build (it needs Qt, VGT_BUILD_GUI=ON)"
+fi
+
+echo "== vgt-runtime"
+if [[ -x "$BIN/vgt-runtime" ]]; then
+  out=$(timeout 30 "$BIN/vgt-runtime" --help 2>&1)
+  rc=$?
+  if [[ $rc -eq 0 ]] && grep -q -- "--record-dir" <<< "$out"; then
+    pass "vgt-runtime --help"
+  else
+    fail "vgt-runtime --help exited $rc: $(head -n 3 <<< "$out")"
+  fi
+  # The packaged DDS template, with its interface set to loopback (the only one a test may
+  # use): it must parse, and the runtime must serve with it and stop cleanly on SIGTERM.
+  xml=$WORK_DIR/cyclonedds-lo.xml
+  sed 's/<NetworkInterface name="[^"]*"/<NetworkInterface name="lo"/' "$ROOT/etc/vgt/cyclonedds.xml" > "$xml"
+  log=$WORK_DIR/vgt-runtime.log
+  CYCLONEDDS_URI="file://$xml" "$BIN/vgt-runtime" --no-record --realtime-priority 0 \
+    --domain $((1 + $$ % 200)) --name "smoke_$$" > "$log" 2>&1 &
+  pid=$!
+  for _ in $(seq 100); do grep -q "serving" "$log" && break; kill -0 $pid 2> /dev/null || break; sleep 0.1; done
+  if grep -q "serving" "$log"; then
+    kill -TERM $pid
+    wait $pid
+    rc=$?
+    [[ $rc -eq 0 ]] && pass "vgt-runtime served with the packaged cyclonedds.xml and stopped on SIGTERM" \
+      || { cat "$log"; fail "vgt-runtime exited $rc on SIGTERM"; }
+  else
+    kill -KILL $pid 2> /dev/null
+    wait $pid 2> /dev/null
+    cat "$log"
+    fail "vgt-runtime did not serve with the packaged cyclonedds.xml"
+  fi
+  # systemd-analyze verify reads unit files without a running systemd. In a root of its own:
+  # the packaged unit and program, and the host's targets and slices, which the unit's
+  # dependencies (multi-user.target, network-online.target, system.slice) resolve to. It exits
+  # 0 on mere warnings (unknown keys, bad values), so any output fails too. The man page is
+  # looked up on the host's man path, not the root's: that check is off (the page is checked
+  # above).
+  if command -v systemd-analyze > /dev/null; then
+    vroot=$WORK_DIR/systemd-root
+    mkdir -p "$vroot/usr/bin" "$vroot/lib/systemd/system"
+    cp "$BIN/vgt-runtime" "$vroot/usr/bin/"
+    cp "$ROOT/lib/systemd/system/vgt-runtime.service" "$vroot/lib/systemd/system/"
+    for u in /lib/systemd/system/*.target /lib/systemd/system/*.slice; do cp -P "$u" "$vroot/lib/systemd/system/"; done
+    out=$(systemd-analyze verify --man=no --root="$vroot" vgt-runtime.service 2>&1)
+    rc=$?
+    if [[ $rc -eq 0 && -z "$out" ]]; then
+      pass "systemd-analyze verify vgt-runtime.service"
+    else
+      fail "systemd-analyze verify vgt-runtime.service (exit $rc): $out"
+    fi
+  else
+    skip "systemd-analyze not installed (Debian package systemd): the unit is not verified"
+  fi
+else
+  skip "vgt-runtime: not in this build (it needs Cyclone DDS and Qt Core)"
 fi
 
 # ---------------------------------------------------------------- 4. the -dev package
