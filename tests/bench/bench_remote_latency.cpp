@@ -232,6 +232,7 @@ void BM_CommandToBusLatency(benchmark::State& state) {
   gui::RuntimeConsole::Options ro;
   ro.backend = "bench-stamped";
   ro.backendOptions.configDescription = "sers-8dof";
+  ro.runtime.realtimePriority = 20;  // vgt-runtime's default; counter fifo: whether it got it
   auto made = gui::RuntimeConsole::create(m, ro);
   auto participant = dds::Participant::create(domain);
   if (!made || !participant) {
@@ -254,6 +255,15 @@ void BM_CommandToBusLatency(benchmark::State& state) {
     return;
   }
   console.connect();
+  // Connected, and whether the loop got its real-time priority (the event says).
+  gui::ConsoleState first;
+  for (int i = 0; i < 500 && !first.connected; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    console.snapshot(first);
+  }
+  const bool fifo = std::any_of(first.events.begin(), first.events.end(), [](const auto& e) {
+    return e.text.find("(SCHED_FIFO)") != std::string::npos;
+  });
   const auto dir =
       std::filesystem::temp_directory_path() / ("vgt-bench-" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
@@ -327,6 +337,7 @@ void BM_CommandToBusLatency(benchmark::State& state) {
     state.counters["period_ms"] = s.loop.nominalPeriod * 1e3;
     state.counters["period_p99_ms"] = s.loop.periodP99 * 1e3;
     state.counters["overruns"] = static_cast<double>(s.loop.overruns);
+    state.counters["fifo"] = fifo ? 1.0 : 0.0;
   }
   std::filesystem::remove_all(dir);
 }
