@@ -302,6 +302,12 @@ void BM_CommandToBusLatency(benchmark::State& state) {
     gui::ConsoleState s;
     console.snapshot(s);
     if (s.mode == Mode::Disabled) console.enable(true);
+    // The jog running before the first reversal, as the pinger starts.
+    for (int i = 0; i < 250 && s.mode != Mode::Jogging; ++i) {
+      console.jogReal(kJoint, kRate);
+      std::this_thread::sleep_for(kTick);
+      console.snapshot(s);
+    }
     std::vector<Reversal> posted;
     posted.reserve(kReversals);
     const std::size_t directFrom = busLog().size();
