@@ -46,7 +46,7 @@ if(TARGET vgt::remote_console AND TARGET vgt-runtime)
                              VGT_REMOTE_JOGGER="$<TARGET_FILE:vgt_remote_jogger>")
   add_dependencies(vgt_remote_tests vgt-runtime vgt_remote_jogger)
   vgt_set_warnings(vgt_remote_tests)
-  gtest_discover_tests(vgt_remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds;distributed"
+  gtest_discover_tests(vgt_remote_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds"
                        TIMEOUT 120)
 
   # The protocol's encoding and the authority's rules, in one process; FakeConsole is the GUI
@@ -55,5 +55,5 @@ if(TARGET vgt::remote_console AND TARGET vgt-runtime)
   target_link_libraries(vgt_console_wire_tests PRIVATE vgt::remote_console vgt::dds_types vgt::core
                         GTest::gtest GTest::gtest_main)
   vgt_set_warnings(vgt_console_wire_tests)
-  gtest_discover_tests(vgt_console_wire_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds;distributed")
+  gtest_discover_tests(vgt_console_wire_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "dds")
 endif()

@@ -39,7 +39,7 @@ if(TARGET vgt-runtime)
                              VGT_RUNTIME="$<TARGET_FILE:vgt-runtime>")
   add_dependencies(vgt_remote_gui_tests vgt-runtime)
   gtest_discover_tests(vgt_remote_gui_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "gui;distributed" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
+    PROPERTIES LABELS "gui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${VGT_GUI_LSAN}")
 endif()
 
 # Teleoperation input: the gamepad through SDL's virtual joystick, the SpaceMouse through the
