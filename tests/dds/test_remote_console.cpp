@@ -7,6 +7,7 @@
 
 #include "vgt/config.hpp"
 #include "vgt/dds/participant.hpp"
+#include "vgt/runtime/program.hpp"
 #include "vgt/widgets/remote/remote_console.hpp"
 #include "vgt/widgets/runtime_console.hpp"
 
@@ -268,6 +269,65 @@ TEST_F(Distributed, AnObserversEStopHoldsTheMachine) {
   holdJog(*a, 0, 0.5, 0.3, sa);
   EXPECT_EQ(sa.realCommanded[0], l);
   EXPECT_EQ(sa.mode, Mode::Fault);
+}
+
+TEST_F(Distributed, AProgramHeldFromAConsoleEndsAtItsWaypoint) {
+  auto a = console("alice");
+  ASSERT_TRUE(a);
+  ConsoleState s;
+  takeAndEnable(*a, s);
+  // A waypoint away from the start: the base joints turned, the battens as they are.
+  const Manipulator& m = *a->manipulator();
+  const JointVector start = s.realMeasured;
+  JointVector real = start;
+  real[0] += 0.3;
+  real[1] += 0.3;
+  JointVector phi;
+  ASSERT_EQ(m.realToVirtual(real, phi), KinematicsStatus::Ok);
+  auto program = std::make_shared<Program>();
+  program->name = "remote";
+  program->manipulator = m.name();
+  program->waypoints.push_back(teachWaypoint("turned", m, phi, real));
+  program->waypoints.back().speed = 1.0;
+  a->setSpeedOverride(1.0);
+  a->playProgram(program, 0, false);
+  // Held, as the waypoints panel holds it: refreshed until the program has ended.
+  bool played = false;
+  const auto until = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < until) {
+    a->refreshHold();
+    a->snapshot(s);
+    played = played || s.mode == Mode::PlayingProgram;
+    if (played && s.mode == Mode::Enabled) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(played);
+  ASSERT_EQ(s.mode, Mode::Enabled) << s.stopReason;
+  for (int j = 0; j < m.realDof(); ++j)
+    EXPECT_NEAR(s.realCommanded[j], real[j], kWaypointJointTolerance) << m.realNames()[j];
+  EXPECT_GT(s.realCommanded[0] - start[0], 0.3 - kWaypointJointTolerance);
+}
+
+TEST_F(Distributed, TheHolderAcknowledgesAndResetsAFault) {
+  auto a = console("alice");
+  ASSERT_TRUE(a);
+  ConsoleState s;
+  takeAndEnable(*a, s);
+  a->estop();
+  ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) { return x.mode == Mode::Fault; }));
+  EXPECT_FALSE(s.faultReason.empty());
+  // Not acknowledged yet: the reset is refused by the runtime, as with a console of its own.
+  ASSERT_TRUE(std::any_of(s.events.begin(), s.events.end(),
+                          [](const gui::ConsoleEvent& e) { return !e.acknowledged; }));
+  a->acknowledge(0);
+  ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) {
+    return std::all_of(x.events.begin(), x.events.end(),
+                       [](const gui::ConsoleEvent& e) { return e.acknowledged; });
+  }));
+  a->reset();
+  ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) { return x.mode == Mode::Disabled; }))
+      << gui::modeLabel(s.mode);
+  EXPECT_FALSE(s.estopLatched);
 }
 
 TEST_F(Distributed, ALateJoinerReceivesTheEventHistory) {

@@ -3,13 +3,16 @@
 // the start dialog instead of crashing or hanging.
 #include "console_app.hpp"
 #include "gui_test_support.hpp"
+#include "vgt/dds/participant.hpp"
 
 #include <gtest/gtest.h>
 
 #include <QApplication>
 #include <QElapsedTimer>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMessageBox>
+#include <QRadioButton>
 #include <QTemporaryDir>
 #include <QTimer>
 
@@ -108,6 +111,40 @@ TEST(Startup, FlagsSkipTheDialogAndBadInputIsReported) {
   EXPECT_EQ(again.options().canPlugin, "virtualcan");
   EXPECT_EQ(again.options().canInterface, can.canInterface);
   EXPECT_EQ(again.options().canBitrate, 250000);
+}
+
+TEST(Startup, ARemoteRuntimeIsChosenByNameOnTheCommandLineOrInTheDialog) {
+  StartOptions o;
+  QString err;
+  ASSERT_TRUE(
+      parseStartOptions({"vgt-console", "--connect", "sers_8dof", "--domain", "7"}, o, &err))
+      << err.toStdString();
+  EXPECT_EQ(o.connect, "sers_8dof");
+  EXPECT_EQ(o.domain, 7);
+  EXPECT_TRUE(o.skipDialog);
+  EXPECT_FALSE(parseStartOptions({"vgt-console", "--domain", "500"}, o, &err));
+  EXPECT_NE(err.indexOf("--domain"), -1);
+  // The dialog opened with it offers it back; with the local backends chosen, nothing remote.
+  StartDialog remote(o);
+  EXPECT_EQ(remote.options().connect, "sers_8dof");
+  auto* sim = remote.findChild<QRadioButton*>("startSim");
+  ASSERT_TRUE(sim);
+  sim->setChecked(true);
+  EXPECT_TRUE(remote.options().connect.isEmpty());
+  auto* choice = remote.findChild<QRadioButton*>("startRemote");
+  auto* name = remote.findChild<QLineEdit*>("startRemoteName");
+  ASSERT_TRUE(choice && name);
+  choice->setChecked(true);
+  name->setText(" cell_b ");
+  EXPECT_EQ(remote.options().connect, "cell_b");
+  // Nobody of that name on the domain: a clear message, no session.
+  ASSERT_EQ(setenv("CYCLONEDDS_URI", dds::loopbackConfig().c_str(), 1), 0);
+  StartOptions nobody;
+  nobody.connect = QString("nobody_%1").arg(getpid());
+  nobody.domain = 1 + getpid() % 200;
+  EXPECT_FALSE(startSession(nobody, &err));
+  EXPECT_NE(err.indexOf("cannot be reached"), -1) << err.toStdString();
+  EXPECT_NE(err.indexOf(nobody.connect), -1) << err.toStdString();
 }
 
 TEST(Startup, TheCanBackendIsCreatedByName) {
