@@ -314,6 +314,44 @@ TEST_F(ConsoleWire, AStateThatDoesNotFitIsRefusedNamingTheField) {
   EXPECT_NE(r.error().find("mode: 77"), std::string::npos) << r.error();
 }
 
+TEST(ConsoleWireQos, EachStreamHasTheQosOfWhatItIs) {
+  struct Expected {
+    remote::Stream stream;
+    dds_reliability_kind_t reliability;
+    dds_durability_kind_t durability;
+    std::int32_t depth;
+    dds_duration_t deadline;
+  };
+  const double deadman = 0.15;
+  for (const Expected& e :
+       {Expected{remote::Stream::Commands, DDS_RELIABILITY_RELIABLE, DDS_DURABILITY_VOLATILE, 64,
+                 DDS_MSECS(150)},
+        Expected{remote::Stream::State, DDS_RELIABILITY_BEST_EFFORT, DDS_DURABILITY_VOLATILE, 1,
+                 DDS_INFINITY},
+        Expected{remote::Stream::Events, DDS_RELIABILITY_RELIABLE, DDS_DURABILITY_TRANSIENT_LOCAL,
+                 remote::kEventHistory, DDS_INFINITY},
+        Expected{remote::Stream::Description, DDS_RELIABILITY_RELIABLE,
+                 DDS_DURABILITY_TRANSIENT_LOCAL, 1, DDS_INFINITY}}) {
+    dds_qos_t* q = remote::makeQos(e.stream, deadman);
+    dds_reliability_kind_t rel{};
+    dds_duration_t blocking = 0;
+    ASSERT_TRUE(dds_qget_reliability(q, &rel, &blocking));
+    EXPECT_EQ(rel, e.reliability);
+    dds_durability_kind_t dur{};
+    ASSERT_TRUE(dds_qget_durability(q, &dur));
+    EXPECT_EQ(dur, e.durability);
+    dds_history_kind_t hist{};
+    std::int32_t depth = 0;
+    ASSERT_TRUE(dds_qget_history(q, &hist, &depth));
+    EXPECT_EQ(hist, DDS_HISTORY_KEEP_LAST);
+    EXPECT_EQ(depth, e.depth);
+    dds_duration_t deadline = DDS_INFINITY;
+    dds_qget_deadline(q, &deadline);  // unset: infinite
+    EXPECT_EQ(deadline, e.deadline);
+    dds_delete_qos(q);
+  }
+}
+
 TEST(ControlAuthority, OneHolderAtATimeAndNoTakeWhileAMotionRuns) {
   remote::ControlAuthority a;
   EXPECT_FALSE(a.holds("A"));
