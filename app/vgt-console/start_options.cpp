@@ -114,6 +114,12 @@ bool parseStartOptions(const QStringList& args, StartOptions& o, QString* error)
   o.skipDialog = p.isSet(config) || p.isSet(backend) || p.isSet(plugin) || p.isSet(iface) ||
                  p.isSet(connectTo);
   o.selfTest = p.value(selfTest);
+  // The self-test measures a runtime of this process (its loop statistics, its jog).
+  if (!o.selfTest.isEmpty() && !o.connect.isEmpty()) {
+    if (error)
+      *error = "--self-test: runs a runtime of its own; it cannot be combined with --connect";
+    return false;
+  }
   if (p.isSet(size)) {
     const QStringList wh = p.value(size).split('x');
     if (wh.size() != 2 || wh[0].toInt() < 320 || wh[1].toInt() < 240) {

@@ -124,6 +124,10 @@ TEST(Startup, ARemoteRuntimeIsChosenByNameOnTheCommandLineOrInTheDialog) {
   EXPECT_TRUE(o.skipDialog);
   EXPECT_FALSE(parseStartOptions({"vgt-console", "--domain", "500"}, o, &err));
   EXPECT_NE(err.indexOf("--domain"), -1);
+  StartOptions selfTest;
+  EXPECT_FALSE(
+      parseStartOptions({"vgt-console", "--connect", "x", "--self-test", "a.png"}, selfTest, &err));
+  EXPECT_NE(err.indexOf("cannot be combined with --connect"), -1) << err.toStdString();
   // The dialog opened with it offers it back; with the local backends chosen, nothing remote.
   StartDialog remote(o);
   EXPECT_EQ(remote.options().connect, "sers_8dof");
