@@ -25,5 +25,9 @@ if(CMAKE_CXX_FLAGS MATCHES "sanitize=thread")
   target_compile_definitions(vgt_can_tests PRIVATE VGT_TSAN_BUILD=1)
   set(VGT_CAN_TSAN_ENV "TSAN_OPTIONS=set:halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 endif()
+# One at a time (RUN_SERIAL): most run a runtime at 250 Hz against emulated drives on the wall
+# clock, and two of them beside each other on a 2-core machine can starve one of its feedback
+# for the 20 ms the runtime tolerates (a "feedback missing" fault that is the machine's, not the
+# code's).
 gtest_discover_tests(vgt_can_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${VGT_CAN_TEST_FILTER}"
-  PROPERTIES LABELS "can" TIMEOUT 120 ENVIRONMENT "QT_QPA_PLATFORM=offscreen" ENVIRONMENT_MODIFICATION "${VGT_CAN_TSAN_ENV}")
+  PROPERTIES LABELS "can" TIMEOUT 120 RUN_SERIAL TRUE ENVIRONMENT "QT_QPA_PLATFORM=offscreen" ENVIRONMENT_MODIFICATION "${VGT_CAN_TSAN_ENV}")
