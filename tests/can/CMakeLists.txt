@@ -1,5 +1,6 @@
 # CANopen backend and drive emulator tests, over Qt's virtualcan. Each test process gets its
-# own virtualcan port (see can_test_support.cpp), so ctest can run them in parallel.
+# own virtualcan port (see can_test_support.cpp), so they never share a bus; ctest runs them one at
+# a time all the same (RUN_SERIAL, below).
 file(GLOB VGT_CAN_TEST_SOURCES CONFIGURE_DEPENDS *.cpp)
 add_executable(vgt_can_tests ${VGT_CAN_TEST_SOURCES})
 target_link_libraries(vgt_can_tests PRIVATE vgt::can_emulator vgt::can vgt::core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
