@@ -1,4 +1,5 @@
 #include "vgt/urdf_export.hpp"
+#include "xml_text.hpp"
 
 #include "units.hpp"
 
@@ -20,32 +21,6 @@ std::string num(double v) {
   char buf[32];
   const auto res = std::to_chars(buf, buf + sizeof buf, v);
   return {buf, res.ptr};
-}
-
-std::string attr(std::string_view text) {
-  std::string out;
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
 }
 
 // Text inside an XML comment may not hold "--".
@@ -182,11 +157,11 @@ double radiusOf(MemberKind k) {
 int writeLink(std::ostringstream& xml, const std::string& name,
               const std::vector<Visual>& visuals) {
   if (visuals.empty()) {
-    xml << "  <link name=\"" << attr(name) << "\"/>\n";
+    xml << "  <link name=\"" << xmlEscaped(name) << "\"/>\n";
     return 0;
   }
   int written = 0;
-  xml << "  <link name=\"" << attr(name) << "\">\n";
+  xml << "  <link name=\"" << xmlEscaped(name) << "\">\n";
   for (std::size_t i = 0; i < visuals.size(); ++i) {
     const Visual& v = visuals[i];
     // Two modules share the plate between them, and each one's truss holds it: draw it once.
@@ -376,8 +351,8 @@ std::string exportUrdf(const Manipulator& m, VirtualModel model) {
           const int n = ++mimicCount[local];
           name = phiName + "_mimic" + (n == 1 ? std::string() : std::to_string(n));
           const double multiplier = unitOf(st) * st.weight / masterScale;
-          extra = "    <mimic joint=\"" + attr(phiName) + "\" multiplier=\"" + num(multiplier) +
-                  "\" offset=\"0\"/>\n";
+          extra = "    <mimic joint=\"" + xmlEscaped(phiName) + "\" multiplier=\"" +
+                  num(multiplier) + "\" offset=\"0\"/>\n";
           limit = phiRange[local].scaled(unitOf(st) * st.weight);
           mimics.push_back(name + " = " + num(multiplier) + " * " + phiName);
         }
@@ -397,9 +372,9 @@ std::string exportUrdf(const Manipulator& m, VirtualModel model) {
       } else {
         name = e.name() + "_fixed" + (stepCount == 1 ? std::string() : std::to_string(s + 1));
       }
-      body << "  <joint name=\"" << attr(name) << "\" type=\"" << type << "\">\n"
-           << "    <parent link=\"" << attr(parent) << "\"/>\n    <child link=\"" << attr(child)
-           << "\"/>\n    " << originXml(origin) << "\n";
+      body << "  <joint name=\"" << xmlEscaped(name) << "\" type=\"" << type << "\">\n"
+           << "    <parent link=\"" << xmlEscaped(parent) << "\"/>\n    <child link=\""
+           << xmlEscaped(child) << "\"/>\n    " << originXml(origin) << "\n";
       if (type != "fixed") {
         body << "    <axis xyz=\"" << num(axis.x()) << " " << num(axis.y()) << " " << num(axis.z())
              << "\"/>\n    <limit lower=\"" << num(limit.min) << "\" upper=\"" << num(limit.max)
@@ -413,13 +388,13 @@ std::string exportUrdf(const Manipulator& m, VirtualModel model) {
     }
   }
   drawn += writeLink(body, parent, parentVisuals);
-  body << "  <joint name=\"tool\" type=\"fixed\">\n    <parent link=\"" << attr(parent)
+  body << "  <joint name=\"tool\" type=\"fixed\">\n    <parent link=\"" << xmlEscaped(parent)
        << "\"/>\n    <child link=\"" << kUrdfToolLink << "\"/>\n    " << originXml(m.tool())
        << "\n  </joint>\n  <link name=\"" << kUrdfToolLink << "\"/>\n";
 
   std::ostringstream xml;
   writeHeader(xml, m, model, {mimics, notExpressible, omitted, drawn});
-  xml << "-->\n<robot name=\"" << attr(m.name()) << "\">\n"
+  xml << "-->\n<robot name=\"" << xmlEscaped(m.name()) << "\">\n"
       << "  <material name=\"rigid\"><color rgba=\"0.6 0.6 0.65 1\"/></material>\n"
       << "  <material name=\"node\"><color rgba=\"0.3 0.3 0.35 1\"/></material>\n"
       << "  <material name=\"actuator\"><color rgba=\"0.9 0.55 0.1 1\"/></material>\n"

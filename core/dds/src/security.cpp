@@ -1,4 +1,5 @@
 #include "vgt/dds/security.hpp"
+#include "xml_text.hpp"
 
 #include "domain_config.hpp"
 
@@ -8,33 +9,6 @@
 
 namespace vgt::dds {
 namespace {
-
-std::string xmlEscaped(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // The absolute path of an existing regular file, or an error naming `field` and the path.
 Result<std::string> existingFile(const char* field, const std::string& path) {
