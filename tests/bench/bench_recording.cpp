@@ -3,8 +3,9 @@
 // The cycles are paced at 250 Hz of wall time (the product's rate), so that the writer thread
 // works beside the loop as it does in the console; each cycle's own time (Runtime::step) is
 // measured with steady_clock, and its median and 99th percentile are reported as counters
-// (cycle_p50_us, cycle_p99_us). The benchmark's thread is the loop, at the console's
-// real-time priority where allowed. docs/performance.md, "Recording", has the method and figures.
+// (cycle_p50_us, cycle_p99_us); interleavedBench runs both conditions in one run, in
+// alternating blocks. The benchmark's thread is the loop, at the console's real-time priority
+// where allowed. docs/performance.md, "Recording", has the method and figures.
 #include "vgt/config.hpp"
 #include "vgt/hardware/sim_backend.hpp"
 #include "vgt/recording/session_recorder.hpp"
@@ -29,25 +30,55 @@ namespace {
 using namespace vgt;
 using Steady = std::chrono::steady_clock;
 
-void cycleBench(benchmark::State& state, bool record, bool sync) {
-  // The loop thread's scheduling as the console gives it (SCHED_FIFO 20, its default) when
-  // the host allows it; the counter fifo says which it was.
-  sched_param sp{};
-  sp.sched_priority = 20;
-  const bool fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
-  const auto m = loadManipulator("sers-8dof");
+// Quantile q of v (sorted in place); 0 for none.
+double quantile(std::vector<double>& v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+// The loop of both benchmarks: the SERS on the simulated backend and the resolved-rate law, in
+// virtual time, on this thread at the console's scheduling (SCHED_FIFO 20, its default) where
+// the host allows it; fifo says which it was. Ordinary scheduling again at the end.
+struct BenchLoop {
+  bool fifo = setFifo(20);
+  std::unique_ptr<const Manipulator> manipulator = loadManipulator("sers-8dof");
   VirtualClock clock;
-  SimBackend sim(*m, clock);
-  ResolvedRateLaw law(*m);
+  SimBackend sim{*manipulator, clock};
+  ResolvedRateLaw law{*manipulator};
   RuntimeConfig config;  // 250 Hz
-  Runtime rt(*m, sim, law, clock, config);
-  if (!rt.connect()) {
+  Runtime rt{*manipulator, sim, law, clock, config};
+  std::string path = (std::filesystem::temp_directory_path() /
+                      ("vgt-bench-" + std::to_string(::getpid()) + ".mcap"))
+                         .string();
+  // Connected, enabled and a few cycles run: false if it could not connect.
+  bool start() {
+    if (!rt.connect()) return false;
+    for (int i = 0; i < 10; ++i) rt.step();
+    rt.enable();
+    for (int i = 0; i < 5; ++i) rt.step();
+    return true;
+  }
+  ~BenchLoop() {
+    std::filesystem::remove(path);
+    (void)setFifo(0);
+  }
+  static bool setFifo(int priority) {
+    sched_param sp{};
+    sp.sched_priority = priority;
+    return pthread_setschedparam(pthread_self(), priority > 0 ? SCHED_FIFO : SCHED_OTHER, &sp) == 0;
+  }
+};
+
+void cycleBench(benchmark::State& state, bool record, bool sync) {
+  BenchLoop loop;
+  if (!loop.start()) {
     state.SkipWithError("connect failed");
     return;
   }
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("vgt-bench-" + std::to_string(::getpid()) + ".mcap"))
-                               .string();
+  Runtime& rt = loop.rt;
+  const RuntimeConfig& config = loop.config;
+  const std::string& path = loop.path;
   std::filesystem::remove(path);
   RecordingOptions ro;
   ro.path = path;
@@ -56,9 +87,6 @@ void cycleBench(benchmark::State& state, bool record, bool sync) {
     state.SkipWithError("recording failed to start");
     return;
   }
-  for (int i = 0; i < 10; ++i) rt.step();
-  rt.enable();
-  for (int i = 0; i < 5; ++i) rt.step();
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(state.max_iterations));
   const auto period = std::chrono::nanoseconds(std::llround(config.period * 1e9));
@@ -77,18 +105,82 @@ void cycleBench(benchmark::State& state, bool record, bool sync) {
     us.push_back(std::chrono::duration<double, std::micro>(Steady::now() - t0).count());
   }
   if (record) (void)rt.stopRecording();
-  std::filesystem::remove(path);
-  std::sort(us.begin(), us.end());
-  const auto at = [&](double q) {
-    return us[std::min(us.size() - 1,
-                       static_cast<std::size_t>(q * static_cast<double>(us.size())))];
-  };
-  state.counters["cycle_p50_us"] = at(0.50);
-  state.counters["cycle_p99_us"] = at(0.99);
+  state.counters["cycle_p50_us"] = quantile(us, 0.50);
+  state.counters["cycle_p99_us"] = quantile(us, 0.99);
   state.counters["dropped"] = static_cast<double>(rt.statistics().droppedRecords);
-  state.counters["fifo"] = fifo ? 1.0 : 0.0;
-  sp.sched_priority = 0;
-  (void)pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+  state.counters["fifo"] = loop.fifo ? 1.0 : 0.0;
+  if (rt.snapshot().mode != Mode::Jogging && rt.snapshot().mode != Mode::Enabled)
+    state.SkipWithError("the runtime left jogging (a fault?)");
+}
+
+// Both conditions in one run, in alternating blocks of `block` cycles (2 s at 250 Hz): the
+// recording is started before a "with" block and stopped after it, outside the timed cycles,
+// so that the host's drift (other work, the hypervisor) falls on both alike; separate runs of
+// the variants above differ by more than the recording does. Reported: each condition's pooled
+// p50 and p99 (with_*, without_*), their ratio, and the median over the "with" blocks of a
+// block's p99 divided by the mean p99 of the two "without" blocks beside it (paired_p99_ratio),
+// which a burst of host noise in one block moves less than it moves the pooled figure.
+void interleavedBench(benchmark::State& state) {
+  BenchLoop loop;
+  if (!loop.start()) {
+    state.SkipWithError("connect failed");
+    return;
+  }
+  Runtime& rt = loop.rt;
+  const RuntimeConfig& config = loop.config;
+  const std::string& path = loop.path;
+  const long block = state.range(0);
+  const auto blocks = static_cast<std::size_t>(state.max_iterations / block + 1);
+  std::vector<std::vector<double>> us(blocks);
+  for (auto& b : us) b.reserve(static_cast<std::size_t>(block));
+  const auto period = std::chrono::nanoseconds(std::llround(config.period * 1e9));
+  auto next = Steady::now();
+  long k = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    const bool recording = (k / block) % 2 == 1;
+    if (k % block == 0) {
+      if (recording) {
+        std::filesystem::remove(path);
+        RecordingOptions ro;
+        ro.path = path;
+        if (!rt.startRecording(ro)) state.SkipWithError("recording failed to start");
+      } else {
+        (void)rt.stopRecording();
+      }
+      next = Steady::now();
+    }
+    const double vz = (k / 250) % 2 == 0 ? 0.5 : -0.5;
+    rt.jogCartesian((Twist() << 0, 0, vz, 0, 0, 0).finished(), ControlFrame::base());
+    next += period;
+    std::this_thread::sleep_until(next);
+    state.ResumeTiming();
+    const auto t0 = Steady::now();
+    rt.step();
+    us[static_cast<std::size_t>(k / block)].push_back(
+        std::chrono::duration<double, std::micro>(Steady::now() - t0).count());
+    ++k;
+  }
+  (void)rt.stopRecording();
+  std::vector<double> with, without, blockP99(blocks, 0.0), paired;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    if (us[b].empty()) continue;
+    std::vector<double>& pool = b % 2 == 1 ? with : without;
+    pool.insert(pool.end(), us[b].begin(), us[b].end());
+    blockP99[b] = quantile(us[b], 0.99);
+  }
+  for (std::size_t b = 1; b + 1 < blocks; b += 2)
+    if (blockP99[b - 1] > 0 && blockP99[b + 1] > 0)
+      paired.push_back(blockP99[b] / (0.5 * (blockP99[b - 1] + blockP99[b + 1])));
+  const double p99Without = quantile(without, 0.99), p99With = quantile(with, 0.99);
+  state.counters["without_p50_us"] = quantile(without, 0.50);
+  state.counters["with_p50_us"] = quantile(with, 0.50);
+  state.counters["without_p99_us"] = p99Without;
+  state.counters["with_p99_us"] = p99With;
+  state.counters["p99_ratio"] = p99With / p99Without;
+  state.counters["paired_p99_ratio"] = paired.empty() ? 0.0 : quantile(paired, 0.5);
+  state.counters["dropped"] = static_cast<double>(rt.statistics().droppedRecords);
+  state.counters["fifo"] = loop.fifo ? 1.0 : 0.0;
   if (rt.snapshot().mode != Mode::Jogging && rt.snapshot().mode != Mode::Enabled)
     state.SkipWithError("the runtime left jogging (a fault?)");
 }
@@ -105,5 +197,8 @@ BENCHMARK_CAPTURE(cycleBench, with_recording, true, true)
 BENCHMARK_CAPTURE(cycleBench, with_recording_nosync, true, false)
     ->Iterations(1500)
     ->Unit(benchmark::kMicrosecond);
+
+// 30 blocks of 2 s, 15 with and 15 without: a minute.
+BENCHMARK(interleavedBench)->Arg(500)->Iterations(15000)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
