@@ -26,6 +26,9 @@ if(CMAKE_CXX_FLAGS MATCHES "sanitize=thread")
   target_compile_definitions(vgt_can_tests PRIVATE VGT_TSAN_BUILD=1)
   set(VGT_CAN_TSAN_ENV "TSAN_OPTIONS=set:halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
 endif()
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+  target_compile_definitions(vgt_can_tests PRIVATE VGT_ASAN_BUILD=1)
+endif()
 # One at a time (RUN_SERIAL): most run a runtime at 250 Hz against emulated drives on the wall
 # clock, and two of them beside each other on a 2-core machine can starve one of its feedback
 # for the 20 ms the runtime tolerates (a "feedback missing" fault that is the machine's, not the

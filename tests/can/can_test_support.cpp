@@ -120,6 +120,12 @@ bool makeRigOf(Rig& rig, const std::string& manipulator,
   rig.config.heartbeatTimeoutMs *= 3;
   rig.config.feedbackMissingCycles *= 3;
 #endif
+#ifdef VGT_ASAN_BUILD
+  // Under AddressSanitizer a fresh 2-core root once went 20 ms without the loopback bus
+  // delivering feedback, with the master's SYNC on time: the window doubles there (the
+  // detection-time checks use the configured value).
+  rig.config.feedbackMissingCycles *= 2;
+#endif
   rig.drives = std::make_unique<DriveEmulator>(
       rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
   if (const auto started = rig.drives->start(); !started) {
