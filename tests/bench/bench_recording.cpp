@@ -51,13 +51,39 @@ struct BenchLoop {
   std::string path = (std::filesystem::temp_directory_path() /
                       ("vgt-bench-" + std::to_string(::getpid()) + ".mcap"))
                          .string();
-  // Connected, enabled and a few cycles run: false if it could not connect.
-  bool start() {
-    if (!rt.connect()) return false;
+  std::chrono::nanoseconds period{std::llround(config.period * 1e9)};
+  Steady::time_point next;  // the next tick
+  // Connected, enabled and a few cycles run; else the benchmark is skipped, and false.
+  bool start(benchmark::State& state) {
+    if (!rt.connect()) {
+      state.SkipWithError("connect failed");
+      return false;
+    }
     for (int i = 0; i < 10; ++i) rt.step();
     rt.enable();
     for (int i = 0; i < 5; ++i) rt.step();
+    next = Steady::now();
     return true;
+  }
+  // Cycle k: its jog and the wait for the next tick untimed, then the timed step; its us.
+  double pacedCycle(benchmark::State& state, long k) {
+    state.PauseTiming();
+    // Up and down along z of {B}, well inside the workspace; the deadman held.
+    const double vz = (k / 250) % 2 == 0 ? 0.5 : -0.5;
+    rt.jogCartesian((Twist() << 0, 0, vz, 0, 0, 0).finished(), ControlFrame::base());
+    next += period;
+    std::this_thread::sleep_until(next);
+    state.ResumeTiming();
+    const auto t0 = Steady::now();
+    rt.step();
+    return std::chrono::duration<double, std::micro>(Steady::now() - t0).count();
+  }
+  // The counters both report, and a skip if the run did not stay jogging.
+  void finish(benchmark::State& state) {
+    state.counters["dropped"] = static_cast<double>(rt.statistics().droppedRecords);
+    state.counters["fifo"] = fifo ? 1.0 : 0.0;
+    if (rt.snapshot().mode != Mode::Jogging && rt.snapshot().mode != Mode::Enabled)
+      state.SkipWithError("the runtime left jogging (a fault?)");
   }
   ~BenchLoop() {
     std::filesystem::remove(path);
@@ -72,16 +98,11 @@ struct BenchLoop {
 
 void cycleBench(benchmark::State& state, bool record, bool sync) {
   BenchLoop loop;
-  if (!loop.start()) {
-    state.SkipWithError("connect failed");
-    return;
-  }
+  if (!loop.start(state)) return;
   Runtime& rt = loop.rt;
-  const RuntimeConfig& config = loop.config;
-  const std::string& path = loop.path;
-  std::filesystem::remove(path);
+  std::filesystem::remove(loop.path);
   RecordingOptions ro;
-  ro.path = path;
+  ro.path = loop.path;
   ro.syncChunks = sync;
   if (record && !rt.startRecording(ro)) {
     state.SkipWithError("recording failed to start");
@@ -89,28 +110,12 @@ void cycleBench(benchmark::State& state, bool record, bool sync) {
   }
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(state.max_iterations));
-  const auto period = std::chrono::nanoseconds(std::llround(config.period * 1e9));
-  auto next = Steady::now();
   long k = 0;
-  for (auto _ : state) {
-    state.PauseTiming();
-    // Up and down along z of {B}, well inside the workspace; the deadman held.
-    const double vz = (k++ / 250) % 2 == 0 ? 0.5 : -0.5;
-    rt.jogCartesian((Twist() << 0, 0, vz, 0, 0, 0).finished(), ControlFrame::base());
-    next += period;
-    std::this_thread::sleep_until(next);
-    state.ResumeTiming();
-    const auto t0 = Steady::now();
-    rt.step();
-    us.push_back(std::chrono::duration<double, std::micro>(Steady::now() - t0).count());
-  }
+  for (auto _ : state) us.push_back(loop.pacedCycle(state, k++));
   if (record) (void)rt.stopRecording();
   state.counters["cycle_p50_us"] = quantile(us, 0.50);
   state.counters["cycle_p99_us"] = quantile(us, 0.99);
-  state.counters["dropped"] = static_cast<double>(rt.statistics().droppedRecords);
-  state.counters["fifo"] = loop.fifo ? 1.0 : 0.0;
-  if (rt.snapshot().mode != Mode::Jogging && rt.snapshot().mode != Mode::Enabled)
-    state.SkipWithError("the runtime left jogging (a fault?)");
+  loop.finish(state);
 }
 
 // Both conditions in one run, in alternating blocks of `block` cycles (2 s at 250 Hz): the
@@ -122,43 +127,28 @@ void cycleBench(benchmark::State& state, bool record, bool sync) {
 // which a burst of host noise in one block moves less than it moves the pooled figure.
 void interleavedBench(benchmark::State& state) {
   BenchLoop loop;
-  if (!loop.start()) {
-    state.SkipWithError("connect failed");
-    return;
-  }
+  if (!loop.start(state)) return;
   Runtime& rt = loop.rt;
-  const RuntimeConfig& config = loop.config;
-  const std::string& path = loop.path;
   const long block = state.range(0);
   const auto blocks = static_cast<std::size_t>(state.max_iterations / block + 1);
   std::vector<std::vector<double>> us(blocks);
   for (auto& b : us) b.reserve(static_cast<std::size_t>(block));
-  const auto period = std::chrono::nanoseconds(std::llround(config.period * 1e9));
-  auto next = Steady::now();
   long k = 0;
   for (auto _ : state) {
-    state.PauseTiming();
-    const bool recording = (k / block) % 2 == 1;
     if (k % block == 0) {
-      if (recording) {
-        std::filesystem::remove(path);
+      state.PauseTiming();
+      if ((k / block) % 2 == 1) {
+        std::filesystem::remove(loop.path);
         RecordingOptions ro;
-        ro.path = path;
+        ro.path = loop.path;
         if (!rt.startRecording(ro)) state.SkipWithError("recording failed to start");
       } else {
         (void)rt.stopRecording();
       }
-      next = Steady::now();
+      loop.next = Steady::now();
+      state.ResumeTiming();
     }
-    const double vz = (k / 250) % 2 == 0 ? 0.5 : -0.5;
-    rt.jogCartesian((Twist() << 0, 0, vz, 0, 0, 0).finished(), ControlFrame::base());
-    next += period;
-    std::this_thread::sleep_until(next);
-    state.ResumeTiming();
-    const auto t0 = Steady::now();
-    rt.step();
-    us[static_cast<std::size_t>(k / block)].push_back(
-        std::chrono::duration<double, std::micro>(Steady::now() - t0).count());
+    us[static_cast<std::size_t>(k / block)].push_back(loop.pacedCycle(state, k));
     ++k;
   }
   (void)rt.stopRecording();
@@ -178,11 +168,8 @@ void interleavedBench(benchmark::State& state) {
   state.counters["without_p99_us"] = p99Without;
   state.counters["with_p99_us"] = p99With;
   state.counters["p99_ratio"] = p99With / p99Without;
-  state.counters["paired_p99_ratio"] = paired.empty() ? 0.0 : quantile(paired, 0.5);
-  state.counters["dropped"] = static_cast<double>(rt.statistics().droppedRecords);
-  state.counters["fifo"] = loop.fifo ? 1.0 : 0.0;
-  if (rt.snapshot().mode != Mode::Jogging && rt.snapshot().mode != Mode::Enabled)
-    state.SkipWithError("the runtime left jogging (a fault?)");
+  state.counters["paired_p99_ratio"] = quantile(paired, 0.5);
+  loop.finish(state);
 }
 
 }  // namespace
