@@ -194,6 +194,19 @@ double ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
+bool waitForFault(CanBackend& b, BackendStatus& status, double limitMs) {
+  const auto until =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double, std::milli>(limitMs * kTimingSlack));
+  JointVector measured;
+  for (;;) {
+    b.readMeasured(measured, status);
+    if (status.state == BackendState::Fault) return true;
+    if (Clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 ChildProgram::ChildProgram() {
   ensureQtApplication();
   process.setProcessChannelMode(QProcess::MergedChannels);

@@ -24,10 +24,12 @@ const std::string& privateBus();
 int privateBusPort();
 // A port that is free now (for a bus hosted by another process).
 int freePort();
-// Under ThreadSanitizer every frame costs several times as long: latency bounds (not the
-// safety assertions) widen by this factor.
-#ifdef VGT_TSAN_BUILD
+// Under a sanitizer every frame costs several times as long (ThreadSanitizer more than
+// AddressSanitizer): latency bounds and waits (not the safety assertions) widen by this factor.
+#if defined(VGT_TSAN_BUILD)
 inline constexpr double kTimingSlack = 3.0;
+#elif defined(VGT_ASAN_BUILD)
+inline constexpr double kTimingSlack = 2.0;
 #else
 inline constexpr double kTimingSlack = 1.0;
 #endif
@@ -70,6 +72,10 @@ LoopResult runLoop(CanBackend& b, double seconds, double periodS,
                    bool stopAtFault = true);
 
 double ms(Clock::duration d);
+
+// Reads `b` every millisecond until it reports a fault, at most limitMs * kTimingSlack; false
+// if none came. `status` holds the last status read.
+bool waitForFault(CanBackend& b, BackendStatus& status, double limitMs);
 
 // A program run by a test (vgt-drive-sim, vgt-sim) that cannot outlive it: killed by the
 // destructor when the test ends or fails, and by the kernel (PR_SET_PDEATHSIG) if the test

@@ -160,6 +160,10 @@ TEST(CanBusAttack, MeasuredAttackDuringEnableNeverTargetsBeyondTheLimits) {
     return Frames{tpdo1(3, statusword(DriveState::OperationEnabled), at70),
                   tpdo1(1, statusword(DriveState::SwitchOnDisabled), theta1Counts)};
   }));
+  // The listener answers each SYNC a few milliseconds late (tens under a sanitizer), and the
+  // drives would be enabled within a few cycles: their enable takes as long as a brake's
+  // release, so that the attack surely comes while they are being enabled.
+  a.rig.drives->setEnableDelay(0, static_cast<int>(250 * kTimingSlack));
   std::string err;
   const Result<> connected = a.rig.backend->connect();
   ASSERT_TRUE(connected) << connected.error();

@@ -85,6 +85,45 @@ TEST(CanCia402, EveryDriveReachesOperationEnabledWithoutAJump) {
   EXPECT_TRUE(measured.isApprox(*rig.manipulator->startReal, 1e-4)) << measured.transpose();
 }
 
+// A drive that takes time to enable (its brake releases first) holds in Switched on, and the
+// master waits for it, within its enable timeout, without a fault.
+TEST(CanCia402, ADriveSlowToEnableIsWaitedFor) {
+  Rig rig;
+  ASSERT_TRUE(makeRig(rig, {}, false));
+  const int delayMs = 300;
+  rig.drives->setEnableDelay(3, delayMs);
+  ASSERT_TRUE(rig.backend->connect());
+  bool sawSwitchedOn = false;
+  Clock::time_point othersEnabled{};
+  const auto until = Clock::now() + std::chrono::seconds(5);
+  JointVector m;
+  BackendStatus s;
+  while (Clock::now() < until) {
+    rig.backend->readMeasured(m, s);
+    if (s.state == BackendState::Ready || s.state == BackendState::Fault) break;
+    bool others = true;
+    for (const auto& n : rig.drives->snapshot()) {
+      if (n.nodeId == 3) {
+        sawSwitchedOn = sawSwitchedOn || n.state == DriveState::SwitchedOn;
+      } else {
+        others = others && n.state == DriveState::OperationEnabled;
+      }
+    }
+    if (others && othersEnabled == Clock::time_point{}) othersEnabled = Clock::now();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ASSERT_EQ(s.state, BackendState::Ready) << s.message;
+  const auto ready = Clock::now();
+  EXPECT_TRUE(sawSwitchedOn) << "node 3 never waited in Switched on";
+  ASSERT_NE(othersEnabled, Clock::time_point{});
+  // Node 3 was asked together with the others and came the delay later.
+  EXPECT_GE(ms(ready - othersEnabled), delayMs - 2 * 1000.0 / rig.config.controlRateHz);
+  for (const auto& n : rig.drives->snapshot()) {
+    EXPECT_EQ(n.state, DriveState::OperationEnabled) << "node " << n.nodeId;
+    EXPECT_EQ(n.enables, 1u) << "node " << n.nodeId;
+  }
+}
+
 TEST(CanCsp, TracksARampThroughSyncAndPdos) {
   Rig rig;
   ASSERT_TRUE(makeRig(rig));

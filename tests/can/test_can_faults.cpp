@@ -211,7 +211,7 @@ TEST(CanFault, FollowingErrorOfAStuckActuator) {
   }
   ASSERT_NE(crossed, Clock::time_point{});
   const double latency = ms(rig.backend->faultTime() - crossed);
-  EXPECT_LE(latency, (rig.config.followingErrorCycles + 3) * kPeriod * 1000.0);
+  EXPECT_LE(latency, (rig.config.followingErrorCycles + 3) * kPeriod * 1000.0 * kTimingSlack);
   expectHoldsStill(rig);
   expectWithinLimits(rig);
   rig.drives->clearFaults();
@@ -230,16 +230,11 @@ TEST(CanSafety, RefusesACommandOutsideTheLimits) {
   bad[2] = rig.config.axes[2].maxPosition + 0.5;
   rig.backend->writeCommand(bad);
   const auto t0 = Clock::now();
-  while (Clock::now() - t0 < std::chrono::milliseconds(200)) {
-    rig.backend->readMeasured(m, s);
-    if (s.state == BackendState::Fault) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  ASSERT_EQ(s.state, BackendState::Fault);
-  EXPECT_EQ(s.fault, BackendFault::Other);
+  ASSERT_TRUE(waitForFault(*rig.backend, s, 200));
+  EXPECT_EQ(s.fault, BackendFault::Other) << s.message;
   EXPECT_EQ(s.faultJoint, 2);
   EXPECT_NE(s.message.find("outside its limits"), std::string::npos) << s.message;
-  EXPECT_LE(ms(rig.backend->faultTime() - t0), 3 * kPeriod * 1000.0);
+  EXPECT_LE(ms(rig.backend->faultTime() - t0), 3 * kPeriod * 1000.0 * kTimingSlack);
   expectHoldsStill(rig);
   expectWithinLimits(rig);
   // Not a number is refused the same way.
@@ -248,9 +243,7 @@ TEST(CanSafety, RefusesACommandOutsideTheLimits) {
   bad = m;
   bad[4] = std::nan("");
   rig.backend->writeCommand(bad);
-  std::this_thread::sleep_for(std::chrono::milliseconds(30));
-  rig.backend->readMeasured(m, s);
-  EXPECT_EQ(s.state, BackendState::Fault);
+  EXPECT_TRUE(waitForFault(*rig.backend, s, 200));
   EXPECT_NE(s.message.find("not a number"), std::string::npos) << s.message;
   expectWithinLimits(rig);
 }
@@ -265,9 +258,7 @@ TEST(CanSafety, RefusesAFirstCommandThatJumps) {
   JointVector jump = m;
   jump[1] += 2.0;  // within the limits, but not where the actuator is
   rig.backend->writeCommand(jump);
-  std::this_thread::sleep_for(std::chrono::milliseconds(30));
-  rig.backend->readMeasured(m, s);
-  ASSERT_EQ(s.state, BackendState::Fault);
+  ASSERT_TRUE(waitForFault(*rig.backend, s, 200));
   EXPECT_NE(s.message.find("no jumps"), std::string::npos) << s.message;
   EXPECT_EQ(rig.drives->snapshot()[1].target, before[1].target);
 }

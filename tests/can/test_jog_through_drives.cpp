@@ -113,23 +113,68 @@ std::map<std::string, double> lastStatus(const std::string& output) {
   return pos;
 }
 
+// The master's reaction times are checked in-process (test_can_faults.cpp). Here every frame
+// crosses two processes and loopback TCP, and an idle 2-core machine once went the default
+// window of 3 cycles without the drives' replies. A window of 25 cycles (100 ms) still faults,
+// but only on a real loss.
+constexpr int kCrossProcessFeedbackMissingCycles = 25;
+
+// sers-8dof with a hardware.can section of the defaults' nodes and the wider window: the one
+// description both programs and both runs read. Its path, or empty with `why`.
+std::string writeDescriptionWithWideWindow(std::string& why) {
+  std::ifstream in(VGT_SOURCE_DIR "/resources/configs/sers-8dof.json");
+  nlohmann::json d = nlohmann::json::parse(in, nullptr, false);
+  if (d.is_discarded()) {
+    why = "resources/configs/sers-8dof.json is not JSON";
+    return {};
+  }
+  const auto m = loadManipulator("sers-8dof");
+  nlohmann::json nodes = nlohmann::json::array();
+  for (const auto& a : can::defaultCanConfig(*m).axes)
+    nodes.push_back({{"joint", a.joint}, {"node_id", a.nodeId}});
+  d["hardware"]["can"] = {{"plugin", "virtualcan"},
+                          {"feedback_missing_cycles", kCrossProcessFeedbackMissingCycles},
+                          {"nodes", nodes}};
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("vgt-jog-sers-8dof-" + std::to_string(::getpid()) + ".json");
+  std::ofstream out(path);
+  out << d.dump(2);
+  if (!out.flush()) {
+    why = "cannot write " + path.string();
+    return {};
+  }
+  return path.string();
+}
+
 }  // namespace
 
 TEST(JogThroughDrives, PaperJogOverCanEndsWhereTheSimBackendEnds) {
+  std::string why;
+  const std::string description = writeDescriptionWithWideWindow(why);
+  ASSERT_FALSE(description.empty()) << why;
+  struct RemovedAtTheEnd {
+    std::string path;
+    ~RemovedAtTheEnd() {
+      std::error_code ignored;
+      std::filesystem::remove(path, ignored);
+    }
+  } removed{description};
+  const QStringList jog = QStringList(kPaperJog)
+                          << "--config" << QString::fromStdString(description);
   // The reference: virtual time, with its trace.
   const auto csv = std::filesystem::temp_directory_path() /
                    ("vgt-jog-ref-" + std::to_string(::getpid()) + ".csv");
   nlohmann::json sim;
-  ASSERT_TRUE(runVgtSim(QStringList(kPaperJog) << "--csv" << QString::fromStdString(csv.string()),
-                        sim, 60.0));
+  ASSERT_TRUE(
+      runVgtSim(QStringList(jog) << "--csv" << QString::fromStdString(csv.string()), sim, 60.0));
   const Trace trace = readTrace(csv.string());
   std::filesystem::remove(csv);
   ASSERT_GT(trace.rows.size(), 10u);
 
   DriveSim drives;
-  ASSERT_TRUE(drives.start("sers-8dof", {"--status", "0.25", "--duration", "90"})) << drives.output;
+  ASSERT_TRUE(drives.start(description, {"--status", "0.25", "--duration", "90"})) << drives.output;
   nlohmann::json can;
-  ASSERT_TRUE(runVgtSim(QStringList(kPaperJog)
+  ASSERT_TRUE(runVgtSim(QStringList(jog)
                             << "--backend"
                             << "can"
                             << "--can-plugin"

@@ -314,11 +314,15 @@ TEST_F(Distributed, TheHolderAcknowledgesAndResetsAFault) {
   ConsoleState s;
   takeAndEnable(*a, s);
   a->estop();
+  // The state and the events are separate streams: either may arrive first.
+  auto unacknowledged = [](const ConsoleState& x) {
+    return std::any_of(x.events.begin(), x.events.end(),
+                       [](const gui::ConsoleEvent& e) { return !e.acknowledged; });
+  };
   ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) { return x.mode == Mode::Fault; }));
   EXPECT_FALSE(s.faultReason.empty());
   // Not acknowledged yet: the reset is refused by the runtime, as with a console of its own.
-  ASSERT_TRUE(std::any_of(s.events.begin(), s.events.end(),
-                          [](const gui::ConsoleEvent& e) { return !e.acknowledged; }));
+  ASSERT_TRUE(waitFor(*a, s, unacknowledged));
   a->acknowledge(0);
   ASSERT_TRUE(waitFor(*a, s, [](const ConsoleState& x) {
     return std::all_of(x.events.begin(), x.events.end(),

@@ -93,6 +93,10 @@ void DriveEmulator::setLateTpdo(int node, int delayMs) {
   if (!thread_) return;
   thread_->call([&] { bus_->setLate(node, delayMs); });
 }
+void DriveEmulator::setEnableDelay(int node, int delayMs) {
+  if (!thread_) return;
+  thread_->call([&] { bus_->setEnableDelay(node, delayMs); });
+}
 void DriveEmulator::injectBusSilence(double afterS, double durationS) {
   if (!thread_) return;
   thread_->call([&] { bus_->inject(make(InjectionKind::BusSilence, 0, afterS, durationS)); });

@@ -337,7 +337,14 @@ void EmulatedDrive::updateStatusword() {
   set(od::kModesDisplay, 0, get(od::kModesOfOperation, 0));
 }
 
+void EmulatedDrive::askEnabled() {
+  const auto now = Clock::now();
+  if (enableAskedAt_ == kNever) enableAskedAt_ = now;
+  if (now - enableAskedAt_ >= enableDelay_) enterEnabled();
+}
+
 void EmulatedDrive::enterEnabled() {
+  enableAskedAt_ = kNever;
   state_ = DriveState::OperationEnabled;
   ++enables_;
   const double jump =
@@ -353,6 +360,7 @@ void EmulatedDrive::onControlword() {
   const bool resetEdge = (c & cw::kFaultReset) && !prevResetBit_;
   prevResetBit_ = c & cw::kFaultReset;
   const DriveCommand cmd = decodeControlword(c);
+  if (cmd != DriveCommand::EnableOperation) enableAskedAt_ = kNever;
   switch (state_) {
     case DriveState::Fault:
       if (resetEdge) {
@@ -373,13 +381,13 @@ void EmulatedDrive::onControlword() {
       if (cmd == DriveCommand::SwitchOn)
         state_ = DriveState::SwitchedOn;
       else if (cmd == DriveCommand::EnableOperation)
-        enterEnabled();
+        askEnabled();
       else if (cmd == DriveCommand::DisableVoltage || cmd == DriveCommand::QuickStop)
         state_ = DriveState::SwitchOnDisabled;
       break;
     case DriveState::SwitchedOn:
       if (cmd == DriveCommand::EnableOperation)
-        enterEnabled();
+        askEnabled();
       else if (cmd == DriveCommand::Shutdown)
         state_ = DriveState::ReadyToSwitchOn;
       else if (cmd == DriveCommand::DisableVoltage || cmd == DriveCommand::QuickStop)

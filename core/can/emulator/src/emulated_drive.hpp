@@ -35,6 +35,7 @@ class EmulatedDrive {
   NmtState nmt() const { return nmt_; }
   bool enabled() const { return state_ == DriveState::OperationEnabled; }
   NodeConditions& conditions() { return conditions_; }
+  void setEnableDelay(int ms) { enableDelay_ = std::chrono::milliseconds(ms); }
 
   // Boot-up message, and the heartbeat from now on.
   void boot(Clock::time_point now);
@@ -83,6 +84,8 @@ class EmulatedDrive {
   void applyRpdo();
   void onControlword();
   void enterEnabled();
+  // Enable operation asked: Operation enabled once it has been asked for enableDelay_.
+  void askEnabled();
   void loseMaster();
   void updateStatusword();
   void servo(std::int64_t dtNs, Clock::time_point now);
@@ -104,6 +107,8 @@ class EmulatedDrive {
   int rpdoLength_ = 0;
   std::uint32_t syncCount_ = 0;
   NodeConditions conditions_;
+  std::chrono::milliseconds enableDelay_{0};
+  Clock::time_point enableAskedAt_ = kNever;  // kNever: not being asked
   // records for the tests
   bool anyTarget_ = false;
   double minTarget_ = 0.0, maxTarget_ = 0.0, maxEnableJump_ = 0.0;

@@ -198,6 +198,11 @@ void EmulatorBus::setLate(int node, int ms) {
     if (node == 0 || d.id() == node) d.conditions().lateMs = ms;
 }
 
+void EmulatorBus::setEnableDelay(int node, int ms) {
+  for (auto& d : drives_)
+    if (node == 0 || d.id() == node) d.setEnableDelay(ms);
+}
+
 void EmulatorBus::clearFaults() {
   faults_.clear();
   silentUntil_ = Clock::time_point{};

@@ -35,6 +35,7 @@ class EmulatorBus {
   void inject(const Injection& i);
   void setDrop(int node, double fraction);
   void setLate(int node, int ms);
+  void setEnableDelay(int node, int ms);
   void clearFaults();
 
   std::vector<DriveEmulator::NodeSnapshot> snapshot() const;

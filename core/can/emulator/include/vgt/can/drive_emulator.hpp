@@ -54,6 +54,9 @@ class DriveEmulator {
   void setDropTpdo(int node, double fraction);
   // Delays the node's TPDOs by delayMs.
   void setLateTpdo(int node, int delayMs);
+  // The node reaches Operation enabled only after the enable command has held for delayMs, as
+  // a drive that first releases its brake (node 0: every node). Not a fault: clearFaults keeps it.
+  void setEnableDelay(int node, int delayMs);
   // No node sends anything (nor listens) for the duration: a cut bus.
   void injectBusSilence(double afterS, double durationS = -1.0);
   // Ends every injected condition (a drive in Fault still needs its fault reset).
