@@ -62,27 +62,14 @@ Result<std::unique_ptr<ConsoleService>> ConsoleService::create(const dds::Partic
   const dds_entity_t p = participant.handle();
   const double deadman = console.options().runtime.deadmanTimeout;
   const std::string& name = d->options.name;
-  struct Made {
-    Stream stream;
-    const char* topic;
-    dds::Entity* t;
-    dds::Entity* e;
-    bool writer;
-  };
-  for (const Made& m :
-       {Made{Stream::Commands, kCommandsTopic, &d->commandsTopic, &d->commands, false},
-        Made{Stream::State, kStateTopic, &d->stateTopic, &d->state, true},
-        Made{Stream::Events, kEventsTopic, &d->eventsTopic, &d->events, true},
-        Made{Stream::Description, kDescriptionTopic, &d->descriptionTopic, &d->description,
-             true}}) {
-    Result<dds::Entity> t = makeTopic(p, m.stream, topicName(name, m.topic));
-    if (!t) return fail(t.error());
-    *m.t = std::move(*t);
-    Result<dds::Entity> e = m.writer ? makeWriter(p, m.t->get(), m.stream, deadman)
-                                     : makeReader(p, m.t->get(), m.stream, deadman);
-    if (!e) return fail(topicName(name, m.topic) + ": " + e.error());
-    *m.e = std::move(*e);
-  }
+  if (Result<> made = makeEndpoints(
+          p, name, deadman,
+          {{Stream::Commands, kCommandsTopic, &d->commandsTopic, &d->commands, false},
+           {Stream::State, kStateTopic, &d->stateTopic, &d->state, true},
+           {Stream::Events, kEventsTopic, &d->eventsTopic, &d->events, true},
+           {Stream::Description, kDescriptionTopic, &d->descriptionTopic, &d->description, true}});
+      !made)
+    return fail(made.error());
   // ROS 2 publishers are reliable or best effort; a best-effort reader matches both.
   const std::string twistName = "rt/" + dds::rosName(name) + "/" + kExternalTwistTopic;
   d->twistTopic = dds::Entity(dds_create_topic(p, &geometry_msgs_msg_dds__TwistStamped__desc,

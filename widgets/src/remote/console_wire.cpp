@@ -172,6 +172,22 @@ Result<dds::Entity> makeReader(dds_entity_t participant, dds_entity_t topic, Str
   return r;
 }
 
+Result<> makeEndpoints(dds_entity_t participant, const std::string& runtime, double deadman,
+                       std::initializer_list<StreamEndpoint> endpoints) {
+  for (const StreamEndpoint& m : endpoints) {
+    const std::string name = topicName(runtime, m.topic);
+    Result<dds::Entity> t = makeTopic(participant, m.stream, name);
+    if (!t) return fail(t.error());
+    *m.topicEntity = std::move(*t);
+    Result<dds::Entity> e = m.writer
+                                ? makeWriter(participant, m.topicEntity->get(), m.stream, deadman)
+                                : makeReader(participant, m.topicEntity->get(), m.stream, deadman);
+    if (!e) return fail(name + ": " + e.error());
+    *m.endpoint = std::move(*e);
+  }
+  return {};
+}
+
 // ---- state ----
 
 struct StateMessage::Impl {

@@ -90,29 +90,16 @@ Result<std::unique_ptr<RemoteConsole>> RemoteConsole::connect(const RemoteOption
   if (!p) return fail(p.error());
   auto d = std::make_unique<Impl>(o, std::move(*p));
   const dds_entity_t pp = d->participant.handle();
-  struct Made {
-    Stream stream;
-    const char* topic;
-    dds::Entity* t;
-    dds::Entity* e;
-    bool writer;
-  };
   // The deadman is the runtime's; a console that knows none yet asks for the default's
   // deadline, which the runtime's reader then checks against its own.
-  for (const Made& m :
-       {Made{Stream::Commands, kCommandsTopic, &d->commandsTopic, &d->commands, true},
-        Made{Stream::State, kStateTopic, &d->stateTopic, &d->state, false},
-        Made{Stream::Events, kEventsTopic, &d->eventsTopic, &d->events, false},
-        Made{Stream::Description, kDescriptionTopic, &d->descriptionTopic, &d->description,
-             false}}) {
-    Result<dds::Entity> t = makeTopic(pp, m.stream, topicName(o.runtime, m.topic));
-    if (!t) return fail(t.error());
-    *m.t = std::move(*t);
-    Result<dds::Entity> e = m.writer ? makeWriter(pp, m.t->get(), m.stream, kDefaultDeadmanTimeout)
-                                     : makeReader(pp, m.t->get(), m.stream, kDefaultDeadmanTimeout);
-    if (!e) return fail(topicName(o.runtime, m.topic) + ": " + e.error());
-    *m.e = std::move(*e);
-  }
+  if (Result<> made = makeEndpoints(
+          pp, o.runtime, kDefaultDeadmanTimeout,
+          {{Stream::Commands, kCommandsTopic, &d->commandsTopic, &d->commands, true},
+           {Stream::State, kStateTopic, &d->stateTopic, &d->state, false},
+           {Stream::Events, kEventsTopic, &d->eventsTopic, &d->events, false},
+           {Stream::Description, kDescriptionTopic, &d->descriptionTopic, &d->description, false}});
+      !made)
+    return fail(made.error());
   // The description arrives as a late joiner's history (transient-local).
   const double until = steadyNow() + o.connectTimeout;
   std::string json, backend;

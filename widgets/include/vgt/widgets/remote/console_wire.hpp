@@ -10,6 +10,7 @@
 #include "vgt/widgets/console_model.hpp"
 
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <string>
 
@@ -53,6 +54,19 @@ Result<dds::Entity> makeWriter(dds_entity_t participant, dds_entity_t topic, Str
                                double deadman);
 Result<dds::Entity> makeReader(dds_entity_t participant, dds_entity_t topic, Stream stream,
                                double deadman);
+
+// One stream of a runtime as one side sees it: the topic and this side's writer or reader,
+// made into the entities given.
+struct StreamEndpoint {
+  Stream stream;
+  const char* topic;  // kCommandsTopic, ...
+  dds::Entity* topicEntity;
+  dds::Entity* endpoint;
+  bool writer;
+};
+// Every endpoint's topic (named for `runtime`) and writer or reader; fails naming the topic.
+Result<> makeEndpoints(dds_entity_t participant, const std::string& runtime, double deadman,
+                       std::initializer_list<StreamEndpoint> endpoints);
 
 // Who holds control of the runtime, as the state carries it.
 struct AuthorityView {
