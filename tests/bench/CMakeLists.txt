@@ -34,6 +34,8 @@ endif()
 if(TARGET vgt::remote_console)
   add_executable(vgt_remote_pinger remote_pinger.cpp)
   target_link_libraries(vgt_remote_pinger PRIVATE vgt::remote_console vgt::dds_types)
+  # Its start-up is the test jogger's (tests/dds/remote_console_driver.hpp).
+  target_include_directories(vgt_remote_pinger PRIVATE ${PROJECT_SOURCE_DIR}/tests/dds)
   vgt_set_warnings(vgt_remote_pinger)
 
   add_executable(vgt_remote_latency_bench bench_remote_latency.cpp)

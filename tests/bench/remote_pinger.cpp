@@ -9,6 +9,7 @@
 //   states COUNT SECONDS GAP_P50 GAP_P99 GAP_MAX
 // (SECONDS from the first state to the last, gaps in s)
 // and exits 0; 1 when it cannot connect or the runtime never jogs.
+#include "remote_console_driver.hpp"
 #include "vgt_console.h"
 
 #include "vgt/dds/participant.hpp"
@@ -103,44 +104,20 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: vgt_remote_pinger RUNTIME DOMAIN REVERSALS JOINT RATE PERIOD\n");
     return 2;
   }
-  vgt::remote::RemoteOptions o;
-  o.runtime = argv[1];
-  o.domain = static_cast<dds_domainid_t>(std::atoi(argv[2]));
-  o.operatorName = "pinger";
-  o.connectTimeout = 20.0;
+  const char* runtime = argv[1];
   const int reversals = std::atoi(argv[3]);
   const int joint = std::atoi(argv[4]);
   const double rate = std::atof(argv[5]);
   const auto period = std::chrono::duration<double>(std::atof(argv[6]));
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> phase(0.0, 1.0);
-  StateWatch watch(o.runtime, o.domain);
-  auto console = vgt::remote::RemoteConsole::connect(o);
-  if (!console) {
-    std::fprintf(stderr, "vgt_remote_pinger: %s\n", console.error().c_str());
-    return 1;
-  }
-  vgt::remote::RemoteConsole& c = **console;
+  StateWatch watch(runtime, static_cast<dds_domainid_t>(std::atoi(argv[2])));
+  auto console = vgt::remote::test::connectTo("vgt_remote_pinger", runtime, argv[2], "pinger");
+  if (!console) return 1;
+  vgt::remote::RemoteConsole& c = *console;
   vgt::gui::ConsoleState s;
   // Control, the machine enabled, full speed, and the jog running.
-  const auto giveUp = SteadyClock::now() + std::chrono::seconds(30);
-  bool speedSet = false;
-  for (int tick = 0; SteadyClock::now() < giveUp; ++tick) {
-    c.snapshot(s);
-    if (!s.inControl) {
-      if (tick % 10 == 0) c.takeControl();
-    } else if (s.mode == vgt::Mode::Disabled && s.connected) {
-      if (tick % 10 == 0) c.enable(true);
-    } else if (!speedSet) {
-      c.setSpeedOverride(1.0);
-      speedSet = true;
-    } else if (s.mode == vgt::Mode::Enabled || s.mode == vgt::Mode::Jogging) {
-      c.jogReal(joint, rate);
-      if (s.mode == vgt::Mode::Jogging) break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (s.mode != vgt::Mode::Jogging) {
+  if (!vgt::remote::test::startJog(c, s, joint, rate, true, std::chrono::seconds(30))) {
     std::fprintf(stderr, "vgt_remote_pinger: the runtime did not jog (mode %s)\n",
                  vgt::gui::modeLabel(s.mode));
     return 1;
