@@ -29,6 +29,9 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev liborocos-kdl-dev
   # fuzzing (libFuzzer) and the compiler cache of the test builds
   clang-14 libfuzzer-14-dev libclang-rt-14-dev ccache
+  # llvm-symbolizer on the PATH (package llvm): the sanitizers' reports name functions, and the
+  # leak suppressions that name one (tests/gui/lsan.supp) match only then
+  llvm
   # the check stage: formatting (.clang-format) and static analysis (.clang-tidy)
   clang-format-14 clang-tidy-14
   # the MCAP project's reference reader (@mcap/core) that the recording tests check files with
