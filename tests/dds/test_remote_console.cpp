@@ -240,7 +240,9 @@ TEST_F(Distributed, ControlIsHandedOverOnlyWhileNothingMovesAndObserversAreRefus
   ASSERT_TRUE(waitFor(*b, sb, [](const ConsoleState& x) { return x.inControl; }));
   ASSERT_TRUE(waitFor(*a, sa, [](const ConsoleState& x) { return !x.inControl; }));
   EXPECT_EQ(sa.controlHolder, "bob");
-  EXPECT_TRUE(hasEvent(sa, "bob takes control from alice"));
+  // The event comes on its own stream, maybe after the state.
+  EXPECT_TRUE(waitFor(
+      *a, sa, [](const ConsoleState& x) { return hasEvent(x, "bob takes control from alice"); }));
   // Now Alice's commands are refused, and Bob's move.
   const double l1 = sb.realCommanded[0];
   holdJog(*b, 0, -0.5, 0.5, sb);
