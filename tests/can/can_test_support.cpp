@@ -121,10 +121,11 @@ bool makeRigOf(Rig& rig, const std::string& manipulator,
   rig.config.feedbackMissingCycles *= 3;
 #endif
 #ifdef VGT_ASAN_BUILD
-  // Under AddressSanitizer a fresh 2-core root once went 20 ms without the loopback bus
-  // delivering feedback, with the master's SYNC on time: the window doubles there (the
-  // detection-time checks use the configured value).
-  rig.config.feedbackMissingCycles *= 2;
+  // Under AddressSanitizer the loopback bus went without delivering feedback for 20 ms on a
+  // fresh 2-core root, and for 40 ms on an idle one, with the master's SYNC on time (longest
+  // gap 4.9 ms): the window is four times as wide there (the detection-time checks use the
+  // configured value).
+  rig.config.feedbackMissingCycles *= 4;
 #endif
   rig.drives = std::make_unique<DriveEmulator>(
       rig.config, start.size() > 0 ? start : *rig.manipulator->startReal);
