@@ -37,6 +37,12 @@ inline constexpr double kTimingSlack = 1.0;
 int testRealtimePriority();
 // The rig's feedback_missing_cycles (see makeRig for why it is not the default 3).
 extern const int kTestFeedbackMissingCycles;
+// The feedback_missing_cycles of the tests against the vgt-drive-sim program (and vgt-sim
+// through it): every frame crosses two processes and loopback TCP, and the drives' replies once
+// missed 20 ms (5 cycles) in CI while the master's own SYNC never slipped (longest gap 4.6 ms).
+// Those tests are about the programs; a silence of 25 cycles (100 ms) still faults, but only
+// on a real loss. The master's reaction times are checked in-process (test_can_faults.cpp).
+inline constexpr int kCrossProcessFeedbackMissingCycles = 25;
 
 struct Rig {
   std::unique_ptr<Manipulator> manipulator;

@@ -23,12 +23,7 @@ using namespace vgt::can::test;
 namespace {
 
 // These tests are about the program: that its drives answer a master in another process, take
-// its command-line faults, and that their going away is seen. The master's reaction time is
-// checked in-process (test_can_faults.cpp) at kTestFeedbackMissingCycles. Here every frame
-// crosses two processes and loopback TCP twice, and the drives' replies once missed 20 ms
-// (5 cycles) in CI while the master's own SYNC never slipped (longest gap 4.6 ms). A silence
-// of 25 cycles (100 ms) still faults, but only on a real loss.
-constexpr int kCrossProcessFeedbackMissingCycles = 25;
+// its command-line faults, and that their going away is seen (the window: can_test_support.hpp).
 
 CanConfig configFor(const Manipulator& m, const std::string& interface) {
   CanConfig c = defaultCanConfig(m);
@@ -63,13 +58,7 @@ TEST(DriveSimProcess, BackendJogsThroughTheProgramAndSeesTheBusGo) {
   EXPECT_NEAR(r.lastMeasured[1], start[1] + 0.3, 1e-3);
   // The drives vanish (the program dies, and its virtualcan server with it): a bus error.
   sim.kill();
-  const auto t0 = Clock::now();
-  while (Clock::now() - t0 < std::chrono::seconds(2)) {
-    backend.readMeasured(start, s);
-    if (s.state == BackendState::Fault) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  EXPECT_EQ(s.state, BackendState::Fault);
+  EXPECT_TRUE(waitForFault(backend, s, 2000));
   EXPECT_EQ(s.fault, BackendFault::BusError) << s.message;
   EXPECT_FALSE(s.message.empty());
 }

@@ -113,13 +113,8 @@ std::map<std::string, double> lastStatus(const std::string& output) {
   return pos;
 }
 
-// The master's reaction times are checked in-process (test_can_faults.cpp). Here every frame
-// crosses two processes and loopback TCP, and an idle 2-core machine once went the default
-// window of 3 cycles without the drives' replies. A window of 25 cycles (100 ms) still faults,
-// but only on a real loss.
-constexpr int kCrossProcessFeedbackMissingCycles = 25;
-
-// sers-8dof with a hardware.can section of the defaults' nodes and the wider window: the one
+// sers-8dof with a hardware.can section of the defaults' nodes and the cross-process window
+// (an idle 2-core machine once went the default 3 cycles without the drives' replies): the one
 // description both programs and both runs read. Its path, or empty with `why`.
 std::string writeDescriptionWithWideWindow(std::string& why) {
   std::ifstream in(VGT_SOURCE_DIR "/resources/configs/sers-8dof.json");
