@@ -22,8 +22,8 @@ vgt_set_warnings(vgt_console_backend)
 # (RemoteConsole, the third ConsoleBackend), and the service that vgt-runtime runs over an
 # in-process RuntimeConsole, with the control authority. Without Qt, like the backend above.
 if(TARGET vgt::dds)
-  add_library(vgt_remote_console src/remote/console_wire.cpp src/remote/control_authority.cpp
-    src/remote/console_service.cpp src/remote/remote_console.cpp)
+  add_library(vgt_remote_console src/remote/console_wire.cpp src/remote/console_streams.cpp
+    src/remote/control_authority.cpp src/remote/console_service.cpp src/remote/remote_console.cpp)
   add_library(vgt::remote_console ALIAS vgt_remote_console)
   set_target_properties(vgt_remote_console PROPERTIES OUTPUT_NAME vgt-remote-console)
   target_link_libraries(vgt_remote_console PUBLIC vgt::console_backend vgt::dds PRIVATE vgt::dds_types)
