@@ -37,6 +37,29 @@ double quantile(std::vector<double>& v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
+// The simulated backend, with the time each command reaches it: the control cycle's latency
+// from the start of Runtime::step to its command, which the recording's hand-off follows.
+class StampingBackend final : public Backend {
+ public:
+  explicit StampingBackend(Backend& inner) : inner_(inner) {}
+  std::string name() const override { return inner_.name(); }
+  Result<> connect() override { return inner_.connect(); }
+  void disconnect() override { inner_.disconnect(); }
+  bool readMeasured(JointVector& measured, BackendStatus& status) override {
+    return inner_.readMeasured(measured, status);
+  }
+  void writeCommand(const JointVector& commanded) override {
+    commandAt = Steady::now();
+    inner_.writeCommand(commanded);
+  }
+  void quickStop() override { inner_.quickStop(); }
+  Result<> resetFault() override { return inner_.resetFault(); }
+  Steady::time_point commandAt;  // the last command's
+
+ private:
+  Backend& inner_;
+};
+
 // The loop of both benchmarks: the SERS on the simulated backend and the resolved-rate law, in
 // virtual time, on this thread at the console's scheduling (SCHED_FIFO 20, its default) where
 // the host allows it; fifo says which it was. Ordinary scheduling again at the end.
@@ -45,9 +68,10 @@ struct BenchLoop {
   std::unique_ptr<const Manipulator> manipulator = loadManipulator("sers-8dof");
   VirtualClock clock;
   SimBackend sim{*manipulator, clock};
+  StampingBackend backend{sim};
   ResolvedRateLaw law{*manipulator};
   RuntimeConfig config;  // 250 Hz
-  Runtime rt{*manipulator, sim, law, clock, config};
+  Runtime rt{*manipulator, backend, law, clock, config};
   std::string path = (std::filesystem::temp_directory_path() /
                       ("vgt-bench-" + std::to_string(::getpid()) + ".mcap"))
                          .string();
@@ -65,6 +89,10 @@ struct BenchLoop {
     next = Steady::now();
     return true;
   }
+  // The last cycle's: from the start of its step to its command, from its tick to the start,
+  // and from the start of the cycle before (0 for a block's first).
+  double commandUs = 0, wakeUs = 0, periodUs = 0;
+  Steady::time_point lastStart;
   // Cycle k: its jog and the wait for the next tick untimed, then the timed step; its us.
   double pacedCycle(benchmark::State& state, long k) {
     state.PauseTiming();
@@ -74,9 +102,18 @@ struct BenchLoop {
     next += period;
     std::this_thread::sleep_until(next);
     state.ResumeTiming();
+    backend.commandAt = {};
     const auto t0 = Steady::now();
     rt.step();
-    return std::chrono::duration<double, std::micro>(Steady::now() - t0).count();
+    const auto t1 = Steady::now();
+    if (backend.commandAt == Steady::time_point{}) state.SkipWithError("a cycle sent no command");
+    commandUs = std::chrono::duration<double, std::micro>(backend.commandAt - t0).count();
+    wakeUs = std::chrono::duration<double, std::micro>(t0 - next).count();
+    periodUs = lastStart == Steady::time_point{}
+                   ? 0.0
+                   : std::chrono::duration<double, std::micro>(t0 - lastStart).count();
+    lastStart = t0;
+    return std::chrono::duration<double, std::micro>(t1 - t0).count();
   }
   // The counters both report, and a skip if the run did not stay jogging.
   void finish(benchmark::State& state) {
@@ -118,21 +155,57 @@ void cycleBench(benchmark::State& state, bool record, bool sync) {
   loop.finish(state);
 }
 
+// The counters of per-block samples, odd blocks recorded: each condition's pooled p50 and p99
+// (with_*, without_*), their ratio, and the median over the recorded blocks of a block's p99
+// divided by the mean p99 of the two unrecorded blocks beside it (paired_p99_ratio).
+void reportConditions(benchmark::State& state, std::vector<std::vector<double>>& blocks,
+                      const std::string& prefix) {
+  std::vector<double> with, without, blockP99(blocks.size(), 0.0), paired;
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    if (blocks[b].empty()) continue;
+    std::vector<double>& pool = b % 2 == 1 ? with : without;
+    pool.insert(pool.end(), blocks[b].begin(), blocks[b].end());
+    blockP99[b] = quantile(blocks[b], 0.99);
+  }
+  for (std::size_t b = 1; b + 1 < blocks.size(); b += 2)
+    if (blockP99[b - 1] > 0 && blockP99[b + 1] > 0)
+      paired.push_back(blockP99[b] / (0.5 * (blockP99[b - 1] + blockP99[b + 1])));
+  const double p99Without = quantile(without, 0.99), p99With = quantile(with, 0.99);
+  const auto counter = [&](const char* name) -> benchmark::Counter& {
+    std::string key = prefix;
+    key += name;
+    return state.counters[key];
+  };
+  counter("without_p50_us") = quantile(without, 0.50);
+  counter("with_p50_us") = quantile(with, 0.50);
+  counter("without_p99_us") = p99Without;
+  counter("with_p99_us") = p99With;
+  counter("p99_ratio") = p99With / p99Without;
+  counter("paired_p99_ratio") = quantile(paired, 0.5);
+}
+
 // Both conditions in one run, in alternating blocks of `block` cycles (2 s at 250 Hz): the
 // recording is started before a "with" block and stopped after it, outside the timed cycles,
 // so that the host's drift (other work, the hypervisor) falls on both alike; separate runs of
-// the variants above differ by more than the recording does. Reported: each condition's pooled
-// p50 and p99 (with_*, without_*), their ratio, and the median over the "with" blocks of a
-// block's p99 divided by the mean p99 of the two "without" blocks beside it (paired_p99_ratio),
-// which a burst of host noise in one block moves less than it moves the pooled figure.
+// the variants above differ by more than the recording does. The paired ratio is moved less by a
+// burst of host noise in one block than the pooled one is. Five measures of each cycle: its
+// step (*), its command's latency from the step's start (command_*), its wake-up's lateness
+// after the tick (wake_*), the two together, the command's latency from the tick
+// (tick_to_command_*), and its period, from the start of the cycle before (period_*).
 void interleavedBench(benchmark::State& state) {
   BenchLoop loop;
   if (!loop.start(state)) return;
   Runtime& rt = loop.rt;
   const long block = state.range(0);
   const auto blocks = static_cast<std::size_t>(state.max_iterations / block + 1);
-  std::vector<std::vector<double>> us(blocks);
-  for (auto& b : us) b.reserve(static_cast<std::size_t>(block));
+  // Per measure (its counters' prefix), per block, the cycles' us.
+  enum { kStep, kCommand, kWake, kTickToCommand, kPeriod, kMeasures };
+  const char* const prefixes[kMeasures] = {"", "command_", "wake_", "tick_to_command_", "period_"};
+  std::vector<std::vector<double>> us[kMeasures];
+  for (auto& m : us) {
+    m.resize(blocks);
+    for (auto& b : m) b.reserve(static_cast<std::size_t>(block));
+  }
   long k = 0;
   for (auto _ : state) {
     if (k % block == 0) {
@@ -146,29 +219,19 @@ void interleavedBench(benchmark::State& state) {
         (void)rt.stopRecording();
       }
       loop.next = Steady::now();
+      loop.lastStart = {};  // a period across the switch is not the loop's
       state.ResumeTiming();
     }
-    us[static_cast<std::size_t>(k / block)].push_back(loop.pacedCycle(state, k));
+    const auto b = static_cast<std::size_t>(k / block);
+    us[kStep][b].push_back(loop.pacedCycle(state, k));
+    us[kCommand][b].push_back(loop.commandUs);
+    us[kWake][b].push_back(loop.wakeUs);
+    us[kTickToCommand][b].push_back(loop.wakeUs + loop.commandUs);
+    if (loop.periodUs > 0) us[kPeriod][b].push_back(loop.periodUs);
     ++k;
   }
   (void)rt.stopRecording();
-  std::vector<double> with, without, blockP99(blocks, 0.0), paired;
-  for (std::size_t b = 0; b < blocks; ++b) {
-    if (us[b].empty()) continue;
-    std::vector<double>& pool = b % 2 == 1 ? with : without;
-    pool.insert(pool.end(), us[b].begin(), us[b].end());
-    blockP99[b] = quantile(us[b], 0.99);
-  }
-  for (std::size_t b = 1; b + 1 < blocks; b += 2)
-    if (blockP99[b - 1] > 0 && blockP99[b + 1] > 0)
-      paired.push_back(blockP99[b] / (0.5 * (blockP99[b - 1] + blockP99[b + 1])));
-  const double p99Without = quantile(without, 0.99), p99With = quantile(with, 0.99);
-  state.counters["without_p50_us"] = quantile(without, 0.50);
-  state.counters["with_p50_us"] = quantile(with, 0.50);
-  state.counters["without_p99_us"] = p99Without;
-  state.counters["with_p99_us"] = p99With;
-  state.counters["p99_ratio"] = p99With / p99Without;
-  state.counters["paired_p99_ratio"] = quantile(paired, 0.5);
+  for (int m = 0; m < kMeasures; ++m) reportConditions(state, us[m], prefixes[m]);
   loop.finish(state);
 }
 
