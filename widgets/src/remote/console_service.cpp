@@ -29,8 +29,7 @@ struct ConsoleService::Impl {
   gui::RuntimeConsole& console;
   const Manipulator& manipulator;
   ServiceOptions options;
-  dds::Entity commandsTopic, stateTopic, eventsTopic, descriptionTopic;
-  dds::Entity commands, state, events, description;
+  ConsoleEndpoints streams;
   dds::Entity waitset, readCondition;
   dds::Entity twistTopic, twists, twistCondition;
   std::unique_ptr<dds::RosTopicPublisher> ros;
@@ -62,13 +61,7 @@ Result<std::unique_ptr<ConsoleService>> ConsoleService::create(const dds::Partic
   const dds_entity_t p = participant.handle();
   const double deadman = console.options().runtime.deadmanTimeout;
   const std::string& name = d->options.name;
-  if (Result<> made = makeEndpoints(
-          p, name, deadman,
-          {{Stream::Commands, kCommandsTopic, &d->commandsTopic, &d->commands, false},
-           {Stream::State, kStateTopic, &d->stateTopic, &d->state, true},
-           {Stream::Events, kEventsTopic, &d->eventsTopic, &d->events, true},
-           {Stream::Description, kDescriptionTopic, &d->descriptionTopic, &d->description, true}});
-      !made)
+  if (Result<> made = makeEndpoints(p, name, deadman, Side::Runtime, d->streams); !made)
     return fail(made.error());
   // ROS 2 publishers are reliable or best effort; a best-effort reader matches both.
   const std::string twistName = "rt/" + dds::rosName(name) + "/" + kExternalTwistTopic;
@@ -83,7 +76,8 @@ Result<std::unique_ptr<ConsoleService>> ConsoleService::create(const dds::Partic
   }
   if (!d->twists) return fail("DDS reader " + twistName + ": " + dds::errorText(d->twists.get()));
   d->waitset = dds::Entity(dds_create_waitset(p));
-  d->readCondition = dds::Entity(dds_create_readcondition(d->commands.get(), DDS_ANY_STATE));
+  d->readCondition =
+      dds::Entity(dds_create_readcondition(d->streams.commands.get(), DDS_ANY_STATE));
   d->twistCondition = dds::Entity(dds_create_readcondition(d->twists.get(), DDS_ANY_STATE));
   if (!d->waitset || !d->readCondition || !d->twistCondition ||
       dds_waitset_attach(d->waitset.get(), d->readCondition.get(), 0) < 0 ||
@@ -102,7 +96,7 @@ Result<std::unique_ptr<ConsoleService>> ConsoleService::create(const dds::Partic
   desc.json = d->options.descriptionJson.data();
   std::string backend = console.options().backend;
   desc.backend = backend.data();
-  if (const dds_return_t rc = dds_write(d->description.get(), &desc); rc < 0)
+  if (const dds_return_t rc = dds_write(d->streams.description.get(), &desc); rc < 0)
     return fail(topicName(name, kDescriptionTopic) + ": " + dds::errorText(rc));
   return std::unique_ptr<ConsoleService>(new ConsoleService(std::move(d)));
 }
@@ -117,7 +111,7 @@ const AuthorityView& ConsoleService::authority() const {
 ServiceStatistics ConsoleService::statistics() const {
   ServiceStatistics s = d_->stats;
   dds_requested_deadline_missed_status_t st{};
-  if (dds_get_requested_deadline_missed_status(d_->commands.get(), &st) == DDS_RETCODE_OK)
+  if (dds_get_requested_deadline_missed_status(d_->streams.commands.get(), &st) == DDS_RETCODE_OK)
     s.deadlineMissed = st.total_count;
   return s;
 }
@@ -216,7 +210,7 @@ void ConsoleService::Impl::handleTwist(const geometry_msgs_msg_dds__TwistStamped
 void ConsoleService::Impl::publish(double now) {
   if (!console.snapshot(snapshot)) return;  // busy now: the next pass
   nextState = now + options.statePeriod;
-  if (dds_write(state.get(), &stateMessage.fill(snapshot, authority.view())) >= 0)
+  if (dds_write(streams.state.get(), &stateMessage.fill(snapshot, authority.view())) >= 0)
     ++stats.statesPublished;
   for (const gui::ConsoleEvent& e : snapshot.events) {
     if (e.id <= lastEventId) continue;
@@ -226,7 +220,7 @@ void ConsoleService::Impl::publish(double now) {
     m.severity = static_cast<std::uint8_t>(e.severity);
     m.kind = static_cast<std::uint8_t>(e.kind);
     m.text = const_cast<char*>(e.text.c_str());
-    if (dds_write(events.get(), &m) >= 0) ++stats.eventsPublished;
+    if (dds_write(streams.events.get(), &m) >= 0) ++stats.eventsPublished;
     lastEventId = e.id;
   }
   if (ros) {
@@ -245,15 +239,15 @@ void ConsoleService::spinOnce(double maxWait) {
   std::array<dds_sample_info_t, 32> infos{};
   for (;;) {
     samples.fill(nullptr);
-    const dds_return_t n = dds_take(d.commands.get(), samples.data(), infos.data(), samples.size(),
-                                    static_cast<std::uint32_t>(samples.size()));
+    const dds_return_t n = dds_take(d.streams.commands.get(), samples.data(), infos.data(),
+                                    samples.size(), static_cast<std::uint32_t>(samples.size()));
     if (n <= 0) break;
     now = steadyNow();
     for (dds_return_t i = 0; i < n; ++i)
       if (infos[static_cast<std::size_t>(i)].valid_data)
         d.handle(*static_cast<const vgt_console_Command*>(samples[static_cast<std::size_t>(i)]),
                  now);
-    dds_return_loan(d.commands.get(), samples.data(), n);
+    dds_return_loan(d.streams.commands.get(), samples.data(), n);
   }
   for (;;) {
     samples.fill(nullptr);

@@ -84,13 +84,25 @@ Result<dds::Entity> makeReader(dds_entity_t participant, dds_entity_t topic, Str
 }
 
 Result<> makeEndpoints(dds_entity_t participant, const std::string& runtime, double deadman,
-                       std::initializer_list<StreamEndpoint> endpoints) {
-  for (const StreamEndpoint& m : endpoints) {
+                       Side side, ConsoleEndpoints& out) {
+  struct Endpoint {
+    Stream stream;
+    const char* topic;
+    dds::Entity* topicEntity;
+    dds::Entity* endpoint;
+  };
+  const Endpoint endpoints[] = {
+      {Stream::Commands, kCommandsTopic, &out.commandsTopic, &out.commands},
+      {Stream::State, kStateTopic, &out.stateTopic, &out.state},
+      {Stream::Events, kEventsTopic, &out.eventsTopic, &out.events},
+      {Stream::Description, kDescriptionTopic, &out.descriptionTopic, &out.description}};
+  for (const Endpoint& m : endpoints) {
     const std::string name = topicName(runtime, m.topic);
     Result<dds::Entity> t = makeTopic(participant, m.stream, name);
     if (!t) return fail(t.error());
     *m.topicEntity = std::move(*t);
-    Result<dds::Entity> e = m.writer
+    const bool writes = (m.stream == Stream::Commands) == (side == Side::Console);
+    Result<dds::Entity> e = writes
                                 ? makeWriter(participant, m.topicEntity->get(), m.stream, deadman)
                                 : makeReader(participant, m.topicEntity->get(), m.stream, deadman);
     if (!e) return fail(name + ": " + e.error());

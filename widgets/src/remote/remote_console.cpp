@@ -43,8 +43,7 @@ std::string defaultOperator() {
 struct RemoteConsole::Impl {
   RemoteOptions options;
   dds::Participant participant;
-  dds::Entity commandsTopic, stateTopic, eventsTopic, descriptionTopic;
-  dds::Entity commands, state, events, description;
+  ConsoleEndpoints streams;
   std::shared_ptr<const Manipulator> manipulator;
   CommandMessage message;
   gui::ConsoleState latest;
@@ -65,7 +64,7 @@ struct RemoteConsole::Impl {
   // shows, not an error of the command.
   void write() {
     lastSent = steadyNow();
-    (void)dds_write(commands.get(), &message.current());
+    (void)dds_write(streams.commands.get(), &message.current());
   }
   void simple(int kind) {
     next(kind);
@@ -92,12 +91,8 @@ Result<std::unique_ptr<RemoteConsole>> RemoteConsole::connect(const RemoteOption
   const dds_entity_t pp = d->participant.handle();
   // The deadman is the runtime's; a console that knows none yet asks for the default's
   // deadline, which the runtime's reader then checks against its own.
-  if (Result<> made = makeEndpoints(
-          pp, o.runtime, kDefaultDeadmanTimeout,
-          {{Stream::Commands, kCommandsTopic, &d->commandsTopic, &d->commands, true},
-           {Stream::State, kStateTopic, &d->stateTopic, &d->state, false},
-           {Stream::Events, kEventsTopic, &d->eventsTopic, &d->events, false},
-           {Stream::Description, kDescriptionTopic, &d->descriptionTopic, &d->description, false}});
+  if (Result<> made =
+          makeEndpoints(pp, o.runtime, kDefaultDeadmanTimeout, Side::Console, d->streams);
       !made)
     return fail(made.error());
   // The description arrives as a late joiner's history (transient-local).
@@ -106,14 +101,14 @@ Result<std::unique_ptr<RemoteConsole>> RemoteConsole::connect(const RemoteOption
   while (steadyNow() < until && json.empty()) {
     void* sample = nullptr;
     dds_sample_info_t info{};
-    const dds_return_t n = dds_take(d->description.get(), &sample, &info, 1, 1);
+    const dds_return_t n = dds_take(d->streams.description.get(), &sample, &info, 1, 1);
     if (n > 0) {
       if (info.valid_data) {
         const auto* desc = static_cast<const vgt_console_Description*>(sample);
         json = desc->json ? desc->json : "";
         backend = desc->backend ? desc->backend : "";
       }
-      dds_return_loan(d->description.get(), &sample, n);
+      dds_return_loan(d->streams.description.get(), &sample, n);
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
@@ -169,8 +164,8 @@ void RemoteConsole::Impl::takeEvents() {
   std::array<dds_sample_info_t, 32> infos{};
   for (;;) {
     samples.fill(nullptr);
-    const dds_return_t n = dds_take(events.get(), samples.data(), infos.data(), samples.size(),
-                                    static_cast<std::uint32_t>(samples.size()));
+    const dds_return_t n = dds_take(streams.events.get(), samples.data(), infos.data(),
+                                    samples.size(), static_cast<std::uint32_t>(samples.size()));
     if (n <= 0) return;
     for (dds_return_t i = 0; i < n; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -185,7 +180,7 @@ void RemoteConsole::Impl::takeEvents() {
       list.insert(at, std::move(e));
       if (list.size() > static_cast<std::size_t>(kEventHistory)) list.erase(list.begin());
     }
-    dds_return_loan(events.get(), samples.data(), n);
+    dds_return_loan(streams.events.get(), samples.data(), n);
   }
 }
 
@@ -196,7 +191,7 @@ bool RemoteConsole::Impl::takeState() {
   // Keep last 1: at most one waits; the loop also drains what arrived since the take began.
   for (;;) {
     sample = nullptr;
-    const dds_return_t n = dds_take(state.get(), &sample, &info, 1, 1);
+    const dds_return_t n = dds_take(streams.state.get(), &sample, &info, 1, 1);
     if (n <= 0) break;
     if (info.valid_data) {
       Result<> r = readState(*static_cast<const vgt_console_State*>(sample), *manipulator, latest,
@@ -207,7 +202,7 @@ bool RemoteConsole::Impl::takeState() {
         latest.backendMessage = "a state from the runtime was refused: " + r.error();
       }
     }
-    dds_return_loan(state.get(), &sample, n);
+    dds_return_loan(streams.state.get(), &sample, n);
   }
   return got;
 }

@@ -10,7 +10,6 @@
 #include "vgt/widgets/console_model.hpp"
 
 #include <cstdint>
-#include <initializer_list>
 #include <memory>
 #include <string>
 
@@ -55,18 +54,18 @@ Result<dds::Entity> makeWriter(dds_entity_t participant, dds_entity_t topic, Str
 Result<dds::Entity> makeReader(dds_entity_t participant, dds_entity_t topic, Stream stream,
                                double deadman);
 
-// One stream of a runtime as one side sees it: the topic and this side's writer or reader,
-// made into the entities given.
-struct StreamEndpoint {
-  Stream stream;
-  const char* topic;  // kCommandsTopic, ...
-  dds::Entity* topicEntity;
-  dds::Entity* endpoint;
-  bool writer;
+// A runtime's four streams as one side holds them: each topic, and this side's writer or
+// reader of it.
+struct ConsoleEndpoints {
+  dds::Entity commandsTopic, stateTopic, eventsTopic, descriptionTopic;
+  dds::Entity commands, state, events, description;
 };
-// Every endpoint's topic (named for `runtime`) and writer or reader; fails naming the topic.
+// The runtime reads the commands and writes the rest; a console the other way round.
+enum class Side { Runtime, Console };
+// Every stream's topic (named for `runtime`) and `side`'s writer or reader into `out`; fails
+// naming the topic.
 Result<> makeEndpoints(dds_entity_t participant, const std::string& runtime, double deadman,
-                       std::initializer_list<StreamEndpoint> endpoints);
+                       Side side, ConsoleEndpoints& out);
 
 // Who holds control of the runtime, as the state carries it.
 struct AuthorityView {
