@@ -6,6 +6,8 @@
 // (cycle_p50_us, cycle_p99_us); interleavedBench runs both conditions in one run, in
 // alternating blocks. The benchmark's thread is the loop, at the console's real-time priority
 // where allowed. docs/performance.md, "Recording", has the method and figures.
+#include "command_tap_backend.hpp"
+
 #include "vgt/config.hpp"
 #include "vgt/hardware/sim_backend.hpp"
 #include "vgt/recording/session_recorder.hpp"
@@ -37,29 +39,6 @@ double quantile(std::vector<double>& v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-// The simulated backend, with the time each command reaches it: the control cycle's latency
-// from the start of Runtime::step to its command, which the recording's hand-off follows.
-class StampingBackend final : public Backend {
- public:
-  explicit StampingBackend(Backend& inner) : inner_(inner) {}
-  std::string name() const override { return inner_.name(); }
-  Result<> connect() override { return inner_.connect(); }
-  void disconnect() override { inner_.disconnect(); }
-  bool readMeasured(JointVector& measured, BackendStatus& status) override {
-    return inner_.readMeasured(measured, status);
-  }
-  void writeCommand(const JointVector& commanded) override {
-    commandAt = Steady::now();
-    inner_.writeCommand(commanded);
-  }
-  void quickStop() override { inner_.quickStop(); }
-  Result<> resetFault() override { return inner_.resetFault(); }
-  Steady::time_point commandAt;  // the last command's
-
- private:
-  Backend& inner_;
-};
-
 // The loop of both benchmarks: the SERS on the simulated backend and the resolved-rate law, in
 // virtual time, on this thread at the console's scheduling (SCHED_FIFO 20, its default) where
 // the host allows it; fifo says which it was. Ordinary scheduling again at the end.
@@ -68,7 +47,10 @@ struct BenchLoop {
   std::unique_ptr<const Manipulator> manipulator = loadManipulator("sers-8dof");
   VirtualClock clock;
   SimBackend sim{*manipulator, clock};
-  StampingBackend backend{sim};
+  // When the command reaches the backend: the control cycle's latency, which the recording's
+  // hand-off follows.
+  Steady::time_point commandAt;
+  bench::CommandTapBackend backend{sim, [this](const JointVector&) { commandAt = Steady::now(); }};
   ResolvedRateLaw law{*manipulator};
   RuntimeConfig config;  // 250 Hz
   Runtime rt{*manipulator, backend, law, clock, config};
@@ -102,12 +84,12 @@ struct BenchLoop {
     next += period;
     std::this_thread::sleep_until(next);
     state.ResumeTiming();
-    backend.commandAt = {};
+    commandAt = {};
     const auto t0 = Steady::now();
     rt.step();
     const auto t1 = Steady::now();
-    if (backend.commandAt == Steady::time_point{}) state.SkipWithError("a cycle sent no command");
-    commandUs = std::chrono::duration<double, std::micro>(backend.commandAt - t0).count();
+    if (commandAt == Steady::time_point{}) state.SkipWithError("a cycle sent no command");
+    commandUs = std::chrono::duration<double, std::micro>(commandAt - t0).count();
     wakeUs = std::chrono::duration<double, std::micro>(t0 - next).count();
     periodUs = lastStart == Steady::time_point{}
                    ? 0.0

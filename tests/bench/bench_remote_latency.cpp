@@ -10,6 +10,7 @@
 // In the same run, the baseline: the same reversals posted to the RuntimeConsole directly (no
 // DDS), stamped just before the call, so that the DDS share shows.
 #include "child_process.hpp"
+#include "command_tap_backend.hpp"
 #include "vgt_console.h"
 
 #include "vgt/config.hpp"
@@ -82,28 +83,6 @@ BusLog& busLog() {
   static BusLog log;
   return log;
 }
-
-// The simulated backend, with every command stamped on its way to the bus.
-class StampingBackend final : public Backend {
- public:
-  explicit StampingBackend(std::unique_ptr<Backend> inner) : inner_(std::move(inner)) {}
-  std::string name() const override { return inner_->name(); }
-  Result<> connect() override { return inner_->connect(); }
-  void disconnect() override { inner_->disconnect(); }
-  bool readMeasured(JointVector& measured, BackendStatus& status) override {
-    return inner_->readMeasured(measured, status);
-  }
-  void writeCommand(const JointVector& commanded) override {
-    busLog().add(realtimeNs(), commanded[kJoint]);
-    inner_->writeCommand(commanded);
-  }
-  void quickStop() override { inner_->quickStop(); }
-  Result<> resetFault() override { return inner_->resetFault(); }
-  Result<> permitRecovery(int joint) override { return inner_->permitRecovery(joint); }
-
- private:
-  std::unique_ptr<Backend> inner_;
-};
 
 struct Reversal {
   std::int64_t time;  // CLOCK_REALTIME, ns: the command's source timestamp, or its post
@@ -220,14 +199,17 @@ void BM_CommandToBusLatency(benchmark::State& state) {
   setenv("CYCLONEDDS_URI", dds::loopbackConfig().c_str(), 1);
   const auto domain = static_cast<dds_domainid_t>(1 + getpid() % 200);
   const std::string name = "bench_" + std::to_string(getpid());
-  registerBackend(
-      "bench-stamped",
-      [](const Manipulator& m, const Clock& clock,
-         const BackendOptions& o) -> Result<std::unique_ptr<Backend>> {
-        auto inner = createBackend("sim", m, clock, o);
-        if (!inner) return fail(inner.error());
-        return std::unique_ptr<Backend>(std::make_unique<StampingBackend>(std::move(*inner)));
-      });
+  registerBackend("bench-stamped",
+                  [](const Manipulator& m, const Clock& clock,
+                     const BackendOptions& o) -> Result<std::unique_ptr<Backend>> {
+                    auto inner = createBackend("sim", m, clock, o);
+                    if (!inner) return fail(inner.error());
+                    // Every command stamped on its way to the bus.
+                    return std::unique_ptr<Backend>(std::make_unique<bench::CommandTapBackend>(
+                        std::move(*inner), [](const JointVector& commanded) {
+                          busLog().add(realtimeNs(), commanded[kJoint]);
+                        }));
+                  });
   std::shared_ptr<const Manipulator> m = loadManipulator("sers-8dof");
   gui::RuntimeConsole::Options ro;
   ro.backend = "bench-stamped";
