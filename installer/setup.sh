@@ -56,8 +56,11 @@ deps() {
       case $p in nodejs | npm) ;; *) wanted+=("$p") ;; esac
     done
   fi
-  if dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null | grep -qv 'install ok installed' ||
-     [ "$(dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null | wc -l)" -ne "${#wanted[@]}" ]; then
+  # Read whole before counting: a `grep -q` that stops at its first match can cut the pipe
+  # before dpkg-query ends, and pipefail then reads the pipeline as "nothing missing".
+  local statuses
+  statuses=$(dpkg-query -W -f='${Status}\n' "${wanted[@]}" 2>/dev/null || true)
+  if [ "$(grep -c 'install ok installed' <<<"$statuses")" -ne "${#wanted[@]}" ]; then
     $SUDO apt-get update
     $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${wanted[@]}"
   fi
@@ -115,7 +118,8 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   configure ci
   # The DDS types' headers are idlc's output at build time (core/dds): generated here when the
   # DDS layer is configured, so that its sources can be read.
-  if cmake --build build/ci --target help | grep -q '^vgt_dds_idl_generate:'; then
+  # (grep -c reads to the end, where -q could cut the pipe and fail the test under pipefail)
+  if cmake --build build/ci --target help | grep -c '^vgt_dds_idl_generate:' >/dev/null; then
     cmake --build build/ci --target vgt_dds_idl_generate >/dev/null || status=1
   fi
   # Only clang-tidy's own checks: the compilers' warnings are the builds' own (warnings are
@@ -127,7 +131,9 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   log=$(mktemp)
   run-clang-tidy-14 -p build/ci -j "$JOBS" -quiet -extra-arg=-Wno-everything \
     "^$root/(core|widgets|app)/" >"$log" 2>&1 || status=1
-  grep -v ' warnings\? generated\.$' "$log" || true
+  # Its findings, and any file it could not finish; not the command line it echoes per file.
+  grep -v -e ' warnings\? generated\.$' -e '^clang-tidy-14 .* -p=build/ci ' "$log" || true
+  echo "clang-tidy-14: $(grep -c '^clang-tidy-14 .* -p=build/ci ' "$log") files"
   rm -f "$log"
   return $status
 }
@@ -135,13 +141,38 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
 # How long each stage took, printed as it ends and summed up at the end (docs/packaging.md
 # quotes these figures for CI).
 STAGE_LOG=()
+FAILED_STAGES=()
+STAGE_OUTPUT=""  # a directory of each stage's output, made by run_tests
 stage() {  # stage NAME COMMAND...: run it, note its duration; the suite goes on if it fails
-  local name=$1 start=$SECONDS rc=0
+  local name=$1 start=$SECONDS rc=0 out
   shift
+  out="$STAGE_OUTPUT/${#STAGE_LOG[@]}.log"
   echo "== $name =="
-  "$@" || rc=$?
+  # errexit is off inside the command, as it is for any command whose status is tested
+  set +e
+  "$@" 2>&1 | tee "$out"
+  rc=${PIPESTATUS[0]}
+  set -e
   STAGE_LOG+=("$(printf '%-55s %4d s%s' "$name" $((SECONDS - start)) "$([ $rc -ne 0 ] && echo '  FAILED')")")
+  if [ $rc -ne 0 ]; then FAILED_STAGES+=("$name|$out"); fi
   return $rc
+}
+
+# A failed stage's findings, repeated at the end: a CI log is often read from its tail, and
+# the stages after the failed one push its output out of sight.
+failure_digest() {
+  local entry name out
+  local pattern='error:|warning:|\*\*\*Failed|\(Failed\)|Timeout|Subprocess|Error [0-9]|Error while|terminated by signal|Killed|Stack dump|No such file'
+  for entry in "${FAILED_STAGES[@]}"; do
+    name=${entry%%|*} out=${entry#*|}
+    echo "== why \"$name\" failed =="
+    if grep -E "$pattern" "$out" >/dev/null; then
+      grep -E "$pattern" "$out" | head -60 || true
+    else
+      tail -40 "$out"
+    fi
+  done
+  return 0
 }
 
 release_stage() { build ci && ctest --preset ci -j "$JOBS"; }
@@ -157,12 +188,15 @@ fuzz_stage() { build fuzz vgt_fuzzers && ctest --preset fuzz -j "$JOBS"; }
 
 run_tests() {
   local status=0 start=$SECONDS
+  STAGE_OUTPUT=$(mktemp -d)
+  trap 'rm -rf "$STAGE_OUTPUT"' EXIT
   stage "packages" deps || return 1
   stage "check: clang-format-14 and clang-tidy-14" check || status=1
   stage "release build (warnings are errors) and tests" release_stage || status=1
   stage "AddressSanitizer + UndefinedBehaviorSanitizer build and tests" asan_stage || status=1
   stage "ThreadSanitizer build (runtime, CAN, console adapter, recorder) and tests" tsan_stage || status=1
   stage "libFuzzer harnesses (clang-14), a short fixed budget each" fuzz_stage || status=1
+  failure_digest
   echo "== stages =="
   printf '%s\n' "${STAGE_LOG[@]}"
   printf '%-55s %4d s\n' "total" $((SECONDS - start))
