@@ -138,8 +138,8 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   return $status
 }
 
-# How long each stage took, printed as it ends and summed up at the end (docs/packaging.md
-# quotes these figures for CI).
+# How long each stage took, printed as it ends and summed up at the end (the README
+# quotes these figures for a fresh Debian 12 root).
 STAGE_LOG=()
 FAILED_STAGES=()
 STAGE_OUTPUT=""  # a directory of each stage's output, made by run_tests
