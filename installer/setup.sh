@@ -161,16 +161,15 @@ stage() {  # stage NAME COMMAND...: run it, note its duration; the suite goes on
 # A failed stage's findings, repeated at the end: a CI log is often read from its tail, and
 # the stages after the failed one push its output out of sight.
 failure_digest() {
-  local entry name out
-  local pattern='error:|warning:|\*\*\*Failed|\(Failed\)|Timeout|Subprocess|Error [0-9]|Error while|terminated by signal|Killed|Stack dump|No such file'
+  local entry name out found
+  local pattern='error:|: Failure$|\[  FAILED  \]|\*\*\*Failed|\(Failed\)|\*\*\*Timeout|Subprocess|Error [0-9]|Error while|terminated by signal|Killed|Stack dump|WARNING: ThreadSanitizer|ERROR: AddressSanitizer|runtime error:|No such file'
   for entry in "${FAILED_STAGES[@]}"; do
     name=${entry%%|*} out=${entry#*|}
     echo "== why \"$name\" failed =="
-    if grep -E "$pattern" "$out" >/dev/null; then
-      grep -E "$pattern" "$out" | head -60 || true
-    else
-      tail -40 "$out"
-    fi
+    # each finding with the two lines after it (the source line, the expectation); not the
+    # progress lines of tests that passed, whose names may hold words like "Timeout"
+    found=$(grep -v -E '   Passed  |^ +Start +[0-9]+: ' "$out" | grep -E -A2 "$pattern" | head -80 || true)
+    if [ -n "$found" ]; then printf '%s\n' "$found"; else tail -40 "$out"; fi
   done
   return 0
 }

@@ -52,6 +52,11 @@ TEST(CanRuntimeRecovery, TheRuntimesPermissionDrivesL11BackAndNothingElse) {
   RuntimeConfig rc;
   rc.period = 1.0 / rig.config.controlRateHz;
   rc.connectTimeout = 10.0;  // the CiA 402 enable may take seconds under load
+  // Every frame crosses the loopback virtualcan server, and under ThreadSanitizer a fresh set
+  // of measurements once came 20 ms (the default 5 cycles) late. This test is about the
+  // recovery permission; the runtime's reaction to missing feedback is checked in virtual time
+  // (tests/runtime/test_runtime.cpp), the master's in test_can_faults.cpp.
+  rc.feedbackMissingCycles = kCrossProcessFeedbackMissingCycles;
   Runtime rt(*rig.manipulator, *rig.backend, law, clock, rc);
   std::vector<Event> events;
   auto saw = [&](const std::string& text) {
