@@ -126,14 +126,15 @@ check() {  # formatting of every C++ file, and clang-tidy over the product sourc
   # errors in the ci preset), and clang reads some of its flags differently (or not at all).
   # Every finding is an error (WarningsAsErrors in .clang-tidy). Sources generated into build/
   # are not ours to lint.
-  local root log
+  local root log echoed
   root=$(printf '%s' "$PWD" | sed 's/[][\\.*^$+?(){}|]/\\&/g')
   log=$(mktemp)
   run-clang-tidy-14 -p build/ci -j "$JOBS" -quiet -extra-arg=-Wno-everything \
     "^$root/(core|widgets|app)/" >"$log" 2>&1 || status=1
   # Its findings, and any file it could not finish; not the command line it echoes per file.
-  grep -v -e ' warnings\? generated\.$' -e '^clang-tidy-14 .* -p=build/ci ' "$log" || true
-  echo "clang-tidy-14: $(grep -c '^clang-tidy-14 .* -p=build/ci ' "$log") files"
+  echoed='^clang-tidy-14 .* -p=build/ci '
+  grep -v -e ' warnings\? generated\.$' -e "$echoed" "$log" || true
+  echo "clang-tidy-14: $(grep -c "$echoed" "$log") files"
   rm -f "$log"
   return $status
 }
